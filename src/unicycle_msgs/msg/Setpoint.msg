@@ -1,0 +1,6 @@
+# Operator / scenario setpoint for the controllers (commander -> controllers).
+# header.stamp is the lockstep time t_k this setpoint is for.
+std_msgs/Header header
+
+float64 wheel_speed   # wheel speed setpoint Omega_ref [rad/s], positive = rolling forward (+x)
+float64 heading       # heading setpoint psi_ref [rad], REP 103: counter-clockwise (left turn) positive

@@ -1,0 +1,6 @@
+# A motor torque command, stamped with the lockstep time t_k of the sensor data it answers.
+# Sign conventions are stated once in unicycle_model.conventions.
+std_msgs/Header header
+
+float64 torque        # commanded torque [N*m, at the motor shaft] (before gear ratio)
+bool saturated        # true when the sender clamped the torque to its limit this step
