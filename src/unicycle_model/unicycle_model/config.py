@@ -1,0 +1,98 @@
+"""Reading ROS 2 params YAML files without ROS, the way rcl applies them to a node.
+
+The in-process runner, the design tools and the tests read ``config/*.yaml`` through
+this module; the nodes get the same files through ``--ros-args --params-file``.  Errors
+name the file, the key and the problem (:class:`ConfigError`).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import yaml
+
+from .paramset import flatten
+
+__all__ = ['ConfigError', 'read_yaml', 'node_parameters', 'load_robot_params']
+
+
+class ConfigError(ValueError):
+    """A params or scenario file is malformed; the message names file, key and problem."""
+
+
+def read_yaml(path: str | Path) -> Any:
+    """Parse one YAML file; raise :class:`ConfigError` naming the file on any problem."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding='utf-8')
+    except OSError as err:
+        raise ConfigError(f'{path}: cannot read: {err.strerror or err}') from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        mark = getattr(err, 'problem_mark', None)
+        where = f' line {mark.line + 1} column {mark.column + 1}' if mark else ''
+        problem = getattr(err, 'problem', None) or str(err)
+        raise ConfigError(f'{path}:{where}: not valid YAML: {problem}') from None
+
+
+def _pattern_to_regex(pattern: str) -> re.Pattern[str]:
+    """rcl node-name wildcards: ``/**`` any number of tokens, ``*`` one token."""
+    if not pattern.startswith('/'):
+        pattern = '/' + pattern
+    out = ''
+    for token in pattern.strip('/').split('/'):
+        if token == '**':
+            out += '(/[^/]+)*'
+        elif token == '*':
+            out += '/[^/]+'
+        else:
+            out += '/' + re.escape(token)
+    return re.compile(out + '$')
+
+
+def node_parameters(files: Iterable[str | Path], node_fqn: str) -> dict[str, Any]:
+    """Flat ``{name: value}`` that rcl would give node ``node_fqn`` from these files.
+
+    Later files and later matching entries override earlier ones, as with several
+    ``--params-file`` arguments.
+
+    :param files: params YAML files, in command-line order.
+    :param node_fqn: fully qualified node name, e.g. ``'/unicycle/plant'``.
+    :raises ConfigError: when a file is not a params file.
+    """
+    result: dict[str, Any] = {}
+    for path in files:
+        doc = read_yaml(path)
+        if not isinstance(doc, Mapping):
+            raise ConfigError(f'{path}: expected a mapping of node names at the top level')
+        for node_key, body in doc.items():
+            if not isinstance(body, Mapping) or 'ros__parameters' not in body:
+                raise ConfigError(f'{path}: key {node_key!r}: expected a mapping with '
+                                  "'ros__parameters'")
+            params = body['ros__parameters']
+            if not isinstance(params, Mapping):
+                raise ConfigError(f'{path}: key {node_key}.ros__parameters: expected a mapping')
+            if _pattern_to_regex(str(node_key)).match(node_fqn):
+                result.update(flatten(params))
+    return result
+
+
+def load_robot_params(files: Iterable[str | Path], node_fqn: str = '/unicycle/plant'):
+    """The :class:`~unicycle_model.params.RobotParams` in these params files.
+
+    :raises ConfigError: naming the file(s) and the problem when a value is missing or bad.
+    """
+    from .paramset import ParameterError
+    from .params import RobotParams
+
+    files = [Path(f) for f in files]
+    flat = node_parameters(files, node_fqn)
+    robot = {k[len('robot.'):]: v for k, v in flat.items() if k.startswith('robot.')}
+    try:
+        return RobotParams.from_mapping(robot, 'robot')
+    except ParameterError as err:
+        names = ', '.join(str(f) for f in files)
+        raise ConfigError(f'{names}: {err}') from None
