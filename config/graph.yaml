@@ -1,0 +1,30 @@
+# Node parameters of the graph (ROS 2 params format).  Physical parameters: robot.yaml;
+# controllers: control.yaml; plant emulator: plant.yaml; compensator: friction.yaml.
+# The graph runs in namespace /unicycle; keys match any namespace (/**/<node>).
+/**:
+  ros__parameters:
+    use_sim_time: true              # lockstep: the plant publishes /clock
+    graph:
+      mode: lockstep                # lockstep | realtime (DESIGN §3)
+      resend_after: 0.5             # s wall: re-publish a step that made no progress
+      stall_timeout: 5.0            # s wall: report stalled participants and stop
+      command_timeout_periods: 3    # realtime: older commands are lost -> zero torque
+      executor: events              # events | single_threaded (make bench compares)
+    setpoint_limits:
+      min_wheel_speed: 0.5          # rad/s, lowest stable speed (ch 5)
+      max_wheel_speed: 5.7          # rad/s, wheel-speed A/D limit (ch 5)
+
+/**/plant:
+  ros__parameters:
+    use_sim_time: false             # the plant owns time
+    run:
+      duration: 40.0                # s simulated (the runner sets it per scenario)
+      seed: 1
+      participants: commander,longitudinal_controller,lateral_controller,friction_compensator,recorder
+      end_on_fall: true
+      startup_timeout: 30.0         # s wall
+
+/**/commander:
+  ros__parameters:
+    commander:
+      scenario: default             # name in config/scenarios or a path

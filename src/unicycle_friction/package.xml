@@ -1,0 +1,17 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>unicycle_friction</name>
+  <version>0.1.0</version>
+  <description>Yaw friction compensators of the unicycle robot (none, baseline eq 2.14; adaptive laws later) and the compensator node.</description>
+  <maintainer email="dev@unicycle-robot.org">Unicycle developers</maintainer>
+  <license>Apache-2.0</license>
+  <exec_depend>unicycle_model</exec_depend>
+  <exec_depend>unicycle_ros</exec_depend>
+  <exec_depend>unicycle_msgs</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <test_depend>python3-pytest</test_depend>
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

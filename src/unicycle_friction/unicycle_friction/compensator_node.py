@@ -1,0 +1,57 @@
+"""Friction compensator node: ``lateral/torque_gs`` + sensors → ``turntable/torque_cmd``.
+
+Subscribes ``imu``, ``joint_states``, ``lateral/torque_gs``; publishes
+``turntable/torque_cmd`` (unicycle_msgs/TorqueCommand, N*m at the yaw motor shaft) and
+``friction/state`` (unicycle_msgs/FrictionState) with the stamp of its inputs.
+Parameters: ``friction.*`` (method and gains, changeable while running; apply at the next
+step), ``robot.*`` (gear ratio, motor limit), ``graph.*``.
+"""
+
+from __future__ import annotations
+
+from unicycle_model.params import RobotParams
+from unicycle_msgs.msg import FrictionState, TorqueCommand
+from unicycle_ros.convert import to_time, torque_msg
+from unicycle_ros.node import WARN, main_for
+from unicycle_ros.params import declare_params
+from unicycle_ros.qos import STREAM_QOS
+from unicycle_ros.step_node import Input, SensorStepNode
+
+from .compensator import CompensatorParams, FrictionCompensator
+
+
+class FrictionCompensatorNode(SensorStepNode):
+    """The yaw friction compensator between the lateral controller and the yaw motor."""
+
+    def __init__(self) -> None:
+        super().__init__('friction_compensator',
+                         inputs={'gamma_gs': Input('lateral/torque_gs', TorqueCommand)})
+        robot = declare_params(self, RobotParams, 'robot').value
+        params = declare_params(self, CompensatorParams, 'friction',
+                                on_change=lambda p: self.core.set_params(p))
+        self.core = FrictionCompensator(params.value, robot.drive.yaw_gear_ratio,
+                                        robot.actuators.yaw_torque_limit)
+        self._cmd_pub = self.create_publisher(TorqueCommand, 'turntable/torque_cmd', STREAM_QOS)
+        self._state_pub = self.create_publisher(FrictionState, 'friction/state', STREAM_QOS)
+
+    def compute(self, stamp_ns, meas, setpoint, inputs):
+        gamma_gs = float(inputs['gamma_gs'].torque)
+        out = self.core.step(meas, gamma_gs)
+        if out.refused:
+            self.get_logger().warning(out.refused)
+            self.diagnose(WARN, out.refused, stamp_ns)
+        state = FrictionState()
+        state.header.stamp = to_time(stamp_ns)
+        state.method = self.core.params.method
+        state.gamma_gs = gamma_gs
+        state.gamma_out = out.gamma
+        state.friction_estimate = out.friction_estimate
+        state.reference_yaw_rate = out.reference_yaw_rate
+        state.tracking_error = out.tracking_error
+        state.parameters = self.core.parameters()
+        state.parameter_names = self.core.parameter_names
+        return [(self._cmd_pub, torque_msg(out.gamma, stamp_ns, out.saturated)),
+                (self._state_pub, state)]
+
+
+main = main_for(FrictionCompensatorNode)

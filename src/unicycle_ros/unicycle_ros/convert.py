@@ -1,0 +1,127 @@
+"""Conversions between the cores' signals and ROS messages.
+
+``sensor_msgs/Imu`` convention (documented here once): ``angular_velocity`` holds the
+three rate gyros in the body frame (REP 103); ``orientation`` holds roll and pitch from the
+vertical gyro as a quaternion with yaw set to 0 (the robot has no yaw-angle sensor).
+``orientation_covariance`` carries the vertical gyro's variance for roll and pitch and
+:data:`YAW_UNKNOWN_VARIANCE` (1e9 rad²) for yaw, meaning "yaw unknown"; the REP 145
+marker ``orientation_covariance[0] = -1`` is not used, since it would say that roll and
+pitch are absent too.
+``linear_acceleration`` is not measured: ``linear_acceleration_covariance[0] = -1``.
+
+``sensor_msgs/JointState``: ``name = ['wheel_joint', 'turntable_joint']``, ``velocity``
+from the tachometers [rad/s] (relative to the frame); ``position`` and ``effort`` empty.
+"""
+
+from __future__ import annotations
+
+from builtin_interfaces.msg import Time
+from sensor_msgs.msg import Imu, JointState
+from unicycle_model.attitude import quaternion_to_roll_pitch, roll_pitch_to_quaternion
+from unicycle_model.signals import Measurement, Setpoint, TruthState
+from unicycle_msgs.msg import PlantTruth, Setpoint as SetpointMsg, TorqueCommand
+
+__all__ = ['YAW_UNKNOWN_VARIANCE', 'JOINT_NAMES', 'to_time', 'from_time', 'measurement_to_msgs',
+           'measurement_from_msgs', 'truth_to_msg', 'truth_from_msg', 'setpoint_to_msg',
+           'setpoint_from_msg', 'torque_msg']
+
+YAW_UNKNOWN_VARIANCE = 1e9
+JOINT_NAMES = ['wheel_joint', 'turntable_joint']
+_TRUTH_FIELDS = tuple(TruthState.__dataclass_fields__)
+
+
+def to_time(stamp_ns: int) -> Time:
+    """``builtin_interfaces/Time`` of a stamp [ns]."""
+    sec, nsec = divmod(stamp_ns, 1_000_000_000)
+    return Time(sec=sec, nanosec=nsec)
+
+
+def from_time(t: Time) -> int:
+    """Stamp [ns] of a ``builtin_interfaces/Time``."""
+    return t.sec * 1_000_000_000 + t.nanosec
+
+
+def measurement_to_msgs(m: Measurement, stamp_ns: int, roll_pitch_variance: float,
+                        rate_variance: float, frame_id: str = 'base_link'
+                        ) -> tuple[Imu, JointState]:
+    """The ``Imu`` and ``JointState`` messages of one measurement."""
+    stamp = to_time(stamp_ns)
+    imu = Imu()
+    imu.header.stamp = stamp
+    imu.header.frame_id = frame_id
+    q = imu.orientation
+    q.w, q.x, q.y, q.z = roll_pitch_to_quaternion(m.roll, m.pitch)
+    imu.orientation_covariance = [roll_pitch_variance, 0.0, 0.0, 0.0, roll_pitch_variance, 0.0,
+                                  0.0, 0.0, YAW_UNKNOWN_VARIANCE]
+    imu.angular_velocity.x = m.roll_rate
+    imu.angular_velocity.y = m.pitch_rate
+    imu.angular_velocity.z = m.yaw_rate
+    imu.angular_velocity_covariance = [rate_variance, 0.0, 0.0, 0.0, rate_variance, 0.0,
+                                       0.0, 0.0, rate_variance]
+    imu.linear_acceleration_covariance = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    js = JointState()
+    js.header.stamp = stamp
+    js.name = JOINT_NAMES
+    js.velocity = [m.wheel_speed, m.turntable_speed]
+    return imu, js
+
+
+def measurement_from_msgs(imu: Imu, js: JointState) -> Measurement:
+    """The measurement carried by an ``Imu`` and a ``JointState``.
+
+    :raises ValueError: when the joint state lacks the two joints' velocities.
+    """
+    q = imu.orientation
+    roll, pitch = quaternion_to_roll_pitch(q.w, q.x, q.y, q.z)
+    names = list(js.name)
+    vel = list(js.velocity)
+    if names[:2] == JOINT_NAMES and len(vel) >= 2:
+        wheel, turntable = vel[0], vel[1]
+    else:
+        try:
+            wheel = vel[names.index('wheel_joint')]
+            turntable = vel[names.index('turntable_joint')]
+        except (ValueError, IndexError):
+            raise ValueError(f'joint_states lacks velocities of {JOINT_NAMES}: names={names}, '
+                             f'{len(vel)} velocities') from None
+    w = imu.angular_velocity
+    return Measurement(roll_rate=w.x, pitch_rate=w.y, yaw_rate=w.z, roll=roll, pitch=pitch,
+                       wheel_speed=float(wheel), turntable_speed=float(turntable))
+
+
+def truth_to_msg(s: TruthState, stamp_ns: int) -> PlantTruth:
+    """``PlantTruth`` of a truth state."""
+    msg = PlantTruth()
+    msg.header.stamp = to_time(stamp_ns)
+    msg.header.frame_id = 'world'
+    for name in _TRUTH_FIELDS:
+        setattr(msg, name, getattr(s, name))
+    return msg
+
+
+def truth_from_msg(msg: PlantTruth) -> TruthState:
+    """Truth state of a ``PlantTruth``."""
+    return TruthState(**{name: getattr(msg, name) for name in _TRUTH_FIELDS})
+
+
+def setpoint_to_msg(sp: Setpoint, stamp_ns: int) -> SetpointMsg:
+    """``unicycle_msgs/Setpoint`` of a setpoint."""
+    msg = SetpointMsg()
+    msg.header.stamp = to_time(stamp_ns)
+    msg.wheel_speed = sp.wheel_speed
+    msg.heading = sp.heading
+    return msg
+
+
+def setpoint_from_msg(msg: SetpointMsg) -> Setpoint:
+    """Setpoint of a ``unicycle_msgs/Setpoint`` (not validated)."""
+    return Setpoint(wheel_speed=msg.wheel_speed, heading=msg.heading)
+
+
+def torque_msg(torque: float, stamp_ns: int, saturated: bool = False) -> TorqueCommand:
+    """``unicycle_msgs/TorqueCommand`` [N*m, motor shaft]."""
+    msg = TorqueCommand()
+    msg.header.stamp = to_time(stamp_ns)
+    msg.torque = torque
+    msg.saturated = saturated
+    return msg

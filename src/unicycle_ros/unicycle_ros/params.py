@@ -1,0 +1,118 @@
+"""Declare a node's parameters from the model's :class:`~unicycle_model.paramset.ParamSet`.
+
+Every scalar field becomes a ROS parameter named ``<prefix>.<field path>`` with a full
+``ParameterDescriptor``: description (with unit and source), read-only flag and the
+allowed range.  Values come from the params files (``--params-file config/*.yaml``); the
+declared parameter set is validated by the dataclass, and an error names the
+parameter, the value and the allowed range.  Parameters that may change while running
+(``read_only=False``) are re-validated on every set request and refused with a reason.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Callable, Generic, TypeVar
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.exceptions import InvalidParameterValueException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from unicycle_model.paramset import ParameterError, ParamSet, ParamSpec
+
+__all__ = ['DeclaredParams', 'declare_params', 'descriptor_for']
+
+P = TypeVar('P', bound=ParamSet)
+
+def descriptor_for(name: str, ptype: type, spec: ParamSpec) -> ParameterDescriptor:
+    """The ``ParameterDescriptor`` of one parameter (description, unit, range, read-only)."""
+    from rcl_interfaces.msg import ParameterType
+
+    type_ids = {float: ParameterType.PARAMETER_DOUBLE, int: ParameterType.PARAMETER_INTEGER,
+                bool: ParameterType.PARAMETER_BOOL, str: ParameterType.PARAMETER_STRING}
+    text = spec.doc
+    if spec.unit:
+        text += f' [{spec.unit}]'
+    text += f'; source: {spec.source}'
+    desc = ParameterDescriptor(
+        name=name, type=type_ids[ptype], description=text, read_only=spec.read_only,
+        additional_constraints=f'allowed: {spec.range_text()}',
+        # Integers written as 23 for a float parameter are accepted and converted by the
+        # parameter set, so the declared type is not enforced by rclpy.
+        dynamic_typing=True)
+    if ptype is float and spec.low is not None and spec.high is not None:
+        desc.floating_point_range = [FloatingPointRange(
+            from_value=float(spec.low), to_value=float(spec.high), step=0.0)]
+    elif ptype is int and spec.low is not None and spec.high is not None:
+        desc.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
+                                           step=0)]
+    return desc
+
+
+class DeclaredParams(Generic[P]):
+    """A parameter set declared on a node, kept current when writable parameters change.
+
+    :param node: the node that owns the parameters.
+    :param cls: the parameter-set class.
+    :param prefix: parameter name prefix, e.g. ``'robot'`` or ``'friction'``.
+    :param on_change: called with the new validated set after an accepted change.
+    :raises ParameterError: when a value is missing, mistyped or out of range (the
+        message names the parameter, the value and the allowed range).
+    """
+
+    def __init__(self, node: Node, cls: type[P], prefix: str,
+                 on_change: Callable[[P], None] | None = None) -> None:
+        self._node = node
+        self._cls = cls
+        self._prefix = prefix
+        self._on_change = on_change
+        self._specs = {name: (ptype, spec) for name, ptype, spec, _ in cls.specs(prefix)}
+        flat: dict[str, Any] = {}
+        for name, ptype, spec, default in cls.specs(prefix):
+            value = None if default is dataclasses.MISSING else default
+            try:
+                declared = node.declare_parameter(name, value, descriptor_for(name, ptype, spec))
+            except InvalidParameterValueException as err:
+                # rclpy keeps command-line/params-file overrides here (no public getter).
+                override = getattr(node, '_parameter_overrides', {}).get(name)
+                shown = override.value if override is not None else '?'
+                raise ParameterError(f'{name} = {shown!r} is out of range '
+                                     f'{spec.range_text()} ({err})') from None
+            if declared.type_ != Parameter.Type.NOT_SET:
+                flat[name[len(prefix) + 1:] if prefix else name] = declared.value
+        self.value: P = cls.from_mapping(flat, prefix)
+        node.add_on_set_parameters_callback(self._validate)
+        node.add_post_set_parameters_callback(self._apply)
+
+    def _candidate(self, params: list[Parameter]) -> P | None:
+        mine = [p for p in params if p.name in self._specs]
+        if not mine:
+            return None
+        flat = self.value.to_flat()
+        for p in mine:
+            flat[p.name[len(self._prefix) + 1:] if self._prefix else p.name] = p.value
+        return self._cls.from_mapping(flat, self._prefix)
+
+    def _validate(self, params: list[Parameter]) -> SetParametersResult:
+        try:
+            self._candidate(params)
+        except ParameterError as err:
+            self._node.get_logger().warning(f'parameter change refused: {err}')
+            return SetParametersResult(successful=False, reason=str(err))
+        return SetParametersResult(successful=True)
+
+    def _apply(self, params: list[Parameter]) -> None:
+        new = self._candidate(params)
+        if new is None:
+            return
+        self.value = new
+        changed = ', '.join(f'{p.name}={p.value!r}' for p in params if p.name in self._specs)
+        self._node.get_logger().info(f'parameters changed (apply at next step): {changed}')
+        if self._on_change is not None:
+            self._on_change(new)
+
+
+def declare_params(node: Node, cls: type[P], prefix: str,
+                   on_change: Callable[[P], None] | None = None) -> DeclaredParams[P]:
+    """Declare ``cls``'s parameters on ``node`` under ``prefix`` (see :class:`DeclaredParams`)."""
+    return DeclaredParams(node, cls, prefix, on_change)

@@ -1,0 +1,137 @@
+"""A node that computes one step per sensor sample (controllers, compensator).
+
+It subscribes to ``imu`` and ``joint_states`` (and optionally ``setpoint`` and further
+stamped inputs), gates them by stamp (:class:`~unicycle_ros.lockstep.StampGate`), calls
+:meth:`SensorStepNode.compute` once per stamp and publishes what it returns with the
+same stamp.  A re-delivered step is answered from the cache, not recomputed.  A malformed
+message never crashes the node: the last good value is used and the problem is reported
+on ``/diagnostics``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable, Sequence
+
+from rclpy.publisher import Publisher
+from sensor_msgs.msg import Imu, JointState
+from unicycle_model.setpoints import SetpointLimits, validate_setpoint
+from unicycle_model.signals import Measurement, Setpoint, all_finite
+from unicycle_msgs.msg import Setpoint as SetpointMsg
+
+from .convert import from_time, measurement_from_msgs, setpoint_from_msg
+from .lockstep import StampGate
+from .node import ERROR, OK, WARN, GraphNode
+from .params import declare_params
+from .qos import SETPOINT_QOS, STREAM_QOS
+
+__all__ = ['SensorStepNode', 'Input']
+
+
+class Input:
+    """An extra stamped input: topic, message type and how to read it."""
+
+    def __init__(self, topic: str, msg_type: type) -> None:
+        self.topic = topic
+        self.msg_type = msg_type
+
+
+class SensorStepNode(GraphNode):
+    """Base of the per-sample participants.
+
+    :param name: node name.
+    :param use_setpoint: subscribe to ``setpoint`` (validated against
+        ``setpoint_limits.*``; refused/clamped setpoints are logged and diagnosed).
+    :param inputs: further stamped inputs by name (e.g. ``{'gamma_gs': Input(...)}``).
+    """
+
+    def __init__(self, name: str, use_setpoint: bool = False,
+                 inputs: dict[str, Input] | None = None) -> None:
+        super().__init__(name)
+        inputs = inputs or {}
+        self._use_setpoint = use_setpoint
+        exact: list[str] = ['imu', 'joint_states', *inputs]
+        latest: list[str] = []
+        if use_setpoint:
+            self.setpoint_limits: SetpointLimits = declare_params(
+                self, SetpointLimits, 'setpoint_limits').value
+            (exact if self.lockstep else latest).append('setpoint')
+        self._gate = StampGate(exact, self._on_step, latest=latest, on_repeat=self._on_repeat)
+        self._cache: list[tuple[Publisher, Any]] = []
+        self._meas: Measurement | None = None
+        self._setpoint: Setpoint | None = None
+        self._setpoint_problem = False
+        self.steps = 0
+        self._subs = [
+            self.create_subscription(Imu, 'imu', self._taker('imu'), STREAM_QOS),
+            self.create_subscription(JointState, 'joint_states', self._taker('joint_states'),
+                                     STREAM_QOS),
+        ]
+        if use_setpoint:
+            self._subs.append(self.create_subscription(SetpointMsg, 'setpoint',
+                                                       self._taker('setpoint'), SETPOINT_QOS))
+        for key, inp in inputs.items():
+            self._subs.append(self.create_subscription(inp.msg_type, inp.topic, self._taker(key),
+                                                       STREAM_QOS))
+
+    # ----------------------------------------------------------------- subclass API
+    def compute(self, stamp_ns: int, meas: Measurement, setpoint: Setpoint | None,
+                inputs: dict[str, Any]) -> Sequence[tuple[Publisher, Any]]:
+        """One step: return the ``(publisher, message)`` pairs to publish (stamped)."""
+        raise NotImplementedError
+
+    # ------------------------------------------------------------------- internals
+    def _taker(self, name: str) -> Callable[[Any], None]:
+        def take(msg: Any) -> None:
+            try:
+                stamp = from_time(msg.header.stamp)
+            except Exception as err:  # noqa: BLE001 - malformed header
+                self.get_logger().error(f'{name}: malformed message ignored: {err}')
+                return
+            self._gate.put(name, stamp, msg)
+        return take
+
+    def _on_repeat(self, stamp_ns: int) -> None:
+        for pub, msg in self._cache:
+            pub.publish(msg)
+
+    def _on_step(self, stamp_ns: int, got: dict[str, Any]) -> None:
+        meas = self._measurement(stamp_ns, got['imu'], got['joint_states'])
+        setpoint = self._validated_setpoint(stamp_ns, got['setpoint']) \
+            if self._use_setpoint else None
+        try:
+            out = self.compute(stamp_ns, meas, setpoint, got)
+        except Exception as err:  # noqa: BLE001 - never die in a step; report and hold
+            self.get_logger().error(f'step at {stamp_ns} ns failed: {err!r}')
+            self.diagnose(ERROR, f'step failed: {err!r}', stamp_ns)
+            out = self._cache
+        self._cache = list(out)
+        for pub, msg in self._cache:
+            pub.publish(msg)
+        self.steps += 1
+
+    def _measurement(self, stamp_ns: int, imu: Imu, js: JointState) -> Measurement:
+        try:
+            meas = measurement_from_msgs(imu, js)
+            if not all_finite(meas):
+                raise ValueError(f'non-finite sensor value in {meas}')
+        except ValueError as err:
+            self.get_logger().warning(f'sensor input refused: {err}')
+            self.diagnose(WARN, f'sensor input refused: {err}', stamp_ns)
+            if self._meas is None:
+                self._meas = Measurement(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            return self._meas
+        self._meas = meas
+        return meas
+
+    def _validated_setpoint(self, stamp_ns: int, msg: SetpointMsg) -> Setpoint:
+        received = setpoint_from_msg(msg)
+        last = self._setpoint or Setpoint(self.setpoint_limits.min_wheel_speed, 0.0)
+        sp, problem = validate_setpoint(received, self.setpoint_limits, last)
+        if problem:
+            self.get_logger().warning(problem, throttle_duration_sec=1.0)
+            self.diagnose(WARN, problem, stamp_ns)
+        elif self._setpoint_problem:
+            self.diagnose(OK, 'setpoint valid again', stamp_ns)
+        self._setpoint_problem = problem is not None
+        self._setpoint = sp
+        return sp
