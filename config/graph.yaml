@@ -10,6 +10,7 @@
       stall_timeout: 5.0            # s wall: report stalled participants and stop
       command_timeout_periods: 3    # realtime: older commands are lost -> zero torque
       executor: events              # events | single_threaded (make bench compares)
+      null: false                   # true: null graph, messaging only (make bench)
     setpoint_limits:
       min_wheel_speed: 0.5          # rad/s, lowest stable speed (ch 5)
       max_wheel_speed: 5.7          # rad/s, wheel-speed A/D limit (ch 5)
@@ -28,3 +29,20 @@
   ros__parameters:
     commander:
       scenario: default             # name in config/scenarios or a path
+
+/**/recorder:
+  ros__parameters:
+    use_sim_time: true
+    recorder:
+      output_dir: runs/launch/bag   # the runner sets a fresh directory per run
+      topics:                       # every topic of the graph (DESIGN §4)
+        - /clock:rosgraph_msgs/msg/Clock
+        - imu:sensor_msgs/msg/Imu
+        - joint_states:sensor_msgs/msg/JointState
+        - truth:unicycle_msgs/msg/PlantTruth
+        - setpoint:unicycle_msgs/msg/Setpoint:transient_local,depth=100
+        - wheel/torque_cmd:unicycle_msgs/msg/TorqueCommand
+        - lateral/torque_gs:unicycle_msgs/msg/TorqueCommand
+        - turntable/torque_cmd:unicycle_msgs/msg/TorqueCommand
+        - friction/state:unicycle_msgs/msg/FrictionState
+        - /diagnostics:diagnostic_msgs/msg/DiagnosticArray

@@ -23,8 +23,10 @@ from .compensator import CompensatorParams, FrictionCompensator
 class FrictionCompensatorNode(SensorStepNode):
     """The yaw friction compensator between the lateral controller and the yaw motor."""
 
+    NODE_NAME = 'friction_compensator'
+
     def __init__(self) -> None:
-        super().__init__('friction_compensator',
+        super().__init__(self.NODE_NAME,
                          inputs={'gamma_gs': Input('lateral/torque_gs', TorqueCommand)})
         robot = declare_params(self, RobotParams, 'robot').value
         params = declare_params(self, CompensatorParams, 'friction',
@@ -33,6 +35,11 @@ class FrictionCompensatorNode(SensorStepNode):
                                         robot.actuators.yaw_torque_limit)
         self._cmd_pub = self.create_publisher(TorqueCommand, 'turntable/torque_cmd', STREAM_QOS)
         self._state_pub = self.create_publisher(FrictionState, 'friction/state', STREAM_QOS)
+
+    def null_outputs(self, stamp_ns):
+        state = FrictionState()
+        state.header.stamp = to_time(stamp_ns)
+        return [(self._cmd_pub, torque_msg(0.0, stamp_ns)), (self._state_pub, state)]
 
     def compute(self, stamp_ns, meas, setpoint, inputs):
         gamma_gs = float(inputs['gamma_gs'].torque)

@@ -25,5 +25,8 @@ class GraphParams(ParamSet):
     command_timeout_periods: int = param('periods', 1, 1000,
                                          doc='realtime: commands older than this are lost and '
                                              'the plant holds zero torque', source='DESIGN §3, §8')
+    null: bool = param('', doc='null graph: same processes, topics, messages and waits, but no '
+                                 'computation (benchmark of the messaging ceiling)',
+                       source='make bench')
     executor: str = param('', doc='rclpy executor', source='benchmarked (make bench)',
                           choices=('events', 'single_threaded'))

@@ -103,8 +103,10 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
             executor.spin_once(timeout_sec=0.1)
         code = node.exit_code if node.exit_code is not None else EXIT_OK
     except (ParameterError, ConfigError) as err:
-        name = node.get_name() if node is not None else getattr(factory, '__name__', 'node')
-        print(f'[{name}] start-up refused: {err}', file=sys.stderr, flush=True)
+        name = node.get_name() if node is not None else getattr(factory, 'NODE_NAME', 'node')
+        files = [a for prev, a in zip(args or [], (args or [])[1:]) if prev == '--params-file']
+        where = f' (params files: {", ".join(files)})' if files else ''
+        print(f'[{name}] start-up refused: {err}{where}', file=sys.stderr, flush=True)
         code = EXIT_BAD_CONFIG
     except (KeyboardInterrupt, ExternalShutdownException):
         code = node.exit_code if node is not None and node.exit_code is not None else EXIT_OK

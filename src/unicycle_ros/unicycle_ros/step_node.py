@@ -10,8 +10,10 @@ on ``/diagnostics``.
 
 from __future__ import annotations
 
+import time
 from typing import Any, Callable, Sequence
 
+from rclpy.clock import Clock, ClockType
 from rclpy.publisher import Publisher
 from sensor_msgs.msg import Imu, JointState
 from unicycle_model.setpoints import SetpointLimits, validate_setpoint
@@ -72,6 +74,13 @@ class SensorStepNode(GraphNode):
         for key, inp in inputs.items():
             self._subs.append(self.create_subscription(inp.msg_type, inp.topic, self._taker(key),
                                                        STREAM_QOS))
+        names = ['imu', 'joint_states', *(['setpoint'] if use_setpoint else []), *inputs]
+        self._topic_of = {n: sub.topic_name for n, sub in zip(names, self._subs)}
+        self._last_step_wall = time.monotonic()
+        self._waiting = False
+        if self.lockstep:
+            self._watch = self.create_timer(0.25, self._watch_inputs,
+                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # ----------------------------------------------------------------- subclass API
     def compute(self, stamp_ns: int, meas: Measurement, setpoint: Setpoint | None,
@@ -90,11 +99,34 @@ class SensorStepNode(GraphNode):
             self._gate.put(name, stamp, msg)
         return take
 
+    def _watch_inputs(self) -> None:
+        """Lockstep: say on /diagnostics which inputs this node waits for (stall reports)."""
+        if self.steps == 0 or time.monotonic() - self._last_step_wall < self.graph.resend_after:
+            return
+        topics = [self._topic_of[n] for n in self._gate.missing()]
+        self._waiting = True
+        self.diagnose(WARN, 'waiting for ' + ', '.join(topics), self._gate.last_stamp or 0,
+                      waiting_for=','.join(topics))
+
     def _on_repeat(self, stamp_ns: int) -> None:
         for pub, msg in self._cache:
             pub.publish(msg)
 
+    def null_outputs(self, stamp_ns: int) -> Sequence[tuple[Publisher, Any]]:
+        """Null graph (``graph.null``): the step's messages, with no computation."""
+        raise NotImplementedError
+
     def _on_step(self, stamp_ns: int, got: dict[str, Any]) -> None:
+        self._last_step_wall = time.monotonic()
+        if self._waiting:
+            self._waiting = False
+            self.diagnose(OK, 'running', stamp_ns)
+        if self.graph.null:
+            self._cache = list(self.null_outputs(stamp_ns))
+            for pub, msg in self._cache:
+                pub.publish(msg)
+            self.steps += 1
+            return
         meas = self._measurement(stamp_ns, got['imu'], got['joint_states'])
         setpoint = self._validated_setpoint(stamp_ns, got['setpoint']) \
             if self._use_setpoint else None

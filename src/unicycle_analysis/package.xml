@@ -1,0 +1,18 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>unicycle_analysis</name>
+  <version>0.1.0</version>
+  <description>Analysis of unicycle robot runs: bag reading (rosbags), time series, metrics, pass/fail verdicts, plots and summaries.</description>
+  <maintainer email="dev@unicycle-robot.org">Unicycle developers</maintainer>
+  <license>Apache-2.0</license>
+  <exec_depend>unicycle_model</exec_depend>
+  <exec_depend>unicycle_teleop</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <!-- PyPI: rosbags (bag reader, independent of our writer) -->
+  <test_depend>python3-pytest</test_depend>
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

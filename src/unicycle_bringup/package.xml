@@ -1,0 +1,24 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>unicycle_bringup</name>
+  <version>0.1.0</version>
+  <description>Bring-up of the unicycle robot graph: the MCAP recorder (rosbag2 layout), the graph runner and launch files.</description>
+  <maintainer email="dev@unicycle-robot.org">Unicycle developers</maintainer>
+  <license>Apache-2.0</license>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>unicycle_msgs</exec_depend>
+  <exec_depend>unicycle_model</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <!-- PyPI: mcap (writer); rosbags and mcap-ros2-support are the independent readers of the tests -->
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>unicycle_analysis</test_depend>
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,25 @@
+from setuptools import find_packages, setup
+
+package_name = 'unicycle_bringup'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='Unicycle developers',
+    maintainer_email='dev@unicycle-robot.org',
+    description='Recorder, graph runner and launch files of the unicycle robot',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'recorder = unicycle_bringup.recorder_node:main',
+            'bag_recover = unicycle_bringup.bag_writer:recover_main',
+        ],
+    },
+)

@@ -1,0 +1,208 @@
+"""BagWriter bags read back by two independent readers; killed and truncated bags."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from bag_samples import NS, PERIOD_NS, TOPICS, step_messages, write_sample_bag
+from unicycle_bringup.bag_writer import (BagWriter, BagWriterError, TopicSpec, recover_bag)
+from unicycle_bringup.msg_definitions import type_description_hash
+
+HERE = Path(__file__).resolve().parent
+
+
+def rosbags_read(path: Path) -> dict[str, list[tuple[int, object]]]:
+    """Every message, deserialized by rosbags with types taken from the bag's schemas."""
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    store = get_typestore(Stores.EMPTY)
+    out: dict[str, list[tuple[int, object]]] = {}
+    with Reader(path) as reader:
+        for conn in reader.connections:
+            store.register(get_types_from_msg(conn.msgdef.data, conn.msgtype))
+            out[conn.topic] = []
+        for conn, t, raw in reader.messages():
+            out[conn.topic].append((t, store.deserialize_cdr(raw, conn.msgtype)))
+    return out
+
+
+def test_rosbags_reads_everything_back(tmp_path):
+    bag = tmp_path / 'run'
+    write_sample_bag(bag, 120)
+    msgs = rosbags_read(bag)
+    assert set(msgs) == {t.name for t in TOPICS}
+    for topic, items in msgs.items():
+        assert len(items) == 120, topic
+        stamps = [t for t, _ in items]
+        assert stamps == [k * PERIOD_NS for k in range(120)], topic
+    for k, (t, m) in enumerate(msgs[f'{NS}/truth']):
+        assert m.header.stamp.sec * 10**9 + m.header.stamp.nanosec == t
+        assert (m.roll, m.heading, m.surface, m.fallen) == (1e-3 * k, -2e-3 * k, 'tile',
+                                                            k % 7 == 0)
+    assert [m.torque for _, m in msgs[f'{NS}/wheel/torque_cmd']] == [-0.5 * k for k in range(120)]
+    assert list(msgs[f'{NS}/joint_states'][5][1].velocity) == [5.0, -5.0]
+    assert msgs['/diagnostics'][9][1].status[0].values[0].value == '9'
+    assert msgs['/clock'][3][1].clock.nanosec == 3 * PERIOD_NS
+
+
+def test_metadata_yaml_is_rosbag2_v9(tmp_path):
+    bag = tmp_path / 'run'
+    write_sample_bag(bag, 30)
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert (info['version'], info['storage_identifier'], info['ros_distro']) == (9, 'mcap', 'jazzy')
+    assert info['relative_file_paths'] == ['run_0.mcap'] and (bag / 'run_0.mcap').is_file()
+    assert info['message_count'] == 30 * len(TOPICS)
+    assert info['duration']['nanoseconds'] == 29 * PERIOD_NS
+    assert info['custom_data']['unicycle.bag_state'] == 'closed'
+    topics = {e['topic_metadata']['name']: e for e in info['topics_with_message_count']}
+    sp = topics[f'{NS}/setpoint']['topic_metadata']
+    assert sp['offered_qos_profiles'][0]['durability'] == 'transient_local'
+    assert sp['offered_qos_profiles'][0]['reliability'] == 'reliable'
+    assert sp['type_description_hash'] == type_description_hash('unicycle_msgs/msg/Setpoint')
+    assert all(e['message_count'] == 30 for e in topics.values())
+
+
+def test_mcap_ros2_decodes_and_file_is_small_chunked(tmp_path):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    bag = tmp_path / 'run'
+    write_sample_bag(bag, 300, chunk_size=8 * 1024)
+    with open(bag / 'run_0.mcap', 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        header, summary = reader.get_header(), reader.get_summary()
+        assert header.profile == 'ros2'
+        assert {s.encoding for s in summary.schemas.values()} == {'ros2msg'}
+        assert {c.message_encoding for c in summary.channels.values()} == {'cdr'}
+        assert summary.statistics.message_count == 300 * len(TOPICS)
+        assert len(summary.chunk_indexes) > 20
+        # the first chunk also holds the schemas (full definitions, ~9 KB of text)
+        sizes = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
+        assert max(c.uncompressed_size for c in sizes[1:]) < 8 * 1024 + 2048
+        truth = [m for _, ch, _, m in reader.iter_decoded_messages(topics=[f'{NS}/truth'])]
+        assert [round(m.roll * 1000) for m in truth] == list(range(300))
+        meta = {m.name: m.metadata for m in reader.iter_metadata()}
+    assert meta['unicycle_run'] == {'file:/x/robot.yaml': 'robot: {}\n', 'seed': '1'}
+    assert 'serialized_metadata' in meta['rosbag2']
+
+
+def test_reorder_window_writes_in_stamp_order(tmp_path):
+    bag = tmp_path / 'run'
+    topic = TOPICS[0]
+    w = BagWriter(bag, [topic], reorder_window_ns=5 * PERIOD_NS)
+    data = step_messages(0)[topic.name]
+    order = [0, 2, 1, 3, 5, 4, 6, 9, 7, 8, 10, 11, 12, 13]       # jitter within the window
+    for k in order:
+        w.write(topic.name, data, k * PERIOD_NS)
+    assert w.held_messages > 0
+    w.write(topic.name, data, 1 * PERIOD_NS)                      # later than the window
+    w.close()
+    assert w.late_messages == 1
+    stamps = [t for t, _ in rosbags_read(bag)[topic.name]]
+    assert len(stamps) == len(order) + 1
+    assert stamps[:12] == sorted(stamps[:12])
+
+
+def test_refuses_bad_use(tmp_path):
+    (tmp_path / 'full').mkdir()
+    (tmp_path / 'full' / 'x').write_text('x')
+    with pytest.raises(BagWriterError, match='not empty'):
+        BagWriter(tmp_path / 'full', TOPICS)
+    with pytest.raises(ValueError, match='fully qualified'):
+        TopicSpec('truth', 'unicycle_msgs/msg/PlantTruth')
+    w = BagWriter(tmp_path / 'b', TOPICS[:1])
+    with pytest.raises(BagWriterError, match='not declared'):
+        w.write('/nope', b'\x00\x01\x00\x00', 0)
+    with pytest.raises(BagWriterError, match='negative'):
+        w.write(TOPICS[0].name, b'\x00\x01\x00\x00', -5)
+    w.close()
+    w.close()                                                     # idempotent
+    with pytest.raises(BagWriterError, match='closed'):
+        w.write(TOPICS[0].name, b'', 0)
+
+
+def counts_from_yaml(bag: Path) -> dict[str, int]:
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    return {e['topic_metadata']['name']: e['message_count']
+            for e in info['topics_with_message_count']}
+
+
+def assert_prefix(msgs: dict[str, list]) -> int:
+    """Every topic holds steps 0..m-1 without a gap; returns the smallest m."""
+    lengths = []
+    for topic, items in msgs.items():
+        stamps = [t for t, _ in items]
+        assert stamps == [k * PERIOD_NS for k in range(len(stamps))], topic
+        lengths.append(len(stamps))
+    return min(lengths)
+
+
+def test_killed_writer_leaves_a_readable_bag(tmp_path):
+    """SIGKILL a writing process: rosbags and mcap read the bag as it is (no repair)."""
+    bag = tmp_path / 'killed'
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(HERE), os.environ.get('PYTHONPATH', '')]))
+    child = subprocess.Popen([sys.executable, str(HERE / 'bag_writer_child.py'), str(bag)],
+                             stdout=subprocess.PIPE, text=True, env=env)
+    try:
+        deadline = time.monotonic() + 30
+        for line in child.stdout:                                 # wait for ~200 steps
+            if line.strip().isdigit() and int(line) >= 200 or time.monotonic() > deadline:
+                break
+    finally:
+        child.send_signal(signal.SIGKILL)
+        child.wait(10)
+    written = int(line)
+    msgs = rosbags_read(bag)                                      # no recovery needed
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert info['custom_data']['unicycle.bag_state'] == 'recording'
+    m = assert_prefix(msgs)
+    # lost at most one 32 KiB chunk (~45 steps of these 7 topics) + the 1 s reorder window
+    assert written - m < 45 + 19 + 10, (written, m)
+    # metadata.yaml never claims more than the file holds
+    for topic, n in counts_from_yaml(bag).items():
+        assert n <= len(msgs[topic])
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    with open(bag / 'killed_0.mcap', 'rb') as f:
+        n_mcap = sum(1 for _ in make_reader(f, decoder_factories=[DecoderFactory()])
+                     .iter_decoded_messages())
+    assert n_mcap == sum(len(v) for v in msgs.values())
+    # recovery turns it into a closed, indexed bag with the same messages
+    report = recover_bag(bag)
+    assert report.complete and report.messages == n_mcap
+    again = rosbags_read(bag)
+    assert {k: len(v) for k, v in again.items()} == {k: len(v) for k, v in msgs.items()}
+    assert counts_from_yaml(bag) == {k: len(v) for k, v in msgs.items()}
+
+
+def test_truncated_file_is_recovered(tmp_path):
+    """A file cut anywhere (a kill in the middle of a write) is repaired to a prefix."""
+    from rosbags.rosbag2.errors import ReaderError
+
+    src = tmp_path / 'src'
+    write_sample_bag(src, 200, chunk_size=4096)
+    data = (src / 'src_0.mcap').read_bytes()
+    previous = -1
+    for cut in np.linspace(300, len(data) - 100, 6).astype(int):
+        bag = tmp_path / f'cut{cut}'
+        bag.mkdir()
+        (bag / 'src_0.mcap').write_bytes(data[:cut])
+        (bag / 'metadata.yaml').write_text((src / 'metadata.yaml').read_text())
+        with pytest.raises(ReaderError):
+            rosbags_read(bag)
+        report = recover_bag(bag, keep_original=False)
+        assert not report.complete
+        m = assert_prefix(rosbags_read(bag))
+        assert m >= previous
+        previous = m
+    assert previous > 150

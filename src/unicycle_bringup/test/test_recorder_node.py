@@ -1,0 +1,127 @@
+"""The recorder node over real DDS (own domain, localhost): stamps, QoS, clean close."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from unicycle_bringup.cdr_stamp import leading_stamp_ns
+
+pytestmark = pytest.mark.graph
+DOMAIN = 77
+PERIOD_NS = 54_945_055
+
+
+def recorder_env() -> dict[str, str]:
+    return dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+
+
+def start_recorder(bag: Path, topics: list[str], extra: list[str] = ()) -> subprocess.Popen:
+    args = [sys.executable, '-m', 'unicycle_bringup.recorder_node', '--ros-args',
+            '-r', '__ns:=/unicycle', '-p', f'recorder.output_dir:={bag}',
+            '-p', f'recorder.topics:=[{",".join(repr(t) for t in topics)}]', *extra]
+    return subprocess.Popen(args, env=recorder_env(), stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+
+
+def test_recorder_records_stamped_messages_and_closes_on_sigint(tmp_path, monkeypatch):
+    import rclpy
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import String
+    from unicycle_msgs.msg import PlantTruth, Setpoint
+
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    scenario = tmp_path / 'scn.yaml'
+    scenario.write_text('name: x\n')
+    bag = tmp_path / 'bag'
+    rec = start_recorder(bag, ['truth:unicycle_msgs/msg/PlantTruth',
+                               'setpoint:unicycle_msgs/msg/Setpoint:transient_local',
+                               '/clock:rosgraph_msgs/msg/Clock', 'chatter:std_msgs/msg/String'],
+                         ['-p', f'recorder.metadata_files:=[{str(scenario)!r}]',
+                          '-p', "recorder.run_info:=['seed=5']"])
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=DOMAIN)
+    try:
+        node = rclpy.create_node('feeder', namespace='/unicycle', context=ctx)
+        reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        pub_truth = node.create_publisher(PlantTruth, 'truth', reliable)
+        pub_sp = node.create_publisher(Setpoint, 'setpoint', latched)
+        pub_clock = node.create_publisher(Clock, '/clock', reliable)
+        pub_chat = node.create_publisher(String, 'chatter', reliable)
+        sp = Setpoint(wheel_speed=3.3)
+        pub_sp.publish(sp)                        # before the recorder matched: latched
+        deadline = time.monotonic() + 20
+        while pub_truth.get_subscription_count() == 0 or pub_clock.get_subscription_count() == 0:
+            assert time.monotonic() < deadline, 'recorder did not subscribe'
+            time.sleep(0.05)
+        time.sleep(0.3)
+        for k in range(1, 101):
+            ns = k * PERIOD_NS
+            clock = Clock()
+            clock.clock.sec, clock.clock.nanosec = ns // 10**9, ns % 10**9
+            truth = PlantTruth(roll=k * 1e-3)
+            truth.header.stamp = clock.clock
+            pub_clock.publish(clock)
+            pub_truth.publish(truth)
+            if k % 10 == 0:
+                sp = Setpoint(wheel_speed=3.3 + k * 0.01)
+                sp.header.stamp = clock.clock
+                pub_sp.publish(sp)
+            if k == 50:
+                pub_chat.publish(String(data='no stamp here'))
+            time.sleep(0.001)
+        time.sleep(0.3)
+    finally:
+        rec.send_signal(signal.SIGINT)
+        out, _ = rec.communicate(timeout=20)
+        rclpy.try_shutdown(context=ctx)
+    assert rec.returncode == 0, out
+    assert 'bag closed' in out
+
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+    import yaml
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert info['custom_data']['unicycle.bag_state'] == 'closed'
+    store = get_typestore(Stores.EMPTY)
+    got: dict[str, list] = {}
+    with Reader(bag) as reader:
+        topics = {c.topic for c in reader.connections}
+        assert topics == {'/unicycle/truth', '/unicycle/setpoint', '/clock', '/unicycle/chatter'}
+        for c in reader.connections:
+            store.register(get_types_from_msg(c.msgdef.data, c.msgtype))
+        for c, t, raw in reader.messages():
+            got.setdefault(c.topic, []).append((t, store.deserialize_cdr(raw, c.msgtype), raw))
+    truth = got['/unicycle/truth']
+    assert [t for t, _, _ in truth] == [k * PERIOD_NS for k in range(1, 101)]
+    assert [round(m.roll * 1e3) for _, m, _ in truth] == list(range(1, 101))
+    assert [t for t, _, _ in got['/clock']] == [k * PERIOD_NS for k in range(1, 101)]
+    sps = got['/unicycle/setpoint']
+    assert len(sps) == 11 and sps[0][0] == 0            # the latched one, stamp 0
+    assert all(t == leading_stamp_ns(raw) for t, _, raw in sps)
+    # a message without a leading stamp gets the receive time (wall clock here)
+    (t_chat, m_chat, _), = got['/unicycle/chatter']
+    assert m_chat.data == 'no stamp here' and abs(t_chat * 1e-9 - time.time()) < 120
+
+    from mcap.reader import make_reader
+    with open(bag / 'bag_0.mcap', 'rb') as f:
+        meta = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
+    run = meta['unicycle_run']
+    assert run[f'file:{scenario.resolve()}'] == 'name: x\n' and run['seed'] == '5'
+
+
+def test_bad_parameter_stops_start_up_naming_it(tmp_path):
+    rec = start_recorder(tmp_path / 'bag', ['truth:unicycle_msgs/msg/PlantTruth:latched'])
+    out, _ = rec.communicate(timeout=30)
+    assert rec.returncode == 2
+    assert 'recorder.topics' in out and 'latched' in out
+    assert not (tmp_path / 'bag').exists()

@@ -1,0 +1,232 @@
+"""``make bench``: every figure measured in the same run, written as a table.
+
+* real-time factor of the full graph in lockstep (every node a process, recorder on) and,
+  beside it, of the null graph (same processes, topics, messages and lockstep waits, no
+  computation: the messaging ceiling), with and without the recorder, and with both
+  rclpy executors;
+* median and p99 compute time per step of each core, replaying the inputs of an
+  in-process run of the default scenario;
+* the in-process runner's real-time factor on the default scenario;
+* the rclpy round-trip latency between two processes, as the reference.
+
+Usage: ``python -m unicycle_bringup.bench --out bench/results [--quick]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .graph_runner import GRAPH, run_graph
+from .run_cli import default_params_files, graph_node_params, resolve_scenario
+
+RTF_RE = re.compile(r'real-time factor ([0-9.]+|nan)')
+
+
+def _pct(samples: list[float]) -> tuple[float, float]:
+    arr = np.asarray(samples) * 1e3
+    return float(np.median(arr)), float(np.percentile(arr, 99))
+
+
+def bench_cores(files, scenario) -> tuple[list[tuple[str, float, float]], float]:
+    """Per-step compute time [ms] of each core, and the in-process real-time factor."""
+    from unicycle_control.lateral import LateralController, LateralParams
+    from unicycle_control.longitudinal import LongitudinalController, LongitudinalParams
+    from unicycle_friction.compensator import CompensatorParams, FrictionCompensator
+    from unicycle_model.params import RobotParams
+    from unicycle_plant.params import PlantParams
+    from unicycle_plant.plant import InitialCondition, Plant
+
+    from .inprocess import node_paramset, run_inprocess, scenario_plant_params
+
+    run = run_inprocess(files, scenario)
+    robot = node_paramset(files, 'plant', RobotParams, 'robot')
+    rows = []
+
+    lon = LongitudinalController(robot, node_paramset(files, 'longitudinal_controller',
+                                                      LongitudinalParams, 'longitudinal'))
+    lat = LateralController(robot, node_paramset(files, 'lateral_controller', LateralParams,
+                                                 'lateral'))
+    comp = FrictionCompensator(node_paramset(files, 'friction_compensator', CompensatorParams,
+                                             'friction'),
+                               robot.drive.yaw_gear_ratio, robot.actuators.yaw_torque_limit)
+    pc = time.perf_counter
+    for name, fn in (('longitudinal controller', lambda m, s, g: lon.step(m, s)),
+                     ('lateral controller (thesis_schedule)', lambda m, s, g: lat.step(m, s)),
+                     ('friction compensator (baseline)', lambda m, s, g: comp.step(m, g))):
+        samples = []
+        for m, s, g in zip(run.measurements, run.setpoints, run.gamma_gs):
+            t0 = pc()
+            fn(m, s, g)
+            samples.append(pc() - t0)
+        rows.append((name, *_pct(samples)))
+
+    over = {f'plant.{k}': v for k, v in scenario_plant_params(scenario).items()}
+    params = node_paramset(files, 'plant', PlantParams, 'plant', over)
+    plant = Plant(robot, params, scenario.seed)
+    plant.reset(InitialCondition(params.initial_wheel_speed, params.initial_heading,
+                                 params.initial_roll, params.initial_pitch))
+    samples = []
+    for w, g in zip(run.wheel_torque, run.turntable_torque):
+        t0 = pc()
+        plant.measure()
+        plant.truth()
+        plant.step(w, g)
+        samples.append(pc() - t0)
+    rows.append((f'plant period ({params.fidelity}, measure+truth+step)', *_pct(samples)))
+    return rows, run.real_time_factor
+
+
+_ECHO = r'''
+import sys, rclpy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Header
+rclpy.init()
+node = rclpy.create_node('bench_echo')
+qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+pub = node.create_publisher(Header, 'pong', qos)
+node.create_subscription(Header, 'ping', pub.publish, qos)
+from rclpy.experimental import EventsExecutor
+ex = EventsExecutor(); ex.add_node(node)
+try:
+    ex.spin()
+except BaseException:
+    pass
+'''
+
+
+def bench_round_trip(n: int, env: dict[str, str]) -> tuple[float, float]:
+    """Median and p99 [ms] of publish → other process → publish back → callback."""
+    import rclpy
+    from rclpy.experimental import EventsExecutor
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Header
+
+    echo = subprocess.Popen([sys.executable, '-c', _ECHO], env=env)
+    os.environ.update(env)
+    rclpy.init()
+    try:
+        node = rclpy.create_node('bench_ping')
+        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+        pub = node.create_publisher(Header, 'ping', qos)
+        got = []
+        node.create_subscription(Header, 'pong', lambda m: got.append(time.perf_counter()), qos)
+        ex = EventsExecutor()
+        ex.add_node(node)
+        deadline = time.monotonic() + 30
+        while (pub.get_subscription_count() == 0 or node.count_publishers('pong') == 0) \
+                and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.05)
+        samples = []
+        for i in range(n + 50):
+            got.clear()
+            t0 = time.perf_counter()
+            pub.publish(Header(frame_id=str(i)))
+            while not got:
+                ex.spin_once(timeout_sec=1.0)
+            if i >= 50:  # warm-up
+                samples.append(got[0] - t0)
+        return _pct(samples)
+    finally:
+        rclpy.try_shutdown()
+        echo.terminate()
+        echo.wait()
+
+
+def bench_graph(files, scenario, label: str, null: bool, record: bool, executor: str,
+                domain: int, workdir: Path) -> float:
+    """Real-time factor of one lockstep graph run, from the plant's own measurement."""
+    run_dir = workdir / label.replace(' ', '_').replace(',', '')
+    nodes = [n for n in GRAPH if record or n.name != 'recorder']
+    node_params = graph_node_params(scenario, run_dir, record=record)
+    node_params.setdefault('_all', {})['graph'] = {'null': null, 'executor': executor}
+    result = run_graph(files, run_dir, node_params, nodes=nodes,
+                       env={'ROS_DOMAIN_ID': str(domain)})
+    log = (run_dir / 'logs' / 'plant.log').read_text(errors='replace')
+    match = RTF_RE.findall(log)
+    if result.plant_exit not in (0, 1) or not match:
+        raise RuntimeError(f'{label}: graph run failed (plant exit {result.plant_exit}; '
+                           f'{result.message}); see {run_dir}/logs')
+    return float(match[-1])
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--out', default='bench/results', type=Path)
+    ap.add_argument('--scenario', default='default')
+    ap.add_argument('--repeat', type=int, default=2, help='graph runs per configuration')
+    ap.add_argument('--quick', action='store_true', help='shorter graph runs (10 s simulated)')
+    args = ap.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    files = default_params_files()
+    scenario = resolve_scenario(args.scenario)
+    if args.quick:
+        import dataclasses
+        scenario = dataclasses.replace(scenario, duration=min(scenario.duration, 10.0))
+    domain = int(os.environ.get('UNICYCLE_BENCH_DOMAIN', '42'))
+    env = {'ROS_DOMAIN_ID': str(domain), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+
+    lines = [f'# make bench — {time.strftime("%Y-%m-%d %H:%M:%S")} — {os.uname().nodename}, '
+             f'{os.cpu_count()} cores', '',
+             f'scenario {scenario.name!r}, {scenario.duration:g} s simulated; graph figures are '
+             f'the median of {args.repeat} runs', '']
+    results: dict[str, object] = {}
+
+    rows, inproc_rtf = bench_cores(files, scenario)
+    lines += ['## Core compute time per step', '', '| core | median [ms] | p99 [ms] |',
+              '|---|---:|---:|']
+    lines += [f'| {n} | {m:.4f} | {p:.4f} |' for n, m, p in rows]
+    results['cores'] = [{'core': n, 'median_ms': m, 'p99_ms': p} for n, m, p in rows]
+    lines += ['', f'In-process runner (no DDS), default scenario: real-time factor '
+                  f'**{inproc_rtf:.1f}×**', '']
+    results['inprocess_rtf'] = inproc_rtf
+
+    with tempfile.TemporaryDirectory(prefix='unicycle-bench-') as tmp:
+        work = Path(tmp)
+        configs = [
+            ('full graph, recorder', False, True, 'events'),
+            ('null graph, recorder', True, True, 'events'),
+            ('null graph, no recorder', True, False, 'events'),
+            ('full graph, recorder, SingleThreadedExecutor', False, True, 'single_threaded'),
+            ('null graph, recorder, SingleThreadedExecutor', True, True, 'single_threaded'),
+        ]
+        rtf: dict[str, float] = {}
+        for label, null, record, executor in configs:
+            vals = [bench_graph(files, scenario, f'{label} {i}', null, record, executor,
+                                domain, work) for i in range(args.repeat)]
+            rtf[label] = statistics.median(vals)
+            print(f'[bench] {label}: {", ".join(f"{v:.2f}" for v in vals)}', flush=True)
+        full, null = rtf['full graph, recorder'], rtf['null graph, recorder']
+        lines += ['## Lockstep graph real-time factor (every node a process)', '',
+                  '| configuration | real-time factor |', '|---|---:|']
+        lines += [f'| {k} | {v:.2f}× |' for k, v in rtf.items()]
+        lines += ['', f'Full graph / null graph (recorder on, EventsExecutor): '
+                      f'**{100 * full / null:.0f} %** (target ≥ 75 %); full graph '
+                      f'{full:.2f}× (target ≥ 8×)', '']
+        results['graph_rtf'] = rtf
+
+    med, p99 = bench_round_trip(2000, env)
+    lines += ['## rclpy round trip between two processes (reference)', '',
+              f'publish → echo process → publish back → callback, EventsExecutor, 2000 '
+              f'samples: median **{med:.3f} ms**, p99 {p99:.3f} ms', '']
+    results['round_trip_ms'] = {'median': med, 'p99': p99}
+
+    text = '\n'.join(lines)
+    (args.out / 'bench.md').write_text(text + '\n', encoding='utf-8')
+    (args.out / 'bench.json').write_text(json.dumps(results, indent=2), encoding='utf-8')
+    print(text)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,164 @@
+"""Configuration of the recorder: its parameters, topic entries, and the run metadata.
+
+Pure (no rclpy): :mod:`unicycle_bringup.recorder_node` declares these on the node and the
+tests use them directly.
+
+Parameters of node ``recorder`` (all read-only):
+
+``recorder.output_dir`` (string)
+    bag directory to create (must not exist, or be empty).
+``recorder.topics`` (string array)
+    one entry per topic, ``"name:pkg/msg/Type"`` or ``"name:pkg/msg/Type:qos"``; ``qos`` is
+    a comma-separated list of ``reliable | best_effort``, ``volatile | transient_local``,
+    ``keep_last | keep_all``, ``depth=N``.  Defaults: reliable, volatile, keep_last,
+    depth 100.  The depth is the recorder's queue: keep it deep even for a latched
+    (``transient_local``, publisher depth 1) setpoint, or a busy recorder drops messages
+    (measured: depth 1 lost 1 of 200 setpoints published at 500 Hz).  Relative
+    names resolve in the recorder's namespace, e.g. ``"truth:unicycle_msgs/msg/PlantTruth"``
+    becomes ``/unicycle/truth``.
+``recorder.metadata_files`` (string array)
+    files whose exact text goes into the bag's ``unicycle_run`` metadata record (the
+    params files and the scenario of the run).
+``recorder.run_info`` (string array)
+    extra ``"key=value"`` entries of that record (e.g. ``"seed=1"``, ``"mode=lockstep"``).
+``recorder.chunk_size``, ``recorder.reorder_window``, ``recorder.compression``
+    see :class:`RecorderParams`.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import os
+import platform
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable, Mapping, Sequence
+
+from unicycle_model.config import ConfigError
+from unicycle_model.paramset import ParamSet, param
+
+from .bag_writer import QosSpec
+from .msg_definitions import MessageDefinitionError, normalize_type
+
+__all__ = ['RecorderParams', 'TopicEntry', 'parse_topic_entry', 'parse_run_info',
+           'run_metadata', 'RUN_METADATA_NAME']
+
+#: Name of the MCAP metadata record holding the run's files and information.
+RUN_METADATA_NAME = 'unicycle_run'
+
+
+@dataclass(frozen=True)
+class RecorderParams(ParamSet):
+    """Scalar parameters of the recorder (``recorder.*``); defaults are the writer's design."""
+
+    output_dir: str = param('', doc='bag directory to create (must not exist or be empty)',
+                            source='run layout runs/<scenario>-<timestamp>/')
+    chunk_size: int = param('bytes', 1024, 16 * 2**20, default=32 * 1024,
+                            doc='MCAP chunk size: at most this much is lost when the '
+                                'recorder is killed',
+                            source='design: ~1 s of the robot topics (DESIGN §8)')
+    reorder_window: float = param('s', 0.0, 60.0, default=1.0,
+                                  doc='messages are held this long (log time) and written '
+                                      'in stamp order',
+                                  source='design: a few lockstep periods of slack')
+    compression: str = param('', doc='MCAP chunk compression', source='design',
+                             choices=('zstd', 'lz4', 'none'), default='zstd')
+
+
+@dataclass(frozen=True)
+class TopicEntry:
+    """One ``recorder.topics`` entry: topic name as given, message type, QoS."""
+
+    name: str
+    type: str
+    qos: QosSpec
+
+
+def parse_topic_entry(entry: str, key: str = 'recorder.topics') -> TopicEntry:
+    """Parse ``"name:pkg/msg/Type[:qos,...]"`` (see the module docstring).
+
+    :raises ConfigError: naming ``key``, the entry and the problem
+    """
+    parts = entry.strip().split(':')
+    if len(parts) not in (2, 3) or not parts[0] or not parts[1]:
+        raise ConfigError(f'{key}: entry {entry!r}: expected "name:pkg/msg/Type" or '
+                          f'"name:pkg/msg/Type:qos"')
+    name, type_name = parts[0].strip(), parts[1].strip()
+    try:
+        type_name = normalize_type(type_name)
+    except MessageDefinitionError as err:
+        raise ConfigError(f'{key}: entry {entry!r}: {err}') from None
+    settings = {'reliability': 'reliable', 'durability': 'volatile', 'history': 'keep_last'}
+    depth: int | None = None
+    tokens = [t.strip() for t in parts[2].split(',')] if len(parts) == 3 else []
+    groups = {'reliable': 'reliability', 'best_effort': 'reliability',
+              'volatile': 'durability', 'transient_local': 'durability',
+              'keep_last': 'history', 'keep_all': 'history'}
+    for token in tokens:
+        if token in groups:
+            settings[groups[token]] = token
+        elif token.startswith('depth='):
+            try:
+                depth = int(token[len('depth='):])
+            except ValueError:
+                depth = -1
+            if depth < 1:
+                raise ConfigError(f'{key}: entry {entry!r}: {token!r}: depth must be an '
+                                  'integer >= 1')
+        else:
+            raise ConfigError(f'{key}: entry {entry!r}: unknown QoS setting {token!r}; '
+                              f'allowed: {", ".join(groups)}, depth=N')
+    if depth is None:
+        depth = 100
+    return TopicEntry(name, type_name, QosSpec(depth=depth, **settings))
+
+
+def parse_run_info(entries: Sequence[str], key: str = 'recorder.run_info') -> dict[str, str]:
+    """``["seed=1", "mode=lockstep"]`` → ``{'seed': '1', 'mode': 'lockstep'}``.
+
+    :raises ConfigError: on an entry without ``=`` or with an empty key
+    """
+    out: dict[str, str] = {}
+    for entry in entries:
+        k, sep, v = entry.partition('=')
+        if not sep or not k.strip():
+            raise ConfigError(f'{key}: entry {entry!r}: expected "key=value"')
+        out[k.strip()] = v
+    return out
+
+
+def _git_describe(where: Path) -> str:
+    try:
+        done = subprocess.run(['git', '-C', str(where), 'describe', '--always', '--dirty',
+                               '--tags'], capture_output=True, text=True, timeout=5)
+    except (OSError, subprocess.SubprocessError):
+        return ''
+    return done.stdout.strip() if done.returncode == 0 else ''
+
+
+def run_metadata(files: Iterable[str | Path], run_info: Mapping[str, str] | None = None,
+                 topics: Sequence[str] = ()) -> dict[str, str]:
+    """The ``unicycle_run`` metadata record: the exact text of ``files`` and run facts.
+
+    Keys: ``file:<absolute path>`` (text of each file), ``files`` (their paths, one a
+    line), ``created_utc``, ``host``, ``git_describe`` (of the first file's checkout, when
+    it is one), ``topics`` (one a line), and the ``run_info`` entries.
+
+    :raises ConfigError: when a file cannot be read (naming it)
+    """
+    out: dict[str, str] = {}
+    paths = [Path(f).resolve() for f in files]
+    for path in paths:
+        try:
+            out[f'file:{path}'] = path.read_text(encoding='utf-8')
+        except OSError as err:
+            raise ConfigError(f'recorder.metadata_files: {path}: cannot read: '
+                              f'{err.strerror or err}') from None
+    out['files'] = '\n'.join(str(p) for p in paths)
+    out['created_utc'] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec='seconds')
+    out['host'] = platform.node()
+    out['git_describe'] = _git_describe(paths[0].parent if paths else Path(os.getcwd()))
+    out['topics'] = '\n'.join(topics)
+    out.update(run_info or {})
+    return out

@@ -1,0 +1,217 @@
+"""The ``recorder`` node: every listed topic, as serialized bytes, into a rosbag2/MCAP bag.
+
+Subscribes with ``raw=True`` (no deserialization) and hands the CDR bytes to
+:class:`~unicycle_bringup.bag_writer.BagWriter` with log time = the message's own stamp
+(simulated time in lockstep), read from the bytes by
+:func:`~unicycle_bringup.cdr_stamp.leading_stamp_ns`; messages without a leading stamp
+get the node clock's receive time.  The parameters are those of
+:mod:`unicycle_bringup.recorder_config`; an ``unicycle_run`` metadata record holds the
+exact text of ``recorder.metadata_files``.
+
+On SIGINT or SIGTERM the node stops spinning, takes what is still queued (until the
+topics have been quiet for 0.2 s, at most 2 s), closes the bag and exits 0.  A bad
+parameter stops start-up with a message naming it, exit status 2.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import signal
+import sys
+import time
+from functools import partial
+from typing import Any, Sequence
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import ParameterUninitializedException
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from unicycle_model.config import ConfigError
+from unicycle_model.paramset import ParameterError
+
+from .bag_writer import BagWriter, BagWriterError, QosSpec, TopicSpec
+from .cdr_stamp import leading_stamp_ns
+from .msg_definitions import MessageDefinitionError, starts_with_stamp
+from .recorder_config import (RUN_METADATA_NAME, RecorderParams, parse_run_info,
+                              parse_topic_entry, run_metadata)
+
+__all__ = ['RecorderNode', 'main']
+
+_ARRAYS = {
+    'recorder.topics': 'topics to record, "name:pkg/msg/Type[:qos]" (qos: reliable|'
+                       'best_effort, volatile|transient_local, keep_last|keep_all, depth=N)',
+    'recorder.metadata_files': 'files whose exact text is stored in the bag (params files, '
+                               'scenario)',
+    'recorder.run_info': 'extra "key=value" entries of the bag\'s unicycle_run metadata',
+}
+
+
+def qos_profile(spec: QosSpec) -> QoSProfile:
+    """rclpy QoS of a :class:`QosSpec`."""
+    return QoSProfile(
+        reliability=(ReliabilityPolicy.RELIABLE if spec.reliability == 'reliable'
+                     else ReliabilityPolicy.BEST_EFFORT),
+        durability=(DurabilityPolicy.TRANSIENT_LOCAL if spec.durability == 'transient_local'
+                    else DurabilityPolicy.VOLATILE),
+        history=HistoryPolicy.KEEP_LAST if spec.history == 'keep_last' else HistoryPolicy.KEEP_ALL,
+        depth=spec.depth)
+
+
+def message_class(type_name: str) -> Any:
+    """The generated Python class of ``pkg/msg/Type``.
+
+    :raises ConfigError: when the interface package is not importable
+    """
+    pkg, _, name = type_name.split('/')
+    try:
+        return getattr(importlib.import_module(f'{pkg}.msg'), name)
+    except (ImportError, AttributeError):
+        raise ConfigError(f'recorder.topics: message type {type_name} is not available '
+                          '(is its interface package built and sourced?)') from None
+
+
+class RecorderNode(Node):
+    """Records the topics of ``recorder.topics`` into the bag ``recorder.output_dir``."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('recorder', **kwargs)
+        params = self._declare_scalars()
+        arrays = {name: self._declare_array(name, doc) for name, doc in _ARRAYS.items()}
+        if not arrays['recorder.topics']:
+            raise ConfigError('recorder.topics: missing or empty; give at least one '
+                              '"name:pkg/msg/Type"')
+        entries = [parse_topic_entry(e) for e in arrays['recorder.topics']]
+        run_info = parse_run_info(arrays['recorder.run_info'])
+
+        self._subscriptions_by_topic: dict[str, Any] = {}
+        specs: list[TopicSpec] = []
+        self._stamped: dict[str, bool] = {}
+        for entry in entries:
+            cls = message_class(entry.type)
+            try:
+                topic = self.resolve_topic_name(entry.name)
+            except Exception as err:  # noqa: BLE001 - rclpy raises several types here
+                raise ConfigError(f'recorder.topics: {entry.name!r}: invalid topic name: '
+                                  f'{err}') from None
+            if topic in self._subscriptions_by_topic:
+                raise ConfigError(f'recorder.topics: {entry.name!r} is listed twice '
+                                  f'(resolves to {topic})')
+            self._subscriptions_by_topic[topic] = self.create_subscription(
+                cls, topic, partial(self._on_message, topic), qos_profile(entry.qos), raw=True)
+            specs.append(TopicSpec(topic, entry.type, entry.qos))
+            try:
+                self._stamped[topic] = starts_with_stamp(entry.type)
+            except MessageDefinitionError as err:
+                raise ConfigError(f'recorder.topics: {err}') from None
+        metadata = run_metadata(arrays['recorder.metadata_files'], run_info,
+                                [f'{s.name} {s.type}' for s in specs])
+        try:
+            self.writer = BagWriter(params.output_dir, specs, chunk_size=params.chunk_size,
+                                    compression=params.compression,
+                                    reorder_window_ns=int(params.reorder_window * 1e9))
+        except (BagWriterError, MessageDefinitionError, OSError) as err:
+            raise ConfigError(f'recorder.output_dir = {params.output_dir!r}: {err}') from None
+        self.writer.add_metadata(RUN_METADATA_NAME, metadata)
+        self.received = 0
+        self.get_logger().info(f'recording {len(specs)} topics to {self.writer.directory}')
+
+    # ----------------------------------------------------------------- params
+    def _declare_scalars(self) -> RecorderParams:
+        values: dict[str, Any] = {}
+        for name, ptype, spec, default in RecorderParams.specs('recorder'):
+            descriptor = ParameterDescriptor(
+                description=f'{spec.doc} [{spec.range_text()}]', read_only=spec.read_only)
+            if ptype is int:
+                descriptor.integer_range = [IntegerRange(from_value=int(spec.low),
+                                                         to_value=int(spec.high), step=0)]
+            elif ptype is float:
+                descriptor.floating_point_range = [FloatingPointRange(
+                    from_value=float(spec.low), to_value=float(spec.high), step=0.0)]
+            if spec.choices:
+                descriptor.additional_constraints = spec.range_text()
+            ros_type = {int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
+                        str: Parameter.Type.STRING, bool: Parameter.Type.BOOL}[ptype]
+            has_default = default is not dataclasses.MISSING
+            self.declare_parameter(name, default if has_default else ros_type, descriptor)
+            try:
+                values[name[len('recorder.'):]] = self.get_parameter(name).value
+            except ParameterUninitializedException:
+                pass
+        try:
+            return RecorderParams.from_mapping(values, 'recorder')
+        except ParameterError as err:
+            raise ConfigError(str(err)) from None
+
+    def _declare_array(self, name: str, doc: str) -> list[str]:
+        self.declare_parameter(name, Parameter.Type.STRING_ARRAY,
+                               ParameterDescriptor(description=doc, read_only=True))
+        try:
+            value = self.get_parameter(name).value
+        except ParameterUninitializedException:
+            return []
+        return list(value or [])
+
+    # --------------------------------------------------------------- messages
+    def _on_message(self, topic: str, data: bytes) -> None:
+        stamp = leading_stamp_ns(data) if self._stamped[topic] else None
+        if stamp is None:
+            stamp = self.get_clock().now().nanoseconds
+        self.writer.write(topic, data, stamp)
+        self.received += 1
+
+    def close(self) -> None:
+        """Close the bag (idempotent) and log what it holds."""
+        if getattr(self, 'writer', None) is None or self.writer.closed:
+            return
+        self.writer.close()
+        counts = ', '.join(f'{t} {n}' for t, n in self.writer.message_counts.items())
+        self.get_logger().info(f'bag closed: {self.writer.directory} ({counts})')
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Console script ``recorder`` (``ros2 run unicycle_bringup recorder --ros-args ...``)."""
+    rclpy.init(args=list(argv) if argv is not None else sys.argv,
+               signal_handler_options=SignalHandlerOptions.NO)
+    stop = {'requested': False}
+
+    def request_stop(signum: int, _frame: Any) -> None:
+        stop['requested'] = True
+
+    signal.signal(signal.SIGINT, request_stop)
+    signal.signal(signal.SIGTERM, request_stop)
+    node: RecorderNode | None = None
+    status = 0
+    try:
+        node = RecorderNode()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while not stop['requested'] and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+        # drain what is still queued: until quiet for 0.2 s, at most 2 s
+        deadline = time.monotonic() + 2.0
+        quiet_since, seen = time.monotonic(), node.received
+        while rclpy.ok() and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+            if node.received != seen:
+                quiet_since, seen = time.monotonic(), node.received
+            elif time.monotonic() - quiet_since > 0.2:
+                break
+    except (ConfigError, ParameterError) as err:
+        print(f'recorder: {err}', file=sys.stderr)
+        status = 2
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,19 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>unicycle_control</name>
+  <version>0.1.0</version>
+  <description>Longitudinal and lateral controllers of the autonomous unicycle robot: LQ servo designs, gain scheduling, heading estimation (pure cores, no ROS dependency in the cores) and their nodes.</description>
+  <maintainer email="dev@unicycle-robot.org">Unicycle developers</maintainer>
+  <license>Apache-2.0</license>
+  <exec_depend>unicycle_model</exec_depend>
+  <exec_depend>unicycle_ros</exec_depend>
+  <exec_depend>unicycle_msgs</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <test_depend>python3-pytest</test_depend>
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

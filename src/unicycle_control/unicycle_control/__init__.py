@@ -1,0 +1,1 @@
+"""Controllers of the unicycle robot: pure numerical cores (numpy/scipy, no rclpy)."""

@@ -1,0 +1,81 @@
+"""Controller nodes: the longitudinal and the lateral controller, each its own process.
+
+``longitudinal_controller``: ``imu``, ``joint_states``, ``setpoint`` → ``wheel/torque_cmd``
+(pitch motor torque [N*m, motor shaft]).  Parameters ``longitudinal.*``, ``robot.*``,
+``setpoint_limits.*``, ``graph.*``.
+
+``lateral_controller``: ``imu``, ``joint_states``, ``setpoint`` → ``lateral/torque_gs``
+(the linear gain-scheduled command Γ_gs [N*m, yaw motor shaft], before friction
+compensation).  Parameters ``lateral.*``, ``robot.*``, ``setpoint_limits.*``, ``graph.*``.
+
+Both publish with the stamp of their inputs; a non-finite core output is never published
+(the core holds its last good output and the node reports it on ``/diagnostics``).
+"""
+
+from __future__ import annotations
+
+import math
+
+from unicycle_model.params import RobotParams
+from unicycle_msgs.msg import TorqueCommand
+from unicycle_ros.convert import torque_msg
+from unicycle_ros.node import ERROR, main_for
+from unicycle_ros.params import declare_params
+from unicycle_ros.qos import STREAM_QOS
+from unicycle_ros.step_node import SensorStepNode
+
+from .lateral import LateralController
+from .longitudinal import LongitudinalController
+from .params import LateralParams, LongitudinalParams
+
+
+class _ControllerNode(SensorStepNode):
+    """A controller core between the sensors + setpoint and one torque topic."""
+
+    def __init__(self, name: str, topic: str, limit: float) -> None:
+        super().__init__(name, use_setpoint=True)
+        self._pub = self.create_publisher(TorqueCommand, topic, STREAM_QOS)
+        self._limit = limit
+        self._last = 0.0
+        self.core = None
+
+    def null_outputs(self, stamp_ns):
+        return [(self._pub, torque_msg(0.0, stamp_ns))]
+
+    def compute(self, stamp_ns, meas, setpoint, inputs):
+        torque = float(self.core.step(meas, setpoint))
+        if not math.isfinite(torque):  # defence in depth: the cores never return NaN
+            self.diagnose(ERROR, f'core returned {torque!r}; holding {self._last:g} N*m', stamp_ns)
+            torque = self._last
+        self._last = torque
+        return [(self._pub, torque_msg(torque, stamp_ns, abs(torque) >= self._limit))]
+
+
+class LongitudinalControllerNode(_ControllerNode):
+    """Wheel-speed servo with pitch stabilization (eq 2.3–2.4 structure)."""
+
+    NODE_NAME = 'longitudinal_controller'
+
+    def __init__(self) -> None:
+        super().__init__(self.NODE_NAME, 'wheel/torque_cmd', 0.0)
+        robot = declare_params(self, RobotParams, 'robot').value
+        params = declare_params(self, LongitudinalParams, 'longitudinal').value
+        self._limit = robot.actuators.pitch_torque_limit
+        self.core = LongitudinalController(robot, params)
+
+
+class LateralControllerNode(_ControllerNode):
+    """Gain-scheduled heading servo with roll stabilization (eq 2.15 structure)."""
+
+    NODE_NAME = 'lateral_controller'
+
+    def __init__(self) -> None:
+        super().__init__(self.NODE_NAME, 'lateral/torque_gs', 0.0)
+        robot = declare_params(self, RobotParams, 'robot').value
+        params = declare_params(self, LateralParams, 'lateral').value
+        self._limit = robot.actuators.yaw_torque_limit
+        self.core = LateralController(robot, params)
+
+
+longitudinal_main = main_for(LongitudinalControllerNode)
+lateral_main = main_for(LateralControllerNode)

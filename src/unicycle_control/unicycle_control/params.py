@@ -1,0 +1,158 @@
+"""Parameter sets of the controllers (values in ``config/control.yaml``).
+
+* :class:`LongitudinalParams`: the ``longitudinal.`` parameters of node
+  ``longitudinal_controller``;
+* :class:`LateralParams`: the ``lateral.`` parameters of node ``lateral_controller``.
+
+Both are design parameters (LQR weights, lead network, schedule range, anti-windup); they
+are read-only while a node runs because the design is computed at construction.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable
+
+from unicycle_model.config import ConfigError, node_parameters
+from unicycle_model.paramset import ParamSet, ParameterError, param
+
+__all__ = ['LongitudinalParams', 'LateralParams', 'LATERAL_LAWS', 'load_longitudinal_params',
+           'load_lateral_params']
+
+#: Lateral control laws available (later issues add more).
+LATERAL_LAWS = ('thesis_schedule',)
+
+_WEIGHT = 'LQR weight (design choice, see unicycle_control.longitudinal_design)'
+_LAT_WEIGHT = 'LQR weight (design choice, see unicycle_control.lateral_design)'
+
+
+@dataclass(frozen=True)
+class LongitudinalParams(ParamSet):
+    """Design of the longitudinal LQ servo (structure of eq 2.3-2.4).
+
+    Discrete LQR cost ``sum x' Q x + r u^2`` on ``x = [v, Omega, thetadot, theta, e]``
+    (lead state, wheel speed, pitch rate, pitch, wheel-speed error integral).
+    """
+
+    q_lead: float = param('1/(N*m)^2', 0.0, 1e6, doc='weight on the lead-network state v',
+                          source=_WEIGHT)
+    q_wheel_speed: float = param('1/(rad/s)^2', 0.0, 1e6, doc='weight on the wheel speed error',
+                                 source=_WEIGHT)
+    q_pitch_rate: float = param('1/(rad/s)^2', 0.0, 1e6, doc='weight on the pitch rate',
+                                source=_WEIGHT)
+    q_pitch: float = param('1/rad^2', 0.0, 1e6, doc='weight on the pitch angle', source=_WEIGHT)
+    q_integrator: float = param('1/rad^2', 0.0, 1e6,
+                                doc='weight on the wheel-speed error integral e', source=_WEIGHT)
+    r_torque: float = param('1/(N*m)^2', 1e-9, 1e6,
+                            doc='weight on the pitch-motor torque (motor shaft)', source=_WEIGHT)
+    lead_pole: float = param('1 (z-plane)', 0.0, 0.999,
+                             doc='lead network pole in z at the sample rate',
+                             source='0.64 (eq 2.3), i.e. -8.12 rad/s at 18.2 Hz')
+    lead_zero: float = param('1 (z-plane)', 0.0, 0.999,
+                             doc='lead network zero in z at the sample rate',
+                             source='0.8625 = 0.64 + 5 * 0.0445: v column / input of eq 2.3')
+    reference_feedforward: bool = param(
+        '', doc='add the steady-state feedforward N*Omega_ref (integrator then only corrects '
+        'model error; without it the integrator drives a speed overshoot)',
+        source='design choice (standard LQ-servo reference feedforward)')
+    integrator_limit: float = param('rad', 0.0, 1e4,
+                                    doc='anti-windup clamp on |e| = |integral(Omega - Omega_ref)|',
+                                    source='assumption')
+    speed_setpoint_min: float = param('rad/s', -20.0, 20.0,
+                                      doc='wheel-speed setpoint lower clamp',
+                                      source='0 rad/s: the robot rolls forward (ch 5)')
+    speed_setpoint_max: float = param('rad/s', -20.0, 20.0,
+                                      doc='wheel-speed setpoint upper clamp',
+                                      source='5.7 rad/s wheel-speed A/D saturation (ch 5)')
+
+    def validate(self) -> None:
+        """Lead network must lead (pole < zero) and the setpoint range must be non-empty."""
+        if not self.lead_pole < self.lead_zero:
+            raise ParameterError(f'lead_pole = {self.lead_pole} must be below lead_zero = '
+                                 f'{self.lead_zero} (a lead network in z)')
+        if not self.speed_setpoint_min < self.speed_setpoint_max:
+            raise ParameterError(f'speed_setpoint_min = {self.speed_setpoint_min} must be below '
+                                 f'speed_setpoint_max = {self.speed_setpoint_max}')
+
+
+@dataclass(frozen=True)
+class LateralParams(ParamSet):
+    """Design of the gain-scheduled lateral LQ servo (eq 2.6-2.10, 2.15).
+
+    The inner gains are the thesis polynomials eq 2.6-2.8; the heading and integrator gains
+    are designed by LQR at ``design_points`` speeds over ``[design_min_speed,
+    design_max_speed]`` with control penalty falling linearly from ``r_at_design_min`` to
+    ``r_at_design_max`` (ch 4, fig 4.8 text) and fitted by polynomials of ``fit_degree``.
+    """
+
+    law: str = param('', doc='lateral control law', source='eq 2.15 gain schedule',
+                     choices=LATERAL_LAWS)
+    schedule_min_speed: float = param('rad/s', 0.05, 20.0,
+                                      doc='measured wheel speed is clamped to at least this',
+                                      source='eq 2.6-2.8 inner loop checked stable from 0.4')
+    schedule_max_speed: float = param('rad/s', 0.05, 20.0,
+                                      doc='measured wheel speed is clamped to at most this',
+                                      source='5.7 rad/s wheel-speed A/D saturation (ch 5)')
+    design_min_speed: float = param('rad/s', 0.05, 20.0, doc='lowest LQR design speed',
+                                    source='0.5 rad/s (ch 2, eq 2.6-2.10)')
+    design_max_speed: float = param('rad/s', 0.05, 20.0, doc='highest LQR design speed',
+                                    source='10 rad/s (ch 2, eq 2.6-2.10)')
+    design_points: int = param('1', 2, 200, doc='number of LQR design speeds (equally spaced)',
+                               source='design choice')
+    fit_degree: int = param('1', 0, 8, doc='degree of the outer-gain polynomial fits',
+                            source='2, as eq 2.9-2.10')
+    q_heading: float = param('1/rad^2', 0.0, 1e6, doc='weight on the heading error',
+                             source=_LAT_WEIGHT)
+    q_integrator: float = param('1/(rad*s)^2', 0.0, 1e6,
+                                doc='weight on the heading-error integral', source=_LAT_WEIGHT)
+    r_at_design_min: float = param('1/(N*m)^2', 1e-9, 1e9,
+                                   doc='yaw-torque penalty at design_min_speed',
+                                   source=_LAT_WEIGHT)
+    r_at_design_max: float = param('1/(N*m)^2', 1e-9, 1e9,
+                                   doc='yaw-torque penalty at design_max_speed',
+                                   source=_LAT_WEIGHT + '; decreasing with speed (ch 4)')
+    integrator_limit: float = param('rad*s', 0.0, 1e4,
+                                    doc='anti-windup clamp on |integral(psi - psi_ref)|',
+                                    source='assumption')
+
+    def validate(self) -> None:
+        """Non-empty schedule and design ranges, and at least fit_degree + 1 design points."""
+        if not self.schedule_min_speed < self.schedule_max_speed:
+            raise ParameterError(f'schedule_min_speed = {self.schedule_min_speed} must be below '
+                                 f'schedule_max_speed = {self.schedule_max_speed}')
+        if not self.design_min_speed < self.design_max_speed:
+            raise ParameterError(f'design_min_speed = {self.design_min_speed} must be below '
+                                 f'design_max_speed = {self.design_max_speed}')
+        if self.design_points <= self.fit_degree:
+            raise ParameterError(f'design_points = {self.design_points} must exceed fit_degree = '
+                                 f'{self.fit_degree}')
+
+
+def _load(files: Iterable[str | Path], node_fqn: str, prefix: str, cls: type[ParamSet]):
+    files = [Path(f) for f in files]
+    flat = node_parameters(files, node_fqn)
+    values = {k[len(prefix) + 1:]: v for k, v in flat.items() if k.startswith(prefix + '.')}
+    try:
+        return cls.from_mapping(values, prefix)
+    except ParameterError as err:
+        raise ConfigError(f'{", ".join(str(f) for f in files)}: {err}') from None
+
+
+def load_longitudinal_params(files: Iterable[str | Path],
+                             node_fqn: str = '/unicycle/longitudinal_controller'
+                             ) -> LongitudinalParams:
+    """The ``longitudinal.`` parameters node ``node_fqn`` gets from these params files.
+
+    :raises ConfigError: naming the file(s) and the parameter when a value is missing or bad.
+    """
+    return _load(files, node_fqn, 'longitudinal', LongitudinalParams)
+
+
+def load_lateral_params(files: Iterable[str | Path],
+                        node_fqn: str = '/unicycle/lateral_controller') -> LateralParams:
+    """The ``lateral.`` parameters node ``node_fqn`` gets from these params files.
+
+    :raises ConfigError: naming the file(s) and the parameter when a value is missing or bad.
+    """
+    return _load(files, node_fqn, 'lateral', LateralParams)

@@ -1,0 +1,108 @@
+"""Parameter sets and params-file reading: bad input is refused with a clear message."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from unicycle_model.config import ConfigError, load_robot_params, node_parameters
+from unicycle_model.paramset import ParameterError, flatten
+from unicycle_model.params import RobotParams, WheelParams
+
+ROBOT_YAML = Path(__file__).resolve().parents[3] / 'config' / 'robot.yaml'
+
+
+def robot_tree() -> dict:
+    return yaml.safe_load(ROBOT_YAML.read_text())['/**']['ros__parameters']['robot']
+
+
+def test_robot_yaml_loads(robot):
+    assert isinstance(robot, RobotParams)
+    assert robot.wheel.radius == pytest.approx(0.2476617)
+    assert robot.sample_period == pytest.approx(1 / 18.2)
+
+
+def test_flat_and_nested_agree():
+    tree = robot_tree()
+    assert RobotParams.from_mapping(flatten(tree), 'robot') == RobotParams.from_mapping(tree, 'robot')
+
+
+def test_missing_key_names_parameter_and_range():
+    tree = robot_tree()
+    del tree['wheel']['radius']
+    with pytest.raises(ParameterError) as err:
+        RobotParams.from_mapping(tree, 'robot')
+    msg = str(err.value)
+    assert 'robot.wheel.radius' in msg and '[0.05, 1.0] m' in msg
+
+
+def test_out_of_range_names_parameter_value_and_range():
+    tree = robot_tree()
+    tree['wheel']['mass'] = 80.0
+    with pytest.raises(ParameterError) as err:
+        RobotParams.from_mapping(tree, 'robot')
+    msg = str(err.value)
+    assert 'robot.wheel.mass' in msg and '80.0' in msg and '[0.1, 50.0] kg' in msg
+
+
+def test_wrong_type_names_parameter_value_and_range():
+    with pytest.raises(ParameterError) as err:
+        WheelParams.from_mapping({'radius': 'big', 'mass': 2.4, 'spin_inertia': 0.09,
+                                  'diametral_inertia': 0.05}, 'robot.wheel')
+    msg = str(err.value)
+    assert 'robot.wheel.radius' in msg and "'big'" in msg and '[0.05, 1.0] m' in msg
+
+
+def test_bool_is_not_a_number():
+    tree = robot_tree()
+    tree['gravity'] = True
+    with pytest.raises(ParameterError, match='robot.gravity'):
+        RobotParams.from_mapping(tree, 'robot')
+
+
+def test_non_finite_refused():
+    tree = robot_tree()
+    tree['frame']['mass'] = float('nan')
+    with pytest.raises(ParameterError, match='robot.frame.mass.*not finite'):
+        RobotParams.from_mapping(tree, 'robot')
+
+
+def test_unknown_key_rejected():
+    tree = robot_tree()
+    tree['wheel']['radious'] = 0.25
+    with pytest.raises(ParameterError, match='unknown parameter.*robot.wheel.radious'):
+        RobotParams.from_mapping(tree, 'robot')
+
+
+def test_cross_field_geometry_check():
+    tree = robot_tree()
+    tree['turntable']['com_height'] = 0.4       # below the frame
+    with pytest.raises(ParameterError, match='turntable.com_height'):
+        RobotParams.from_mapping(tree, 'robot')
+
+
+def test_config_error_names_file_and_parameter(tmp_path):
+    doc = yaml.safe_load(ROBOT_YAML.read_text())
+    doc['/**']['ros__parameters']['robot']['drive']['yaw_gear_ratio'] = 0.5
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text(yaml.safe_dump(doc))
+    with pytest.raises(ConfigError) as err:
+        load_robot_params([bad])
+    msg = str(err.value)
+    assert str(bad) in msg and 'robot.drive.yaw_gear_ratio' in msg and '0.5' in msg
+
+
+def test_malformed_yaml_names_file_and_line(tmp_path):
+    bad = tmp_path / 'broken.yaml'
+    bad.write_text('/**:\n  ros__parameters:\n    robot: [1, 2\n')
+    with pytest.raises(ConfigError, match='broken.yaml.*line'):
+        load_robot_params([bad])
+
+
+def test_later_file_overrides_and_node_patterns(tmp_path):
+    override = tmp_path / 'override.yaml'
+    override.write_text('/**/plant:\n  ros__parameters:\n    robot:\n      gravity: 9.8\n')
+    assert node_parameters([ROBOT_YAML, override], '/unicycle/plant')['robot.gravity'] == 9.8
+    assert node_parameters([ROBOT_YAML, override], '/unicycle/other')['robot.gravity'] == 9.81

@@ -1,0 +1,24 @@
+from setuptools import find_packages, setup
+
+package_name = 'unicycle_plant'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='Unicycle developers',
+    maintainer_email='dev@unicycle-robot.org',
+    description='Plant and sensor emulator of the unicycle robot',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'plant = unicycle_plant.plant_node:main',
+        ],
+    },
+)

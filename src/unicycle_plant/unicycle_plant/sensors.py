@@ -1,0 +1,162 @@
+"""The seven sensor lines: rate gyros, vertical gyro, tachometers, filters and A/D (ch 2).
+
+Per line, in signal order:
+
+1. the physical sensor: three rate gyros (roll, pitch, yaw rate; Watson ARS-C131-1A), the
+   vertical gyro (roll, pitch; Humphrey VG24), tachometers on the two motors (wheel and
+   turntable speed relative to the frame).  The yaw-rate gyro carries a slowly drifting
+   bias (ch 3): a random walk ``b[k+1] = b[k] + yaw_gyro_bias_walk * sqrt(T) * N(0, 1)``,
+   piecewise constant over a period, starting at ``yaw_gyro_bias_initial``;
+2. the 2nd-order Butterworth anti-aliasing filter, 8 Hz on every line (ch 2), run on the
+   continuous signal at the plant sub-step: first-order-hold discretization
+   (:func:`scipy.signal.cont2discrete`, ``'foh'``), exact for a signal linear between
+   sub-step instants;
+3. white noise added at the sample, with the per-sample standard deviations of
+   ``robot.sensors`` (``rate_gyro_noise``, ``vertical_gyro_noise``, ``tachometer_noise``):
+   those are the noise levels *as sampled*, so they are not filtered again;
+4. the A/D converter: saturation of the wheel-speed channel at ``wheel_speed_limit``
+   (5.7 rad/s, ch 5) and of the turntable-speed channel at ``turntable_speed_limit``;
+   optional quantization with a least significant bit per channel kind (0 = off).
+
+All randomness comes from the plant's one ``numpy.random.Generator`` (PCG64): per period
+one draw of 8 standard normals (7 lines + the bias walk), in a fixed order.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from unicycle_model.params import SensorParams
+from unicycle_model.signals import Measurement
+
+from .filters import DiscreteFilter2, butterworth2
+
+__all__ = ['SensorSuite', 'Quantization', 'LINES']
+
+#: Sensor lines in the order of :meth:`SensorSuite.sample` and of the noise draw.
+LINES = ('roll_rate', 'pitch_rate', 'yaw_rate', 'roll', 'pitch', 'wheel_speed',
+         'turntable_speed')
+
+
+class Quantization:
+    """A/D quantization steps (least significant bit) per channel kind; 0 disables.
+
+    :param rate: rate-gyro channels [rad/s].
+    :param angle: vertical-gyro channels [rad].
+    :param speed: tachometer channels [rad/s].
+    """
+
+    __slots__ = ('steps',)
+
+    def __init__(self, rate: float = 0.0, angle: float = 0.0, speed: float = 0.0) -> None:
+        for name, value in (('rate', rate), ('angle', angle), ('speed', speed)):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f'quantization {name} = {value!r} must be >= 0')
+        self.steps = (rate, rate, rate, angle, angle, speed, speed)
+
+
+class SensorSuite:
+    """The sensor lines of the robot, sampled once per period.
+
+    :param sensors: ``robot.sensors``.
+    :param substep: plant integration sub-step [s] (the filters' discretization step).
+    :param noise: ``False`` turns off the white noise and the bias random walk (the
+        initial bias stays: it is a calibration offset, set it to 0 for ideal sensors).
+    :param antialias: ``False`` bypasses the anti-aliasing filters (tests).
+    :param quantization: A/D quantization, ``None`` for none.
+    """
+
+    def __init__(self, sensors: SensorParams, substep: float, *, noise: bool = True,
+                 antialias: bool = True, quantization: Quantization | None = None) -> None:
+        self.period = 1.0 / sensors.sample_rate
+        self.noise = bool(noise)
+        self.antialias = bool(antialias)
+        self._filter = (DiscreteFilter2(butterworth2(sensors.antialias_hz), substep, 'foh')
+                        if antialias else None)
+        self._sigma = (sensors.rate_gyro_noise,) * 3 + (sensors.vertical_gyro_noise,) * 2 \
+            + (sensors.tachometer_noise,) * 2
+        self._bias_initial = sensors.yaw_gyro_bias_initial
+        self._bias_step = sensors.yaw_gyro_bias_walk * math.sqrt(self.period)
+        self._wheel_limit = sensors.wheel_speed_limit
+        self._turntable_limit = sensors.turntable_speed_limit
+        self._lsb = (quantization or Quantization()).steps
+        self._rng: np.random.Generator | None = None
+        self.bias = self._bias_initial
+        #: yaw-gyro bias contained in the latest sample [rad/s]
+        self.sampled_bias = self._bias_initial
+        self._u = [0.0] * 7          # line inputs at the current instant
+        self._x = [0.0] * 14         # filter states, two per line
+
+    def reset(self, signals: tuple[float, ...], rng: np.random.Generator) -> None:
+        """Start a run: bias at its initial value, filters at rest on the current signals.
+
+        :param signals: the dynamics' :meth:`sensor_signals` at t_0.
+        :param rng: the plant's random generator.
+        """
+        self._rng = rng
+        self.bias = self.sampled_bias = self._bias_initial
+        self._u = self._inputs(signals)
+        if self._filter is not None:
+            for i, u in enumerate(self._u):
+                self._x[2 * i], self._x[2 * i + 1] = self._filter.steady_state(u)
+
+    def _inputs(self, signals: tuple[float, ...]) -> list[float]:
+        u = list(signals)
+        u[2] += self.bias
+        return u
+
+    def substep(self, signals: tuple[float, ...]) -> None:
+        """Advance the anti-aliasing filters over one sub-step.
+
+        :param signals: the dynamics' :meth:`sensor_signals` at the sub-step's end.
+        """
+        flt = self._filter
+        u_new = list(signals)
+        u_new[2] += self.bias
+        if flt is not None:
+            a11, a12, a21, a22, b1, b2 = flt.a11, flt.a12, flt.a21, flt.a22, flt.b1, flt.b2
+            x = self._x
+            u = self._u
+            for i in range(7):
+                j = 2 * i
+                x1, x2, ui = x[j], x[j + 1], u[i]
+                x[j] = a11 * x1 + a12 * x2 + b1 * ui
+                x[j + 1] = a21 * x1 + a22 * x2 + b2 * ui
+        self._u = u_new
+
+    def filtered(self) -> tuple[float, ...]:
+        """Anti-aliasing filter outputs at the current instant (no noise, no A/D)."""
+        u = self._u
+        flt = self._filter
+        if flt is None:
+            return tuple(u)
+        x = self._x
+        c1, c2, d = flt.c1, flt.c2, flt.d
+        return tuple(c1 * x[2 * i] + c2 * x[2 * i + 1] + d * u[i] for i in range(7))
+
+    def sample(self) -> Measurement:
+        """The measurement at the current instant (filters, noise, A/D saturation and
+        quantization); then the yaw-gyro bias takes its random-walk step for the next
+        period.  Call exactly once per sample instant (the plant does)."""
+        y = list(self.filtered())
+        self.sampled_bias = self.bias
+        if self.noise:
+            assert self._rng is not None
+            draws = self._rng.standard_normal(8)
+            sigma = self._sigma
+            for i in range(7):
+                y[i] += sigma[i] * float(draws[i])
+            # new bias enters the yaw line with the next sub-step's signal (a ramp over
+            # one sub-step under the first-order hold)
+            self.bias += self._bias_step * float(draws[7])
+        lim = self._wheel_limit
+        y[5] = lim if y[5] > lim else (-lim if y[5] < -lim else y[5])
+        lim = self._turntable_limit
+        y[6] = lim if y[6] > lim else (-lim if y[6] < -lim else y[6])
+        lsb = self._lsb
+        for i in range(7):
+            if lsb[i] > 0.0:
+                y[i] = math.floor(y[i] / lsb[i] + 0.5) * lsb[i]
+        return Measurement(*y)

@@ -1,0 +1,546 @@
+"""Scripted scenarios: a setpoint timeline, the initial condition and the pass criteria.
+
+A scenario is one YAML file in ``config/scenarios/<name>.yaml``.  The commander node plays
+its setpoint timeline (answering ``/clock`` with :meth:`SetpointTimeline.at`), the plant
+starts from its initial condition, and the analysis judges the run by its pass criteria.
+No ROS dependency.
+
+File format (every key is checked; unknown keys are errors)::
+
+    name: default            # optional, defaults to the file stem; [A-Za-z0-9_-]+
+    description: >           # optional free text
+      Upright at 3.3 rad/s, heading step +20 deg at 10 s, speed step to 4.5 rad/s at 25 s.
+    duration: 40.0           # [s], > 0
+    seed: 1                  # integer >= 0 (noise, bias walk: numpy PCG64)
+    initial:                 # the plant's initial condition and the first setpoint
+      wheel_speed: 3.3       # [rad/s], in the controllable range 0.5 .. 5.7
+      heading_deg: 0.0       # heading [rad] or heading_deg [deg]; default 0
+      roll_deg: 0.0          # roll [rad] or roll_deg [deg]; default 0 (upright)
+      pitch_deg: 0.0         # pitch [rad] or pitch_deg [deg]; default 0
+    setpoints:               # changes, in increasing time; between them the setpoint holds
+      - t: 10.0              # start of the change [s], 0 <= t < duration
+        heading_deg: 20.0    # new heading setpoint: heading [rad] or heading_deg [deg]
+        label: heading step +20 deg    # optional, shown in plots
+      - t: 25.0
+        wheel_speed: 4.5     # new wheel-speed setpoint [rad/s]
+        ramp: 0.0            # optional [s]: 0 = step, > 0 = linear ramp from t to t + ramp
+    criteria:                # pass criteria; every bound is optional
+      no_fall: true                  # default true
+      settling_time: 6.0             # [s] not judged after start and after each change
+      max_abs_roll_deg: 5.0          # max |roll| over the whole run (or max_abs_roll [rad])
+      max_rms_roll_deg: 2.0          # RMS roll over the whole run (or max_rms_roll [rad])
+      max_wheel_speed_error: 0.5     # [rad/s] max |true - setpoint| once settled
+      max_rms_wheel_speed_error: 0.2 # [rad/s] RMS once settled
+      max_heading_error_deg: 5.0     # max |true - setpoint| once settled (or ..._error [rad])
+      max_rms_heading_error_deg: 2.0 # RMS once settled (or max_rms_heading_error [rad])
+      max_abs_turntable_speed: 30.0  # [rad/s] turntable speed relative to the frame
+      max_saturation_time: 1.0       # [s] per actuator (pitch motor, yaw motor)
+
+Angles may be given in radians (``heading``) or degrees (``heading_deg``), never both; they
+are held in radians.  A malformed file raises :class:`unicycle_model.config.ConfigError`
+naming the file, the key and the problem.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from bisect import bisect_right
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import yaml
+
+from unicycle_model.config import ConfigError, read_yaml
+from unicycle_model.signals import Setpoint
+
+__all__ = [
+    'WHEEL_SPEED_MIN', 'WHEEL_SPEED_MAX', 'InitialSetup', 'SetpointChange',
+    'SetpointTimeline', 'PassCriteria', 'Scenario', 'load_scenario', 'parse_scenario',
+    'scenario_dir', 'scenario_names', 'find_scenario',
+]
+
+#: Lowest wheel-speed setpoint [rad/s]: 0.5 rad/s = 0.12 m/s, the slowest speed of the
+#: thesis's gain-scheduled tests (ch 2); roll is uncontrollable at Omega = 0 (eq 4.88).
+WHEEL_SPEED_MIN = 0.5
+#: Highest wheel-speed setpoint [rad/s]: the wheel-speed A/D saturates at 5.7 rad/s (ch 5).
+WHEEL_SPEED_MAX = 5.7
+#: Longest scenario accepted [s] (catches durations typed in milliseconds).
+DURATION_MAX = 24 * 3600.0
+
+_NAME_RE = re.compile(r'^[A-Za-z0-9_-]+$')
+
+
+# --------------------------------------------------------------------------- data
+@dataclass(frozen=True)
+class InitialSetup:
+    """Initial condition of the plant, and the setpoint before the first change.
+
+    :param wheel_speed: wheel speed relative to the frame [rad/s] (also the first setpoint)
+    :param heading: heading [rad], CCW positive (also the first heading setpoint)
+    :param roll: roll [rad], positive = right side down
+    :param pitch: pitch [rad], positive = leaning forward
+    """
+
+    wheel_speed: float
+    heading: float = 0.0
+    roll: float = 0.0
+    pitch: float = 0.0
+
+
+@dataclass(frozen=True)
+class SetpointChange:
+    """One change of the setpoint: a step (``ramp == 0``) or a linear ramp.
+
+    :param time: start of the change [s since the scenario start]
+    :param ramp: ramp duration [s]; 0 for a step
+    :param wheel_speed: new wheel-speed setpoint [rad/s], ``None`` to keep the current one
+    :param heading: new heading setpoint [rad], ``None`` to keep the current one
+    :param label: short text for plots and reports
+    """
+
+    time: float
+    ramp: float = 0.0
+    wheel_speed: float | None = None
+    heading: float | None = None
+    label: str = ''
+
+    @property
+    def end(self) -> float:
+        """Time the new setpoint is reached [s]."""
+        return self.time + self.ramp
+
+
+class _Channel:
+    """Piecewise-linear, right-continuous function of time from knots ``(t, value)``."""
+
+    __slots__ = ('times', 'values')
+
+    def __init__(self, initial: float) -> None:
+        self.times: list[float] = [0.0]
+        self.values: list[float] = [initial]
+
+    def add(self, start: float, ramp: float, target: float) -> None:
+        current = self.values[-1]
+        self.times += [start, start + ramp]
+        self.values += [current, target]
+
+    def value(self, t: float) -> float:
+        times, values = self.times, self.values
+        i = bisect_right(times, t)
+        if i == 0:
+            return values[0]
+        if i == len(times):
+            return values[-1]
+        v0, v1 = values[i - 1], values[i]
+        if v0 == v1:
+            return v0
+        t0 = times[i - 1]
+        return v0 + (v1 - v0) * (t - t0) / (times[i] - t0)
+
+
+@dataclass(frozen=True)
+class SetpointTimeline:
+    """The setpoint as a function of time: the initial setpoint, then steps and ramps.
+
+    :param initial: setpoint from ``t = 0`` until the first change
+    :param changes: changes in increasing :attr:`SetpointChange.time`; changes of one
+        channel (wheel speed or heading) must not overlap
+    :raises ValueError: when the changes are out of order or overlap
+    """
+
+    initial: Setpoint
+    changes: tuple[SetpointChange, ...] = ()
+    _wheel: _Channel = field(init=False, repr=False, compare=False)
+    _heading: _Channel = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        wheel = _Channel(self.initial.wheel_speed)
+        heading = _Channel(self.initial.heading)
+        previous = -math.inf
+        for change in self.changes:
+            if not change.time > previous or change.time < 0.0 or change.ramp < 0.0:
+                raise ValueError(f'setpoint change at t = {change.time} s: times must start at '
+                                 f'0 and increase, ramps must be >= 0')
+            previous = change.time
+            for channel, target in ((wheel, change.wheel_speed), (heading, change.heading)):
+                if target is None:
+                    continue
+                if change.time < channel.times[-1]:
+                    raise ValueError(f'setpoint change at t = {change.time} s starts before the '
+                                     f'previous ramp of the same setpoint ends '
+                                     f'({channel.times[-1]} s)')
+                channel.add(change.time, change.ramp, target)
+        object.__setattr__(self, 'changes', tuple(self.changes))
+        object.__setattr__(self, '_wheel', wheel)
+        object.__setattr__(self, '_heading', heading)
+
+    def at(self, t: float) -> Setpoint:
+        """Setpoint at time ``t`` [s] (right-continuous at steps; held after the last change).
+
+        Cheap (two bisections): the commander calls it every step.
+
+        :raises ValueError: when ``t`` is not finite.
+        """
+        if not math.isfinite(t):
+            raise ValueError(f'setpoint time t = {t!r} is not finite')
+        return Setpoint(self._wheel.value(t), self._heading.value(t))
+
+    @property
+    def change_times(self) -> tuple[float, ...]:
+        """Start times of the setpoint changes [s]."""
+        return tuple(c.time for c in self.changes)
+
+    @property
+    def change_intervals(self) -> tuple[tuple[float, float], ...]:
+        """``(start, end)`` of every change [s] (``start == end`` for a step)."""
+        return tuple((c.time, c.end) for c in self.changes)
+
+    def unsettled_intervals(self, settling_time: float, duration: float | None = None, *,
+                            include_start: bool = True) -> tuple[tuple[float, float], ...]:
+        """Intervals ``[a, b)`` [s] in which tracking errors are not judged.
+
+        Each change is followed by ``settling_time`` after its end; with ``include_start``
+        the first ``settling_time`` of the run is excluded too (the controllers' start-up).
+
+        :param settling_time: settling time after each change [s], >= 0
+        :param duration: run length [s]; intervals are clipped to it when given
+        """
+        out = [(0.0, settling_time)] if include_start and settling_time > 0 else []
+        out += [(c.time, c.end + settling_time) for c in self.changes]
+        if duration is not None:
+            out = [(a, min(b, duration)) for a, b in out if a < duration]
+        return tuple(out)
+
+
+@dataclass(frozen=True)
+class PassCriteria:
+    """What a run must achieve to pass; ``None`` bounds are not checked.
+
+    Roll bounds apply to the whole run; tracking-error bounds only where the setpoint has
+    settled (see :meth:`SetpointTimeline.unsettled_intervals`).
+
+    :param no_fall: the robot must not fall (roll or pitch beyond the plant's limit)
+    :param settling_time: time after the start and after each setpoint change during
+        which tracking errors are not judged [s]
+    :param max_abs_roll: bound on max |roll| [rad]
+    :param max_rms_roll: bound on RMS roll [rad]
+    :param max_wheel_speed_error: bound on max |true - setpoint wheel speed| [rad/s]
+    :param max_rms_wheel_speed_error: bound on its RMS [rad/s]
+    :param max_heading_error: bound on max |true - setpoint heading| [rad]
+    :param max_rms_heading_error: bound on its RMS [rad]
+    :param max_abs_turntable_speed: bound on max |turntable speed| [rad/s]
+    :param max_saturation_time: bound on the time each actuator spends saturated [s]
+    """
+
+    no_fall: bool = True
+    settling_time: float = 0.0
+    max_abs_roll: float | None = None
+    max_rms_roll: float | None = None
+    max_wheel_speed_error: float | None = None
+    max_rms_wheel_speed_error: float | None = None
+    max_heading_error: float | None = None
+    max_rms_heading_error: float | None = None
+    max_abs_turntable_speed: float | None = None
+    max_saturation_time: float | None = None
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A scenario file, parsed and validated.
+
+    :param name: scenario name (file stem unless the file says otherwise)
+    :param description: free text
+    :param duration: run length [s]
+    :param seed: random seed of the run (plant noise, gyro bias walk)
+    :param initial: initial condition of the plant
+    :param timeline: setpoint timeline
+    :param criteria: pass criteria
+    :param source_path: the file it came from (``None`` when parsed from text)
+    :param raw_text: the file's exact text (recorded in the bag's metadata)
+    """
+
+    name: str
+    description: str
+    duration: float
+    seed: int
+    initial: InitialSetup
+    timeline: SetpointTimeline
+    criteria: PassCriteria
+    source_path: Path | None
+    raw_text: str
+
+
+# ------------------------------------------------------------------------ parsing
+class _Parser:
+    """Checks one scenario document; every error names the file, the key and the problem."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def error(self, key: str, problem: str) -> ConfigError:
+        return ConfigError(f'{self.source}: {key}: {problem}' if key else
+                           f'{self.source}: {problem}')
+
+    def mapping(self, value: Any, key: str) -> Mapping[str, Any]:
+        if not isinstance(value, Mapping):
+            raise self.error(key, f'expected a mapping, got {_kind(value)}')
+        return value
+
+    def keys(self, mapping: Mapping[str, Any], key: str, allowed: Sequence[str],
+             required: Sequence[str] = ()) -> None:
+        unknown = [k for k in mapping if k not in allowed]
+        if unknown:
+            raise self.error(_join(key, str(unknown[0])),
+                             f'unknown key; allowed: {", ".join(allowed)}')
+        for k in required:
+            if k not in mapping:
+                raise self.error(_join(key, k), 'missing key')
+
+    def number(self, value: Any, key: str, *, low: float | None = None,
+               high: float | None = None, low_open: bool = False, unit: str = '') -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.error(key, f'expected a number{_unit(unit)}, got {_kind(value)}')
+        value = float(value)
+        if not math.isfinite(value):
+            raise self.error(key, f'{value!r} is not a finite number')
+        if low is not None and (value <= low if low_open else value < low):
+            raise self.error(key, f'{value:g}{_unit(unit)} must be '
+                                  f'{">" if low_open else ">="} {low:g}')
+        if high is not None and value > high:
+            raise self.error(key, f'{value:g}{_unit(unit)} must be <= {high:g}')
+        return value
+
+    def angle(self, mapping: Mapping[str, Any], base: str, key: str,
+              default: float | None, *, low: float | None = None) -> float | None:
+        """``base`` [rad] or ``base_deg`` [deg] (exclusive), returned in radians."""
+        deg_key = base + '_deg'
+        if base in mapping and deg_key in mapping:
+            raise self.error(_join(key, deg_key), f'give either {base} [rad] or {deg_key} '
+                                                  '[deg], not both')
+        if base in mapping:
+            return self.number(mapping[base], _join(key, base), low=low, unit='rad')
+        if deg_key in mapping:
+            deg_low = None if low is None else math.degrees(low)
+            return math.radians(self.number(mapping[deg_key], _join(key, deg_key),
+                                            low=deg_low, unit='deg'))
+        return default
+
+    def wheel_speed(self, value: Any, key: str) -> float:
+        speed = self.number(value, key, unit='rad/s')
+        if not WHEEL_SPEED_MIN <= speed <= WHEEL_SPEED_MAX:
+            raise self.error(key, f'{speed:g} rad/s is outside the controllable range '
+                                  f'[{WHEEL_SPEED_MIN}, {WHEEL_SPEED_MAX}] rad/s')
+        return speed
+
+    def text(self, value: Any, key: str) -> str:
+        if not isinstance(value, str):
+            raise self.error(key, f'expected a string, got {_kind(value)}')
+        return value
+
+    # ------------------------------------------------------------------ sections
+    def scenario(self, doc: Any, default_name: str, source_path: Path | None,
+                 raw_text: str) -> Scenario:
+        doc = self.mapping(doc, '')
+        self.keys(doc, '', ('name', 'description', 'duration', 'seed', 'initial', 'setpoints',
+                            'criteria'), ('duration', 'seed', 'initial', 'setpoints', 'criteria'))
+        name = self.text(doc.get('name', default_name), 'name')
+        if not _NAME_RE.match(name):
+            raise self.error('name', f'{name!r} must match [A-Za-z0-9_-]+ (it names run '
+                                     'directories)')
+        description = self.text(doc.get('description', ''), 'description').strip()
+        duration = self.number(doc['duration'], 'duration', low=0.0, low_open=True,
+                               high=DURATION_MAX, unit='s')
+        seed = doc['seed']
+        if isinstance(seed, bool) or not isinstance(seed, int):
+            raise self.error('seed', f'expected an integer >= 0, got {_kind(seed)}')
+        if not 0 <= seed < 2**63:
+            raise self.error('seed', f'{seed} must be in [0, 2^63)')
+        initial = self.initial(doc['initial'])
+        changes = self.changes(doc['setpoints'], duration)
+        criteria = self.criteria(doc['criteria'])
+        timeline = SetpointTimeline(Setpoint(initial.wheel_speed, initial.heading), changes)
+        return Scenario(name, description, duration, seed, initial, timeline, criteria,
+                        source_path, raw_text)
+
+    def initial(self, value: Any) -> InitialSetup:
+        key = 'initial'
+        m = self.mapping(value, key)
+        self.keys(m, key, ('wheel_speed', 'heading', 'heading_deg', 'roll', 'roll_deg',
+                           'pitch', 'pitch_deg'), ('wheel_speed',))
+        return InitialSetup(
+            wheel_speed=self.wheel_speed(m['wheel_speed'], 'initial.wheel_speed'),
+            heading=self.angle(m, 'heading', key, 0.0),  # type: ignore[arg-type]
+            roll=self.angle(m, 'roll', key, 0.0),  # type: ignore[arg-type]
+            pitch=self.angle(m, 'pitch', key, 0.0),  # type: ignore[arg-type]
+        )
+
+    def changes(self, value: Any, duration: float) -> tuple[SetpointChange, ...]:
+        if value is None:
+            value = []
+        if not isinstance(value, list):
+            raise self.error('setpoints', f'expected a list of changes, got {_kind(value)}')
+        out: list[SetpointChange] = []
+        channel_end = {'wheel_speed': 0.0, 'heading': 0.0}
+        for i, item in enumerate(value):
+            key = f'setpoints[{i}]'
+            m = self.mapping(item, key)
+            self.keys(m, key, ('t', 'ramp', 'wheel_speed', 'heading', 'heading_deg', 'label'),
+                      ('t',))
+            t = self.number(m['t'], key + '.t', low=0.0, unit='s')
+            if t >= duration:
+                raise self.error(key + '.t', f'{t:g} s is not before the end of the scenario '
+                                             f'(duration {duration:g} s)')
+            if out and t <= out[-1].time:
+                raise self.error(key + '.t', f'times must increase: {t:g} s is not after '
+                                             f'{out[-1].time:g} s (setpoints[{i - 1}].t)')
+            ramp = self.number(m.get('ramp', 0.0), key + '.ramp', low=0.0, unit='s')
+            if t + ramp > duration:
+                raise self.error(key + '.ramp', f'the ramp ends at {t + ramp:g} s, after the end '
+                                                f'of the scenario ({duration:g} s)')
+            speed = (self.wheel_speed(m['wheel_speed'], key + '.wheel_speed')
+                     if 'wheel_speed' in m else None)
+            heading = self.angle(m, 'heading', key, None)
+            if speed is None and heading is None:
+                raise self.error(key, 'a change needs wheel_speed and/or heading '
+                                      '(or heading_deg)')
+            for channel, target in (('wheel_speed', speed), ('heading', heading)):
+                if target is None:
+                    continue
+                if t < channel_end[channel]:
+                    raise self.error(key + '.t', f'{t:g} s is before the previous {channel} '
+                                                 f'ramp ends ({channel_end[channel]:g} s)')
+                channel_end[channel] = t + ramp
+            label = self.text(m.get('label', ''), key + '.label')
+            out.append(SetpointChange(t, ramp, speed, heading, label))
+        return tuple(out)
+
+    def criteria(self, value: Any) -> PassCriteria:
+        key = 'criteria'
+        m = self.mapping(value, key)
+        angles = ('max_abs_roll', 'max_rms_roll', 'max_heading_error', 'max_rms_heading_error')
+        plain = {'settling_time': 's', 'max_wheel_speed_error': 'rad/s',
+                 'max_rms_wheel_speed_error': 'rad/s', 'max_abs_turntable_speed': 'rad/s',
+                 'max_saturation_time': 's'}
+        allowed = ['no_fall', *plain, *angles, *(a + '_deg' for a in angles)]
+        self.keys(m, key, allowed)
+        kwargs: dict[str, Any] = {}
+        no_fall = m.get('no_fall', True)
+        if not isinstance(no_fall, bool):
+            raise self.error('criteria.no_fall', f'expected true or false, got {_kind(no_fall)}')
+        kwargs['no_fall'] = no_fall
+        for name, unit in plain.items():
+            if name in m:
+                kwargs[name] = self.number(m[name], _join(key, name), low=0.0, unit=unit)
+        for name in angles:
+            bound = self.angle(m, name, key, None, low=0.0)
+            if bound is not None:
+                kwargs[name] = bound
+        tracking = [n for n in ('max_wheel_speed_error', 'max_rms_wheel_speed_error',
+                                'max_heading_error', 'max_rms_heading_error') if n in kwargs]
+        if tracking and 'settling_time' not in kwargs:
+            raise self.error('criteria.settling_time',
+                             f'missing key (required with {tracking[0]})')
+        return PassCriteria(**kwargs)
+
+
+def _join(prefix: str, key: str) -> str:
+    return f'{prefix}.{key}' if prefix else key
+
+
+def _unit(unit: str) -> str:
+    return f' {unit}' if unit else ''
+
+
+def _kind(value: Any) -> str:
+    if value is None:
+        return 'nothing (null)'
+    return f'{type(value).__name__} {value!r}'
+
+
+# ------------------------------------------------------------------------- public
+def parse_scenario(text: str, source: str = '<scenario>', default_name: str = 'scenario',
+                   source_path: Path | None = None) -> Scenario:
+    """Parse a scenario from its YAML text (e.g. the copy embedded in a bag).
+
+    :param text: the YAML text
+    :param source: what to call it in error messages (usually the file name)
+    :param default_name: scenario name when the text has no ``name`` key
+    :raises ConfigError: naming ``source``, the key and the problem
+    """
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        mark = getattr(err, 'problem_mark', None)
+        where = f' line {mark.line + 1} column {mark.column + 1}' if mark else ''
+        problem = getattr(err, 'problem', None) or str(err)
+        raise ConfigError(f'{source}:{where}: not valid YAML: {problem}') from None
+    return _Parser(source).scenario(doc, default_name, source_path, text)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Load and validate one scenario file.
+
+    :param path: the YAML file
+    :raises ConfigError: naming the file, the key and the problem (unknown or missing key,
+        wrong type, non-finite number, times not increasing, wheel speed outside
+        [0.5, 5.7] rad/s, duration <= 0, ...)
+    """
+    path = Path(path)
+    doc = read_yaml(path)
+    raw_text = path.read_text(encoding='utf-8')
+    return _Parser(str(path)).scenario(doc, path.stem, path, raw_text)
+
+
+def scenario_dir() -> Path:
+    """The directory of the named scenarios.
+
+    In order: ``$UNICYCLE_SCENARIO_DIR``; ``config/scenarios`` in the current directory or
+    one of its parents; ``config/scenarios`` above this source file (a source checkout);
+    ``share/unicycle_teleop/scenarios`` in an ``AMENT_PREFIX_PATH`` prefix.
+
+    :raises ConfigError: when none exists
+    """
+    env = os.environ.get('UNICYCLE_SCENARIO_DIR')
+    if env:
+        if not Path(env).is_dir():
+            raise ConfigError(f'UNICYCLE_SCENARIO_DIR={env}: not a directory')
+        return Path(env)
+    candidates: list[Path] = []
+    for start in (Path.cwd(), Path(__file__).resolve().parent):
+        candidates += [p / 'config' / 'scenarios' for p in (start, *start.parents)]
+    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
+        if prefix:
+            candidates.append(Path(prefix) / 'share' / 'unicycle_teleop' / 'scenarios')
+    for candidate in candidates:
+        if candidate.is_dir():
+            return candidate
+    raise ConfigError('no scenario directory found: set UNICYCLE_SCENARIO_DIR or run from the '
+                      'workspace (config/scenarios)')
+
+
+def scenario_names(directory: str | Path | None = None) -> list[str]:
+    """Names (file stems) of the scenarios in ``directory`` (default :func:`scenario_dir`)."""
+    directory = Path(directory) if directory is not None else scenario_dir()
+    return sorted(p.stem for p in directory.glob('*.yaml'))
+
+
+def find_scenario(name_or_path: str | Path, directory: str | Path | None = None) -> Path:
+    """The file of a scenario given by name (``'default'``) or by path.
+
+    :raises ConfigError: when there is no such scenario (the message lists the known ones)
+    """
+    candidate = Path(name_or_path)
+    if candidate.suffix in ('.yaml', '.yml') or candidate.parent != Path('.'):
+        if not candidate.is_file():
+            raise ConfigError(f'{candidate}: scenario file does not exist')
+        return candidate
+    directory = Path(directory) if directory is not None else scenario_dir()
+    path = directory / f'{name_or_path}.yaml'
+    if not path.is_file():
+        known = ', '.join(scenario_names(directory)) or 'none'
+        raise ConfigError(f'{path}: no scenario named {str(name_or_path)!r}; known in '
+                          f'{directory}: {known}')
+    return path

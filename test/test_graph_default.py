@@ -1,0 +1,119 @@
+"""The default scenario through the node graph: every node its own process, real DDS.
+
+Checks the verdict, the bag (read back with rosbags, an independent reader: every topic,
+message counts, stamps on the lockstep grid), determinism of two runs with the same seed,
+and that the in-process runner of the same cores gives the same trajectory.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from conftest import graph_env
+from rosbags.highlevel import AnyReader
+from unicycle_analysis.bag_reader import load_run
+from unicycle_analysis.metrics import compute_metrics
+from unicycle_analysis.verdict import evaluate
+from unicycle_bringup.graph_runner import run_graph
+from unicycle_bringup.inprocess import run_inprocess
+from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
+from unicycle_model.timebase import period_ns
+
+pytestmark = pytest.mark.graph
+DOMAIN = 61
+PERIOD = period_ns(18.2)
+
+
+def _run(tmp, name):
+    scenario = resolve_scenario('default')
+    run_dir = tmp / name
+    result = run_graph(default_params_files(), run_dir, graph_node_params(scenario, run_dir),
+                       env=graph_env(DOMAIN), timeout=300)
+    return scenario, result
+
+
+@pytest.fixture(scope='module')
+def first(tmp_path_factory):
+    return _run(tmp_path_factory.mktemp('graph'), 'first')
+
+
+@pytest.fixture(scope='module')
+def second(tmp_path_factory, first):
+    return _run(tmp_path_factory.mktemp('graph'), 'second')
+
+
+def _truth(bag_dir):
+    with AnyReader([bag_dir]) as reader:
+        conns = [c for c in reader.connections if c.topic == '/unicycle/truth']
+        rows = []
+        for conn, stamp, raw in reader.messages(connections=conns):
+            m = reader.deserialize(raw, conn.msgtype)
+            rows.append((m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, m.roll, m.pitch,
+                         m.heading, m.roll_rate, m.yaw_rate, m.wheel_speed, m.turntable_speed,
+                         m.x, m.y))
+    return np.array(rows, dtype=float)
+
+
+def test_default_scenario_passes(first):
+    scenario, result = first
+    assert result.plant_exit == 0, (result.message, result.logs)
+    assert not result.died
+    run = load_run(result.bag_dir)
+    crit = scenario.criteria
+    metrics = compute_metrics(run, crit.settling_time,
+                              scenario.timeline.unsettled_intervals(crit.settling_time,
+                                                                    scenario.duration))
+    verdict = evaluate(crit, metrics)
+    assert verdict.passed, verdict
+    assert not metrics.fell
+
+
+def test_bag_holds_every_topic_with_expected_counts_and_stamps(first):
+    scenario, result = first
+    steps = math.ceil(scenario.duration * 1e9 / PERIOD) + 1   # k = 0 .. end
+    counts, stamps = {}, {}
+    with AnyReader([result.bag_dir]) as reader:
+        topics = {c.topic: c.msgtype for c in reader.connections}
+        for conn, _t, raw in reader.messages():
+            msg = reader.deserialize(raw, conn.msgtype)
+            head = msg.clock if conn.topic == '/clock' else msg.header.stamp
+            counts[conn.topic] = counts.get(conn.topic, 0) + 1
+            stamps.setdefault(conn.topic, []).append(head.sec * 10**9 + head.nanosec)
+    expected_types = {
+        '/clock': 'rosgraph_msgs/msg/Clock', '/unicycle/imu': 'sensor_msgs/msg/Imu',
+        '/unicycle/joint_states': 'sensor_msgs/msg/JointState',
+        '/unicycle/truth': 'unicycle_msgs/msg/PlantTruth',
+        '/unicycle/setpoint': 'unicycle_msgs/msg/Setpoint',
+        '/unicycle/wheel/torque_cmd': 'unicycle_msgs/msg/TorqueCommand',
+        '/unicycle/lateral/torque_gs': 'unicycle_msgs/msg/TorqueCommand',
+        '/unicycle/turntable/torque_cmd': 'unicycle_msgs/msg/TorqueCommand',
+        '/unicycle/friction/state': 'unicycle_msgs/msg/FrictionState',
+        '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
+    for topic, msgtype in expected_types.items():
+        assert topics.get(topic) == msgtype, topic
+    grid = [k * PERIOD for k in range(steps)]
+    for topic in ('/clock', '/unicycle/imu', '/unicycle/joint_states', '/unicycle/truth',
+                  '/unicycle/wheel/torque_cmd', '/unicycle/lateral/torque_gs',
+                  '/unicycle/turntable/torque_cmd', '/unicycle/friction/state'):
+        assert counts[topic] == steps, topic
+        assert stamps[topic] == grid, topic
+    # the commander answers t_k with the setpoints of t_k and t_{k+1}
+    assert stamps['/unicycle/setpoint'] == [k * PERIOD for k in range(steps + 1)]
+    assert counts['/diagnostics'] >= 1
+
+
+def test_two_runs_with_the_same_seed_are_identical(first, second):
+    a, b = _truth(first[1].bag_dir), _truth(second[1].bag_dir)
+    assert a.shape == b.shape and a.shape[0] > 700
+    assert np.array_equal(a, b)
+
+
+def test_in_process_run_gives_the_graph_trajectory(first):
+    scenario, result = first
+    graph = _truth(result.bag_dir)
+    run = run_inprocess(default_params_files(), scenario)
+    inproc = np.array([(s, t.roll, t.pitch, t.heading, t.roll_rate, t.yaw_rate, t.wheel_speed,
+                        t.turntable_speed, t.x, t.y)
+                       for s, t in zip(run.stamps_ns, run.truth)], dtype=float)
+    assert inproc.shape == graph.shape
+    assert np.array_equal(inproc, graph)
