@@ -1,19 +1,14 @@
 """Shared set-up of the cross-package tests (node graph over real DDS).
 
 Every graph test isolates itself: its own ``ROS_DOMAIN_ID`` and discovery restricted to
-the local machine.
+the local machine.  Helpers live in ``graph_helpers.py`` (importable from the tests).
 """
 
 import os
+import sys
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-CONFIG = REPO / 'config'
-
-os.environ['UNICYCLE_CONFIG_DIR'] = str(CONFIG)
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+os.environ['UNICYCLE_CONFIG_DIR'] = str(HERE.parent / 'config')
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-
-
-def graph_env(domain: int) -> dict[str, str]:
-    """Environment of one test's graph: its own domain, localhost discovery."""
-    return {'ROS_DOMAIN_ID': str(domain), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import graph_env
+from graph_helpers import graph_env
 from rosbags.highlevel import AnyReader
 from unicycle_analysis.bag_reader import load_run
 from unicycle_analysis.metrics import compute_metrics

@@ -17,7 +17,8 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from unicycle_model.config import ConfigError
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy_impl
+from unicycle_model.config import ConfigError, node_parameters
 from unicycle_model.paramset import ParameterError
 
 from .convert import to_time
@@ -92,7 +93,16 @@ def _make_executor(kind: str):
 
 def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) -> int:
     """Create the node, spin it until it asks to exit or is shut down; return exit status."""
-    rclpy.init(args=args)
+    files = [a for prev, a in zip(args or [], (args or [])[1:]) if prev == '--params-file']
+    where = f' (params files: {", ".join(files)})' if files else ''
+    name = getattr(factory, 'NODE_NAME', 'node')
+    try:
+        # rcl's own parse error says neither the line nor the problem: check first.
+        node_parameters(files, '/_')
+        rclpy.init(args=args)
+    except (ConfigError, _rclpy_impl.RCLError) as err:
+        print(f'[{name}] start-up refused: {err}', file=sys.stderr, flush=True)
+        return EXIT_BAD_CONFIG
     node: GraphNode | None = None
     code = EXIT_OK
     try:
@@ -103,9 +113,6 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
             executor.spin_once(timeout_sec=0.1)
         code = node.exit_code if node.exit_code is not None else EXIT_OK
     except (ParameterError, ConfigError) as err:
-        name = node.get_name() if node is not None else getattr(factory, 'NODE_NAME', 'node')
-        files = [a for prev, a in zip(args or [], (args or [])[1:]) if prev == '--params-file']
-        where = f' (params files: {", ".join(files)})' if files else ''
         print(f'[{name}] start-up refused: {err}{where}', file=sys.stderr, flush=True)
         code = EXIT_BAD_CONFIG
     except (KeyboardInterrupt, ExternalShutdownException):
