@@ -35,14 +35,17 @@
     use_sim_time: true
     recorder:
       output_dir: runs/launch/bag   # the runner sets a fresh directory per run
-      topics:                       # every topic of the graph (DESIGN §4)
-        - /clock:rosgraph_msgs/msg/Clock
-        - imu:sensor_msgs/msg/Imu
-        - joint_states:sensor_msgs/msg/JointState
-        - truth:unicycle_msgs/msg/PlantTruth
-        - setpoint:unicycle_msgs/msg/Setpoint:transient_local,depth=100
-        - wheel/torque_cmd:unicycle_msgs/msg/TorqueCommand
-        - lateral/torque_gs:unicycle_msgs/msg/TorqueCommand
-        - turntable/torque_cmd:unicycle_msgs/msg/TorqueCommand
-        - friction/state:unicycle_msgs/msg/FrictionState
-        - /diagnostics:diagnostic_msgs/msg/DiagnosticArray
+      # every topic of the graph (DESIGN §4).  keep_all: the recorder may lag behind a fast
+      # lockstep run without losing a message (keep_last 100 lost ~20 % on a loaded machine);
+      # it drains its queue on SIGINT before closing the bag.
+      topics:
+        - /clock:rosgraph_msgs/msg/Clock:keep_all
+        - imu:sensor_msgs/msg/Imu:keep_all
+        - joint_states:sensor_msgs/msg/JointState:keep_all
+        - truth:unicycle_msgs/msg/PlantTruth:keep_all
+        - setpoint:unicycle_msgs/msg/Setpoint:keep_all,transient_local
+        - wheel/torque_cmd:unicycle_msgs/msg/TorqueCommand:keep_all
+        - lateral/torque_gs:unicycle_msgs/msg/TorqueCommand:keep_all
+        - turntable/torque_cmd:unicycle_msgs/msg/TorqueCommand:keep_all
+        - friction/state:unicycle_msgs/msg/FrictionState:keep_all
+        - /diagnostics:diagnostic_msgs/msg/DiagnosticArray:keep_all

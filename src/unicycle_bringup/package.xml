@@ -13,11 +13,20 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>unicycle_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
   <exec_depend>unicycle_model</exec_depend>
+  <exec_depend>unicycle_ros</exec_depend>
+  <exec_depend>unicycle_plant</exec_depend>
+  <exec_depend>unicycle_control</exec_depend>
+  <exec_depend>unicycle_friction</exec_depend>
+  <exec_depend>unicycle_teleop</exec_depend>
+  <exec_depend>unicycle_analysis</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <!-- PyPI: mcap (writer); rosbags and mcap-ros2-support are the independent readers of the tests -->
   <test_depend>python3-pytest</test_depend>
-  <test_depend>unicycle_analysis</test_depend>
   <export>
     <build_type>ament_python</build_type>
   </export>

@@ -1,3 +1,5 @@
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'unicycle_bringup'
@@ -9,6 +11,10 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
+        # config/ is a symlink to the workspace's config/ (one source of truth)
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -20,6 +26,8 @@ setup(
         'console_scripts': [
             'recorder = unicycle_bringup.recorder_node:main',
             'bag_recover = unicycle_bringup.bag_writer:recover_main',
+            'run = unicycle_bringup.run_cli:main_entry',
+            'bench = unicycle_bringup.bench:main',
         ],
     },
 )

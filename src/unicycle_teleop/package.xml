@@ -7,6 +7,10 @@
   <maintainer email="dev@unicycle-robot.org">Unicycle developers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>unicycle_model</exec_depend>
+  <exec_depend>unicycle_ros</exec_depend>
+  <exec_depend>unicycle_msgs</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>

@@ -2,14 +2,27 @@
 
 from __future__ import annotations
 
+import importlib.util
 import sys
 from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from synthetic_runs import unicycle_typestore, write_rosbags_bag  # noqa: E402
+def _load(name: str):
+    """Import a helper of this directory by path (the directory is not put on sys.path:
+    it holds a conftest.py that would shadow others)."""
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(
+            name, Path(__file__).resolve().parent / f'{name}.py')
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    return sys.modules[name]
+
+
+_helpers = _load('synthetic_runs')
+unicycle_typestore, write_rosbags_bag = _helpers.unicycle_typestore, _helpers.write_rosbags_bag
 
 
 @pytest.fixture(scope='session')

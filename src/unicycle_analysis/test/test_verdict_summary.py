@@ -5,8 +5,6 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import pytest
-
 from unicycle_teleop.scenario import PassCriteria, load_scenario
 from unicycle_analysis.metrics import compute_metrics
 from unicycle_analysis.summary import format_summary

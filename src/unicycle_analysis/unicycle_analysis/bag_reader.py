@@ -17,14 +17,13 @@ from typing import Any, Iterable
 import numpy as np
 import yaml
 
-from unicycle_model.config import ConfigError
 from unicycle_model.conventions import TURNTABLE_JOINT, WHEEL_JOINT
 
 from .run_series import (FRICTION_FIELDS, JOINT_FIELDS, TRUTH_FIELDS, TRUTH_FLAGS, RunSeries,
                          hold_on, median_period)
 
 __all__ = ['BagReadError', 'BagMessages', 'read_bag', 'load_run', 'read_run_metadata',
-           'embedded_scenario_text', 'RUN_METADATA_NAME']
+           'embedded_scenario_text', 'scenario_from_bag', 'RUN_METADATA_NAME']
 
 RUN_METADATA_NAME = 'unicycle_run'
 
@@ -239,7 +238,7 @@ def load_run(path: str | Path, namespace: str = '/unicycle') -> RunSeries:
 def scenario_from_bag(run: RunSeries, source: str = 'bag'):
     """The scenario embedded in the run's bag metadata, parsed; ``None`` when absent.
 
-    :raises ConfigError: when the embedded scenario is malformed
+    :raises unicycle_model.config.ConfigError: when the embedded scenario is malformed
     """
     from unicycle_teleop.scenario import parse_scenario
 
@@ -250,5 +249,3 @@ def scenario_from_bag(run: RunSeries, source: str = 'bag'):
     stem = Path(key[len('file:'):]).stem
     return parse_scenario(text, f'{source}:{key}', default_name=stem)
 
-
-__all__ += ['scenario_from_bag', 'ConfigError']

@@ -14,7 +14,8 @@ import pytest
 import yaml
 
 from bag_samples import NS, PERIOD_NS, TOPICS, step_messages, write_sample_bag
-from unicycle_bringup.bag_writer import (BagWriter, BagWriterError, TopicSpec, recover_bag)
+from unicycle_bringup.bag_writer import (BagWriter, BagWriterError, TopicSpec, recover_bag,
+                                         recover_main)
 from unicycle_bringup.msg_definitions import type_description_hash
 
 HERE = Path(__file__).resolve().parent
@@ -200,9 +201,39 @@ def test_truncated_file_is_recovered(tmp_path):
         (bag / 'metadata.yaml').write_text((src / 'metadata.yaml').read_text())
         with pytest.raises(ReaderError):
             rosbags_read(bag)
-        report = recover_bag(bag, keep_original=False)
-        assert not report.complete
+        if cut == 300:          # before the first chunk: topics kept, no messages
+            assert recover_main([str(bag), '--no-backup']) == 0  # the console script
+        else:
+            report = recover_bag(bag, keep_original=False)
+            assert not report.complete and report.messages > 0
         m = assert_prefix(rosbags_read(bag))
         assert m >= previous
         previous = m
     assert previous > 150
+
+
+def test_analysis_reads_our_bag(tmp_path):
+    from unicycle_analysis.bag_reader import load_run, scenario_from_bag
+
+    bag = tmp_path / 'run'
+    w = BagWriter(bag, TOPICS)
+    scenario_text = (Path(__file__).resolve().parents[3] / 'config' / 'scenarios'
+                     / 'default.yaml').read_text()
+    w.add_metadata('unicycle_run', {'file:/somewhere/scenarios/default.yaml': scenario_text,
+                                    'file:/somewhere/robot.yaml': '/**:\n  ros__parameters: {}\n'})
+    for k in range(150):
+        for topic, data in step_messages(k).items():
+            w.write(topic, data, k * PERIOD_NS)
+    w.close()
+    run = load_run(bag)
+    k = np.arange(150)
+    assert run.steps == 150 and np.allclose(run.t, k * PERIOD_NS * 1e-9)
+    assert np.allclose(run.truth['roll'], 1e-3 * k)
+    assert np.array_equal(run.truth['fallen'], k % 7 == 0)
+    assert np.allclose(run.wheel_torque_cmd, -0.5 * k)
+    assert np.allclose(run.imu['roll_rate'], 0.25 * k)
+    assert np.allclose(run.joints['wheel_speed'], k) and np.allclose(run.joints['turntable_speed'], -k)
+    assert np.allclose(run.setpoint_wheel_speed, 3.3)
+    assert run.metadata['file:/somewhere/robot.yaml'].startswith('/**')
+    scenario = scenario_from_bag(run)
+    assert scenario is not None and scenario.name == 'default' and scenario.raw_text == scenario_text

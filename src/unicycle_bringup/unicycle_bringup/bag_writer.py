@@ -10,12 +10,13 @@ serialized messages as they came off the wire.  No ROS dependency.
 Surviving a kill (SIGKILL, power cut aside):
 
 * chunks are small (``chunk_size``, default 32 KiB: about one second of the robot's topics)
-  and each one is flushed to the file as soon as it is complete;
-* after every chunk (and every metadata record) the writer appends a provisional end of
-  file -- a DataEnd record, a Footer without summary, and the closing magic -- and seeks
-  back over it, so the next chunk overwrites it.  At any moment the file on disk is
-  therefore a complete, valid MCAP file ending after the last complete chunk; readers
-  without an index scan it from the start (rosbags, the ``mcap`` package, Foxglove do);
+  and each one goes to the file as soon as it is complete;
+* each chunk (and each metadata record) is written together with a provisional end of
+  file -- a DataEnd record, a Footer without summary, and the closing magic -- in one
+  ``write`` call at the end of the data, overwriting the previous provisional end.  At
+  any moment the file on disk is therefore a complete, valid MCAP file ending after the
+  last complete chunk; readers fall back to scanning it from the start (rosbags and the
+  ``mcap`` package do: the tests kill a writer and read its bag with both);
 * ``metadata.yaml`` is written when the bag opens and rewritten after every chunk with the
   message counts on disk (``custom_data: {unicycle.bag_state: recording}``), so a killed
   bag's directory is a readable rosbag2 bag; :meth:`BagWriter.close` writes the MCAP
@@ -25,10 +26,11 @@ Surviving a kill (SIGKILL, power cut aside):
   requires that order.
 
 What a kill loses: the messages of the chunk being filled and of the reorder buffer, i.e.
-up to ``chunk_size`` bytes plus ``reorder_window_ns`` of log time.  The process dying in
-the microseconds between writing a chunk and its provisional end leaves a file without
-its end; :func:`recover_bag` (console script ``bag_recover``) repairs any such bag, and
-rewrites it fully indexed.
+up to ``chunk_size`` bytes plus ``reorder_window_ns`` of log time.  The process dying
+inside the one ``write`` call of a chunk (microseconds) can leave a file cut short;
+:func:`recover_bag` (console script ``bag_recover``) repairs any such bag, and rewrites
+it fully indexed.  Data is not fsync'ed before :meth:`BagWriter.close`: a killed process
+loses nothing the kernel has, a power cut may.
 """
 
 from __future__ import annotations
@@ -143,29 +145,50 @@ class TopicSpec:
         object.__setattr__(self, 'type', normalize_type(self.type))
 
 
-class _TrackedFile:
-    """File wrapper counting non-empty writes, so the writer notices data hitting the file.
+class _CheckpointFile:
+    """The MCAP writer's output stream: buffers what it writes, lands it with the end.
 
-    Deliberately not an ``io.RawIOBase``: the MCAP writer would wrap that in a buffer.
+    :meth:`commit` writes the buffered bytes followed by the provisional end of file in
+    one ``write`` at the end of the committed data, so between commits the file on disk
+    is always a complete MCAP file; the next commit overwrites the provisional end.  Only
+    a process dying inside that one ``write`` call (a few microseconds per chunk) can
+    leave a file without its end (:func:`recover_bag` repairs it).  Deliberately not an
+    ``io.RawIOBase``: the MCAP writer would wrap that in its own buffer.
     """
 
-    def __init__(self, f: IO[bytes]) -> None:
-        self.f = f
-        self.writes = 0
+    def __init__(self, path: Path) -> None:
+        self.f = open(path, 'w+b', buffering=0)
+        self.buffer = bytearray()
+        self.committed = 0          # file offset where the buffered bytes will go
+        self.writes = 0             # non-empty write calls of the MCAP writer
 
     def write(self, data: Any) -> int:
         if len(data):
             self.writes += 1
-        return self.f.write(data)
+            self.buffer += data
+        return len(data)
 
     def tell(self) -> int:
-        return self.f.tell()
-
-    def seek(self, offset: int, whence: int = 0) -> int:
-        return self.f.seek(offset, whence)
+        return self.committed + len(self.buffer)
 
     def flush(self) -> None:
-        self.f.flush()
+        """Called by the MCAP writer; the data lands at the next :meth:`commit`."""
+
+    def commit(self, end: bytes) -> None:
+        """Write the buffered bytes and ``end`` at the committed offset, in one write."""
+        data = bytes(self.buffer) + end
+        self.f.seek(self.committed)
+        view = memoryview(data)
+        while view:                        # regular files: one call unless interrupted
+            view = view[self.f.write(view):]
+        self.committed += len(self.buffer)
+        self.buffer.clear()
+
+    def close(self) -> None:
+        self.commit(b'')
+        self.f.truncate(self.committed)
+        os.fsync(self.f.fileno())
+        self.f.close()
 
 
 def _provisional_end() -> bytes:
@@ -227,8 +250,7 @@ class BagWriter:
         self.storage_path = self.directory / (storage_name or f'{self.directory.name}_0.mcap')
         self.metadata_path = self.directory / 'metadata.yaml'
 
-        self._file = open(self.storage_path, 'w+b')
-        self._stream = _TrackedFile(self._file)
+        self._stream = _CheckpointFile(self.storage_path)
         self._writer = Writer(self._stream, chunk_size=chunk_size,
                               compression=compressions[compression])
         self._writer.start(profile='ros2', library=_LIBRARY)
@@ -309,10 +331,7 @@ class BagWriter:
             'serialized_metadata': yaml.safe_dump(info, sort_keys=False),
             'ROS_DISTRO': 'jazzy'})
         self._writer.finish()
-        self._file.truncate()
-        self._file.flush()
-        os.fsync(self._file.fileno())
-        self._file.close()
+        self._stream.close()
         self._write_metadata_yaml(self._written, self._time_range)
 
     def __enter__(self) -> 'BagWriter':
@@ -362,15 +381,12 @@ class BagWriter:
                 self._checkpoint(chunk_written=True)
 
     def _checkpoint(self, chunk_written: bool) -> None:
-        """Flush, append the provisional end of file, seek back; refresh metadata.yaml.
+        """Land the written data with the provisional end of file; refresh metadata.yaml.
 
         :param chunk_written: a chunk was just written, so every message handed to the
             MCAP writer is on disk (after a metadata record, the chunk being filled is not)
         """
-        position = self._file.tell()
-        self._file.write(_PROVISIONAL_END)
-        self._file.flush()
-        self._file.seek(position)
+        self._stream.commit(_PROVISIONAL_END)
         self._writes_seen = self._stream.writes
         if chunk_written:
             self._on_disk = dict(self._written)

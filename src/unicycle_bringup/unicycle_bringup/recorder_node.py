@@ -15,7 +15,6 @@ parameter stops start-up with a message naming it, exit status 2.
 
 from __future__ import annotations
 
-import dataclasses
 import importlib
 import signal
 import sys
@@ -24,8 +23,8 @@ from functools import partial
 from typing import Any, Sequence
 
 import rclpy
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from rclpy.exceptions import ParameterUninitializedException
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.exceptions import ParameterException, ParameterUninitializedException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -34,6 +33,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
+from unicycle_ros.params import declare_params
 
 from .bag_writer import BagWriter, BagWriterError, QosSpec, TopicSpec
 from .cdr_stamp import leading_stamp_ns
@@ -81,7 +81,7 @@ class RecorderNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('recorder', **kwargs)
-        params = self._declare_scalars()
+        params = declare_params(self, RecorderParams, 'recorder').value
         arrays = {name: self._declare_array(name, doc) for name, doc in _ARRAYS.items()}
         if not arrays['recorder.topics']:
             raise ConfigError('recorder.topics: missing or empty; give at least one '
@@ -122,32 +122,6 @@ class RecorderNode(Node):
         self.get_logger().info(f'recording {len(specs)} topics to {self.writer.directory}')
 
     # ----------------------------------------------------------------- params
-    def _declare_scalars(self) -> RecorderParams:
-        values: dict[str, Any] = {}
-        for name, ptype, spec, default in RecorderParams.specs('recorder'):
-            descriptor = ParameterDescriptor(
-                description=f'{spec.doc} [{spec.range_text()}]', read_only=spec.read_only)
-            if ptype is int:
-                descriptor.integer_range = [IntegerRange(from_value=int(spec.low),
-                                                         to_value=int(spec.high), step=0)]
-            elif ptype is float:
-                descriptor.floating_point_range = [FloatingPointRange(
-                    from_value=float(spec.low), to_value=float(spec.high), step=0.0)]
-            if spec.choices:
-                descriptor.additional_constraints = spec.range_text()
-            ros_type = {int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
-                        str: Parameter.Type.STRING, bool: Parameter.Type.BOOL}[ptype]
-            has_default = default is not dataclasses.MISSING
-            self.declare_parameter(name, default if has_default else ros_type, descriptor)
-            try:
-                values[name[len('recorder.'):]] = self.get_parameter(name).value
-            except ParameterUninitializedException:
-                pass
-        try:
-            return RecorderParams.from_mapping(values, 'recorder')
-        except ParameterError as err:
-            raise ConfigError(str(err)) from None
-
     def _declare_array(self, name: str, doc: str) -> list[str]:
         self.declare_parameter(name, Parameter.Type.STRING_ARRAY,
                                ParameterDescriptor(description=doc, read_only=True))
@@ -202,7 +176,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 quiet_since, seen = time.monotonic(), node.received
             elif time.monotonic() - quiet_since > 0.2:
                 break
-    except (ConfigError, ParameterError) as err:
+    except (ConfigError, ParameterError, ParameterException) as err:
         print(f'recorder: {err}', file=sys.stderr)
         status = 2
     finally:

@@ -152,3 +152,8 @@ def main(argv: list[str] | None = None) -> int:
 
 if __name__ == '__main__':
     sys.exit(main())
+
+
+def main_entry() -> None:
+    """Console script ``run``."""
+    sys.exit(main())
