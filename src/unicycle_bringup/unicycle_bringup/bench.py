@@ -112,7 +112,7 @@ def bench_round_trip(n: int, env: dict[str, str]) -> tuple[float, float]:
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from std_msgs.msg import Header
 
-    echo = subprocess.Popen([sys.executable, '-c', _ECHO], env=env)
+    echo = subprocess.Popen([sys.executable, '-c', _ECHO], env={**os.environ, **env})
     os.environ.update(env)
     rclpy.init()
     try:
@@ -124,8 +124,9 @@ def bench_round_trip(n: int, env: dict[str, str]) -> tuple[float, float]:
         ex = EventsExecutor()
         ex.add_node(node)
         deadline = time.monotonic() + 30
-        while (pub.get_subscription_count() == 0 or node.count_publishers('pong') == 0) \
-                and time.monotonic() < deadline:
+        while pub.get_subscription_count() == 0 or node.count_publishers('pong') == 0:
+            if time.monotonic() > deadline or echo.poll() is not None:
+                raise RuntimeError('round trip: the echo process did not come up')
             ex.spin_once(timeout_sec=0.05)
         samples = []
         for i in range(n + 50):
@@ -134,6 +135,8 @@ def bench_round_trip(n: int, env: dict[str, str]) -> tuple[float, float]:
             pub.publish(Header(frame_id=str(i)))
             while not got:
                 ex.spin_once(timeout_sec=1.0)
+                if echo.poll() is not None:
+                    raise RuntimeError('round trip: the echo process died')
             if i >= 50:  # warm-up
                 samples.append(got[0] - t0)
         return _pct(samples)
