@@ -10,9 +10,11 @@ until every participant of ``run.participants`` is in the graph.  With no progre
 cache); after ``graph.stall_timeout`` the plant reports the missing command topics and the
 participants gone from the graph by name, and exits with status 3 — never a silent hang.
 
-Realtime (``graph.mode: realtime``): a steady wall-clock timer steps at 18.2 Hz and
-applies the newest commands; a command older than ``graph.command_timeout_periods`` is
-treated as lost and zero torque is held (reported on ``/diagnostics``).
+Realtime (``graph.mode: realtime``): once the participants are in the graph, a steady
+wall-clock timer steps at 18.2 Hz and applies the newest commands; a command older than
+``graph.command_timeout_periods`` is treated as lost and zero torque is held (reported on
+``/diagnostics``).  The run's end report gives the period jitter (p99, max) and the
+number of missed periods.
 
 The run ends after ``run.duration`` seconds of simulated time, or at a fall when
 ``run.end_on_fall`` (exit status 1).
@@ -110,13 +112,11 @@ class PlantNode(GraphNode):
         self._null_meas = self.core.measure()
         self._null_truth = self.core.truth()
         self.wall_time = 0.0
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
-        if self.lockstep:
-            self._gate = StampGate(['wheel', 'turntable'], self._on_commands)
-            self._watch = self.create_timer(0.02, self._watchdog, clock=steady)
-        else:
-            self._latest: dict[str, TorqueCommand] = {}
-            self._timer = self.create_timer(self.period * 1e-9, self._realtime_tick, clock=steady)
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._gate = StampGate(['wheel', 'turntable'], self._on_commands)
+        self._latest: dict[str, TorqueCommand] = {}
+        self._ticks: list[float] = []   # realtime: wall time of every period [s]
+        self._watch = self.create_timer(0.02, self._watchdog, clock=self._steady)
         self.get_logger().info(
             f'plant ready: mode={self.graph.mode}, period={self.period} ns, '
             f'duration={self.run.duration} s, participants={self._participants}')
@@ -265,16 +265,24 @@ class PlantNode(GraphNode):
                 self._started = True
                 self._t0 = self._progress = self._resent = now
                 self._remember_publishers()
-                self.get_logger().info('lockstep started')
-                self.diagnose(OK, 'lockstep started', 0, participants=','.join(self._participants))
+                self.get_logger().info(f'{self.graph.mode} started')
+                self.diagnose(OK, f'{self.graph.mode} started', 0,
+                              participants=','.join(self._participants))
                 self._publish_step()
+                if not self.lockstep:
+                    self._ticks.append(now)
+                    self._timer = self.create_timer(self.period * 1e-9, self._realtime_tick,
+                                                    clock=self._steady)
             elif now - self._t0 > self.run.startup_timeout:
-                self._finish(EXIT_STALLED, 'lockstep could not start: participants missing '
-                                           f'from the graph: {", ".join(missing) or "none"}; '
+                self._finish(EXIT_STALLED, f'{self.graph.mode} could not start: participants '
+                                           'missing from the graph: '
+                                           f'{", ".join(missing) or "none"}; '
                                            'command publishers: wheel '
                                            f'{self.count_publishers("wheel/torque_cmd")}, '
                                            'turntable '
                                            f'{self.count_publishers("turntable/torque_cmd")}')
+            return
+        if not self.lockstep:
             return
         idle = now - self._progress
         if idle > self.graph.stall_timeout:
@@ -299,11 +307,7 @@ class PlantNode(GraphNode):
     def _realtime_tick(self) -> None:
         if self._finished:
             return
-        if not self._started:
-            self._started = True
-            self._t0 = time.monotonic()
-            self._publish_step()
-            return
+        self._ticks.append(time.monotonic())
         stamp = self._k * self.period
         torques = []
         for name in ('wheel', 'turntable'):
@@ -311,11 +315,22 @@ class PlantNode(GraphNode):
             if msg is not None:
                 age = (stamp - from_time(msg.header.stamp)) // self.period
                 if age > self.graph.command_timeout_periods:
-                    self.diagnose(WARN, f'{name} command stale ({age} periods): zero torque',
-                                  stamp)
+                    self.diagnose(WARN, f'{name} command stale (older than '
+                                        f'{self.graph.command_timeout_periods} periods): zero '
+                                        'torque held', stamp, age_periods=age)
                     msg = None
             torques.append(self._torque(name, msg, stamp))
         self._advance(torques[0], torques[1], stamp)
+
+    def _jitter(self) -> dict[str, str]:
+        """Realtime: deviation of the tick periods from the nominal period."""
+        nominal = self.period * 1e-9
+        periods = [b - a for a, b in zip(self._ticks, self._ticks[1:])]
+        dev = sorted(abs(p - nominal) * 1e3 for p in periods)
+        p99 = dev[min(len(dev) - 1, int(0.99 * len(dev)))]
+        missed = sum(1 for p in periods if p > 1.5 * nominal)
+        return {'jitter_p99_ms': f'{p99:.3f}', 'jitter_max_ms': f'{dev[-1]:.3f}',
+                'missed_periods': str(missed)}
 
     # ------------------------------------------------------------------ ending
     def _finish(self, code: int, message: str, **values: object) -> None:
@@ -324,6 +339,10 @@ class PlantNode(GraphNode):
         sim = self._k * self.period * 1e-9
         rtf = sim / self.wall_time if self.wall_time > 0 else float('nan')
         level = OK if code == EXIT_OK else ERROR
+        if len(self._ticks) > 2:
+            values.update(self._jitter())
+            message += (f'; period jitter p99 {values["jitter_p99_ms"]} ms, max '
+                        f'{values["jitter_max_ms"]} ms, missed periods {values["missed_periods"]}')
         self.diagnose(level, message, self._k * self.period, force=True, steps=self._k,
                       sim_time=f'{sim:.3f}', wall_time=f'{self.wall_time:.3f}',
                       real_time_factor=f'{rtf:.2f}', **values)
