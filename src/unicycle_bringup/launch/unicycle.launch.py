@@ -13,6 +13,7 @@ file, optional), ``record`` (true | false).
 """
 
 import os
+import time
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
@@ -39,6 +40,9 @@ def _nodes(context):
         extra = dict(overrides)
         if spec.name == 'commander':
             extra['commander.scenario'] = LaunchConfiguration('scenario').perform(context)
+        if spec.name == 'recorder':
+            extra['recorder.output_dir'] = os.path.join(
+                'runs', f'launch-{time.strftime("%Y%m%d-%H%M%S")}', 'bag')
         if spec.name == 'plant':
             extra['run.participants'] = ','.join(participants)
         if mode == 'realtime':
