@@ -19,13 +19,14 @@ import importlib
 import signal
 import sys
 import time
+from collections import deque
 from functools import partial
 from typing import Any, Sequence
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.exceptions import ParameterException, ParameterUninitializedException
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -92,6 +93,8 @@ class RecorderNode(Node):
         self._subscriptions_by_topic: dict[str, Any] = {}
         specs: list[TopicSpec] = []
         self._stamped: dict[str, bool] = {}
+        self._recent: dict[str, deque | None] = {}
+        self.repeats = 0
         for entry in entries:
             cls = message_class(entry.type)
             try:
@@ -105,6 +108,10 @@ class RecorderNode(Node):
             self._subscriptions_by_topic[topic] = self.create_subscription(
                 cls, topic, partial(self._on_message, topic), qos_profile(entry.qos), raw=True)
             specs.append(TopicSpec(topic, entry.type, entry.qos))
+            # lockstep re-deliveries (same stamp again) are recorded once; diagnostics of
+            # several nodes legitimately share stamps
+            self._recent[topic] = deque(maxlen=16) if self._stamped_type_unique(entry.type) \
+                else None
             try:
                 self._stamped[topic] = starts_with_stamp(entry.type)
             except MessageDefinitionError as err:
@@ -131,11 +138,22 @@ class RecorderNode(Node):
             return []
         return list(value or [])
 
+    @staticmethod
+    def _stamped_type_unique(type_name: str) -> bool:
+        """One message per stamp on this topic (every topic but the diagnostics)."""
+        return type_name != 'diagnostic_msgs/msg/DiagnosticArray'
+
     # --------------------------------------------------------------- messages
     def _on_message(self, topic: str, data: bytes) -> None:
         stamp = leading_stamp_ns(data) if self._stamped[topic] else None
         if stamp is None:
             stamp = self.get_clock().now().nanoseconds
+        recent = self._recent[topic]
+        if recent is not None:
+            if stamp in recent:
+                self.repeats += 1
+                return
+            recent.append(stamp)
         self.writer.write(topic, data, stamp)
         self.received += 1
 
@@ -145,7 +163,8 @@ class RecorderNode(Node):
             return
         self.writer.close()
         counts = ', '.join(f'{t} {n}' for t, n in self.writer.message_counts.items())
-        self.get_logger().info(f'bag closed: {self.writer.directory} ({counts})')
+        self.get_logger().info(f'bag closed: {self.writer.directory} ({counts}; '
+                               f'{self.repeats} re-delivered messages recorded once)')
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -163,12 +182,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     status = 0
     try:
         node = RecorderNode()
-        executor = SingleThreadedExecutor()
+        executor = EventsExecutor()
         executor.add_node(node)
         while not stop['requested'] and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
-        # drain what is still queued: until quiet for 0.2 s, at most 2 s
-        deadline = time.monotonic() + 2.0
+        # drain what is still queued (keep_all: a busy recorder lags a fast lockstep run):
+        # until quiet for 0.2 s, at most 30 s
+        deadline = time.monotonic() + 30.0
         quiet_since, seen = time.monotonic(), node.received
         while rclpy.ok() and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
