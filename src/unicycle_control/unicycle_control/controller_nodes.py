@@ -19,7 +19,7 @@ import math
 from unicycle_model.params import RobotParams
 from unicycle_msgs.msg import TorqueCommand
 from unicycle_ros.convert import torque_msg
-from unicycle_ros.node import ERROR, main_for
+from unicycle_ros.node import ERROR, WARN, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import STREAM_QOS
 from unicycle_ros.step_node import SensorStepNode
@@ -32,10 +32,9 @@ from .params import LateralParams, LongitudinalParams
 class _ControllerNode(SensorStepNode):
     """A controller core between the sensors + setpoint and one torque topic."""
 
-    def __init__(self, name: str, topic: str, limit: float) -> None:
+    def __init__(self, name: str, topic: str) -> None:
         super().__init__(name, use_setpoint=True)
         self._pub = self.create_publisher(TorqueCommand, topic, STREAM_QOS)
-        self._limit = limit
         self._last = 0.0
         self.core = None
 
@@ -44,11 +43,13 @@ class _ControllerNode(SensorStepNode):
 
     def compute(self, stamp_ns, meas, setpoint, inputs):
         torque = float(self.core.step(meas, setpoint))
+        if self.core.fault:
+            self.diagnose(WARN, f'core held its output: {self.core.fault}', stamp_ns)
         if not math.isfinite(torque):  # defence in depth: the cores never return NaN
             self.diagnose(ERROR, f'core returned {torque!r}; holding {self._last:g} N*m', stamp_ns)
             torque = self._last
         self._last = torque
-        return [(self._pub, torque_msg(torque, stamp_ns, abs(torque) >= self._limit))]
+        return [(self._pub, torque_msg(torque, stamp_ns, self.core.saturated))]
 
 
 class LongitudinalControllerNode(_ControllerNode):
@@ -57,10 +58,9 @@ class LongitudinalControllerNode(_ControllerNode):
     NODE_NAME = 'longitudinal_controller'
 
     def __init__(self) -> None:
-        super().__init__(self.NODE_NAME, 'wheel/torque_cmd', 0.0)
+        super().__init__(self.NODE_NAME, 'wheel/torque_cmd')
         robot = declare_params(self, RobotParams, 'robot').value
         params = declare_params(self, LongitudinalParams, 'longitudinal').value
-        self._limit = robot.actuators.pitch_torque_limit
         self.core = LongitudinalController(robot, params)
 
 
@@ -70,10 +70,9 @@ class LateralControllerNode(_ControllerNode):
     NODE_NAME = 'lateral_controller'
 
     def __init__(self) -> None:
-        super().__init__(self.NODE_NAME, 'lateral/torque_gs', 0.0)
+        super().__init__(self.NODE_NAME, 'lateral/torque_gs')
         robot = declare_params(self, RobotParams, 'robot').value
         params = declare_params(self, LateralParams, 'lateral').value
-        self._limit = robot.actuators.yaw_torque_limit
         self.core = LateralController(robot, params)
 
 

@@ -1,0 +1,29 @@
+"""Graph runner helpers: run params files resolve as rcl would, executables are found."""
+
+from pathlib import Path
+
+import pytest
+from unicycle_bringup.graph_runner import GRAPH, find_executable, write_run_params
+from unicycle_model.config import node_parameters
+
+CONFIG = Path(__file__).resolve().parents[3] / 'config'
+
+
+def test_run_params_override_the_config_for_the_right_nodes(tmp_path):
+    run = write_run_params(tmp_path / 'run.yaml', {
+        'plant': {'run': {'duration': 5.0}},
+        '_all': {'graph': {'mode': 'realtime'}, 'use_sim_time': False}})
+    assert run.read_text().index("'/**':") < run.read_text().index('/**/plant')
+    files = [CONFIG / 'graph.yaml', run]
+    plant = node_parameters(files, '/unicycle/plant')
+    assert plant['run.duration'] == 5.0 and plant['graph.mode'] == 'realtime'
+    lateral = node_parameters(files, '/unicycle/lateral_controller')
+    assert 'run.duration' not in lateral
+    assert lateral['graph.mode'] == 'realtime' and lateral['use_sim_time'] is False
+
+
+def test_every_graph_executable_is_installed():
+    for spec in GRAPH:
+        assert find_executable(spec.package, spec.executable).is_file()
+    with pytest.raises(FileNotFoundError, match='no_such_exe'):
+        find_executable('unicycle_plant', 'no_such_exe')
