@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import pytest
+import yaml
 from unicycle_bringup.graph_runner import GRAPH, find_executable, write_run_params
 from unicycle_model.config import node_parameters
 
@@ -13,7 +14,7 @@ def test_run_params_override_the_config_for_the_right_nodes(tmp_path):
     run = write_run_params(tmp_path / 'run.yaml', {
         'plant': {'run': {'duration': 5.0}},
         '_all': {'graph': {'mode': 'realtime'}, 'use_sim_time': False}})
-    assert run.read_text().index("'/**':") < run.read_text().index('/**/plant')
+    assert list(yaml.safe_load(run.read_text())) == ['/**', '/**/plant']  # '/**' first
     files = [CONFIG / 'graph.yaml', run]
     plant = node_parameters(files, '/unicycle/plant')
     assert plant['run.duration'] == 5.0 and plant['graph.mode'] == 'realtime'
