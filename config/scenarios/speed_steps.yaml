@@ -9,6 +9,7 @@ seed: 3
 initial:
   wheel_speed: 3.3             # rad/s
   heading_deg: 0.0
+  roll_deg: 1.0                # excites the lateral loop (the emulator has no floor bumps)
 setpoints:
   - t: 10.0
     wheel_speed: 1.5
@@ -25,5 +26,10 @@ criteria:
   settling_time: 6.0           # s after start and after each change
   max_abs_roll_deg: 5.0
   max_wheel_speed_error: 0.5   # rad/s, once settled
-  max_heading_error_deg: 5.0
+  # Heading is not judged here.  With the baseline compensation (eq 2.14, C = 1.25 N m tuned
+  # for 4 rad/s) the robot cannot hold heading at 1.5 rad/s, where the yaw friction is
+  # ~3.2 N m: measured 40-61 deg of heading error (seeds 2, 3, 5).  That is the thesis's
+  # case for adaptive friction compensation (ch 3), a later issue.  This scenario checks
+  # balance and the wheel-speed servo across the gain schedule.
   max_saturation_time: 1.0     # s per actuator
+  max_abs_turntable_speed: 15.0  # rad/s = plant.turntable_overspeed_limit

@@ -83,9 +83,12 @@ class DriveParams(ParamSet):
     wheel_joint_damping: float = param('N*m*s/rad', 0.0, 50.0,
                                        doc='viscous friction between wheel and frame',
                                        source='fitted to the unequal eq 2.3 pitch poles')
-    turntable_joint_damping: float = param('N*m*s/rad', 0.0, 50.0,
-                                           doc='viscous friction between turntable and frame',
-                                           source='fig 3.7 small viscous term; assumption')
+    turntable_joint_damping: float = param(
+        'N*m*s/rad', 0.0, 50.0,
+        doc='viscous friction between turntable and frame (part of the lumped yaw friction '
+            'while the turntable turns)',
+        source='fig 3.7 small viscous term, no number printed; assumption: yaw-motor '
+               'no-load loss (~1 % of rated torque at ~400 rad/s) reflected by n_t^2')
     yaw_viscous_friction: float = param('N*m*s/rad', 0.0, 10.0,
                                         doc='viscous yaw friction f on heading rate',
                                         source='f = 0.0245, eq 4.100')
@@ -111,18 +114,29 @@ class TireFrictionParams(ParamSet):
     """Tire-floor yaw friction (chapter 3): Coulomb with stiction, falling with wheel speed.
 
     Coulomb level c(Omega) = min(coulomb_max, coulomb_coefficient / |Omega|) [N*m about the
-    vertical axis]; the MRAC estimates of fig 3.17 follow 5.5/Omega (eq 3.120).
+    vertical axis].  This is the TIRE's share only: the MRAC estimates of fig 3.17
+    (xi_nom = 5.5/Omega, eq 3.124) lump every friction opposing the commanded yaw torque
+    in the yaw equation (eq 3.8/3.12), tire plus turntable drive train, so
+    ``coulomb_coefficient/Omega + turntable_friction.coulomb`` (plus the drive train's
+    viscous term) is what follows 5.5/Omega; the baseline C = 1.25 N*m at Omega = 4
+    (eq 2.14) covers both (ch 2).
     """
 
-    coulomb_coefficient: float = param('N*m*rad/s', 0.0, 100.0,
-                                       doc='Coulomb level times wheel speed',
-                                       source='xi_nom = 5.5/Omega, eq 3.120 (tiled floor)',
-                                       read_only=False)
-    coulomb_max: float = param('N*m', 0.0, 100.0, doc='Coulomb level cap at low wheel speed',
-                               source='assumption', read_only=False)
-    stiction_ratio: float = param('1', 1.0, 5.0, doc='break-away torque / Coulomb level',
-                                  source='assumption (stiction near zero yaw rate, ch 3)',
-                                  read_only=False)
+    coulomb_coefficient: float = param(
+        'N*m*rad/s', 0.0, 100.0, doc='tire Coulomb level times wheel speed (tire share of '
+        'the lumped yaw friction)',
+        source='fit of coulomb_coefficient/Omega + turntable_friction.coulomb to the lumped '
+               'xi_nom = 5.5/Omega (eq 3.124, fig 3.17, tiled floor) over 1-5.7 rad/s',
+        read_only=False)
+    coulomb_max: float = param(
+        'N*m', 0.0, 100.0, doc='Coulomb level cap at low wheel speed (pivot friction at rest)',
+        source='estimate (2/3) mu N a: 50 kg, contact radius from 55 psi, mu = 0.8 (assumed)',
+        read_only=False)
+    stiction_ratio: float = param(
+        '1', 1.0, 5.0, doc='break-away torque / Coulomb level',
+        source='1: a rolling tire has no extra break-away (Papadopoulos model, eq 3.1-3.7; '
+               'MRAC Coulomb model eq 3.107); ch 3 puts stiction in the gear train',
+        read_only=False)
 
 
 @dataclass(frozen=True)
@@ -133,8 +147,11 @@ class TurntableFrictionParams(ParamSet):
                             doc='stiction: torque needed to start the turntable moving',
                             source='+-2.5 N*m dead band, fig 3.6')
     coulomb: float = param('N*m (turntable)', 0.0, 50.0,
-                           doc='sliding friction once the turntable moves',
-                           source='assumption (below the 2.5 N*m break-away, fig 3.6)')
+                           doc='sliding friction once the turntable moves (drive-train share '
+                               'of the lumped yaw friction, see TireFrictionParams)',
+                           source='fig 3.6 mesh loss 12.5 % (stall 8.75 N*m at 10 N*m '
+                                  'command) at the 2.5-3 N*m that moves the turntable; '
+                                  'fig 3.7 "essentially stiction plus small viscous"')
 
 
 @dataclass(frozen=True)

@@ -23,13 +23,14 @@ def turntable_only() -> PlantOptions:
                         antialias_filter=False, prescribed_wheel_speed=True)
 
 
-def test_tire_levels_follow_eq_3_120(robot):
+def test_tire_levels_fall_with_wheel_speed(robot):
     tire = TireYawFriction(robot.tire)
-    assert tire.sliding_level(4.0) == pytest.approx(5.5 / 4.0)          # xi_nom = 5.5/Omega
-    assert tire.sliding_level(-2.0) == pytest.approx(5.5 / 2.0)
+    k = robot.tire.coulomb_coefficient          # tire part of the lumped 5.5/Omega (eq 3.124)
+    assert tire.sliding_level(4.0) == pytest.approx(k / 4.0)
+    assert tire.sliding_level(-2.0) == pytest.approx(k / 2.0)
     assert tire.sliding_level(0.0) == robot.tire.coulomb_max             # capped at rest
-    assert tire.sliding_level(0.5) == robot.tire.coulomb_max             # 11 > 6 N*m cap
-    assert tire.breakaway_level(4.0) == pytest.approx(robot.tire.stiction_ratio * 5.5 / 4.0)
+    assert tire.sliding_level(k / robot.tire.coulomb_max / 2) == robot.tire.coulomb_max
+    assert tire.breakaway_level(4.0) == pytest.approx(robot.tire.stiction_ratio * k / 4.0)
 
 
 def test_turntable_levels_are_fig_3_6(robot):
@@ -130,12 +131,14 @@ def test_turntable_spins_up_beyond_the_dead_band(robot, quiet_params):
 def test_turntable_restick_is_exact(robot, quiet_params):
     gamma = 0.2
     plant = Plant(robot, quiet_params, 0, options=turntable_only())
-    plant.reset(InitialCondition(wheel_speed=OMEGA))
+    # at rest (Omega = 0) yaw does not couple into roll, so the robot stays upright while
+    # the turntable coasts down against its sliding friction
+    plant.reset(InitialCondition(wheel_speed=0.0))
     for _ in range(3):
         plant.step(0.0, gamma)
     assert plant.truth().turntable_speed < 0.0
     speeds = []
-    for _ in range(40):
+    for _ in range(80):
         plant.step(0.0, 0.0)
         speeds.append(plant.truth().turntable_speed)
     speeds = np.array(speeds)

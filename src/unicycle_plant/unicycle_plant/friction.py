@@ -6,9 +6,11 @@ stiction (Karnopp-style switched model, exact at the fixed sub-step):
 * **tire-floor yaw friction** (ch 3, "Tire friction model"): the thesis found Coulomb
   friction with stiction to dominate near zero yaw rate, where the robot lives
   (eq 3.107-3.109 preferred over the Papadopoulos model of eq 3.1-3.7).  Sliding level
-  ``c(Omega) = min(coulomb_max, coulomb_coefficient/|Omega|)`` [N*m about the vertical]:
-  the MRAC estimates of fig 3.17 follow ``5.5/Omega`` (eq 3.120); the cap keeps the level
-  finite at rest.  Break-away torque ``stiction_ratio * c(Omega)``.  ``Omega`` is the
+  ``c(Omega) = min(coulomb_max, coulomb_coefficient/|Omega|)`` [N*m about the vertical].
+  The MRAC estimates of fig 3.17 follow ``5.5/Omega`` (eq 3.124) for everything that
+  opposes the commanded yaw torque; the tire gets ``coulomb_coefficient/Omega`` of it, the
+  turntable's sliding friction the rest (split in config/robot.yaml); the cap keeps the
+  level finite at rest.  Break-away torque ``stiction_ratio * c(Omega)``.  ``Omega`` is the
   wheel speed relative to the frame, the quantity the thesis fitted against.
 * **turntable drive train** (fig 3.6-3.7): the spur gears need ``deadband`` = 2.5 N*m at
   the turntable to start moving (the ±2.5 N*m dead band of fig 3.6); once moving they
@@ -68,7 +70,7 @@ class TireYawFriction:
         self.stiction_ratio = tire.stiction_ratio
 
     def sliding_level(self, wheel_speed: float) -> float:
-        """Coulomb level ``min(coulomb_max, coulomb_coefficient/|Omega|)`` [N*m] (eq 3.120).
+        """Coulomb level ``min(coulomb_max, coulomb_coefficient/|Omega|)`` [N*m] (eq 3.124 split).
 
         :param wheel_speed: wheel speed Omega relative to the frame [rad/s].
         """

@@ -21,7 +21,7 @@ from .dynamics import FIDELITIES
 __all__ = ['PlantParams', 'SURFACES', 'load_plant_params']
 
 #: Surface presets.  'tile': the laboratory's tiled floor, tire at 55 psi -- the conditions
-#: of ``robot.tire`` (eq 2.14 tuning, eq 3.120 fit).
+#: of ``robot.tire`` (eq 2.14 tuning, eq 3.124 fit).
 SURFACES = ('tile',)
 
 

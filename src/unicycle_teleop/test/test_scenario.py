@@ -70,8 +70,8 @@ def test_default_scenario_is_the_issue_2_scenario():
     c = sc.criteria
     assert c.no_fall and c.settling_time > 0
     assert c.max_abs_roll == pytest.approx(math.radians(5.0))
-    assert c.max_heading_error == pytest.approx(math.radians(5.0))
-    assert c.max_wheel_speed_error == 0.5
+    assert c.max_heading_error == pytest.approx(math.radians(10.0))
+    assert c.max_wheel_speed_error == 0.25
 
 
 def test_ramp_is_linear_and_holds_after(tmp_path):

@@ -1,0 +1,170 @@
+"""The whole control stack against the plant, in process: scenarios pass their criteria.
+
+Runs the cores exactly as the node graph does (:func:`unicycle_bringup.inprocess.run_inprocess`)
+on the tiled floor with sensor noise on, judges every run by its scenario's pass criteria
+(:mod:`unicycle_analysis`), and checks what chapters 2-3 of the thesis claim: the baseline
+friction compensation of eq 2.14 (C = 1.25 N*m) makes the lateral loop work where no
+compensation does not.  Each run takes about half a second; runs are shared per module.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from unicycle_analysis.metrics import RunMetrics, compute_metrics
+from unicycle_analysis.run_series import RunSeries
+from unicycle_analysis.verdict import Verdict, evaluate
+from unicycle_bringup.inprocess import InProcessRun, node_paramset, run_inprocess
+from unicycle_bringup.run_cli import default_params_files, resolve_scenario
+from unicycle_model.params import RobotParams
+from unicycle_plant.friction import TireYawFriction, TurntableDriveFriction
+from unicycle_plant.params import PlantParams
+from unicycle_teleop.scenario import Scenario
+
+DEG = math.pi / 180.0
+
+
+@dataclasses.dataclass(frozen=True)
+class Judged:
+    """One in-process run with its figures and verdict."""
+
+    scenario: Scenario
+    run: InProcessRun
+    metrics: RunMetrics
+    verdict: Verdict
+
+
+def _method_file(tmp_path_factory, method: str):
+    """A params file that switches the friction compensator to ``method`` (appended last,
+    it overrides config/friction.yaml as a later --params-file does)."""
+    path = tmp_path_factory.mktemp('params') / f'friction_{method}.yaml'
+    path.write_text('/**/friction_compensator:\n  ros__parameters:\n    friction:\n'
+                    f'      method: {method}\n')
+    return path
+
+
+def _judge(scenario: Scenario, extra_files=()) -> Judged:
+    files = [*default_params_files(), *extra_files]
+    run = run_inprocess(files, scenario)
+    series = RunSeries.from_samples([s * 1e-9 for s in run.stamps_ns], run.truth,
+                                    run.setpoints, run.wheel_torque, run.turntable_torque,
+                                    lateral_torque_gs=run.gamma_gs)
+    crit = scenario.criteria
+    metrics = compute_metrics(series, crit.settling_time,
+                              scenario.timeline.unsettled_intervals(crit.settling_time,
+                                                                    scenario.duration))
+    return Judged(scenario, run, metrics, evaluate(crit, metrics, scenario.duration))
+
+
+@pytest.fixture(scope='module')
+def default_baseline() -> Judged:
+    return _judge(resolve_scenario('default'))
+
+
+@pytest.fixture(scope='module')
+def default_none(tmp_path_factory) -> Judged:
+    return _judge(resolve_scenario('default'), [_method_file(tmp_path_factory, 'none')])
+
+
+def _describe(j: Judged) -> str:
+    m = j.metrics
+    return (f'{j.scenario.name} seed {j.scenario.seed}: {"; ".join(j.verdict.reasons)} '
+            f'(max|roll| {m.max_abs_roll / DEG:.2f} deg, heading err max '
+            f'{m.heading_error_max / DEG:.2f} deg, turntable {m.max_abs_turntable_speed:.2f} rad/s)')
+
+
+def test_friction_parameters_lump_to_eq_3_124():
+    """Tire + drive-train sliding friction follows the MRAC nominal model xi = 5.5/Omega
+    (eq 3.124, fig 3.17) within 16 % over 1-5.7 rad/s, and the baseline C = 1.25 N*m
+    (eq 2.14) sits just below it at its tuning speed 4 rad/s."""
+    robot = node_paramset(default_params_files(), 'plant', RobotParams, 'robot')
+    tire = TireYawFriction(robot.tire)
+    drive = TurntableDriveFriction(robot.turntable_friction)
+    assert drive.breakaway_level() == 2.5                      # fig 3.6 dead band, unchanged
+    for omega in np.linspace(1.0, 5.7, 25):
+        lumped = tire.sliding_level(omega) + drive.sliding_level()
+        assert lumped == pytest.approx(5.5 / omega, rel=0.16), omega
+    lumped_at_4 = tire.sliding_level(4.0) + drive.sliding_level()
+    assert 1.25 < lumped_at_4 < 1.25 * 1.2
+
+
+@pytest.mark.parametrize('name', ['default', 'straight', 'speed_steps'])
+def test_scenario_passes_with_baseline_compensation(name, default_baseline):
+    judged = default_baseline if name == 'default' else _judge(resolve_scenario(name))
+    assert judged.verdict.passed, _describe(judged)
+    assert not judged.run.fell
+    names = {c.name for c in judged.verdict.checks}
+    assert {'no_fall', 'max_abs_roll', 'max_wheel_speed_error',
+            'max_abs_turntable_speed', 'max_saturation_time', 'duration'} <= names
+    # speed_steps judges balance and speed only (heading at 1.5 rad/s needs ch 3's adaptive
+    # compensation; see the scenario file)
+    assert ('max_heading_error' in names) == (name != 'speed_steps')
+
+
+def test_default_turntable_stays_below_overspeed(default_baseline):
+    """The turntable spins up (eq 2.14 pushes C/n_t into it whenever the tire sticks) but
+    stays below the plant's over-speed limit for the whole default scenario."""
+    plant = node_paramset(default_params_files(), 'plant', PlantParams, 'plant')
+    m = default_baseline.metrics
+    assert m.max_abs_turntable_speed < plant.turntable_overspeed_limit
+    assert m.turntable_overspeed_time == 0.0
+    assert not any(t.turntable_overspeed for t in default_baseline.run.truth)
+
+
+def test_the_robot_turns_and_changes_speed(default_baseline):
+    """Not a statue: the heading step is executed (within 10 deg of 20 deg from 16 s on) and
+    the wheel speed reaches 4.5 rad/s after the step at 25 s."""
+    truth = default_baseline.run.truth
+    t = np.array(default_baseline.run.stamps_ns) * 1e-9
+    heading = np.array([s.heading for s in truth])
+    speed = np.array([s.wheel_speed for s in truth])
+    late = t >= 16.0
+    assert np.all(np.abs(heading[late] - 20.0 * DEG) < 10.0 * DEG)
+    assert abs(np.mean(speed[t >= 31.0]) - 4.5) < 0.1
+    assert np.mean([s.yaw_stuck for s in truth]) < 0.8      # the tire breaks free
+
+
+def test_baseline_compensation_beats_none(default_baseline, default_none):
+    """Chapters 2-3: without friction compensation the lateral loop cannot hold heading
+    or roll; eq 2.14 makes it work (baseline heading RMS 3.2 deg vs 19 deg, max |roll|
+    2.3 deg vs 4.7 deg on the default seed)."""
+    b, n = default_baseline.metrics, default_none.metrics
+    assert not default_none.verdict.passed
+    assert b.heading_error_rms < 0.5 * n.heading_error_rms
+    assert b.heading_error_max < 0.5 * n.heading_error_max
+    assert b.max_abs_roll < 0.75 * n.max_abs_roll
+    assert b.rms_roll < 0.75 * n.rms_roll
+
+
+def _truth_matrix(run: InProcessRun) -> np.ndarray:
+    return np.array([[s.roll, s.pitch, s.heading, s.roll_rate, s.yaw_rate, s.wheel_speed,
+                      s.turntable_speed, s.x, s.y] for s in run.truth])
+
+
+def _measurement_matrix(run: InProcessRun) -> np.ndarray:
+    return np.array([[m.roll_rate, m.pitch_rate, m.yaw_rate, m.roll, m.pitch, m.wheel_speed,
+                      m.turntable_speed] for m in run.measurements])
+
+
+def test_same_seed_gives_identical_trajectories(default_baseline):
+    again = run_inprocess(default_params_files(), resolve_scenario('default'))
+    np.testing.assert_array_equal(_truth_matrix(again), _truth_matrix(default_baseline.run))
+    np.testing.assert_array_equal(_measurement_matrix(again),
+                                  _measurement_matrix(default_baseline.run))
+    assert again.turntable_torque == default_baseline.run.turntable_torque
+
+
+def test_other_seed_has_other_noise_and_still_passes(default_baseline):
+    scenario = resolve_scenario('default')
+    other = _judge(dataclasses.replace(scenario, seed=scenario.seed + 1))
+    first = _measurement_matrix(default_baseline.run)
+    second = _measurement_matrix(other.run)
+    n = min(len(first), len(second))
+    # the noise differs from the very first sample (the plant starts at rest, upright)
+    assert not np.array_equal(first[:1], second[:1])
+    assert np.mean(first[:n] != second[:n]) > 0.9
+    assert other.verdict.passed, _describe(other)
