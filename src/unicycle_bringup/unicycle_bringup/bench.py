@@ -99,7 +99,10 @@ node.create_subscription(Header, 'ping', pub.publish, qos)
 from rclpy.experimental import EventsExecutor
 ex = EventsExecutor(); ex.add_node(node)
 try:
-    ex.spin()
+    # EventsExecutor.spin() busy-loops at 100 % CPU here (rclpy 7.1.6, measured), which
+    # starved the pinger; spin_once with a timeout idles like the graph's nodes do.
+    while True:
+        ex.spin_once(timeout_sec=0.5)
 except BaseException:
     pass
 '''
@@ -133,10 +136,13 @@ def bench_round_trip(n: int, env: dict[str, str]) -> tuple[float, float]:
             got.clear()
             t0 = time.perf_counter()
             pub.publish(Header(frame_id=str(i)))
+            sample_deadline = time.monotonic() + 5.0
             while not got:
-                ex.spin_once(timeout_sec=1.0)
+                ex.spin_once(timeout_sec=0.5)
                 if echo.poll() is not None:
                     raise RuntimeError('round trip: the echo process died')
+                if time.monotonic() > sample_deadline:
+                    raise RuntimeError(f'round trip: no reply to message {i} within 5 s')
             if i >= 50:  # warm-up
                 samples.append(got[0] - t0)
         return _pct(samples)
