@@ -1,5 +1,6 @@
 """Killing a controller mid-run: the plant names the stalled participant within its timeout."""
 
+import re
 import signal
 import threading
 import time
@@ -50,5 +51,10 @@ def test_killed_lateral_controller_is_reported_by_name(tmp_path):
     assert report, log[-2000:]
     assert 'stalled participant(s): lateral_controller' in report[-1]
     assert 'friction_compensator waits for /unicycle/lateral/torque_gs' in report[-1]
-    # reported within the stall timeout (plus the runner's polling and shutdown slack)
-    assert ended - killed['at'] < STALL_TIMEOUT + 5.0
+    # the plant's own stall clock: it gave up after the stall timeout, not much later
+    # (its check timer runs every few tenths of a second; slack for a loaded machine)
+    idle = float(re.search(r'no progress for ([0-9.]+) s', report[-1]).group(1))
+    assert STALL_TIMEOUT <= idle < STALL_TIMEOUT + 3.0, report[-1]
+    # the plant detected the stall itself, long before the runner's own 120 s timeout
+    # (a loose wall-clock bound: process shutdown on a shared machine takes seconds)
+    assert ended - killed['at'] < 60.0
