@@ -1,10 +1,14 @@
 """Graph runner helpers: run params files resolve as rcl would, executables are found."""
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 import yaml
-from unicycle_bringup.graph_runner import GRAPH, find_executable, write_run_params
+from unicycle_bringup.graph_runner import (GRAPH, find_executable, process_cpu_time,
+                                           write_run_params)
 from unicycle_model.config import node_parameters
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config'
@@ -28,3 +32,20 @@ def test_every_graph_executable_is_installed():
         assert find_executable(spec.package, spec.executable).is_file()
     with pytest.raises(FileNotFoundError, match='no_such_exe'):
         find_executable('unicycle_plant', 'no_such_exe')
+
+
+def test_process_cpu_time_counts_a_child_s_work_and_not_its_sleep():
+    busy = subprocess.Popen([sys.executable, '-c',
+                             'import time\nt = time.process_time()\n'
+                             'while time.process_time() - t < 0.5: pass\n'
+                             'print("done", flush=True)\ntime.sleep(30)'],
+                            stdout=subprocess.PIPE, text=True)
+    try:
+        assert busy.stdout.readline().strip() == 'done'
+        used = process_cpu_time(busy.pid)
+        assert used is not None and 0.5 <= used < 5.0, used
+    finally:
+        busy.kill()
+        busy.wait()
+    assert process_cpu_time(busy.pid) is None     # reaped: gone from /proc
+    assert process_cpu_time(os.getpid()) > 0.0

@@ -26,6 +26,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from unicycle_plant.dynamics import FIDELITIES
 
 from .graph_runner import GRAPH, run_graph
 from .run_cli import default_params_files, graph_node_params, resolve_scenario
@@ -153,12 +154,20 @@ def bench_round_trip(n: int, env: dict[str, str]) -> tuple[float, float]:
 
 
 def bench_graph(files, scenario, label: str, null: bool, record: bool, executor: str,
-                domain: int, workdir: Path) -> float:
-    """Real-time factor of one lockstep graph run, from the plant's own measurement."""
+                domain: int, workdir: Path, fidelity: str | None = None
+                ) -> tuple[float, dict[str, float]]:
+    """One lockstep graph run.
+
+    :returns: the real-time factor (the plant's own measurement) and the CPU time of each
+        process per simulated step [ms] (user + system, from ``/proc``, start-up
+        excluded).
+    """
     run_dir = workdir / label.replace(' ', '_').replace(',', '')
     nodes = [n for n in GRAPH if record or n.name != 'recorder']
     node_params = graph_node_params(scenario, run_dir, record=record)
     node_params.setdefault('_all', {})['graph'] = {'null': null, 'executor': executor}
+    if fidelity is not None:
+        node_params.setdefault('plant', {}).setdefault('plant', {})['fidelity'] = fidelity
     result = run_graph(files, run_dir, node_params, nodes=nodes,
                        env={'ROS_DOMAIN_ID': str(domain)})
     log = (run_dir / 'logs' / 'plant.log').read_text(errors='replace')
@@ -166,7 +175,17 @@ def bench_graph(files, scenario, label: str, null: bool, record: bool, executor:
     if result.plant_exit not in (0, 1) or not match:
         raise RuntimeError(f'{label}: graph run failed (plant exit {result.plant_exit}; '
                            f'{result.message}); see {run_dir}/logs')
-    return float(match[-1])
+    steps = max(1, round(scenario.duration * _sample_rate(files)))
+    start = result.cpu_time_started
+    return float(match[-1]), {n: 1e3 * (c - start.get(n, 0.0)) / steps
+                              for n, c in result.cpu_time.items() if n in start}
+
+
+def _sample_rate(files) -> float:
+    from unicycle_model.params import RobotParams
+
+    from .inprocess import node_paramset
+    return node_paramset(files, 'plant', RobotParams, 'robot').sensors.sample_rate
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -203,26 +222,50 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix='unicycle-bench-') as tmp:
         work = Path(tmp)
         configs = [
-            ('full graph, recorder', False, True, 'events'),
-            ('null graph, recorder', True, True, 'events'),
-            ('null graph, no recorder', True, False, 'events'),
-            ('full graph, recorder, SingleThreadedExecutor', False, True, 'single_threaded'),
-            ('null graph, recorder, SingleThreadedExecutor', True, True, 'single_threaded'),
+            ('full graph, recorder', False, True, 'events', None),
+            ('null graph, recorder', True, True, 'events', None),
+            ('null graph, no recorder', True, False, 'events', None),
+            ('full graph, recorder, SingleThreadedExecutor', False, True, 'single_threaded',
+             None),
+            ('null graph, recorder, SingleThreadedExecutor', True, True, 'single_threaded',
+             None),
         ]
+        if 'nonlinear' in FIDELITIES:
+            configs.insert(1, ('full graph, nonlinear plant, recorder', False, True, 'events',
+                               'nonlinear'))
         rtf: dict[str, float] = {}
-        for label, null, record, executor in configs:
-            vals = [bench_graph(files, scenario, f'{label} {i}', null, record, executor,
-                                domain, work) for i in range(args.repeat)]
-            rtf[label] = statistics.median(vals)
-            print(f'[bench] {label}: {", ".join(f"{v:.2f}" for v in vals)}', flush=True)
+        cpu: dict[str, dict[str, float]] = {}
+        for label, null, record, executor, fidelity in configs:
+            runs = [bench_graph(files, scenario, f'{label} {i}', null, record, executor,
+                                domain, work, fidelity) for i in range(args.repeat)]
+            rtf[label] = statistics.median(r for r, _ in runs)
+            cpu[label] = {n: statistics.median(c.get(n, 0.0) for _, c in runs)
+                          for n in runs[0][1]}
+            print(f'[bench] {label}: {", ".join(f"{r:.2f}" for r, _ in runs)}', flush=True)
         full, null = rtf['full graph, recorder'], rtf['null graph, recorder']
         lines += ['## Lockstep graph real-time factor (every node a process)', '',
                   '| configuration | real-time factor |', '|---|---:|']
         lines += [f'| {k} | {v:.2f}× |' for k, v in rtf.items()]
         lines += ['', f'Full graph / null graph (recorder on, EventsExecutor): '
                       f'**{100 * full / null:.0f} %** (target ≥ 75 %); full graph '
-                      f'{full:.2f}× (target ≥ 8×)', '']
+                      f'{full:.2f}× (target ≥ 8×)']
+        if 'full graph, nonlinear plant, recorder' in rtf:
+            nl = rtf['full graph, nonlinear plant, recorder']
+            lines += [f'; nonlinear plant: {nl:.2f}×, **{100 * nl / null:.0f} %** of the null '
+                      'graph (target ≥ 75 %)']
+        lines += ['']
+        shown = [k for k in cpu if 'SingleThreaded' not in k]
+        names = sorted({n for k in shown for n in cpu[k]})
+        lines += ['CPU time per simulated step [ms] (user + system, per process; the '
+                  'machine has ' f'{os.cpu_count()} cores):', '',
+                  '| process | ' + ' | '.join(shown) + ' |',
+                  '|---|' + '---:|' * len(shown)]
+        lines += [f'| {n} | ' + ' | '.join(f'{cpu[k][n]:.2f}' if n in cpu[k] else '–'
+                                           for k in shown) + ' |' for n in names]
+        lines += ['| **sum** | ' + ' | '.join(f'{sum(cpu[k].values()):.2f}' for k in shown)
+                  + ' |', '']
         results['graph_rtf'] = rtf
+        results['graph_cpu_ms_per_step'] = cpu
 
     med, p99 = bench_round_trip(2000, env)
     lines += ['## rclpy round trip between two processes (reference)', '',
