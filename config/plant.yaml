@@ -8,7 +8,31 @@
       fall_angle: 0.35              # rad (~20 deg) |roll| or |pitch| => fallen (latched)
       turntable_overspeed_limit: 15.0   # rad/s relative to frame (assumption)
       noise: true                   # sensor white noise + yaw-gyro bias random walk
-      surface: tile                 # tiled lab floor, 55 psi (robot.tire)
+      # Environment (unicycle_plant/surfaces.py).  Surfaces: tile (robot.tire, the thesis's
+      # conditions), rubber_mat, dry_asphalt, wet_asphalt, pebbled_paving (assumed friction
+      # scales 1.6 / 1.35 / 0.9 / 1.25, reasoning in surfaces.py).
+      surface: tile                 # default surface (outside ground_map regions)
+      tire_pressure: 55.0           # psi (eq 2.14); tire friction scales as (55/p)^0.5
+      ground_map: ''                # YAML list [{surface, x_min, x_max, y_min, y_max}] [m]
+      surface_switches: ''          # YAML list [{t, surface}]: default surface switches
+      disturbances: ''              # YAML list of events (unicycle_plant/disturbances.py)
+      rolling_resistance: false     # C_rr*N*r_w on the wheel (off: the thesis lumps rolling
+                                    # losses in the viscous wheel term; on, the default
+                                    # scenario passes 6/10 seeds instead of 7/10)
+      # Tire yaw-friction model (unicycle_plant/friction.py): coulomb = Coulomb + stiction,
+      # c(Omega) = robot.tire.coulomb_coefficient/|Omega|; papadopoulos = eq 3.1-3.7
+      # sideslip + scrubbing with that Coulomb level as plateau.
+      tire_model: coulomb
+      sideslip_coefficient: 133.0   # N m/rad, K1 (papadopoulos; assumption: linear range
+      scrub_coefficient: 21.5       # N m, K2     ends at 0.1 rad/s, damping split 50/50)
+      footprint_length: 0.04        # m, l_fp (eq 3.3) at 55 psi
+      papadopoulos_min_speed: 1.0   # rad/s, |Omega| floor in K2/Omega and t1
+      # Turntable drive train (fig 3.6-3.7; levels in robot.turntable_friction).
+      turntable_stall_model: symmetric  # asymmetric: fig 3.6 stall torques 8.75 / 13 N m
+                                        # at a 10 N m command (friction.py)
+      turntable_high_spot_depth: 0.0    # 0: angle independent; d: (1-d) x the high-spot
+      turntable_high_spot_angle: 0.0    # rad        friction away from the high spot
+      turntable_high_spot_width: 0.5    # rad (Gaussian sigma)
       initial_wheel_speed: 3.3      # rad/s (table 5.1 reference speed)
       initial_heading: 0.0          # rad
       initial_roll: 0.0             # rad

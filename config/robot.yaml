@@ -60,7 +60,8 @@
                                     # ch 3 puts the stiction in the gear train
       turntable_friction:
         deadband: 2.5               # N m at the turntable, break-away at the high spot
-                                    # (fig 3.6); angle independent in this version
+                                    # (fig 3.6); angle dependence (gear high spot) and the
+                                    # asymmetric stall torques: plant.turntable_* (plant.yaml)
         coulomb: 0.35               # N m at the turntable, sliding: fig 3.6 stall torque
                                     # 8.75 N m at a 10 N m command = 12.5 % mesh loss; at the
                                     # 2.5-3 N m it takes to move the turntable that is

@@ -92,7 +92,8 @@ def test_friction_parameters_lump_to_eq_3_124():
     assert 1.25 < lumped_at_4 < 1.25 * 1.2
 
 
-@pytest.mark.parametrize('name', ['default', 'straight', 'speed_steps'])
+@pytest.mark.parametrize('name', ['default', 'straight', 'speed_steps', 'surface_transition',
+                                  'push'])
 def test_scenario_passes_with_baseline_compensation(name, default_baseline):
     judged = default_baseline if name == 'default' else _judge(resolve_scenario(name))
     assert judged.verdict.passed, _describe(judged)
@@ -102,7 +103,35 @@ def test_scenario_passes_with_baseline_compensation(name, default_baseline):
             'max_abs_turntable_speed', 'max_saturation_time', 'duration'} <= names
     # speed_steps judges balance and speed only (heading at 1.5 rad/s needs ch 3's adaptive
     # compensation; see the scenario file)
-    assert ('max_heading_error' in names) == (name != 'speed_steps')
+    assert ('max_heading_error' in names) == (name in ('default', 'straight'))
+
+
+def _window(run: InProcessRun, a: float, b: float) -> list:
+    return [s for k, s in zip(run.stamps_ns, run.truth) if a <= k * 1e-9 < b]
+
+
+def test_surface_transition_meets_the_mat_and_degrades_the_fixed_compensator():
+    """Ch 5: tile -> 1/4 inch rubber mat at ~3 rad/s.  The mat is met where the ground map
+    puts it; the baseline C = 1.25 N*m (tuned for tile) under-cancels the mat's friction:
+    roll RMS at least doubles, the robot does not fall."""
+    judged = _judge(resolve_scenario('surface_transition'))
+    run = judged.run
+    first = next(s for s in run.truth if s.surface == 'rubber_mat')
+    assert 11.0 <= first.x < 11.01
+    rms = lambda states: math.sqrt(sum(s.roll ** 2 for s in states) / len(states))  # noqa: E731
+    tile, mat = rms(_window(run, 6.0, 14.5)), rms(_window(run, 16.0, 30.0))
+    assert mat > 2.0 * tile, (tile / DEG, mat / DEG)
+    assert not run.fell
+
+
+def test_push_is_recovered():
+    """A 60 N, 0.15 s sideways push at the centre of mass height tips the robot a few
+    degrees; 8 s later roll is back within 1.5 deg."""
+    run = _judge(resolve_scenario('push')).run
+    before = max(abs(s.roll) for s in _window(run, 9.0, 10.0))
+    during = max(abs(s.roll) for s in _window(run, 10.0, 13.0))
+    after = max(abs(s.roll) for s in _window(run, 18.0, 20.0))
+    assert before < 0.1 * DEG and during > 2.0 * DEG and after < 1.5 * DEG
 
 
 def test_default_turntable_stays_below_overspeed(default_baseline):

@@ -139,9 +139,14 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
     return run
 
 
-def scenario_plant_params(scenario: Scenario) -> dict[str, float]:
-    """The plant's ``plant.initial_*`` values of a scenario's initial condition."""
+def scenario_plant_params(scenario: Scenario) -> dict[str, Any]:
+    """The plant's ``plant.*`` values of a scenario: ``initial_*`` from its initial
+    condition, and ``surface``, ``tire_pressure``, ``surface_switches``, ``ground_map``,
+    ``disturbances`` from its optional environment sections (names without the prefix)."""
     ini = scenario.initial
-    return {'initial_wheel_speed': ini.wheel_speed, 'initial_heading': ini.heading,
-            'initial_roll': ini.roll, 'initial_pitch': ini.pitch}
+    out: dict[str, Any] = {'initial_wheel_speed': float(ini.wheel_speed),
+                           'initial_heading': float(ini.heading),
+                           'initial_roll': float(ini.roll), 'initial_pitch': float(ini.pitch)}
+    out.update(getattr(scenario, 'plant_params', None) or {})
+    return out
 

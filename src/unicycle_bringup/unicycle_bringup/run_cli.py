@@ -57,16 +57,16 @@ def resolve_scenario(name_or_path: str) -> Scenario:
 
 def graph_node_params(scenario: Scenario, run_dir: Path, record: bool = True,
                       mode: str | None = None) -> dict[str, dict[str, Any]]:
-    """Per-run parameters: the scenario's duration, seed, initial condition, participants."""
-    ini = scenario.initial
+    """Per-run parameters: the scenario's duration, seed, initial condition, environment
+    (surface, ground map, disturbances: :func:`.inprocess.scenario_plant_params`, the same
+    values the in-process runner applies), participants."""
+    from .inprocess import scenario_plant_params
     participants = [n.name for n in GRAPH if n.name != 'plant' and (record or n.name != 'recorder')]
     params: dict[str, dict[str, Any]] = {
         'plant': {
             'run': {'duration': float(scenario.duration), 'seed': int(scenario.seed),
                     'participants': ','.join(participants)},
-            'plant': {'initial_wheel_speed': float(ini.wheel_speed),
-                      'initial_heading': float(ini.heading), 'initial_roll': float(ini.roll),
-                      'initial_pitch': float(ini.pitch)},
+            'plant': scenario_plant_params(scenario),
         },
         'commander': {'commander': {'scenario': str(scenario.source_path)}},
     }

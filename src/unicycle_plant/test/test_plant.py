@@ -106,9 +106,9 @@ def test_out_of_range_parameters_are_refused_with_name_value_range(plant_params)
     with pytest.raises(ParameterError, match=r'plant\.substep = 0\.5 is out of range '
                                              r'\[0\.0001, 0\.02\] s'):
         PlantParams.from_mapping({**flat, 'substep': 0.5}, 'plant')
-    with pytest.raises(ParameterError, match=r"plant\.fidelity = 'nonlinear' is not allowed; "
+    with pytest.raises(ParameterError, match=r"plant\.fidelity = 'quantum' is not allowed; "
                                              r"expected one of 'linear'"):
-        PlantParams.from_mapping({**flat, 'fidelity': 'nonlinear'}, 'plant')
+        PlantParams.from_mapping({**flat, 'fidelity': 'quantum'}, 'plant')
     with pytest.raises(ParameterError, match=r"plant\.surface = 'ice'"):
         PlantParams.from_mapping({**flat, 'surface': 'ice'}, 'plant')
     with pytest.raises(ParameterError, match=r'plant\.noise = 1: expected true or false'):

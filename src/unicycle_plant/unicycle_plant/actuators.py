@@ -7,7 +7,9 @@ Per motor, each 55 ms period (the command is held, zero-order hold):
 2. the amplifier saturates it to ``±torque_limit`` [N*m, motor shaft] and flags that;
 3. the 2nd-order Butterworth output filter (50 Hz, ch 2) smooths it.  Its input is
    constant over the whole period, so the zero-order-hold discretization at the plant
-   sub-step ``h`` (and at ``h/2``, for the integrator's mid-point) is exact.
+   sub-step ``h`` (and at ``h/2``, for the integrator's mid-point) is exact;
+4. a torque-loss fault (:mod:`unicycle_plant.disturbances`) scales the delivered torque by
+   :attr:`Motor.gain` (1 - the lost fraction); the saturation flag refers to the command.
 
 The motors are torque sources (current amplifiers, ch 2): the filtered torque is the
 torque at the motor shaft.  The gear ratios (72:1 belt, 25:1 spur gears) belong to the
@@ -39,7 +41,7 @@ class Motor:
     """
 
     __slots__ = ('name', 'torque_limit', 'gear_ratio', 'substep', 'filtered', '_full',
-                 '_half', '_x1', '_x2', '_u', 'saturated', 'nonfinite', 'last_command')
+                 '_half', '_x1', '_x2', '_u', 'saturated', 'nonfinite', 'last_command', 'gain')
 
     def __init__(self, name: str, torque_limit: float, gear_ratio: float,
                  filter_hz: float | None, substep: float) -> None:
@@ -61,14 +63,17 @@ class Motor:
         self.saturated = False
         self.nonfinite = False
         self.last_command = 0.0
+        #: fraction of the torque the motor delivers (1 - torque loss fault) [1]
+        self.gain = 1.0
 
     def reset(self) -> None:
-        """Zero command, filter at rest, flags cleared."""
+        """Zero command, filter at rest, flags cleared, no torque loss."""
         self._x1 = self._x2 = 0.0
         self._u = 0.0
         self.saturated = False
         self.nonfinite = False
         self.last_command = 0.0
+        self.gain = 1.0
 
     def command(self, value: float) -> float:
         """Accept the command held over the next period.
@@ -101,8 +106,9 @@ class Motor:
 
     @property
     def torque(self) -> float:
-        """Torque the motor delivers now, after limit and filter [N*m, motor shaft]."""
-        return self._x1 if self.filtered else self._u
+        """Torque the motor delivers now, after limit, filter and any torque loss
+        [N*m, motor shaft]."""
+        return self.gain * (self._x1 if self.filtered else self._u)
 
     def joint_torque(self) -> float:
         """:attr:`torque` times the gear ratio [N*m, at the joint]."""
@@ -115,7 +121,9 @@ class Motor:
             filter input is constant).
         """
         u = self._u
+        g = self.gain
         if self._full is None:
+            u *= g
             return u, u, u
         x1, x2 = self._x1, self._x2
         half, full = self._half, self._full
@@ -123,4 +131,6 @@ class Motor:
         n1 = full.a11 * x1 + full.a12 * x2 + full.b1 * u
         n2 = full.a21 * x1 + full.a22 * x2 + full.b2 * u
         self._x1, self._x2 = n1, n2
+        if g != 1.0:
+            return g * x1, g * y_mid, g * n1
         return x1, y_mid, n1

@@ -16,13 +16,16 @@ from typing import Iterable
 from unicycle_model.config import ConfigError, node_parameters
 from unicycle_model.paramset import ParamSet, ParameterError, param
 
+from .disturbances import parse_disturbances
 from .dynamics import FIDELITIES
+from .surfaces import SURFACES, parse_ground_map, parse_surface_switches
 
-__all__ = ['PlantParams', 'SURFACES', 'load_plant_params']
+__all__ = ['PlantParams', 'SURFACES', 'TIRE_MODELS', 'STALL_MODELS', 'load_plant_params']
 
-#: Surface presets.  'tile': the laboratory's tiled floor, tire at 55 psi -- the conditions
-#: of ``robot.tire`` (eq 2.14 tuning, eq 3.124 fit).
-SURFACES = ('tile',)
+#: Tire yaw-friction models (:mod:`unicycle_plant.friction`).
+TIRE_MODELS = ('coulomb', 'papadopoulos')
+#: Turntable drive-train stall models (fig 3.6, :mod:`unicycle_plant.friction`).
+STALL_MODELS = ('symmetric', 'asymmetric')
 
 
 @dataclass(frozen=True)
@@ -63,12 +66,71 @@ class PlantParams(ParamSet):
     quantization_speed: float = param('rad/s', 0.0, 1.0,
                                       doc='A/D step of the tachometer channels (0 = off)',
                                       source='assumption')
-    surface: str = param('', doc='floor surface preset (tire friction)',
-                         source="'tile': robot.tire, tiled lab floor at 55 psi (eq 2.14)",
+    surface: str = param('', doc='floor surface preset (tire friction) outside the ground map '
+                         'regions, until the first surface switch; a change while running '
+                         'switches it at the next step',
+                         source="'tile': robot.tire, tiled lab floor at 55 psi (eq 2.14); "
+                                'other presets: unicycle_plant.surfaces (assumed scales)',
                          choices=SURFACES, read_only=False, default='tile')
+    tire_pressure: float = param('psi', 20.0, 120.0, doc='tire pressure; tire friction and '
+                                 'rolling resistance scale as (55/p)^0.5',
+                                 source='55 psi in every thesis experiment (eq 2.14); scaling: '
+                                        'contact patch area N/p (assumption, surfaces.py)',
+                                 default=55.0)
+    ground_map: str = param('', doc='YAML list of regions {surface, x_min, x_max, y_min, y_max} '
+                            '[m, contact point], first match wins',
+                            source='scenario (unicycle_plant.surfaces)', default='')
+    surface_switches: str = param('', doc='YAML list {t [s], surface}: scripted switches of the '
+                                  'default surface', source='scenario', default='')
+    disturbances: str = param('', doc='YAML list of events (push, bias_step, stuck_sensor, '
+                              'torque_loss), unicycle_plant.disturbances',
+                              source='scenario', default='')
+    rolling_resistance: bool = param('', doc='rolling resistance C_rr*N*r_w on the wheel '
+                                     '(surface preset C_rr)',
+                                     source='assumption (surfaces.py); the thesis lumps '
+                                            'rolling losses in the viscous wheel term',
+                                     default=False)
+    tire_model: str = param('', doc="tire yaw friction: 'coulomb' (Coulomb + stiction, "
+                            "c(Omega) = coulomb_coefficient/|Omega|) or 'papadopoulos' "
+                            '(sideslip + scrubbing with a Coulomb plateau, eq 3.1-3.7)',
+                            source='ch 3; coulomb preferred near zero yaw rate (eq 3.107)',
+                            choices=TIRE_MODELS, default='coulomb')
+    sideslip_coefficient: float = param(
+        'N*m/rad', 0.0, 1e4, doc='Papadopoulos K1: torque per rad of sideslip psi(t)-psi(t-t1) '
+        '(eq 3.5, 3.7)', source='assumption: linear range ends near 0.1 rad/s (friction.py)',
+        default=133.0)
+    scrub_coefficient: float = param(
+        'N*m', 0.0, 1e4, doc='Papadopoulos K2: torque = K2 psidot/Omega (eq 3.2, 3.7)',
+        source='assumption: linear range ends near 0.1 rad/s (friction.py)', default=21.5)
+    footprint_length: float = param('m', 0.001, 0.5, doc='effective footprint length l_fp '
+                                    '(eq 3.3), scaled with (55/p)^0.5',
+                                    source='assumption: 2 x the 20 mm contact radius of '
+                                           'robot.tire.coulomb_max', default=0.04)
+    papadopoulos_min_speed: float = param(
+        'rad/s', 0.05, 5.0, doc='|Omega| floor in K2/Omega and t1 = l_fp/(Omega r_w)',
+        source='numerics: keeps the scrubbing damping explicit-stable at the sub-step',
+        default=1.0)
+    turntable_stall_model: str = param(
+        '', doc="'symmetric': dead band both ways; 'asymmetric': fig 3.6 stall torques "
+        '(8.75 N*m with, 13 N*m against a 10 N*m command)', source='fig 3.6',
+        choices=STALL_MODELS, default='symmetric')
+    turntable_high_spot_depth: float = param(
+        '1', 0.0, 0.95, doc='drive-train friction away from the gear high spot is '
+        '(1 - depth) times that at the high spot (0: angle independent)',
+        source='ch 3 "significant high spot"; depth an assumption', default=0.0)
+    turntable_high_spot_angle: float = param('rad', -math.pi, math.pi,
+                                             doc='turntable angle of the high spot',
+                                             source='assumption', default=0.0)
+    turntable_high_spot_width: float = param('rad', 0.01, math.pi,
+                                             doc='angular half-width (Gaussian sigma) of the '
+                                                 'high spot', source='assumption',
+                                             default=0.5)
 
     def validate(self) -> None:
-        """The initial attitude must be inside the fall limit."""
+        """The initial attitude must be inside the fall limit; the YAML lists parse."""
+        parse_ground_map(self.ground_map, 'ground_map')
+        parse_surface_switches(self.surface_switches, 'surface_switches')
+        parse_disturbances(self.disturbances, 'disturbances')
         for name in ('initial_roll', 'initial_pitch'):
             value = getattr(self, name)
             if abs(value) >= self.fall_angle:

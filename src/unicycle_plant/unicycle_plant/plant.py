@@ -19,8 +19,18 @@ per sub-step:
 4. the anti-aliasing filters advance on the continuous sensor signals
    (:mod:`unicycle_plant.sensors`).
 
+Environment and faults, evaluated at every sub-step start ``tau``: the surface under the
+contact point (:mod:`unicycle_plant.surfaces`: ground map, scripted switches, tire
+pressure) sets the tire friction scale; the pushes of :mod:`unicycle_plant.disturbances`
+act as an external yaw torque through the tire channel and as roll / longitudinal
+generalized impulses; torque-loss faults scale the motors' torques; rolling resistance
+(``plant.rolling_resistance``) is a generalized impulse on the wheel.  Sensor bias steps
+apply from the period in which they start, stuck sensors at the sample instants.
+
 At t_{k+1} the sensors are sampled (noise, A/D), and the fall (``|roll|`` or ``|pitch|``
 beyond ``plant.fall_angle``, latched) and turntable over-speed (current) checks run.
+:meth:`Plant.verdicts` accumulates the plant-side verdicts: fall time, over-speed time,
+actuator saturation time per motor, A/D saturation time per channel.
 After a fall the rigid body is frozen where it fell -- the linear model means nothing
 there and would otherwise grow without bound; sensors and motors keep running.
 """
@@ -38,12 +48,20 @@ from unicycle_model.signals import Measurement, TruthState
 from unicycle_model.timebase import period_ns
 
 from .actuators import Motor
-from .dynamics import RigidBodyDynamics, RigidBodyState, make_dynamics
-from .friction import TireYawFriction, TurntableDriveFriction, YawAxisFriction
+from .disturbances import DisturbanceSchedule, GeneralizedLoads, parse_disturbances
+from .dynamics import LinearizedDynamics, RigidBodyDynamics, RigidBodyState, make_dynamics
+from .friction import PapadopoulosTire, TireYawFriction, TurntableDriveFriction, YawAxisFriction
 from .params import PlantParams
 from .sensors import Quantization, SensorSuite
+from .surfaces import (SURFACE_PRESETS, GroundMap, parse_ground_map, parse_surface_switches,
+                       pressure_factor)
 
-__all__ = ['Plant', 'InitialCondition', 'PlantOptions', 'MAX_EVENTS']
+__all__ = ['Plant', 'InitialCondition', 'PlantOptions', 'PlantVerdicts', 'MAX_EVENTS',
+           'ROLLING_SIGN_SPEED']
+
+#: Absolute wheel spin [rad/s] over which the rolling-resistance torque changes sign
+#: (``tanh(v/ROLLING_SIGN_SPEED)``: no chatter at standstill; the robot always rolls).
+ROLLING_SIGN_SPEED = 0.1
 
 #: Largest number of stick events handled inside one sub-step (guards against Zeno loops).
 MAX_EVENTS = 4
@@ -71,6 +89,26 @@ class InitialCondition:
     pitch_rate: float = 0.0
     yaw_rate: float = 0.0
     turntable_speed: float = 0.0
+
+
+@dataclass(frozen=True)
+class PlantVerdicts:
+    """Plant-side verdicts accumulated since reset (DESIGN §8).
+
+    :param fall_time: time of the fall [s], ``None`` when none
+    :param overspeed_time: time the turntable spent over ``plant.turntable_overspeed_limit`` [s]
+    :param wheel_saturation_time: time the pitch-motor command was beyond its limit [s]
+    :param turntable_saturation_time: same for the yaw motor [s]
+    :param adc_wheel_saturation_time: time the wheel-speed A/D channel was saturated [s]
+    :param adc_turntable_saturation_time: same for the turntable-speed channel [s]
+    """
+
+    fall_time: float | None = None
+    overspeed_time: float = 0.0
+    wheel_saturation_time: float = 0.0
+    turntable_saturation_time: float = 0.0
+    adc_wheel_saturation_time: float = 0.0
+    adc_turntable_saturation_time: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -133,12 +171,43 @@ class Plant:
                                  f'not exceed the sample period {self.period!r} s')
         self.substeps = max(1, math.ceil(self.period / params.substep - 1e-9))
         self.substep = self.period / self.substeps
-        if params.surface != 'tile':  # pragma: no cover - guarded by choices
-            raise ParameterError(f'plant.surface = {params.surface!r}: unknown surface')
-        tire = TireYawFriction(robot.tire) if opt.tire_friction else None
-        turntable = (TurntableDriveFriction(robot.turntable_friction)
-                     if opt.turntable_friction else None)
-        self._friction = YawAxisFriction(tire, turntable)
+        # surfaces (ground map, scripted switches, tire pressure)
+        self._map = GroundMap(params.surface, parse_ground_map(params.ground_map),
+                              parse_surface_switches(params.surface_switches))
+        self._pressure = pressure_factor(params.tire_pressure)
+        self._surface = self._map.surface_at(0.0, 0.0, 0.0)
+        self._tire_law = TireYawFriction(robot.tire, self._surface_scale(self._surface))
+        papadopoulos = None
+        tire: TireYawFriction | None = None
+        if opt.tire_friction:
+            if params.tire_model == 'papadopoulos':
+                papadopoulos = PapadopoulosTire(
+                    self._tire_law, params.sideslip_coefficient, params.scrub_coefficient,
+                    params.footprint_length * self._pressure, robot.wheel.radius,
+                    params.papadopoulos_min_speed, self.substep)
+            else:
+                tire = self._tire_law
+        turntable = (TurntableDriveFriction(
+            robot.turntable_friction, asymmetric=params.turntable_stall_model == 'asymmetric',
+            gear_ratio=robot.drive.yaw_gear_ratio,
+            high_spot_depth=params.turntable_high_spot_depth,
+            high_spot_angle=params.turntable_high_spot_angle,
+            high_spot_width=params.turntable_high_spot_width)
+            if opt.turntable_friction else None)
+        self._friction = YawAxisFriction(tire, turntable, papadopoulos)
+        self._papadopoulos = papadopoulos
+        self._angle_dependent = turntable is not None and turntable.angle_dependent
+        # disturbances and rolling resistance
+        self._schedule = DisturbanceSchedule(parse_disturbances(params.disturbances),
+                                             robot.wheel.radius)
+        self._loads = GeneralizedLoads(robot)
+        total_mass = robot.wheel.mass + robot.frame.mass + robot.turntable.mass
+        #: rolling-resistance torque per unit C_rr: N r_w [N*m]
+        self._rolling_unit = total_mass * robot.gravity * robot.wheel.radius
+        self._rolling = params.rolling_resistance
+        self._rolling_torque = 0.0
+        self._env_static = (not self._map.regions and not self._map.switches
+                            and not self._schedule and not self._rolling)
         self._dynamics: RigidBodyDynamics = make_dynamics(
             params.fidelity, robot,
             turntable_joint_damping=None if opt.turntable_friction else 0.0,
@@ -161,7 +230,50 @@ class Plant:
         self._overspeed = False
         self._measurement: Measurement | None = None
         self.stick_events = 0          #: stick events located inside sub-steps, since reset
+        self._verdicts = PlantVerdicts()
+        self._counts = [0, 0, 0, 0, 0]  # periods: overspeed, wheel sat, tt sat, adc w, adc t
+        self._external_yaw = 0.0
         self.reset()
+
+    def _surface_scale(self, name: str) -> float:
+        """Tire friction factor of a surface preset at ``plant.tire_pressure`` [1]."""
+        return SURFACE_PRESETS[name].friction_scale * self._pressure
+
+    @property
+    def surface(self) -> str:
+        """Surface under the contact point at the last sub-step."""
+        return self._surface
+
+    @property
+    def rolling_resistance_torque(self) -> float:
+        """Rolling-resistance torque magnitude of the current surface [N*m, at the wheel]."""
+        return self._rolling_torque
+
+    @property
+    def schedule(self) -> DisturbanceSchedule:
+        """The run's disturbance events."""
+        return self._schedule
+
+    @property
+    def adc_saturated(self) -> tuple[bool, bool]:
+        """``(wheel speed, turntable speed)`` A/D channel saturated at the last sample."""
+        return self._sensors.adc_saturated
+
+    def switch_surface(self, surface: str) -> None:
+        """Make ``surface`` the default surface from the current time t_k on (a parameter
+        change while running, DESIGN §5); ground-map regions keep theirs.
+
+        :raises ParameterError: for an unknown surface.
+        """
+        self._map = self._map.with_switch(self.t, surface)
+        self._env_static = False
+        self._update_surface(self.t)
+
+    def verdicts(self) -> PlantVerdicts:
+        """Plant-side verdicts since reset (times counted in whole periods)."""
+        c, T = self._counts, self.period
+        return PlantVerdicts(self._verdicts.fall_time, c[0] * T, c[1] * T, c[2] * T,
+                             c[3] * T, c[4] * T)
 
     # ------------------------------------------------------------------ time
     @property
@@ -232,12 +344,21 @@ class Plant:
         self._wheel_motor.reset()
         self._yaw_motor.reset()
         self._friction.reset(self._dynamics.yaw_rate, self._dynamics.turntable_speed)
+        if self._papadopoulos is not None:
+            self._papadopoulos.reset(float(ic.heading))
         self._sensors.reset(self._dynamics.sensor_signals(), rng)
         self._k = 0
         self._fallen = False
         self._overspeed = False
         self.stick_events = 0
+        self._verdicts = PlantVerdicts()
+        self._counts = [0, 0, 0, 0, 0]
+        self._external_yaw = 0.0
+        self._update_surface(0.0)
         self._check_limits()
+        if self._schedule:
+            self._sensors.set_offsets(self._schedule.sensor_offsets(0.0))
+            self._sensors.stuck = list(self._schedule.stuck_lines(0.0))
         self._measurement = self._sensors.sample()
 
     def step(self, wheel_torque_cmd: float, turntable_torque_cmd: float) -> None:
@@ -256,15 +377,104 @@ class Plant:
         yaw.command(turntable_torque_cmd)
         frozen = self._fallen
         substep = self._substep
-        for _ in range(self.substeps):
+        schedule = self._schedule
+        t0 = self._k * self.period_ns * 1e-9
+        if schedule:
+            sensors.set_offsets(schedule.sensor_offsets(t0))
+        static = self._env_static
+        for i in range(self.substeps):
+            if not static:
+                self._environment(t0 + i * self.substep, frozen)
             w = wheel.advance()
             g = yaw.advance()
             if not frozen:
                 substep(w, g)
             sensors.substep(dyn.sensor_signals())
         self._k += 1
+        if not static:
+            self._update_surface(self._k * self.period_ns * 1e-9)   # truth: surface at t_k+1
         self._check_limits()
+        if schedule:
+            sensors.stuck = list(schedule.stuck_lines(self._k * self.period_ns * 1e-9))
         self._measurement = sensors.sample()
+        self._count()
+
+    def _count(self) -> None:
+        """Accumulate the verdict times of the period just integrated."""
+        c = self._counts
+        sat_w, sat_t = self._sensors.adc_saturated
+        for i, flag in enumerate((self._overspeed, self._wheel_motor.saturated,
+                                  self._yaw_motor.saturated, sat_w, sat_t)):
+            if flag:
+                c[i] += 1
+        if self._fallen and self._verdicts.fall_time is None:
+            self._verdicts = PlantVerdicts(fall_time=self.t)
+
+    def _update_surface(self, tau: float) -> None:
+        m = self._map
+        if m.regions:
+            dyn = self._dynamics
+            if isinstance(dyn, LinearizedDynamics):      # fast path: no state snapshot
+                name = m.surface_at(dyn.x, dyn.y, tau)
+            else:
+                st = dyn.state()
+                name = m.surface_at(st.x, st.y, tau)
+        else:
+            name = m.default_at(tau)
+        if name != self._surface or tau == 0.0:
+            self._surface = name
+            self._tire_law.scale = self._surface_scale(name)
+            self._rolling_torque = (SURFACE_PRESETS[name].rolling_resistance * self._pressure
+                                    * self._rolling_unit if self._rolling else 0.0)
+
+    def _environment(self, tau: float, frozen: bool) -> None:
+        """Surface, pushes, torque loss and rolling resistance at the sub-step start ``tau``."""
+        self._update_surface(tau)
+        schedule = self._schedule
+        roll = pitch = q_alpha = yaw = 0.0
+        if schedule:
+            gw, gy = schedule.torque_gains(tau)
+            self._wheel_motor.gain, self._yaw_motor.gain = gw, gy
+            if tau < schedule.push_end:
+                roll, pitch, q_alpha, yaw = schedule.loads(tau, self.substep)
+        self._external_yaw = yaw
+        if frozen:
+            return
+        if self._rolling_torque > 0.0:
+            dyn = self._dynamics
+            v = dyn.wheel_speed + dyn.sensor_signals()[1]     # absolute wheel spin
+            t_rr = self._rolling_torque * math.tanh(v / ROLLING_SIGN_SPEED)
+            pitch -= t_rr
+            q_alpha -= t_rr
+        if roll or pitch or q_alpha:
+            self._kick(*self._loads.increments(roll, pitch, q_alpha, self.substep))
+
+    def _kick(self, d_roll_rate: float, d_wheel_speed: float, d_pitch_rate: float) -> None:
+        """Add velocity increments to the rigid body (generalized impulses).
+
+        A dynamics model may provide ``apply_velocity_increments(d_roll_rate, d_pitch_rate,
+        d_wheel_speed)``; the linear model is changed directly; any other model goes
+        through :meth:`state` / :meth:`reset` (which may drop cached inputs for one
+        segment).
+        """
+        dyn = self._dynamics
+        if self.options.prescribed_wheel_speed:
+            d_wheel_speed = d_pitch_rate = 0.0
+        if isinstance(dyn, LinearizedDynamics):
+            dyn.p += d_roll_rate
+            dyn.omega += d_wheel_speed
+            dyn.q += d_pitch_rate
+            return
+        apply = getattr(dyn, 'apply_velocity_increments', None)
+        if apply is not None:
+            apply(d_roll_rate, d_pitch_rate, d_wheel_speed)
+            return
+        s = dyn.state()
+        dyn.reset(RigidBodyState(
+            roll=s.roll, pitch=s.pitch, heading=s.heading, roll_rate=s.roll_rate + d_roll_rate,
+            pitch_rate=s.pitch_rate + d_pitch_rate, yaw_rate=s.yaw_rate,
+            wheel_angle=s.wheel_angle, wheel_speed=s.wheel_speed + d_wheel_speed,
+            turntable_angle=s.turntable_angle, turntable_speed=s.turntable_speed, x=s.x, y=s.y))
 
     def _substep(self, wheel_torque: tuple[float, float, float],
                  turntable_torque: tuple[float, float, float]) -> None:
@@ -273,9 +483,20 @@ class Plant:
         tau = 0.0
         events = 0
         w, g = wheel_torque, turntable_torque
+        ext = self._external_yaw
+        papadopoulos = self._papadopoulos
+        angle = heading = 0.0
+        if papadopoulos is not None or self._angle_dependent:
+            st = dyn.state()
+            angle, heading = st.turntable_angle, st.heading
+            if papadopoulos is not None:
+                papadopoulos.record(heading)
         while True:
             duration = h - tau
-            yaw_locked, tt_locked, fy, ft = friction.select(dyn, g[0])
+            if tau > 0.0 and (papadopoulos is not None or self._angle_dependent):
+                st = dyn.state()
+                angle, heading = st.turntable_angle, st.heading
+            yaw_locked, tt_locked, fy, ft = friction.select(dyn, g[0], ext, angle, heading)
             snapshot = dyn.save()
             vy0, vt0 = dyn.yaw_rate, dyn.turntable_speed
             dyn.advance(duration, w, g, yaw_locked, tt_locked, fy, ft)
@@ -331,7 +552,7 @@ class Plant:
             turntable_friction_torque=fr.turntable.torque
             - self._turntable_damping * s.turntable_speed,
             yaw_gyro_bias=self._sensors.sampled_bias, yaw_stuck=fr.yaw.stuck,
-            surface=self.params.surface, wheel_saturated=self._wheel_motor.saturated,
+            surface=self._surface, wheel_saturated=self._wheel_motor.saturated,
             turntable_saturated=self._yaw_motor.saturated, fallen=self._fallen,
             turntable_overspeed=self._overspeed)
 

@@ -18,6 +18,12 @@ number of missed periods.
 
 The run ends after ``run.duration`` seconds of simulated time, or at a fall when
 ``run.end_on_fall`` (exit status 1).
+
+Plant-side verdicts on ``/diagnostics`` (DESIGN §8): fall, turntable over-speed and motor
+saturation (also on ``truth``), A/D saturation of the wheel-speed and turntable-speed
+channels and surface changes (diagnostics only: ``PlantTruth`` has no field for them), each
+reported when it changes; the end-of-run report carries the accumulated times
+(:meth:`unicycle_plant.plant.Plant.verdicts`).
 """
 
 from __future__ import annotations
@@ -70,7 +76,8 @@ class PlantNode(GraphNode):
     def __init__(self) -> None:
         super().__init__(self.NODE_NAME)
         self.robot = declare_params(self, RobotParams, 'robot').value
-        self.params = declare_params(self, PlantParams, 'plant').value
+        self.params = declare_params(self, PlantParams, 'plant',
+                                     on_change=self._on_plant_params).value
         self.run = declare_params(self, RunParams, 'run').value
         self.period = period_ns(self.robot.sensors.sample_rate)
         self.core = Plant(self.robot, self.params, self.run.seed)
@@ -109,6 +116,7 @@ class PlantNode(GraphNode):
         self._progress = time.monotonic()
         self._resent = self._progress
         self._flags: dict[str, bool] = {}
+        self._surface = self.core.surface
         self._null_meas = self.core.measure()
         self._null_truth = self.core.truth()
         self.wall_time = 0.0
@@ -120,6 +128,12 @@ class PlantNode(GraphNode):
         self.get_logger().info(
             f'plant ready: mode={self.graph.mode}, period={self.period} ns, '
             f'duration={self.run.duration} s, participants={self._participants}')
+
+    def _on_plant_params(self, params: PlantParams) -> None:
+        """A writable ``plant.*`` parameter changed: the surface switches at the next step."""
+        if params.surface != self.params.surface:
+            self.core.switch_surface(params.surface)
+        self.params = params
 
     # ------------------------------------------------------------------ messages
     def _taker(self, name: str):
@@ -183,11 +197,22 @@ class PlantNode(GraphNode):
         self._publish_step()
 
     def _report_flags(self, truth, stamp_ns: int) -> None:
+        adc = (False, False) if self.graph.null else self.core.adc_saturated
+        extra = {'adc_wheel_saturated': adc[0], 'adc_turntable_saturated': adc[1]}
+        surface = truth.surface
+        if surface != self._surface and not self.graph.null:
+            self._surface = surface
+            self.diagnose(OK, f'surface changed to {surface}', stamp_ns, force=True,
+                          surface=surface, x=truth.x, y=truth.y)
         for flag, level, text in (('fallen', ERROR, 'fall: roll or pitch beyond the limit'),
                                   ('turntable_overspeed', ERROR, 'turntable over-speed'),
                                   ('wheel_saturated', WARN, 'pitch motor saturated'),
-                                  ('turntable_saturated', WARN, 'yaw motor saturated')):
-            value = bool(getattr(truth, flag))
+                                  ('turntable_saturated', WARN, 'yaw motor saturated'),
+                                  ('adc_wheel_saturated', WARN,
+                                   'wheel-speed A/D channel saturated'),
+                                  ('adc_turntable_saturated', WARN,
+                                   'turntable-speed A/D channel saturated')):
+            value = bool(extra[flag] if flag in extra else getattr(truth, flag))
             if value != self._flags.get(flag, False):
                 self._flags[flag] = value
                 self.diagnose(level if value else OK, text if value else f'{text}: cleared',
@@ -339,6 +364,15 @@ class PlantNode(GraphNode):
         sim = self._k * self.period * 1e-9
         rtf = sim / self.wall_time if self.wall_time > 0 else float('nan')
         level = OK if code == EXIT_OK else ERROR
+        if not self.graph.null:
+            v = self.core.verdicts()
+            values.update(
+                fall_time='none' if v.fall_time is None else f'{v.fall_time:.3f}',
+                overspeed_time=f'{v.overspeed_time:.3f}',
+                wheel_saturation_time=f'{v.wheel_saturation_time:.3f}',
+                turntable_saturation_time=f'{v.turntable_saturation_time:.3f}',
+                adc_wheel_saturation_time=f'{v.adc_wheel_saturation_time:.3f}',
+                adc_turntable_saturation_time=f'{v.adc_turntable_saturation_time:.3f}')
         if len(self._ticks) > 2:
             values.update(self._jitter())
             message += (f'; period jitter p99 {values["jitter_p99_ms"]} ms, max '

@@ -18,6 +18,12 @@ Per line, in signal order:
    (5.7 rad/s, ch 5) and of the turntable-speed channel at ``turntable_speed_limit``;
    optional quantization with a least significant bit per channel kind (0 = off).
 
+Faults (:mod:`unicycle_plant.disturbances`): :attr:`SensorSuite.offsets` adds a constant
+per line ahead of the filter (bias steps), :attr:`SensorSuite.stuck` holds a line at its
+previous sample.  A/D saturation of the two tachometer channels is reported per sample in
+:attr:`SensorSuite.adc_saturated` (the rate gyros and the vertical gyro have no A/D limit
+in ``robot.sensors``).
+
 All randomness comes from the plant's one ``numpy.random.Generator`` (PCG64): per period
 one draw of 8 standard normals (7 lines + the bias walk), in a fixed order.
 """
@@ -88,6 +94,19 @@ class SensorSuite:
         self.sampled_bias = self._bias_initial
         self._u = [0.0] * 7          # line inputs at the current instant
         self._x = [0.0] * 14         # filter states, two per line
+        #: constant added to each line ahead of the filter (bias-step faults) [line unit]
+        self.offsets = [0.0] * 7
+        self._offset = False
+        #: lines held at their previous sample (stuck-sensor faults)
+        self.stuck = [False] * 7
+        self._last: list[float] | None = None
+        #: ``(wheel_speed, turntable_speed)`` channel saturated at the latest sample
+        self.adc_saturated = (False, False)
+
+    def set_offsets(self, offsets) -> None:
+        """Per-line constants added ahead of the filters from the next sub-step on."""
+        self.offsets = [float(v) for v in offsets]
+        self._offset = any(v != 0.0 for v in self.offsets)
 
     def reset(self, signals: tuple[float, ...], rng: np.random.Generator) -> None:
         """Start a run: bias at its initial value, filters at rest on the current signals.
@@ -97,6 +116,11 @@ class SensorSuite:
         """
         self._rng = rng
         self.bias = self.sampled_bias = self._bias_initial
+        self.offsets = [0.0] * 7
+        self._offset = False
+        self.stuck = [False] * 7
+        self._last = None
+        self.adc_saturated = (False, False)
         self._u = self._inputs(signals)
         if self._filter is not None:
             for i, u in enumerate(self._u):
@@ -105,6 +129,9 @@ class SensorSuite:
     def _inputs(self, signals: tuple[float, ...]) -> list[float]:
         u = list(signals)
         u[2] += self.bias
+        if self._offset:
+            for i, v in enumerate(self.offsets):
+                u[i] += v
         return u
 
     def substep(self, signals: tuple[float, ...]) -> None:
@@ -115,6 +142,9 @@ class SensorSuite:
         flt = self._filter
         u_new = list(signals)
         u_new[2] += self.bias
+        if self._offset:
+            for i, v in enumerate(self.offsets):
+                u_new[i] += v
         if flt is not None:
             a11, a12, a21, a22, b1, b2 = flt.a11, flt.a12, flt.a21, flt.a22, flt.b1, flt.b2
             x = self._x
@@ -152,11 +182,21 @@ class SensorSuite:
             # one sub-step under the first-order hold)
             self.bias += self._bias_step * float(draws[7])
         lim = self._wheel_limit
+        sat_w = not -lim <= y[5] <= lim
         y[5] = lim if y[5] > lim else (-lim if y[5] < -lim else y[5])
         lim = self._turntable_limit
+        sat_t = not -lim <= y[6] <= lim
         y[6] = lim if y[6] > lim else (-lim if y[6] < -lim else y[6])
+        self.adc_saturated = (sat_w, sat_t)
         lsb = self._lsb
         for i in range(7):
             if lsb[i] > 0.0:
                 y[i] = math.floor(y[i] / lsb[i] + 0.5) * lsb[i]
+        last = self._last
+        if last is not None:
+            stuck = self.stuck
+            for i in range(7):
+                if stuck[i]:
+                    y[i] = last[i]
+        self._last = y
         return Measurement(*y)

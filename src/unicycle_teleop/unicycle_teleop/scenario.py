@@ -35,6 +35,19 @@ File format (every key is checked; unknown keys are errors)::
       max_rms_heading_error_deg: 2.0 # RMS once settled (or max_rms_heading_error [rad])
       max_abs_turntable_speed: 30.0  # [rad/s] turntable speed relative to the frame
       max_saturation_time: 1.0       # [s] per actuator (pitch motor, yaw motor)
+    surface: tile            # optional: a preset name, or a mapping
+    #   initial: tile            # default surface (plant.surface)
+    #   tire_pressure_psi: 55    # plant.tire_pressure [psi]
+    #   switches:                # scripted switches of the default surface
+    #     - {t: 12.0, surface: rubber_mat}
+    ground_map:              # optional: regions of the floor (contact point x, y [m])
+      - {surface: rubber_mat, x_min: 30.0}       # omitted bounds are infinite
+    disturbances:            # optional: events (unicycle_plant.disturbances)
+      - {t: 8.0, kind: push, lateral_force: 60.0, height: 0.9, duration: 0.2}
+
+The ``surface``, ``ground_map`` and ``disturbances`` sections are validated by
+:mod:`unicycle_plant.surfaces` / :mod:`unicycle_plant.disturbances` and passed to the plant
+as ``plant.*`` parameters (:attr:`Scenario.plant_params`, YAML strings for the lists).
 
 Angles may be given in radians (``heading``) or degrees (``heading_deg``), never both; they
 are held in radians.  A malformed file raises :class:`unicycle_model.config.ConfigError`
@@ -54,7 +67,10 @@ from typing import Any, Mapping, Sequence
 import yaml
 
 from unicycle_model.config import ConfigError, read_yaml
+from unicycle_model.paramset import ParameterError
 from unicycle_model.signals import Setpoint
+from unicycle_plant.disturbances import parse_disturbances
+from unicycle_plant.surfaces import SURFACES, parse_ground_map, parse_surface_switches
 
 __all__ = [
     'WHEEL_SPEED_MIN', 'WHEEL_SPEED_MAX', 'InitialSetup', 'SetpointChange',
@@ -260,6 +276,9 @@ class Scenario:
     :param criteria: pass criteria
     :param source_path: the file it came from (``None`` when parsed from text)
     :param raw_text: the file's exact text (recorded in the bag's metadata)
+    :param plant_params: ``plant.*`` values of the ``surface``, ``ground_map`` and
+        ``disturbances`` sections (names without the prefix; lists as YAML strings);
+        empty when the file has none
     """
 
     name: str
@@ -271,6 +290,7 @@ class Scenario:
     criteria: PassCriteria
     source_path: Path | None
     raw_text: str
+    plant_params: Mapping[str, Any] = field(default_factory=dict, hash=False)
 
 
 # ------------------------------------------------------------------------ parsing
@@ -345,7 +365,8 @@ class _Parser:
                  raw_text: str) -> Scenario:
         doc = self.mapping(doc, '')
         self.keys(doc, '', ('name', 'description', 'duration', 'seed', 'initial', 'setpoints',
-                            'criteria'), ('duration', 'seed', 'initial', 'setpoints', 'criteria'))
+                            'criteria', 'surface', 'ground_map', 'disturbances'),
+                  ('duration', 'seed', 'initial', 'setpoints', 'criteria'))
         name = self.text(doc.get('name', default_name), 'name')
         if not _NAME_RE.match(name):
             raise self.error('name', f'{name!r} must match [A-Za-z0-9_-]+ (it names run '
@@ -362,8 +383,58 @@ class _Parser:
         changes = self.changes(doc['setpoints'], duration)
         criteria = self.criteria(doc['criteria'])
         timeline = SetpointTimeline(Setpoint(initial.wheel_speed, initial.heading), changes)
+        plant = self.environment(doc, duration)
         return Scenario(name, description, duration, seed, initial, timeline, criteria,
-                        source_path, raw_text)
+                        source_path, raw_text, plant)
+
+    def environment(self, doc: Mapping[str, Any], duration: float) -> dict[str, Any]:
+        """``plant.*`` values of the surface, ground_map and disturbances sections."""
+        out: dict[str, Any] = {}
+        if 'surface' in doc:
+            value = doc['surface']
+            if isinstance(value, str):
+                value = {'initial': value}
+            m = self.mapping(value, 'surface')
+            self.keys(m, 'surface', ('initial', 'tire_pressure_psi', 'switches'))
+            if 'initial' in m:
+                name = m['initial']
+                if name not in SURFACES:
+                    raise self.error('surface.initial', f'{name!r} is not a surface; expected '
+                                                        f'one of {", ".join(SURFACES)}')
+                out['surface'] = name
+            if 'tire_pressure_psi' in m:
+                out['tire_pressure'] = self.number(m['tire_pressure_psi'],
+                                                   'surface.tire_pressure_psi', low=20.0,
+                                                   high=120.0, unit='psi')
+            if 'switches' in m:
+                switches = self._plant_list(parse_surface_switches, m['switches'],
+                                            'surface.switches')
+                for i, sw in enumerate(switches):
+                    if sw.t >= duration:
+                        raise self.error(f'surface.switches[{i}].t', f'{sw.t:g} s is not '
+                                         f'before the end of the scenario ({duration:g} s)')
+                out['surface_switches'] = _dump(m['switches'])
+        if 'ground_map' in doc:
+            self._plant_list(parse_ground_map, doc['ground_map'], 'ground_map')
+            out['ground_map'] = _dump(doc['ground_map'])
+        if 'disturbances' in doc:
+            events = self._plant_list(parse_disturbances, doc['disturbances'], 'disturbances')
+            for i, event in enumerate(events):
+                if event.t >= duration:
+                    raise self.error(f'disturbances[{i}].t', f'{event.t:g} s is not before the '
+                                     f'end of the scenario ({duration:g} s)')
+            out['disturbances'] = _dump(doc['disturbances'])
+        return out
+
+    def _plant_list(self, parse, value: Any, key: str):
+        if value is None:
+            value = []
+        if not isinstance(value, list):
+            raise self.error(key, f'expected a list, got {_kind(value)}')
+        try:
+            return parse(value, key)
+        except ParameterError as err:
+            raise ConfigError(f'{self.source}: {err}') from None
 
     def initial(self, value: Any) -> InitialSetup:
         key = 'initial'
@@ -444,6 +515,12 @@ class _Parser:
             raise self.error('criteria.settling_time',
                              f'missing key (required with {tracking[0]})')
         return PassCriteria(**kwargs)
+
+
+def _dump(value: Any) -> str:
+    """A validated list as the YAML string a ``plant.*`` parameter carries."""
+    return yaml.safe_dump(value if value is not None else [], default_flow_style=True,
+                          sort_keys=True, width=10**6).strip()
 
 
 def _join(prefix: str, key: str) -> str:
