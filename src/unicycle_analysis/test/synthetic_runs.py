@@ -73,7 +73,8 @@ def write_rosbags_bag(path: Path, store, n: int, truth_fn, setpoint_fn=None,
             values = {f: 0.0 for f in truth_fields}
             values.update({f: False for f in ('yaw_stuck', 'wheel_saturated',
                                               'turntable_saturated', 'fallen',
-                                              'turntable_overspeed')})
+                                              'turntable_overspeed', 'adc_wheel_saturated',
+                                              'adc_turntable_saturated')})
             values['surface'] = 'tile'
             values.update(truth_fn(t))
             msg = T['unicycle_msgs/msg/PlantTruth'](header=header(ns), **values)

@@ -79,13 +79,16 @@ def test_heading_error_is_wrapped():
 def test_saturation_and_fall_times():
     run = make_run(wheel_saturated=lambda t: 5.0 <= t < 6.0,
                    turntable_saturated=lambda t: t < 2.0,
-                   fallen=lambda t: t >= 30.0)
+                   fallen=lambda t: t >= 30.0,
+                   adc_wheel_saturated=lambda t: 10.0 <= t < 11.0,
+                   adc_turntable_saturated=lambda t: 10.5 <= t < 12.0)
     m = compute_metrics(run)
     n_w = np.count_nonzero((run.t >= 5.0) & (run.t < 6.0))
     assert m.wheel_saturation_time == pytest.approx(n_w * PERIOD)
     assert m.wheel_saturation_time == pytest.approx(1.0, abs=PERIOD)
     assert m.turntable_saturation_time == pytest.approx(2.0, abs=PERIOD)
     assert m.fell and m.fall_time == pytest.approx(30.0, abs=PERIOD)
+    assert m.adc_saturation_time == pytest.approx(2.0, abs=PERIOD)   # union of the channels
 
 
 def test_no_settled_samples_gives_nan():

@@ -49,6 +49,8 @@ class RunMetrics:
     :param wheel_saturation_time: time the pitch motor was saturated [s]
     :param turntable_saturation_time: time the yaw motor was saturated [s]
     :param turntable_overspeed_time: time the turntable was over its speed limit [s]
+    :param adc_saturation_time: time either tachometer A/D channel was at its limit [s]
+        (the wheel-speed channel saturates at 5.7 rad/s, ch 5)
     """
 
     steps: int
@@ -69,6 +71,7 @@ class RunMetrics:
     wheel_saturation_time: float
     turntable_saturation_time: float
     turntable_overspeed_time: float
+    adc_saturation_time: float = 0.0
 
 
 def setpoint_change_intervals(run: RunSeries, tolerance: float = 1e-9
@@ -162,4 +165,6 @@ def compute_metrics(run: RunSeries, settling_time: float = 0.0,
         wheel_saturation_time=float(np.count_nonzero(truth['wheel_saturated'])) * period,
         turntable_saturation_time=float(np.count_nonzero(truth['turntable_saturated'])) * period,
         turntable_overspeed_time=float(np.count_nonzero(truth['turntable_overspeed'])) * period,
+        adc_saturation_time=float(np.count_nonzero(truth['adc_wheel_saturated']
+                                                   | truth['adc_turntable_saturated'])) * period,
     )

@@ -78,6 +78,8 @@ def format_summary(scenario: Scenario | str | None, metrics: RunMetrics,
                  f'{_bound(crit.max_abs_turntable_speed)}')
     over = (f', over-speed {metrics.turntable_overspeed_time:.2f} s'
             if metrics.turntable_overspeed_time else '')
+    over += (f', A/D at its limit {metrics.adc_saturation_time:.2f} s'
+             if metrics.adc_saturation_time else '')
     lines.append(f'Saturation    pitch motor {metrics.wheel_saturation_time:.2f} s, yaw motor '
                  f'{metrics.turntable_saturation_time:.2f} s{_bound(crit.max_saturation_time)}'
                  f'{over}')

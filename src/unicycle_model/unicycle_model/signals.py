@@ -77,3 +77,5 @@ class TruthState:
     turntable_saturated: bool = False
     fallen: bool = False
     turntable_overspeed: bool = False
+    adc_wheel_saturated: bool = False
+    adc_turntable_saturated: bool = False

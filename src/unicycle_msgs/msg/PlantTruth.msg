@@ -28,3 +28,5 @@ bool wheel_saturated           # pitch-motor command beyond its limit this step
 bool turntable_saturated       # yaw-motor command beyond its limit this step
 bool fallen                    # roll or pitch beyond the fall limit (run ends)
 bool turntable_overspeed       # turntable speed beyond its limit
+bool adc_wheel_saturated       # wheel-speed A/D channel at its limit this sample
+bool adc_turntable_saturated   # turntable-speed A/D channel at its limit this sample

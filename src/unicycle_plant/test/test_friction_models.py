@@ -126,6 +126,8 @@ def test_adc_and_actuator_saturation_times(robot, quiet_params):
     plant = Plant(robot, params, 0, options=PlantOptions(prescribed_wheel_speed=True))
     assert plant.adc_saturated == (True, False)
     assert plant.measure().wheel_speed == robot.sensors.wheel_speed_limit
+    truth = plant.truth()                     # published on /unicycle/truth
+    assert truth.adc_wheel_saturated and not truth.adc_turntable_saturated
     for k in range(5):
         plant.step(10.0 if k < 3 else 0.0, 0.0)
     v = plant.verdicts()

@@ -554,7 +554,9 @@ class Plant:
             yaw_gyro_bias=self._sensors.sampled_bias, yaw_stuck=fr.yaw.stuck,
             surface=self._surface, wheel_saturated=self._wheel_motor.saturated,
             turntable_saturated=self._yaw_motor.saturated, fallen=self._fallen,
-            turntable_overspeed=self._overspeed)
+            turntable_overspeed=self._overspeed,
+            adc_wheel_saturated=self._sensors.adc_saturated[0],
+            adc_turntable_saturated=self._sensors.adc_saturated[1])
 
 
 def _check_seed(seed: object) -> int:
