@@ -3,8 +3,10 @@
 /**/plant:
   ros__parameters:
     plant:
-      fidelity: linear              # linearized LPV rigid body (eq 4.84-4.85 + longitudinal)
-      substep: 0.0025               # s, largest sub-step: 1/18.2 s split into 22 x 2.497 ms
+      fidelity: linear              # linear: linearized LPV rigid body (eq 4.84-4.85 +
+                                    # longitudinal); nonlinear: three-body Kane model
+      substep: 0.0025               # s, largest sub-step (linear): 22 x 2.497 ms per 1/18.2 s
+      substep_nonlinear: 0.0055     # s, largest sub-step (nonlinear): 10 x 5.49 ms
       fall_angle: 0.35              # rad (~20 deg) |roll| or |pitch| => fallen (latched)
       turntable_overspeed_limit: 15.0   # rad/s relative to frame (assumption)
       noise: true                   # sensor white noise + yaw-gyro bias random walk

@@ -68,7 +68,7 @@ __all__ = ['RigidBodyState', 'RigidBodyDynamics', 'LinearizedDynamics', 'make_dy
            'FIDELITIES']
 
 #: Values of ``plant.fidelity`` with a dynamics implementation.
-FIDELITIES = ('linear',)
+FIDELITIES = ('linear', 'nonlinear')
 
 
 @dataclass(frozen=True, slots=True)
@@ -413,4 +413,8 @@ def make_dynamics(fidelity: str, robot: RobotParams, *,
     if fidelity == 'linear':
         return LinearizedDynamics(robot, turntable_joint_damping=turntable_joint_damping,
                                   prescribed_wheel_speed=prescribed_wheel_speed)
+    if fidelity == 'nonlinear':
+        from .nonlinear import NonlinearDynamics  # here: nonlinear imports this module
+        return NonlinearDynamics(robot, turntable_joint_damping=turntable_joint_damping,
+                                 prescribed_wheel_speed=prescribed_wheel_speed)
     raise ValueError(f'plant.fidelity = {fidelity!r}: expected one of {FIDELITIES}')

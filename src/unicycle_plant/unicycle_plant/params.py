@@ -32,14 +32,23 @@ STALL_MODELS = ('symmetric', 'asymmetric')
 class PlantParams(ParamSet):
     """The ``plant.`` parameters of the plant node and of in-process runs."""
 
-    fidelity: str = param('', doc='rigid-body model: linearized LPV (nonlinear: next issue)',
+    fidelity: str = param('', doc='rigid-body model: linear = linearized LPV '
+                                  '(unicycle_plant.dynamics); nonlinear = three-body Kane '
+                                  'model (unicycle_plant.nonlinear)',
                           source='design choice', choices=FIDELITIES)
     substep: float = param('s', 1e-4, 0.02,
-                           doc='largest integration sub-step; the 1/18.2 s period is split '
-                               'into ceil(period/substep) equal sub-steps',
+                           doc='largest integration sub-step of the linear model; the '
+                               '1/18.2 s period is split into ceil(period/substep) equal '
+                               'sub-steps',
                            source='accuracy/speed: 2.5 ms gives RK4 errors vs expm of 6e-11 '
                                   '(free) and 1e-5 (torque through the 50 Hz filter), '
                                   '0.45 ms per period')
+    substep_nonlinear: float = param(
+        's', 1e-4, 0.02, doc='largest integration sub-step of the nonlinear model',
+        source='accuracy/speed, measured against a 0.25 ms run over 10 s closed loop, '
+               'friction off: 5.5 ms gives 7e-4 rad/s on yaw and turntable rates (below the '
+               '2e-3 rad/s gyro noise) and <= 4e-6 rad on angles, ~0.5 ms per period; '
+               '2.5 ms gives 3e-5 rad/s at ~1.1 ms per period')
     fall_angle: float = param('rad', 0.05, 1.5, doc='|roll| or |pitch| beyond this is a fall',
                               source='assumption: ~20 deg, beyond any recovery (ch 5 recovers '
                                      'from 6-8 deg roll, 10 deg pitch)')

@@ -3,7 +3,8 @@
 ``Plant.step(wheel_torque_cmd, turntable_torque_cmd)`` integrates from t_k to t_{k+1}
 (period T = 1/``robot.sensors.sample_rate`` rounded to integer nanoseconds, 54 945 055 ns at
 18.2 Hz, DESIGN §3) with both commands held (zero-order hold).  The period is split into
-N = ceil(T/``plant.substep``) equal sub-steps;
+N = ceil(T/``plant.substep``) equal sub-steps (``plant.substep_nonlinear`` for the nonlinear
+model);
 per sub-step:
 
 1. each motor's output filter advances exactly (:mod:`unicycle_plant.actuators`), giving
@@ -166,10 +167,12 @@ class Plant:
         #: message stamps are the same numbers
         self.period_ns = period_ns(robot.sensors.sample_rate)
         self.period = self.period_ns / 1e9
-        if params.substep > self.period:
-            raise ParameterError(f'plant.substep = {params.substep!r} is out of range: must '
+        name, largest = (('substep_nonlinear', params.substep_nonlinear)
+                         if params.fidelity == 'nonlinear' else ('substep', params.substep))
+        if largest > self.period:
+            raise ParameterError(f'plant.{name} = {largest!r} is out of range: must '
                                  f'not exceed the sample period {self.period!r} s')
-        self.substeps = max(1, math.ceil(self.period / params.substep - 1e-9))
+        self.substeps = max(1, math.ceil(self.period / largest - 1e-9))
         self.substep = self.period / self.substeps
         # surfaces (ground map, scripted switches, tire pressure)
         self._map = GroundMap(params.surface, parse_ground_map(params.ground_map),

@@ -64,7 +64,8 @@ disturbances:
     assert len(parse_disturbances(p['disturbances'])) == 2
     assert all(isinstance(v, (str, float)) for v in p.values())   # flat ROS parameters
     # the plant accepts them as they are
-    PlantParams.from_mapping({'fidelity': 'linear', 'substep': 0.0025, 'fall_angle': 0.35,
+    PlantParams.from_mapping({'fidelity': 'linear', 'substep': 0.0025,
+                              'substep_nonlinear': 0.0055, 'fall_angle': 0.35,
                               'turntable_overspeed_limit': 15.0, 'noise': True,
                               'initial_wheel_speed': 3.0, 'initial_heading': 0.0,
                               'initial_roll': 0.0, 'initial_pitch': 0.0,
