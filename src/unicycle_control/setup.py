@@ -20,6 +20,7 @@ setup(
         'console_scripts': [
             'longitudinal_controller = unicycle_control.controller_nodes:longitudinal_main',
             'lateral_controller = unicycle_control.controller_nodes:lateral_main',
+            'design = unicycle_control.design_cli:main',
         ],
     },
 )

@@ -6,7 +6,10 @@
 
 ``lateral_controller``: ``imu``, ``joint_states``, ``setpoint`` → ``lateral/torque_gs``
 (the linear gain-scheduled command Γ_gs [N*m, yaw motor shaft], before friction
-compensation).  Parameters ``lateral.*``, ``robot.*``, ``setpoint_limits.*``, ``graph.*``.
+compensation).  Parameters ``lateral.*``, ``robot.*``, ``setpoint_limits.*``, ``graph.*``;
+``lateral.law`` (read-only, chosen at start-up) selects thesis_schedule, lqr_schedule,
+feedback_lti, feedback_linearized or lti_lqg -- same topics and messages for all
+(:mod:`unicycle_control.lateral`).
 
 Both publish with the stamp of their inputs; a non-finite core output is never published
 (the core holds its last good output and the node reports it on ``/diagnostics``).
@@ -65,7 +68,7 @@ class LongitudinalControllerNode(_ControllerNode):
 
 
 class LateralControllerNode(_ControllerNode):
-    """Gain-scheduled heading servo with roll stabilization (eq 2.15 structure)."""
+    """Heading servo with roll stabilization (eq 2.15 structure), law ``lateral.law``."""
 
     NODE_NAME = 'lateral_controller'
 

@@ -1,14 +1,73 @@
-"""Lateral controller core: gain-scheduled LQ servo on heading with roll stabilization.
+"""Lateral controller core: a roll-stabilizing inner law wrapped by the heading servo.
 
-Law ``thesis_schedule`` (eq 2.15 structure)::
+All laws share the structure (eq 2.15)::
 
-    Gamma_gs = -[K_rr, K_r, K_yr, K_h, K_i](Omega) . [phidot, phi, psidot, wrap(psi - psi_ref), iota]
+    Gamma_gs = -G(Omega, Omegadot) . x  -  K_h(Omega) wrap(psi - psi_ref)  -  K_i(Omega) iota
 
-scheduled continuously on the measured wheel speed (clamped to the schedule range); inner
-gains from eq 2.6-2.8, outer gains from the LQR design of
-:mod:`unicycle_control.lateral_design` (computed once at construction).  The heading comes
-from integrating the measured yaw rate (:class:`~unicycle_control.heading.HeadingEstimator`).
-:meth:`LateralController.step` evaluates the polynomials by Horner's rule on floats.
+with ``x = [phidot, phi, psidot]`` and the inner gains G chosen by ``lateral.law``:
+
+``thesis_schedule``
+    eq 2.6-2.8 polynomials (ch 2), measured x.
+``lqr_schedule``
+    the slowly-varying design of fig 4.8: continuous LQR on eq 4.85 at ``design_points``
+    speeds over ``[design_min_speed, design_max_speed]``, torque penalty linear in Omega,
+    fitted by polynomials of ``Omega*G(Omega)`` (degree ``inner_fit_degree``; the factor
+    Omega captures the ``1/Omega`` of eq 4.102, where the thesis fits G directly with
+    degree 7, eq 2.6-2.8).  No Omegadot term (fig 4.14b).
+``feedback_lti``
+    the correct law, eq 4.101-4.102: constant z-space gains ``K_z`` placed at the
+    eigenvalues of a system-space design at ``z_design_speed`` (eq 4.104-4.105; design
+    ``z_design_source``: the inner LQR, or the eq 2.6-2.8 loop), mapped by Phi(Omega),
+    with the Omegadot term ``(m22/n_t) Omegadot/Omega`` on the yaw rate.
+
+    Choice of the default (``config/control.yaml``: thesis_schedule eigenvalues at 2.5
+    rad/s, -4.46 +- 5.5j, -2.98): on the emulated plant (friction, stiction, noise;
+    in-process runs of scenarios default and speed_steps) the eq 4.104 poles (-3.01 +-
+    0.09j, -4.13) are too soft -- the torques stay inside the 2.5 N*m turntable dead band
+    (default: the robot never turns) or the loop is overpowered by the yaw friction at
+    1.5 rad/s (speed_steps: heading runs away, turntable to 40 rad/s); with the eq 2.6-2.8
+    eigenvalues feedback_lti gives max |roll| 3.3 / 2.8 deg there.  The chapter-4
+    simulation verdicts use the eq 4.104 design (``z_design_source = lqr`` at 0.5 rad/s).
+``feedback_linearized``
+    the same without the Omegadot term (eq 4.115).
+``lti_lqg``
+    output feedback (eq 4.135-4.144): measures roll and ``Omega*psidot`` only; a discrete
+    z-space Kalman filter (:mod:`unicycle_control.lti_observer`) estimates z, mapped to
+    ``x_hat = Phi^-1 z_hat`` (eq 4.143); the feedback_lti gains act on ``x_hat``
+    (eq 4.144).  The observer is driven by the z-space input that the *applied* (clipped)
+    torque produces, ``nu = L_f^3 lambda(x_hat) + (k2/m11) Omegadot psidot_hat +
+    (k2 Omega n_t/(m11 m22)) Gamma`` (equal to ``-K_z z_hat`` of eq 4.141 when the output
+    is not saturated and the heading loop is idle).
+
+The heading and integrator gains are designed per law by
+:func:`unicycle_control.lateral_design.design_outer_gains` on that law's inner loop
+(at Omegadot = 0).
+
+Scheduling speed and Omega -> 0 (Phi singular, roll uncontrollable at Omega = 0, eq
+4.88): every law evaluates its gains at ``w = clamp(Omega_measured, schedule_min_speed,
+schedule_max_speed)``.  Below the floor the law is the one designed for the frozen speed
+``schedule_min_speed`` (finite gains; the Omegadot term is zero because the scheduling
+parameter is constant there); the robot is then not controllable in roll anyway, and
+the plant reports the fall.  Negative (backward) wheel speed is clamped to the floor as
+well (the robot rolls forward, ch 5).
+
+Omegadot (``omega_rate_source``): ``measured`` differentiates the tachometer wheel speed,
+``setpoint`` the commanded speed profile, both through ``s/(tau s + 1)`` (backward
+difference + first-order filter, ``tau = omega_rate_filter_tau``), clamped to
+``+-omega_rate_limit``.  Effect: the measured source follows the true Omega (what eq
+4.102c needs) but amplifies tachometer noise by ~1/(tau) and lags by tau; the setpoint
+source is noise-free but ignores the speed loop's own lag (a step in the setpoint is a
+pulse of Omegadot that the wheel has not yet made).  Only ``feedback_lti`` and
+``lti_lqg`` use it.  Measured: on the LPV simulator (fig 4.14a sinusoid) the lag moves
+the stability limit of feedback_lti from beyond 3 Hz (tau = 0) to 0.91 / 0.64 / 0.52 Hz
+(tau = 0.05 / 0.1 / 0.2 s) -- below feedback_linearized's 0.90 Hz, i.e. a late Omegadot
+term is worse than none; on the emulated plant (scenario speed_steps, slow speed
+changes) the source hardly matters: max |roll| 2.75 deg (measured, tau 0), 2.61 (measured,
+tau 0.1), 2.88 (setpoint, tau 0), 3.36 (setpoint, tau 0.6 s).  Default: measured, tau 0.
+
+:meth:`LateralController.step` costs a few tens of floating-point operations (plus a
+3x3/3x2 product for lti_lqg) and never returns NaN: on a non-finite input or result it
+holds its previous output and says why in :attr:`LateralController.fault`.
 """
 
 from __future__ import annotations
@@ -20,12 +79,16 @@ import numpy as np
 from unicycle_model.params import RobotParams
 from unicycle_model.signals import Measurement, Setpoint
 
+from .feedback_lti import LateralLTIModel
 from .heading import HeadingEstimator
 from .lateral_design import (ROLL_GAIN_EQ_2_7, ROLL_RATE_GAIN_EQ_2_6, YAW_RATE_GAIN_EQ_2_8,
-                             OuterGainSchedule, design_outer_gains)
+                             OuterGainSchedule, design_outer_gains, thesis_inner_gains)
+from .lti_analysis import lqr_gains, place_z_gains, slowly_varying_design
+from .lti_observer import KalmanDesign, ZSpaceObserver, discrete_kalman
 from .params import LateralParams
 
-__all__ = ['LateralController']
+__all__ = ['LateralController', 'LateralParams', 'OmegaRateEstimator', 'InnerLaw',
+           'make_inner_law', 'design_z_gains']
 
 _TWO_PI = 2.0 * math.pi
 
@@ -37,8 +100,169 @@ def _horner(coeffs: tuple[float, ...], x: float) -> float:
     return acc
 
 
+class OmegaRateEstimator:
+    """Filtered derivative ``s/(tau s + 1)`` of a speed signal, clamped.
+
+    ``d(k) = a d(k-1) + (1 - a) (x(k) - x(k-1))/T``, ``a = exp(-T/tau)`` (``a = 0`` for
+    ``tau = 0``); the first sample after :meth:`reset` gives 0.
+
+    :param period: sample period T [s]; :param tau: filter time constant [s];
+    :param limit: clamp on |rate| [rad/s^2].
+    """
+
+    def __init__(self, period: float, tau: float, limit: float) -> None:
+        if not (math.isfinite(period) and period > 0.0):
+            raise ValueError(f'period = {period!r} must be a positive finite number [s]')
+        if not (math.isfinite(tau) and tau >= 0.0):
+            raise ValueError(f'omega_rate_filter_tau = {tau!r} must be >= 0 [s]')
+        if not (math.isfinite(limit) and limit >= 0.0):
+            raise ValueError(f'omega_rate_limit = {limit!r} must be >= 0 [rad/s^2]')
+        self._inv_t = 1.0 / period
+        self._a = math.exp(-period / tau) if tau > 0.0 else 0.0
+        self._limit = limit
+        self.reset()
+
+    @property
+    def rate(self) -> float:
+        """Last estimate [rad/s^2]."""
+        return self._rate
+
+    def reset(self) -> None:
+        """Forget the history (next sample gives 0)."""
+        self._last: float | None = None
+        self._rate = 0.0
+
+    def update(self, x: float) -> float:
+        """One sample of the speed [rad/s]; returns the rate [rad/s^2].  Non-finite samples
+        are skipped (rate held, differencing restarts)."""
+        if not math.isfinite(x):
+            self._last = None
+            return self._rate
+        last = self._last
+        self._last = x
+        if last is None:
+            return self._rate
+        d = self._a * self._rate + (1.0 - self._a) * (x - last) * self._inv_t
+        lim = self._limit
+        self._rate = lim if d > lim else (-lim if d < -lim else d)
+        return self._rate
+
+
+def design_z_gains(robot_or_model, params: LateralParams) -> np.ndarray:
+    """z-space gains of feedback_lti / feedback_linearized / lti_lqg (eq 4.104-4.105): the
+    closed-loop eigenvalues of a system-space design at ``z_design_speed``, placed in
+    z-space.  ``z_design_source = lqr``: the inner LQR with the q_* weights and penalty
+    ``z_design_penalty`` (the configured values give eq 4.104 at 0.5 rad/s);
+    ``thesis_schedule``: the
+    eq 2.6-2.8 loop (about -4.46 +- 5.5j, -2.98 rad/s at every speed)."""
+    model = (robot_or_model if isinstance(robot_or_model, LateralLTIModel)
+             else LateralLTIModel.from_robot(robot_or_model))
+    w = params.z_design_speed
+    if params.z_design_source == 'thesis_schedule':
+        g = thesis_inner_gains(w)
+    else:
+        q = (params.q_roll_rate, params.q_roll, params.q_yaw_rate)
+        g = lqr_gains(model, w, q, params.z_design_penalty)
+    eig = np.linalg.eigvals(model.a_matrix(w) - model.b_matrix() @ g[None, :])
+    return place_z_gains(eig)
+
+
+class InnerLaw:
+    """Inner (roll-stabilizing) gains of one law; :meth:`gains` is the per-step fast path.
+
+    :param name: the ``lateral.law`` value.
+    """
+
+    uses_rate = False
+    uses_observer = False
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def gains(self, w: float, wdot: float) -> tuple[float, float, float]:
+        """``(G_phidot, G_phi, G_psidot)`` at scheduling speed w [rad/s], Omegadot [rad/s^2]."""
+        raise NotImplementedError
+
+    def static_gains(self, omega: float) -> np.ndarray:
+        """Gains at Omegadot = 0 as an array (for design and analysis)."""
+        return np.array(self.gains(float(omega), 0.0))
+
+
+class _ThesisLaw(InnerLaw):
+    def __init__(self) -> None:
+        super().__init__('thesis_schedule')
+        self._c = tuple(tuple(float(c) for c in p) for p in
+                        (ROLL_RATE_GAIN_EQ_2_6, ROLL_GAIN_EQ_2_7, YAW_RATE_GAIN_EQ_2_8))
+
+    def gains(self, w, wdot):
+        c0, c1, c2 = self._c
+        return _horner(c0, w), _horner(c1, w), _horner(c2, w)
+
+
+class _LqrScheduleLaw(InnerLaw):
+    def __init__(self, model: LateralLTIModel, params: LateralParams) -> None:
+        super().__init__('lqr_schedule')
+        speeds = np.linspace(params.design_min_speed, params.design_max_speed,
+                             params.design_points)
+        q = (params.q_roll_rate, params.q_roll, params.q_yaw_rate)
+        self.design = slowly_varying_design(model, speeds, q, params.inner_r_at_design_min,
+                                            params.inner_r_at_design_max)
+        scaled = self.design.gains * speeds[:, None]
+        self._c = tuple(tuple(float(c) for c in np.polyfit(speeds, scaled[:, i],
+                                                            params.inner_fit_degree))
+                        for i in range(3))
+
+    def gains(self, w, wdot):
+        c0, c1, c2 = self._c
+        inv = 1.0 / w
+        return _horner(c0, w) * inv, _horner(c1, w) * inv, _horner(c2, w) * inv
+
+
+class _FeedbackLaw(InnerLaw):
+    def __init__(self, name: str, model: LateralLTIModel, kz: np.ndarray,
+                 rate_term: bool) -> None:
+        super().__init__(name)
+        self.uses_rate = rate_term
+        self.model = model
+        self.kz = np.asarray(kz, dtype=float).copy()
+        k0, k1, k2 = (float(v) for v in kz)
+        m = model
+        self._c2b = m.c2 * m.b
+        self._rr0 = m.a1 + k1
+        self._rr2 = m.c2 * m.c3
+        self._r = k0 + k2 * m.a1
+        self._yr = (m.a4 + k2) / m.b
+        self._inv_b = 1.0 / m.b
+
+    def gains(self, w, wdot):
+        inv = 1.0 / (self._c2b * w)
+        g_yr = self._yr
+        if self.uses_rate:
+            g_yr += wdot * self._inv_b / w
+        return (self._rr0 + self._rr2 * w * w) * inv, self._r * inv, g_yr
+
+
+def make_inner_law(robot: RobotParams, params: LateralParams) -> InnerLaw:
+    """The inner law selected by ``params.law``."""
+    law = params.law
+    if law == 'thesis_schedule':
+        return _ThesisLaw()
+    model = LateralLTIModel.from_robot(robot)
+    if law == 'lqr_schedule':
+        return _LqrScheduleLaw(model, params)
+    kz = design_z_gains(model, params)
+    if law == 'feedback_linearized':
+        return _FeedbackLaw(law, model, kz, rate_term=False)
+    if law in ('feedback_lti', 'lti_lqg'):
+        inner = _FeedbackLaw(law, model, kz, rate_term=True)
+        inner.uses_observer = law == 'lti_lqg'
+        return inner
+    raise ValueError(f'lateral.law = {law!r}: not one of thesis_schedule, lqr_schedule, '
+                     'feedback_lti, feedback_linearized, lti_lqg')
+
+
 class LateralController:
-    """Yaw-motor torque Gamma_gs from roll rate, roll, yaw rate and the heading estimate.
+    """Yaw-motor torque Gamma_gs from the lateral measurements, law ``params.law``.
 
     The heading error ``psi - psi_ref`` is wrapped to ``[-pi, pi)`` (shortest turn).
     Anti-windup: ``|iota|`` is clamped to ``params.integrator_limit`` and does not integrate
@@ -49,42 +273,73 @@ class LateralController:
     """
 
     def __init__(self, robot: RobotParams, params: LateralParams) -> None:
-        if params.law != 'thesis_schedule':  # pragma: no cover - guarded by ParamSet choices
-            raise ValueError(f'lateral.law = {params.law!r}: only thesis_schedule is available')
         self._params = params
-        self._schedule = design_outer_gains(robot, params)
-        self._c_rr = tuple(float(c) for c in ROLL_RATE_GAIN_EQ_2_6)
-        self._c_r = tuple(float(c) for c in ROLL_GAIN_EQ_2_7)
-        self._c_yr = tuple(float(c) for c in YAW_RATE_GAIN_EQ_2_8)
-        self._c_h = self._schedule.heading_coeffs
-        self._c_i = self._schedule.integrator_coeffs
+        self._inner = make_inner_law(robot, params)
+        self._schedule = design_outer_gains(robot, params, self._inner.static_gains)
+        if params.heading_servo:
+            self._c_h = self._schedule.heading_coeffs
+            self._c_i = self._schedule.integrator_coeffs
+        else:                       # roll regulator alone (ch 4 simulation setting)
+            self._c_h = (0.0,)
+            self._c_i = (0.0,)
         self._w_min = params.schedule_min_speed
         self._w_max = params.schedule_max_speed
         self._period = robot.sample_period
         self._limit = robot.actuators.yaw_torque_limit
         self._int_limit = params.integrator_limit
         self._estimator = HeadingEstimator(self._period)
+        self._rate_from_setpoint = params.omega_rate_source == 'setpoint'
+        self._rate = OmegaRateEstimator(self._period, params.omega_rate_filter_tau,
+                                        params.omega_rate_limit)
+        self._observer: ZSpaceObserver | None = None
+        self._kalman: KalmanDesign | None = None
+        if self._inner.uses_observer:
+            model = self._inner.model
+            self._kalman = discrete_kalman(model, self._period, params.observer_process_noise,
+                                           (params.observer_roll_noise,
+                                            params.observer_yaw_noise))
+            self._observer = ZSpaceObserver(self._kalman)
+            self._m = model
         self.reset()
 
     # ----------------------------------------------------------------- design
+    @property
+    def law(self) -> str:
+        """The active ``lateral.law``."""
+        return self._inner.name
+
+    @property
+    def inner_law(self) -> InnerLaw:
+        """The inner law object (gains, and for the ch 4 laws the model and ``kz``)."""
+        return self._inner
+
     @property
     def schedule(self) -> OuterGainSchedule:
         """The outer-gain LQR design points and fits."""
         return self._schedule
 
+    @property
+    def kalman(self) -> KalmanDesign | None:
+        """The z-space Kalman design (law lti_lqg only)."""
+        return self._kalman
+
     def scheduling_speed(self, omega: float) -> float:
         """``omega`` [rad/s] clamped to the schedule range (what :meth:`step` uses)."""
         return min(max(omega, self._w_min), self._w_max)
 
-    def gains_at(self, omega: float) -> np.ndarray:
+    def gains_at(self, omega: float, omega_rate: float = 0.0) -> np.ndarray:
         """Scheduled gains at wheel speed ``omega`` [rad/s] (clamped as in :meth:`step`).
 
+        :param omega_rate: Omegadot [rad/s^2] (used by feedback_lti and lti_lqg; zero when
+            ``omega`` is outside the schedule range, as in :meth:`step`).
         :returns: ``[K_roll_rate, K_roll, K_yaw_rate, K_heading, K_integrator]`` (5,)
             [N*m per rad/s, rad, rad/s, rad, rad*s] (motor shaft).
         """
-        w = self.scheduling_speed(float(omega))
-        return np.array([_horner(self._c_rr, w), _horner(self._c_r, w), _horner(self._c_yr, w),
-                         _horner(self._c_h, w), _horner(self._c_i, w)])
+        omega = float(omega)
+        w = self.scheduling_speed(omega)
+        wdot = float(omega_rate) if w == omega else 0.0
+        g = self._inner.gains(w, wdot)
+        return np.array([g[0], g[1], g[2], _horner(self._c_h, w), _horner(self._c_i, w)])
 
     # ----------------------------------------------------------------- state
     @property
@@ -103,6 +358,16 @@ class LateralController:
         return self._integrator
 
     @property
+    def omega_rate(self) -> float:
+        """Last Omegadot estimate [rad/s^2] (before the schedule-range rule)."""
+        return self._rate.rate
+
+    @property
+    def state_estimate(self) -> np.ndarray:
+        """``[phidot, phi, psidot]`` the inner law used last step (x_hat for lti_lqg)."""
+        return self._x_used.copy()
+
+    @property
     def saturated(self) -> bool:
         """``True`` when the last output was clipped to the torque limit."""
         return self._saturated
@@ -118,11 +383,16 @@ class LateralController:
         return self._fault_count
 
     def reset(self, heading: float = 0.0) -> None:
-        """Restart at heading estimate ``heading`` [rad]; zero integrator and held output."""
+        """Restart at heading estimate ``heading`` [rad]; zero integrator, held output,
+        Omegadot filter and observer."""
         self._estimator.reset(heading)
+        self._rate.reset()
+        if self._observer is not None:
+            self._observer.reset()
         self._integrator = 0.0
         self._heading_error = 0.0
         self._last = 0.0
+        self._x_used = np.zeros(3)
         self._saturated = False
         self._fault = ''
         self._fault_count = 0
@@ -131,9 +401,10 @@ class LateralController:
     def step(self, meas: Measurement, setpoint: Setpoint) -> float:
         """One control period.
 
-        :param meas: measurement (uses roll_rate, roll, yaw_rate, wheel_speed).
-        :param setpoint: heading [rad] (its wheel_speed is not used: the schedule follows
-            the measured wheel speed).
+        :param meas: measurement (uses roll_rate, roll, yaw_rate, wheel_speed; lti_lqg
+            does not use roll_rate).
+        :param setpoint: heading [rad]; its wheel_speed only feeds Omegadot when
+            ``omega_rate_source = setpoint`` (the schedule follows the measured speed).
         :returns: Gamma_gs [N*m, yaw-motor shaft] within ``+-yaw_torque_limit``; on a
             non-finite input the previous output is held and :attr:`fault` says why.
         """
@@ -142,31 +413,57 @@ class LateralController:
         yr = meas.yaw_rate
         speed = meas.wheel_speed
         ref = setpoint.heading
-        if not (math.isfinite(rr) and math.isfinite(roll) and math.isfinite(yr)
-                and math.isfinite(speed) and math.isfinite(ref)):
+        inner = self._inner
+        if inner.uses_rate:
+            self._rate.update(setpoint.wheel_speed if self._rate_from_setpoint else speed)
+        if not ((math.isfinite(rr) or inner.uses_observer) and math.isfinite(roll)
+                and math.isfinite(yr) and math.isfinite(speed) and math.isfinite(ref)):
             if math.isfinite(yr):
                 self._estimator.update(yr)     # keep integrating a good yaw rate
             return self._hold(f'non-finite input: roll_rate={rr!r}, roll={roll!r}, '
                               f'yaw_rate={yr!r}, wheel_speed={speed!r}, '
                               f'setpoint.heading={ref!r}')
-        w = self._w_min if speed < self._w_min else (self._w_max if speed > self._w_max
-                                                      else speed)
+        if speed < self._w_min:
+            w, wdot = self._w_min, 0.0
+        elif speed > self._w_max:
+            w, wdot = self._w_max, 0.0
+        else:
+            w, wdot = speed, self._rate.rate
+        g_rr, g_r, g_yr = inner.gains(w, wdot)
+        obs = self._observer
+        if obs is not None:
+            m = self._m
+            z = obs.correct(np.array([roll, w * yr]))
+            x_rr = float(z[1])
+            x_r = float(z[0])
+            x_yr = (float(z[2]) - m.a1 * x_r) / (m.c2 * w)
+        else:
+            x_rr, x_r, x_yr = rr, roll, yr
         heading = self._estimator.update(yr)
         err = (heading - ref + math.pi) % _TWO_PI - math.pi
         k_i = _horner(self._c_i, w)
-        u = -(_horner(self._c_rr, w) * rr + _horner(self._c_r, w) * roll
-              + _horner(self._c_yr, w) * yr + _horner(self._c_h, w) * err
+        u = -(g_rr * x_rr + g_r * x_r + g_yr * x_yr + _horner(self._c_h, w) * err
               + k_i * self._integrator)
-        if not math.isfinite(u):  # pragma: no cover - finite inputs and gains give finite u
+        if not math.isfinite(u):
+            if obs is not None:
+                obs.reset()
             return self._hold('non-finite torque computed')
         limit = self._limit
         saturated = u > limit or u < -limit
         out = limit if u > limit else (-limit if u < -limit else u)
+        if obs is not None:
+            m = self._m
+            nu = ((m.a1 + m.c2 * m.c3 * w * w) * x_rr + m.c2 * (m.a4 * w + wdot) * x_yr
+                  + m.c2 * w * m.b * out)
+            obs.predict(nu)
         di = self._period * err
         if not (saturated and -k_i * di * u > 0.0):
             i = self._integrator + di
             lim = self._int_limit
             self._integrator = lim if i > lim else (-lim if i < -lim else i)
+        self._x_used[0] = x_rr
+        self._x_used[1] = x_r
+        self._x_used[2] = x_yr
         self._heading_error = err
         self._saturated = saturated
         self._fault = ''

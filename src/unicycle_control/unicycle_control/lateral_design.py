@@ -45,6 +45,7 @@ initial countersteer the wrong way (non-minimum phase) and at most 3.6 degrees o
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 from scipy.linalg import solve_discrete_are
@@ -111,13 +112,17 @@ def lateral_discrete_model(robot: RobotParams, omega: float) -> tuple[np.ndarray
     return ad, bd
 
 
-def inner_loop_dc_gain(robot: RobotParams, omega: float) -> float:
-    """Steady yaw rate per unit extra torque with the eq 2.6-2.8 inner loop closed.
+def inner_loop_dc_gain(robot: RobotParams, omega: float,
+                       inner_gains: Callable[[float], np.ndarray] | None = None) -> float:
+    """Steady yaw rate per unit extra torque with the inner loop closed.
 
+    :param inner_gains: ``Omega -> [K_roll_rate, K_roll, K_yaw_rate]``; default the eq
+        2.6-2.8 polynomials (law ``thesis_schedule``).
     :returns: ``g = -C (A - B K_in)^-1 B`` [rad/s per N*m motor shaft], C picks psidot.
     """
     a, b = lateral_matrices(robot, omega)
-    a_cl = a - b @ thesis_inner_gains(omega)[None, :]
+    k_in = (thesis_inner_gains if inner_gains is None else inner_gains)(omega)
+    a_cl = a - b @ np.asarray(k_in, dtype=float)[None, :]
     return float(-np.linalg.solve(a_cl, b)[2, 0])
 
 
@@ -145,11 +150,21 @@ class OuterGainSchedule:
                          np.polyval(self.integrator_coeffs, omega)])
 
 
-def design_outer_gains(robot: RobotParams, params: LateralParams) -> OuterGainSchedule:
+def design_outer_gains(robot: RobotParams, params: LateralParams,
+                       inner_gains: Callable[[float], np.ndarray] | None = None
+                       ) -> OuterGainSchedule:
     """LQR design of the heading and integrator gains over the design speeds, and the fit.
 
     :param robot: physical parameters.
     :param params: weights, design range, number of points, fit degree.
+    :param inner_gains: the inner law's gains at ``Omegadot = 0`` (default eq 2.6-2.8).
+        For another inner law the penalty at each speed is scaled by
+        ``(g_law/g_thesis)^2`` (``g`` = :func:`inner_loop_dc_gain`), so that every law gets
+        the residualized heading loop of the thesis_schedule design: the chapter-4 inner
+        loops have a ~4x larger DC gain (-31 against -8 rad/s per N*m at 0.5-5 rad/s), and
+        the unscaled penalties made the heading loop as fast as the roll loop (measured:
+        unstable 5-state loop, |z| = 1.04 at 0.5-5 rad/s for feedback_lti).  The stored
+        ``control_penalties`` are the unscaled ones.
     :returns: the schedule (design points and fitted polynomials).
     """
     period = robot.sample_period
@@ -161,7 +176,12 @@ def design_outer_gains(robot: RobotParams, params: LateralParams) -> OuterGainSc
     a = np.array([[1.0, 0.0], [period, 1.0]])          # [psi - psi_ref, iota]
     gains = np.empty((speeds.size, 2))
     for i, (omega, r) in enumerate(zip(speeds, penalties)):
-        b = np.array([[period * inner_loop_dc_gain(robot, float(omega))], [0.0]])
+        g_law = inner_loop_dc_gain(robot, float(omega), inner_gains)
+        if inner_gains is not None:
+            # same residualized heading loop as the thesis_schedule design: the LQR of
+            # psi' = g u depends on g^2/r only, so scale r by (g_law/g_thesis)^2
+            r = r * (g_law / inner_loop_dc_gain(robot, float(omega))) ** 2
+        b = np.array([[period * g_law], [0.0]])
         rm = np.array([[r]])
         p = solve_discrete_are(a, b, q, rm)
         gains[i] = np.linalg.solve(rm + b.T @ p @ b, b.T @ p @ a)[0]

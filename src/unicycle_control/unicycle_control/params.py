@@ -17,11 +17,18 @@ from typing import Iterable
 from unicycle_model.config import ConfigError, node_parameters
 from unicycle_model.paramset import ParamSet, ParameterError, param
 
-__all__ = ['LongitudinalParams', 'LateralParams', 'LATERAL_LAWS', 'load_longitudinal_params',
+__all__ = ['LongitudinalParams', 'LateralParams', 'LATERAL_LAWS', 'OMEGA_RATE_SOURCES',
+           'Z_DESIGN_SOURCES', 'load_longitudinal_params',
            'load_lateral_params']
 
-#: Lateral control laws available (later issues add more).
-LATERAL_LAWS = ('thesis_schedule',)
+#: Lateral control laws available (see :mod:`unicycle_control.lateral`).
+LATERAL_LAWS = ('thesis_schedule', 'lqr_schedule', 'feedback_lti', 'feedback_linearized',
+                'lti_lqg')
+#: Designs whose eigenvalues the z-space laws place (``z_design_source``).
+Z_DESIGN_SOURCES = ('lqr', 'thesis_schedule')
+#: Sources of the wheel-acceleration estimate Omegadot.
+OMEGA_RATE_SOURCES = ('measured', 'setpoint')
+_CH4 = 'ch 4 design (see unicycle_control.lateral and unicycle_control.lti_analysis)'
 
 _WEIGHT = 'LQR weight (design choice, see unicycle_control.longitudinal_design)'
 _LAT_WEIGHT = 'LQR weight (design choice, see unicycle_control.lateral_design)'
@@ -115,6 +122,51 @@ class LateralParams(ParamSet):
     integrator_limit: float = param('rad*s', 0.0, 1e4,
                                     doc='anti-windup clamp on |integral(psi - psi_ref)|',
                                     source='assumption')
+    heading_servo: bool = param('', doc='wrap the inner law in the heading servo (false: the '
+                                'roll regulator alone, the ch 4 simulation setting)',
+                                source='eq 2.15 (true); fig 4.13-4.15 regulator (false)')
+    # ---- chapter 4 inner-loop design (laws lqr_schedule, feedback_lti,
+    #      feedback_linearized, lti_lqg)
+    q_roll_rate: float = param('1/(rad/s)^2', 0.0, 1e6,
+                               doc='inner LQR weight on the roll rate', source=_CH4)
+    q_roll: float = param('1/rad^2', 0.0, 1e6, doc='inner LQR weight on the roll angle',
+                          source=_CH4)
+    q_yaw_rate: float = param('1/(rad/s)^2', 0.0, 1e6,
+                              doc='inner LQR weight on the yaw rate', source=_CH4)
+    inner_r_at_design_min: float = param(
+        '1/(N*m)^2', 1e-9, 1e9, doc='inner LQR torque penalty at design_min_speed',
+        source=_CH4)
+    inner_r_at_design_max: float = param(
+        '1/(N*m)^2', 1e-9, 1e9, doc='inner LQR torque penalty at design_max_speed',
+        source=_CH4 + '; linear in Omega in between (fig 4.8)')
+    inner_fit_degree: int = param('1', 0, 10,
+                                  doc='degree of the lqr_schedule fits of Omega*G(Omega)',
+                                  source=_CH4)
+    z_design_source: str = param(
+        '', doc='design whose closed-loop eigenvalues at z_design_speed are placed in '
+        'z-space: the inner LQR (eq 4.104) or the eq 2.6-2.8 loop', source=_CH4,
+        choices=Z_DESIGN_SOURCES)
+    z_design_penalty: float = param(
+        '1/(N*m)^2', 1e-9, 1e9, doc='torque penalty of the inner LQR when z_design_source '
+        'is lqr (with the q_* weights)', source=_CH4 + '; 1.0 gives eq 4.104 at 0.5 rad/s')
+    z_design_speed: float = param(
+        'rad/s', 0.05, 20.0,
+        doc='speed whose inner-LQR closed-loop eigenvalues are placed in z-space',
+        source='0.5 rad/s (eq 4.104)')
+    omega_rate_source: str = param('', doc='Omegadot from the measured wheel speed or from the '
+                                   'setpoint speed profile', source=_CH4,
+                                   choices=OMEGA_RATE_SOURCES)
+    omega_rate_filter_tau: float = param(
+        's', 0.0, 10.0, doc='time constant of the first-order filter on the Omegadot '
+        'difference (0: raw backward difference)', source=_CH4)
+    omega_rate_limit: float = param('rad/s^2', 0.0, 1e4, doc='clamp on |Omegadot|',
+                                    source=_CH4)
+    observer_process_noise: float = param('1', 1e-12, 1e12, doc="E(ww') of the z-space Kalman"
+                                          ' filter', source='eq 4.139: 1')
+    observer_roll_noise: float = param('rad^2', 1e-12, 1e12, doc="E(vv') on the roll angle",
+                                       source='eq 4.139: 1e-4')
+    observer_yaw_noise: float = param('(rad/s)^2*(rad/s)^2', 1e-12, 1e12,
+                                      doc="E(vv') on Omega*psidot", source='eq 4.139: 1e-3')
 
     def validate(self) -> None:
         """Non-empty schedule and design ranges, and at least fit_degree + 1 design points."""
@@ -124,9 +176,10 @@ class LateralParams(ParamSet):
         if not self.design_min_speed < self.design_max_speed:
             raise ParameterError(f'design_min_speed = {self.design_min_speed} must be below '
                                  f'design_max_speed = {self.design_max_speed}')
-        if self.design_points <= self.fit_degree:
+        if self.design_points <= max(self.fit_degree, self.inner_fit_degree):
             raise ParameterError(f'design_points = {self.design_points} must exceed fit_degree = '
-                                 f'{self.fit_degree}')
+                                 f'{self.fit_degree} and inner_fit_degree = '
+                                 f'{self.inner_fit_degree}')
 
 
 def _load(files: Iterable[str | Path], node_fqn: str, prefix: str, cls: type[ParamSet]):
