@@ -47,9 +47,9 @@ def _method_file(tmp_path_factory, method: str):
     return path
 
 
-def _judge(scenario: Scenario, extra_files=()) -> Judged:
+def _judge(scenario: Scenario, extra_files=(), plant_overrides=None) -> Judged:
     files = [*default_params_files(), *extra_files]
-    run = run_inprocess(files, scenario)
+    run = run_inprocess(files, scenario, plant_overrides)
     series = RunSeries.from_samples([s * 1e-9 for s in run.stamps_ns], run.truth,
                                     run.setpoints, run.wheel_torque, run.turntable_torque,
                                     lateral_torque_gs=run.gamma_gs)
@@ -93,7 +93,7 @@ def test_friction_parameters_lump_to_eq_3_124():
 
 
 @pytest.mark.parametrize('name', ['default', 'straight', 'speed_steps', 'surface_transition',
-                                  'push'])
+                                  'push', 'speed_changes', 'high_speed'])
 def test_scenario_passes_with_baseline_compensation(name, default_baseline):
     judged = default_baseline if name == 'default' else _judge(resolve_scenario(name))
     assert judged.verdict.passed, _describe(judged)
@@ -197,3 +197,15 @@ def test_other_seed_has_other_noise_and_still_passes(default_baseline):
     assert not np.array_equal(first[:1], second[:1])
     assert np.mean(first[:n] != second[:n]) > 0.9
     assert other.verdict.passed, _describe(other)
+
+
+def test_default_passes_on_the_nonlinear_plant_close_to_the_linear_one(default_baseline):
+    """Issue 3's closed loop: the first-version controllers and eq 2.14 on the three-body
+    plant, tiled floor.  Small angles: the two plants agree closely, but not exactly."""
+    nonlinear = _judge(resolve_scenario('default'), plant_overrides={'plant.fidelity':
+                                                                         'nonlinear'})
+    assert nonlinear.verdict.passed, _describe(nonlinear)
+    lin, nl = default_baseline.metrics, nonlinear.metrics
+    assert nl.rms_roll == pytest.approx(lin.rms_roll, rel=0.2)
+    assert nl.max_abs_turntable_speed == pytest.approx(lin.max_abs_turntable_speed, rel=0.3)
+    assert not np.array_equal(_truth_matrix(nonlinear.run), _truth_matrix(default_baseline.run))

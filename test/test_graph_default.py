@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 import pytest
-from graph_helpers import graph_env
+from graph_helpers import bag_truth, graph_env, inprocess_truth
 from rosbags.highlevel import AnyReader
 from unicycle_analysis.bag_reader import load_run
 from unicycle_analysis.metrics import compute_metrics
@@ -43,15 +43,7 @@ def second(tmp_path_factory, first):
 
 
 def _truth(bag_dir):
-    with AnyReader([bag_dir]) as reader:
-        conns = [c for c in reader.connections if c.topic == '/unicycle/truth']
-        rows = []
-        for conn, stamp, raw in reader.messages(connections=conns):
-            m = reader.deserialize(raw, conn.msgtype)
-            rows.append((m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, m.roll, m.pitch,
-                         m.heading, m.roll_rate, m.yaw_rate, m.wheel_speed, m.turntable_speed,
-                         m.x, m.y))
-    return np.array(rows, dtype=float)
+    return bag_truth(bag_dir)
 
 
 def test_default_scenario_passes(first):
@@ -112,8 +104,6 @@ def test_in_process_run_gives_the_graph_trajectory(first):
     scenario, result = first
     graph = _truth(result.bag_dir)
     run = run_inprocess(default_params_files(), scenario)
-    inproc = np.array([(s, t.roll, t.pitch, t.heading, t.roll_rate, t.yaw_rate, t.wheel_speed,
-                        t.turntable_speed, t.x, t.y)
-                       for s, t in zip(run.stamps_ns, run.truth)], dtype=float)
+    inproc = inprocess_truth(run)
     assert inproc.shape == graph.shape
     assert np.array_equal(inproc, graph)

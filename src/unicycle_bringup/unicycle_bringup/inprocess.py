@@ -31,6 +31,8 @@ from unicycle_plant.params import PlantParams
 from unicycle_plant.plant import InitialCondition, Plant
 from unicycle_teleop.scenario import Scenario
 
+from .graph_runner import GRAPH
+
 __all__ = ['InProcessRun', 'run_inprocess', 'node_paramset']
 
 P = TypeVar('P', bound=ParamSet)
@@ -78,6 +80,22 @@ class InProcessRun:
         return self.sim_time / self.wall_time if self.wall_time > 0 else math.nan
 
 
+def scenario_node_overrides(scenario: Scenario) -> dict[str, dict[str, Any]]:
+    """The scenario's ``parameters`` section, checked against the graph's node names.
+
+    The in-process runner applies the entries of the nodes whose cores it runs (the
+    commander's and recorder's jobs it does itself).
+
+    :raises ConfigError: for a node that is not in the graph.
+    """
+    nodes = [n.name for n in GRAPH]
+    unknown = sorted(set(scenario.node_params) - set(nodes))
+    if unknown:
+        raise ConfigError(f'scenario {scenario.name!r}: parameters for unknown node(s) '
+                          f'{", ".join(unknown)}; nodes: {", ".join(nodes)}')
+    return {node: dict(p) for node, p in scenario.node_params.items()}
+
+
 def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
                   plant_overrides: Mapping[str, Any] | None = None,
                   end_on_fall: bool = True) -> InProcessRun:
@@ -88,21 +106,26 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
     :param plant_overrides: flat ``plant.*`` overrides (e.g. a sweep's parameter).
     :param end_on_fall: stop at a fall, as the plant node does.
     """
-    robot = node_paramset(files, 'plant', RobotParams, 'robot')
+    over = scenario_node_overrides(scenario)
+
+    def params(node: str, cls: type[P], prefix: str, extra: Mapping[str, Any] | None = None):
+        return node_paramset(files, node, cls, prefix, {**over.get(node, {}), **(extra or {})})
+
+    robot = params('plant', RobotParams, 'robot')
     plant_over = {f'plant.{k}': v for k, v in scenario_plant_params(scenario).items()}
     plant_over.update(plant_overrides or {})
-    plant_params = node_paramset(files, 'plant', PlantParams, 'plant', plant_over)
+    plant_params = params('plant', PlantParams, 'plant', plant_over)
     lon = LongitudinalController(
-        node_paramset(files, 'longitudinal_controller', RobotParams, 'robot'),
-        node_paramset(files, 'longitudinal_controller', LongitudinalParams, 'longitudinal'))
+        params('longitudinal_controller', RobotParams, 'robot'),
+        params('longitudinal_controller', LongitudinalParams, 'longitudinal'))
     lat = LateralController(
-        node_paramset(files, 'lateral_controller', RobotParams, 'robot'),
-        node_paramset(files, 'lateral_controller', LateralParams, 'lateral'))
-    comp_robot = node_paramset(files, 'friction_compensator', RobotParams, 'robot')
+        params('lateral_controller', RobotParams, 'robot'),
+        params('lateral_controller', LateralParams, 'lateral'))
+    comp_robot = params('friction_compensator', RobotParams, 'robot')
     comp = FrictionCompensator(
-        node_paramset(files, 'friction_compensator', CompensatorParams, 'friction'),
+        params('friction_compensator', CompensatorParams, 'friction'),
         comp_robot.drive.yaw_gear_ratio, comp_robot.actuators.yaw_torque_limit)
-    limits = node_paramset(files, 'lateral_controller', SetpointLimits, 'setpoint_limits')
+    limits = params('lateral_controller', SetpointLimits, 'setpoint_limits')
 
     plant = Plant(robot, plant_params, scenario.seed)
     plant.reset(InitialCondition(wheel_speed=plant_params.initial_wheel_speed,

@@ -18,9 +18,10 @@ import re
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
 from unicycle_model.config import ConfigError, load_robot_params, node_parameters
+from unicycle_model.paramset import unflatten
 from unicycle_teleop.scenario import Scenario, find_scenario, load_scenario
 
 from .graph_runner import DEFAULT_PARAMS_FILES, GRAPH, run_graph
@@ -60,7 +61,7 @@ def graph_node_params(scenario: Scenario, run_dir: Path, record: bool = True,
     """Per-run parameters: the scenario's duration, seed, initial condition, environment
     (surface, ground map, disturbances: :func:`.inprocess.scenario_plant_params`, the same
     values the in-process runner applies), participants."""
-    from .inprocess import scenario_plant_params
+    from .inprocess import scenario_node_overrides, scenario_plant_params
     participants = [n.name for n in GRAPH if n.name != 'plant' and (record or n.name != 'recorder')]
     params: dict[str, dict[str, Any]] = {
         'plant': {
@@ -79,11 +80,21 @@ def graph_node_params(scenario: Scenario, run_dir: Path, record: bool = True,
                                            'run_info': [f'scenario={scenario.name}',
                                                         f'seed={scenario.seed}',
                                                         f'mode={mode or "lockstep"}']}}
+    for node, flat in scenario_node_overrides(scenario).items():
+        _merge(params.setdefault(node, {}), unflatten(flat))
     if mode is not None:
         params['_all'] = {'graph': {'mode': mode}}
         if mode == 'realtime':
             params['_all']['use_sim_time'] = False
     return params
+
+
+def _merge(into: dict[str, Any], new: Mapping[str, Any]) -> None:
+    for key, value in new.items():
+        if isinstance(value, Mapping) and isinstance(into.get(key), dict):
+            _merge(into[key], value)
+        else:
+            into[key] = value
 
 
 def check_params_files(files: list[Path]) -> None:

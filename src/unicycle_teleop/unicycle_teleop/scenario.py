@@ -44,10 +44,15 @@ File format (every key is checked; unknown keys are errors)::
       - {surface: rubber_mat, x_min: 30.0}       # omitted bounds are infinite
     disturbances:            # optional: events (unicycle_plant.disturbances)
       - {t: 8.0, kind: push, lateral_force: 60.0, height: 0.9, duration: 0.2}
+    parameters:              # optional: per-node parameter overrides for this scenario
+      lateral_controller:
+        lateral.law: feedback_lti    # flat dotted names, values as in the params files
 
 The ``surface``, ``ground_map`` and ``disturbances`` sections are validated by
 :mod:`unicycle_plant.surfaces` / :mod:`unicycle_plant.disturbances` and passed to the plant
 as ``plant.*`` parameters (:attr:`Scenario.plant_params`, YAML strings for the lists).
+``parameters`` (:attr:`Scenario.node_params`) is applied by both runners after the params
+files, so a scenario can select, e.g., the lateral law it exercises.
 
 Angles may be given in radians (``heading``) or degrees (``heading_deg``), never both; they
 are held in radians.  A malformed file raises :class:`unicycle_model.config.ConfigError`
@@ -86,6 +91,7 @@ WHEEL_SPEED_MAX = 5.7
 #: Longest scenario accepted [s] (catches durations typed in milliseconds).
 DURATION_MAX = 24 * 3600.0
 
+_PARAM_RE = re.compile(r'^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$')
 _NAME_RE = re.compile(r'^[A-Za-z0-9_-]+$')
 
 
@@ -279,6 +285,10 @@ class Scenario:
     :param plant_params: ``plant.*`` values of the ``surface``, ``ground_map`` and
         ``disturbances`` sections (names without the prefix; lists as YAML strings);
         empty when the file has none
+    :param node_params: the optional ``parameters`` section: per node name, flat dotted
+        parameter names and values that override the params files for this scenario (e.g.
+        ``{'lateral_controller': {'lateral.law': 'feedback_lti'}}``); the runners check
+        node names and values
     """
 
     name: str
@@ -291,6 +301,7 @@ class Scenario:
     source_path: Path | None
     raw_text: str
     plant_params: Mapping[str, Any] = field(default_factory=dict, hash=False)
+    node_params: Mapping[str, Mapping[str, Any]] = field(default_factory=dict, hash=False)
 
 
 # ------------------------------------------------------------------------ parsing
@@ -365,7 +376,8 @@ class _Parser:
                  raw_text: str) -> Scenario:
         doc = self.mapping(doc, '')
         self.keys(doc, '', ('name', 'description', 'duration', 'seed', 'initial', 'setpoints',
-                            'criteria', 'surface', 'ground_map', 'disturbances'),
+                            'criteria', 'surface', 'ground_map', 'disturbances',
+                            'parameters'),
                   ('duration', 'seed', 'initial', 'setpoints', 'criteria'))
         name = self.text(doc.get('name', default_name), 'name')
         if not _NAME_RE.match(name):
@@ -384,8 +396,31 @@ class _Parser:
         criteria = self.criteria(doc['criteria'])
         timeline = SetpointTimeline(Setpoint(initial.wheel_speed, initial.heading), changes)
         plant = self.environment(doc, duration)
+        node_params = self.parameters(doc.get('parameters', {}))
         return Scenario(name, description, duration, seed, initial, timeline, criteria,
-                        source_path, raw_text, plant)
+                        source_path, raw_text, plant, node_params)
+
+    def parameters(self, value: Any) -> dict[str, dict[str, Any]]:
+        """The ``parameters`` section: ``{node: {dotted.name: scalar or list}}``."""
+        out: dict[str, dict[str, Any]] = {}
+        for node, params in self.mapping(value, 'parameters').items():
+            key = f'parameters.{node}'
+            if not isinstance(node, str) or not _NAME_RE.match(node):
+                raise self.error(key, 'node names must match [A-Za-z0-9_-]+')
+            flat: dict[str, Any] = {}
+            for name, v in self.mapping(params, key).items():
+                pkey = f'{key}.{name}'
+                if not isinstance(name, str) or not _PARAM_RE.match(name):
+                    raise self.error(pkey, 'parameter names are dotted identifiers '
+                                           '(e.g. lateral.law)')
+                scalars = v if isinstance(v, list) else [v]
+                if not all(isinstance(x, (bool, int, float, str)) for x in scalars) or \
+                        any(isinstance(x, float) and not math.isfinite(x) for x in scalars):
+                    raise self.error(pkey, f'expected a finite number, bool, string or a list '
+                                           f'of them, got {_kind(v)}')
+                flat[name] = v
+            out[node] = flat
+        return out
 
     def environment(self, doc: Mapping[str, Any], duration: float) -> dict[str, Any]:
         """``plant.*`` values of the surface, ground_map and disturbances sections."""
