@@ -72,20 +72,41 @@ def bench_cores(files, scenario) -> tuple[list[tuple[str, float, float]], float]
             samples.append(pc() - t0)
         rows.append((name, *_pct(samples)))
 
-    over = {f'plant.{k}': v for k, v in scenario_plant_params(scenario).items()}
-    params = node_paramset(files, 'plant', PlantParams, 'plant', over)
-    plant = Plant(robot, params, scenario.seed)
-    plant.reset(InitialCondition(params.initial_wheel_speed, params.initial_heading,
-                                 params.initial_roll, params.initial_pitch))
-    samples = []
-    for w, g in zip(run.wheel_torque, run.turntable_torque):
-        t0 = pc()
-        plant.measure()
-        plant.truth()
-        plant.step(w, g)
-        samples.append(pc() - t0)
-    rows.append((f'plant period ({params.fidelity}, measure+truth+step)', *_pct(samples)))
+    for fidelity in FIDELITIES:
+        over = {f'plant.{k}': v for k, v in scenario_plant_params(scenario).items()}
+        over['plant.fidelity'] = fidelity
+        params = node_paramset(files, 'plant', PlantParams, 'plant', over)
+        plant = Plant(robot, params, scenario.seed)
+        plant.reset(InitialCondition(params.initial_wheel_speed, params.initial_heading,
+                                     params.initial_roll, params.initial_pitch))
+        samples = []
+        for w, g in zip(run.wheel_torque, run.turntable_torque):
+            t0 = pc()
+            plant.measure()
+            plant.truth()
+            plant.step(w, g)
+            samples.append(pc() - t0)
+        rows.append((f'plant period ({fidelity}, {plant.substeps} sub-steps, '
+                     'measure+truth+step)', *_pct(samples)))
+    from unicycle_control.benchmark import bench_lateral_laws
+    rows += [(f'lateral law {law} (one step)', med, p99)
+             for law, med, p99 in bench_lateral_laws(config_dir=_config_dir(files))]
     return rows, run.real_time_factor
+
+
+def _config_dir(files) -> Path:
+    return Path(files[0]).parent
+
+
+def bench_design_command(files, workdir: Path) -> float:
+    """Wall time [s] of the chapter-4 analysis command (``design``), a fresh process."""
+    cfg = _config_dir(files)
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, '-m', 'unicycle_control.design_cli', '--out',
+                    str(workdir / 'design'), '--robot', str(cfg / 'robot.yaml'),
+                    '--control', str(cfg / 'control.yaml')],
+                   check=True, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - t0
 
 
 _ECHO = r'''
@@ -218,6 +239,11 @@ def main(argv: list[str] | None = None) -> int:
     lines += ['', f'In-process runner (no DDS), default scenario: real-time factor '
                   f'**{inproc_rtf:.1f}×**', '']
     results['inprocess_rtf'] = inproc_rtf
+    with tempfile.TemporaryDirectory(prefix='unicycle-design-') as tmp:
+        design_s = bench_design_command(files, Path(tmp))
+    lines += [f'Chapter-4 analysis command (`design`: table + figures, fresh process): '
+              f'**{design_s:.1f} s** wall (target ≤ 10 s)', '']
+    results['design_command_s'] = design_s
 
     with tempfile.TemporaryDirectory(prefix='unicycle-bench-') as tmp:
         work = Path(tmp)
