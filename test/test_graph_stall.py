@@ -12,7 +12,7 @@ from unicycle_bringup.run_cli import default_params_files, graph_node_params, re
 
 pytestmark = pytest.mark.graph
 DOMAIN = 62
-STALL_TIMEOUT = 2.0
+STALL_TIMEOUT = 5.0   # the default of config/graph.yaml: start-up under load stays below it
 
 
 def _wait_for(path, text, timeout):
