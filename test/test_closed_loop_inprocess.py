@@ -93,14 +93,17 @@ def test_friction_parameters_lump_to_eq_3_124():
 
 
 @pytest.mark.parametrize('name', ['default', 'straight', 'speed_steps', 'surface_transition',
-                                  'push', 'speed_changes', 'high_speed'])
+                                  'push', 'speed_changes', 'high_speed', 'fig4_13_first_order',
+                                  'fig4_15_lqg'])
 def test_scenario_passes_with_baseline_compensation(name, default_baseline):
     judged = default_baseline if name == 'default' else _judge(resolve_scenario(name))
     assert judged.verdict.passed, _describe(judged)
     assert not judged.run.fell
     names = {c.name for c in judged.verdict.checks}
-    assert {'no_fall', 'max_abs_roll', 'max_wheel_speed_error',
-            'max_abs_turntable_speed', 'max_saturation_time', 'duration'} <= names
+    assert {'no_fall', 'max_abs_roll', 'max_abs_turntable_speed', 'max_saturation_time',
+            'duration'} <= names
+    # a sinusoidal speed profile never settles: its speed tracking is not judged
+    assert ('max_wheel_speed_error' in names) == (name != 'fig4_15_lqg')
     # speed_steps judges balance and speed only (heading at 1.5 rad/s needs ch 3's adaptive
     # compensation; see the scenario file)
     assert ('max_heading_error' in names) == (name in ('default', 'straight'))

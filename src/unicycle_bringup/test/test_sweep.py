@@ -1,23 +1,6 @@
-"""The plant sweep of fig 4.14: its speed profile and one short run."""
+"""The plant sweep of fig 4.14: one short run."""
 
-import math
-
-import pytest
-from unicycle_bringup.sweep import SpeedSinusoid, sweep
-
-
-def test_speed_sinusoid_profile_and_bad_values():
-    s = SpeedSinusoid(2.6, 2.0, 0.5)
-    assert s.at(0.0).wheel_speed == pytest.approx(2.6)
-    assert s.at(0.5).wheel_speed == pytest.approx(4.6)       # quarter period at 0.5 Hz
-    assert s.at(1.5).wheel_speed == pytest.approx(0.6)
-    assert s.at(0.3).heading == 0.0
-    with pytest.raises(ValueError, match='frequency'):
-        SpeedSinusoid(2.6, 2.0, math.nan)
-    with pytest.raises(ValueError, match='must be >= 0'):
-        SpeedSinusoid(2.6, -1.0, 0.5)
-    with pytest.raises(ValueError, match='not finite'):
-        s.at(math.inf)
+from unicycle_bringup.sweep import sweep
 
 
 def test_a_sweep_row_follows_the_sinusoid_on_the_nonlinear_plant():

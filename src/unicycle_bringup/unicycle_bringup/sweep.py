@@ -5,7 +5,8 @@ simulation of the linear lateral model and finds the feedback-linearized law (no
 Omega-dot term) unstable near 0.8 Hz while the feedback-LTI'd law stays stable.  The LPV
 reproduction is :mod:`unicycle_control.lpv_sim` (tests: ``test_ch4_verdicts.py``).  This
 module runs the same experiment on the *plant* -- linear or nonlinear, in-process, with
-the longitudinal controller tracking a sinusoidal wheel-speed setpoint -- and reports per
+the longitudinal controller tracking a sinusoidal wheel-speed setpoint (the scenario
+format's ``speed_profile``, :class:`unicycle_teleop.scenario.SpeedProfile`) -- and reports per
 law and frequency whether the robot stays up and how large the roll gets::
 
     python -m unicycle_bringup.sweep --fidelity nonlinear --laws feedback_lti,feedback_linearized
@@ -26,41 +27,12 @@ from typing import Sequence
 
 import numpy as np
 from unicycle_model.signals import Setpoint
+from unicycle_teleop.scenario import SetpointTimeline, SpeedProfile
 
 from .inprocess import run_inprocess
 from .run_cli import default_params_files, resolve_scenario
 
-__all__ = ['SpeedSinusoid', 'sweep']
-
-
-@dataclasses.dataclass(frozen=True)
-class SpeedSinusoid:
-    """Setpoint timeline ``Omega(t) = mean + amplitude sin(2 pi f t)``, heading 0.
-
-    :param mean: mean wheel speed [rad/s]
-    :param amplitude: amplitude [rad/s]
-    :param frequency: [Hz]
-    """
-
-    mean: float
-    amplitude: float
-    frequency: float
-
-    def __post_init__(self) -> None:
-        for name in ('mean', 'amplitude', 'frequency'):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v)):
-                raise ValueError(f'SpeedSinusoid.{name} = {v!r} must be a finite number')
-        if self.frequency < 0.0 or self.amplitude < 0.0:
-            raise ValueError(f'SpeedSinusoid: amplitude {self.amplitude!r} and frequency '
-                             f'{self.frequency!r} must be >= 0')
-
-    def at(self, t: float) -> Setpoint:
-        """The setpoint at ``t`` [s]."""
-        if not math.isfinite(t):
-            raise ValueError(f'time {t!r} is not finite')
-        return Setpoint(self.mean + self.amplitude * math.sin(2.0 * math.pi * self.frequency
-                                                              * t), 0.0)
+__all__ = ['sweep']
 
 
 def sweep(laws: Sequence[str], frequencies: Sequence[float], fidelity: str = 'linear',
@@ -76,8 +48,12 @@ def sweep(laws: Sequence[str], frequencies: Sequence[float], fidelity: str = 'li
     rows = []
     for law in laws:
         for f in frequencies:
+            timeline = SetpointTimeline(
+                Setpoint(mean, 0.0),
+                speed_profile=SpeedProfile('sinusoid', 0.0, mean=mean, amplitude=amplitude,
+                                           frequency=f))
             sc = dataclasses.replace(
-                base, duration=duration, timeline=SpeedSinusoid(mean, amplitude, f),
+                base, duration=duration, timeline=timeline,
                 node_params={'lateral_controller': {'lateral.law': law,
                                                     'lateral.heading_servo': heading_servo},
                              'plant': {'plant.fidelity': fidelity}})

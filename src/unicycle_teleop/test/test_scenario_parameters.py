@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 from unicycle_model.config import ConfigError
 from unicycle_teleop.scenario import parse_scenario
@@ -71,3 +73,48 @@ def test_unknown_node_or_value_is_refused_by_the_runner(tmp_path):
     bad = parse_scenario(BASE + 'parameters:\n  lateral_controller: {lateral.law: warp}\n')
     with pytest.raises(ConfigError, match="lateral.law.*'warp'"):
         run_inprocess(default_params_files(), bad)
+
+
+# ---------------------------------------------------------------- speed_profile (ch 4)
+def test_sinusoid_profile_takes_over_the_wheel_speed():
+    sc = parse_scenario(BASE.replace('duration: 2.0', 'duration: 20.0') + """
+speed_profile: {kind: sinusoid, t: 4.0, mean: 2.6, amplitude: 2.0, frequency_hz: 0.5}
+""")
+    tl = sc.timeline
+    assert tl.at(3.9).wheel_speed == 3.0                        # initial until t
+    assert tl.at(4.0).wheel_speed == pytest.approx(2.6)
+    assert tl.at(4.5).wheel_speed == pytest.approx(4.6)          # quarter period at 0.5 Hz
+    assert tl.at(5.5).wheel_speed == pytest.approx(0.6)
+    assert (4.0, 20.0) in tl.unsettled_intervals(1.0, 20.0)    # never settles (clipped)
+
+
+def test_first_order_profile_starts_from_the_current_setpoint():
+    sc = parse_scenario(BASE.replace('duration: 2.0', 'duration: 20.0') + """
+speed_profile: {kind: first_order, t: 2.0, target: 5.0, tau: 0.5}
+""")
+    tl = sc.timeline
+    assert tl.at(2.0).wheel_speed == pytest.approx(3.0)
+    assert tl.at(2.5).wheel_speed == pytest.approx(3.0 + 2.0 * (1 - math.exp(-1.0)))
+    assert tl.at(19.0).wheel_speed == pytest.approx(5.0)
+    assert (2.0, 2.0 + 5 * 0.5 + 1.0) in tl.unsettled_intervals(1.0, 20.0)
+
+
+@pytest.mark.parametrize('section, match', [
+    ('speed_profile: {kind: square, mean: 2}', r'speed_profile\.kind.*sinusoid'),
+    ('speed_profile: {kind: sinusoid, mean: 2.0, amplitude: 2.0, frequency_hz: 0.5}',
+     r'mean - amplitude.*controllable range'),
+    ('speed_profile: {kind: first_order, target: 9.0, tau: 1.0}',
+     r'speed_profile\.target.*controllable range'),
+    ('speed_profile: {kind: first_order, target: 4.0, tau: 0.0}', r'speed_profile\.tau'),
+    ('speed_profile: {kind: first_order, target: 4.0}', r'tau'),
+])
+def test_malformed_speed_profile_names_the_key(section, match):
+    with pytest.raises(ConfigError, match=r'^s\.yaml: .*' + match):
+        parse_scenario(BASE + section, source='s.yaml')
+
+
+def test_profile_may_not_start_before_a_wheel_speed_change_ends():
+    text = BASE.replace('setpoints: []', 'setpoints:\n  - {t: 1.0, wheel_speed: 4.0, ramp: 0.5}')
+    with pytest.raises(ConfigError, match='speed_profile.*before the last wheel-speed change'):
+        parse_scenario(text + 'speed_profile: {kind: first_order, t: 1.2, target: 2.0, '
+                              'tau: 0.3}\n', source='s.yaml')

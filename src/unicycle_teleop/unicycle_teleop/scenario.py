@@ -44,6 +44,10 @@ File format (every key is checked; unknown keys are errors)::
       - {surface: rubber_mat, x_min: 30.0}       # omitted bounds are infinite
     disturbances:            # optional: events (unicycle_plant.disturbances)
       - {t: 8.0, kind: push, lateral_force: 60.0, height: 0.9, duration: 0.2}
+    speed_profile:           # optional: continuous wheel-speed setpoint from t on (ch 4)
+      {kind: sinusoid, t: 5.0, mean: 2.6, amplitude: 2.0, frequency_hz: 0.5}
+      # or {kind: first_order, t: 5.0, target: 5.0, tau: 0.33}; it takes over the wheel
+      # speed (no wheel-speed change after t); tracking is not judged while it runs
     parameters:              # optional: per-node parameter overrides for this scenario
       lateral_controller:
         lateral.law: feedback_lti    # flat dotted names, values as in the params files
@@ -79,7 +83,7 @@ from unicycle_plant.surfaces import SURFACES, parse_ground_map, parse_surface_sw
 
 __all__ = [
     'WHEEL_SPEED_MIN', 'WHEEL_SPEED_MAX', 'InitialSetup', 'SetpointChange',
-    'SetpointTimeline', 'PassCriteria', 'Scenario', 'load_scenario', 'parse_scenario',
+    'SetpointTimeline', 'SpeedProfile', 'SPEED_PROFILE_KINDS', 'PassCriteria', 'Scenario', 'load_scenario', 'parse_scenario',
     'scenario_dir', 'scenario_names', 'find_scenario',
 ]
 
@@ -163,6 +167,49 @@ class _Channel:
         return v0 + (v1 - v0) * (t - t0) / (times[i] - t0)
 
 
+SPEED_PROFILE_KINDS = ('sinusoid', 'first_order')
+
+
+@dataclass(frozen=True)
+class SpeedProfile:
+    """A continuous wheel-speed setpoint from ``start`` on (chapter 4's speed profiles).
+
+    * ``sinusoid``: ``mean + amplitude sin(2 pi frequency (t - start))`` (fig 4.14-4.16);
+    * ``first_order``: from the setpoint at ``start`` towards ``target`` with time constant
+      ``tau``, ``v0 + (target - v0)(1 - exp(-(t - start)/tau))`` (fig 4.13).
+
+    :param kind: one of :data:`SPEED_PROFILE_KINDS`
+    :param start: start [s]
+    :param mean: sinusoid mean [rad/s]
+    :param amplitude: sinusoid amplitude [rad/s], >= 0
+    :param frequency: sinusoid frequency [Hz], >= 0
+    :param target: first-order final value [rad/s]
+    :param tau: first-order time constant [s], > 0
+    """
+
+    kind: str
+    start: float = 0.0
+    mean: float = 0.0
+    amplitude: float = 0.0
+    frequency: float = 0.0
+    target: float = 0.0
+    tau: float = 1.0
+
+    def value(self, t: float, v0: float) -> float:
+        """Wheel-speed setpoint [rad/s] at ``t >= start``; ``v0`` is the setpoint at start."""
+        dt = t - self.start
+        if self.kind == 'sinusoid':
+            return self.mean + self.amplitude * math.sin(2.0 * math.pi * self.frequency * dt)
+        return v0 + (self.target - v0) * (1.0 - math.exp(-dt / self.tau))
+
+    def unsettled(self, duration: float | None) -> tuple[float, float]:
+        """``(start, end)`` of the profile's transient: a sinusoid never settles; a
+        first-order change settles after 5 tau (0.7 % left)."""
+        if self.kind == 'sinusoid':
+            return (self.start, math.inf if duration is None else duration)
+        return (self.start, self.start + 5.0 * self.tau)
+
+
 @dataclass(frozen=True)
 class SetpointTimeline:
     """The setpoint as a function of time: the initial setpoint, then steps and ramps.
@@ -170,11 +217,14 @@ class SetpointTimeline:
     :param initial: setpoint from ``t = 0`` until the first change
     :param changes: changes in increasing :attr:`SetpointChange.time`; changes of one
         channel (wheel speed or heading) must not overlap
+    :param speed_profile: optional continuous wheel-speed profile; from its start it
+        replaces the wheel-speed channel (no wheel-speed change may start after it)
     :raises ValueError: when the changes are out of order or overlap
     """
 
     initial: Setpoint
     changes: tuple[SetpointChange, ...] = ()
+    speed_profile: SpeedProfile | None = None
     _wheel: _Channel = field(init=False, repr=False, compare=False)
     _heading: _Channel = field(init=False, repr=False, compare=False)
 
@@ -195,6 +245,10 @@ class SetpointTimeline:
                                      f'previous ramp of the same setpoint ends '
                                      f'({channel.times[-1]} s)')
                 channel.add(change.time, change.ramp, target)
+        prof = self.speed_profile
+        if prof is not None and wheel.times[-1] > prof.start:
+            raise ValueError(f'the speed profile starts at {prof.start} s, before the last '
+                             f'wheel-speed change ends ({wheel.times[-1]} s)')
         object.__setattr__(self, 'changes', tuple(self.changes))
         object.__setattr__(self, '_wheel', wheel)
         object.__setattr__(self, '_heading', heading)
@@ -208,7 +262,12 @@ class SetpointTimeline:
         """
         if not math.isfinite(t):
             raise ValueError(f'setpoint time t = {t!r} is not finite')
-        return Setpoint(self._wheel.value(t), self._heading.value(t))
+        prof = self.speed_profile
+        if prof is not None and t >= prof.start:
+            speed = prof.value(t, self._wheel.value(prof.start))
+        else:
+            speed = self._wheel.value(t)
+        return Setpoint(speed, self._heading.value(t))
 
     @property
     def change_times(self) -> tuple[float, ...]:
@@ -232,6 +291,9 @@ class SetpointTimeline:
         """
         out = [(0.0, settling_time)] if include_start and settling_time > 0 else []
         out += [(c.time, c.end + settling_time) for c in self.changes]
+        if self.speed_profile is not None:
+            a, b = self.speed_profile.unsettled(duration)
+            out.append((a, b + settling_time))
         if duration is not None:
             out = [(a, min(b, duration)) for a, b in out if a < duration]
         return tuple(out)
@@ -377,7 +439,7 @@ class _Parser:
         doc = self.mapping(doc, '')
         self.keys(doc, '', ('name', 'description', 'duration', 'seed', 'initial', 'setpoints',
                             'criteria', 'surface', 'ground_map', 'disturbances',
-                            'parameters'),
+                            'parameters', 'speed_profile'),
                   ('duration', 'seed', 'initial', 'setpoints', 'criteria'))
         name = self.text(doc.get('name', default_name), 'name')
         if not _NAME_RE.match(name):
@@ -394,11 +456,44 @@ class _Parser:
         initial = self.initial(doc['initial'])
         changes = self.changes(doc['setpoints'], duration)
         criteria = self.criteria(doc['criteria'])
-        timeline = SetpointTimeline(Setpoint(initial.wheel_speed, initial.heading), changes)
+        profile = (self.speed_profile(doc['speed_profile'], duration)
+                   if 'speed_profile' in doc else None)
+        try:
+            timeline = SetpointTimeline(Setpoint(initial.wheel_speed, initial.heading), changes,
+                                        profile)
+        except ValueError as err:
+            raise self.error('speed_profile', str(err)) from None
         plant = self.environment(doc, duration)
         node_params = self.parameters(doc.get('parameters', {}))
         return Scenario(name, description, duration, seed, initial, timeline, criteria,
                         source_path, raw_text, plant, node_params)
+
+    def speed_profile(self, value: Any, duration: float) -> SpeedProfile:
+        """The ``speed_profile`` section; its setpoints stay in the controllable range."""
+        key = 'speed_profile'
+        m = self.mapping(value, key)
+        kind = m.get('kind')
+        if kind not in SPEED_PROFILE_KINDS:
+            raise self.error(key + '.kind', f'{kind!r}: expected one of '
+                                            f'{", ".join(SPEED_PROFILE_KINDS)}')
+        if kind == 'sinusoid':
+            self.keys(m, key, ('kind', 't', 'mean', 'amplitude', 'frequency_hz'),
+                      ('kind', 'mean', 'amplitude', 'frequency_hz'))
+        else:
+            self.keys(m, key, ('kind', 't', 'target', 'tau'), ('kind', 'target', 'tau'))
+        start = self.number(m.get('t', 0.0), key + '.t', low=0.0, unit='s')
+        if start >= duration:
+            raise self.error(key + '.t', f'{start:g} s is not before the end ({duration:g} s)')
+        if kind == 'sinusoid':
+            mean = self.number(m['mean'], key + '.mean', unit='rad/s')
+            amp = self.number(m['amplitude'], key + '.amplitude', low=0.0, unit='rad/s')
+            freq = self.number(m['frequency_hz'], key + '.frequency_hz', low=0.0, unit='Hz')
+            for name, v in (('mean - amplitude', mean - amp), ('mean + amplitude', mean + amp)):
+                self.wheel_speed(v, f'{key} ({name})')
+            return SpeedProfile(kind, start, mean=mean, amplitude=amp, frequency=freq)
+        target = self.wheel_speed(m['target'], key + '.target')
+        tau = self.number(m['tau'], key + '.tau', low=0.0, low_open=True, unit='s')
+        return SpeedProfile(kind, start, target=target, tau=tau)
 
     def parameters(self, value: Any) -> dict[str, dict[str, Any]]:
         """The ``parameters`` section: ``{node: {dotted.name: scalar or list}}``."""
