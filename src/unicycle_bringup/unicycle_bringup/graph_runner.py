@@ -190,11 +190,11 @@ def run_graph(params_files: Sequence[Path], run_dir: Path,
                 used = process_cpu_time(proc.pid)
                 if used is not None:
                     cpu[name] = used
-            if not cpu_started and _stepping_started(plant_log):
-                cpu_started = dict(cpu)
                 code = proc.poll()
                 if name != 'plant' and code is not None and name not in died:
                     died.append(name)
+            if not cpu_started and _stepping_started(plant_log):
+                cpu_started = dict(cpu)
             if time.monotonic() - start > timeout:
                 message = f'run exceeded the {timeout:.0f} s wall-clock limit'
                 break

@@ -80,19 +80,29 @@ class InProcessRun:
         return self.sim_time / self.wall_time if self.wall_time > 0 else math.nan
 
 
-def scenario_node_overrides(scenario: Scenario) -> dict[str, dict[str, Any]]:
-    """The scenario's ``parameters`` section, checked against the graph's node names.
+def scenario_node_overrides(scenario: Scenario, files: Sequence[str | Path]
+                            ) -> dict[str, dict[str, Any]]:
+    """The scenario's ``parameters`` section, checked against the graph's node names and
+    the parameters each node gets from ``files`` (a misspelt name is an error, not a
+    silently ignored value; values are checked when the node builds its parameter sets).
 
     The in-process runner applies the entries of the nodes whose cores it runs (the
     commander's and recorder's jobs it does itself).
 
-    :raises ConfigError: for a node that is not in the graph.
+    :raises ConfigError: for a node that is not in the graph or a parameter it does not have.
     """
     nodes = [n.name for n in GRAPH]
     unknown = sorted(set(scenario.node_params) - set(nodes))
     if unknown:
         raise ConfigError(f'scenario {scenario.name!r}: parameters for unknown node(s) '
                           f'{", ".join(unknown)}; nodes: {", ".join(nodes)}')
+    for node, flat in scenario.node_params.items():
+        known = node_parameters(files, f'{NAMESPACE}/{node}')
+        bad = sorted(k for k in flat if k not in known)
+        if bad:
+            raise ConfigError(f'scenario {scenario.name!r}: parameters.{node}: unknown '
+                              f'parameter(s) {", ".join(bad)} (not in '
+                              f'{", ".join(Path(f).name for f in files)})')
     return {node: dict(p) for node, p in scenario.node_params.items()}
 
 
@@ -106,15 +116,18 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
     :param plant_overrides: flat ``plant.*`` overrides (e.g. a sweep's parameter).
     :param end_on_fall: stop at a fall, as the plant node does.
     """
-    over = scenario_node_overrides(scenario)
+    over = scenario_node_overrides(scenario, files)
 
-    def params(node: str, cls: type[P], prefix: str, extra: Mapping[str, Any] | None = None):
-        return node_paramset(files, node, cls, prefix, {**over.get(node, {}), **(extra or {})})
+    def params(node: str, cls: type[P], prefix: str):
+        return node_paramset(files, node, cls, prefix, over.get(node, {}))
 
+    # precedence as in the graph (run_cli.graph_node_params): params files < the scenario's
+    # sections (initial, surface, ...) < its ``parameters`` section < ``plant_overrides``
+    over.setdefault('plant', {})
+    over['plant'] = {**{f'plant.{k}': v for k, v in scenario_plant_params(scenario).items()},
+                     **over['plant'], **(plant_overrides or {})}
     robot = params('plant', RobotParams, 'robot')
-    plant_over = {f'plant.{k}': v for k, v in scenario_plant_params(scenario).items()}
-    plant_over.update(plant_overrides or {})
-    plant_params = params('plant', PlantParams, 'plant', plant_over)
+    plant_params = params('plant', PlantParams, 'plant')
     lon = LongitudinalController(
         params('longitudinal_controller', RobotParams, 'robot'),
         params('longitudinal_controller', LongitudinalParams, 'longitudinal'))

@@ -80,7 +80,7 @@ def graph_node_params(scenario: Scenario, run_dir: Path, record: bool = True,
                                            'run_info': [f'scenario={scenario.name}',
                                                         f'seed={scenario.seed}',
                                                         f'mode={mode or "lockstep"}']}}
-    for node, flat in scenario_node_overrides(scenario).items():
+    for node, flat in scenario_node_overrides(scenario, default_params_files()).items():
         _merge(params.setdefault(node, {}), unflatten(flat))
     if mode is not None:
         params['_all'] = {'graph': {'mode': mode}}

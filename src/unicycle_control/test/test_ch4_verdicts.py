@@ -54,11 +54,13 @@ def test_fig_4_13_first_order_speed_changes_stable(trobot, make, law):
         assert rate(trobot, ctrl, first_order(0.5, 10.0, tau), 12.0) < -1.0, tau
 
 
-def test_fig_4_14a_feedback_linearized_loses_stability_near_0_9_hz(trobot, make):
+def test_fig_4_14a_feedback_linearized_loses_stability_near_0_8_hz(trobot, make):
+    # the thesis: unstable "near 0.8 Hz"; the bracket holds that and our crossing (0.89-0.90
+    # Hz, measured by the sweep of the design command) without pinning the latter
     ctrl = make('feedback_linearized')
-    for f in (0.3, 0.6, 0.85):
+    for f in (0.3, 0.6):
         assert rate(trobot, ctrl, sinusoid(2.1, 2.0, f)) < 0.0, f
-    for f in (0.95, 1.2):
+    for f in (1.2, 1.5):
         assert rate(trobot, ctrl, sinusoid(2.1, 2.0, f)) > 0.0, f
 
 

@@ -79,6 +79,21 @@ def test_non_finite_input_holds(controllers, law, field):
     assert math.isfinite(c.step(meas(0.01, 0.01, 0.02), Setpoint(2.5, 0.3)))
 
 
+def test_corrupt_wheel_speed_sample_is_held_and_kept_out_of_omegadot(controllers):
+    c = controllers['feedback_lti']
+    c.reset()
+    for _ in range(5):
+        c.step(meas(0.0, 0.01, 0.0, w=2.0), Setpoint(2.0, 0.0))
+    gains_steady = c.gains_at(2.0, 0.0)
+    held = c.step(meas(0.0, 0.01, 0.0, w=1e300), Setpoint(2.0, 0.0))
+    assert math.isfinite(held) and 'out-of-range' in c.fault
+    c.step(meas(0.0, 0.01, 0.0, w=2.0), Setpoint(2.0, 0.0))
+    # no Omegadot spike from the bad sample: the scheduled gains are the steady ones
+    assert np.allclose(c.gains_at(2.0, c._rate.rate), gains_steady)
+    with pytest.raises(ValueError, match='finite'):
+        c.gains_at(math.nan)
+
+
 def test_lqg_ignores_roll_rate(controllers):
     """lti_lqg measures roll and Omega*psidot only (eq 4.135): roll rate (even NaN) has no
     effect."""

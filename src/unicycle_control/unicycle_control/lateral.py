@@ -100,6 +100,12 @@ def _horner(coeffs: tuple[float, ...], x: float) -> float:
     return acc
 
 
+#: Largest wheel-speed sample taken as a measurement [rad/s]: the tachometer's A/D channel
+#: saturates at 5.7 rad/s (ch 5); anything beyond 100 rad/s is a corrupt sample (held, and
+#: kept out of the Omegadot estimate), not a speed.
+_SPEED_SANE = 100.0
+
+
 class OmegaRateEstimator:
     """Filtered derivative ``s/(tau s + 1)`` of a speed signal, clamped.
 
@@ -336,6 +342,9 @@ class LateralController:
             [N*m per rad/s, rad, rad/s, rad, rad*s] (motor shaft).
         """
         omega = float(omega)
+        if not math.isfinite(omega) or not math.isfinite(float(omega_rate)):
+            raise ValueError(f'gains_at: omega = {omega!r}, omega_rate = {omega_rate!r} must '
+                             'be finite')
         w = self.scheduling_speed(omega)
         wdot = float(omega_rate) if w == omega else 0.0
         g = self._inner.gains(w, wdot)
@@ -414,15 +423,17 @@ class LateralController:
         speed = meas.wheel_speed
         ref = setpoint.heading
         inner = self._inner
-        if inner.uses_rate:
-            self._rate.update(setpoint.wheel_speed if self._rate_from_setpoint else speed)
         if not ((math.isfinite(rr) or inner.uses_observer) and math.isfinite(roll)
-                and math.isfinite(yr) and math.isfinite(speed) and math.isfinite(ref)):
+                and math.isfinite(yr) and abs(speed) <= _SPEED_SANE and math.isfinite(ref)):
             if math.isfinite(yr):
                 self._estimator.update(yr)     # keep integrating a good yaw rate
-            return self._hold(f'non-finite input: roll_rate={rr!r}, roll={roll!r}, '
-                              f'yaw_rate={yr!r}, wheel_speed={speed!r}, '
+            if self._observer is not None:     # its prediction would go stale: restart it
+                self._observer.reset()
+            return self._hold(f'non-finite or out-of-range input: roll_rate={rr!r}, '
+                              f'roll={roll!r}, yaw_rate={yr!r}, wheel_speed={speed!r}, '
                               f'setpoint.heading={ref!r}')
+        if inner.uses_rate:
+            self._rate.update(setpoint.wheel_speed if self._rate_from_setpoint else speed)
         if speed < self._w_min:
             w, wdot = self._w_min, 0.0
         elif speed > self._w_max:

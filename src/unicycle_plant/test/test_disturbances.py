@@ -146,6 +146,7 @@ def test_bias_step_shifts_only_its_line(robot, quiet_params):
         assert diff == pytest.approx(0.02 if line == 'yaw_rate' else 0.0, abs=1e-9)
     k = math.floor(0.3 / ref.period)
     assert ma[:k + 1] == mb[:k + 1]                     # nothing before its period
+    assert ma[k + 1].yaw_rate != mb[k + 1].yaw_rate     # seen at the end of that period
 
 
 def test_stuck_sensor_holds_then_resumes(robot, plant_params):

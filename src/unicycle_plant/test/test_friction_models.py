@@ -155,3 +155,16 @@ def test_fall_and_overspeed_times(robot, quiet_params):
         over += spin.truth().turntable_overspeed
     assert over > 0
     assert spin.verdicts().overspeed_time == pytest.approx(over * spin.period)
+
+
+def test_reset_forgets_a_runtime_surface_switch(robot, quiet_params):
+    plant = Plant(robot, quiet_params.replace(initial_wheel_speed=3.0), 0)
+    for _ in range(20):
+        plant.step(0.0, 0.0)
+    plant.switch_surface('pebbled_paving')
+    plant.step(0.0, 0.0)
+    assert plant.truth().surface == 'pebbled_paving'
+    plant.reset()
+    for _ in range(40):                 # past the time of the old switch
+        plant.step(0.0, 0.0)
+    assert plant.truth().surface == quiet_params.surface

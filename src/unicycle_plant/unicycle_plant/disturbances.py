@@ -38,7 +38,7 @@ Initial roll/pitch offsets are the scenario's ``initial.roll``/``initial.pitch``
 Timing: pushes and torque loss are evaluated per integration sub-step (a push's load is
 constant over a sub-step, weighted by the fraction of the sub-step it covers, so its
 impulse is exact and its start and end are resolved to the 2.5 ms default sub-step);
-bias steps apply from the period in which they start, stuck sensors at the sample
+bias steps apply from the sub-step in which they start, stuck sensors at the sample
 instants.
 
 Example (YAML flow style as in a scenario)::

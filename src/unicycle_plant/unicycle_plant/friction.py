@@ -37,7 +37,8 @@ give the same sliding friction, the eq 3.124 fit). The camber term of eq 3.1 (``
 roll angle) is dropped as the thesis does for eq 3.7 (wheel nominally vertical); the
 curvature is ``kappa = psidot/(Omega r_w)`` (eq 3.2), with ``|Omega|`` so the scrubbing
 opposes the yaw rate whichever way the wheel rolls. Surface and pressure factors multiply
-K1, K2 and the plateau alike, so ``psidot_lin`` below does not move. The heading history
+K1, K2 and the plateau alike, so a surface change does not move ``psidot_lin`` below; tire
+pressure also scales the footprint length ``l_fp`` and so does move it. The heading history
 is kept at the sub-step (linear interpolation between sub-step instants) -- eq 3.5/3.6's
 integer number of controller samples is the thesis's *estimate* of alpha inside the
 controller; the plant uses the continuous delay. At low frequency ``alpha ~ t1 psidot``,

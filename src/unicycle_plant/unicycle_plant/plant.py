@@ -26,7 +26,8 @@ pressure) sets the tire friction scale; the pushes of :mod:`unicycle_plant.distu
 act as an external yaw torque through the tire channel and as roll / longitudinal
 generalized impulses; torque-loss faults scale the motors' torques; rolling resistance
 (``plant.rolling_resistance``) is a generalized impulse on the wheel.  Sensor bias steps
-apply from the period in which they start, stuck sensors at the sample instants.
+apply from the sub-step in which they start (ahead of the anti-aliasing filter), stuck
+sensors at the sample instants.
 
 At t_{k+1} the sensors are sampled (noise, A/D), and the fall (``|roll|`` or ``|pitch|``
 beyond ``plant.fall_angle``, latched) and turntable over-speed (current) checks run.
@@ -209,8 +210,8 @@ class Plant:
         self._rolling_unit = total_mass * robot.gravity * robot.wheel.radius
         self._rolling = params.rolling_resistance
         self._rolling_torque = 0.0
-        self._env_static = (not self._map.regions and not self._map.switches
-                            and not self._schedule and not self._rolling)
+        self._map0 = self._map          # reset() returns to it (runtime switches are per run)
+        self._env_static = self._static_environment()
         self._dynamics: RigidBodyDynamics = make_dynamics(
             params.fidelity, robot,
             turntable_joint_damping=None if opt.turntable_friction else 0.0,
@@ -269,7 +270,7 @@ class Plant:
         :raises ParameterError: for an unknown surface.
         """
         self._map = self._map.with_switch(self.t, surface)
-        self._env_static = False
+        self._env_static = self._static_environment()
         self._update_surface(self.t)
 
     def verdicts(self) -> PlantVerdicts:
@@ -310,6 +311,10 @@ class Plant:
         return self._seed
 
     # ------------------------------------------------------------------ run control
+    def _static_environment(self) -> bool:
+        return (not self._map.regions and not self._map.switches and not self._schedule
+                and not self._rolling)
+
     def reset(self, initial: InitialCondition | None = None, *, seed: int | None = None) -> None:
         """Start a run at t_0 = 0 (the noise sequence restarts from the seed).
 
@@ -319,6 +324,8 @@ class Plant:
             the fall limit.
         """
         p = self.params
+        self._map = self._map0
+        self._env_static = self._static_environment()
         if initial is None:
             initial = InitialCondition(wheel_speed=p.initial_wheel_speed,
                                        heading=p.initial_heading, roll=p.initial_roll,
@@ -382,10 +389,12 @@ class Plant:
         substep = self._substep
         schedule = self._schedule
         t0 = self._k * self.period_ns * 1e-9
-        if schedule:
-            sensors.set_offsets(schedule.sensor_offsets(t0))
         static = self._env_static
         for i in range(self.substeps):
+            if schedule:       # bias steps: from the first sub-step starting at or after t
+                offsets = schedule.sensor_offsets(t0 + i * self.substep)
+                if list(offsets) != sensors.offsets:
+                    sensors.set_offsets(offsets)
             if not static:
                 self._environment(t0 + i * self.substep, frozen)
             w = wheel.advance()

@@ -60,6 +60,18 @@ parameters:
     assert graph['plant']['run']['duration'] == 2.0          # merged, not replaced
     run = run_inprocess(default_params_files(), sc)
     assert not run.fell and len(run.truth) > 30
+    plain = run_inprocess(default_params_files(), parse_scenario(BASE))
+    assert run.gamma_gs[0] != plain.gamma_gs[0]          # the override changed the law
+
+
+def test_parameters_section_wins_in_both_runners(tmp_path):
+    from unicycle_bringup.inprocess import run_inprocess
+    from unicycle_bringup.run_cli import default_params_files, graph_node_params
+    sc = parse_scenario(BASE + 'parameters:\n  plant: {plant.initial_wheel_speed: 2.0}\n')
+    graph = graph_node_params(sc, tmp_path, record=False)
+    assert graph['plant']['plant']['initial_wheel_speed'] == 2.0     # over initial: 3.0
+    run = run_inprocess(default_params_files(), sc)
+    assert run.truth[0].wheel_speed == 2.0
 
 
 def test_unknown_node_or_value_is_refused_by_the_runner(tmp_path):
@@ -70,6 +82,11 @@ def test_unknown_node_or_value_is_refused_by_the_runner(tmp_path):
         graph_node_params(sc, tmp_path, record=False)
     with pytest.raises(ConfigError, match='unknown node'):
         run_inprocess(default_params_files(), sc)
+    typo = parse_scenario(BASE + 'parameters:\n  lateral_controller: {latral.law: x}\n')
+    for call in (lambda: graph_node_params(typo, tmp_path, record=False),
+                 lambda: run_inprocess(default_params_files(), typo)):
+        with pytest.raises(ConfigError, match='unknown parameter.*latral.law'):
+            call()
     bad = parse_scenario(BASE + 'parameters:\n  lateral_controller: {lateral.law: warp}\n')
     with pytest.raises(ConfigError, match="lateral.law.*'warp'"):
         run_inprocess(default_params_files(), bad)
