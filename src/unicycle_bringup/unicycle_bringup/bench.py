@@ -29,7 +29,7 @@ import numpy as np
 from unicycle_plant.dynamics import FIDELITIES
 
 from .graph_runner import GRAPH, run_graph
-from .run_cli import default_params_files, graph_node_params, resolve_scenario
+from .run_cli import config_dir, default_params_files, graph_node_params, resolve_scenario
 
 RTF_RE = re.compile(r'real-time factor ([0-9.]+|nan)')
 
@@ -90,17 +90,13 @@ def bench_cores(files, scenario) -> tuple[list[tuple[str, float, float]], float]
                      'measure+truth+step)', *_pct(samples)))
     from unicycle_control.benchmark import bench_lateral_laws
     rows += [(f'lateral law {law} (one step)', med, p99)
-             for law, med, p99 in bench_lateral_laws(config_dir=_config_dir(files))]
+             for law, med, p99 in bench_lateral_laws(config_dir=config_dir())]
     return rows, run.real_time_factor
 
 
-def _config_dir(files) -> Path:
-    return Path(files[0]).parent
-
-
-def bench_design_command(files, workdir: Path) -> float:
+def bench_design_command(workdir: Path) -> float:
     """Wall time [s] of the chapter-4 analysis command (``design``), a fresh process."""
-    cfg = _config_dir(files)
+    cfg = config_dir()
     t0 = time.perf_counter()
     subprocess.run([sys.executable, '-m', 'unicycle_control.design_cli', '--out',
                     str(workdir / 'design'), '--robot', str(cfg / 'robot.yaml'),
@@ -240,7 +236,7 @@ def main(argv: list[str] | None = None) -> int:
                   f'**{inproc_rtf:.1f}×**', '']
     results['inprocess_rtf'] = inproc_rtf
     with tempfile.TemporaryDirectory(prefix='unicycle-design-') as tmp:
-        design_s = bench_design_command(files, Path(tmp))
+        design_s = bench_design_command(Path(tmp))
     lines += [f'Chapter-4 analysis command (`design`: table + figures, fresh process): '
               f'**{design_s:.1f} s** wall (target ≤ 10 s)', '']
     results['design_command_s'] = design_s

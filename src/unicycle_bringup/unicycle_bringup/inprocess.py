@@ -123,9 +123,8 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
 
     # precedence as in the graph (run_cli.graph_node_params): params files < the scenario's
     # sections (initial, surface, ...) < its ``parameters`` section < ``plant_overrides``
-    over.setdefault('plant', {})
     over['plant'] = {**{f'plant.{k}': v for k, v in scenario_plant_params(scenario).items()},
-                     **over['plant'], **(plant_overrides or {})}
+                     **over.get('plant', {}), **(plant_overrides or {})}
     robot = params('plant', RobotParams, 'robot')
     plant_params = params('plant', PlantParams, 'plant')
     lon = LongitudinalController(

@@ -107,6 +107,10 @@ class RigidBodyState:
 class RigidBodyDynamics(Protocol):
     """What the plant needs from a rigid-body model (see the module docstring)."""
 
+    #: contact point, world frame [m] (read every sub-step for the ground map)
+    x: float
+    y: float
+
     @property
     def wheel_speed(self) -> float:
         """Wheel speed Omega relative to the frame [rad/s]."""
@@ -170,6 +174,11 @@ class RigidBodyDynamics(Protocol):
 
     def stop_slip(self, contact: int) -> None:
         """Set a slip velocity to exactly zero (0 = tire yaw rate, 1 = turntable speed)."""
+
+    def apply_velocity_increments(self, d_roll_rate: float, d_pitch_rate: float,
+                                  d_wheel_speed: float) -> None:
+        """Add generalized-speed increments [rad/s] (a push's impulse or rolling resistance
+        over a sub-step, computed by the plant from the upright inertias)."""
 
 
 class LinearizedDynamics:
@@ -290,6 +299,12 @@ class LinearizedDynamics:
     def sensor_signals(self) -> tuple[float, float, float, float, float, float, float]:
         # linearized: body rates equal the Euler-angle rates
         return self.p, self.q, self.r, self.phi, self.theta, self.omega, self.wt
+
+    def apply_velocity_increments(self, d_roll_rate: float, d_pitch_rate: float,
+                                  d_wheel_speed: float) -> None:
+        self.p += d_roll_rate
+        self.q += d_pitch_rate
+        self.omega += d_wheel_speed
 
     def stop_slip(self, contact: int) -> None:
         if contact == 0:

@@ -51,7 +51,7 @@ from unicycle_model.timebase import period_ns
 
 from .actuators import Motor
 from .disturbances import DisturbanceSchedule, GeneralizedLoads, parse_disturbances
-from .dynamics import LinearizedDynamics, RigidBodyDynamics, RigidBodyState, make_dynamics
+from .dynamics import RigidBodyDynamics, RigidBodyState, make_dynamics
 from .friction import PapadopoulosTire, TireYawFriction, TurntableDriveFriction, YawAxisFriction
 from .params import PlantParams
 from .sensors import Quantization, SensorSuite
@@ -391,10 +391,6 @@ class Plant:
         t0 = self._k * self.period_ns * 1e-9
         static = self._env_static
         for i in range(self.substeps):
-            if schedule:       # bias steps: from the first sub-step starting at or after t
-                offsets = schedule.sensor_offsets(t0 + i * self.substep)
-                if list(offsets) != sensors.offsets:
-                    sensors.set_offsets(offsets)
             if not static:
                 self._environment(t0 + i * self.substep, frozen)
             w = wheel.advance()
@@ -425,12 +421,7 @@ class Plant:
     def _update_surface(self, tau: float) -> None:
         m = self._map
         if m.regions:
-            dyn = self._dynamics
-            if isinstance(dyn, LinearizedDynamics):      # fast path: no state snapshot
-                name = m.surface_at(dyn.x, dyn.y, tau)
-            else:
-                st = dyn.state()
-                name = m.surface_at(st.x, st.y, tau)
+            name = m.surface_at(self._dynamics.x, self._dynamics.y, tau)
         else:
             name = m.default_at(tau)
         if name != self._surface or tau == 0.0:
@@ -440,11 +431,15 @@ class Plant:
                                     * self._rolling_unit if self._rolling else 0.0)
 
     def _environment(self, tau: float, frozen: bool) -> None:
-        """Surface, pushes, torque loss and rolling resistance at the sub-step start ``tau``."""
+        """Surface, sensor bias steps, pushes, torque loss and rolling resistance at the
+        sub-step start ``tau``."""
         self._update_surface(tau)
         schedule = self._schedule
         roll = pitch = q_alpha = yaw = 0.0
         if schedule:
+            offsets = schedule.sensor_offsets(tau)   # bias steps: from their sub-step on
+            if list(offsets) != self._sensors.offsets:
+                self._sensors.set_offsets(offsets)
             gw, gy = schedule.torque_gains(tau)
             self._wheel_motor.gain, self._yaw_motor.gain = gw, gy
             if tau < schedule.push_end:
@@ -462,31 +457,10 @@ class Plant:
             self._kick(*self._loads.increments(roll, pitch, q_alpha, self.substep))
 
     def _kick(self, d_roll_rate: float, d_wheel_speed: float, d_pitch_rate: float) -> None:
-        """Add velocity increments to the rigid body (generalized impulses).
-
-        A dynamics model may provide ``apply_velocity_increments(d_roll_rate, d_pitch_rate,
-        d_wheel_speed)``; the linear model is changed directly; any other model goes
-        through :meth:`state` / :meth:`reset` (which may drop cached inputs for one
-        segment).
-        """
-        dyn = self._dynamics
+        """Add velocity increments to the rigid body (generalized impulses)."""
         if self.options.prescribed_wheel_speed:
             d_wheel_speed = d_pitch_rate = 0.0
-        if isinstance(dyn, LinearizedDynamics):
-            dyn.p += d_roll_rate
-            dyn.omega += d_wheel_speed
-            dyn.q += d_pitch_rate
-            return
-        apply = getattr(dyn, 'apply_velocity_increments', None)
-        if apply is not None:
-            apply(d_roll_rate, d_pitch_rate, d_wheel_speed)
-            return
-        s = dyn.state()
-        dyn.reset(RigidBodyState(
-            roll=s.roll, pitch=s.pitch, heading=s.heading, roll_rate=s.roll_rate + d_roll_rate,
-            pitch_rate=s.pitch_rate + d_pitch_rate, yaw_rate=s.yaw_rate,
-            wheel_angle=s.wheel_angle, wheel_speed=s.wheel_speed + d_wheel_speed,
-            turntable_angle=s.turntable_angle, turntable_speed=s.turntable_speed, x=s.x, y=s.y))
+        self._dynamics.apply_velocity_increments(d_roll_rate, d_pitch_rate, d_wheel_speed)
 
     def _substep(self, wheel_torque: tuple[float, float, float],
                  turntable_torque: tuple[float, float, float]) -> None:
