@@ -23,7 +23,7 @@ from unicycle_bringup.run_cli import default_params_files, resolve_scenario
 from unicycle_model.params import RobotParams
 from unicycle_plant.friction import TireYawFriction, TurntableDriveFriction
 from unicycle_plant.params import PlantParams
-from unicycle_teleop.scenario import Scenario
+from unicycle_scenario.spec import Scenario
 
 DEG = math.pi / 180.0
 

@@ -7,7 +7,7 @@
   <maintainer email="dev@unicycle-robot.org">Unicycle developers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>unicycle_model</exec_depend>
-  <exec_depend>unicycle_teleop</exec_depend>
+  <exec_depend>unicycle_scenario</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- PyPI: rosbags (bag reader, independent of our writer) -->

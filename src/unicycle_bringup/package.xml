@@ -18,6 +18,7 @@
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
   <exec_depend>unicycle_model</exec_depend>
+  <exec_depend>unicycle_scenario</exec_depend>
   <exec_depend>unicycle_ros</exec_depend>
   <exec_depend>unicycle_plant</exec_depend>
   <exec_depend>unicycle_control</exec_depend>

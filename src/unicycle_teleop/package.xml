@@ -3,11 +3,11 @@
 <package format="3">
   <name>unicycle_teleop</name>
   <version>0.1.0</version>
-  <description>R/C-style setpoint commander of the unicycle robot: scripted YAML scenarios (setpoint timelines and pass criteria), keyboard and joystick.</description>
+  <description>R/C-style setpoint commanders of the unicycle robot: the scenario player (scenario files: unicycle_scenario), operator inputs.</description>
   <maintainer email="dev@unicycle-robot.org">Unicycle developers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>unicycle_model</exec_depend>
-  <exec_depend>unicycle_plant</exec_depend>
+  <exec_depend>unicycle_scenario</exec_depend>
   <exec_depend>unicycle_ros</exec_depend>
   <exec_depend>unicycle_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>

@@ -5,7 +5,8 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from unicycle_teleop.scenario import PassCriteria, load_scenario
+from unicycle_scenario.criteria import PassCriteria
+from unicycle_scenario.spec import load_scenario
 from unicycle_analysis.metrics import compute_metrics
 from unicycle_analysis.summary import format_summary
 from unicycle_analysis.verdict import evaluate

@@ -240,7 +240,7 @@ def scenario_from_bag(run: RunSeries, source: str = 'bag'):
 
     :raises unicycle_model.config.ConfigError: when the embedded scenario is malformed
     """
-    from unicycle_teleop.scenario import parse_scenario
+    from unicycle_scenario.spec import parse_scenario
 
     found = embedded_scenario_text(dict(run.metadata))
     if found is None:

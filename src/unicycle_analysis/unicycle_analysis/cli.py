@@ -13,7 +13,8 @@ from pathlib import Path
 from typing import Sequence
 
 from unicycle_model.config import ConfigError
-from unicycle_teleop.scenario import Scenario, find_scenario, load_scenario
+from unicycle_scenario.locate import find_scenario
+from unicycle_scenario.spec import Scenario, load_scenario
 
 from .bag_reader import BagReadError, load_run, scenario_from_bag
 from .metrics import compute_metrics

@@ -4,7 +4,7 @@ Roll figures cover the whole run.  Tracking errors (true minus setpoint) are jud
 once the setpoint has settled: outside the first ``settling_time`` of the run and outside
 ``[start, end + settling_time)`` of every setpoint change (a step has ``start == end``).
 The intervals come from the scenario's timeline when given
-(:meth:`~unicycle_teleop.scenario.SetpointTimeline.unsettled_intervals`), otherwise from
+(:meth:`~unicycle_scenario.timeline.SetpointTimeline.unsettled_intervals`), otherwise from
 the changes found in the recorded setpoint.  No ROS dependency.
 """
 

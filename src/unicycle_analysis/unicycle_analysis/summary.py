@@ -9,7 +9,8 @@ import math
 from pathlib import Path
 from typing import Sequence
 
-from unicycle_teleop.scenario import PassCriteria, Scenario
+from unicycle_scenario.criteria import PassCriteria
+from unicycle_scenario.spec import Scenario
 
 from .metrics import RunMetrics
 from .verdict import Verdict

@@ -1,4 +1,4 @@
-"""Pass or fail: a scenario's :class:`~unicycle_teleop.scenario.PassCriteria` on a run's
+"""Pass or fail: a scenario's :class:`~unicycle_scenario.criteria.PassCriteria` on a run's
 :class:`~unicycle_analysis.metrics.RunMetrics`.  No ROS dependency.
 
 Every criterion the scenario sets is checked; a failed one is stated with its value and
@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from unicycle_teleop.scenario import PassCriteria
+from unicycle_scenario.criteria import PassCriteria
 
 from .metrics import RunMetrics
 

@@ -29,14 +29,14 @@ from unicycle_model.signals import Measurement, Setpoint, TruthState
 from unicycle_model.timebase import period_ns
 from unicycle_plant.params import PlantParams
 from unicycle_plant.plant import InitialCondition, Plant
-from unicycle_teleop.scenario import Scenario
+from unicycle_scenario.run_params import scenario_node_overrides, scenario_plant_params
+from unicycle_scenario.spec import Scenario
+from unicycle_scenario.topics import NAMESPACE
 
-from .graph_runner import GRAPH
-
-__all__ = ['InProcessRun', 'run_inprocess', 'node_paramset']
+__all__ = ['InProcessRun', 'run_inprocess', 'node_paramset', 'scenario_node_overrides',
+           'scenario_plant_params']
 
 P = TypeVar('P', bound=ParamSet)
-NAMESPACE = '/unicycle'
 
 
 def node_paramset(files: Sequence[str | Path], node: str, cls: type[P], prefix: str,
@@ -78,32 +78,6 @@ class InProcessRun:
     def real_time_factor(self) -> float:
         """Simulated time / wall time."""
         return self.sim_time / self.wall_time if self.wall_time > 0 else math.nan
-
-
-def scenario_node_overrides(scenario: Scenario, files: Sequence[str | Path]
-                            ) -> dict[str, dict[str, Any]]:
-    """The scenario's ``parameters`` section, checked against the graph's node names and
-    the parameters each node gets from ``files`` (a misspelt name is an error, not a
-    silently ignored value; values are checked when the node builds its parameter sets).
-
-    The in-process runner applies the entries of the nodes whose cores it runs (the
-    commander's and recorder's jobs it does itself).
-
-    :raises ConfigError: for a node that is not in the graph or a parameter it does not have.
-    """
-    nodes = [n.name for n in GRAPH]
-    unknown = sorted(set(scenario.node_params) - set(nodes))
-    if unknown:
-        raise ConfigError(f'scenario {scenario.name!r}: parameters for unknown node(s) '
-                          f'{", ".join(unknown)}; nodes: {", ".join(nodes)}')
-    for node, flat in scenario.node_params.items():
-        known = node_parameters(files, f'{NAMESPACE}/{node}')
-        bad = sorted(k for k in flat if k not in known)
-        if bad:
-            raise ConfigError(f'scenario {scenario.name!r}: parameters.{node}: unknown '
-                              f'parameter(s) {", ".join(bad)} (not in '
-                              f'{", ".join(Path(f).name for f in files)})')
-    return {node: dict(p) for node, p in scenario.node_params.items()}
 
 
 def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
@@ -172,16 +146,3 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
         plant.step(wheel, gamma)
     run.wall_time = time.perf_counter() - start
     return run
-
-
-def scenario_plant_params(scenario: Scenario) -> dict[str, Any]:
-    """The plant's ``plant.*`` values of a scenario: ``initial_*`` from its initial
-    condition, and ``surface``, ``tire_pressure``, ``surface_switches``, ``ground_map``,
-    ``disturbances`` from its optional environment sections (names without the prefix)."""
-    ini = scenario.initial
-    out: dict[str, Any] = {'initial_wheel_speed': float(ini.wheel_speed),
-                           'initial_heading': float(ini.heading),
-                           'initial_roll': float(ini.roll), 'initial_pitch': float(ini.pitch)}
-    out.update(getattr(scenario, 'plant_params', None) or {})
-    return out
-

@@ -20,88 +20,24 @@ import time
 from pathlib import Path
 from typing import Any, Mapping
 
-from unicycle_model.config import ConfigError, load_robot_params, node_parameters
-from unicycle_model.paramset import unflatten
-from unicycle_teleop.scenario import Scenario, find_scenario, load_scenario
+from unicycle_model.config import ConfigError
+from unicycle_scenario.locate import config_dir, default_params_files, find_scenario
+from unicycle_scenario.run_params import check_params_files, graph_node_params
+from unicycle_scenario.spec import Scenario, load_scenario
 
-from .graph_runner import DEFAULT_PARAMS_FILES, GRAPH, run_graph
+from .graph_runner import run_graph
 
-__all__ = ['default_params_files', 'resolve_scenario', 'graph_node_params', 'main']
-
-_RTF = re.compile(r'real-time factor ([0-9.]+|nan)')
-
-
-def config_dir() -> Path:
-    """``$UNICYCLE_CONFIG_DIR``, else ``./config`` of the repository, else the installed one."""
-    env = os.environ.get('UNICYCLE_CONFIG_DIR')
-    if env:
-        return Path(env)
-    here = Path.cwd() / 'config'
-    if (here / 'robot.yaml').is_file():
-        return here
-    from ament_index_python.packages import get_package_share_directory
-    return Path(get_package_share_directory('unicycle_bringup')) / 'config'
-
-
-def default_params_files() -> list[Path]:
-    """The params files every node gets, in order."""
-    return [config_dir() / f for f in DEFAULT_PARAMS_FILES]
+__all__ = ['config_dir', 'default_params_files', 'resolve_scenario', 'graph_node_params',
+           'main']
 
 
 def resolve_scenario(name_or_path: str) -> Scenario:
-    """Load a scenario by name (``config/scenarios/<name>.yaml``) or path."""
-    path = Path(name_or_path)
-    if not path.suffix:
-        path = find_scenario(name_or_path, config_dir() / 'scenarios')
-    return load_scenario(path)
+    """Load a scenario by name (``<config>/scenarios/<name>.yaml``) or path."""
+    return load_scenario(find_scenario(name_or_path))
 
 
-def graph_node_params(scenario: Scenario, run_dir: Path, record: bool = True,
-                      mode: str | None = None) -> dict[str, dict[str, Any]]:
-    """Per-run parameters: the scenario's duration, seed, initial condition, environment
-    (surface, ground map, disturbances: :func:`.inprocess.scenario_plant_params`, the same
-    values the in-process runner applies), participants."""
-    from .inprocess import scenario_node_overrides, scenario_plant_params
-    participants = [n.name for n in GRAPH if n.name != 'plant' and (record or n.name != 'recorder')]
-    params: dict[str, dict[str, Any]] = {
-        'plant': {
-            'run': {'duration': float(scenario.duration), 'seed': int(scenario.seed),
-                    'participants': ','.join(participants)},
-            'plant': scenario_plant_params(scenario),
-        },
-        'commander': {'commander': {'scenario': str(scenario.source_path)}},
-    }
-    if record:
-        files = [str(f) for f in default_params_files()]
-        if scenario.source_path is not None:
-            files.append(str(scenario.source_path))
-        params['recorder'] = {'recorder': {'output_dir': str(run_dir / 'bag'),
-                                           'metadata_files': files,
-                                           'run_info': [f'scenario={scenario.name}',
-                                                        f'seed={scenario.seed}',
-                                                        f'mode={mode or "lockstep"}']}}
-    for node, flat in scenario_node_overrides(scenario, default_params_files()).items():
-        _merge(params.setdefault(node, {}), unflatten(flat))
-    if mode is not None:
-        params['_all'] = {'graph': {'mode': mode}}
-        if mode == 'realtime':
-            params['_all']['use_sim_time'] = False
-    return params
 
-
-def _merge(into: dict[str, Any], new: Mapping[str, Any]) -> None:
-    for key, value in new.items():
-        if isinstance(value, Mapping) and isinstance(into.get(key), dict):
-            _merge(into[key], value)
-        else:
-            into[key] = value
-
-
-def check_params_files(files: list[Path]) -> None:
-    """Fail early (ConfigError naming file, key, problem) on a malformed params file."""
-    for node in GRAPH:
-        node_parameters(files, f'/unicycle/{node.name}')
-    load_robot_params(files)
+_RTF = re.compile(r'real-time factor ([0-9.]+|nan)')
 
 
 def plant_real_time_factor(run_dir: Path) -> float:

@@ -6,7 +6,7 @@ Omega-dot term) unstable near 0.8 Hz while the feedback-LTI'd law stays stable. 
 reproduction is :mod:`unicycle_control.lpv_sim` (tests: ``test_ch4_verdicts.py``).  This
 module runs the same experiment on the *plant* -- linear or nonlinear, in-process, with
 the longitudinal controller tracking a sinusoidal wheel-speed setpoint (the scenario
-format's ``speed_profile``, :class:`unicycle_teleop.scenario.SpeedProfile`) -- and reports per
+format's ``speed_profile``, :class:`unicycle_scenario.timeline.SpeedProfile`) -- and reports per
 law and frequency whether the robot stays up and how large the roll gets::
 
     python -m unicycle_bringup.sweep --fidelity nonlinear --laws feedback_lti,feedback_linearized
@@ -27,7 +27,7 @@ from typing import Sequence
 
 import numpy as np
 from unicycle_model.signals import Setpoint
-from unicycle_teleop.scenario import SetpointTimeline, SpeedProfile
+from unicycle_scenario.timeline import SetpointTimeline, SpeedProfile
 
 from .inprocess import run_inprocess
 from .run_cli import default_params_files, resolve_scenario

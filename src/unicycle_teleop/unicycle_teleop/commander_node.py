@@ -27,7 +27,8 @@ from unicycle_ros.node import OK, GraphNode, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import CLOCK_QOS, SETPOINT_QOS
 
-from .scenario import find_scenario, load_scenario
+from unicycle_scenario.locate import find_scenario
+from unicycle_scenario.spec import load_scenario
 
 
 @dataclass(frozen=True)

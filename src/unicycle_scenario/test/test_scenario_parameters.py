@@ -6,7 +6,7 @@ import math
 
 import pytest
 from unicycle_model.config import ConfigError
-from unicycle_teleop.scenario import parse_scenario
+from unicycle_scenario.spec import parse_scenario
 
 BASE = """
 duration: 2.0

@@ -11,7 +11,7 @@ from unicycle_model.config import ConfigError
 from unicycle_plant.disturbances import Push, parse_disturbances
 from unicycle_plant.params import PlantParams
 from unicycle_plant.surfaces import Region, parse_ground_map, parse_surface_switches
-from unicycle_teleop.scenario import load_scenario, parse_scenario
+from unicycle_scenario.spec import load_scenario, parse_scenario
 
 SCENARIO_DIR = Path(__file__).resolve().parents[3] / 'config' / 'scenarios'
 

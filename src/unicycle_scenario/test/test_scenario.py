@@ -8,9 +8,10 @@ from pathlib import Path
 import pytest
 
 from unicycle_model.config import ConfigError
-from unicycle_teleop.scenario import (
-    WHEEL_SPEED_MAX, WHEEL_SPEED_MIN, SetpointChange, SetpointTimeline, find_scenario,
-    load_scenario, parse_scenario, scenario_names)
+from unicycle_scenario.locate import find_scenario, scenario_names
+from unicycle_scenario.spec import (WHEEL_SPEED_MAX, WHEEL_SPEED_MIN, load_scenario,
+                                    parse_scenario)
+from unicycle_scenario.timeline import SetpointChange, SetpointTimeline
 from unicycle_model.signals import Setpoint
 
 SCENARIO_DIR = Path(__file__).resolve().parents[3] / 'config' / 'scenarios'

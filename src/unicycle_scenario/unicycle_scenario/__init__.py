@@ -1,0 +1,2 @@
+"""The experiment as data, no ROS: scenario files, setpoint timelines, pass criteria,
+run parameters, config discovery, and the graph's topology."""

@@ -1,0 +1,39 @@
+"""Pass criteria of a scenario: what a run must achieve (bounds on roll, tracking, ...)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ['PassCriteria']
+
+
+@dataclass(frozen=True)
+class PassCriteria:
+    """What a run must achieve to pass; ``None`` bounds are not checked.
+
+    Roll bounds apply to the whole run; tracking-error bounds only where the setpoint has
+    settled (see :meth:`SetpointTimeline.unsettled_intervals`).
+
+    :param no_fall: the robot must not fall (roll or pitch beyond the plant's limit)
+    :param settling_time: time after the start and after each setpoint change during
+        which tracking errors are not judged [s]
+    :param max_abs_roll: bound on max |roll| [rad]
+    :param max_rms_roll: bound on RMS roll [rad]
+    :param max_wheel_speed_error: bound on max |true - setpoint wheel speed| [rad/s]
+    :param max_rms_wheel_speed_error: bound on its RMS [rad/s]
+    :param max_heading_error: bound on max |true - setpoint heading| [rad]
+    :param max_rms_heading_error: bound on its RMS [rad]
+    :param max_abs_turntable_speed: bound on max |turntable speed| [rad/s]
+    :param max_saturation_time: bound on the time each actuator spends saturated [s]
+    """
+
+    no_fall: bool = True
+    settling_time: float = 0.0
+    max_abs_roll: float | None = None
+    max_rms_roll: float | None = None
+    max_wheel_speed_error: float | None = None
+    max_rms_wheel_speed_error: float | None = None
+    max_heading_error: float | None = None
+    max_rms_heading_error: float | None = None
+    max_abs_turntable_speed: float | None = None
+    max_saturation_time: float | None = None

@@ -1,0 +1,103 @@
+"""Where the configuration lives: the one locator of params files and scenarios.
+
+The config directory holds ``robot.yaml``, ``graph.yaml``, ``plant.yaml``,
+``control.yaml``, ``friction.yaml`` and ``scenarios/``.  It is found, in order:
+
+1. ``$UNICYCLE_CONFIG_DIR``;
+2. ``config/`` in the current directory or one of its parents (a workspace checkout);
+3. ``config/`` above this source file (running from the source tree);
+4. ``share/unicycle_bringup/config`` in a prefix of ``$AMENT_PREFIX_PATH`` (installed,
+   where ``ros2 launch`` and ``ros2 run`` find it).
+
+Scenarios are ``<config>/scenarios/*.yaml`` unless ``$UNICYCLE_SCENARIO_DIR`` says otherwise.
+No ROS import (the installed location is read from ``AMENT_PREFIX_PATH`` directly).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from unicycle_model.config import ConfigError
+
+__all__ = ['PARAMS_FILES', 'INSTALL_PACKAGE', 'config_dir', 'default_params_files',
+           'scenario_dir', 'scenario_names', 'find_scenario']
+
+#: The params files every node gets, in ``--params-file`` order (later ones override).
+PARAMS_FILES = ('robot.yaml', 'graph.yaml', 'plant.yaml', 'control.yaml', 'friction.yaml')
+#: The package whose share directory holds the installed config.
+INSTALL_PACKAGE = 'unicycle_bringup'
+_MARKER = 'robot.yaml'
+
+
+def _candidates() -> list[Path]:
+    out: list[Path] = []
+    for start in (Path.cwd(), Path(__file__).resolve().parent):
+        out += [p / 'config' for p in (start, *start.parents)]
+    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
+        if prefix:
+            out.append(Path(prefix) / 'share' / INSTALL_PACKAGE / 'config')
+    return out
+
+
+def config_dir() -> Path:
+    """The config directory (see the module docstring for the search order).
+
+    :raises ConfigError: when ``$UNICYCLE_CONFIG_DIR`` is not a config directory, or none
+        is found.
+    """
+    env = os.environ.get('UNICYCLE_CONFIG_DIR')
+    if env:
+        if not (Path(env) / _MARKER).is_file():
+            raise ConfigError(f'UNICYCLE_CONFIG_DIR={env}: no {_MARKER} there')
+        return Path(env)
+    for candidate in _candidates():
+        if (candidate / _MARKER).is_file():
+            return candidate
+    raise ConfigError('no config directory found: set UNICYCLE_CONFIG_DIR, run from the '
+                      'workspace (config/), or source an install space')
+
+
+def default_params_files(directory: str | Path | None = None) -> list[Path]:
+    """The params files every node gets, in order (:data:`PARAMS_FILES`)."""
+    base = Path(directory) if directory is not None else config_dir()
+    return [base / f for f in PARAMS_FILES]
+
+
+def scenario_dir() -> Path:
+    """The directory of the named scenarios: ``$UNICYCLE_SCENARIO_DIR``, else
+    ``<config>/scenarios``.
+
+    :raises ConfigError: when it does not exist
+    """
+    env = os.environ.get('UNICYCLE_SCENARIO_DIR')
+    path = Path(env) if env else config_dir() / 'scenarios'
+    if not path.is_dir():
+        raise ConfigError(f'{"UNICYCLE_SCENARIO_DIR=" if env else ""}{path}: '
+                          'not a scenario directory')
+    return path
+
+
+def scenario_names(directory: str | Path | None = None) -> list[str]:
+    """Names (file stems) of the scenarios in ``directory`` (default :func:`scenario_dir`)."""
+    directory = Path(directory) if directory is not None else scenario_dir()
+    return sorted(p.stem for p in directory.glob('*.yaml'))
+
+
+def find_scenario(name_or_path: str | Path, directory: str | Path | None = None) -> Path:
+    """The file of a scenario given by name (``'default'``) or by path.
+
+    :raises ConfigError: when there is no such scenario (the message lists the known ones)
+    """
+    candidate = Path(name_or_path)
+    if candidate.suffix in ('.yaml', '.yml') or candidate.parent != Path('.'):
+        if not candidate.is_file():
+            raise ConfigError(f'{candidate}: scenario file does not exist')
+        return candidate
+    directory = Path(directory) if directory is not None else scenario_dir()
+    path = directory / f'{name_or_path}.yaml'
+    if not path.is_file():
+        known = ', '.join(scenario_names(directory)) or 'none'
+        raise ConfigError(f'{path}: no scenario named {str(name_or_path)!r}; known in '
+                          f'{directory}: {known}')
+    return path

@@ -1,0 +1,131 @@
+"""The parameters of one run: what every node gets beyond the params files.
+
+One function, :func:`graph_node_params`, serves the graph runner, the launch file and (via
+:func:`scenario_plant_params` and :func:`scenario_node_overrides`) the in-process runner,
+so that the three give every node the same values.  Precedence (later wins): the params
+files < the scenario's sections (initial condition, surface, ...) < its ``parameters``
+section < the run's mode.  No ROS import.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import yaml
+
+from unicycle_model.config import ConfigError, load_robot_params, node_parameters
+from unicycle_model.paramset import unflatten
+
+from .graph import DEFAULT_GRAPH, Graph
+from .locate import default_params_files
+from .spec import Scenario
+from .topics import NAMESPACE
+
+__all__ = ['graph_node_params', 'scenario_plant_params', 'scenario_node_overrides',
+           'write_run_params', 'check_params_files']
+
+
+def scenario_plant_params(scenario: Scenario) -> dict[str, Any]:
+    """The plant's ``plant.*`` values of a scenario: ``initial_*`` from its initial
+    condition, and ``surface``, ``tire_pressure``, ``surface_switches``, ``ground_map``,
+    ``disturbances`` from its optional environment sections (names without the prefix)."""
+    ini = scenario.initial
+    out: dict[str, Any] = {'initial_wheel_speed': float(ini.wheel_speed),
+                           'initial_heading': float(ini.heading),
+                           'initial_roll': float(ini.roll), 'initial_pitch': float(ini.pitch)}
+    out.update(getattr(scenario, 'plant_params', None) or {})
+    return out
+
+
+def scenario_node_overrides(scenario: Scenario, files: Sequence[str | Path],
+                            graph: Graph = DEFAULT_GRAPH) -> dict[str, dict[str, Any]]:
+    """The scenario's ``parameters`` section, checked against the graph's node names and
+    the parameters each node gets from ``files`` (a misspelt name is an error, not a
+    silently ignored value; values are checked when the node builds its parameter sets).
+
+    :raises ConfigError: for a node that is not in the graph or a parameter it does not have.
+    """
+    nodes = graph.names()
+    unknown = sorted(set(scenario.node_params) - set(nodes))
+    if unknown:
+        raise ConfigError(f'scenario {scenario.name!r}: parameters for unknown node(s) '
+                          f'{", ".join(unknown)}; nodes: {", ".join(nodes)}')
+    for node, flat in scenario.node_params.items():
+        known = node_parameters(files, f'{NAMESPACE}/{node}')
+        bad = sorted(k for k in flat if k not in known)
+        if bad:
+            raise ConfigError(f'scenario {scenario.name!r}: parameters.{node}: unknown '
+                              f'parameter(s) {", ".join(bad)} (not in '
+                              f'{", ".join(Path(f).name for f in files)})')
+    return {node: dict(p) for node, p in scenario.node_params.items()}
+
+
+def graph_node_params(scenario: Scenario, run_dir: Path, record: bool = True,
+                      mode: str | None = None, graph: Graph | None = None,
+                      files: Sequence[Path] | None = None) -> dict[str, dict[str, Any]]:
+    """Per-run parameters of every node: the scenario's duration, seed, initial condition,
+    environment (surface, ground map, disturbances: :func:`scenario_plant_params`, the same
+    values the in-process runner applies), the participants, the recorder's output.
+
+    :param scenario: the scenario of the run
+    :param run_dir: the run's directory (the bag goes to ``run_dir/bag``)
+    :param record: include the recorder
+    :param mode: ``lockstep`` or ``realtime`` (``None``: as the params files say)
+    :param graph: the graph (default: :data:`~unicycle_scenario.graph.DEFAULT_GRAPH`,
+        without the recorder when ``record`` is false)
+    :param files: the params files (default: :func:`~unicycle_scenario.locate.default_params_files`)
+    :returns: ``{node: nested parameters}``; node ``_all`` is every node (``/**``)
+    """
+    if graph is None:
+        from .graph import build_graph
+        graph = build_graph(record=record)
+    files = list(files) if files is not None else default_params_files()
+    params: dict[str, dict[str, Any]] = {
+        graph.time_source.name: {
+            'run': {'duration': float(scenario.duration), 'seed': int(scenario.seed),
+                    'participants': ','.join(graph.participants())},
+            'plant': scenario_plant_params(scenario),
+        },
+        graph.commander.name: {'commander': {'scenario': str(scenario.source_path)}},
+    }
+    if graph.record:
+        meta = [str(f) for f in files]
+        if scenario.source_path is not None:
+            meta.append(str(scenario.source_path))
+        params['recorder'] = {'recorder': {'output_dir': str(run_dir / 'bag'),
+                                           'metadata_files': meta,
+                                           'run_info': [f'scenario={scenario.name}',
+                                                        f'seed={scenario.seed}',
+                                                        f'mode={mode or "lockstep"}']}}
+    for node, flat in scenario_node_overrides(scenario, files, graph).items():
+        _merge(params.setdefault(node, {}), unflatten(flat))
+    if mode is not None:
+        params['_all'] = {'graph': {'mode': mode}}
+        if mode == 'realtime':
+            params['_all']['use_sim_time'] = False
+    return params
+
+
+def _merge(into: dict[str, Any], new: Mapping[str, Any]) -> None:
+    for key, value in new.items():
+        if isinstance(value, Mapping) and isinstance(into.get(key), dict):
+            _merge(into[key], value)
+        else:
+            into[key] = value
+
+
+def write_run_params(path: Path, node_params: Mapping[str, Mapping[str, object]]) -> Path:
+    """Write a params file ``{/**/<node>: {ros__parameters: ...}}``; node ``_all`` is ``/**``."""
+    doc = {('/**' if node == '_all' else f'/**/{node}'): {'ros__parameters': dict(params)}
+           for node, params in sorted(node_params.items(), key=lambda kv: kv[0] != '_all')}
+    path.write_text('# generated by the graph runner for this run\n'
+                    + yaml.safe_dump(doc, sort_keys=False), encoding='utf-8')
+    return path
+
+
+def check_params_files(files: Sequence[Path], graph: Graph = DEFAULT_GRAPH) -> None:
+    """Fail early (ConfigError naming file, key, problem) on a malformed params file."""
+    for node in graph.all_nodes:
+        node_parameters(files, f'{NAMESPACE}/{node.name}')
+    load_robot_params(files)
