@@ -1,5 +1,6 @@
 """Helpers of the graph tests."""
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -9,9 +10,24 @@ REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / 'config'
 
 
+#: added to every test's ROS_DOMAIN_ID, so that two test sessions on one machine (two
+#: checkouts, CI beside a developer) do not hear each other: ``UNICYCLE_TEST_DOMAIN_OFFSET``.
+DOMAIN_OFFSET = int(os.environ.get('UNICYCLE_TEST_DOMAIN_OFFSET', '0'))
+
+
+def offset_domain(domain: int) -> int:
+    """The ROS domain of a test that asks for ``domain`` (plus :data:`DOMAIN_OFFSET`)."""
+    out = domain + DOMAIN_OFFSET
+    if not 0 <= out <= 232:
+        raise ValueError(f'ROS_DOMAIN_ID {out} (test domain {domain} + '
+                         f'UNICYCLE_TEST_DOMAIN_OFFSET {DOMAIN_OFFSET}) is outside [0, 232]')
+    return out
+
+
 def graph_env(domain: int) -> dict[str, str]:
     """Environment of one test's graph: its own domain, localhost discovery."""
-    return {'ROS_DOMAIN_ID': str(domain), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
+    return {'ROS_DOMAIN_ID': str(offset_domain(domain)),
+            'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
 
 
 def bag_truth(bag_dir) -> np.ndarray:

@@ -19,7 +19,7 @@ PERIOD_NS = 54_945_055
 
 
 def recorder_env() -> dict[str, str]:
-    return dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    return dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN + int(os.environ.get('UNICYCLE_TEST_DOMAIN_OFFSET', '0'))), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
 
 
 def start_recorder(bag: Path, topics: list[str], extra: list[str] = ()) -> subprocess.Popen:
