@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any, Iterable, Mapping, TypeVar
 
 import yaml
 
-from .paramset import flatten
+from .paramset import ParameterError, ParamSet, flatten, unflatten
 
-__all__ = ['ConfigError', 'read_yaml', 'node_parameters', 'load_robot_params']
+__all__ = ['ConfigError', 'read_yaml', 'node_parameters', 'load_paramset', 'load_robot_params']
 
 
 class ConfigError(ValueError):
@@ -80,19 +80,37 @@ def node_parameters(files: Iterable[str | Path], node_fqn: str) -> dict[str, Any
     return result
 
 
+P = TypeVar('P', bound=ParamSet)
+
+
+def load_paramset(files: Iterable[str | Path], node_fqn: str, cls: type[P], prefix: str,
+                  overrides: Mapping[str, Any] | None = None) -> P:
+    """The parameter set ``prefix.*`` that node ``node_fqn`` gets from these params files:
+    the one loader of parameter sets outside ROS (the nodes get the same values from rcl).
+
+    :param files: params YAML files, in command-line order.
+    :param node_fqn: fully qualified node name, e.g. ``'/unicycle/plant'``.
+    :param cls: the :class:`~unicycle_model.paramset.ParamSet` subclass to build.
+    :param prefix: its dotted parameter prefix, e.g. ``'robot'``.
+    :param overrides: flat ``{name: value}`` (full dotted names) applied last, as a run's
+        own parameters are.
+    :raises ConfigError: naming the file(s) and the problem when a value is missing or bad.
+    """
+    files = [Path(f) for f in files]
+    flat = node_parameters(files, node_fqn)
+    flat.update(overrides or {})
+    mine = {k[len(prefix) + 1:]: v for k, v in flat.items() if k.startswith(prefix + '.')}
+    try:
+        return cls.from_mapping(unflatten(mine), prefix)
+    except ParameterError as err:
+        names = ', '.join(str(f) for f in files)
+        raise ConfigError(f'{names}: node {node_fqn}: {err}') from None
+
+
 def load_robot_params(files: Iterable[str | Path], node_fqn: str = '/unicycle/plant'):
     """The :class:`~unicycle_model.params.RobotParams` in these params files.
 
     :raises ConfigError: naming the file(s) and the problem when a value is missing or bad.
     """
-    from .paramset import ParameterError
     from .params import RobotParams
-
-    files = [Path(f) for f in files]
-    flat = node_parameters(files, node_fqn)
-    robot = {k[len('robot.'):]: v for k, v in flat.items() if k.startswith('robot.')}
-    try:
-        return RobotParams.from_mapping(robot, 'robot')
-    except ParameterError as err:
-        names = ', '.join(str(f) for f in files)
-        raise ConfigError(f'{names}: {err}') from None
+    return load_paramset(files, node_fqn, RobotParams, 'robot')
