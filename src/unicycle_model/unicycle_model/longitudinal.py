@@ -1,42 +1,35 @@
 """Linear longitudinal (pitch) model: frame + turntable pitching on a rolling wheel.
 
-A planar wheeled inverted pendulum, derived with :mod:`sympy.physics.mechanics`
-(Lagrange's method) and linearized about upright:
-
-* wheel: mass ``m_w``, spin inertia ``I_w`` about the axle, radius ``r_w``, rolling without
-  slip (axle at ``x = r_w * (theta + alpha)``);
-* body = frame + turntable, rigid together: mass ``m_b``, centre of mass ``l_b`` above the
-  axle, pitch inertia ``I_b`` about the axle;
-* pitch-motor rotor reflected to the wheel-frame joint, ``J_r = 72^2 * I_rotor``
-  (kinetic energy ``J_r * alphadot^2 / 2``: the fitted pitch poles of eq 2.3 need it,
-  THESIS_NOTES ch 2);
-* viscous damping ``c`` between wheel and frame (the -0.116 rad/s rolling mode of eq 2.3);
-* motor torque ``72 * Gamma_w`` on the wheel about +y, reaction on the frame.
-
-Generalized coordinates ``q = [alpha, theta]``: alpha = wheel angle relative to the frame
-[rad] (so ``Omega = alphadot``), theta = pitch [rad] (signs: :mod:`unicycle_model.conventions`)::
+A planar wheeled inverted pendulum linearized about upright: wheel rolling without slip,
+frame + turntable as one rigid body, the pitch-motor rotor reflected to the wheel-frame
+joint (``J_r = 72^2 I_rotor``), viscous damping ``c`` in that joint, motor torque
+``72 Gamma_w`` on the wheel and its reaction on the frame.  Generalized coordinates
+``q = [alpha, theta]``: alpha = wheel angle relative to the frame [rad] (so
+``Omega = alphadot``), theta = pitch [rad] (signs: :mod:`unicycle_model.conventions`)::
 
     M qddot + D qdot + K q = Bq * Gamma_w       Gamma_w [N*m, pitch-motor shaft]
 
 State space (eq 2.3's state order without the lead and integrator states):
-``x = [Omega, thetadot, theta]``, ``xdot = A x + B Gamma_w``.  The wheel angle alpha has no
-stiffness and is dropped.  With ``config/robot.yaml`` the poles are +3.53, -3.70 (pitch
-pendulum) and -0.16 rad/s (rolling mode); eq 2.3 implies +3.53, -3.70, -0.116.
+``x = [Omega, thetadot, theta]``, ``xdot = A x + B Gamma_w``; the wheel angle alpha has no
+stiffness and is dropped.
+
+The matrices are evaluated by :mod:`unicycle_model.longitudinal_generated` (plain numpy),
+generated from the symbolic derivation in :mod:`unicycle_model.longitudinal_derive`
+(``python -m unicycle_model.longitudinal_derive --write``); sympy is not imported at run
+time.  Derivation notes and the poles with ``config/robot.yaml``: the package README,
+section "Longitudinal model".
 """
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
+from . import longitudinal_generated as _generated
 from .params import RobotParams
 
 __all__ = ['LongitudinalModel', 'longitudinal_model']
-
-_PARAM_NAMES = ('m_w', 'r_w', 'I_w', 'm_b', 'l_b', 'I_b', 'J_r', 'c', 'n_p', 'g')
 
 
 @dataclass(frozen=True)
@@ -73,57 +66,6 @@ class LongitudinalModel:
         return a, b
 
 
-@functools.lru_cache(maxsize=1)
-def _derived() -> Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
-    """Derive the planar model symbolically once; return a numeric function of the params."""
-    import sympy as sp
-    from sympy.physics import mechanics as me
-
-    m_w, r_w, i_w, m_b, l_b, i_b, j_r, c, n_p, g = sp.symbols(' '.join(_PARAM_NAMES))
-    gamma = sp.Symbol('Gamma_w')
-    alpha, theta = me.dynamicsymbols('alpha theta')
-    alphad, thetad = me.dynamicsymbols('alpha theta', 1)
-
-    ground = me.ReferenceFrame('N')
-    body_frame = ground.orientnew('B', 'Axis', (theta, ground.y))       # pitch about +y
-    wheel_frame = body_frame.orientnew('W', 'Axis', (alpha, body_frame.y))  # relative to frame
-    origin = me.Point('O')
-    origin.set_vel(ground, 0)
-    axle = origin.locatenew('A', r_w * (theta + alpha) * ground.x + r_w * ground.z)  # no slip
-    axle.set_vel(ground, axle.pos_from(origin).dt(ground))
-    body_com = axle.locatenew('Gb', l_b * body_frame.z)
-    body_com.v2pt_theory(axle, ground, body_frame)
-
-    wheel = me.RigidBody('wheel', axle, wheel_frame, m_w,
-                         (me.inertia(wheel_frame, 0, i_w, 0), axle))
-    # I_b is about the axle: centroidal = I_b - m_b l_b^2
-    body = me.RigidBody('body', body_com, body_frame, m_b,
-                        (me.inertia(body_frame, 0, i_b - m_b * l_b ** 2, 0), body_com))
-    for rb in (wheel, body):
-        rb.potential_energy = rb.mass * g * rb.masscenter.pos_from(origin).dot(ground.z)
-    lagrangian = me.Lagrangian(ground, wheel, body) + j_r * alphad ** 2 / 2  # reflected rotor
-
-    joint_torque = (n_p * gamma - c * alphad) * ground.y   # on the wheel, reaction on frame
-    loads = [(wheel_frame, joint_torque), (body_frame, -joint_torque)]
-    lm = me.LagrangesMethod(lagrangian, [alpha, theta], forcelist=loads, frame=ground)
-    lm.form_lagranges_equations()
-
-    q, qd = [alpha, theta], [alphad, thetad]
-    upright = {alpha: 0, theta: 0, alphad: 0, thetad: 0}
-    mass = lm.mass_matrix.subs(upright)
-    forcing = lm.forcing
-    damping = -forcing.jacobian(qd).subs(upright)
-    stiffness = -forcing.jacobian(q).subs(upright)
-    inp = forcing.jacobian([gamma]).subs(upright)
-    fn = sp.lambdify(sp.symbols(' '.join(_PARAM_NAMES)),
-                     [mass, damping, stiffness, inp], modules='numpy')
-
-    def numeric(*values: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        return tuple(np.array(v, dtype=float) for v in fn(*values))  # type: ignore[return-value]
-
-    return numeric
-
-
 def body_properties(robot: RobotParams) -> tuple[float, float, float]:
     """Frame + turntable as one pitching body.
 
@@ -150,6 +92,6 @@ def longitudinal_model(robot: RobotParams) -> LongitudinalModel:
     values = (robot.wheel.mass, robot.wheel.radius, robot.wheel.spin_inertia, m_b, l_b, i_b,
               dr.pitch_gear_ratio ** 2 * dr.pitch_rotor_inertia, dr.wheel_joint_damping,
               dr.pitch_gear_ratio, robot.gravity)
-    mass, damping, stiffness, inp = _derived()(*values)
+    mass, damping, stiffness, inp = _generated.matrices(*values)
     return LongitudinalModel(mass=mass, damping=damping, stiffness=stiffness,
                              input=inp.reshape(2, 1))
