@@ -10,6 +10,8 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <!-- regenerating/checking the generated models (*_derive.py) only; not at run time -->
+  <test_depend>python3-sympy</test_depend>
   <export>
     <build_type>ament_python</build_type>
   </export>
