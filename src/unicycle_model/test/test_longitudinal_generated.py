@@ -93,8 +93,9 @@ def test_robot_model_uses_generated_code_bitwise(robot, derived):
 def test_generated_module_does_not_import_sympy():
     """Run-time modules: no sympy import in the generated code or in longitudinal.py."""
     import ast
+    from pathlib import Path
     for mod in (longitudinal_generated, longitudinal):
-        tree = ast.parse(open(mod.__file__).read())
+        tree = ast.parse(Path(mod.__file__).read_text())
         names = {alias.name.split('.')[0] for node in ast.walk(tree)
                  if isinstance(node, (ast.Import, ast.ImportFrom))
                  for alias in node.names}

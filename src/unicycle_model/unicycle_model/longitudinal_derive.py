@@ -40,15 +40,15 @@ from __future__ import annotations
 import argparse
 import inspect
 import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import sympy as sp
 from sympy.physics import mechanics as me
 from sympy.printing.numpy import NumPyPrinter
 
-__all__ = ['PARAMETERS', 'MATRICES', 'derive', 'lambdified', 'generate', 'main',
-           'GENERATED_PATH']
+__all__ = ['GENERATED_PATH', 'MATRICES', 'PARAMETERS', 'derive', 'generate', 'lambdified',
+           'main']
 
 #: physical parameters, in the order of ``longitudinal_generated.matrices(...)``
 PARAMETERS = ('m_w', 'r_w', 'I_w', 'm_b', 'l_b', 'I_b', 'J_r', 'c', 'n_p', 'g')
