@@ -1,101 +1,40 @@
 """Stick-slip friction of the yaw axis: tire on floor, turntable drive train (chapter 3).
 
-Two frictional contacts act on the yaw axis, both modelled as Coulomb friction with
-stiction (Karnopp-style switched model, exact at the fixed sub-step):
+Two frictional contacts act on the yaw axis.  Their laws are the shared ones of
+:mod:`unicycle_model.friction_laws` (the compensators use the same functions); this module
+adds the stick-slip mode logic.  Torques [N*m] about +z: the tire torque acts on the frame
+at the tire-floor contact, the drive-train torque on the turntable at the turntable axis
+(the frame receives the opposite); a sliding friction torque is ``-level * sgn(slip
+velocity)`` (eq 3.107 ``F = c sgn(v)`` entering eq 3.8 as ``-F``).
 
-* **tire-floor yaw friction** (ch 3, "Tire friction model"): the thesis found Coulomb
-  friction with stiction to dominate near zero yaw rate, where the robot lives
-  (eq 3.107-3.109 preferred over the Papadopoulos model of eq 3.1-3.7).  Sliding level
-  ``c(Omega) = min(coulomb_max, coulomb_coefficient/|Omega|)`` [N*m about the vertical].
-  The MRAC estimates of fig 3.17 follow ``5.5/Omega`` (eq 3.124) for everything that
-  opposes the commanded yaw torque; the tire gets ``coulomb_coefficient/Omega`` of it, the
-  turntable's sliding friction the rest (split in config/robot.yaml); the cap keeps the
-  level finite at rest.  Break-away torque ``stiction_ratio * c(Omega)``.  ``Omega`` is the
-  wheel speed relative to the frame, the quantity the thesis fitted against.
-* **turntable drive train** (fig 3.6-3.7): the spur gears need ``deadband`` = 2.5 N*m at
-  the turntable to start moving (the ±2.5 N*m dead band of fig 3.6); once moving they
-  slide with ``coulomb`` [N*m, turntable axis]; the small viscous term of fig 3.7
-  (``robot.drive.turntable_joint_damping``) is a linear term of the rigid-body dynamics
-  (it is smooth, so the integrator handles it).  While the turntable is stuck it turns
-  with the frame: its yaw inertia adds to the frame's, and the motor torque is internal
-  (nothing reaches the yaw axis -- the small correcting torques lost in the dead band
-  that eq 2.14 compensates).
+* **Tire, Coulomb with stiction** (``plant.tire_model: coulomb``, eq 3.107-3.109):
+  sliding level ``c(Omega) = scale * min(coulomb_max, coulomb_coefficient/|Omega|)``, the
+  tire's share of the lumped ``5.5/Omega`` of eq 3.124 (the drive train's sliding level is
+  the rest, config/robot.yaml); break-away ``stiction_ratio * c(Omega)``.  ``Omega`` is the
+  wheel speed relative to the frame; ``scale`` the surface x tire-pressure factor
+  (:mod:`unicycle_plant.surfaces`, set by the plant every sub-step).
+* **Tire, Papadopoulos** (``plant.tire_model: papadopoulos``, eq 3.1-3.7): torque on the
+  frame ``-scale (K1 alpha + K2 psidot/Omega')`` with ``alpha = psi(t) - psi(t - t1)``,
+  ``t1 = l_fp/(Omega' r_w)``, ``Omega' = max(|Omega|, papadopoulos_min_speed)``, clipped at
+  the Coulomb plateau ``c(Omega)`` above; smooth (never sticks); heading history at the
+  sub-step with linear interpolation.
+* **Turntable drive train** (fig 3.6-3.7): break-away ``deadband`` (2.5 N*m), sliding
+  ``coulomb``; optional asymmetric stall torques (``plant.turntable_stall_model:
+  asymmetric``: 8.75 N*m with / 13 N*m against a 10 N*m command, fig 3.6) and gear high
+  spot (``plant.turntable_high_spot_depth``).  The viscous term of fig 3.7 is a linear
+  term of the rigid-body dynamics.  While stuck the turntable turns with the frame and
+  the motor torque is internal.
+* **External yaw torque** (pushes, :mod:`unicycle_plant.disturbances`) enters the tire
+  channel: a sliding tire passes ``friction + external``, a stuck tire holds
+  ``hold - external``.
 
-Surfaces and tire pressure (:mod:`unicycle_plant.surfaces`) scale the tire levels by
-``TireYawFriction.scale`` (set by the plant every sub-step from the ground map).
-
-**Papadopoulos tire** (``plant.tire_model: papadopoulos``, eq 3.1-3.7; the default stays
-``coulomb``).  In continuous time, with ``Omega' = max(|Omega|, papadopoulos_min_speed)``::
-
-    t1 = l_fp / (Omega' r_w)                          (eq 3.3)
-    alpha = psi(t) - psi(t - t1)                      (eq 3.4, sideslip estimate)
-    F = -(K1 alpha + K2 psidot / Omega')              (eq 3.7, acting on the frame)
-    |F| <= c(Omega)                                   (eq 3.1: Coulomb plateau)
-
-with the plateau ``c(Omega)`` the Coulomb level of the ``coulomb`` model (so both models
-give the same sliding friction, the eq 3.124 fit). The camber term of eq 3.1 (``K2 phi``,
-roll angle) is dropped as the thesis does for eq 3.7 (wheel nominally vertical); the
-curvature is ``kappa = psidot/(Omega r_w)`` (eq 3.2), with ``|Omega|`` so the scrubbing
-opposes the yaw rate whichever way the wheel rolls. Surface and pressure factors multiply
-K1, K2 and the plateau alike, so a surface change does not move ``psidot_lin`` below; tire
-pressure also scales the footprint length ``l_fp`` and so does move it. The heading history
-is kept at the sub-step (linear interpolation between sub-step instants) -- eq 3.5/3.6's
-integer number of controller samples is the thesis's *estimate* of alpha inside the
-controller; the plant uses the continuous delay. At low frequency ``alpha ~ t1 psidot``,
-so the linear region is a damper ``D = (K1 l_fp/r_w + K2)/Omega'`` and the plateau is
-reached at ``psidot_lin = c(Omega)/D = coulomb_coefficient/(K1 l_fp/r_w + K2)``,
-independent of Omega: the defaults K1 = 133 N*m/rad, K2 = 21.5 N*m, l_fp = 0.04 m split
-the damping equally between sideslip and scrubbing and put ``psidot_lin`` at 0.1 rad/s
-(assumption: the thesis gives no numbers; fig 3.5 shows a second-order yaw response whose
-damping falls with speed; "Coulomb with stiction dominates near zero yaw rate", so the
-linear range must be narrow). The friction torque is held over each integration segment
-(explicit); ``papadopoulos_min_speed`` bounds ``D h / I_yaw`` (<= 0.6 at 1 rad/s and the
-2.5 ms sub-step). This model never sticks exactly: a rolling tire creeps in yaw under a
-sustained torque below the plateau, ``psidot = T/D``.
-
-**Turntable stall torques** (``plant.turntable_stall_model: asymmetric``, fig 3.6).  The
-figure: the drive train held stationary at the high spot, commanded turntable torque
-10 N*m; the *stall torque in the direction of the command* is 8.75 N*m -- the external
-torque that just holds the turntable while the motor pushes (impending motion along the
-motor torque: the friction helps the holder, ``10 - F_with = 8.75``, ``F_with = 1.25``);
-*in the opposite direction* it is 13 N*m -- the torque that just overpowers the motor and
-back-drives it (impending motion against the motor torque: ``13 - 10 = F_against = 3``).
-At zero command both are the 2.5 N*m dead band.  Model: with ``T = n_t |Gamma|`` the motor
-torque at the turntable, the break-away level is
-``F_with(T) = D + (1.25 - D) T/10`` when the (impending) motion is along the motor torque
-and ``F_against(T) = D + (3.0 - D) T/10`` when against it (linear between the two points
-fig 3.6 gives, clipped at 0); the sliding level scales by the same factor
-``F/D``.  Alternative reading (not used): a symmetric friction 2.125 N*m and a motor
-torque constant 8.75 % high, ``10.875 -/+ 2.125``; both reproduce the two measured
-numbers, the asymmetric-friction reading also keeps the 2.5 N*m dead band at zero load.
-
-**Gear high spot** (``plant.turntable_high_spot_depth``): the spur-gear mesh is tight at
-one turntable angle (ch 3, "significant high spot, resulting in drive train friction
-dependent upon rotation angle"; fig 3.6 was measured *at* the high spot).  All drive-train
-levels are multiplied by
-``1 - depth (1 - exp(-d^2/(2 w^2)))``, ``d`` the wrapped angle from the high spot, ``w``
-its width: the full fig 3.6 values at the high spot, ``(1 - depth)`` of them elsewhere;
-once per turntable revolution (the large gear turns with the turntable).  Default depth 0
-(angle independent, today's behaviour).
-
-External yaw torque (pushes, :mod:`unicycle_plant.disturbances`): an external torque
-about +z on the frame enters the tire channel: a sliding tire passes ``friction +
-external`` to the dynamics; a stuck tire must hold ``hold - external``.
-
-Method (Karnopp with exact sticking).  A contact is either *stuck* -- its slip velocity is
-held at exactly zero by the dynamics (a constraint, not a stiff spring) and the friction
-torque is whatever holds it (the *hold torque*, computed by the dynamics) -- or *sliding*,
-with the friction torque at the sliding level opposing the slip (constant over a
-sub-step).  At the start of every sub-step segment a stuck contact breaks away when its
-hold torque exceeds the break-away level; a sliding contact whose slip velocity reaches
-zero inside a sub-step is caught there (the plant locates the crossing, integrates to it,
-sets the slip velocity to exactly zero) and sticks, unless the hold torque at that instant
-exceeds break-away (then it reverses).  With break-away >= sliding level there is no
-chatter: a stuck contact stays exactly stuck, ``psidot = 0.0`` and ``psiddot = 0``.
-
-Signs: friction torques are the torques *acting on* the body about +z: the tire torque on
-the robot (frame), the drive-train torque on the turntable (the frame receives the
-opposite).  A sliding friction torque is ``-level * sign(slip velocity)``.
+Method: Karnopp-style switched model with exact sticking at the fixed sub-step.  A stuck
+contact's slip velocity is held at exactly zero by the dynamics (a constraint) with the
+hold torque the dynamics compute; it breaks away when that exceeds break-away.  A sliding
+contact whose slip velocity reaches zero inside a sub-step is caught there and sticks
+unless its hold torque exceeds break-away.  With break-away >= sliding there is no
+chatter.  Readings of the figures, default values and their derivations:
+``src/unicycle_plant/README.md``.
 """
 
 from __future__ import annotations
@@ -103,6 +42,10 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+from unicycle_model.friction_laws import (STALL_AGAINST_AT_10, STALL_COMMAND, STALL_WITH_AT_10,
+                                          capped_inverse_speed_level, coulomb, footprint_time,
+                                          high_spot_factor, papadopoulos, plateau,
+                                          sideslip_estimate, stall_level)
 from unicycle_model.params import TireFrictionParams, TurntableFrictionParams
 from unicycle_model.paramset import ParameterError
 
@@ -111,11 +54,6 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = ['TireYawFriction', 'TurntableDriveFriction', 'StickSlipContact', 'YawAxisFriction',
            'PapadopoulosTire', 'STALL_WITH_AT_10', 'STALL_AGAINST_AT_10']
-
-#: Fig 3.6 at a 10 N*m commanded turntable torque: friction when the motion is along the
-#: motor torque (10 - 8.75) and against it (13 - 10) [N*m, turntable axis].
-STALL_WITH_AT_10 = 10.0 - 8.75
-STALL_AGAINST_AT_10 = 13.0 - 10.0
 
 
 class TireYawFriction:
@@ -139,10 +77,8 @@ class TireYawFriction:
 
         :param wheel_speed: wheel speed Omega relative to the frame [rad/s].
         """
-        speed = abs(wheel_speed)
-        if speed * self.maximum > self.coefficient:
-            return self.scale * self.coefficient / speed
-        return self.scale * self.maximum
+        return capped_inverse_speed_level(self.coefficient, self.maximum, wheel_speed,
+                                          self.scale)
 
     def breakaway_level(self, wheel_speed: float) -> float:
         """Break-away (stiction) torque ``stiction_ratio * c(Omega)`` [N*m]."""
@@ -184,8 +120,7 @@ class TurntableDriveFriction:
         1 at the high spot, ``1 - depth`` far from it."""
         if not self.angle_dependent:
             return 1.0
-        d = math.remainder(angle - self.spot, 2.0 * math.pi)
-        return 1.0 - self.depth * (1.0 - math.exp(-0.5 * (d / self.width) ** 2))
+        return high_spot_factor(angle, self.spot, self.depth, self.width)
 
     def load_factor(self, direction: float, motor_torque: float) -> float:
         """Fig 3.6 factor ``F/D`` for a (impending) motion ``direction`` (+1/-1) under the
@@ -194,13 +129,10 @@ class TurntableDriveFriction:
         if not self.asymmetric or self.breakaway <= 0.0:
             return 1.0
         on_turntable = -self.gear_ratio * motor_torque
-        load = abs(on_turntable) / 10.0
+        load = abs(on_turntable) / STALL_COMMAND
         d = self.breakaway
-        if direction * on_turntable > 0.0:       # moving along the motor torque
-            level = d + (STALL_WITH_AT_10 - d) * load
-        else:                                    # against it (back-driving the motor)
-            level = d + (STALL_AGAINST_AT_10 - d) * load
-        return max(0.0, level) / d
+        # along: moving with the motor torque; else against it (back-driving the motor)
+        return stall_level(d, load, direction * on_turntable > 0.0) / d
 
     def levels(self, direction: float, motor_torque: float,
                angle: float) -> tuple[float, float]:
@@ -268,7 +200,7 @@ class PapadopoulosTire:
         self.k1, self.k2 = float(sideslip), float(scrub)
         self.footprint, self.radius = float(footprint), float(radius)
         self.min_speed, self.h = float(min_speed), float(substep)
-        self._n = int(math.ceil(footprint / (min_speed * radius) / substep)) + 3
+        self._n = int(math.ceil(footprint_time(footprint, min_speed, radius) / substep)) + 3
         self._buf = [0.0] * self._n
         self._i = 0
         #: sideslip estimate alpha of the last evaluation [rad]
@@ -287,7 +219,7 @@ class PapadopoulosTire:
 
     def delay(self, wheel_speed: float) -> float:
         """t1 = l_fp/(Omega' r_w) [s] (eq 3.3)."""
-        return self.footprint / (max(abs(wheel_speed), self.min_speed) * self.radius)
+        return footprint_time(self.footprint, max(abs(wheel_speed), self.min_speed), self.radius)
 
     def torque(self, yaw_rate: float, wheel_speed: float, heading: float) -> float:
         """Friction torque on the frame about +z [N*m] (eq 3.7, clipped at the plateau).
@@ -297,19 +229,18 @@ class PapadopoulosTire:
         :param heading: current heading psi [rad].
         """
         w = max(abs(wheel_speed), self.min_speed)
-        s = self.footprint / (w * self.radius) / self.h
+        s = footprint_time(self.footprint, w, self.radius) / self.h
         j = int(s)
         frac = s - j
         buf, n, i = self._buf, self._n, self._i
         a = buf[(i - 1 - j) % n]
         b = buf[(i - 2 - j) % n]
         past = a + frac * (b - a)
-        alpha = heading - past
+        alpha = sideslip_estimate(heading, past)
         self.sideslip = alpha
         law = self.plateau
-        f = -law.scale * (self.k1 * alpha + self.k2 * yaw_rate / w)
-        c = law.sliding_level(wheel_speed)
-        return c if f > c else (-c if f < -c else f)
+        f = -law.scale * papadopoulos(self.k1, self.k2, alpha, yaw_rate, w)
+        return plateau(f, law.sliding_level(wheel_speed))
 
 
 class YawAxisFriction:
@@ -380,14 +311,14 @@ class YawAxisFriction:
         if self.papadopoulos is not None:
             fy = self.papadopoulos.torque(dynamics.yaw_rate, wheel_speed, heading)
         else:
-            fy = 0.0 if yaw.stuck else -yaw.direction * sy
+            fy = 0.0 if yaw.stuck else -coulomb(sy, yaw.direction)
         if ttlaw is None:
             st = 0.0
         elif isinstance(ttlaw, TurntableDriveFriction):
             st = ttlaw.levels(tt.direction, turntable_motor_torque, turntable_angle)[0]
         else:  # pragma: no cover - only drive-train laws act on the turntable
             st = ttlaw.sliding_level(wheel_speed)
-        ft = 0.0 if tt.stuck else -tt.direction * st
+        ft = 0.0 if tt.stuck else -coulomb(st, tt.direction)
         while yaw.stuck or tt.stuck:
             hy, ht = dynamics.hold_torques(turntable_motor_torque, yaw.stuck, tt.stuck,
                                            fy + ext, ft)
@@ -411,13 +342,13 @@ class YawAxisFriction:
             if over_y >= over_t:      # release the tire; it slides away from its hold torque
                 yaw.stuck = False
                 yaw.direction = -1.0 if hy > 0.0 else 1.0
-                fy = -yaw.direction * sy
+                fy = -coulomb(sy, yaw.direction)
             else:
                 tt.stuck = False
                 tt.direction = impending
                 st = (ttlaw.levels(impending, turntable_motor_torque, turntable_angle)[0]
                       if isinstance(ttlaw, TurntableDriveFriction) else 0.0)
-                ft = -tt.direction * st
+                ft = -coulomb(st, tt.direction)
         if not yaw.stuck:
             yaw.torque = fy
         if not tt.stuck:
