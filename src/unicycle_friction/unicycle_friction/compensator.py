@@ -1,16 +1,16 @@
-"""Yaw friction compensators: the law between the lateral controller and the yaw motor.
+"""Yaw friction compensator: the selected law between the lateral controller and the yaw motor.
 
-The compensator takes the linear (gain-scheduled) command Γ_gs and the measurement and
-returns the turntable command Γ [N*m, yaw motor shaft].  This first version implements
+:class:`FrictionCompensator` takes the linear (gain-scheduled) command Gamma_gs and the
+measurement and returns the turntable command Gamma [N*m, yaw motor shaft], using the law
+named by ``friction.method`` (:mod:`unicycle_friction.law`: the protocol and registry).
+Laws:
 
-* ``none``: Γ = Γ_gs;
-* ``baseline`` (eq 2.14): Γ = Γ_gs + (C/n_t)·sgn(Γ_gs), C = 1.25 N·m tuned for Ω = 4 rad/s,
-  tiled floor, 55 psi (ch 2).  C is a torque about the yaw axis; dividing by n_t = 25
-  gives the yaw-motor shaft torque.
+* ``none`` (:class:`NoCompensation`): Gamma = Gamma_gs;
+* ``baseline`` (:class:`BaselineCompensation`, eq 2.14): Gamma = Gamma_gs + (C/n_t)
+  sgn(Gamma_gs), C [N*m about the yaw axis] (1.25 N*m, tuned at Omega = 4 rad/s on the
+  tiled floor at 55 psi, ch 2); dividing by n_t = 25 gives the yaw-motor shaft torque.
 
-The adaptive laws of chapter 3 (MRAC family, neural network) come later behind the same
-:class:`FrictionCompensator` interface.  The method and gains may change while running;
-the change applies at the next step.
+The method and gains may change while running; the change applies at the next step.
 """
 
 from __future__ import annotations
@@ -18,12 +18,86 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from unicycle_model.friction_laws import baseline_command
 from unicycle_model.paramset import ParamSet, param
 from unicycle_model.signals import Measurement
 
-__all__ = ['CompensatorParams', 'CompensatorOutput', 'FrictionCompensator', 'METHODS']
+from .law import CompensationLaw, CompensatorOutput, YawDrive, law_names, make_law, register
 
-METHODS = ('none', 'baseline')
+__all__ = ['CompensatorParams', 'CompensatorOutput', 'FrictionCompensator', 'METHODS',
+           'NoCompensation', 'BaselineCompensation']
+
+
+@register('none')
+class NoCompensation:
+    """No compensation: Gamma = Gamma_gs (clamped to the motor limit).
+
+    :param params: ``friction.*``.
+    :param drive: gear ratio and motor limit.
+    """
+
+    def __init__(self, params: CompensatorParams, drive: YawDrive) -> None:
+        self.parameters = params
+        self._drive = drive
+
+    def step(self, measurement: Measurement, gamma_gs: float) -> CompensatorOutput:
+        """Pass ``gamma_gs`` [N*m, shaft] through; the friction estimate is 0."""
+        gamma, saturated = self._drive.saturate(gamma_gs)
+        return CompensatorOutput(gamma, 0.0, math.nan, math.nan, saturated, '')
+
+    def reset(self) -> None:
+        """Nothing to forget."""
+
+    @property
+    def estimate_names(self) -> list[str]:
+        """No parameters."""
+        return []
+
+    def estimates(self) -> list[float]:
+        """No parameters."""
+        return []
+
+
+@register('baseline')
+class BaselineCompensation:
+    """Fixed Coulomb cancellation of the linear command's sign (eq 2.14).
+
+    Gamma = Gamma_gs + (C/n_t) sgn(Gamma_gs), C = ``friction.baseline_c`` [N*m, yaw axis];
+    a zero command stays zero.
+
+    :param params: ``friction.*``.
+    :param drive: gear ratio n_t and motor limit.
+    """
+
+    def __init__(self, params: CompensatorParams, drive: YawDrive) -> None:
+        self.parameters = params
+        self._drive = drive
+
+    def step(self, measurement: Measurement, gamma_gs: float) -> CompensatorOutput:
+        """Eq 2.14 (``measurement`` unused).
+
+        :param gamma_gs: linear command [N*m, shaft].
+        """
+        gamma, estimate = baseline_command(gamma_gs, self.parameters.baseline_c,
+                                           self._drive.gear_ratio)
+        gamma, saturated = self._drive.saturate(gamma)
+        return CompensatorOutput(gamma, estimate, math.nan, math.nan, saturated, '')
+
+    def reset(self) -> None:
+        """Nothing to forget (C is fixed)."""
+
+    @property
+    def estimate_names(self) -> list[str]:
+        """``['C [N*m yaw axis]']``."""
+        return ['C [N*m yaw axis]']
+
+    def estimates(self) -> list[float]:
+        """``[C]`` [N*m, yaw axis]."""
+        return [self.parameters.baseline_c]
+
+
+#: The ``friction.method`` names (the registered laws).
+METHODS = law_names()
 
 
 @dataclass(frozen=True)
@@ -37,26 +111,6 @@ class CompensatorParams(ParamSet):
                               source='C = 1.25 N*m, eq 2.14', read_only=False)
 
 
-@dataclass(frozen=True, slots=True)
-class CompensatorOutput:
-    """One compensator step.
-
-    :param gamma: turntable command [N*m, yaw motor shaft], finite and within the limit.
-    :param friction_estimate: friction torque the law cancels [N*m, yaw axis].
-    :param reference_yaw_rate: reference-model yaw rate [rad/s] (NaN: the law has none).
-    :param tracking_error: measured minus reference yaw rate [rad/s] (NaN: none).
-    :param saturated: the command was clamped to the yaw motor limit.
-    :param refused: reason when a non-finite input was refused this step, else ``''``.
-    """
-
-    gamma: float
-    friction_estimate: float
-    reference_yaw_rate: float
-    tracking_error: float
-    saturated: bool
-    refused: str
-
-
 class FrictionCompensator:
     """Selectable yaw friction compensation law.
 
@@ -67,48 +121,64 @@ class FrictionCompensator:
 
     def __init__(self, params: CompensatorParams, yaw_gear_ratio: float,
                  torque_limit: float) -> None:
-        self.params = params
-        self._n_t = yaw_gear_ratio
-        self._limit = torque_limit
+        self._drive = YawDrive(yaw_gear_ratio, torque_limit)
+        self._law = make_law(params, self._drive)
         self._last = 0.0
+
+    @property
+    def params(self) -> CompensatorParams:
+        """The ``friction.*`` set in effect."""
+        return self._law.parameters
+
+    @property
+    def law(self) -> CompensationLaw:
+        """The law in use (``friction.method``)."""
+        return self._law
 
     def set_params(self, params: CompensatorParams) -> None:
-        """Switch method or gains; applies at the next :meth:`step`."""
-        self.params = params
+        """Switch method or gains; applies at the next :meth:`step`.
+
+        A new method starts its law in the initial state; new gains of the same method
+        keep the law's adapted state.  The held last command is kept either way.
+        """
+        if params.method != self._law.parameters.method:
+            self._law = make_law(params, self._drive)
+        else:
+            self._law.parameters = params
 
     def reset(self) -> None:
-        """Forget the last output (adaptive laws also reset their estimates)."""
+        """Forget the last output and reset the law (adaptive laws: their estimates)."""
         self._last = 0.0
+        self._law.reset()
 
     @property
     def parameter_names(self) -> list[str]:
         """Names (with units) of :meth:`parameters`."""
-        return ['C [N*m yaw axis]'] if self.params.method == 'baseline' else []
+        return self._law.estimate_names
 
     def parameters(self) -> list[float]:
         """The law's current (adapted) parameters."""
-        return [self.params.baseline_c] if self.params.method == 'baseline' else []
+        return self._law.estimates()
 
     def step(self, meas: Measurement, gamma_gs: float) -> CompensatorOutput:
         """Turntable command for this sample.
 
-        :param meas: sensors at t_k (unused by ``none`` and ``baseline``).
+        A non-finite ``gamma_gs`` (or a non-finite command from the law) is refused: the
+        last command is held and the output says why.
+
+        :param meas: sensors at t_k.
         :param gamma_gs: linear command [N*m, yaw motor shaft].
         """
         if not math.isfinite(gamma_gs):
             return CompensatorOutput(self._last, math.nan, math.nan, math.nan, False,
                                      f'non-finite lateral/torque_gs {gamma_gs!r}; holding '
                                      f'{self._last:g} N*m')
-        if self.params.method == 'baseline':
-            # eq 2.14: sgn(0) = 0, so a zero command stays zero.
-            c = self.params.baseline_c
-            estimate = math.copysign(c, gamma_gs) if gamma_gs != 0.0 else 0.0
-            gamma = gamma_gs + estimate / self._n_t
-        else:
-            estimate = 0.0
-            gamma = gamma_gs
-        saturated = abs(gamma) > self._limit
-        if saturated:
-            gamma = math.copysign(self._limit, gamma)
-        self._last = gamma
-        return CompensatorOutput(gamma, estimate, math.nan, math.nan, saturated, '')
+        out = self._law.step(meas, gamma_gs)
+        if not math.isfinite(out.gamma):
+            return CompensatorOutput(self._last, out.friction_estimate,
+                                     out.reference_yaw_rate, out.tracking_error, False,
+                                     f'friction.method {self.params.method!r} gave a '
+                                     f'non-finite command {out.gamma!r}; holding '
+                                     f'{self._last:g} N*m')
+        self._last = out.gamma
+        return out
