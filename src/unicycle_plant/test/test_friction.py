@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from unicycle_model import friction_laws as laws
 from unicycle_model.lateral import lateral_coefficients
 from unicycle_model.paramset import ParameterError
 from unicycle_plant.friction import TireYawFriction, TurntableDriveFriction
@@ -40,6 +41,23 @@ def test_turntable_levels_are_fig_3_6(robot):
     bad = robot.turntable_friction.replace(coulomb=3.0)
     with pytest.raises(ParameterError, match=r'coulomb = 3\.0.*deadband = 2\.5'):
         TurntableDriveFriction(bad)
+
+
+def test_plant_levels_are_the_shared_laws_bit_for_bit(robot):
+    # the compensators' regressors use the same functions as this truth
+    tire = TireYawFriction(robot.tire, scale=1.6)
+    k, cmax = robot.tire.coulomb_coefficient, robot.tire.coulomb_max
+    for w in np.linspace(-6.0, 6.0, 121):
+        assert tire.sliding_level(w) == laws.capped_inverse_speed_level(k, cmax, w, 1.6)
+    drive = TurntableDriveFriction(robot.turntable_friction, asymmetric=True, gear_ratio=25.0,
+                                   high_spot_depth=0.5, high_spot_angle=0.3)
+    d, c = robot.turntable_friction.deadband, robot.turntable_friction.coulomb
+    for gamma in (-0.5, -0.1, 0.0, 0.2):
+        for direction in (-1.0, 1.0):
+            along = direction * (-25.0 * gamma) > 0.0
+            f = (laws.stall_level(d, abs(25.0 * gamma) / 10.0, along) / d
+                 * laws.high_spot_factor(1.0, 0.3, 0.5, 0.5))
+            assert drive.levels(direction, gamma, 1.0) == (f * c, f * d)
 
 
 def gain(robot) -> float:
