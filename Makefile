@@ -1,11 +1,13 @@
-# The two commands: `make run` (the default scenario in lockstep, recorded) and `make test`.
+# The two commands: `make run` (the default scenario in lockstep, recorded) and `make test`
+# (lint, then every test); `make test-fast` (lint, then the tests that start no process or DDS
+# participant) and `make lint` (ruff + mypy) beside them.
 # Each first runs the idempotent set-up (venv, pinned requirements, colcon build).
 SHELL := /bin/bash
 SCENARIO ?= default
 MODE ?= lockstep
 ENV := . tools/env.sh
 
-.PHONY: all setup run test bench clean
+.PHONY: all setup run test test-fast lint bench clean
 
 all: test
 
@@ -17,6 +19,12 @@ run: setup
 
 test: setup
 	@$(ENV) && tools/run-tests.sh
+
+test-fast: setup
+	@$(ENV) && tools/run-tests.sh --fast
+
+lint: setup
+	@$(ENV) && tools/run-tests.sh --lint
 
 bench: setup
 	@$(ENV) && python -m unicycle_bringup.bench --out bench/results
