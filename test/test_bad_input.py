@@ -48,6 +48,7 @@ def _node(args, env):
                           env={**os.environ, **env})
 
 
+@pytest.mark.graph
 def test_out_of_range_parameter_stops_node_naming_it(tmp_path):
     bad = tmp_path / 'bad_params.yaml'
     bad.write_text('/**:\n  ros__parameters:\n    robot:\n      gravity: 3.0\n')
@@ -58,6 +59,7 @@ def test_out_of_range_parameter_stops_node_naming_it(tmp_path):
     assert str(bad) in proc.stderr
 
 
+@pytest.mark.graph
 def test_malformed_params_yaml_stops_node_naming_file_and_line(tmp_path):
     bad = tmp_path / 'broken.yaml'
     bad.write_text('/**:\n  ros__parameters:\n    robot: [unclosed\n')
@@ -67,7 +69,7 @@ def test_malformed_params_yaml_stops_node_naming_file_and_line(tmp_path):
 
 
 @pytest.mark.graph
-def test_nan_and_out_of_range_setpoints_never_reach_the_torque(tmp_path):
+def test_nan_and_out_of_range_setpoints_never_reach_the_torque(tmp_path, monkeypatch):
     env = graph_env(DOMAIN)
     files = [CONFIG / f for f in ('robot.yaml', 'graph.yaml', 'control.yaml')]
     exe = find_executable('unicycle_control', 'lateral_controller')
@@ -75,7 +77,8 @@ def test_nan_and_out_of_range_setpoints_never_reach_the_torque(tmp_path):
                              *[a for f in files for a in ('--params-file', str(f))]],
                             env={**os.environ, **env}, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
-    os.environ.update(env)
+    for key, value in env.items():      # this process's participant too; restored after
+        monkeypatch.setenv(key, value)
     rclpy.init()
     try:
         node = rclpy.create_node('bad_input_probe', namespace='/unicycle')

@@ -148,6 +148,7 @@ def assert_prefix(msgs: dict[str, list]) -> int:
     return min(lengths)
 
 
+@pytest.mark.graph
 def test_killed_writer_leaves_a_readable_bag(tmp_path):
     """SIGKILL a writing process: rosbags and mcap read the bag as it is (no repair)."""
     bag = tmp_path / 'killed'

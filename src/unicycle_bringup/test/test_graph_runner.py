@@ -34,6 +34,7 @@ def test_every_graph_executable_is_installed():
         find_executable('unicycle_plant', 'no_such_exe')
 
 
+@pytest.mark.graph
 def test_process_cpu_time_counts_a_child_s_work_and_not_its_sleep():
     busy = subprocess.Popen([sys.executable, '-c',
                              'import time\nt = time.process_time()\n'

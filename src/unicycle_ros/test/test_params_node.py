@@ -10,6 +10,8 @@ from rclpy.parameter import Parameter
 from unicycle_model.paramset import ParameterError, ParamSet, param
 from unicycle_ros.params import declare_params
 
+pytestmark = pytest.mark.graph   # a real rclpy context and node: a DDS participant
+
 
 @dataclass(frozen=True)
 class Gains(ParamSet):
@@ -20,13 +22,16 @@ class Gains(ParamSet):
 
 @pytest.fixture(scope='module', autouse=True)
 def ros():
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    rclpy.init(args=['--ros-args', '-r', '__ns:=/paramtest'],
-               domain_id=int(os.environ.get('UNICYCLE_TEST_DOMAIN', '91')))
-    try:
-        yield
-    finally:
-        rclpy.try_shutdown()
+    with pytest.MonkeyPatch.context() as env:    # restored when the module is done
+        if 'ROS_AUTOMATIC_DISCOVERY_RANGE' not in os.environ:
+            env.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+        rclpy.init(args=['--ros-args', '-r', '__ns:=/paramtest'],
+                   domain_id=int(os.environ.get('UNICYCLE_TEST_DOMAIN', '91'))
+                   + int(os.environ.get('UNICYCLE_TEST_DOMAIN_OFFSET', '0')))
+        try:
+            yield
+        finally:
+            rclpy.try_shutdown()
 
 
 _count = [0]
