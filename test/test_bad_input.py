@@ -14,14 +14,16 @@ import time
 import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from graph_helpers import CONFIG, graph_env
 from rclpy.executors import SingleThreadedExecutor
+
 from unicycle_bringup import run_cli
 from unicycle_bringup.graph_runner import find_executable
 from unicycle_model.signals import Measurement, Setpoint
 from unicycle_msgs.msg import TorqueCommand
 from unicycle_ros.convert import measurement_to_msgs, setpoint_to_msg
 from unicycle_ros.qos import DIAGNOSTICS_QOS, SETPOINT_QOS, STREAM_QOS
+
+from graph_helpers import CONFIG, graph_env
 
 DOMAIN = 63
 PERIOD = 54_945_055
@@ -83,6 +85,7 @@ def test_nan_and_out_of_range_setpoints_never_reach_the_torque(tmp_path, monkeyp
     try:
         node = rclpy.create_node('bad_input_probe', namespace='/unicycle')
         from sensor_msgs.msg import Imu, JointState
+
         from unicycle_msgs.msg import Setpoint as SetpointMsg
         imu_pub = node.create_publisher(Imu, 'imu', STREAM_QOS)
         js_pub = node.create_publisher(JointState, 'joint_states', STREAM_QOS)

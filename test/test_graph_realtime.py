@@ -7,11 +7,13 @@ import threading
 import time
 
 import pytest
-from graph_helpers import graph_env
+
 from unicycle_analysis.bag_reader import read_bag
 from unicycle_bringup.bench_realtime import pacing_from_run
 from unicycle_bringup.graph_runner import run_graph
 from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
+
+from graph_helpers import graph_env
 
 pytestmark = pytest.mark.graph
 DOMAIN = 64

@@ -194,7 +194,8 @@ def _literal_import_call(node: ast.Call) -> str | None:
     if called not in ('import_module', '__import__') or not node.args:
         return None
     arg = node.args[0]
-    if isinstance(arg, ast.Constant) and isinstance(arg.value, str) and not arg.value.startswith('.'):
+    if isinstance(arg, ast.Constant) and isinstance(arg.value, str) \
+            and not arg.value.startswith('.'):
         return arg.value
     return None
 
@@ -300,9 +301,11 @@ def external_edges(modules: Sequence[Module], found: Iterable[Import]) -> list[t
 def main(argv: Sequence[str] | None = None) -> int:
     """Command line; see the module docstring."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--root', type=Path, default=ROOT, help='workspace root (default: %(default)s)')
+    parser.add_argument('--root', type=Path, default=ROOT,
+                        help='workspace root (default: %(default)s)')
     what = parser.add_mutually_exclusive_group()
-    what.add_argument('--modules', action='store_true', help='module edges instead of package edges')
+    what.add_argument('--modules', action='store_true',
+                      help='module edges instead of package edges')
     what.add_argument('--external', action='store_true', help='edges to modules that are not ours')
     what.add_argument('--check', action='store_true', help='apply the rules; exit 1 on violations')
     args = parser.parse_args(argv)

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
-from unicycle_model.signals import Setpoint, TruthState
-
 from unicycle_analysis.run_series import RunSeries
+from unicycle_model.signals import Setpoint, TruthState
 
 PERIOD = 1.0 / 18.2
 PERIOD_NS = 54_945_055

@@ -7,10 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from unicycle_model.signals import Setpoint, TruthState
-from unicycle_analysis.metrics import (compute_metrics, setpoint_change_intervals,
-                                       settled_mask, wrap_angle)
+from unicycle_analysis.metrics import (
+    compute_metrics,
+    setpoint_change_intervals,
+    settled_mask,
+    wrap_angle,
+)
 from unicycle_analysis.run_series import RunSeries, hold_on
+from unicycle_model.signals import Setpoint, TruthState
+
 from synthetic_runs import PERIOD, make_run
 
 
@@ -40,7 +45,8 @@ def test_tracking_error_only_after_settling():
     m = compute_metrics(run, settle, [(0.0, settle), (step_at, step_at + settle)])
     assert m.wheel_speed_error_max == pytest.approx(0.1)
     assert m.wheel_speed_error_rms == pytest.approx(0.1)
-    judged = np.count_nonzero((run.t >= settle) & ~((run.t >= step_at) & (run.t < step_at + settle)))
+    judged = np.count_nonzero((run.t >= settle)
+                              & ~((run.t >= step_at) & (run.t < step_at + settle)))
     assert m.settled_steps == judged
     # without settling the lag is seen
     m0 = compute_metrics(run, 0.0, [])
@@ -70,10 +76,12 @@ def test_change_intervals_found_in_the_recorded_setpoint():
 
 
 def test_heading_error_is_wrapped():
-    run = make_run(heading=lambda t: math.pi - 0.01, setpoint=lambda t: Setpoint(3.3, -math.pi + 0.01))
+    run = make_run(heading=lambda t: math.pi - 0.01,
+                   setpoint=lambda t: Setpoint(3.3, -math.pi + 0.01))
     m = compute_metrics(run)
     assert m.heading_error_max == pytest.approx(0.02, abs=1e-9)
-    assert np.allclose(wrap_angle(np.array([3 * math.pi, -3 * math.pi + 0.1])), [-math.pi, -math.pi + 0.1])
+    assert np.allclose(wrap_angle(np.array([3 * math.pi, -3 * math.pi + 0.1])),
+                       [-math.pi, -math.pi + 0.1])
 
 
 def test_saturation_and_fall_times():

@@ -5,11 +5,12 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from unicycle_scenario.criteria import PassCriteria
-from unicycle_scenario.spec import load_scenario
 from unicycle_analysis.metrics import compute_metrics
 from unicycle_analysis.summary import format_summary
 from unicycle_analysis.verdict import evaluate
+from unicycle_scenario.criteria import PassCriteria
+from unicycle_scenario.spec import load_scenario
+
 from synthetic_runs import SCENARIOS, make_run
 
 

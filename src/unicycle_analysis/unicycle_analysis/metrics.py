@@ -11,8 +11,8 @@ the changes found in the recorded setpoint.  No ROS dependency.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 

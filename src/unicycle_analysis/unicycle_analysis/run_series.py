@@ -11,8 +11,8 @@ No ROS dependency.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -124,7 +124,7 @@ class RunSeries:
                      imu: Mapping[str, Sequence[float]] | None = None,
                      joints: Mapping[str, Sequence[float]] | None = None,
                      period: float | None = None, start_stamp_ns: int = 0,
-                     metadata: Mapping[str, str] | None = None) -> 'RunSeries':
+                     metadata: Mapping[str, str] | None = None) -> RunSeries:
         """Build from the in-process runner's per-step signals (one entry per step).
 
         :param t: step times [s] since the start

@@ -6,8 +6,8 @@ No ROS dependency.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 from unicycle_scenario.criteria import PassCriteria
 from unicycle_scenario.spec import Scenario

@@ -5,11 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from unicycle_model.lateral import lateral_matrices
-from unicycle_control.feedback_lti import (A_Z, B_Z, LateralLTIModel, canonical_transform,
-                                           controllability_rank, generic_lti_gains,
-                                           linearizability)
+from unicycle_control.feedback_lti import (
+    A_Z,
+    B_Z,
+    LateralLTIModel,
+    canonical_transform,
+    controllability_rank,
+    generic_lti_gains,
+    linearizability,
+)
 from unicycle_control.lti_analysis import place_z_gains
+from unicycle_model.lateral import lateral_matrices
 
 EIG_4_104 = [-3.01 + 0.088j, -3.01 - 0.088j, -4.125]
 SPEEDS = [0.1, 0.5, 1.0, 2.5, 5.0, 10.0]

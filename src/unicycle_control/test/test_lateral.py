@@ -8,12 +8,16 @@ import numpy as np
 import pytest
 from scipy.signal import cont2discrete
 
+from unicycle_control.lateral import LateralController
+from unicycle_control.lateral_design import (
+    HEADING_GAIN_EQ_2_9,
+    INTEGRATOR_GAIN_EQ_2_10,
+    closed_loop_matrix,
+    lateral_discrete_model,
+    thesis_inner_gains,
+)
 from unicycle_model.lateral import lateral_matrices
 from unicycle_model.signals import Measurement, Setpoint
-from unicycle_control.lateral import LateralController
-from unicycle_control.lateral_design import (HEADING_GAIN_EQ_2_9, INTEGRATOR_GAIN_EQ_2_10,
-                                             closed_loop_matrix, lateral_discrete_model,
-                                             thesis_inner_gains)
 
 
 @pytest.fixture(scope='module')
@@ -90,7 +94,8 @@ def test_outer_gains_fit_the_design_points(controller):
     assert sched.design_speeds[0] == 0.5 and sched.design_speeds[-1] == 10.0
     assert np.all(np.diff(sched.control_penalties) < 0)       # penalty falls with speed
     fit = np.array([sched.gains_at(w) for w in sched.design_speeds])
-    err = np.max(np.abs(fit - sched.design_gains), axis=0) / np.max(np.abs(sched.design_gains), axis=0)
+    err = (np.max(np.abs(fit - sched.design_gains), axis=0)
+           / np.max(np.abs(sched.design_gains), axis=0))
     assert np.all(err < 0.1)
     assert np.all(sched.design_gains < 0)                     # countersteer: as eq 2.9-2.10
 
@@ -106,8 +111,11 @@ def test_gains_at_clamps_to_schedule(controller, lat_params):
 def simulate_heading_step(robot, ctrl, omega, ref, seconds=15.0):
     """The core's step() against the ZOH model [phidot, phi, psidot, psi] at speed omega."""
     a, b = lateral_matrices(robot, omega)
-    a4 = np.zeros((4, 4)); a4[:3, :3] = a; a4[3, 2] = 1.0
-    b4 = np.zeros((4, 1)); b4[:3] = b
+    a4 = np.zeros((4, 4))
+    a4[:3, :3] = a
+    a4[3, 2] = 1.0
+    b4 = np.zeros((4, 1))
+    b4[:3] = b
     ad, bd, *_ = cont2discrete((a4, b4, np.eye(4), np.zeros((4, 1))), robot.sample_period)
     ctrl.reset()
     x = np.zeros(4)

@@ -9,10 +9,10 @@ import math
 import numpy as np
 import pytest
 
-from unicycle_model.signals import Measurement, Setpoint
 from unicycle_control.lateral import LateralController, OmegaRateEstimator
 from unicycle_control.lateral_design import closed_loop_matrix
 from unicycle_control.params import LATERAL_LAWS
+from unicycle_model.signals import Measurement, Setpoint
 
 CH4_LAWS = ('lqr_schedule', 'feedback_lti', 'feedback_linearized', 'lti_lqg')
 
@@ -152,8 +152,8 @@ def test_ch4_inner_loop_eigenvalues(robot, lat_params, controllers):
     """feedback_lti: the designed eigenvalues at every speed (continuous inner loop):
     eq 4.104 with z_design_source = lqr at 0.5 rad/s; the eq 2.6-2.8 loop's at 2.5 rad/s
     with the configured thesis_schedule source."""
-    from unicycle_model.lateral import lateral_matrices
     from unicycle_control.lateral_design import thesis_inner_gains
+    from unicycle_model.lateral import lateral_matrices
     lqr = LateralController(robot, dataclasses.replace(
         lat_params, law='feedback_lti', z_design_source='lqr', z_design_speed=0.5))
     a, b = lateral_matrices(robot, lat_params.z_design_speed)

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from scipy.signal import cont2discrete
 
-from unicycle_model.longitudinal import longitudinal_model
-from unicycle_model.signals import Measurement, Setpoint
 from unicycle_control.longitudinal import LongitudinalController
 from unicycle_control.longitudinal_design import augmented_model
+from unicycle_model.longitudinal import longitudinal_model
+from unicycle_model.signals import Measurement, Setpoint
 
 
 @pytest.fixture(scope='module')

@@ -9,12 +9,19 @@ import numpy as np
 import pytest
 
 from unicycle_control.feedback_lti import A_Z, B_Z, LateralLTIModel
-from unicycle_control.lti_analysis import (enclosing_disk,
-                                           first_order_rate_ratio, gain_margin_circle,
-                                           lipschitz_bound, nyquist, place_z_gains,
-                                           rate_sector, rate_sector_system,
-                                           sinusoid_frequency_bound, slowly_varying_design,
-                                           z_closed_loop)
+from unicycle_control.lti_analysis import (
+    enclosing_disk,
+    first_order_rate_ratio,
+    gain_margin_circle,
+    lipschitz_bound,
+    nyquist,
+    place_z_gains,
+    rate_sector,
+    rate_sector_system,
+    sinusoid_frequency_bound,
+    slowly_varying_design,
+    z_closed_loop,
+)
 from unicycle_control.lti_observer import ZSpaceObserver, continuous_kalman, discrete_kalman
 
 KZ_4_105 = np.array([37.4233, 33.9111, 10.1465])

@@ -34,8 +34,9 @@ the closed form agree.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
+from typing import Any, cast
 
 import numpy as np
 
@@ -83,13 +84,13 @@ class LateralLTIModel:
     coefficients: LateralCoefficients
 
     @classmethod
-    def from_coefficients(cls, c: LateralCoefficients) -> 'LateralLTIModel':
+    def from_coefficients(cls, c: LateralCoefficients) -> LateralLTIModel:
         """From the eq 4.85 coefficients (B = n_t/m22 as eq 4.85, the design model)."""
         return cls(a1=c.k1g / c.m11, c2=c.k2 / c.m11, c3=-c.i2w / c.m22, a4=-c.f / c.m22,
                    b=c.n_t / c.m22, coefficients=c)
 
     @classmethod
-    def from_robot(cls, robot: RobotParams) -> 'LateralLTIModel':
+    def from_robot(cls, robot: RobotParams) -> LateralLTIModel:
         """From the physical parameters (``config/robot.yaml``)."""
         return cls.from_coefficients(lateral_coefficients(robot))
 
@@ -175,7 +176,7 @@ class LateralLTIModel:
         return np.array([[1.0, 0.0, 0.0], [-c.k1g / c.k2, 0.0, c.m11 / c.k2]])
 
 
-def linearizability(model: LateralLTIModel) -> dict:
+def linearizability(model: LateralLTIModel) -> dict[str, Any]:
     """Symbolic feedback-linearizability test of eq 4.86-4.89 (sympy).
 
     ``f(x) = A(Omega) x``, ``g = B``; Lie bracket ``[f, g] = (dg/dx) f - (df/dx) g``.
@@ -195,7 +196,7 @@ def linearizability(model: LateralLTIModel) -> dict:
     f = a * x
     g = sp.Matrix([0, 0, b])
 
-    def bracket(v1, v2):
+    def bracket(v1: Any, v2: Any) -> Any:
         return v2.jacobian(x) * v1 - v1.jacobian(x) * v2
 
     ad1 = sp.expand(bracket(f, g))
@@ -261,7 +262,7 @@ def generic_lti_gains(a_fn: Callable[[float], np.ndarray], b_fn: Callable[[float
     :param kz: z-space gains ``[K0 .. K_{n-1}]``; :param p: parameter; :param p_rate: Pdot;
     :param rate_term: include the Pdot term; :param dp: central-difference step for dPhi/dP.
     """
-    def phi_of(q):
+    def phi_of(q: float) -> np.ndarray:
         return canonical_transform(a_fn(q), b_fn(q), lam)
 
     phi = phi_of(p)
@@ -272,4 +273,4 @@ def generic_lti_gains(a_fn: Callable[[float], np.ndarray], b_fn: Callable[[float
         dphi = (phi_of(p + dp) - phi_of(p - dp)) / (2.0 * dp)
         drift = drift + dphi[-1] * p_rate
     gain = float((phi @ b)[-1, 0])
-    return (np.asarray(kz, dtype=float) @ phi + drift) / gain
+    return cast(np.ndarray, (np.asarray(kz, dtype=float) @ phi + drift) / gain)

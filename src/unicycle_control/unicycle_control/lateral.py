@@ -73,6 +73,7 @@ holds its previous output and says why in :attr:`LateralController.fault`.
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import numpy as np
 
@@ -81,8 +82,14 @@ from unicycle_model.signals import Measurement, Setpoint
 
 from .feedback_lti import LateralLTIModel
 from .heading import HeadingEstimator
-from .lateral_design import (ROLL_GAIN_EQ_2_7, ROLL_RATE_GAIN_EQ_2_6, YAW_RATE_GAIN_EQ_2_8,
-                             OuterGainSchedule, design_outer_gains, thesis_inner_gains)
+from .lateral_design import (
+    ROLL_GAIN_EQ_2_7,
+    ROLL_RATE_GAIN_EQ_2_6,
+    YAW_RATE_GAIN_EQ_2_8,
+    OuterGainSchedule,
+    design_outer_gains,
+    thesis_inner_gains,
+)
 from .lti_analysis import lqr_gains, place_z_gains, slowly_varying_design
 from .lti_observer import KalmanDesign, ZSpaceObserver, discrete_kalman
 from .params import LateralParams
@@ -154,7 +161,8 @@ class OmegaRateEstimator:
         return self._rate
 
 
-def design_z_gains(robot_or_model, params: LateralParams) -> np.ndarray:
+def design_z_gains(robot_or_model: RobotParams | LateralLTIModel,
+                   params: LateralParams) -> np.ndarray:
     """z-space gains of feedback_lti / feedback_linearized / lti_lqg (eq 4.104-4.105): the
     closed-loop eigenvalues of a system-space design at ``z_design_speed``, placed in
     z-space.  ``z_design_source = lqr``: the inner LQR with the q_* weights and penalty
@@ -200,7 +208,7 @@ class _ThesisLaw(InnerLaw):
         self._c = tuple(tuple(float(c) for c in p) for p in
                         (ROLL_RATE_GAIN_EQ_2_6, ROLL_GAIN_EQ_2_7, YAW_RATE_GAIN_EQ_2_8))
 
-    def gains(self, w, wdot):
+    def gains(self, w: float, wdot: float) -> tuple[float, float, float]:
         c0, c1, c2 = self._c
         return _horner(c0, w), _horner(c1, w), _horner(c2, w)
 
@@ -218,7 +226,7 @@ class _LqrScheduleLaw(InnerLaw):
                                                             params.inner_fit_degree))
                         for i in range(3))
 
-    def gains(self, w, wdot):
+    def gains(self, w: float, wdot: float) -> tuple[float, float, float]:
         c0, c1, c2 = self._c
         inv = 1.0 / w
         return _horner(c0, w) * inv, _horner(c1, w) * inv, _horner(c2, w) * inv
@@ -240,7 +248,7 @@ class _FeedbackLaw(InnerLaw):
         self._yr = (m.a4 + k2) / m.b
         self._inv_b = 1.0 / m.b
 
-    def gains(self, w, wdot):
+    def gains(self, w: float, wdot: float) -> tuple[float, float, float]:
         inv = 1.0 / (self._c2b * w)
         g_yr = self._yr
         if self.uses_rate:
@@ -300,7 +308,7 @@ class LateralController:
         self._observer: ZSpaceObserver | None = None
         self._kalman: KalmanDesign | None = None
         if self._inner.uses_observer:
-            model = self._inner.model
+            model = cast(_FeedbackLaw, self._inner).model    # only that law uses an observer
             self._kalman = discrete_kalman(model, self._period, params.observer_process_noise,
                                            (params.observer_roll_noise,
                                             params.observer_yaw_noise))

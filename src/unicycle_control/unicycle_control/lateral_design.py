@@ -44,8 +44,9 @@ initial countersteer the wrong way (non-minimum phase) and at most 3.6 degrees o
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
+from typing import cast
 
 import numpy as np
 from scipy.linalg import solve_discrete_are
@@ -201,4 +202,4 @@ def closed_loop_matrix(robot: RobotParams, omega: float, gains: np.ndarray) -> n
     :param gains: ``[K_roll_rate, K_roll, K_yaw_rate, K_heading, K_integrator]`` (5,).
     """
     a, b = lateral_discrete_model(robot, omega)
-    return a - b @ np.asarray(gains, dtype=float)[None, :]
+    return cast(np.ndarray, a - b @ np.asarray(gains, dtype=float)[None, :])

@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -25,7 +26,13 @@ from unicycle_model.lateral import lateral_matrices
 from unicycle_model.params import RobotParams
 from unicycle_model.signals import Measurement, Setpoint
 
+if TYPE_CHECKING:
+    from .lateral import LateralController
+
 __all__ = ['LpvRun', 'simulate', 'thesis_robot', 'growth_rate', 'sinusoid', 'first_order']
+
+#: Default initial state ``[phidot, phi, psidot, psi]`` of :func:`simulate`: 1 deg of roll.
+_X0 = (0.0, math.radians(1.0), 0.0, 0.0)
 
 
 def thesis_robot(robot: RobotParams, torque_limit: float = 100.0,
@@ -69,8 +76,9 @@ class LpvRun:
     fell: bool
 
 
-def simulate(robot: RobotParams, controller, omega_fn: Callable[[float], float],
-             duration: float, x0=(0.0, math.radians(1.0), 0.0, 0.0), *,
+def simulate(robot: RobotParams, controller: LateralController,
+             omega_fn: Callable[[float], float], duration: float,
+             x0: Sequence[float] = _X0, *,
              heading_ref: float = 0.0, substeps: int = 8,
              fall_limit: float = 1.0) -> LpvRun:
     """Run ``controller`` (a LateralController core) against eq 4.85 under ``omega_fn``.
@@ -143,4 +151,4 @@ def growth_rate(run: LpvRun, window: float = 2.0) -> float:
     span = (t[-1] - window) - t[0]
     lo = max(float(np.max(first)), 1e-300)
     hi = max(float(np.max(last)), 1e-300)
-    return math.log(hi / lo) / span
+    return cast(float, math.log(hi / lo) / span)

@@ -26,8 +26,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.linalg import solve_continuous_are
 from scipy.optimize import minimize_scalar
 from scipy.signal import place_poles
@@ -43,7 +45,7 @@ __all__ = ['place_z_gains', 'z_closed_loop', 'nyquist', 'CircleDisk', 'enclosing
 NYQUIST_FREQUENCIES = np.concatenate([[0.0], np.logspace(-3, 4, 4000)])
 
 
-def place_z_gains(eigenvalues) -> np.ndarray:
+def place_z_gains(eigenvalues: ArrayLike) -> np.ndarray:
     """z-space gains ``K_z = [K0, K1, K2]`` placing ``A_z - B_z K_z`` at ``eigenvalues``
     (eq 4.103-4.105).
 
@@ -57,9 +59,9 @@ def place_z_gains(eigenvalues) -> np.ndarray:
     return np.asarray(res.gain_matrix, dtype=float).reshape(3)
 
 
-def z_closed_loop(kz) -> np.ndarray:
+def z_closed_loop(kz: ArrayLike) -> np.ndarray:
     """``A_z - B_z K_z`` (eq 4.103/4.106)."""
-    return A_Z - B_Z @ np.asarray(kz, dtype=float).reshape(1, 3)
+    return cast(np.ndarray, A_Z - B_Z @ np.asarray(kz, dtype=float).reshape(1, 3))
 
 
 def nyquist(a: np.ndarray, b: np.ndarray, c: np.ndarray,
@@ -72,7 +74,7 @@ def nyquist(a: np.ndarray, b: np.ndarray, c: np.ndarray,
     eye = np.eye(n)
     mats = 1j * np.asarray(freqs)[:, None, None] * eye[None] - a[None]
     sol = np.linalg.solve(mats, np.broadcast_to(b.astype(complex), (len(freqs), n))[..., None])
-    return sol[..., 0] @ c
+    return cast(np.ndarray, sol[..., 0] @ c)
 
 
 @dataclass(frozen=True)
@@ -126,7 +128,7 @@ class GainMargins:
     epsilon: float
 
 
-def gain_margin_circle(kz, freqs: np.ndarray = NYQUIST_FREQUENCIES) -> GainMargins:
+def gain_margin_circle(kz: ArrayLike, freqs: np.ndarray = NYQUIST_FREQUENCIES) -> GainMargins:
     """Circle criterion for ``K_z + dK0 (t) [1, K1/K0, K2/K0]`` (eq 4.106-4.112).
 
     ``e = -dK0 y``, ``y = [1, K1/K0, K2/K0] z`` (eq 4.107-4.108); symmetric sector
@@ -155,8 +157,8 @@ def lipschitz_bound(epsilon: float, delta_p_max: float, tau_max: float,
     return float(epsilon / (abs(delta_p_max) * factor))
 
 
-def rate_sector_system(model: LateralLTIModel, kz) -> tuple[np.ndarray, np.ndarray,
-                                                            np.ndarray]:
+def rate_sector_system(model: LateralLTIModel, kz: ArrayLike
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Circle form of the feedback-linearized loop (eq 4.116-4.119).
 
     Without the Omegadot term, ``z3dot = -K_z z + (Omegadot/Omega)(z3 - a1 z1)``, i.e.
@@ -169,7 +171,7 @@ def rate_sector_system(model: LateralLTIModel, kz) -> tuple[np.ndarray, np.ndarr
     return z_closed_loop(kz), B_Z, np.array([model.a1, 0.0, -1.0])
 
 
-def rate_sector(model: LateralLTIModel, kz, symmetric: bool = False,
+def rate_sector(model: LateralLTIModel, kz: ArrayLike, symmetric: bool = False,
                 freqs: np.ndarray = NYQUIST_FREQUENCIES) -> CircleDisk:
     """Sector ``[lower, upper]`` on ``Omegadot/Omega`` for which the feedback-linearized law
     (no Omegadot term) is stable by the circle criterion (eq 4.120, 4.126).
@@ -200,7 +202,7 @@ def sinusoid_frequency_bound(rho: float, omega0: float, amplitude: float) -> flo
     return float(rho * (omega0 - amplitude) / amplitude)
 
 
-def lqr_gains(model: LateralLTIModel, omega: float, q, r: float) -> np.ndarray:
+def lqr_gains(model: LateralLTIModel, omega: float, q: ArrayLike, r: float) -> np.ndarray:
     """Continuous LQR gains of the 3-state lateral model at ``omega`` (system space).
 
     :param q: diagonal state weights ``[q_phidot, q_phi, q_psidot]``; :param r: torque
@@ -210,7 +212,7 @@ def lqr_gains(model: LateralLTIModel, omega: float, q, r: float) -> np.ndarray:
     a = model.a_matrix(omega)
     b = model.b_matrix()
     p = solve_continuous_are(a, b, np.diag(np.asarray(q, dtype=float)), np.array([[r]]))
-    return (b.T @ p / r).reshape(3)
+    return cast(np.ndarray, (b.T @ p / r).reshape(3))
 
 
 @dataclass(frozen=True)
@@ -230,10 +232,11 @@ class SlowlyVaryingDesign:
 
     def z_gain_gradient(self) -> np.ndarray:
         """``dK_z/dOmega`` at the design speeds (central differences), (n, 3)."""
-        return np.gradient(self.z_gains, self.speeds, axis=0)
+        return cast(np.ndarray, np.gradient(self.z_gains, self.speeds, axis=0))
 
 
-def slowly_varying_design(model: LateralLTIModel, speeds, q, r_min_speed: float,
+def slowly_varying_design(model: LateralLTIModel, speeds: ArrayLike, q: ArrayLike,
+                          r_min_speed: float,
                           r_max_speed: float) -> SlowlyVaryingDesign:
     """LQR at each of ``speeds`` with r linear from ``r_min_speed`` (first speed) to
     ``r_max_speed`` (last), mapped to z-space (fig 4.8, 4.10)."""

@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.linalg import expm, solve_continuous_are, solve_discrete_are
 
 from .feedback_lti import A_Z, B_Z, LateralLTIModel
@@ -50,7 +51,7 @@ class KalmanDesign:
     b_d: np.ndarray
 
 
-def _check_cov(process: float, meas) -> np.ndarray:
+def _check_cov(process: float, meas: ArrayLike) -> np.ndarray:
     v = np.asarray(meas, dtype=float).reshape(2)
     if not (np.isfinite(process) and process > 0 and np.all(np.isfinite(v)) and np.all(v > 0)):
         raise ValueError(f'noise intensities must be positive: E(ww\') = {process!r}, '
@@ -59,7 +60,7 @@ def _check_cov(process: float, meas) -> np.ndarray:
 
 
 def continuous_kalman(model: LateralLTIModel, process: float = 1.0,
-                      meas=(1e-4, 1e-3)) -> KalmanDesign:
+                      meas: ArrayLike = (1e-4, 1e-3)) -> KalmanDesign:
     """The thesis's continuous z-space filter (eq 4.138-4.140).
 
     :param process: ``E(ww')`` on the input channel ``B_z`` (eq 4.139: 1)
@@ -76,7 +77,7 @@ def continuous_kalman(model: LateralLTIModel, process: float = 1.0,
 
 
 def discrete_kalman(model: LateralLTIModel, period: float, process: float = 1.0,
-                    meas=(1e-4, 1e-3)) -> KalmanDesign:
+                    meas: ArrayLike = (1e-4, 1e-3)) -> KalmanDesign:
     """Discrete steady-state Kalman filter of the ZOH z-chain at ``period`` [s], with the
     continuous intensities of eq 4.139 (``Q_d`` by Van Loan, ``R_d = V/T``)."""
     if not (np.isfinite(period) and period > 0):
@@ -125,7 +126,7 @@ class ZSpaceObserver:
         self._b = design.b_d[:, 0]
         self.reset()
 
-    def reset(self, z0=None) -> None:
+    def reset(self, z0: ArrayLike | None = None) -> None:
         """Restart with prediction ``z0`` (default zero)."""
         self._pred = np.zeros(3) if z0 is None else np.asarray(z0, dtype=float).reshape(3)
         self._est = self._pred.copy()

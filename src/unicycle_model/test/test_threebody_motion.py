@@ -152,7 +152,7 @@ def test_integration_error_vs_solve_ivp(params):
     ref = [start]
     for k in range(steps):
         u = control(ref[-1], k)
-        sol = solve_ivp(lambda _t, y: model.derivative(y, (u[0], u[1], 0.0, 0.0)),
+        sol = solve_ivp(lambda _t, y, u=u: model.derivative(y, (u[0], u[1], 0.0, 0.0)),
                         (0.0, period), ref[-1], method='DOP853', rtol=1e-10, atol=1e-12)
         assert sol.success
         ref.append(sol.y[:, -1])

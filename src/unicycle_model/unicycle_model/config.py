@@ -8,12 +8,16 @@ name the file, the key and the problem (:class:`ConfigError`).
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any, Iterable, Mapping, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import yaml
 
 from .paramset import ParameterError, ParamSet, flatten, unflatten
+
+if TYPE_CHECKING:
+    from .params import RobotParams
 
 __all__ = ['ConfigError', 'read_yaml', 'node_parameters', 'load_paramset', 'load_robot_params']
 
@@ -107,7 +111,8 @@ def load_paramset(files: Iterable[str | Path], node_fqn: str, cls: type[P], pref
         raise ConfigError(f'{names}: node {node_fqn}: {err}') from None
 
 
-def load_robot_params(files: Iterable[str | Path], node_fqn: str = '/unicycle/plant'):
+def load_robot_params(files: Iterable[str | Path],
+                      node_fqn: str = '/unicycle/plant') -> RobotParams:
     """The :class:`~unicycle_model.params.RobotParams` in these params files.
 
     :raises ConfigError: naming the file(s) and the problem when a value is missing or bad.

@@ -22,8 +22,9 @@ friction on the turntable [N*m, +z].
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
+from typing import cast
 
 import numpy as np
 
@@ -82,7 +83,7 @@ class ThreeBodyParams(ParamSet):
 
     @classmethod
     def from_robot(cls, robot: RobotParams, *,
-                   turntable_joint_damping: float | None = None) -> 'ThreeBodyParams':
+                   turntable_joint_damping: float | None = None) -> ThreeBodyParams:
         """The model parameters of this robot (``config/robot.yaml``).
 
         Heights in :class:`RobotParams` are above the ground; here above the axle.
@@ -151,8 +152,8 @@ class ThreeBodyModel:
                 idx += 1
         return m, np.array(out[15:20], dtype=float)
 
-    def accelerations(self, state: Sequence[float],
-                      inputs: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
+    def accelerations(self, state: Sequence[float] | np.ndarray,
+                      inputs: Sequence[float] | np.ndarray = (0.0, 0.0, 0.0, 0.0),
                       free: Sequence[bool] = (True, True, True)) -> tuple[float, ...]:
         """``udot`` [rad/s^2].
 
@@ -160,11 +161,12 @@ class ThreeBodyModel:
             group (false) keeps zero acceleration (roll is always free).
         """
         phi, theta = state[1], state[2]
-        return self._accelerations(math.sin(phi), math.cos(phi), math.sin(theta),
-                                 math.cos(theta), *state[7:12], *inputs, *free)
+        return cast(tuple[float, ...],
+                    self._accelerations(math.sin(phi), math.cos(phi), math.sin(theta),
+                                        math.cos(theta), *state[7:12], *inputs, *free))
 
-    def derivative(self, state: Sequence[float],
-                   inputs: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
+    def derivative(self, state: Sequence[float] | np.ndarray,
+                   inputs: Sequence[float] | np.ndarray = (0.0, 0.0, 0.0, 0.0),
                    free: Sequence[bool] = (True, True, True)) -> np.ndarray:
         """``Xdot`` of the 12-vector state (see the module docstring)."""
         u = state[7:12]
@@ -213,14 +215,17 @@ class ThreeBodyModel:
     def energy(self, state: Sequence[float]) -> float:
         """Kinetic (rotors included) + potential energy [J]."""
         phi, theta = state[1], state[2]
-        return gen.energy(*self._values, math.sin(phi), math.cos(phi), math.sin(theta),
-                          math.cos(theta), *state[7:12])
+        trig = (math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta))
+        # (mypy miscounts a variable-length tuple unpacked before other arguments)
+        value = gen.energy(*self._values, *trig, *state[7:12])  # type: ignore[call-arg]
+        return cast(float, value)
 
     def body_rates(self, state: Sequence[float]) -> tuple[float, float, float]:
         """Frame angular velocity in frame axes (rate gyros) [rad/s]."""
         phi, theta = state[1], state[2]
-        return gen.body_rates(math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta),
-                              state[7], state[8], state[9])
+        return cast(tuple[float, float, float],
+                    gen.body_rates(math.sin(phi), math.cos(phi), math.sin(theta),
+                                   math.cos(theta), state[7], state[8], state[9]))
 
     def jacobian(self, state: Sequence[float], inputs: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
                  free: Sequence[bool] = (True, True, True), *, step: float = 1e-6

@@ -110,6 +110,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 import sympy as sp
 from sympy.physics import mechanics as me
@@ -130,7 +131,7 @@ SPEEDS = ('u1', 'u2', 'u3', 'u4', 'u5')
 GENERATED_PATH = Path(__file__).with_name('threebody_generated.py')
 
 
-def derive() -> dict[str, object]:
+def derive() -> dict[str, Any]:
     """Kane's equations of the three-body unicycle, in plain symbols.
 
     :returns: ``{'mass': 5x5 Matrix, 'forcing': 5x1 Matrix, 'energy': kinetic + potential,
@@ -222,7 +223,7 @@ def derive() -> dict[str, object]:
             'contact_velocity': contact}
 
 
-class _Printer(PythonCodePrinter):
+class _Printer(PythonCodePrinter):  # type: ignore[misc]  # sympy is untyped
     """Plain-Python printer: integer powers as products (faster than ``**`` on floats)."""
 
     def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:  # noqa: N802
@@ -230,11 +231,11 @@ class _Printer(PythonCodePrinter):
         if exp.is_Integer and 2 <= int(exp) <= 4:
             b = self.parenthesize(base, 100)
             return '*'.join([b] * int(exp))
-        return super()._print_Pow(expr, rational=rational)
+        return str(super()._print_Pow(expr, rational=rational))
 
 
 def _print(expr: sp.Expr) -> str:
-    return _Printer({'fully_qualified_modules': False, 'standard': 'python3'}).doprint(expr)
+    return str(_Printer({'fully_qualified_modules': False, 'standard': 'python3'}).doprint(expr))
 
 
 def _reduce_trig(expr: sp.Expr, trig: tuple[sp.Symbol, ...],
@@ -495,8 +496,7 @@ def generate() -> str:
         w(f'        s{st}x = vel * cos(ps)')
         w(f'        s{st}y = vel * sin(ps)')
     w('        h6 = h / 6.0')
-    for i, (q, name) in enumerate((('q0', 'u1'), ('q1', 'u2'), ('q2', 'u3'), ('q3', 'u4'),
-                                   ('q4', 'u5'))):
+    for q, name in (('q0', 'u1'), ('q1', 'u2'), ('q2', 'u3'), ('q3', 'u4'), ('q4', 'u5')):
         w(f'        n{q} = {q} + h6 * (s1{name} + 2.0 * (s2{name} + s3{name}) + s4{name})')
     for q, name in (('q5', 'x'), ('q6', 'y')):
         w(f'        n{q} = {q} + h6 * (s1{name} + 2.0 * (s2{name} + s3{name}) + s4{name})')

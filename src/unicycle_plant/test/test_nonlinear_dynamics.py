@@ -7,8 +7,13 @@ import math
 import numpy as np
 import pytest
 
-from unicycle_plant.dynamics import (FIDELITIES, LinearizedDynamics, RigidBodyDynamics,
-                                     RigidBodyState, make_dynamics)
+from unicycle_plant.dynamics import (
+    FIDELITIES,
+    LinearizedDynamics,
+    RigidBodyDynamics,
+    RigidBodyState,
+    make_dynamics,
+)
 from unicycle_plant.nonlinear import NonlinearDynamics
 from unicycle_plant.plant import InitialCondition, Plant, PlantOptions
 
@@ -220,6 +225,7 @@ def test_plant_lateral_free_response_matches_expm(robot, quiet_params, bare, ome
     symmetry): the relative difference grows with the amplitude squared (2e-7 here at
     5.7 rad/s, 2e-5 at 1e-4 rad)."""
     import scipy.linalg as sl
+
     from unicycle_model.lateral import lateral_matrices
     plant = Plant(robot, quiet_params.replace(fidelity='nonlinear'), 0, options=bare)
     plant.reset(InitialCondition(wheel_speed=omega, roll=1e-5, roll_rate=-2e-5))

@@ -54,8 +54,8 @@ class Motor:
         self.filtered = filter_hz is not None
         if filter_hz is not None:
             system = butterworth2(filter_hz)
-            self._full = DiscreteFilter2(system, substep, 'zoh')
-            self._half = DiscreteFilter2(system, 0.5 * substep, 'zoh')
+            self._full: DiscreteFilter2 | None = DiscreteFilter2(system, substep, 'zoh')
+            self._half: DiscreteFilter2 | None = DiscreteFilter2(system, 0.5 * substep, 'zoh')
         else:
             self._full = self._half = None
         self._x1 = self._x2 = 0.0
@@ -122,7 +122,7 @@ class Motor:
         """
         u = self._u
         g = self.gain
-        if self._full is None:
+        if self._full is None or self._half is None:     # (both or neither)
             u *= g
             return u, u, u
         x1, x2 = self._x1, self._x2

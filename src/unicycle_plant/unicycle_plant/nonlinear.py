@@ -49,6 +49,7 @@ Cost (development machine, 2 shared cores): ~31 us per :meth:`~NonlinearDynamics
 from __future__ import annotations
 
 import math
+from typing import cast
 
 from unicycle_model import threebody_generated as gen
 from unicycle_model.params import RobotParams
@@ -167,9 +168,11 @@ class NonlinearDynamics:
     def energy(self) -> float:
         """Kinetic + potential energy [J] (tests)."""
         phi, theta = self.phi, self.theta
-        return gen.energy(*self.params.values(), math.sin(phi), math.cos(phi),
-                          math.sin(theta), math.cos(theta), self.u1, self.u2, self.u3,
-                          self.u4, self.u5)
+        trig = (math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta))
+        speeds = (self.u1, self.u2, self.u3, self.u4, self.u5)
+        # (mypy miscounts a variable-length tuple unpacked before other arguments)
+        value = gen.energy(*self.params.values(), *trig, *speeds)  # type: ignore[call-arg]
+        return cast(float, value)
 
     # ------------------------------------------------------------------ mechanics
     def hold_torques(self, turntable_motor_torque: float, yaw_locked: bool,
@@ -203,10 +206,10 @@ class NonlinearDynamics:
         tw0, twm, tw1 = wheel_torque
         g0, gm, g1 = turntable_torque
         start = None
-        if self._hold_key is not None:
-            if self._hold_key == (self.phi, self.theta, self.u1, self.u2, self.u3, self.u4,
-                                  self.u5, tw0, g0, fy, ft, yaw_locked, turntable_locked):
-                start = self._hold_acc
+        if self._hold_key is not None and self._hold_key == (
+                self.phi, self.theta, self.u1, self.u2, self.u3, self.u4, self.u5, tw0, g0, fy,
+                ft, yaw_locked, turntable_locked):
+            start = self._hold_acc
         (self.psi, self.phi, self.theta, self.alpha, self.beta, self.x, self.y, u1, self.u2,
          self.u3, self.u4, u5) = self._rk4(
             h, self.psi, self.phi, self.theta, self.alpha, self.beta, self.x, self.y, self.u1,
