@@ -12,7 +12,7 @@ cd "$top"
 
 lint() {
   echo "run-tests: ruff check" >&2
-  ruff check --quiet . || return 1
+  ruff check --quiet --output-format concise . || return 1
   echo "run-tests: mypy" >&2
   mypy || return 1
 }
