@@ -14,14 +14,16 @@ import time
 import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from graph_helpers import CONFIG, graph_env
 from rclpy.executors import SingleThreadedExecutor
+
 from unicycle_bringup import run_cli
 from unicycle_bringup.graph_runner import find_executable
 from unicycle_model.signals import Measurement, Setpoint
 from unicycle_msgs.msg import TorqueCommand
 from unicycle_ros.convert import measurement_to_msgs, setpoint_to_msg
 from unicycle_ros.qos import DIAGNOSTICS_QOS, SETPOINT_QOS, STREAM_QOS
+
+from graph_helpers import CONFIG, graph_env
 
 DOMAIN = 63
 PERIOD = 54_945_055
@@ -48,6 +50,7 @@ def _node(args, env):
                           env={**os.environ, **env})
 
 
+@pytest.mark.graph
 def test_out_of_range_parameter_stops_node_naming_it(tmp_path):
     bad = tmp_path / 'bad_params.yaml'
     bad.write_text('/**:\n  ros__parameters:\n    robot:\n      gravity: 3.0\n')
@@ -58,6 +61,7 @@ def test_out_of_range_parameter_stops_node_naming_it(tmp_path):
     assert str(bad) in proc.stderr
 
 
+@pytest.mark.graph
 def test_malformed_params_yaml_stops_node_naming_file_and_line(tmp_path):
     bad = tmp_path / 'broken.yaml'
     bad.write_text('/**:\n  ros__parameters:\n    robot: [unclosed\n')
@@ -67,7 +71,7 @@ def test_malformed_params_yaml_stops_node_naming_file_and_line(tmp_path):
 
 
 @pytest.mark.graph
-def test_nan_and_out_of_range_setpoints_never_reach_the_torque(tmp_path):
+def test_nan_and_out_of_range_setpoints_never_reach_the_torque(tmp_path, monkeypatch):
     env = graph_env(DOMAIN)
     files = [CONFIG / f for f in ('robot.yaml', 'graph.yaml', 'control.yaml')]
     exe = find_executable('unicycle_control', 'lateral_controller')
@@ -75,11 +79,13 @@ def test_nan_and_out_of_range_setpoints_never_reach_the_torque(tmp_path):
                              *[a for f in files for a in ('--params-file', str(f))]],
                             env={**os.environ, **env}, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
-    os.environ.update(env)
+    for key, value in env.items():      # this process's participant too; restored after
+        monkeypatch.setenv(key, value)
     rclpy.init()
     try:
         node = rclpy.create_node('bad_input_probe', namespace='/unicycle')
         from sensor_msgs.msg import Imu, JointState
+
         from unicycle_msgs.msg import Setpoint as SetpointMsg
         imu_pub = node.create_publisher(Imu, 'imu', STREAM_QOS)
         js_pub = node.create_publisher(JointState, 'joint_states', STREAM_QOS)
