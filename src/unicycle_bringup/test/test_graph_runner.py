@@ -49,3 +49,59 @@ def test_process_cpu_time_counts_a_child_s_work_and_not_its_sleep():
         busy.wait()
     assert process_cpu_time(busy.pid) is None     # reaped: gone from /proc
     assert process_cpu_time(os.getpid()) > 0.0
+
+
+_FAKE_TIME_SOURCE = '''#!{python}
+"""Stand-in time source: reads its run.report_file from the last params file, reports
+stepping, then a complete run, and exits 0 (what the plant node does, without DDS)."""
+import sys, time
+import yaml
+from unicycle_scenario.report import RunReport, write_run_report
+params = yaml.safe_load(open(sys.argv[-1]))['/**/plant']['ros__parameters']['run']
+assert isinstance(params['participants'], list), params['participants']
+write_run_report(params['report_file'], RunReport('stepping', participants=tuple(params['participants'])))
+time.sleep(0.5)
+write_run_report(params['report_file'], RunReport('complete', exit_code=0, steps=10,
+                 sim_time=0.5, wall_time=0.25, real_time_factor=2.0,
+                 participants=tuple(params['participants'])))
+'''
+
+_FAKE_PARTICIPANT = '''#!{python}
+import signal, sys, time
+signal.signal(signal.SIGINT, lambda *a: sys.exit(0))
+while True:
+    time.sleep(0.05)
+'''
+
+
+def test_run_graph_starts_the_graph_s_processes_and_reads_the_time_source_s_report(
+        tmp_path, monkeypatch):
+    """The runner starts ``graph.start_order``, learns that stepping started and the
+    result from ``run_dir/run_report.yaml`` (no log scraping), and hands the report back."""
+    from unicycle_scenario.graph import build_graph
+    from unicycle_scenario.run_params import graph_node_params
+    from unicycle_scenario.spec import load_scenario
+    from unicycle_scenario.locate import find_scenario
+    from unicycle_bringup.graph_runner import run_graph
+
+    graph = build_graph(record=False)
+    prefix = tmp_path / 'prefix'
+    for spec in graph.start_order:
+        exe = prefix / 'lib' / spec.package / spec.executable
+        exe.parent.mkdir(parents=True, exist_ok=True)
+        body = _FAKE_TIME_SOURCE if spec is graph.time_source else _FAKE_PARTICIPANT
+        exe.write_text(body.replace('{python}', sys.executable))
+        exe.chmod(0o755)
+    monkeypatch.setenv('AMENT_PREFIX_PATH', str(prefix))
+    run_dir = tmp_path / 'run'
+    scenario = load_scenario(find_scenario('default'))
+    params = graph_node_params(scenario, run_dir, record=False, graph=graph)
+    started = {}
+    result = run_graph([], run_dir, params, graph=graph, timeout=60.0,
+                       on_started=lambda procs: started.update(procs))
+    assert list(started) == [s.name for s in graph.start_order]
+    assert result.plant_exit == 0 and not result.died, result.message
+    assert result.report is not None and result.report.status == 'complete'
+    assert result.real_time_factor == 2.0
+    assert list(result.report.participants) == graph.participants()
+    assert result.cpu_time_started               # sampled once the report said stepping

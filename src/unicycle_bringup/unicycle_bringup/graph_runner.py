@@ -8,9 +8,12 @@ machine that has them).  It
 2. writes ``run_params.yaml`` into the run directory (the scenario's duration, seed,
    initial condition, the participants, the recorder's output), so that a run is fully
    described by its params files, which the recorder embeds in the bag,
-3. starts recorder, controllers, compensator, commander and plant as separate processes
+3. starts the processes of the graph (:attr:`unicycle_scenario.graph.Graph.start_order`:
+   recorder first, the time source last) as separate processes
    (``--ros-args -r __ns:=/unicycle --params-file ...``), logs in ``<run>/logs/``,
-4. waits for the plant to end the run, reports any node that dies by name,
+4. waits for the time source to end the run, reports any node that dies by name; it
+   learns that stepping started, and how the run went, from the time source's run report
+   (:func:`unicycle_scenario.report.read_run_report` on the run directory), not from logs,
 5. stops every node with SIGINT (the recorder closes the bag), SIGKILL after a grace time.
 """
 
@@ -24,21 +27,26 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
-from unicycle_scenario.graph import DEFAULT_GRAPH, NodeSpec
+from unicycle_scenario.graph import DEFAULT_GRAPH, Graph, NodeSpec
 from unicycle_scenario.locate import PARAMS_FILES as DEFAULT_PARAMS_FILES
+from unicycle_scenario.report import REPORT_FILE, RunReport, read_run_report
 from unicycle_scenario.run_params import write_run_params
 from unicycle_scenario.topics import NAMESPACE
 
 __all__ = ['NodeSpec', 'GRAPH', 'GraphResult', 'run_graph', 'find_executable',
            'DEFAULT_PARAMS_FILES', 'NAMESPACE', 'write_run_params']
 
-#: start order: the recorder first, the plant (which starts the clock) last
+#: the default graph's processes in start order (``DEFAULT_GRAPH.start_order``: the
+#: recorder first, the time source, which starts the clock, last)
 GRAPH: tuple[NodeSpec, ...] = DEFAULT_GRAPH.start_order
 
 
 @dataclass
 class GraphResult:
-    """Outcome of one graph run."""
+    """Outcome of one graph run.
+
+    ``plant_exit`` is the exit status of the time source (the plant in the default graph).
+    """
 
     plant_exit: int | None
     exit_codes: dict[str, int | None]
@@ -50,9 +58,17 @@ class GraphResult:
     #: CPU time [s] (user + system) of each process, last sampled while the plant ran
     #: (every ~50 ms; Linux ``/proc``, empty elsewhere) -- where a run's time goes.
     cpu_time: dict[str, float] = field(default_factory=dict)
-    #: the same, sampled when the plant logged that stepping started (start-up excluded:
-    #: ``cpu_time - cpu_time_started`` is the cost of the run itself)
+    #: the same, sampled when the time source's report said that stepping started
+    #: (start-up excluded: ``cpu_time - cpu_time_started`` is the cost of the run itself)
     cpu_time_started: dict[str, float] = field(default_factory=dict)
+    #: the time source's last run report (``None`` when it wrote none)
+    report: RunReport | None = None
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated time / wall time of the stepping, as the time source measured it
+        (NaN without a final report)."""
+        return self.report.real_time_factor if self.report is not None else float('nan')
 
     @property
     def logs(self) -> Path:
@@ -87,12 +103,12 @@ def process_cpu_time(pid: int) -> float | None:
     return (int(fields[11]) + int(fields[12])) / _CLOCK_TICKS   # utime, stime (fields 14, 15)
 
 
-def _stepping_started(plant_log: Path) -> bool:
+def _report(run_dir: Path) -> RunReport | None:
+    """The run report in ``run_dir``, ``None`` when there is none (yet) or it is not one."""
     try:
-        text = plant_log.read_text(errors='replace')
-    except OSError:
-        return False
-    return 'lockstep started' in text or 'realtime started' in text
+        return read_run_report(run_dir)
+    except (OSError, ValueError):
+        return None
 
 
 def _stop(procs: Mapping[str, subprocess.Popen], grace: float) -> None:
@@ -110,24 +126,27 @@ def _stop(procs: Mapping[str, subprocess.Popen], grace: float) -> None:
 
 def run_graph(params_files: Sequence[Path], run_dir: Path,
               node_params: Mapping[str, Mapping[str, object]],
-              nodes: Iterable[NodeSpec] = GRAPH, timeout: float = 600.0,
+              nodes: Iterable[NodeSpec] | None = None, timeout: float = 600.0,
               env: Mapping[str, str] | None = None,
-              on_started=None) -> GraphResult:
-    """Run the graph until the plant ends the run.
+              on_started=None, graph: Graph = DEFAULT_GRAPH) -> GraphResult:
+    """Run the graph until its time source ends the run.
 
     :param params_files: params YAML files given to every node, in order.
     :param run_dir: directory of this run (created); logs go to ``run_dir/logs``.
     :param node_params: per-node parameters of this run, written to
         ``run_dir/run_params.yaml`` and given last (they override).
-    :param nodes: the processes to start (the plant must be among them).
+    :param nodes: the processes to start (default: ``graph.start_order``; the time
+        source must be among them).
     :param timeout: wall-clock limit [s] for the whole run.
     :param env: extra environment (e.g. ``ROS_DOMAIN_ID``).
     :param on_started: called with ``{name: Popen}`` once every process started (tests
         use it to kill a participant mid-run).
+    :param graph: the graph whose time source ends the run.
     """
     run_dir.mkdir(parents=True, exist_ok=True)
     logs = run_dir / 'logs'
     logs.mkdir(exist_ok=True)
+    (run_dir / REPORT_FILE).unlink(missing_ok=True)     # a report is this run's only
     run_params = write_run_params(run_dir / 'run_params.yaml', node_params)
     files = [str(p) for p in params_files] + [str(run_params)]
     penv = dict(os.environ)
@@ -142,7 +161,9 @@ def run_graph(params_files: Sequence[Path], run_dir: Path,
     wall = 0.0
     cpu: dict[str, float] = {}
     cpu_started: dict[str, float] = {}
-    nodes = list(nodes)
+    nodes = list(graph.start_order if nodes is None else nodes)
+    master = graph.time_source.name
+    report: RunReport | None = None
     start = time.monotonic()
     try:
         for spec in nodes:
@@ -157,36 +178,38 @@ def run_graph(params_files: Sequence[Path], run_dir: Path,
                                                 env=penv, start_new_session=True)
         if on_started is not None:
             on_started(procs)
-        plant = procs['plant']
-        plant_log = logs / 'plant.log'
-        while plant.poll() is None:
+        time_source = procs[master]
+        while time_source.poll() is None:
             for name, proc in procs.items():
                 used = process_cpu_time(proc.pid)
                 if used is not None:
                     cpu[name] = used
                 code = proc.poll()
-                if name != 'plant' and code is not None and name not in died:
+                if name != master and code is not None and name not in died:
                     died.append(name)
-            if not cpu_started and _stepping_started(plant_log):
-                cpu_started = dict(cpu)
+            if not cpu_started:
+                report = _report(run_dir)
+                if report is not None and report.status != 'starting':
+                    cpu_started = dict(cpu)
             if time.monotonic() - start > timeout:
                 message = f'run exceeded the {timeout:.0f} s wall-clock limit'
                 break
             time.sleep(0.05)
         wall = time.monotonic() - start
         for name, proc in procs.items():
-            if name != 'plant' and proc.poll() is not None and name not in died:
+            if name != master and proc.poll() is not None and name not in died:
                 died.append(name)
     finally:
         _stop(procs, grace=10.0)
         for h in handles:
             h.close()
     codes = {name: proc.returncode for name, proc in procs.items()}
+    report = _report(run_dir) or report
     if died:
         message = (message + '; ' if message else '') + 'node(s) died during the run: ' + \
             ', '.join(f'{n} (exit {codes[n]})' for n in died)
     bag = node_params.get('recorder', {}).get('recorder', {})
     bag_dir = Path(bag['output_dir']) if isinstance(bag, dict) and 'output_dir' in bag else None
-    return GraphResult(plant_exit=codes.get('plant'), exit_codes=codes, died=died,
+    return GraphResult(plant_exit=codes.get(master), exit_codes=codes, died=died,
                        wall_time=wall, run_dir=run_dir, bag_dir=bag_dir, message=message,
-                       cpu_time=cpu, cpu_time_started=cpu_started)
+                       cpu_time=cpu, cpu_time_started=cpu_started, report=report)

@@ -5,7 +5,8 @@
 Starts every node as its own process (:mod:`unicycle_bringup.graph_runner`), records the
 run to ``runs/<scenario>-<timestamp>/bag``, reads the bag back with rosbags, and prints
 a one-screen summary: scenario, duration, verdict, max and RMS roll, wheel-speed and
-heading tracking error, max turntable speed, saturation time, real-time factor.  Writes
+heading tracking error, max turntable speed, saturation time, real-time factor (from the
+time source's run report, ``<run>/run_report.yaml``).  Writes
 ``time_histories.png`` beside the bag.  Exit status 0 when the verdict is a pass, 1 on
 a fail, 2 on a malformed scenario or params file, 3 when the graph stalled or a node died.
 """
@@ -14,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
 import sys
 import time
 from pathlib import Path
@@ -35,16 +35,6 @@ def resolve_scenario(name_or_path: str) -> Scenario:
     """Load a scenario by name (``<config>/scenarios/<name>.yaml``) or path."""
     return load_scenario(find_scenario(name_or_path))
 
-
-
-_RTF = re.compile(r'real-time factor ([0-9.]+|nan)')
-
-
-def plant_real_time_factor(run_dir: Path) -> float:
-    """The real-time factor the plant measured (lockstep start to end), from its log."""
-    log = run_dir / 'logs' / 'plant.log'
-    found = _RTF.findall(log.read_text(errors='replace')) if log.is_file() else []
-    return float(found[-1]) if found else float('nan')
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -79,10 +69,13 @@ def main(argv: list[str] | None = None) -> int:
     result = run_graph(files, run_dir, graph_node_params(scenario, run_dir, mode=args.mode),
                        env={'ROS_DOMAIN_ID': str(domain)},
                        timeout=max(120.0, 30.0 * scenario.duration))
-    rtf = plant_real_time_factor(run_dir)
+    rtf = result.real_time_factor          # from the time source's run report
     if result.plant_exit not in (0, 1) or result.died:
         print(f'run: the graph did not complete: plant exit {result.plant_exit}; '
               f'{result.message or "see logs"}', file=sys.stderr)
+        if result.report is not None:
+            print(f'run: time source report: {result.report.status}: {result.report.message}',
+                  file=sys.stderr)
         print(f'run: logs in {result.logs}', file=sys.stderr)
         for line in (run_dir / 'logs' / 'plant.log').read_text(errors='replace').splitlines()[-5:]:
             print(f'  plant: {line}', file=sys.stderr)

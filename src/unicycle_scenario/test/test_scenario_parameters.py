@@ -135,3 +135,20 @@ def test_profile_may_not_start_before_a_wheel_speed_change_ends():
     with pytest.raises(ConfigError, match='speed_profile.*before the last wheel-speed change'):
         parse_scenario(text + 'speed_profile: {kind: first_order, t: 1.2, target: 2.0, '
                               'tau: 0.3}\n', source='s.yaml')
+
+
+def test_graph_node_params_give_the_time_source_its_participants_as_a_list_and_its_report_file(
+        tmp_path):
+    from unicycle_scenario.graph import build_graph
+    from unicycle_scenario.locate import find_scenario
+    from unicycle_scenario.report import REPORT_FILE
+    from unicycle_scenario.run_params import graph_node_params
+    from unicycle_scenario.spec import load_scenario
+
+    scenario = load_scenario(find_scenario('default'))
+    for record in (True, False):
+        graph = build_graph(record=record)
+        run = graph_node_params(scenario, tmp_path, record=record)[graph.time_source.name]['run']
+        assert run['participants'] == graph.participants()
+        assert ('recorder' in run['participants']) is record
+        assert run['report_file'] == str(tmp_path / REPORT_FILE)

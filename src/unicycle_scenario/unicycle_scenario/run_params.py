@@ -19,6 +19,7 @@ from unicycle_model.paramset import unflatten
 
 from .graph import DEFAULT_GRAPH, Graph
 from .locate import default_params_files
+from .report import REPORT_FILE
 from .spec import Scenario
 from .topics import NAMESPACE
 
@@ -66,10 +67,13 @@ def graph_node_params(scenario: Scenario, run_dir: Path, record: bool = True,
                       files: Sequence[Path] | None = None) -> dict[str, dict[str, Any]]:
     """Per-run parameters of every node: the scenario's duration, seed, initial condition,
     environment (surface, ground map, disturbances: :func:`scenario_plant_params`, the same
-    values the in-process runner applies), the participants, the recorder's output.
+    values the in-process runner applies), the participants (a list, from
+    :meth:`~unicycle_scenario.graph.Graph.participants`), the run report's file
+    (``run_dir/``:data:`~unicycle_scenario.report.REPORT_FILE`), the recorder's output.
 
     :param scenario: the scenario of the run
-    :param run_dir: the run's directory (the bag goes to ``run_dir/bag``)
+    :param run_dir: the run's directory (the bag goes to ``run_dir/bag``, the time
+        source's report to ``run_dir/run_report.yaml``)
     :param record: include the recorder
     :param mode: ``lockstep`` or ``realtime`` (``None``: as the params files say)
     :param graph: the graph (default: :data:`~unicycle_scenario.graph.DEFAULT_GRAPH`,
@@ -84,7 +88,8 @@ def graph_node_params(scenario: Scenario, run_dir: Path, record: bool = True,
     params: dict[str, dict[str, Any]] = {
         graph.time_source.name: {
             'run': {'duration': float(scenario.duration), 'seed': int(scenario.seed),
-                    'participants': ','.join(graph.participants())},
+                    'participants': list(graph.participants()),
+                    'report_file': str(run_dir / REPORT_FILE)},
             'plant': scenario_plant_params(scenario),
         },
         graph.commander.name: {'commander': {'scenario': str(scenario.source_path)}},
