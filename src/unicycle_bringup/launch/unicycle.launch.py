@@ -1,56 +1,78 @@
 """Launch the unicycle graph with ``ros2 launch unicycle_bringup unicycle.launch.py``.
 
-For machines with ROS 2 Jazzy installed (launch, launch_ros).  It starts the same
-processes, with the same names, namespace and params files, as the project's graph
-runner (``unicycle_bringup.graph_runner.GRAPH``), which is what ``make run`` uses where
-``launch`` is not available.  The scenario's per-run values (duration, seed, initial
-condition) come from ``run_params:=<file>`` — e.g. the ``run_params.yaml`` the runner
-writes into every run directory — or default to config/graph.yaml and plant.yaml.
+For machines with ROS 2 Jazzy installed (launch, launch_ros).  Everything is derived
+from the same data as the project's graph runner (:mod:`unicycle_bringup.graph_runner`,
+which ``make run`` uses where ``launch`` is not available): the processes, their names
+and order from :func:`unicycle_scenario.graph.build_graph` (``start_order``), the params
+files from :data:`unicycle_scenario.locate.PARAMS_FILES`, and every node's per-run
+parameters from :func:`unicycle_scenario.run_params.graph_node_params` — the scenario's
+duration, seed, initial condition, surfaces, disturbances and ``parameters`` section, the
+participants, the time source's report file, the recorder's output and metadata.  Like
+the runner, it creates a run directory ``<runs_dir>/launch-<timestamp>/`` and writes the
+per-run parameters to ``run_params.yaml`` there (the record of the run; the nodes get the
+same values as a parameter dict).
 
 Arguments: ``config_dir`` (default: the installed share/unicycle_bringup/config),
-``scenario`` (name or path), ``mode`` (lockstep | realtime), ``run_params`` (extra params
-file, optional), ``record`` (true | false).
+``scenario`` (name in ``<config_dir>/scenarios`` or a path), ``mode`` (lockstep |
+realtime), ``run_params`` (extra params file given last, optional: it overrides),
+``record`` (true | false), ``runs_dir`` (default ``runs``).
 """
 
 import os
 import time
+from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from unicycle_bringup.graph_runner import DEFAULT_PARAMS_FILES, GRAPH, NAMESPACE
+from unicycle_model.paramset import flatten
+from unicycle_scenario.graph import build_graph
+from unicycle_scenario.locate import default_params_files, find_scenario
+from unicycle_scenario.run_params import graph_node_params, write_run_params
+from unicycle_scenario.spec import load_scenario
+from unicycle_scenario.topics import NAMESPACE
+
+
+def node_parameter_dicts(node_params, graph):
+    """``{node: flat parameters}`` of every process of ``graph``: the ``_all`` entry
+    (``/**``) first, then the node's own, as rcl resolves ``run_params.yaml``."""
+    common = flatten(node_params.get('_all', {}))
+    return {spec.name: {**common, **flatten(node_params.get(spec.name, {}))}
+            for spec in graph.start_order}
+
+
+def _run_dir(runs_dir):
+    run_dir = Path(runs_dir) / f'launch-{time.strftime("%Y%m%d-%H%M%S")}'
+    if run_dir.exists():
+        run_dir = run_dir.with_name(f'{run_dir.name}-{os.getpid()}')
+    run_dir.mkdir(parents=True)
+    return run_dir
 
 
 def _nodes(context):
     config_dir = LaunchConfiguration('config_dir').perform(context)
-    files = [os.path.join(config_dir, f) for f in DEFAULT_PARAMS_FILES]
-    run_params = LaunchConfiguration('run_params').perform(context)
-    if run_params:
-        files.append(run_params)
+    files = default_params_files(config_dir)
     mode = LaunchConfiguration('mode').perform(context)
     record = LaunchConfiguration('record').perform(context).lower() == 'true'
-    overrides = {'graph.mode': mode}
-    participants = [n.name for n in GRAPH if n.name != 'plant' and (record or n.name != 'recorder')]
-    actions = []
-    for spec in GRAPH:
-        if spec.name == 'recorder' and not record:
-            continue
-        extra = dict(overrides)
-        if spec.name == 'commander':
-            extra['commander.scenario'] = LaunchConfiguration('scenario').perform(context)
-        if spec.name == 'recorder':
-            extra['recorder.output_dir'] = os.path.join(
-                'runs', f'launch-{time.strftime("%Y%m%d-%H%M%S")}', 'bag')
-        if spec.name == 'plant':
-            extra['run.participants'] = ','.join(participants)
-        if mode == 'realtime':
-            extra['use_sim_time'] = False
-        actions.append(Node(package=spec.package, executable=spec.executable, name=spec.name,
-                            namespace=NAMESPACE.strip('/'), parameters=[*files, extra],
-                            output='screen'))
-    return actions
+    name = LaunchConfiguration('scenario').perform(context)
+    scenario_dir = os.environ.get('UNICYCLE_SCENARIO_DIR') or os.path.join(config_dir,
+                                                                           'scenarios')
+    scenario = load_scenario(find_scenario(name, scenario_dir))
+    graph = build_graph(record=record)
+    run_dir = _run_dir(LaunchConfiguration('runs_dir').perform(context))
+    node_params = graph_node_params(scenario, run_dir, record=record, mode=mode, graph=graph,
+                                    files=files)
+    write_run_params(run_dir / 'run_params.yaml', node_params)
+    user = LaunchConfiguration('run_params').perform(context)
+    extras = node_parameter_dicts(node_params, graph)
+    return [Node(package=spec.package, executable=spec.executable, name=spec.name,
+                 namespace=NAMESPACE.strip('/'),
+                 parameters=[*(str(f) for f in files), extras[spec.name],
+                             *([user] if user else [])],
+                 output='screen')
+            for spec in graph.start_order]
 
 
 def generate_launch_description():
@@ -61,5 +83,6 @@ def generate_launch_description():
         DeclareLaunchArgument('mode', default_value='lockstep'),
         DeclareLaunchArgument('run_params', default_value=''),
         DeclareLaunchArgument('record', default_value='true'),
+        DeclareLaunchArgument('runs_dir', default_value='runs'),
         OpaqueFunction(function=_nodes),
     ])

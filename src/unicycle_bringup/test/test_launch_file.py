@@ -2,18 +2,26 @@
 
 ``launch`` and ``launch_ros`` are replaced by minimal stand-ins that record what the
 launch file asks for; the test then checks it against ``graph_runner.GRAPH``, the
-namespace and the params files, which must exist in the installed share directory.
+namespace and the params files, which must exist in the installed share directory, and
+the per-run parameters against the graph runner's (``graph_node_params``).
 """
 
 import importlib.util
+import shutil
 import sys
 import types
 from pathlib import Path
 
 import pytest
+import yaml
 from unicycle_bringup.graph_runner import DEFAULT_PARAMS_FILES, GRAPH, NAMESPACE
+from unicycle_model.paramset import flatten
+from unicycle_scenario.locate import default_params_files
+from unicycle_scenario.run_params import graph_node_params, write_run_params
+from unicycle_scenario.spec import load_scenario
 
 LAUNCH = Path(__file__).resolve().parents[1] / 'launch' / 'unicycle.launch.py'
+CONFIG = Path(__file__).resolve().parents[3] / 'config'
 
 
 class _Recorded:
@@ -37,6 +45,8 @@ def stubs(monkeypatch, tmp_path):
     (share / 'config').mkdir(parents=True)
     for f in DEFAULT_PARAMS_FILES:
         (share / 'config' / f).write_text('{}')
+    shutil.copytree(CONFIG / 'scenarios', share / 'config' / 'scenarios')
+    monkeypatch.delenv('UNICYCLE_SCENARIO_DIR', raising=False)
     mods = {
         'launch': types.SimpleNamespace(LaunchDescription=lambda actions: actions),
         'launch.actions': types.SimpleNamespace(DeclareLaunchArgument=_Recorded,
@@ -59,7 +69,7 @@ def _nodes(module, share, **args):
     actions = module.generate_launch_description()
     defaults = {a.args[0]: a.kwargs['default_value'] for a in actions
                 if isinstance(a, _Recorded) and 'default_value' in a.kwargs}
-    context = {**defaults, **args}
+    context = {**defaults, 'runs_dir': str(share.parent / 'runs'), **args}
     opaque = [a for a in actions if 'function' in a.kwargs][0]
     return opaque.kwargs['function'](context), context
 
@@ -76,7 +86,7 @@ def test_launch_starts_every_node_of_the_graph_with_the_params_files(stubs):
         assert files == [str(share / 'config' / f) for f in DEFAULT_PARAMS_FILES]
         assert all(Path(f).is_file() for f in files)
     plant = [n for n in nodes if n.kwargs['name'] == 'plant'][0]
-    participants = plant.kwargs['parameters'][-1]['run.participants'].split(',')
+    participants = plant.kwargs['parameters'][-1]['run.participants']
     assert sorted(participants) == sorted(s.name for s in GRAPH if s.name != 'plant')
 
 
@@ -88,3 +98,46 @@ def test_launch_without_recorder_and_in_realtime(stubs):
     for n in nodes:
         extra = n.kwargs['parameters'][-1]
         assert extra['graph.mode'] == 'realtime' and extra['use_sim_time'] is False
+
+
+def test_launch_gives_every_node_the_runner_s_parameters_for_a_scenario_with_disturbances(
+        stubs):
+    """``scenario:=push`` gets what ``make run`` gives: duration, seed, initial condition,
+    surfaces, disturbances, the scenario's ``parameters``, the bag's scenario; the launch
+    writes the runner's ``run_params.yaml`` into its run directory."""
+    module, share = stubs
+    nodes, _ = _nodes(module, share, config_dir=str(CONFIG), scenario='push')
+    runs = list((share.parent / 'runs').iterdir())
+    assert len(runs) == 1 and runs[0].name.startswith('launch-')
+    scenario = load_scenario(CONFIG / 'scenarios' / 'push.yaml')
+    assert scenario.plant_params.get('disturbances'), 'push has disturbances'
+    want = graph_node_params(scenario, runs[0], mode='lockstep',
+                             files=default_params_files(CONFIG))
+    expected = write_run_params(share.parent / 'runner_params.yaml', want).read_text()
+    assert (runs[0] / 'run_params.yaml').read_text() == expected
+    for n in nodes:
+        name = n.kwargs['name']
+        files = [p for p in n.kwargs['parameters'] if isinstance(p, str)]
+        assert files == [str(CONFIG / f) for f in DEFAULT_PARAMS_FILES]
+        got = n.kwargs['parameters'][-1]
+        assert got == {**flatten(want.get('_all', {})), **flatten(want.get(name, {}))}, name
+    plant = [n for n in nodes if n.kwargs['name'] == 'plant'][0].kwargs['parameters'][-1]
+    assert plant['run.duration'] == scenario.duration and plant['run.seed'] == scenario.seed
+    assert plant['plant.disturbances'] == scenario.plant_params['disturbances']
+    assert plant['plant.initial_roll'] == scenario.initial.roll
+    recorder = [n for n in nodes if n.kwargs['name'] == 'recorder'][0].kwargs['parameters'][-1]
+    assert str(CONFIG / 'scenarios' / 'push.yaml') in recorder['recorder.metadata_files']
+    assert 'scenario=push' in recorder['recorder.run_info']
+    assert yaml.safe_load(expected)['/**/plant']['ros__parameters']['run']['report_file'] == \
+        str(runs[0] / 'run_report.yaml')
+
+
+def test_launch_gives_the_nodes_the_scenario_s_parameters_section(stubs):
+    module, share = stubs
+    scenario = load_scenario(CONFIG / 'scenarios' / 'speed_changes.yaml')
+    assert scenario.node_params
+    nodes, _ = _nodes(module, share, config_dir=str(CONFIG), scenario='speed_changes')
+    by_name = {n.kwargs['name']: n.kwargs['parameters'][-1] for n in nodes}
+    for node, flat in scenario.node_params.items():
+        for key, value in flat.items():
+            assert by_name[node][key] == value, (node, key)
