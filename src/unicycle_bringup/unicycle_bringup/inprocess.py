@@ -1,11 +1,17 @@
 """In-process runner: the graph's cores in one loop, no DDS (sweeps, campaigns, tests).
 
 Step k runs exactly what the graph runs, in the same order and with the same data: the
-plant's measurement at t_k (roll and pitch through the same quaternion encoding the
-``Imu`` message applies), the commander's setpoint for t_k, the controllers, the
-compensator, then the plant integrates to t_{k+1}.  Parameters come from the same params
-files, resolved for each node the way rcl resolves them, so a graph run and an
-in-process run of a scenario give the same trajectory (a graph test checks it).
+time source's outputs at t_k (the plant's measurement, roll and pitch through the same
+quaternion encoding the ``Imu`` message applies, and its truth), then each computing node
+of :meth:`unicycle_scenario.graph.Graph.compute_order` (commander, controllers,
+compensator), then the time source integrates to t_{k+1} with its step inputs
+(:meth:`~unicycle_scenario.graph.Graph.step_inputs`).  The nodes exchange values keyed by
+topic name (:mod:`unicycle_scenario.topics`), as the graph exchanges messages; each
+computing node's core is wrapped by a small adapter registered by node name in
+:data:`ADAPTERS`.  Parameters come from the same params files, resolved for each node the
+way rcl resolves them (:func:`unicycle_model.config.load_paramset`), so a graph run and an
+in-process run of a scenario give the same trajectory (a graph test checks it).  Stamps are
+integer ns on the lockstep grid (:func:`unicycle_model.timebase.period_ns`).
 """
 
 from __future__ import annotations
@@ -15,44 +21,118 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence, TypeVar
+from typing import Any, Callable, Mapping, Protocol, Sequence, TypeVar
 
 from unicycle_control.lateral import LateralController, LateralParams
 from unicycle_control.longitudinal import LongitudinalController, LongitudinalParams
 from unicycle_friction.compensator import CompensatorParams, FrictionCompensator
 from unicycle_model.attitude import roll_pitch_roundtrip
-from unicycle_model.config import ConfigError, node_parameters
-from unicycle_model.paramset import ParameterError, ParamSet, unflatten
+from unicycle_model.config import load_paramset
+from unicycle_model.paramset import ParamSet
 from unicycle_model.params import RobotParams
 from unicycle_model.setpoints import SetpointLimits, validate_setpoint
 from unicycle_model.signals import Measurement, Setpoint, TruthState
 from unicycle_model.timebase import period_ns
 from unicycle_plant.params import PlantParams
 from unicycle_plant.plant import InitialCondition, Plant
+from unicycle_scenario import topics as T
+from unicycle_scenario.graph import DEFAULT_GRAPH, Graph
 from unicycle_scenario.run_params import scenario_node_overrides, scenario_plant_params
 from unicycle_scenario.spec import Scenario
 from unicycle_scenario.topics import NAMESPACE
 
 __all__ = ['InProcessRun', 'run_inprocess', 'node_paramset', 'scenario_node_overrides',
-           'scenario_plant_params']
+           'scenario_plant_params', 'CoreAdapter', 'ADAPTERS']
 
 P = TypeVar('P', bound=ParamSet)
 
 
 def node_paramset(files: Sequence[str | Path], node: str, cls: type[P], prefix: str,
                   overrides: Mapping[str, Any] | None = None) -> P:
-    """The parameter set ``prefix.*`` that node ``node`` gets from these params files.
+    """The parameter set ``prefix.*`` that node ``node`` (in the graph's namespace) gets
+    from these params files: :func:`unicycle_model.config.load_paramset` by node name.
 
     :param overrides: flat ``{name: value}`` applied last (as the runner's run_params).
     :raises ConfigError: naming the files and the problem.
     """
-    flat = node_parameters(files, f'{NAMESPACE}/{node}')
-    flat.update(overrides or {})
-    mine = {k[len(prefix) + 1:]: v for k, v in flat.items() if k.startswith(prefix + '.')}
-    try:
-        return cls.from_mapping(unflatten(mine), prefix)
-    except ParameterError as err:
-        raise ConfigError(f'{", ".join(str(f) for f in files)}: node {node}: {err}') from None
+    return load_paramset(files, f'{NAMESPACE}/{node}', cls, prefix, overrides)
+
+
+#: ``params(node, cls, prefix)``: a node's parameter set (the run's overrides applied).
+ParamsOf = Callable[[str, type, str], Any]
+
+
+class CoreAdapter(Protocol):
+    """One computing node of the graph in-process: its core behind the node's topics."""
+
+    def step(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Outputs of step k by topic, from the values of step k published so far (by
+        topic: ``/clock`` is the stamp [ns], ``imu`` and ``joint_states`` the
+        :class:`~unicycle_model.signals.Measurement`, ``truth`` the
+        :class:`~unicycle_model.signals.TruthState`, torque topics in N·m)."""
+
+
+class _Commander:
+    """``commander``: the scenario's timeline at t_k, accepted by ``validate_setpoint``
+    with the ``setpoint_limits`` the lateral controller applies (last good setpoint held)."""
+
+    def __init__(self, params: ParamsOf, scenario: Scenario) -> None:
+        self.timeline = scenario.timeline
+        self.limits = params('lateral_controller', SetpointLimits, 'setpoint_limits')
+        self.setpoint = Setpoint(self.limits.min_wheel_speed, 0.0)
+
+    def step(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        self.setpoint, _ = validate_setpoint(self.timeline.at(values[T.CLOCK] * 1e-9),
+                                             self.limits, self.setpoint)
+        return {T.SETPOINT: self.setpoint}
+
+
+class _Longitudinal:
+    """``longitudinal_controller``: measurement and setpoint → wheel torque [N·m]."""
+
+    def __init__(self, params: ParamsOf, scenario: Scenario) -> None:
+        self.core = LongitudinalController(
+            params('longitudinal_controller', RobotParams, 'robot'),
+            params('longitudinal_controller', LongitudinalParams, 'longitudinal'))
+
+    def step(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        return {T.WHEEL_TORQUE_CMD: self.core.step(values[T.IMU], values[T.SETPOINT])}
+
+
+class _Lateral:
+    """``lateral_controller``: measurement and setpoint → linear yaw command [N·m]."""
+
+    def __init__(self, params: ParamsOf, scenario: Scenario) -> None:
+        self.core = LateralController(
+            params('lateral_controller', RobotParams, 'robot'),
+            params('lateral_controller', LateralParams, 'lateral'))
+
+    def step(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        return {T.LATERAL_TORQUE_GS: self.core.step(values[T.IMU], values[T.SETPOINT])}
+
+
+class _Compensator:
+    """``friction_compensator``: measurement and linear yaw command → turntable torque
+    [N·m] and the compensator's state."""
+
+    def __init__(self, params: ParamsOf, scenario: Scenario) -> None:
+        robot = params('friction_compensator', RobotParams, 'robot')
+        self.core = FrictionCompensator(
+            params('friction_compensator', CompensatorParams, 'friction'),
+            robot.drive.yaw_gear_ratio, robot.actuators.yaw_torque_limit)
+
+    def step(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        out = self.core.step(values[T.IMU], values[T.LATERAL_TORQUE_GS])
+        return {T.TURNTABLE_TORQUE_CMD: out.gamma, T.FRICTION_STATE: out}
+
+
+#: Core adapter of each computing node, by node name: ``factory(params, scenario)``.
+ADAPTERS: dict[str, Callable[[ParamsOf, Scenario], CoreAdapter]] = {
+    'commander': _Commander,
+    'longitudinal_controller': _Longitudinal,
+    'lateral_controller': _Lateral,
+    'friction_compensator': _Compensator,
+}
 
 
 @dataclass
@@ -82,36 +162,35 @@ class InProcessRun:
 
 def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
                   plant_overrides: Mapping[str, Any] | None = None,
-                  end_on_fall: bool = True) -> InProcessRun:
+                  end_on_fall: bool = True, graph: Graph = DEFAULT_GRAPH) -> InProcessRun:
     """Run ``scenario`` with the cores configured by ``files``.
 
     :param files: params files, as given to the nodes.
     :param scenario: the scenario (duration, seed, initial condition, timeline).
     :param plant_overrides: flat ``plant.*`` overrides (e.g. a sweep's parameter).
     :param end_on_fall: stop at a fall, as the plant node does.
+    :param graph: the graph whose computing nodes run (each needs an entry in
+        :data:`ADAPTERS`); its time source is the plant.
+    :raises ValueError: for a computing node without an adapter, naming it.
     """
-    over = scenario_node_overrides(scenario, files)
+    over = scenario_node_overrides(scenario, files, graph)
 
-    def params(node: str, cls: type[P], prefix: str):
+    def params(node: str, cls: type[P], prefix: str) -> P:
         return node_paramset(files, node, cls, prefix, over.get(node, {}))
 
-    # precedence as in the graph (run_cli.graph_node_params): params files < the scenario's
+    order = graph.compute_order()
+    missing = [n.name for n in order if n.name not in ADAPTERS]
+    if missing:
+        raise ValueError(f'in-process runner: no core adapter for node(s) '
+                         f'{", ".join(missing)}; adapters: {", ".join(ADAPTERS)}')
+    source = graph.time_source.name
+    # precedence as in the graph (graph_node_params): params files < the scenario's
     # sections (initial, surface, ...) < its ``parameters`` section < ``plant_overrides``
-    over['plant'] = {**{f'plant.{k}': v for k, v in scenario_plant_params(scenario).items()},
-                     **over.get('plant', {}), **(plant_overrides or {})}
-    robot = params('plant', RobotParams, 'robot')
-    plant_params = params('plant', PlantParams, 'plant')
-    lon = LongitudinalController(
-        params('longitudinal_controller', RobotParams, 'robot'),
-        params('longitudinal_controller', LongitudinalParams, 'longitudinal'))
-    lat = LateralController(
-        params('lateral_controller', RobotParams, 'robot'),
-        params('lateral_controller', LateralParams, 'lateral'))
-    comp_robot = params('friction_compensator', RobotParams, 'robot')
-    comp = FrictionCompensator(
-        params('friction_compensator', CompensatorParams, 'friction'),
-        comp_robot.drive.yaw_gear_ratio, comp_robot.actuators.yaw_torque_limit)
-    limits = params('lateral_controller', SetpointLimits, 'setpoint_limits')
+    over[source] = {**{f'plant.{k}': v for k, v in scenario_plant_params(scenario).items()},
+                    **over.get(source, {}), **(plant_overrides or {})}
+    robot = params(source, RobotParams, 'robot')
+    plant_params = params(source, PlantParams, 'plant')
+    cores = [(spec, ADAPTERS[spec.name](params, scenario)) for spec in order]
 
     plant = Plant(robot, plant_params, scenario.seed)
     plant.reset(InitialCondition(wheel_speed=plant_params.initial_wheel_speed,
@@ -119,30 +198,28 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
                                  roll=plant_params.initial_roll, pitch=plant_params.initial_pitch))
     period = period_ns(robot.sensors.sample_rate)
     end_k = math.ceil(scenario.duration * 1e9 / period)
-    timeline = scenario.timeline
+    step_inputs = graph.step_inputs()
     run = InProcessRun()
-    setpoint = Setpoint(limits.min_wheel_speed, 0.0)
     start = time.perf_counter()
     for k in range(end_k + 1):
         stamp = k * period
         m = plant.measure()
         roll, pitch = roll_pitch_roundtrip(m.roll, m.pitch)
         m = dataclasses.replace(m, roll=roll, pitch=pitch)
-        setpoint, _ = validate_setpoint(timeline.at(stamp * 1e-9), limits, setpoint)
         truth = plant.truth()
-        wheel = lon.step(m, setpoint)
-        gamma_gs = lat.step(m, setpoint)
-        gamma = comp.step(m, gamma_gs).gamma
+        values: dict[str, Any] = {T.CLOCK: stamp, T.IMU: m, T.JOINT_STATES: m, T.TRUTH: truth}
+        for _spec, core in cores:
+            values.update(core.step(values))
         run.stamps_ns.append(stamp)
         run.truth.append(truth)
         run.measurements.append(m)
-        run.setpoints.append(setpoint)
-        run.wheel_torque.append(wheel)
-        run.gamma_gs.append(gamma_gs)
-        run.turntable_torque.append(gamma)
+        run.setpoints.append(values[T.SETPOINT])
+        run.wheel_torque.append(values[T.WHEEL_TORQUE_CMD])
+        run.gamma_gs.append(values[T.LATERAL_TORQUE_GS])
+        run.turntable_torque.append(values[T.TURNTABLE_TORQUE_CMD])
         if (truth.fallen and end_on_fall) or k == end_k:
             run.fell = truth.fallen
             break
-        plant.step(wheel, gamma)
+        plant.step(*(values[t] for t in step_inputs))
     run.wall_time = time.perf_counter() - start
     return run

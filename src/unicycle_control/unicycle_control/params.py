@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable
 
-from unicycle_model.config import ConfigError, node_parameters
+from unicycle_model.config import load_paramset
 from unicycle_model.paramset import ParamSet, ParameterError, param
 
 __all__ = ['LongitudinalParams', 'LateralParams', 'LATERAL_LAWS', 'OMEGA_RATE_SOURCES',
@@ -182,16 +182,6 @@ class LateralParams(ParamSet):
                                  f'{self.inner_fit_degree}')
 
 
-def _load(files: Iterable[str | Path], node_fqn: str, prefix: str, cls: type[ParamSet]):
-    files = [Path(f) for f in files]
-    flat = node_parameters(files, node_fqn)
-    values = {k[len(prefix) + 1:]: v for k, v in flat.items() if k.startswith(prefix + '.')}
-    try:
-        return cls.from_mapping(values, prefix)
-    except ParameterError as err:
-        raise ConfigError(f'{", ".join(str(f) for f in files)}: {err}') from None
-
-
 def load_longitudinal_params(files: Iterable[str | Path],
                              node_fqn: str = '/unicycle/longitudinal_controller'
                              ) -> LongitudinalParams:
@@ -199,7 +189,7 @@ def load_longitudinal_params(files: Iterable[str | Path],
 
     :raises ConfigError: naming the file(s) and the parameter when a value is missing or bad.
     """
-    return _load(files, node_fqn, 'longitudinal', LongitudinalParams)
+    return load_paramset(files, node_fqn, LongitudinalParams, 'longitudinal')
 
 
 def load_lateral_params(files: Iterable[str | Path],
@@ -208,4 +198,4 @@ def load_lateral_params(files: Iterable[str | Path],
 
     :raises ConfigError: naming the file(s) and the parameter when a value is missing or bad.
     """
-    return _load(files, node_fqn, 'lateral', LateralParams)
+    return load_paramset(files, node_fqn, LateralParams, 'lateral')
