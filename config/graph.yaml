@@ -21,7 +21,6 @@
     run:
       duration: 40.0                # s simulated (the runner sets it per scenario)
       seed: 1
-      participants: commander,longitudinal_controller,lateral_controller,friction_compensator,recorder
       end_on_fall: true
       startup_timeout: 30.0         # s wall
 
@@ -35,17 +34,5 @@
     use_sim_time: true
     recorder:
       output_dir: runs/launch/bag   # the runner sets a fresh directory per run
-      # every topic of the graph (DESIGN §4).  keep_all: the recorder may lag behind a fast
-      # lockstep run without losing a message (keep_last 100 lost ~20 % on a loaded machine);
-      # it drains its queue on SIGINT before closing the bag.
-      topics:
-        - /clock:rosgraph_msgs/msg/Clock:keep_all
-        - imu:sensor_msgs/msg/Imu:keep_all
-        - joint_states:sensor_msgs/msg/JointState:keep_all
-        - truth:unicycle_msgs/msg/PlantTruth:keep_all
-        - setpoint:unicycle_msgs/msg/Setpoint:keep_all,transient_local
-        - wheel/torque_cmd:unicycle_msgs/msg/TorqueCommand:keep_all
-        - lateral/torque_gs:unicycle_msgs/msg/TorqueCommand:keep_all
-        - turntable/torque_cmd:unicycle_msgs/msg/TorqueCommand:keep_all
-        - friction/state:unicycle_msgs/msg/FrictionState:keep_all
-        - /diagnostics:diagnostic_msgs/msg/DiagnosticArray:keep_all
+      # topics: every topic of the graph (unicycle_scenario.graph.Graph.recorded_topics,
+      # QoS by topic class: recorder_config.RECORDER_QOS); recorder.topics overrides it.

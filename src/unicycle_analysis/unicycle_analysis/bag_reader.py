@@ -3,9 +3,10 @@
 rosbags is a reader independent of our writer: the message types are registered from the
 ``ros2msg`` schemas stored in the bag itself (no ROS install needed), so a bag that reads
 here is self-describing.  Topics are those of the graph (DESIGN §4) under a namespace,
-``/unicycle`` by default; ``/clock`` and ``/diagnostics`` are global.  The bag's
-``unicycle_run`` metadata record (params and scenario files used) is read with the
-``mcap`` package (rosbags does not expose MCAP metadata records).
+``/unicycle`` by default; ``/clock`` and ``/diagnostics`` are global
+(:mod:`unicycle_scenario.topics`).  The bag's run metadata record (params and scenario
+files used) and its run report record (:mod:`unicycle_scenario.bag_format`) are read with
+the ``mcap`` package (rosbags does not expose MCAP metadata records).
 """
 
 from __future__ import annotations
@@ -18,14 +19,18 @@ import numpy as np
 import yaml
 
 from unicycle_model.conventions import TURNTABLE_JOINT, WHEEL_JOINT
+from unicycle_scenario import topics as T
+from unicycle_scenario.bag_format import (BAG_STATE_KEY, BAG_STATE_RECORDING, FILE_KEY_PREFIX,
+                                          RUN_METADATA_NAME, RUN_REPORT_KEY,
+                                          RUN_REPORT_METADATA_NAME)
+from unicycle_scenario.report import RunReport
 
 from .run_series import (FRICTION_FIELDS, JOINT_FIELDS, TRUTH_FIELDS, TRUTH_FLAGS, RunSeries,
                          hold_on, median_period)
 
 __all__ = ['BagReadError', 'BagMessages', 'read_bag', 'load_run', 'read_run_metadata',
-           'embedded_scenario_text', 'scenario_from_bag', 'RUN_METADATA_NAME']
-
-RUN_METADATA_NAME = 'unicycle_run'
+           'embedded_scenario_text', 'scenario_from_bag', 'read_run_report',
+           'RUN_METADATA_NAME']
 
 
 class BagReadError(RuntimeError):
@@ -136,14 +141,32 @@ def read_run_metadata(path: str | Path, name: str = RUN_METADATA_NAME) -> dict[s
     return out
 
 
+def read_run_report(path: str | Path) -> RunReport | None:
+    """The time source's end-of-run report the recorder stored in the bag
+    (:data:`~unicycle_scenario.bag_format.RUN_REPORT_METADATA_NAME`); ``None`` when the bag
+    has none (recorder killed, or it never saw the final status).
+
+    :raises BagReadError: when the bag has no readable ``metadata.yaml`` or the stored
+        report is not one
+    """
+    text = read_run_metadata(path, RUN_REPORT_METADATA_NAME).get(RUN_REPORT_KEY)
+    if text is None:
+        return None
+    try:
+        return RunReport.from_yaml(text)
+    except ValueError as err:
+        raise BagReadError(f'{path}: {RUN_REPORT_METADATA_NAME}.{RUN_REPORT_KEY}: {err}') \
+            from None
+
+
 def embedded_scenario_text(metadata: dict[str, str]) -> tuple[str, str] | None:
-    """``(key, text)`` of the scenario file embedded in a ``unicycle_run`` record.
+    """``(key, text)`` of the scenario file embedded in the run metadata record.
 
     The scenario is the embedded file (``file:<path>`` keys) whose YAML is a mapping with
     ``setpoints`` and ``criteria`` keys; ``None`` when there is none.
     """
     for key, text in metadata.items():
-        if not key.startswith('file:'):
+        if not key.startswith(FILE_KEY_PREFIX):
             continue
         try:
             doc = yaml.safe_load(text)
@@ -170,7 +193,7 @@ def _joint(name: str):
     return get
 
 
-def load_run(path: str | Path, namespace: str = '/unicycle') -> RunSeries:
+def load_run(path: str | Path, namespace: str = T.NAMESPACE) -> RunSeries:
     """Read a run's bag into a :class:`RunSeries` (one sample per ``truth`` message).
 
     :param path: bag directory
@@ -178,14 +201,13 @@ def load_run(path: str | Path, namespace: str = '/unicycle') -> RunSeries:
     :raises BagReadError: when the bag cannot be read or holds no ``truth`` messages
     """
     path = Path(path)
-    ns = '/' + namespace.strip('/') if namespace.strip('/') else ''
-    name = {k: f'{ns}/{k}' for k in ('truth', 'setpoint', 'wheel/torque_cmd',
-                                     'turntable/torque_cmd', 'lateral/torque_gs',
-                                     'friction/state', 'imu', 'joint_states')}
+    name = {k: T.resolve(k, namespace) for k in (T.TRUTH, T.SETPOINT, T.WHEEL_TORQUE_CMD,
+                                                 T.TURNTABLE_TORQUE_CMD, T.LATERAL_TORQUE_GS,
+                                                 T.FRICTION_STATE, T.IMU, T.JOINT_STATES)}
     bag = read_bag(path, name.values())
-    truth_msgs = sorted(bag.messages.get(name['truth'], []), key=lambda sm: sm[0])
+    truth_msgs = sorted(bag.messages.get(name[T.TRUTH], []), key=lambda sm: sm[0])
     if not truth_msgs:
-        raise BagReadError(f'{path}: no messages on {name["truth"]}: not a run of the '
+        raise BagReadError(f'{path}: no messages on {name[T.TRUTH]}: not a run of the '
                            f'unicycle graph (topics: {", ".join(sorted(bag.topics)) or "none"})')
     stamps = np.array([s for s, _ in truth_msgs], dtype=np.int64)
     start = int(stamps[0])
@@ -205,19 +227,19 @@ def load_run(path: str | Path, namespace: str = '/unicycle') -> RunSeries:
     def torque(topic: str) -> np.ndarray:
         return aligned(topic, lambda m: m.torque)
 
-    friction = {k: aligned(name['friction/state'], lambda m, k=k: getattr(m, k))
+    friction = {k: aligned(name[T.FRICTION_STATE], lambda m, k=k: getattr(m, k))
                 for k in FRICTION_FIELDS}
-    imu = {'roll_rate': aligned(name['imu'], lambda m: m.angular_velocity.x),
-           'pitch_rate': aligned(name['imu'], lambda m: m.angular_velocity.y),
-           'yaw_rate': aligned(name['imu'], lambda m: m.angular_velocity.z)}
-    joints = dict(zip(JOINT_FIELDS, (aligned(name['joint_states'], _joint(WHEEL_JOINT)),
-                                     aligned(name['joint_states'], _joint(TURNTABLE_JOINT)))))
+    imu = {'roll_rate': aligned(name[T.IMU], lambda m: m.angular_velocity.x),
+           'pitch_rate': aligned(name[T.IMU], lambda m: m.angular_velocity.y),
+           'yaw_rate': aligned(name[T.IMU], lambda m: m.angular_velocity.z)}
+    joints = dict(zip(JOINT_FIELDS, (aligned(name[T.JOINT_STATES], _joint(WHEEL_JOINT)),
+                                     aligned(name[T.JOINT_STATES], _joint(TURNTABLE_JOINT)))))
     warnings: list[str] = []
-    state = bag.custom_data.get('unicycle.bag_state')
-    if state == 'recording':
+    state = bag.custom_data.get(BAG_STATE_KEY)
+    if state == BAG_STATE_RECORDING:
         warnings.append('the recorder did not close this bag (killed?): its last second '
                         'or so is missing')
-    for key in ('setpoint', 'wheel/torque_cmd', 'turntable/torque_cmd'):
+    for key in (T.SETPOINT, T.WHEEL_TORQUE_CMD, T.TURNTABLE_TORQUE_CMD):
         if not bag.messages.get(name[key]):
             warnings.append(f'no messages on {name[key]}')
     try:
@@ -226,11 +248,11 @@ def load_run(path: str | Path, namespace: str = '/unicycle') -> RunSeries:
         metadata = {}
     return RunSeries(
         t=t, truth=truth,
-        setpoint_wheel_speed=aligned(name['setpoint'], lambda m: m.wheel_speed),
-        setpoint_heading=aligned(name['setpoint'], lambda m: m.heading),
-        wheel_torque_cmd=torque(name['wheel/torque_cmd']),
-        turntable_torque_cmd=torque(name['turntable/torque_cmd']),
-        lateral_torque_gs=torque(name['lateral/torque_gs']),
+        setpoint_wheel_speed=aligned(name[T.SETPOINT], lambda m: m.wheel_speed),
+        setpoint_heading=aligned(name[T.SETPOINT], lambda m: m.heading),
+        wheel_torque_cmd=torque(name[T.WHEEL_TORQUE_CMD]),
+        turntable_torque_cmd=torque(name[T.TURNTABLE_TORQUE_CMD]),
+        lateral_torque_gs=torque(name[T.LATERAL_TORQUE_GS]),
         friction=friction, imu=imu, joints=joints, period=median_period(t),
         start_stamp_ns=start, metadata=metadata, warnings=tuple(warnings))
 

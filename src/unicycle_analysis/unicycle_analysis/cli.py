@@ -1,7 +1,7 @@
 """``analyze <bag_dir> [--scenario NAME|PATH] [--png OUT.png]``: summary and plot of a run.
 
 The scenario (for the pass criteria and settling windows) is, in order: ``--scenario``,
-the scenario file embedded in the bag's ``unicycle_run`` metadata, none (figures only).
+the scenario file embedded in the bag's run metadata record, none (figures only).
 Exit status: 0 pass (or no criteria), 1 fail, 2 the bag or scenario cannot be read.
 """
 

@@ -237,3 +237,20 @@ def test_analysis_reads_our_bag(tmp_path):
     assert run.metadata['file:/somewhere/robot.yaml'].startswith('/**')
     scenario = scenario_from_bag(run)
     assert scenario is not None and scenario.name == 'default' and scenario.raw_text == scenario_text
+
+
+def test_the_run_report_record_round_trips_through_the_bag_reader(tmp_path):
+    from bag_samples import write_sample_bag
+    from unicycle_analysis.bag_reader import read_run_report
+    from unicycle_scenario.bag_format import RUN_REPORT_KEY, RUN_REPORT_METADATA_NAME
+    from unicycle_scenario.report import RunReport
+
+    plain = write_sample_bag(tmp_path / 'plain', 3)
+    assert read_run_report(plain.directory) is None
+    report = RunReport('complete', exit_code=0, steps=3, sim_time=0.1, wall_time=0.05,
+                       real_time_factor=2.0, participants=('commander', 'recorder'),
+                       verdicts={'fall_time': None})
+    writer = write_sample_bag(tmp_path / 'with_report', 3, close=False)
+    writer.add_metadata(RUN_REPORT_METADATA_NAME, {RUN_REPORT_KEY: report.to_yaml()})
+    writer.close()
+    assert read_run_report(writer.directory) == report

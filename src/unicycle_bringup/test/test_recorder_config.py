@@ -57,3 +57,36 @@ def test_scalar_parameters_are_validated():
         RecorderParams.from_mapping({}, 'recorder')
     with pytest.raises(ParameterError, match='compression'):
         RecorderParams.from_mapping({'output_dir': '/x', 'compression': 'gzip'}, 'recorder')
+
+
+def test_the_recorded_topics_come_from_the_graph_with_the_qos_the_config_listed():
+    """The derived list is the one config/graph.yaml used to spell out (every topic,
+    keep_all, the setpoint transient-local), in the same order."""
+    from unicycle_bringup.recorder_config import RECORDER_QOS, graph_topic_entries, topic_entries
+    from unicycle_scenario.graph import DEFAULT_GRAPH, QOS_CLASS
+
+    assert set(RECORDER_QOS) == set(QOS_CLASS.values())
+    listed = [
+        '/clock:rosgraph_msgs/msg/Clock:keep_all',
+        'imu:sensor_msgs/msg/Imu:keep_all',
+        'joint_states:sensor_msgs/msg/JointState:keep_all',
+        'truth:unicycle_msgs/msg/PlantTruth:keep_all',
+        'setpoint:unicycle_msgs/msg/Setpoint:keep_all,transient_local',
+        'wheel/torque_cmd:unicycle_msgs/msg/TorqueCommand:keep_all',
+        'lateral/torque_gs:unicycle_msgs/msg/TorqueCommand:keep_all',
+        'turntable/torque_cmd:unicycle_msgs/msg/TorqueCommand:keep_all',
+        'friction/state:unicycle_msgs/msg/FrictionState:keep_all',
+        '/diagnostics:diagnostic_msgs/msg/DiagnosticArray:keep_all',
+    ]
+    assert graph_topic_entries(DEFAULT_GRAPH) == [parse_topic_entry(e) for e in listed]
+    assert topic_entries([]) == graph_topic_entries()
+    assert topic_entries(['truth:unicycle_msgs/msg/PlantTruth']) == \
+        [parse_topic_entry('truth:unicycle_msgs/msg/PlantTruth')]
+
+
+def test_the_run_report_is_found_in_the_status_that_carries_it():
+    from unicycle_bringup.recorder_config import run_report_text
+
+    assert run_report_text([('plant: lockstep', {'steps': '3'})]) is None
+    assert run_report_text([('lateral', {}), ('plant', {'run_report': 'status: complete\n'})]) \
+        == 'status: complete\n'

@@ -18,14 +18,21 @@ DOMAIN = 77
 PERIOD_NS = 54_945_055
 
 
+def domain() -> int:
+    """This test's ROS domain (shifted by ``UNICYCLE_TEST_DOMAIN_OFFSET``)."""
+    return DOMAIN + int(os.environ.get('UNICYCLE_TEST_DOMAIN_OFFSET', '0'))
+
+
 def recorder_env() -> dict[str, str]:
-    return dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN + int(os.environ.get('UNICYCLE_TEST_DOMAIN_OFFSET', '0'))), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    return dict(os.environ, ROS_DOMAIN_ID=str(domain()), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
 
 
-def start_recorder(bag: Path, topics: list[str], extra: list[str] = ()) -> subprocess.Popen:
+def start_recorder(bag: Path, topics: list[str] | None, extra: list[str] = ()) -> subprocess.Popen:
+    """``topics=None``: no ``recorder.topics`` (the graph's topics)."""
+    listed = [] if topics is None else \
+        ['-p', f'recorder.topics:=[{",".join(repr(t) for t in topics)}]']
     args = [sys.executable, '-m', 'unicycle_bringup.recorder_node', '--ros-args',
-            '-r', '__ns:=/unicycle', '-p', f'recorder.output_dir:={bag}',
-            '-p', f'recorder.topics:=[{",".join(repr(t) for t in topics)}]', *extra]
+            '-r', '__ns:=/unicycle', '-p', f'recorder.output_dir:={bag}', *listed, *extra]
     return subprocess.Popen(args, env=recorder_env(), stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
 
@@ -47,7 +54,7 @@ def test_recorder_records_stamped_messages_and_closes_on_sigint(tmp_path, monkey
                          ['-p', f'recorder.metadata_files:=[{str(scenario)!r}]',
                           '-p', "recorder.run_info:=['seed=5']"])
     ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=DOMAIN)
+    rclpy.init(context=ctx, domain_id=domain())
     try:
         node = rclpy.create_node('feeder', namespace='/unicycle', context=ctx)
         reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -125,3 +132,45 @@ def test_bad_parameter_stops_start_up_naming_it(tmp_path):
     assert rec.returncode == 2
     assert 'recorder.topics' in out and 'latched' in out
     assert not (tmp_path / 'bag').exists()
+
+
+def test_recorder_records_the_graph_s_topics_and_stores_the_time_source_s_report(tmp_path):
+    """Without ``recorder.topics`` the recorder subscribes to every topic of the graph; the
+    run report on /diagnostics goes into the bag's run report record at close."""
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    from unicycle_analysis.bag_reader import read_run_report
+    from unicycle_scenario.graph import DEFAULT_GRAPH
+    from unicycle_scenario.report import RunReport
+    from unicycle_scenario.topics import resolve
+    import yaml
+
+    bag = tmp_path / 'bag'
+    rec = start_recorder(bag, None)
+    report = RunReport('complete', exit_code=0, steps=7, sim_time=0.3, wall_time=0.1,
+                       real_time_factor=3.0, participants=('commander',))
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain())
+    try:
+        node = rclpy.create_node('plant', namespace='/unicycle', context=ctx)
+        from unicycle_ros.qos import DIAGNOSTICS_QOS
+        pub = node.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
+        deadline = time.monotonic() + 20
+        while pub.get_subscription_count() == 0:
+            assert time.monotonic() < deadline, 'recorder did not subscribe'
+            time.sleep(0.05)
+        time.sleep(0.3)
+        for text in (RunReport('stepping').to_yaml(), report.to_yaml()):
+            msg = DiagnosticArray(status=[DiagnosticStatus(
+                name='plant: run', values=[KeyValue(key='run_report', value=text)])])
+            pub.publish(msg)
+            time.sleep(0.2)
+    finally:
+        rec.send_signal(signal.SIGINT)
+        out, _ = rec.communicate(timeout=20)
+        rclpy.try_shutdown(context=ctx)
+    assert rec.returncode == 0, out
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    topics = [e['topic_metadata']['name'] for e in info['topics_with_message_count']]
+    assert sorted(topics) == sorted(resolve(t) for t in DEFAULT_GRAPH.topics())
+    assert read_run_report(bag) == report

@@ -18,7 +18,8 @@ Surviving a kill (SIGKILL, power cut aside):
   last complete chunk; readers fall back to scanning it from the start (rosbags and the
   ``mcap`` package do: the tests kill a writer and read its bag with both);
 * ``metadata.yaml`` is written when the bag opens and rewritten after every chunk with the
-  message counts on disk (``custom_data: {unicycle.bag_state: recording}``), so a killed
+  message counts on disk (``custom_data``: :data:`~unicycle_scenario.bag_format.BAG_STATE_KEY`
+  = ``recording``), so a killed
   bag's directory is a readable rosbag2 bag; :meth:`BagWriter.close` writes the MCAP
   summary (indexes, statistics) and the final ``metadata.yaml`` (``bag_state: closed``);
 * messages pass through a short reorder buffer (``reorder_window_ns`` of log time, default
@@ -51,6 +52,9 @@ from mcap.stream_reader import StreamReader
 from mcap.writer import MCAP0_MAGIC, CompressionType, Writer
 from mcap.writer import __version__ as _mcap_version
 
+from unicycle_scenario.bag_format import (BAG_STATE_CLOSED, BAG_STATE_KEY, BAG_STATE_RECORDING,
+                                          RECOVERED_KEY)
+
 from .msg_definitions import message_definition, normalize_type, type_description_hash
 
 __all__ = ['QosSpec', 'TopicSpec', 'BagWriter', 'BagWriterError', 'recover_bag',
@@ -62,7 +66,7 @@ ROSBAG2_VERSION = 9
 _INFINITE = {'sec': 9223372036, 'nsec': 854775807}
 _LIBRARY = f'unicycle_bringup.bag_writer; mcap-python {_mcap_version}'
 #: custom_data key telling whether the writer closed the bag ('closed') or not.
-STATE_KEY = 'unicycle.bag_state'
+STATE_KEY = BAG_STATE_KEY
 
 
 class BagWriterError(RuntimeError):
@@ -307,7 +311,7 @@ class BagWriter:
     def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
         """Write an MCAP metadata record (at once, outside the chunks).
 
-        :param name: record name, e.g. ``'unicycle_run'``
+        :param name: record name, e.g. :data:`~unicycle_scenario.bag_format.RUN_METADATA_NAME`
         :param data: string keys and values (e.g. the text of the params files used)
         """
         if self._closed:
@@ -325,7 +329,7 @@ class BagWriter:
             return
         self._release(2**63)
         self._closed = True
-        self.custom_data[STATE_KEY] = 'closed'
+        self.custom_data[STATE_KEY] = BAG_STATE_CLOSED
         info = self._bag_information(self._written, self._time_range)
         self._writer.add_metadata('rosbag2', {
             'serialized_metadata': yaml.safe_dump(info, sort_keys=False),
@@ -391,7 +395,7 @@ class BagWriter:
         if chunk_written:
             self._on_disk = dict(self._written)
             self._on_disk_range = list(self._time_range)
-        self.custom_data.setdefault(STATE_KEY, 'recording')
+        self.custom_data.setdefault(STATE_KEY, BAG_STATE_RECORDING)
         self._write_metadata_yaml(self._on_disk, self._on_disk_range)
 
     def _bag_information(self, counts: Mapping[str, int],
@@ -560,7 +564,7 @@ def recover_bag(directory: str | Path, keep_original: bool = True) -> RecoveryRe
         topic = channel_topic[m.channel_id]
         writer.write(topic, m.data, m.log_time, m.publish_time)
         per_topic[topic] += 1
-    writer.custom_data['unicycle.recovered'] = 'complete' if complete else problem
+    writer.custom_data[RECOVERED_KEY] = 'complete' if complete else problem
     writer.close()
 
     original: Path | None = None

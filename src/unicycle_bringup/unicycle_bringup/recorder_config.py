@@ -7,8 +7,12 @@ Parameters of node ``recorder`` (all read-only):
 
 ``recorder.output_dir`` (string)
     bag directory to create (must not exist, or be empty).
-``recorder.topics`` (string array)
-    one entry per topic, ``"name:pkg/msg/Type"`` or ``"name:pkg/msg/Type:qos"``; ``qos`` is
+``recorder.topics`` (string array, optional)
+    empty or absent (the default): every topic of the graph,
+    :meth:`unicycle_scenario.graph.Graph.recorded_topics`, with the recorder's QoS of each
+    topic's QoS class (:data:`RECORDER_QOS`, :func:`graph_topic_entries`).  Given, it
+    overrides that list: one entry per topic, ``"name:pkg/msg/Type"`` or
+    ``"name:pkg/msg/Type:qos"``; ``qos`` is
     a comma-separated list of ``reliable | best_effort``, ``volatile | transient_local``,
     ``keep_last | keep_all``, ``depth=N``.  Defaults: reliable, volatile, keep_last,
     depth 100.  The depth is the recorder's queue: keep it deep even for a latched
@@ -17,12 +21,18 @@ Parameters of node ``recorder`` (all read-only):
     names resolve in the recorder's namespace, e.g. ``"truth:unicycle_msgs/msg/PlantTruth"``
     becomes ``/unicycle/truth``.
 ``recorder.metadata_files`` (string array)
-    files whose exact text goes into the bag's ``unicycle_run`` metadata record (the
-    params files and the scenario of the run).
+    files whose exact text goes into the bag's run metadata record
+    (:data:`~unicycle_scenario.bag_format.RUN_METADATA_NAME`: the params files and the
+    scenario of the run).
 ``recorder.run_info`` (string array)
     extra ``"key=value"`` entries of that record (e.g. ``"seed=1"``, ``"mode=lockstep"``).
 ``recorder.chunk_size``, ``recorder.reorder_window``, ``recorder.compression``
     see :class:`RecorderParams`.
+
+At close the recorder also stores the time source's end-of-run report (the
+:data:`~unicycle_scenario.bag_format.RUN_REPORT_KEY` value of its last ``/diagnostics``
+status, :func:`run_report_text`) as the record
+:data:`~unicycle_scenario.bag_format.RUN_REPORT_METADATA_NAME`.
 """
 
 from __future__ import annotations
@@ -37,15 +47,30 @@ from typing import Iterable, Mapping, Sequence
 
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParamSet, param
+from unicycle_scenario.bag_format import FILE_KEY_PREFIX, RUN_METADATA_NAME, RUN_REPORT_KEY
+from unicycle_scenario.graph import DEFAULT_GRAPH, Graph
 
 from .bag_writer import QosSpec
 from .msg_definitions import MessageDefinitionError, normalize_type
 
 __all__ = ['RecorderParams', 'TopicEntry', 'parse_topic_entry', 'parse_run_info',
-           'run_metadata', 'RUN_METADATA_NAME']
+           'run_metadata', 'RUN_METADATA_NAME', 'RECORDER_QOS', 'graph_topic_entries',
+           'topic_entries', 'run_report_text']
 
-#: Name of the MCAP metadata record holding the run's files and information.
-RUN_METADATA_NAME = 'unicycle_run'
+#: The recorder's subscription QoS for each QoS class of :data:`unicycle_scenario.graph.QOS_CLASS`:
+#: the class's reliability and durability, and ``keep_all`` history so that the recorder may
+#: lag behind a fast lockstep run without losing a message (keep_last 100 lost ~20 % on a
+#: loaded machine); it drains its queue on SIGINT before closing the bag.
+RECORDER_QOS: dict[str, QosSpec] = {
+    'stream': QosSpec(reliability='reliable', durability='volatile', history='keep_all',
+                      depth=100),
+    'clock': QosSpec(reliability='reliable', durability='volatile', history='keep_all',
+                     depth=100),
+    'diagnostics': QosSpec(reliability='reliable', durability='volatile', history='keep_all',
+                           depth=100),
+    'setpoint': QosSpec(reliability='reliable', durability='transient_local',
+                        history='keep_all', depth=100),
+}
 
 
 @dataclass(frozen=True)
@@ -114,6 +139,35 @@ def parse_topic_entry(entry: str, key: str = 'recorder.topics') -> TopicEntry:
     return TopicEntry(name, type_name, QosSpec(depth=depth, **settings))
 
 
+def graph_topic_entries(graph: Graph = DEFAULT_GRAPH) -> list[TopicEntry]:
+    """One entry per topic of ``graph`` (:meth:`~unicycle_scenario.graph.Graph.recorded_topics`),
+    with the recorder's QoS of the topic's class (:data:`RECORDER_QOS`)."""
+    return [TopicEntry(name, normalize_type(type_name), RECORDER_QOS[qos_class])
+            for name, type_name, qos_class in graph.recorded_topics()]
+
+
+def topic_entries(override: Sequence[str] = (), graph: Graph = DEFAULT_GRAPH,
+                  key: str = 'recorder.topics') -> list[TopicEntry]:
+    """The topics to record: ``override`` parsed (:func:`parse_topic_entry`) when given,
+    else every topic of ``graph`` (:func:`graph_topic_entries`)."""
+    if override:
+        return [parse_topic_entry(e, key) for e in override]
+    return graph_topic_entries(graph)
+
+
+def run_report_text(statuses: Iterable[tuple[str, Mapping[str, str]]]) -> str | None:
+    """The run report carried by a ``/diagnostics`` message: the value of
+    :data:`~unicycle_scenario.bag_format.RUN_REPORT_KEY` in the first status that has it.
+
+    :param statuses: ``(status name, {key: value})`` of each status of the message
+    :returns: the report's YAML text, ``None`` when no status carries one
+    """
+    for _name, values in statuses:
+        if RUN_REPORT_KEY in values:
+            return values[RUN_REPORT_KEY]
+    return None
+
+
 def parse_run_info(entries: Sequence[str], key: str = 'recorder.run_info') -> dict[str, str]:
     """``["seed=1", "mode=lockstep"]`` → ``{'seed': '1', 'mode': 'lockstep'}``.
 
@@ -139,9 +193,11 @@ def _git_describe(where: Path) -> str:
 
 def run_metadata(files: Iterable[str | Path], run_info: Mapping[str, str] | None = None,
                  topics: Sequence[str] = ()) -> dict[str, str]:
-    """The ``unicycle_run`` metadata record: the exact text of ``files`` and run facts.
+    """The run metadata record (:data:`RUN_METADATA_NAME`): the exact text of ``files``
+    and run facts.
 
-    Keys: ``file:<absolute path>`` (text of each file), ``files`` (their paths, one a
+    Keys: ``file:<absolute path>`` (:data:`~unicycle_scenario.bag_format.FILE_KEY_PREFIX`;
+    text of each file), ``files`` (their paths, one a
     line), ``created_utc``, ``host``, ``git_describe`` (of the first file's checkout, when
     it is one), ``topics`` (one a line), and the ``run_info`` entries.
 
@@ -151,7 +207,7 @@ def run_metadata(files: Iterable[str | Path], run_info: Mapping[str, str] | None
     paths = [Path(f).resolve() for f in files]
     for path in paths:
         try:
-            out[f'file:{path}'] = path.read_text(encoding='utf-8')
+            out[f'{FILE_KEY_PREFIX}{path}'] = path.read_text(encoding='utf-8')
         except OSError as err:
             raise ConfigError(f'recorder.metadata_files: {path}: cannot read: '
                               f'{err.strerror or err}') from None

@@ -1,12 +1,19 @@
-"""The ``recorder`` node: every listed topic, as serialized bytes, into a rosbag2/MCAP bag.
+"""The ``recorder`` node: every topic of the graph, as serialized bytes, into a rosbag2/MCAP bag.
 
+The topics are :meth:`unicycle_scenario.graph.Graph.recorded_topics` (QoS by topic class,
+:data:`~unicycle_bringup.recorder_config.RECORDER_QOS`) unless ``recorder.topics`` lists
+others.
 Subscribes with ``raw=True`` (no deserialization) and hands the CDR bytes to
 :class:`~unicycle_bringup.bag_writer.BagWriter` with log time = the message's own stamp
 (simulated time in lockstep), read from the bytes by
 :func:`~unicycle_bringup.cdr_stamp.leading_stamp_ns`; messages without a leading stamp
 get the node clock's receive time.  The parameters are those of
-:mod:`unicycle_bringup.recorder_config`; an ``unicycle_run`` metadata record holds the
-exact text of ``recorder.metadata_files``.
+:mod:`unicycle_bringup.recorder_config`; the run metadata record
+(:data:`~unicycle_scenario.bag_format.RUN_METADATA_NAME`) holds the exact text of
+``recorder.metadata_files``.  The last run report seen on ``/diagnostics`` (the time
+source's status value :data:`~unicycle_scenario.bag_format.RUN_REPORT_KEY`) is written as
+the record :data:`~unicycle_scenario.bag_format.RUN_REPORT_METADATA_NAME` when the bag
+closes.
 
 On SIGINT or SIGTERM the node stops spinning, takes what is still queued (until the
 topics have been quiet for 0.2 s, at most 2 s), closes the bag and exits 0.  A bad
@@ -30,26 +37,30 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
 from unicycle_ros.params import declare_params
+from unicycle_scenario import topics as T
+from unicycle_scenario.bag_format import RUN_REPORT_KEY, RUN_REPORT_METADATA_NAME
 
 from .bag_writer import BagWriter, BagWriterError, QosSpec, TopicSpec
 from .cdr_stamp import leading_stamp_ns
 from .msg_definitions import MessageDefinitionError, starts_with_stamp
 from .recorder_config import (RUN_METADATA_NAME, RecorderParams, parse_run_info,
-                              parse_topic_entry, run_metadata)
+                              run_metadata, run_report_text, topic_entries)
 
 __all__ = ['RecorderNode', 'main']
 
 _ARRAYS = {
-    'recorder.topics': 'topics to record, "name:pkg/msg/Type[:qos]" (qos: reliable|'
+    'recorder.topics': 'topics to record instead of the graph\'s (empty: every topic of '
+                       'the graph), "name:pkg/msg/Type[:qos]" (qos: reliable|'
                        'best_effort, volatile|transient_local, keep_last|keep_all, depth=N)',
     'recorder.metadata_files': 'files whose exact text is stored in the bag (params files, '
                                'scenario)',
-    'recorder.run_info': 'extra "key=value" entries of the bag\'s unicycle_run metadata',
+    'recorder.run_info': 'extra "key=value" entries of the bag\'s run metadata record',
 }
 
 
@@ -78,16 +89,14 @@ def message_class(type_name: str) -> Any:
 
 
 class RecorderNode(Node):
-    """Records the topics of ``recorder.topics`` into the bag ``recorder.output_dir``."""
+    """Records the graph's topics (or those of ``recorder.topics``) into the bag
+    ``recorder.output_dir``."""
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('recorder', **kwargs)
         params = declare_params(self, RecorderParams, 'recorder').value
         arrays = {name: self._declare_array(name, doc) for name, doc in _ARRAYS.items()}
-        if not arrays['recorder.topics']:
-            raise ConfigError('recorder.topics: missing or empty; give at least one '
-                              '"name:pkg/msg/Type"')
-        entries = [parse_topic_entry(e) for e in arrays['recorder.topics']]
+        entries = topic_entries(arrays['recorder.topics'])
         run_info = parse_run_info(arrays['recorder.run_info'])
 
         self._subscriptions_by_topic: dict[str, Any] = {}
@@ -95,6 +104,9 @@ class RecorderNode(Node):
         self._stamped: dict[str, bool] = {}
         self._recent: dict[str, deque | None] = {}
         self.repeats = 0
+        self.run_report: str | None = None
+        self._diagnostics_topic = self.resolve_topic_name(T.DIAGNOSTICS)
+        self._diagnostics_cls = message_class(T.TOPIC_TYPES[T.DIAGNOSTICS])
         for entry in entries:
             cls = message_class(entry.type)
             try:
@@ -141,7 +153,7 @@ class RecorderNode(Node):
     @staticmethod
     def _stamped_type_unique(type_name: str) -> bool:
         """One message per stamp on this topic (every topic but the diagnostics)."""
-        return type_name != 'diagnostic_msgs/msg/DiagnosticArray'
+        return type_name != T.TOPIC_TYPES[T.DIAGNOSTICS]
 
     # --------------------------------------------------------------- messages
     def _on_message(self, topic: str, data: bytes) -> None:
@@ -156,15 +168,28 @@ class RecorderNode(Node):
             recent.append(stamp)
         self.writer.write(topic, data, stamp)
         self.received += 1
+        if topic == self._diagnostics_topic and RUN_REPORT_KEY.encode() in data:
+            self._take_run_report(data)
+
+    def _take_run_report(self, data: bytes) -> None:
+        """Keep the run report a ``/diagnostics`` message carries (the last one wins)."""
+        msg = deserialize_message(data, self._diagnostics_cls)
+        text = run_report_text((s.name, {kv.key: kv.value for kv in s.values})
+                               for s in msg.status)
+        if text is not None:
+            self.run_report = text
 
     def close(self) -> None:
         """Close the bag (idempotent) and log what it holds."""
         if getattr(self, 'writer', None) is None or self.writer.closed:
             return
+        if self.run_report is not None:
+            self.writer.add_metadata(RUN_REPORT_METADATA_NAME, {RUN_REPORT_KEY: self.run_report})
         self.writer.close()
         counts = ', '.join(f'{t} {n}' for t, n in self.writer.message_counts.items())
         self.get_logger().info(f'bag closed: {self.writer.directory} ({counts}; '
-                               f'{self.repeats} re-delivered messages recorded once)')
+                               f'{self.repeats} re-delivered messages recorded once; run '
+                               f'report {"stored" if self.run_report else "not seen"})')
 
 
 def main(argv: Sequence[str] | None = None) -> int:
