@@ -24,8 +24,9 @@ from unicycle_msgs.msg import TorqueCommand
 from unicycle_ros.convert import torque_msg
 from unicycle_ros.node import ERROR, WARN, main_for
 from unicycle_ros.params import declare_params
-from unicycle_ros.qos import STREAM_QOS
+from unicycle_ros.qos import qos_for
 from unicycle_ros.step_node import SensorStepNode
+from unicycle_scenario import topics as T
 
 from .lateral import LateralController
 from .longitudinal import LongitudinalController
@@ -37,7 +38,7 @@ class _ControllerNode(SensorStepNode):
 
     def __init__(self, name: str, topic: str) -> None:
         super().__init__(name, use_setpoint=True)
-        self._pub = self.create_publisher(TorqueCommand, topic, STREAM_QOS)
+        self._pub = self.create_publisher(TorqueCommand, topic, qos_for(topic))
         self._last = 0.0
         self.core = None
 
@@ -61,7 +62,7 @@ class LongitudinalControllerNode(_ControllerNode):
     NODE_NAME = 'longitudinal_controller'
 
     def __init__(self) -> None:
-        super().__init__(self.NODE_NAME, 'wheel/torque_cmd')
+        super().__init__(self.NODE_NAME, T.WHEEL_TORQUE_CMD)
         robot = declare_params(self, RobotParams, 'robot').value
         params = declare_params(self, LongitudinalParams, 'longitudinal').value
         self.core = LongitudinalController(robot, params)
@@ -73,7 +74,7 @@ class LateralControllerNode(_ControllerNode):
     NODE_NAME = 'lateral_controller'
 
     def __init__(self) -> None:
-        super().__init__(self.NODE_NAME, 'lateral/torque_gs')
+        super().__init__(self.NODE_NAME, T.LATERAL_TORQUE_GS)
         robot = declare_params(self, RobotParams, 'robot').value
         params = declare_params(self, LateralParams, 'lateral').value
         self.core = LateralController(robot, params)

@@ -14,8 +14,9 @@ from unicycle_msgs.msg import FrictionState, TorqueCommand
 from unicycle_ros.convert import to_time, torque_msg
 from unicycle_ros.node import WARN, main_for
 from unicycle_ros.params import declare_params
-from unicycle_ros.qos import STREAM_QOS
+from unicycle_ros.qos import qos_for
 from unicycle_ros.step_node import Input, SensorStepNode
+from unicycle_scenario import topics as T
 
 from .compensator import CompensatorParams, FrictionCompensator
 
@@ -27,14 +28,16 @@ class FrictionCompensatorNode(SensorStepNode):
 
     def __init__(self) -> None:
         super().__init__(self.NODE_NAME,
-                         inputs={'gamma_gs': Input('lateral/torque_gs', TorqueCommand)})
+                         inputs={'gamma_gs': Input(T.LATERAL_TORQUE_GS, TorqueCommand)})
         robot = declare_params(self, RobotParams, 'robot').value
         params = declare_params(self, CompensatorParams, 'friction',
                                 on_change=lambda p: self.core.set_params(p))
         self.core = FrictionCompensator(params.value, robot.drive.yaw_gear_ratio,
                                         robot.actuators.yaw_torque_limit)
-        self._cmd_pub = self.create_publisher(TorqueCommand, 'turntable/torque_cmd', STREAM_QOS)
-        self._state_pub = self.create_publisher(FrictionState, 'friction/state', STREAM_QOS)
+        self._cmd_pub = self.create_publisher(TorqueCommand, T.TURNTABLE_TORQUE_CMD,
+                                              qos_for(T.TURNTABLE_TORQUE_CMD))
+        self._state_pub = self.create_publisher(FrictionState, T.FRICTION_STATE,
+                                                qos_for(T.FRICTION_STATE))
 
     def null_outputs(self, stamp_ns):
         state = FrictionState()

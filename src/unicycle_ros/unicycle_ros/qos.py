@@ -1,8 +1,15 @@
-"""QoS profiles of the graph (DESIGN §4): lockstep must never drop a message."""
+"""QoS profiles of the graph (DESIGN §4): lockstep must never drop a message.
+
+One profile per QoS class of :data:`unicycle_scenario.graph.QOS_CLASS` (:data:`QOS`);
+:func:`qos_for` gives a topic's profile by its name (:mod:`unicycle_scenario.topics`).
+Depths are messages.
+"""
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-__all__ = ['STREAM_QOS', 'SETPOINT_QOS', 'CLOCK_QOS', 'DIAGNOSTICS_QOS']
+from unicycle_scenario.graph import QOS_CLASS
+
+__all__ = ['STREAM_QOS', 'SETPOINT_QOS', 'CLOCK_QOS', 'DIAGNOSTICS_QOS', 'QOS', 'qos_for']
 
 #: sensors, torque commands, truth, friction state: reliable, keep-last.  The depth covers
 #: far more than the one or two samples in flight in lockstep.
@@ -18,5 +25,22 @@ SETPOINT_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
 CLOCK_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
                        depth=100, durability=DurabilityPolicy.VOLATILE)
 
+#: /diagnostics: reliable, keep-last.
 DIAGNOSTICS_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
                              history=HistoryPolicy.KEEP_LAST, depth=100)
+
+#: The profile of each QoS class (the classes of :data:`unicycle_scenario.graph.QOS_CLASS`).
+QOS: dict[str, QoSProfile] = {'stream': STREAM_QOS, 'setpoint': SETPOINT_QOS,
+                              'clock': CLOCK_QOS, 'diagnostics': DIAGNOSTICS_QOS}
+
+
+def qos_for(topic: str) -> QoSProfile:
+    """The profile of a graph topic (by its name in :mod:`unicycle_scenario.topics`).
+
+    :raises KeyError: for a topic that is not in the graph, naming it
+    """
+    try:
+        return QOS[QOS_CLASS[topic]]
+    except KeyError:
+        raise KeyError(f'topic {topic!r} has no QoS class in unicycle_scenario.graph.QOS_CLASS'
+                       ) from None

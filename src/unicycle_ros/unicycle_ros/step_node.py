@@ -19,12 +19,13 @@ from sensor_msgs.msg import Imu, JointState
 from unicycle_model.setpoints import SetpointLimits, validate_setpoint
 from unicycle_model.signals import Measurement, Setpoint, all_finite
 from unicycle_msgs.msg import Setpoint as SetpointMsg
+from unicycle_scenario import topics as T
 
 from .convert import from_time, measurement_from_msgs, setpoint_from_msg
 from .lockstep import StampGate
 from .node import ERROR, OK, WARN, GraphNode
 from .params import declare_params
-from .qos import SETPOINT_QOS, STREAM_QOS
+from .qos import qos_for
 
 __all__ = ['SensorStepNode', 'Input']
 
@@ -51,12 +52,12 @@ class SensorStepNode(GraphNode):
         super().__init__(name)
         inputs = inputs or {}
         self._use_setpoint = use_setpoint
-        exact: list[str] = ['imu', 'joint_states', *inputs]
+        exact: list[str] = [T.IMU, T.JOINT_STATES, *inputs]
         latest: list[str] = []
         if use_setpoint:
             self.setpoint_limits: SetpointLimits = declare_params(
                 self, SetpointLimits, 'setpoint_limits').value
-            (exact if self.lockstep else latest).append('setpoint')
+            (exact if self.lockstep else latest).append(T.SETPOINT)
         self._gate = StampGate(exact, self._on_step, latest=latest, on_repeat=self._on_repeat)
         self._cache: list[tuple[Publisher, Any]] = []
         self._meas: Measurement | None = None
@@ -64,17 +65,18 @@ class SensorStepNode(GraphNode):
         self._setpoint_problem = False
         self.steps = 0
         self._subs = [
-            self.create_subscription(Imu, 'imu', self._taker('imu'), STREAM_QOS),
-            self.create_subscription(JointState, 'joint_states', self._taker('joint_states'),
-                                     STREAM_QOS),
+            self.create_subscription(Imu, T.IMU, self._taker(T.IMU), qos_for(T.IMU)),
+            self.create_subscription(JointState, T.JOINT_STATES, self._taker(T.JOINT_STATES),
+                                     qos_for(T.JOINT_STATES)),
         ]
         if use_setpoint:
-            self._subs.append(self.create_subscription(SetpointMsg, 'setpoint',
-                                                       self._taker('setpoint'), SETPOINT_QOS))
+            self._subs.append(self.create_subscription(SetpointMsg, T.SETPOINT,
+                                                       self._taker(T.SETPOINT),
+                                                       qos_for(T.SETPOINT)))
         for key, inp in inputs.items():
             self._subs.append(self.create_subscription(inp.msg_type, inp.topic, self._taker(key),
-                                                       STREAM_QOS))
-        names = ['imu', 'joint_states', *(['setpoint'] if use_setpoint else []), *inputs]
+                                                       qos_for(inp.topic)))
+        names = [T.IMU, T.JOINT_STATES, *([T.SETPOINT] if use_setpoint else []), *inputs]
         self._topic_of = {n: sub.topic_name for n, sub in zip(names, self._subs)}
         self._last_step_wall = time.monotonic()
         self._waiting = False
@@ -127,8 +129,8 @@ class SensorStepNode(GraphNode):
                 pub.publish(msg)
             self.steps += 1
             return
-        meas = self._measurement(stamp_ns, got['imu'], got['joint_states'])
-        setpoint = self._validated_setpoint(stamp_ns, got['setpoint']) \
+        meas = self._measurement(stamp_ns, got[T.IMU], got[T.JOINT_STATES])
+        setpoint = self._validated_setpoint(stamp_ns, got[T.SETPOINT]) \
             if self._use_setpoint else None
         try:
             out = self.compute(stamp_ns, meas, setpoint, got)

@@ -25,8 +25,9 @@ from unicycle_msgs.msg import Setpoint as SetpointMsg
 from unicycle_ros.convert import from_time, setpoint_to_msg
 from unicycle_ros.node import OK, GraphNode, main_for
 from unicycle_ros.params import declare_params
-from unicycle_ros.qos import CLOCK_QOS, SETPOINT_QOS
+from unicycle_ros.qos import qos_for
 
+from unicycle_scenario import topics as T
 from unicycle_scenario.locate import find_scenario
 from unicycle_scenario.spec import load_scenario
 
@@ -52,25 +53,26 @@ class CommanderNode(GraphNode):
             else find_scenario(params.scenario)
         self.scenario = load_scenario(path)
         self.timeline = self.scenario.timeline
-        self.period = period_ns(robot.sensors.sample_rate)
-        self._pub = self.create_publisher(SetpointMsg, 'setpoint', SETPOINT_QOS)
+        self.period_ns = period_ns(robot.sensors.sample_rate)
+        self._pub = self.create_publisher(SetpointMsg, T.SETPOINT, qos_for(T.SETPOINT))
         self._next_k = 0  # first step whose setpoint is not yet published
         self._last_clock_k = -1
         if self.lockstep:
-            self._sub = self.create_subscription(ClockMsg, '/clock', self._on_clock, CLOCK_QOS)
+            self._sub = self.create_subscription(ClockMsg, T.CLOCK, self._on_clock,
+                                                 qos_for(T.CLOCK))
         else:
             self._t0 = time.monotonic()
-            self._timer = self.create_timer(self.period * 1e-9, self._on_timer,
+            self._timer = self.create_timer(self.period_ns * 1e-9, self._on_timer,
                                             clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f'scenario {self.scenario.name!r} from {path}')
         self.diagnose(OK, f'scenario {self.scenario.name}', 0, file=str(path))
 
     def _publish(self, k: int) -> None:
-        stamp = k * self.period
+        stamp = k * self.period_ns
         self._pub.publish(setpoint_to_msg(self.timeline.at(stamp * 1e-9), stamp))
 
     def _on_clock(self, msg: ClockMsg) -> None:
-        k = from_time(msg.clock) // self.period
+        k = from_time(msg.clock) // self.period_ns
         if k <= self._last_clock_k:
             # a re-delivered step (the plant saw no progress): the first delivery of our
             # answer may have been lost at start-up, so publish it again.
@@ -83,7 +85,7 @@ class CommanderNode(GraphNode):
         self._next_k = k + 2
 
     def _on_timer(self) -> None:
-        k = round((time.monotonic() - self._t0) * 1e9 / self.period)
+        k = round((time.monotonic() - self._t0) * 1e9 / self.period_ns)
         self._publish(k)
 
 
