@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import statistics
 import subprocess
 import sys
@@ -28,10 +27,14 @@ from pathlib import Path
 import numpy as np
 from unicycle_plant.dynamics import FIDELITIES
 
-from .graph_runner import GRAPH, run_graph
-from .run_cli import config_dir, default_params_files, graph_node_params, resolve_scenario
+from unicycle_model.config import load_paramset
+from unicycle_scenario.graph import DEFAULT_GRAPH, build_graph
+from unicycle_scenario.locate import config_dir, default_params_files
+from unicycle_scenario.run_params import graph_node_params
+from unicycle_scenario.topics import NAMESPACE
 
-RTF_RE = re.compile(r'real-time factor ([0-9.]+|nan)')
+from .graph_runner import run_graph
+from .run_cli import resolve_scenario
 
 
 def _pct(samples: list[float]) -> tuple[float, float]:
@@ -175,34 +178,37 @@ def bench_graph(files, scenario, label: str, null: bool, record: bool, executor:
                 ) -> tuple[float, dict[str, float]]:
     """One lockstep graph run.
 
-    :returns: the real-time factor (the plant's own measurement) and the CPU time of each
-        process per simulated step [ms] (user + system, from ``/proc``, start-up
-        excluded).
+    :returns: the real-time factor (the time source's own measurement, from its run
+        report) and the CPU time of each process per simulated step [ms] (user + system,
+        from ``/proc``, start-up excluded).
     """
     run_dir = workdir / label.replace(' ', '_').replace(',', '')
-    nodes = [n for n in GRAPH if record or n.name != 'recorder']
-    node_params = graph_node_params(scenario, run_dir, record=record)
+    graph = build_graph(record=record)
+    node_params = graph_node_params(scenario, run_dir, record=record, graph=graph)
     node_params.setdefault('_all', {})['graph'] = {'null': null, 'executor': executor}
     if fidelity is not None:
-        node_params.setdefault('plant', {}).setdefault('plant', {})['fidelity'] = fidelity
-    result = run_graph(files, run_dir, node_params, nodes=nodes,
+        node_params.setdefault(graph.time_source.name, {}).setdefault('plant', {})[
+            'fidelity'] = fidelity
+    result = run_graph(files, run_dir, node_params, graph=graph,
                        env={'ROS_DOMAIN_ID': str(domain)})
-    log = (run_dir / 'logs' / 'plant.log').read_text(errors='replace')
-    match = RTF_RE.findall(log)
-    if result.plant_exit not in (0, 1) or not match:
+    report = result.report
+    if result.plant_exit not in (0, 1) or report is None or not report.finished:
         raise RuntimeError(f'{label}: graph run failed (plant exit {result.plant_exit}; '
+                           f'report {report.status if report else "missing"}; '
                            f'{result.message}); see {run_dir}/logs')
-    steps = max(1, round(scenario.duration * _sample_rate(files)))
+    steps = max(1, report.steps or round(scenario.duration * _sample_rate(files)))
     start = result.cpu_time_started
-    return float(match[-1]), {n: 1e3 * (c - start.get(n, 0.0)) / steps
-                              for n, c in result.cpu_time.items() if n in start}
+    return report.real_time_factor, {n: 1e3 * (c - start.get(n, 0.0)) / steps
+                                     for n, c in result.cpu_time.items() if n in start}
 
 
 def _sample_rate(files) -> float:
+    """``robot.sensors.sample_rate`` [Hz] of the time source."""
     from unicycle_model.params import RobotParams
 
-    from .inprocess import node_paramset
-    return node_paramset(files, 'plant', RobotParams, 'robot').sensors.sample_rate
+    source = DEFAULT_GRAPH.time_source.name
+    return load_paramset(files, f'{NAMESPACE}/{source}', RobotParams,
+                         'robot').sensors.sample_rate
 
 
 def main(argv: list[str] | None = None) -> int:

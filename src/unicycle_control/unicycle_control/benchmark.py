@@ -16,19 +16,12 @@ import numpy as np
 
 from unicycle_model.config import load_robot_params
 from unicycle_model.signals import Measurement, Setpoint
+from unicycle_scenario.locate import config_dir as find_config_dir
 
 from .lateral import LateralController
 from .params import LATERAL_LAWS, load_lateral_params
 
 __all__ = ['bench_lateral_laws']
-
-
-def _config_dir() -> Path:
-    for parent in Path(__file__).resolve().parents:
-        cand = parent / 'config'
-        if (cand / 'control.yaml').is_file() and (cand / 'robot.yaml').is_file():
-            return cand
-    return Path('config')
 
 
 def bench_lateral_laws(steps: int = 2000, laws: Iterable[str] = LATERAL_LAWS,
@@ -37,11 +30,11 @@ def bench_lateral_laws(steps: int = 2000, laws: Iterable[str] = LATERAL_LAWS,
 
     :param steps: timed steps per law (after 50 warm-up steps).
     :param laws: which ``lateral.law`` values.
-    :param config_dir: directory with ``robot.yaml`` and ``control.yaml`` (default: the
-        repository's ``config/``).
+    :param config_dir: directory with ``robot.yaml`` and ``control.yaml`` (default:
+        :func:`unicycle_scenario.locate.config_dir`).
     :returns: ``[(law, median_ms, p99_ms), ...]``.
     """
-    cfg = Path(config_dir) if config_dir is not None else _config_dir()
+    cfg = Path(config_dir) if config_dir is not None else find_config_dir()
     robot = load_robot_params([cfg / 'robot.yaml'])
     base = load_lateral_params([cfg / 'control.yaml'])
     rng = np.random.default_rng(0)

@@ -29,7 +29,8 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from unicycle_model.config import load_robot_params  # noqa: E402
+from unicycle_model.config import ConfigError, load_robot_params  # noqa: E402
+from unicycle_scenario.locate import config_dir  # noqa: E402
 from unicycle_model.lateral import lateral_matrices  # noqa: E402
 
 from .feedback_lti import LateralLTIModel, controllability_rank
@@ -46,15 +47,6 @@ __all__ = ['main', 'analysis_rows']
 
 KZ_4_105 = np.array([37.4233, 33.9111, 10.1465])
 KZ_4_125 = np.array([68.8, 53.8, 13.3])
-
-
-def _default_config() -> Path:
-    here = Path(__file__).resolve()
-    for parent in here.parents:
-        cand = parent / 'config'
-        if (cand / 'control.yaml').is_file() and (cand / 'robot.yaml').is_file():
-            return cand
-    return Path('config')
 
 
 def _row(rows, name, thesis, ours, why='', tol=None):
@@ -168,7 +160,7 @@ def analysis_rows(robot, lat, sweep: bool = False) -> tuple[list, dict]:
     e142 = np.sort(np.linalg.eigvals(z_closed_loop(KZ_4_105) - kf.gain @ kf.c_z).real)
     for th, ours in zip((-146.33, -6.1911, -3.0038), e142):
         _row(rows, 'eq 4.142 eigenvalue', th, float(ours), tol=1e-4)
-    kd = discrete_kalman(model, robot.sample_period, lat.observer_process_noise,
+    kd = discrete_kalman(model, robot.sample_period_s, lat.observer_process_noise,
                          (lat.observer_roll_noise, lat.observer_yaw_noise))
     rows.append(('18.2 Hz z-space Kalman error eigenvalues (ours)', '-',
                  ', '.join(f'{e:.4g}' for e in kd.error_eigenvalues), '',
@@ -176,7 +168,7 @@ def analysis_rows(robot, lat, sweep: bool = False) -> tuple[list, dict]:
     # eq 2.5 with the thesis_schedule controller
     ctrl = LateralController(robot, dataclasses.replace(lat, law='thesis_schedule'))
     frozen = np.linalg.eigvals(closed_loop_matrix(robot, 0.4, ctrl.gains_at(0.6)))
-    s = np.sort_complex(np.log(frozen.astype(complex)) / robot.sample_period)
+    s = np.sort_complex(np.log(frozen.astype(complex)) / robot.sample_period_s)
     rows.append(('eq 2.5 eigenvalues, 0.6 rad/s gains at 0.4 rad/s',
                  '-13.5, -2.98, -0.26, 0.136+-2.3j', ', '.join(f'{e:.3g}' for e in s), '',
                  '(our heading/integrator design; printed eq 2.9-2.10 unusable)'))
@@ -314,14 +306,22 @@ def _figures(data, out: Path) -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``design`` command."""
-    cfg = _default_config()
+    try:
+        cfg: Path | None = config_dir()        # the one config locator
+    except ConfigError as err:
+        cfg, missing = None, err
     ap = argparse.ArgumentParser(prog='design', description=__doc__.split('\n')[0])
     ap.add_argument('--out', default='design_out', help='directory for the PNG figures')
-    ap.add_argument('--robot', default=str(cfg / 'robot.yaml'), help='robot params file')
-    ap.add_argument('--control', default=str(cfg / 'control.yaml'), help='control params file')
+    ap.add_argument('--robot', default=str(cfg / 'robot.yaml') if cfg else None,
+                    help='robot params file (default: robot.yaml of the config directory)')
+    ap.add_argument('--control', default=str(cfg / 'control.yaml') if cfg else None,
+                    help='control params file (default: control.yaml of the config directory)')
     ap.add_argument('--no-figures', action='store_true', help='table only')
     ap.add_argument('--sweep', action='store_true', help='add the fig 4.14 LPV sweeps (~3 s)')
     args = ap.parse_args(argv)
+    if args.robot is None or args.control is None:
+        print(f'design: {missing}; or give --robot and --control', file=sys.stderr)
+        return 2
     try:
         robot = load_robot_params([args.robot])
         lat = load_lateral_params([args.control])

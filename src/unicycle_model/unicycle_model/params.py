@@ -210,6 +210,18 @@ class RobotParams(ParamSet):
                 f'frame.com_height = {self.frame.com_height}')
 
     @property
-    def sample_period(self) -> float:
-        """Controller sample period [s] (1/18.2 Hz)."""
+    def sample_period_s(self) -> float:
+        """Controller sample period T [s] = 1 / ``sensors.sample_rate`` (1/18.2 Hz), as the
+        control design (discretization, z-plane poles, Kalman filter) uses it.
+
+        The graph's stamps are on the integer-ns grid
+        :func:`unicycle_model.timebase.period_ns` = round(1e9 · T); the two differ by less
+        than 0.5 ns (relative < 1e-8).  The design keeps exactly 1/f_s (runs stay
+        bit-identical to the designs computed so far).
+        """
         return 1.0 / self.sensors.sample_rate
+
+    @property
+    def sample_period(self) -> float:
+        """Same as :attr:`sample_period_s` [s] (older name, kept for its callers)."""
+        return self.sample_period_s
