@@ -18,9 +18,9 @@ import os
 import sys
 import time
 from pathlib import Path
-from typing import Any, Mapping
 
 from unicycle_model.config import ConfigError
+from unicycle_scenario.graph import build_graph
 from unicycle_scenario.locate import config_dir, default_params_files, find_scenario
 from unicycle_scenario.run_params import check_params_files, graph_node_params
 from unicycle_scenario.spec import Scenario, load_scenario
@@ -66,8 +66,10 @@ def main(argv: list[str] | None = None) -> int:
         int(os.environ.get('ROS_DOMAIN_ID', '0'))
     print(f'run: scenario {scenario.name!r} ({scenario.duration:g} s, {args.mode}), '
           f'ROS_DOMAIN_ID={domain}, every node its own process; output {run_dir}', flush=True)
-    result = run_graph(files, run_dir, graph_node_params(scenario, run_dir, mode=args.mode),
-                       env={'ROS_DOMAIN_ID': str(domain)},
+    graph = build_graph(record=True)
+    result = run_graph(files, run_dir,
+                       graph_node_params(scenario, run_dir, mode=args.mode, graph=graph),
+                       graph=graph, env={'ROS_DOMAIN_ID': str(domain)},
                        timeout=max(120.0, 30.0 * scenario.duration))
     rtf = result.real_time_factor          # from the time source's run report
     if result.plant_exit not in (0, 1) or result.died:
