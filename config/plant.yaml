@@ -10,14 +10,13 @@
       fall_angle: 0.35              # rad (~20 deg) |roll| or |pitch| => fallen (latched)
       turntable_overspeed_limit: 15.0   # rad/s relative to frame (assumption)
       noise: true                   # sensor white noise + yaw-gyro bias random walk
-      # Environment (unicycle_plant/surfaces.py).  Surfaces: tile (robot.tire, the thesis's
-      # conditions), rubber_mat, dry_asphalt, wet_asphalt, pebbled_paving (assumed friction
-      # scales 1.6 / 1.35 / 0.9 / 1.25, reasoning in surfaces.py).
+      # Environment (unicycle_model/environment.py).  Surfaces: tile (robot.tire, the
+      # thesis's conditions), rubber_mat, dry_asphalt, wet_asphalt, pebbled_paving (assumed
+      # friction scales 1.6 / 1.35 / 0.9 / 1.25, reasoning in src/unicycle_model/README.md).
       surface: tile                 # default surface (outside ground_map regions)
       tire_pressure: 55.0           # psi (eq 2.14); tire friction scales as (55/p)^0.5
-      ground_map: ''                # YAML list [{surface, x_min, x_max, y_min, y_max}] [m]
-      surface_switches: ''          # YAML list [{t, surface}]: default surface switches
-      disturbances: ''              # YAML list of events (unicycle_plant/disturbances.py)
+      environment_file: ''          # YAML file with surface/ground_map/disturbances sections
+                                    # (a scenario file): '' = uniform surface, no events
       rolling_resistance: false     # C_rr*N*r_w on the wheel (off: the thesis lumps rolling
                                     # losses in the viscous wheel term; on, the default
                                     # scenario passes 6/10 seeds instead of 7/10)

@@ -12,7 +12,8 @@ from unicycle_model.signals import all_finite
 from unicycle_plant.actuators import Motor
 from unicycle_plant.filters import DiscreteFilter2, butterworth2
 from unicycle_plant.plant import InitialCondition, Plant, PlantOptions
-from unicycle_plant.sensors import LINES, Quantization, SensorSuite
+from unicycle_model.environment import LINES
+from unicycle_plant.sensors import Quantization, SensorSuite
 
 
 def butter_step(cutoff_hz: float, times: np.ndarray) -> np.ndarray:

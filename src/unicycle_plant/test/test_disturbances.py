@@ -6,12 +6,13 @@ import math
 
 import pytest
 
+from unicycle_model.config import ConfigError
+from unicycle_model.environment import (LINES, BiasStep, Environment, Push, StuckSensor,
+                                        TorqueLoss, parse_disturbances)
 from unicycle_model.lateral import lateral_coefficients
 from unicycle_model.paramset import ParameterError
-from unicycle_plant.disturbances import (BiasStep, DisturbanceSchedule, Push, StuckSensor,
-                                         TorqueLoss, parse_disturbances)
+from unicycle_plant.disturbances import DisturbanceSchedule
 from unicycle_plant.plant import Plant, PlantOptions
-from unicycle_plant.sensors import LINES
 
 
 # --------------------------------------------------------------------- validation
@@ -56,10 +57,11 @@ def test_errors_name_entry_field_value_and_range(events, match):
         parse_disturbances(events, 'disturbances')
 
 
-def test_plant_params_validate_the_event_string(plant_params):
-    with pytest.raises(ParameterError, match=r'disturbances\[0\].fraction'):
-        plant_params.replace(disturbances='[{t: 1, kind: torque_loss, motor: yaw, '
-                                          'fraction: 2}]')
+def test_plant_validates_the_environment_file(robot, plant_params, tmp_path):
+    bad = tmp_path / 'env.yaml'
+    bad.write_text('disturbances: [{t: 1, kind: torque_loss, motor: yaw, fraction: 2}]\n')
+    with pytest.raises(ConfigError, match=r'disturbances\[0\].fraction'):
+        Plant(robot, plant_params.replace(environment_file=str(bad)), 0)
 
 
 def test_push_impulse_exact_whatever_the_grid():
@@ -72,9 +74,9 @@ def test_push_impulse_exact_whatever_the_grid():
 
 # --------------------------------------------------------------------- effects in the plant
 def _plant(robot, params, events=None, *, seed=0, options=None):
-    if events is not None:
-        params = params.replace(disturbances=events)
-    return Plant(robot, params, seed, options=options or PlantOptions(prescribed_wheel_speed=True))
+    env = Environment(events=parse_disturbances(events)) if events is not None else None
+    return Plant(robot, params, seed, environment=env,
+                 options=options or PlantOptions(prescribed_wheel_speed=True))
 
 
 def _run(plant: Plant, steps: int, wheel=0.0, turntable=0.0):

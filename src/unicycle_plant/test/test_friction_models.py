@@ -7,6 +7,7 @@ import math
 
 import pytest
 
+from unicycle_model.environment import Environment, parse_disturbances
 from unicycle_plant.friction import (STALL_AGAINST_AT_10, STALL_WITH_AT_10, PapadopoulosTire,
                                      TireYawFriction, TurntableDriveFriction)
 from unicycle_plant.plant import InitialCondition, Plant, PlantOptions
@@ -98,12 +99,12 @@ def test_papadopoulos_linear_region_and_plateau(robot, plant_params):
 
 def test_papadopoulos_tire_creeps_under_a_small_torque(robot, quiet_params):
     """Below the plateau a rolling tire does not stick: psidot = E/(D + f)."""
-    params = quiet_params.replace(tire_model='papadopoulos', initial_wheel_speed=3.0,
-                                  disturbances='[{t: 0.0, kind: push, yaw_torque: 0.5, '
-                                               'duration: 5.0}]')
+    params = quiet_params.replace(tire_model='papadopoulos', initial_wheel_speed=3.0)
+    env = Environment(events=parse_disturbances('[{t: 0.0, kind: push, yaw_torque: 0.5, '
+                                                'duration: 5.0}]'))
     options = PlantOptions(turntable_friction=False, output_filter=False,
                            prescribed_wheel_speed=True)
-    plant = Plant(robot, params, 0, options=options)
+    plant = Plant(robot, params, 0, environment=env, options=options)
     for _ in range(6):         # 0.33 s: >> I/D = 13 ms, before roll (no controller) matters
         plant.step(0.0, 0.0)
     p = params

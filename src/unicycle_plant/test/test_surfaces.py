@@ -6,11 +6,14 @@ import math
 
 import pytest
 
+from unicycle_model.config import ConfigError
+from unicycle_model.environment import (NOMINAL_TIRE_PRESSURE, SURFACE_PRESETS, SURFACES,
+                                        Environment, Region, SurfaceSwitch, parse_disturbances,
+                                        parse_ground_map, parse_surface_switches,
+                                        pressure_factor)
 from unicycle_model.paramset import ParameterError
 from unicycle_plant.plant import Plant, PlantOptions
-from unicycle_plant.surfaces import (NOMINAL_TIRE_PRESSURE, SURFACE_PRESETS, SURFACES,
-                                     GroundMap, Region, SurfaceSwitch, parse_ground_map,
-                                     parse_surface_switches, pressure_factor)
+from unicycle_plant.surfaces import GroundMap
 
 #: the five surfaces of ch 5
 THESIS_SURFACES = {'tile', 'rubber_mat', 'dry_asphalt', 'wet_asphalt', 'pebbled_paving'}
@@ -83,17 +86,20 @@ def test_switch_errors():
     assert parse_surface_switches([{'t': 1, 'surface': 'tile'}]) == (SurfaceSwitch(1.0, 'tile'),)
 
 
-def test_plant_param_errors_name_the_parameter(plant_params):
-    with pytest.raises(ParameterError, match=r'ground_map\[0\].surface'):
-        plant_params.replace(ground_map='[{surface: carpet}]')
+def test_plant_param_errors_name_the_parameter(robot, plant_params, tmp_path):
+    bad = tmp_path / 'env.yaml'
+    bad.write_text('ground_map: [{surface: carpet}]\n')
+    with pytest.raises(ConfigError, match=r'env\.yaml: ground_map\[0\].surface'):
+        Plant(robot, plant_params.replace(environment_file=str(bad)), 0)
     with pytest.raises(ParameterError, match='tire_pressure = 5.0 is out of range'):
         plant_params.replace(tire_pressure=5.0)
     with pytest.raises(ParameterError, match="surface = 'ice' is not allowed"):
         plant_params.replace(surface='ice')
 
 
-def _straight(robot, params, seconds: float) -> tuple[Plant, list]:
-    plant = Plant(robot, params, 0, options=PlantOptions(prescribed_wheel_speed=True))
+def _straight(robot, params, seconds: float, environment=None) -> tuple[Plant, list]:
+    plant = Plant(robot, params, 0, environment=environment,
+                  options=PlantOptions(prescribed_wheel_speed=True))
     out = [plant.truth()]
     for _ in range(int(round(seconds / plant.period))):
         plant.step(0.0, 0.0)
@@ -104,9 +110,9 @@ def _straight(robot, params, seconds: float) -> tuple[Plant, list]:
 def test_transition_met_where_and_when_the_contact_point_crosses(robot, quiet_params):
     """Rolling straight at Omega, the contact point reaches x0 at x0/(Omega r_w)."""
     omega, x0 = 3.0, 2.0
-    params = quiet_params.replace(initial_wheel_speed=omega,
-                                  ground_map='[{surface: rubber_mat, x_min: 2.0}]')
-    plant, truths = _straight(robot, params, 3.0)
+    params = quiet_params.replace(initial_wheel_speed=omega)
+    env = Environment(ground_map=parse_ground_map('[{surface: rubber_mat, x_min: 2.0}]'))
+    plant, truths = _straight(robot, params, 3.0, env)
     crossing = x0 / (omega * robot.wheel.radius)
     k = next(i for i, tr in enumerate(truths) if tr.surface == 'rubber_mat')
     assert truths[k - 1].x < x0 <= truths[k].x
@@ -118,9 +124,9 @@ def test_transition_met_where_and_when_the_contact_point_crosses(robot, quiet_pa
 
 
 def test_scripted_switch_at_its_time_and_pressure(robot, quiet_params):
-    params = quiet_params.replace(surface_switches='[{t: 1.0, surface: wet_asphalt}]',
-                                  tire_pressure=27.5)
-    plant, truths = _straight(robot, params, 1.5)
+    params = quiet_params.replace(tire_pressure=27.5)
+    env = Environment(parse_surface_switches('[{t: 1.0, surface: wet_asphalt}]'))
+    plant, truths = _straight(robot, params, 1.5, env)
     times = [i * plant.period for i in range(len(truths))]
     assert all(tr.surface == 'tile' for t, tr in zip(times, truths) if t < 1.0 - plant.period)
     assert all(tr.surface == 'wet_asphalt' for t, tr in zip(times, truths) if t >= 1.0)
@@ -155,8 +161,9 @@ def test_rolling_resistance_slows_the_free_wheel(robot, quiet_params):
 
 
 def test_switch_while_running_applies_from_now(robot, quiet_params):
-    params = quiet_params.replace(surface_switches='[{t: 5.0, surface: tile}]')
-    plant = Plant(robot, params, 0, options=PlantOptions(prescribed_wheel_speed=True))
+    env = Environment(parse_surface_switches('[{t: 5.0, surface: tile}]'))
+    plant = Plant(robot, quiet_params, 0, environment=env,
+                  options=PlantOptions(prescribed_wheel_speed=True))
     for _ in range(3):
         plant.step(0.0, 0.0)
     plant.switch_surface('dry_asphalt')
@@ -172,17 +179,17 @@ def test_switch_while_running_applies_from_now(robot, quiet_params):
 def test_neutral_environment_reproduces_the_default_bit_for_bit(robot, plant_params):
     """Ground map, switches and faults that change nothing leave the trajectory (and the
     noise sequence) exactly as the default plant's."""
-    neutral = plant_params.replace(
-        ground_map='[{surface: tile, x_min: -100.0}]',
-        surface_switches='[{t: 0.5, surface: tile}]',
-        disturbances='[{t: 0.2, kind: torque_loss, motor: yaw, fraction: 0.0}, '
-                     '{t: 0.3, kind: bias_step, line: roll_rate, step: 0.0}]')
+    neutral = Environment(
+        ground_map=parse_ground_map('[{surface: tile, x_min: -100.0}]'),
+        switches=parse_surface_switches('[{t: 0.5, surface: tile}]'),
+        events=parse_disturbances('[{t: 0.2, kind: torque_loss, motor: yaw, fraction: 0.0}, '
+                                  '{t: 0.3, kind: bias_step, line: roll_rate, step: 0.0}]'))
 
-    def run(params):
-        plant = Plant(robot, params, 11)
+    def run(environment):
+        plant = Plant(robot, plant_params, 11, environment=environment)
         out = []
         for k in range(25):
             plant.step(0.05 * math.sin(0.4 * k), 0.3 * math.sin(0.7 * k))
             out.append((plant.measure(), plant.truth()))
         return out
-    assert run(neutral) == run(plant_params)
+    assert run(neutral) == run(None)

@@ -2,8 +2,8 @@
 
 The physical robot is :class:`unicycle_model.params.RobotParams` (``robot.*``,
 ``config/robot.yaml``); this set holds what belongs to the emulator: model fidelity,
-integration sub-step, fall and over-speed limits, noise switch, surface, initial
-condition and A/D quantization.
+integration sub-step, fall and over-speed limits, noise switch, surface, the environment
+file (ground map, surface switches, events), initial condition and A/D quantization.
 """
 
 from __future__ import annotations
@@ -13,14 +13,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable
 
-from unicycle_model.config import ConfigError, node_parameters
+from unicycle_model.config import load_paramset
+from unicycle_model.environment import SURFACES
 from unicycle_model.paramset import ParamSet, ParameterError, param
 
-from .disturbances import parse_disturbances
 from .dynamics import FIDELITIES
-from .surfaces import SURFACES, parse_ground_map, parse_surface_switches
 
-__all__ = ['PlantParams', 'SURFACES', 'TIRE_MODELS', 'STALL_MODELS', 'load_plant_params']
+__all__ = ['PlantParams', 'TIRE_MODELS', 'STALL_MODELS', 'load_plant_params']
 
 #: Tire yaw-friction models (:mod:`unicycle_plant.friction`).
 TIRE_MODELS = ('coulomb', 'papadopoulos')
@@ -79,24 +78,21 @@ class PlantParams(ParamSet):
                          'regions, until the first surface switch; a change while running '
                          'switches it at the next step',
                          source="'tile': robot.tire, tiled lab floor at 55 psi (eq 2.14); "
-                                'other presets: unicycle_plant.surfaces (assumed scales)',
+                                'other presets: unicycle_model.environment (assumed scales)',
                          choices=SURFACES, read_only=False, default='tile')
     tire_pressure: float = param('psi', 20.0, 120.0, doc='tire pressure; tire friction and '
                                  'rolling resistance scale as (55/p)^0.5',
                                  source='55 psi in every thesis experiment (eq 2.14); scaling: '
-                                        'contact patch area N/p (assumption, surfaces.py)',
+                                        'contact patch area N/p (assumption, unicycle_model README)',
                                  default=55.0)
-    ground_map: str = param('', doc='YAML list of regions {surface, x_min, x_max, y_min, y_max} '
-                            '[m, contact point], first match wins',
-                            source='scenario (unicycle_plant.surfaces)', default='')
-    surface_switches: str = param('', doc='YAML list {t [s], surface}: scripted switches of the '
-                                  'default surface', source='scenario', default='')
-    disturbances: str = param('', doc='YAML list of events (push, bias_step, stuck_sensor, '
-                              'torque_loss), unicycle_plant.disturbances',
-                              source='scenario', default='')
+    environment_file: str = param(
+        '', doc="YAML file whose surface, ground_map and disturbances sections (a scenario "
+        "file, or any file with them) give the ground map, the scripted surface switches and "
+        "the events, read at start-up (unicycle_model.environment.load_environment); '' = "
+        'the uniform plant.surface, no events', source='scenario', default='')
     rolling_resistance: bool = param('', doc='rolling resistance C_rr*N*r_w on the wheel '
                                      '(surface preset C_rr)',
-                                     source='assumption (surfaces.py); the thesis lumps '
+                                     source='assumption (unicycle_model README); the thesis lumps '
                                             'rolling losses in the viscous wheel term',
                                      default=False)
     tire_model: str = param('', doc="tire yaw friction: 'coulomb' (Coulomb + stiction, "
@@ -136,10 +132,7 @@ class PlantParams(ParamSet):
                                              default=0.5)
 
     def validate(self) -> None:
-        """The initial attitude must be inside the fall limit; the YAML lists parse."""
-        parse_ground_map(self.ground_map, 'ground_map')
-        parse_surface_switches(self.surface_switches, 'surface_switches')
-        parse_disturbances(self.disturbances, 'disturbances')
+        """The initial attitude must be inside the fall limit."""
         for name in ('initial_roll', 'initial_pitch'):
             value = getattr(self, name)
             if abs(value) >= self.fall_angle:
@@ -150,15 +143,9 @@ class PlantParams(ParamSet):
 
 def load_plant_params(files: Iterable[str | Path],
                       node_fqn: str = '/unicycle/plant') -> PlantParams:
-    """The :class:`PlantParams` these params files give node ``node_fqn``.
+    """The :class:`PlantParams` these params files give node ``node_fqn``
+    (:func:`unicycle_model.config.load_paramset`).
 
     :raises ConfigError: naming the file(s) and the problem.
     """
-    files = [Path(f) for f in files]
-    flat = node_parameters(files, node_fqn)
-    values = {k[len('plant.'):]: v for k, v in flat.items() if k.startswith('plant.')}
-    try:
-        return PlantParams.from_mapping(values, 'plant')
-    except ParameterError as err:
-        names = ', '.join(str(f) for f in files)
-        raise ConfigError(f'{names}: {err}') from None
+    return load_paramset(files, node_fqn, PlantParams, 'plant')

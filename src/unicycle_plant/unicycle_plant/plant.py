@@ -22,7 +22,7 @@ per sub-step:
 
 Environment and faults, evaluated at every sub-step start ``tau``: the surface under the
 contact point (:mod:`unicycle_plant.surfaces`: ground map, scripted switches, tire
-pressure) sets the tire friction scale; the pushes of :mod:`unicycle_plant.disturbances`
+pressure; the data: :mod:`unicycle_model.environment`) sets the tire friction scale; the pushes of :mod:`unicycle_plant.disturbances`
 act as an external yaw torque through the tire channel and as roll / longitudinal
 generalized impulses; torque-loss faults scale the motors' torques; rolling resistance
 (``plant.rolling_resistance``) is a generalized impulse on the wheel.  Sensor bias steps
@@ -44,19 +44,21 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from unicycle_model.environment import (SURFACE_PRESETS, Environment, load_environment,
+                                        pressure_factor)
 from unicycle_model.params import RobotParams
 from unicycle_model.paramset import ParameterError
+from unicycle_model.seeds import check_seed
 from unicycle_model.signals import Measurement, TruthState
 from unicycle_model.timebase import period_ns
 
 from .actuators import Motor
-from .disturbances import DisturbanceSchedule, GeneralizedLoads, parse_disturbances
+from .disturbances import DisturbanceSchedule, GeneralizedLoads
 from .dynamics import RigidBodyDynamics, RigidBodyState, make_dynamics
 from .friction import PapadopoulosTire, TireYawFriction, TurntableDriveFriction, YawAxisFriction
 from .params import PlantParams
 from .sensors import Quantization, SensorSuite
-from .surfaces import (SURFACE_PRESETS, GroundMap, parse_ground_map, parse_surface_switches,
-                       pressure_factor)
+from .surfaces import GroundMap
 
 __all__ = ['Plant', 'InitialCondition', 'PlantOptions', 'PlantVerdicts', 'MAX_EVENTS',
            'ROLLING_SIGN_SPEED']
@@ -151,17 +153,29 @@ class Plant:
 
     :param robot: physical parameters (``config/robot.yaml``).
     :param params: plant parameters (``config/plant.yaml``).
-    :param seed: seed of the one random generator (PCG64) behind all noise, >= 0.
+    :param seed: seed of the one random generator (PCG64) behind all noise
+        (:func:`unicycle_model.seeds.check_seed`).
+    :param environment: ground map, surface switches and events
+        (:class:`unicycle_model.environment.Environment`); ``None``: loaded from
+        ``plant.environment_file`` (none when it is ``''``).  The default surface and the
+        tire pressure are always ``plant.surface`` and ``plant.tire_pressure``.
     :param options: parts to switch off (tests); ``None``: everything on.
     :raises ParameterError: on a bad seed or an inconsistent parameter.
+    :raises ConfigError: when ``plant.environment_file`` is malformed.
     """
 
     def __init__(self, robot: RobotParams, params: PlantParams, seed: int, *,
+                 environment: Environment | None = None,
                  options: PlantOptions | None = None) -> None:
         self.robot = robot
         self.params = params
         self.options = options or PlantOptions()
-        self._seed = _check_seed(seed)
+        self._seed = check_seed(seed)
+        if environment is None:
+            environment = (load_environment(params.environment_file)
+                           if params.environment_file else Environment())
+        #: the run's ground map, surface switches and events
+        self.environment = environment
         opt = self.options
         #: sample period [ns] and [s]: the integer-nanosecond grid of DESIGN §3
         #: (54 945 055 ns at 18.2 Hz; 1e-9 relative from 1/18.2 s), so that plant time and
@@ -176,8 +190,7 @@ class Plant:
         self.substeps = max(1, math.ceil(self.period / largest - 1e-9))
         self.substep = self.period / self.substeps
         # surfaces (ground map, scripted switches, tire pressure)
-        self._map = GroundMap(params.surface, parse_ground_map(params.ground_map),
-                              parse_surface_switches(params.surface_switches))
+        self._map = GroundMap(params.surface, environment.ground_map, environment.switches)
         self._pressure = pressure_factor(params.tire_pressure)
         self._surface = self._map.surface_at(0.0, 0.0, 0.0)
         self._tire_law = TireYawFriction(robot.tire, self._surface_scale(self._surface))
@@ -202,8 +215,7 @@ class Plant:
         self._papadopoulos = papadopoulos
         self._angle_dependent = turntable is not None and turntable.angle_dependent
         # disturbances and rolling resistance
-        self._schedule = DisturbanceSchedule(parse_disturbances(params.disturbances),
-                                             robot.wheel.radius)
+        self._schedule = DisturbanceSchedule(environment.events, robot.wheel.radius)
         self._loads = GeneralizedLoads(robot)
         total_mass = robot.wheel.mass + robot.frame.mass + robot.turntable.mass
         #: rolling-resistance torque per unit C_rr: N r_w [N*m]
@@ -343,7 +355,7 @@ class Plant:
                                      f'(-{p.fall_angle!r}, {p.fall_angle!r}) rad '
                                      f'(plant.fall_angle)')
         if seed is not None:
-            self._seed = _check_seed(seed)
+            self._seed = check_seed(seed)
         rng = np.random.Generator(np.random.PCG64(self._seed))
         ic = initial
         self._dynamics.reset(RigidBodyState(
@@ -544,8 +556,3 @@ class Plant:
             adc_wheel_saturated=self._sensors.adc_saturated[0],
             adc_turntable_saturated=self._sensors.adc_saturated[1])
 
-
-def _check_seed(seed: object) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ParameterError(f'seed = {seed!r}: expected an integer >= 0')
-    return int(seed)

@@ -18,7 +18,8 @@ Per line, in signal order:
    (5.7 rad/s, ch 5) and of the turntable-speed channel at ``turntable_speed_limit``;
    optional quantization with a least significant bit per channel kind (0 = off).
 
-Faults (:mod:`unicycle_plant.disturbances`): :attr:`SensorSuite.offsets` adds a constant
+Faults (:mod:`unicycle_plant.disturbances`; line names and order:
+:data:`unicycle_model.environment.LINES`): :attr:`SensorSuite.offsets` adds a constant
 per line ahead of the filter (bias steps), :attr:`SensorSuite.stuck` holds a line at its
 previous sample.  A/D saturation of the two tachometer channels is reported per sample in
 :attr:`SensorSuite.adc_saturated` (the rate gyros and the vertical gyro have no A/D limit
@@ -39,11 +40,7 @@ from unicycle_model.signals import Measurement
 
 from .filters import DiscreteFilter2, butterworth2
 
-__all__ = ['SensorSuite', 'Quantization', 'LINES']
-
-#: Sensor lines in the order of :meth:`SensorSuite.sample` and of the noise draw.
-LINES = ('roll_rate', 'pitch_rate', 'yaw_rate', 'roll', 'pitch', 'wheel_speed',
-         'turntable_speed')
+__all__ = ['SensorSuite', 'Quantization']
 
 
 class Quantization:
@@ -76,7 +73,7 @@ class SensorSuite:
 
     def __init__(self, sensors: SensorParams, substep: float, *, noise: bool = True,
                  antialias: bool = True, quantization: Quantization | None = None) -> None:
-        self.period = 1.0 / sensors.sample_rate
+        self.period_s = 1.0 / sensors.sample_rate
         self.noise = bool(noise)
         self.antialias = bool(antialias)
         self._filter = (DiscreteFilter2(butterworth2(sensors.antialias_hz), substep, 'foh')
@@ -84,7 +81,7 @@ class SensorSuite:
         self._sigma = (sensors.rate_gyro_noise,) * 3 + (sensors.vertical_gyro_noise,) * 2 \
             + (sensors.tachometer_noise,) * 2
         self._bias_initial = sensors.yaw_gyro_bias_initial
-        self._bias_step = sensors.yaw_gyro_bias_walk * math.sqrt(self.period)
+        self._bias_step = sensors.yaw_gyro_bias_walk * math.sqrt(self.period_s)
         self._wheel_limit = sensors.wheel_speed_limit
         self._turntable_limit = sensors.turntable_speed_limit
         self._lsb = (quantization or Quantization()).steps

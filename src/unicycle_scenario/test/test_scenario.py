@@ -9,8 +9,7 @@ import pytest
 
 from unicycle_model.config import ConfigError
 from unicycle_scenario.locate import find_scenario, scenario_names
-from unicycle_scenario.spec import (WHEEL_SPEED_MAX, WHEEL_SPEED_MIN, load_scenario,
-                                    parse_scenario)
+from unicycle_scenario.spec import default_setpoint_limits, load_scenario, parse_scenario
 from unicycle_scenario.timeline import SetpointChange, SetpointTimeline
 from unicycle_model.signals import Setpoint
 
@@ -177,4 +176,5 @@ def test_unknown_scenario_lists_the_known_ones():
 
 
 def test_limits_are_the_thesis_range():
-    assert (WHEEL_SPEED_MIN, WHEEL_SPEED_MAX) == (0.5, 5.7)
+    limits = default_setpoint_limits()          # setpoint_limits.* of config/graph.yaml
+    assert (limits.min_wheel_speed, limits.max_wheel_speed) == (0.5, 5.7)

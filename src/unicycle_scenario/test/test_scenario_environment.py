@@ -8,9 +8,8 @@ from pathlib import Path
 import pytest
 
 from unicycle_model.config import ConfigError
-from unicycle_plant.disturbances import Push, parse_disturbances
+from unicycle_model.environment import Environment, Push, Region, load_environment
 from unicycle_plant.params import PlantParams
-from unicycle_plant.surfaces import Region, parse_ground_map, parse_surface_switches
 from unicycle_scenario.spec import load_scenario, parse_scenario
 
 SCENARIO_DIR = Path(__file__).resolve().parents[3] / 'config' / 'scenarios'
@@ -28,18 +27,18 @@ criteria:
 
 def test_scenarios_without_sections_pass_nothing():
     for name in ('default', 'straight', 'speed_steps'):
-        assert load_scenario(SCENARIO_DIR / f'{name}.yaml').plant_params == {}
+        sc = load_scenario(SCENARIO_DIR / f'{name}.yaml')
+        assert sc.plant_params == {} and sc.environment == Environment()
 
 
 def test_shipped_environment_scenarios():
     st = load_scenario(SCENARIO_DIR / 'surface_transition.yaml')
     assert st.plant_params['surface'] == 'tile'
     assert st.plant_params['tire_pressure'] == 55.0
-    assert parse_ground_map(st.plant_params['ground_map']) == (
-        Region('rubber_mat', x_min=11.0),)
+    assert st.environment.ground_map == (Region('rubber_mat', x_min=11.0),)
     assert 2.5 <= st.initial.wheel_speed <= 3.5            # ch 5: transitions at ~3 rad/s
     push = load_scenario(SCENARIO_DIR / 'push.yaml')
-    events = parse_disturbances(push.plant_params['disturbances'])
+    events = push.environment.events
     assert isinstance(events[0], Push) and events[0].lateral_force == 60.0
 
 
@@ -58,10 +57,10 @@ disturbances:
 """)
     p = sc.plant_params
     assert p['surface'] == 'wet_asphalt' and p['tire_pressure'] == 40.0
-    assert parse_surface_switches(p['surface_switches'])[0].surface == 'dry_asphalt'
-    assert parse_ground_map(p['ground_map'])[0] == Region('pebbled_paving', y_min=1.0,
-                                                           y_max=3.0)
-    assert len(parse_disturbances(p['disturbances'])) == 2
+    env = sc.environment
+    assert env.switches[0].surface == 'dry_asphalt'
+    assert env.ground_map[0] == Region('pebbled_paving', y_min=1.0, y_max=3.0)
+    assert len(env.events) == 2
     assert all(isinstance(v, (str, float)) for v in p.values())   # flat ROS parameters
     # the plant accepts them as they are
     PlantParams.from_mapping({'fidelity': 'linear', 'substep': 0.0025,
@@ -107,8 +106,20 @@ def test_both_runners_give_the_plant_the_same_values(tmp_path):
     inproc = scenario_plant_params(sc)
     graph = graph_node_params(sc, tmp_path, record=False)['plant']['plant']
     assert inproc == graph
-    assert inproc['disturbances'] == sc.plant_params['disturbances']
+    assert load_environment(inproc['environment_file']) == sc.environment
     assert inproc['initial_wheel_speed'] == 3.3
+
+
+def test_environment_file_is_the_scenario_and_text_scenarios_have_none(tmp_path):
+    from unicycle_scenario.run_params import scenario_plant_params
+    st = load_scenario(SCENARIO_DIR / 'surface_transition.yaml')
+    assert Path(scenario_plant_params(st)['environment_file']) == (
+        SCENARIO_DIR / 'surface_transition.yaml').resolve()
+    assert 'environment_file' not in scenario_plant_params(
+        load_scenario(SCENARIO_DIR / 'default.yaml'))
+    text = parse_scenario(BASE + 'ground_map: [{surface: tile, x_min: 1}]\n', 'txt')
+    with pytest.raises(ValueError, match="scenario 'scenario' has a ground map"):
+        scenario_plant_params(text)
 
 
 def test_scenario_stays_hashable_and_comparable():

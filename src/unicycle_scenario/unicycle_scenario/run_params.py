@@ -27,14 +27,27 @@ __all__ = ['graph_node_params', 'scenario_plant_params', 'scenario_node_override
 
 
 def scenario_plant_params(scenario: Scenario) -> dict[str, Any]:
-    """The plant's ``plant.*`` values of a scenario: ``initial_*`` from its initial
-    condition, and ``surface``, ``tire_pressure``, ``surface_switches``, ``ground_map``,
-    ``disturbances`` from its optional environment sections (names without the prefix)."""
+    """The plant's ``plant.*`` values of a scenario (names without the prefix):
+    ``initial_*`` from its initial condition, ``surface`` and ``tire_pressure`` from its
+    ``surface`` section, and ``environment_file`` (the scenario file itself, absolute) when
+    it has a ground map, surface switches or events: the plant reads those lists from the
+    file (:func:`unicycle_model.environment.load_environment`), never from a string
+    parameter.
+
+    :raises ValueError: naming the scenario when it has environment lists but no file
+        (parsed from text).
+    """
     ini = scenario.initial
     out: dict[str, Any] = {'initial_wheel_speed': float(ini.wheel_speed),
                            'initial_heading': float(ini.heading),
                            'initial_roll': float(ini.roll), 'initial_pitch': float(ini.pitch)}
-    out.update(getattr(scenario, 'plant_params', None) or {})
+    out.update(scenario.plant_params)
+    if scenario.environment.has_lists:
+        if scenario.source_path is None:
+            raise ValueError(f'scenario {scenario.name!r} has a ground map, surface switches '
+                             'or disturbances but no file to give the plant '
+                             '(plant.environment_file); load it from a file')
+        out['environment_file'] = str(Path(scenario.source_path).resolve())
     return out
 
 

@@ -13,7 +13,7 @@ File format (every key is checked; unknown keys are errors)::
     duration: 40.0           # [s], > 0
     seed: 1                  # integer >= 0 (noise, bias walk: numpy PCG64)
     initial:                 # the plant's initial condition and the first setpoint
-      wheel_speed: 3.3       # [rad/s], in the controllable range 0.5 .. 5.7
+      wheel_speed: 3.3       # [rad/s], in the controllable range setpoint_limits.*
       heading_deg: 0.0       # heading [rad] or heading_deg [deg]; default 0
       roll_deg: 0.0          # roll [rad] or roll_deg [deg]; default 0 (upright)
       pitch_deg: 0.0         # pitch [rad] or pitch_deg [deg]; default 0
@@ -42,7 +42,7 @@ File format (every key is checked; unknown keys are errors)::
     #     - {t: 12.0, surface: rubber_mat}
     ground_map:              # optional: regions of the floor (contact point x, y [m])
       - {surface: rubber_mat, x_min: 30.0}       # omitted bounds are infinite
-    disturbances:            # optional: events (unicycle_plant.disturbances)
+    disturbances:            # optional: events (unicycle_model.environment)
       - {t: 8.0, kind: push, lateral_force: 60.0, height: 0.9, duration: 0.2}
     speed_profile:           # optional: continuous wheel-speed setpoint from t on (ch 4)
       {kind: sinusoid, t: 5.0, mean: 2.6, amplitude: 2.0, frequency_hz: 0.5}
@@ -52,9 +52,12 @@ File format (every key is checked; unknown keys are errors)::
       lateral_controller:
         lateral.law: feedback_lti    # flat dotted names, values as in the params files
 
-The ``surface``, ``ground_map`` and ``disturbances`` sections are validated by
-:mod:`unicycle_plant.surfaces` / :mod:`unicycle_plant.disturbances` and passed to the plant
-as ``plant.*`` parameters (:attr:`Scenario.plant_params`, YAML strings for the lists).
+The ``surface``, ``ground_map`` and ``disturbances`` sections are
+:attr:`Scenario.environment` (:func:`unicycle_model.environment.parse_environment`); the
+plant gets the surface and tire pressure as ``plant.*`` parameters
+(:attr:`Scenario.plant_params`) and reads the lists from the scenario file itself
+(``plant.environment_file``).  Wheel-speed setpoints must lie in ``setpoint_limits.*``
+(``config/graph.yaml``, :class:`unicycle_model.setpoints.SetpointLimits`).
 ``parameters`` (:attr:`Scenario.node_params`) is applied by both runners after the params
 files, so a scenario can select, e.g., the lateral law it exercises.
 
@@ -73,23 +76,19 @@ from typing import Any, Mapping, Sequence
 
 import yaml
 
-from unicycle_model.config import ConfigError, read_yaml
+from unicycle_model.config import ConfigError, load_paramset, read_yaml
+from unicycle_model.environment import Environment, parse_environment
 from unicycle_model.paramset import ParameterError
+from unicycle_model.seeds import check_seed
+from unicycle_model.setpoints import SetpointLimits
 from unicycle_model.signals import Setpoint
-from unicycle_plant.disturbances import parse_disturbances
-from unicycle_plant.surfaces import SURFACES, parse_ground_map, parse_surface_switches
 
 from .criteria import PassCriteria
 from .timeline import (SPEED_PROFILE_KINDS, InitialSetup, SetpointChange, SetpointTimeline,
                        SpeedProfile)
 
-__all__ = ['WHEEL_SPEED_MIN', 'WHEEL_SPEED_MAX', 'Scenario', 'load_scenario', 'parse_scenario']
+__all__ = ['Scenario', 'load_scenario', 'parse_scenario', 'default_setpoint_limits']
 
-#: Lowest wheel-speed setpoint [rad/s]: 0.5 rad/s = 0.12 m/s, the slowest speed of the
-#: thesis's gain-scheduled tests (ch 2); roll is uncontrollable at Omega = 0 (eq 4.88).
-WHEEL_SPEED_MIN = 0.5
-#: Highest wheel-speed setpoint [rad/s]: the wheel-speed A/D saturates at 5.7 rad/s (ch 5).
-WHEEL_SPEED_MAX = 5.7
 #: Longest scenario accepted [s] (catches durations typed in milliseconds).
 DURATION_MAX = 24 * 3600.0
 
@@ -110,9 +109,12 @@ class Scenario:
     :param criteria: pass criteria
     :param source_path: the file it came from (``None`` when parsed from text)
     :param raw_text: the file's exact text (recorded in the bag's metadata)
-    :param plant_params: ``plant.*`` values of the ``surface``, ``ground_map`` and
-        ``disturbances`` sections (names without the prefix; lists as YAML strings);
-        empty when the file has none
+    :param plant_params: the scalar ``plant.*`` values of the ``surface`` section
+        (``surface``, ``tire_pressure``; names without the prefix); empty when the file
+        has none
+    :param environment: the ``surface``, ``ground_map`` and ``disturbances`` sections
+        (:class:`unicycle_model.environment.Environment`); the plant reads the lists from
+        the scenario file (``plant.environment_file``)
     :param node_params: the optional ``parameters`` section: per node name, flat dotted
         parameter names and values that override the params files for this scenario (e.g.
         ``{'lateral_controller': {'lateral.law': 'feedback_lti'}}``); the runners check
@@ -130,14 +132,16 @@ class Scenario:
     raw_text: str
     plant_params: Mapping[str, Any] = field(default_factory=dict, hash=False)
     node_params: Mapping[str, Mapping[str, Any]] = field(default_factory=dict, hash=False)
+    environment: Environment = field(default_factory=Environment)
 
 
 # ------------------------------------------------------------------------ parsing
 class _Parser:
     """Checks one scenario document; every error names the file, the key and the problem."""
 
-    def __init__(self, source: str) -> None:
+    def __init__(self, source: str, limits: SetpointLimits) -> None:
         self.source = source
+        self.limits = limits
 
     def error(self, key: str, problem: str) -> ConfigError:
         return ConfigError(f'{self.source}: {key}: {problem}' if key else
@@ -189,9 +193,10 @@ class _Parser:
 
     def wheel_speed(self, value: Any, key: str) -> float:
         speed = self.number(value, key, unit='rad/s')
-        if not WHEEL_SPEED_MIN <= speed <= WHEEL_SPEED_MAX:
+        lo, hi = self.limits.min_wheel_speed, self.limits.max_wheel_speed
+        if not lo <= speed <= hi:
             raise self.error(key, f'{speed:g} rad/s is outside the controllable range '
-                                  f'[{WHEEL_SPEED_MIN}, {WHEEL_SPEED_MAX}] rad/s')
+                                  f'[{lo}, {hi}] rad/s (setpoint_limits)')
         return speed
 
     def text(self, value: Any, key: str) -> str:
@@ -214,11 +219,10 @@ class _Parser:
         description = self.text(doc.get('description', ''), 'description').strip()
         duration = self.number(doc['duration'], 'duration', low=0.0, low_open=True,
                                high=DURATION_MAX, unit='s')
-        seed = doc['seed']
-        if isinstance(seed, bool) or not isinstance(seed, int):
-            raise self.error('seed', f'expected an integer >= 0, got {_kind(seed)}')
-        if not 0 <= seed < 2**63:
-            raise self.error('seed', f'{seed} must be in [0, 2^63)')
+        try:
+            seed = check_seed(doc['seed'])
+        except ParameterError as err:
+            raise self.error('', str(err)) from None
         initial = self.initial(doc['initial'])
         changes = self.changes(doc['setpoints'], duration)
         criteria = self.criteria(doc['criteria'])
@@ -229,10 +233,15 @@ class _Parser:
                                         profile)
         except ValueError as err:
             raise self.error('speed_profile', str(err)) from None
-        plant = self.environment(doc, duration)
+        environment = self.environment(doc, duration)
+        plant: dict[str, Any] = {}
+        if environment.surface is not None:
+            plant['surface'] = environment.surface
+        if environment.tire_pressure is not None:
+            plant['tire_pressure'] = environment.tire_pressure
         node_params = self.parameters(doc.get('parameters', {}))
         return Scenario(name, description, duration, seed, initial, timeline, criteria,
-                        source_path, raw_text, plant, node_params)
+                        source_path, raw_text, plant, node_params, environment)
 
     def speed_profile(self, value: Any, duration: float) -> SpeedProfile:
         """The ``speed_profile`` section; its setpoints stay in the controllable range."""
@@ -283,54 +292,15 @@ class _Parser:
             out[node] = flat
         return out
 
-    def environment(self, doc: Mapping[str, Any], duration: float) -> dict[str, Any]:
-        """``plant.*`` values of the surface, ground_map and disturbances sections."""
-        out: dict[str, Any] = {}
-        if 'surface' in doc:
-            value = doc['surface']
-            if isinstance(value, str):
-                value = {'initial': value}
-            m = self.mapping(value, 'surface')
-            self.keys(m, 'surface', ('initial', 'tire_pressure_psi', 'switches'))
-            if 'initial' in m:
-                name = m['initial']
-                if name not in SURFACES:
-                    raise self.error('surface.initial', f'{name!r} is not a surface; expected '
-                                                        f'one of {", ".join(SURFACES)}')
-                out['surface'] = name
-            if 'tire_pressure_psi' in m:
-                out['tire_pressure'] = self.number(m['tire_pressure_psi'],
-                                                   'surface.tire_pressure_psi', low=20.0,
-                                                   high=120.0, unit='psi')
-            if 'switches' in m:
-                switches = self._plant_list(parse_surface_switches, m['switches'],
-                                            'surface.switches')
-                for i, sw in enumerate(switches):
-                    if sw.t >= duration:
-                        raise self.error(f'surface.switches[{i}].t', f'{sw.t:g} s is not '
-                                         f'before the end of the scenario ({duration:g} s)')
-                out['surface_switches'] = _dump(m['switches'])
-        if 'ground_map' in doc:
-            self._plant_list(parse_ground_map, doc['ground_map'], 'ground_map')
-            out['ground_map'] = _dump(doc['ground_map'])
-        if 'disturbances' in doc:
-            events = self._plant_list(parse_disturbances, doc['disturbances'], 'disturbances')
-            for i, event in enumerate(events):
-                if event.t >= duration:
-                    raise self.error(f'disturbances[{i}].t', f'{event.t:g} s is not before the '
-                                     f'end of the scenario ({duration:g} s)')
-            out['disturbances'] = _dump(doc['disturbances'])
-        return out
-
-    def _plant_list(self, parse, value: Any, key: str):
-        if value is None:
-            value = []
-        if not isinstance(value, list):
-            raise self.error(key, f'expected a list, got {_kind(value)}')
-        try:
-            return parse(value, key)
-        except ParameterError as err:
-            raise ConfigError(f'{self.source}: {err}') from None
+    def environment(self, doc: Mapping[str, Any], duration: float) -> Environment:
+        """The surface, ground_map and disturbances sections; their times within the run."""
+        env = parse_environment(doc, self.source)
+        for key, items in (('surface.switches', env.switches), ('disturbances', env.events)):
+            for i, item in enumerate(items):
+                if item.t >= duration:
+                    raise self.error(f'{key}[{i}].t', f'{item.t:g} s is not before the end '
+                                     f'of the scenario ({duration:g} s)')
+        return env
 
     def initial(self, value: Any) -> InitialSetup:
         key = 'initial'
@@ -413,12 +383,6 @@ class _Parser:
         return PassCriteria(**kwargs)
 
 
-def _dump(value: Any) -> str:
-    """A validated list as the YAML string a ``plant.*`` parameter carries."""
-    return yaml.safe_dump(value if value is not None else [], default_flow_style=True,
-                          sort_keys=True, width=10**6).strip()
-
-
 def _join(prefix: str, key: str) -> str:
     return f'{prefix}.{key}' if prefix else key
 
@@ -434,13 +398,24 @@ def _kind(value: Any) -> str:
 
 
 # ------------------------------------------------------------------------- public
+def default_setpoint_limits() -> SetpointLimits:
+    """The wheel-speed range every scenario setpoint must lie in: ``setpoint_limits.*`` of
+    the commander in the default params files (``config/graph.yaml``)."""
+    from .locate import default_params_files
+    return load_paramset(default_params_files(), '/unicycle/commander', SetpointLimits,
+                         'setpoint_limits')
+
+
 def parse_scenario(text: str, source: str = '<scenario>', default_name: str = 'scenario',
-                   source_path: Path | None = None) -> Scenario:
+                   source_path: Path | None = None,
+                   limits: SetpointLimits | None = None) -> Scenario:
     """Parse a scenario from its YAML text (e.g. the copy embedded in a bag).
 
     :param text: the YAML text
     :param source: what to call it in error messages (usually the file name)
     :param default_name: scenario name when the text has no ``name`` key
+    :param source_path: the file it came from, if any
+    :param limits: accepted wheel-speed range; ``None``: :func:`default_setpoint_limits`
     :raises ConfigError: naming ``source``, the key and the problem
     """
     try:
@@ -450,18 +425,21 @@ def parse_scenario(text: str, source: str = '<scenario>', default_name: str = 's
         where = f' line {mark.line + 1} column {mark.column + 1}' if mark else ''
         problem = getattr(err, 'problem', None) or str(err)
         raise ConfigError(f'{source}:{where}: not valid YAML: {problem}') from None
-    return _Parser(source).scenario(doc, default_name, source_path, text)
+    return _Parser(source, limits or default_setpoint_limits()).scenario(
+        doc, default_name, source_path, text)
 
 
-def load_scenario(path: str | Path) -> Scenario:
+def load_scenario(path: str | Path, limits: SetpointLimits | None = None) -> Scenario:
     """Load and validate one scenario file.
 
     :param path: the YAML file
+    :param limits: accepted wheel-speed range; ``None``: :func:`default_setpoint_limits`
     :raises ConfigError: naming the file, the key and the problem (unknown or missing key,
         wrong type, non-finite number, times not increasing, wheel speed outside
-        [0.5, 5.7] rad/s, duration <= 0, ...)
+        ``setpoint_limits``, duration <= 0, ...)
     """
     path = Path(path)
     doc = read_yaml(path)
     raw_text = path.read_text(encoding='utf-8')
-    return _Parser(str(path)).scenario(doc, path.stem, path, raw_text)
+    return _Parser(str(path), limits or default_setpoint_limits()).scenario(
+        doc, path.stem, path, raw_text)

@@ -1,0 +1,605 @@
+"""The plant's environment as data: floor surfaces, tire pressure, ground map, scripted events.
+
+What the emulator simulates (:mod:`unicycle_plant.surfaces`, :mod:`unicycle_plant.disturbances`)
+is described here, with its validation (pydantic v2; events are a discriminated union on
+``kind``).  No ROS dependency, no simulation.
+
+* **Surfaces** (ch 5): the five floors the thesis ran on, each a factor on the tiled-floor
+  tire yaw friction levels (eq 2.14, eq 3.124 were measured on tile at 55 psi) and a
+  rolling-resistance coefficient ``C_rr`` [1].  The factors are assumptions, not thesis
+  numbers; their reasoning is the surface-scale table of ``src/unicycle_model/README.md``.
+* **Tire pressure** [psi]: 55 psi in every thesis experiment (eq 2.14); the contact patch
+  radius goes as ``p^-1/2``, so friction and rolling resistance scale with
+  ``(55/p)^0.5`` (:func:`pressure_factor`).
+* **Ground map**: axis-aligned regions of the floor in world x/y [m] of the contact point
+  (omitted bounds are infinite), first match wins; the default surface applies elsewhere
+  and may be switched at scripted times (:class:`SurfaceSwitch`).
+* **Events** (issue 3): ``push`` (external load on the frame for ``duration`` [s]),
+  ``bias_step`` (an offset added to a sensor line from ``t`` on), ``stuck_sensor`` (a line
+  holds its last sample), ``torque_loss`` (a motor delivers ``1 - fraction`` of its torque).
+  A lateral force ``F`` at height ``z`` is the roll torque ``-z F`` about the contact
+  point; a longitudinal force is ``Q_alpha = F r_w``, ``Q_theta = F z``
+  (:mod:`unicycle_model.longitudinal`).
+
+A scenario file carries them in its ``surface``, ``ground_map`` and ``disturbances``
+sections (:func:`parse_environment`, :func:`load_environment`)::
+
+    surface: {initial: tile, tire_pressure_psi: 55, switches: [{t: 12.0, surface: wet_asphalt}]}
+    ground_map:
+      - {surface: rubber_mat, x_min: 8.0}
+    disturbances:
+      - {t: 8.0, kind: push, lateral_force: 60.0, height: 0.9, duration: 0.2}
+      - {t: 15.0, kind: bias_step, line: yaw_rate, step: 0.01}
+      - {t: 20.0, kind: stuck_sensor, line: roll_rate, duration: 0.5}
+      - {t: 25.0, kind: torque_loss, motor: yaw, fraction: 0.3, duration: 5.0}
+
+Errors are :class:`unicycle_model.paramset.ParameterError` (the list parsers) or
+:class:`unicycle_model.config.ConfigError` (a file), naming the entry, the field, the value
+and the allowed range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Annotated, Any, Literal, Mapping, Union
+
+import yaml
+from pydantic import ConfigDict, Field, TypeAdapter, ValidationError, model_validator
+from pydantic.dataclasses import dataclass as pydantic_dataclass
+from pydantic_core import PydanticCustomError
+
+from .config import ConfigError, read_yaml
+from .paramset import ParameterError
+
+__all__ = ['SurfacePreset', 'SURFACE_PRESETS', 'SURFACES', 'NOMINAL_TIRE_PRESSURE',
+           'TIRE_PRESSURE_MIN', 'TIRE_PRESSURE_MAX', 'pressure_factor', 'Region',
+           'SurfaceSwitch', 'LINES', 'MOTORS', 'KINDS', 'DEFAULT_PUSH_HEIGHT',
+           'MAX_PUSH_TORQUE', 'MAX_PUSH_FORCE', 'MAX_PUSH_DURATION', 'MAX_TIME',
+           'Push', 'BiasStep', 'StuckSensor', 'TorqueLoss', 'Event', 'Environment',
+           'parse_yaml_list', 'parse_ground_map', 'parse_surface_switches',
+           'parse_disturbances', 'parse_environment', 'load_environment', 'Number',
+           'Choice', 'error_text']
+
+# ------------------------------------------------------------------------- numbers
+#: Tire pressure of every thesis experiment [psi] (eq 2.14, ch 2).
+NOMINAL_TIRE_PRESSURE = 55.0
+#: Tire pressures a scenario may set [psi] (catches bar or kPa typed as psi).
+TIRE_PRESSURE_MIN = 20.0
+TIRE_PRESSURE_MAX = 120.0
+
+
+@dataclasses.dataclass(frozen=True)
+class SurfacePreset:
+    """One floor surface (reasoning: the surface-scale table of the package README).
+
+    :param name: preset name.
+    :param friction_scale: factor on the tiled-floor tire yaw friction levels [1].
+    :param rolling_resistance: rolling-resistance coefficient C_rr at 55 psi [1].
+    :param description: one line.
+    """
+
+    name: str
+    friction_scale: float
+    rolling_resistance: float
+    description: str
+
+
+#: The surfaces of ch 5, by name (scales assumed, see README; tile = thesis conditions).
+SURFACE_PRESETS: dict[str, SurfacePreset] = {p.name: p for p in (
+    SurfacePreset('tile', 1.00, 0.004, 'polished tiled laboratory floor (thesis conditions)'),
+    SurfacePreset('rubber_mat', 1.60, 0.020, '1/4 inch rubber mat (assumed scale)'),
+    SurfacePreset('dry_asphalt', 1.35, 0.008, 'dry asphalt paving (assumed scale)'),
+    SurfacePreset('wet_asphalt', 0.90, 0.009, 'wet asphalt paving (assumed scale)'),
+    SurfacePreset('pebbled_paving', 1.25, 0.012,
+                  '3/4 inch pebbles in a concrete matrix (assumed scale)'),
+)}
+
+#: Names of the surface presets (the allowed values of ``plant.surface``).
+SURFACES = tuple(SURFACE_PRESETS)
+
+#: Sensor lines in the order of the plant's sensor sample and noise draw (ch 2).
+LINES = ('roll_rate', 'pitch_rate', 'yaw_rate', 'roll', 'pitch', 'wheel_speed',
+         'turntable_speed')
+#: Motors a torque-loss fault can hit.
+MOTORS = ('pitch', 'yaw')
+#: Event kinds.
+KINDS = ('push', 'bias_step', 'stuck_sensor', 'torque_loss')
+#: Height of a push force when the event gives none [m]: the nominal centre of mass (ch 5).
+DEFAULT_PUSH_HEIGHT = 0.9
+#: Largest push torque [N*m] / force [N] / duration [s] accepted (catches unit slips).
+MAX_PUSH_TORQUE = 1000.0
+MAX_PUSH_FORCE = 2000.0
+MAX_PUSH_DURATION = 10.0
+#: Latest event time [s].
+MAX_TIME = 24 * 3600.0
+#: Largest sensor bias step [rad/s or rad].
+MAX_LINE_STEP = 1.0
+#: Largest push height [m].
+MAX_PUSH_HEIGHT = 2.0
+
+
+def pressure_factor(pressure_psi: float) -> float:
+    """Factor on tire friction and rolling resistance for a tire pressure: ``(55/p)^0.5``.
+
+    :param pressure_psi: tire pressure [psi], > 0.
+    """
+    if not (math.isfinite(pressure_psi) and pressure_psi > 0.0):
+        raise ParameterError(f'tire pressure = {pressure_psi!r} psi must be > 0')
+    return math.sqrt(NOMINAL_TIRE_PRESSURE / pressure_psi)
+
+
+# ------------------------------------------------------------- schema annotations
+@dataclasses.dataclass(frozen=True)
+class Number:
+    """Metadata of a number field: its allowed range and unit, for error messages.
+
+    :param low: lowest value (``-inf``: none).
+    :param high: highest value (``inf``: none).
+    :param unit: unit shown after the range.
+    :param low_open: ``low`` itself excluded.
+    """
+
+    low: float = -math.inf
+    high: float = math.inf
+    unit: str = ''
+    low_open: bool = False
+
+    def range_text(self) -> str:
+        lo = '(-inf' if self.low == -math.inf else f'{"(" if self.low_open else "["}{self.low!r}'
+        hi = 'inf)' if self.high == math.inf else f'{self.high!r}]'
+        return f'{lo}, {hi} {self.unit}'.rstrip()
+
+    def annotated(self) -> Any:
+        """``Annotated[float, ...]``: strict (no strings, no bools), finite, in range."""
+        bounds: dict[str, float] = {}
+        if self.low != -math.inf:
+            bounds['gt' if self.low_open else 'ge'] = self.low
+        if self.high != math.inf:
+            bounds['le'] = self.high
+        return Annotated[float, Field(strict=True, allow_inf_nan=False, **bounds), self]
+
+
+@dataclasses.dataclass(frozen=True)
+class Choice:
+    """Metadata of a name field: the allowed names and what they are (``'surface'``)."""
+
+    names: tuple[str, ...]
+    what: str = ''
+
+    def annotated(self) -> Any:
+        return Annotated[Literal[self.names], self]   # type: ignore[valid-type]
+
+
+def _num(low: float = -math.inf, high: float = math.inf, unit: str = '',
+         low_open: bool = False) -> Any:
+    return Number(low, high, unit, low_open).annotated()
+
+
+_SurfaceName = Choice(SURFACES, 'surface').annotated()
+_Line = Choice(LINES).annotated()
+_Motor = Choice(MOTORS).annotated()
+_Label = Annotated[str, Field(strict=True)]
+_Bound = _num()
+_Time = _num(0.0, MAX_TIME, 's')
+_Duration = _num(0.0, MAX_TIME, 's', low_open=True)
+_Torque = _num(-MAX_PUSH_TORQUE, MAX_PUSH_TORQUE, 'N*m')
+_Force = _num(-MAX_PUSH_FORCE, MAX_PUSH_FORCE, 'N')
+_CONFIG = ConfigDict(extra='forbid')
+
+
+def _fail(problem: str, key: str = '') -> PydanticCustomError:
+    """A model-level error in our phrasing (``key``: the field it concerns, if any)."""
+    return PydanticCustomError('environment', '{problem}', {'problem': problem, 'key': key})
+
+
+# ------------------------------------------------------------------ the data types
+@pydantic_dataclass(frozen=True, config=_CONFIG)
+class Region:
+    """An axis-aligned region of the floor, ``x_min <= x < x_max``, ``y_min <= y < y_max``.
+
+    Omitted bounds are infinite (half planes, strips).
+
+    :param surface: surface preset inside.
+    :param x_min: [m, world x]
+    :param x_max: [m]
+    :param y_min: [m, world y]
+    :param y_max: [m]
+    """
+
+    surface: _SurfaceName
+    x_min: _Bound = -math.inf
+    x_max: _Bound = math.inf
+    y_min: _Bound = -math.inf
+    y_max: _Bound = math.inf
+
+    @model_validator(mode='after')
+    def _nonempty(self) -> 'Region':
+        for lo, hi in (('x_min', 'x_max'), ('y_min', 'y_max')):
+            if not getattr(self, lo) < getattr(self, hi):
+                raise _fail(f'{lo} = {getattr(self, lo)!r} must be below '
+                            f'{hi} = {getattr(self, hi)!r} m')
+        return self
+
+    def contains(self, x: float, y: float) -> bool:
+        """``True`` when the point (x, y) [m] is inside."""
+        return self.x_min <= x < self.x_max and self.y_min <= y < self.y_max
+
+
+@pydantic_dataclass(frozen=True, config=_CONFIG)
+class SurfaceSwitch:
+    """The default surface becomes ``surface`` at time ``t`` [s]."""
+
+    t: _num(0.0, unit='s')   # type: ignore[valid-type]
+    surface: _SurfaceName
+
+
+@pydantic_dataclass(frozen=True, config=_CONFIG)
+class Push:
+    """External load on the frame over ``[t, t + duration)`` [s]: torques [N*m] about +x
+    (roll), +y (pitch), +z (yaw) on the frame; forces [N] along +y (lateral) and along the
+    heading (longitudinal) at ``height`` [m] above the ground."""
+
+    t: _Time
+    duration: _num(0.0, MAX_PUSH_DURATION, 's', low_open=True)   # type: ignore[valid-type]
+    roll_torque: _Torque = 0.0
+    pitch_torque: _Torque = 0.0
+    yaw_torque: _Torque = 0.0
+    lateral_force: _Force = 0.0
+    longitudinal_force: _Force = 0.0
+    height: _num(0.0, MAX_PUSH_HEIGHT, 'm', low_open=True) = DEFAULT_PUSH_HEIGHT  # type: ignore
+    kind: Literal['push'] = 'push'
+    label: _Label = dataclasses.field(default='', compare=False)
+
+    @model_validator(mode='wrap')
+    @classmethod
+    def _loads(cls, data: Any, handler: Any) -> 'Push':
+        push = handler(data)
+        if not any((push.roll_torque, push.pitch_torque, push.yaw_torque, push.lateral_force,
+                    push.longitudinal_force)):
+            raise _fail('a push needs a non-zero roll_torque, pitch_torque, yaw_torque, '
+                        'lateral_force or longitudinal_force')
+        if isinstance(data, Mapping) and 'height' in data and not (
+                push.lateral_force or push.longitudinal_force):
+            raise _fail('only meaningful with a force', 'height')
+        return push
+
+    @property
+    def end(self) -> float:
+        """End of the push [s]."""
+        return self.t + self.duration
+
+
+@pydantic_dataclass(frozen=True, config=_CONFIG)
+class BiasStep:
+    """From ``t`` [s] on, ``step`` [line unit: rad/s or rad] is added to sensor line ``line``."""
+
+    t: _Time
+    line: _Line
+    step: _num(-MAX_LINE_STEP, MAX_LINE_STEP, 'rad/s or rad')   # type: ignore[valid-type]
+    kind: Literal['bias_step'] = 'bias_step'
+    label: _Label = dataclasses.field(default='', compare=False)
+
+
+@pydantic_dataclass(frozen=True, config=_CONFIG)
+class StuckSensor:
+    """Sensor ``line`` holds its last value over ``[t, t + duration)`` [s]."""
+
+    t: _Time
+    line: _Line
+    duration: _Duration = math.inf
+    kind: Literal['stuck_sensor'] = 'stuck_sensor'
+    label: _Label = dataclasses.field(default='', compare=False)
+
+    @property
+    def end(self) -> float:
+        """End of the fault [s]."""
+        return self.t + self.duration
+
+
+@pydantic_dataclass(frozen=True, config=_CONFIG)
+class TorqueLoss:
+    """Motor ``motor`` delivers ``1 - fraction`` of its torque over ``[t, t + duration)``."""
+
+    t: _Time
+    motor: _Motor
+    fraction: _num(0.0, 1.0)   # type: ignore[valid-type]
+    duration: _Duration = math.inf
+    kind: Literal['torque_loss'] = 'torque_loss'
+    label: _Label = dataclasses.field(default='', compare=False)
+
+    @property
+    def end(self) -> float:
+        """End of the fault [s]."""
+        return self.t + self.duration
+
+
+Event = Union[Push, BiasStep, StuckSensor, TorqueLoss]
+_EVENT_TYPES = {'push': Push, 'bias_step': BiasStep, 'stuck_sensor': StuckSensor,
+                'torque_loss': TorqueLoss}
+
+_REGIONS = TypeAdapter(list[Region])
+_SWITCHES = TypeAdapter(list[SurfaceSwitch])
+_EVENTS = TypeAdapter(list[Annotated[Event, Field(discriminator='kind')]])
+
+
+# ------------------------------------------------------------------ error phrasing
+def _field_info(cls: Any, name: str) -> Any:
+    fields = getattr(cls, '__pydantic_fields__', None) or getattr(cls, 'model_fields', {})
+    return fields.get(name)
+
+
+def _marker(cls: Any, name: str, kind: type) -> Any:
+    info = _field_info(cls, name)
+    for m in getattr(info, 'metadata', ()) if info is not None else ():
+        if isinstance(m, kind):
+            return m
+    return None
+
+
+def _keys(cls: Any) -> list[str]:
+    fields = getattr(cls, '__pydantic_fields__', None) or getattr(cls, 'model_fields', {})
+    out = list(fields)
+    if 'kind' in out:       # t, kind first, as the files write them
+        out.remove('kind')
+        out.insert(1, 'kind')
+    return out
+
+
+_ORDER = {'union_tag_not_found': 0, 'union_tag_invalid': 0, 'model_attributes_type': 0,
+          'dataclass_type': 0, 'model_type': 0, 'dict_type': 0,
+          'unexpected_keyword_argument': 1, 'extra_forbidden': 1, 'missing': 2,
+          'missing_argument': 2}
+
+
+def error_text(err: ValidationError, root: str, types: Mapping[str, Any] | Any,
+               mapping_hint: str = '', unknown_hint: str = '') -> str:
+    """Our phrasing of a pydantic error: ``<key path>: <problem>`` or
+    ``<key path> = <value> is out of range [lo, hi] unit`` (the first problem found).
+
+    :param err: pydantic's error.
+    :param root: name of the validated value (``disturbances``, ``plant.ground_map``).
+    :param types: the model class of a list's items, or ``{tag: class}`` for a
+        discriminated union.
+    :param mapping_hint: what an item must be, after "expected a mapping".
+    :param unknown_hint: text after "unknown key" (``' for kind push'``).
+    """
+    errors = err.errors()
+    first_item = errors[0]['loc'][:1]
+    same = [e for e in errors if e['loc'][:1] == first_item]
+    e = min(same, key=lambda e: _ORDER.get(e['type'], 3))
+    loc = list(e['loc'])
+    where = root
+    cls = types
+    tag = None
+    if loc and isinstance(loc[0], int):
+        where = f'{root}[{loc.pop(0)}]'
+    if isinstance(types, Mapping):
+        cls = None
+        if loc and loc[0] in types:
+            tag = loc.pop(0)
+            cls = types[tag]
+    field = str(loc[0]) if loc else ''
+    value, kind, ctx = e.get('input'), e['type'], e.get('ctx') or {}
+    if kind == 'list_type':
+        return f'{root} = {value!r}: expected a YAML list'
+    if kind == 'union_tag_not_found':
+        return f'{where}.kind: missing key (one of {", ".join(KINDS)})'
+    if kind == 'union_tag_invalid':
+        return (f'{where}.kind = {ctx.get("tag")!r} is not allowed; expected one of '
+                f'{", ".join(KINDS)}')
+    if not field and kind in ('model_attributes_type', 'dataclass_type', 'model_type',
+                              'dict_type'):
+        return f'{where} = {value!r}: expected a mapping{mapping_hint}'
+    if kind == 'environment':
+        key = ctx.get('key') or ''
+        return f'{where}{"." + key if key else ""}: {ctx.get("problem")}'
+    path = f'{where}.{field}' if field else where
+    kind_text = f' for kind {tag}' if tag else unknown_hint
+    if kind in ('unexpected_keyword_argument', 'extra_forbidden'):
+        allowed = ', '.join(_keys(cls)) if cls is not None else ''
+        return f'{path}: unknown key{kind_text}; allowed: {allowed}'
+    if kind in ('missing', 'missing_argument'):
+        return f'{path}: missing key' + (f' (kind {tag})' if tag else '')
+    choice = _marker(cls, field, Choice) if cls is not None else None
+    if choice is not None:
+        if choice.what:
+            return (f'{path} = {value!r} is not a {choice.what}; expected one of '
+                    f'{", ".join(choice.names)}')
+        return f'{path} = {value!r} is not allowed; expected one of {", ".join(choice.names)}'
+    number = _marker(cls, field, Number) if cls is not None else None
+    if number is not None:
+        unbounded = number.low == -math.inf and number.high == math.inf
+        if kind in ('float_type', 'float_parsing') or (kind == 'finite_number' and unbounded):
+            return (f'{path} = {value!r}: expected a finite number' if unbounded else
+                    f'{path} = {value!r}: expected a number in {number.range_text()}')
+        return f'{path} = {float(value)!r} is out of range {number.range_text()}'
+    if kind == 'string_type':
+        return f'{path} = {value!r}: expected a string'
+    return f'{path} = {value!r}: {e["msg"]}'
+
+
+# ------------------------------------------------------------------ the list parsers
+def parse_yaml_list(text: Any, name: str) -> list[Any]:
+    """A YAML list from a string ('' or 'null' give an empty list), or a list as it is.
+
+    :param text: a YAML text, or an already parsed list.
+    :param name: what to call it in error messages.
+    :raises ParameterError: naming ``name`` and the problem.
+    """
+    if isinstance(text, (list, tuple)):
+        return list(text)
+    if text is None:
+        return []
+    if not isinstance(text, str):
+        raise ParameterError(f'{name} = {text!r}: expected a YAML list')
+    if not text.strip():
+        return []
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        raise ParameterError(f'{name}: not valid YAML: {err}') from None
+    if value is None:
+        return []
+    if not isinstance(value, list):
+        raise ParameterError(f'{name} = {text!r}: expected a YAML list, got '
+                             f'{type(value).__name__}')
+    return value
+
+
+def _validate(adapter: TypeAdapter, items: list[Any], name: str, types: Any,
+              mapping_hint: str, unknown_hint: str = '') -> list[Any]:
+    try:
+        return adapter.validate_python(items)
+    except ValidationError as err:
+        raise ParameterError(error_text(err, name, types, mapping_hint, unknown_hint)) from None
+
+
+def parse_ground_map(text: Any, name: str = 'ground_map') -> tuple[Region, ...]:
+    """The regions of a ground map (YAML text or list of mappings).
+
+    :raises ParameterError: on an unknown key, surface, a non-finite or empty bound.
+    """
+    return tuple(_validate(_REGIONS, parse_yaml_list(text, name), name, Region,
+                           ' with keys surface, x_min, x_max, y_min, y_max'))
+
+
+def parse_surface_switches(text: Any, name: str = 'surface_switches'
+                           ) -> tuple[SurfaceSwitch, ...]:
+    """Scripted switches of the default surface, times strictly increasing.
+
+    :raises ParameterError: naming the entry and the problem.
+    """
+    out = _validate(_SWITCHES, parse_yaml_list(text, name), name, SurfaceSwitch,
+                    ' {t, surface}')
+    for i in range(1, len(out)):
+        if not out[i].t > out[i - 1].t:
+            raise ParameterError(f'{name}[{i}].t = {out[i].t!r} s: times must increase '
+                                 f'(previous {out[i - 1].t!r} s)')
+    return tuple(out)
+
+
+def parse_disturbances(text: Any, name: str = 'disturbances') -> tuple[Event, ...]:
+    """Validate an event list (YAML text or list of mappings).
+
+    :raises ParameterError: naming the entry, the field, the value and the allowed range.
+    """
+    return tuple(_validate(_EVENTS, parse_yaml_list(text, name), name, _EVENT_TYPES,
+                           ' with t and kind'))
+
+
+# ------------------------------------------------------------------ the environment
+@dataclasses.dataclass(frozen=True)
+class Environment:
+    """What a run's plant meets: the floor and the scripted events.
+
+    :param switches: scripted switches of the default surface.
+    :param ground_map: regions of the floor, first match wins.
+    :param events: pushes and faults.
+    :param surface: default surface at t = 0 (``None``: the plant's ``plant.surface``).
+    :param tire_pressure: [psi] (``None``: the plant's ``plant.tire_pressure``).
+    """
+
+    switches: tuple[SurfaceSwitch, ...] = ()
+    ground_map: tuple[Region, ...] = ()
+    events: tuple[Event, ...] = ()
+    surface: str | None = None
+    tire_pressure: float | None = None
+
+    @property
+    def has_lists(self) -> bool:
+        """Any switch, region or event (the plant needs the file)."""
+        return bool(self.switches or self.ground_map or self.events)
+
+
+def _kind(value: Any) -> str:
+    if value is None:
+        return 'nothing (null)'
+    return f'{type(value).__name__} {value!r}'
+
+
+def _section_list(doc: Mapping[str, Any], key: str, source: str) -> list[Any]:
+    value = doc.get(key)
+    if value is None:
+        return []
+    if not isinstance(value, list):
+        raise ConfigError(f'{source}: {key}: expected a list, got {_kind(value)}')
+    return value
+
+
+def parse_environment(doc: Any, source: str = '<environment>') -> Environment:
+    """The ``surface``, ``ground_map`` and ``disturbances`` sections of a document (a
+    scenario's, or any mapping with them); other keys are ignored.
+
+    ``surface`` is a preset name or ``{initial, tire_pressure_psi [psi], switches}``.
+
+    :param doc: the parsed YAML document.
+    :param source: what to call it in error messages (the file name).
+    :raises ConfigError: naming ``source``, the key and the problem.
+    """
+    if doc is None:
+        doc = {}
+    if not isinstance(doc, Mapping):
+        raise ConfigError(f'{source}: expected a mapping, got {_kind(doc)}')
+    surface: str | None = None
+    pressure: float | None = None
+    switches: tuple[SurfaceSwitch, ...] = ()
+    try:
+        if 'surface' in doc:
+            section = doc['surface']
+            if isinstance(section, str):
+                section = {'initial': section}
+            try:
+                s = _SURFACE_SECTION.validate_python(section)
+            except ValidationError as err:
+                raise ConfigError(f'{source}: {_section_error(err)}') from None
+            surface, pressure = s.initial, s.tire_pressure_psi
+            if s.switches is not None:
+                if not isinstance(s.switches, list):
+                    raise ConfigError(f'{source}: surface.switches: expected a list, got '
+                                      f'{_kind(s.switches)}')
+                switches = parse_surface_switches(s.switches, 'surface.switches')
+        ground_map = parse_ground_map(_section_list(doc, 'ground_map', source), 'ground_map')
+        events = parse_disturbances(_section_list(doc, 'disturbances', source), 'disturbances')
+    except ParameterError as err:
+        raise ConfigError(f'{source}: {err}') from None
+    return Environment(switches, ground_map, events, surface, pressure)
+
+
+def load_environment(path: str | Path) -> Environment:
+    """The environment sections of one YAML file (a scenario file, or any file with them).
+
+    :raises ConfigError: naming the file, the key and the problem.
+    """
+    return parse_environment(read_yaml(path), str(path))
+
+
+@pydantic_dataclass(frozen=True, config=_CONFIG)
+class _SurfaceSection:
+    initial: Choice(SURFACES, 'surface').annotated() | None = None   # type: ignore[valid-type]
+    tire_pressure_psi: _num(TIRE_PRESSURE_MIN, TIRE_PRESSURE_MAX,   # type: ignore[valid-type]
+                            'psi') | None = None
+    switches: Any = None
+
+
+_SURFACE_SECTION = TypeAdapter(_SurfaceSection)
+
+
+def _section_error(err: ValidationError) -> str:
+    """A ``surface`` section error in the scenario-file phrasing ``key: problem``."""
+    e = err.errors()[0]
+    field = str(e['loc'][0]) if e['loc'] else ''
+    key = f'surface.{field}' if field else 'surface'
+    value = e.get('input')
+    if e['type'] in ('unexpected_keyword_argument', 'extra_forbidden'):
+        return f'{key}: unknown key; allowed: initial, tire_pressure_psi, switches'
+    if not field:
+        return f'{key}: expected a surface name or a mapping, got {_kind(value)}'
+    if field == 'initial':
+        return f'{key}: {value!r} is not a surface; expected one of {", ".join(SURFACES)}'
+    if e['type'] in ('float_type', 'finite_number'):
+        return f'{key}: expected a finite number psi, got {_kind(value)}'
+    if e['type'] == 'greater_than_equal':
+        return f'{key}: {value:g} psi must be >= {TIRE_PRESSURE_MIN:g}'
+    return f'{key}: {value:g} psi must be <= {TIRE_PRESSURE_MAX:g}'
