@@ -61,40 +61,32 @@ plant gets the surface and tire pressure as ``plant.*`` parameters
 ``parameters`` (:attr:`Scenario.node_params`) is applied by both runners after the params
 files, so a scenario can select, e.g., the lateral law it exercises.
 
-Angles may be given in radians (``heading``) or degrees (``heading_deg``), never both; they
-are held in radians.  A malformed file raises :class:`unicycle_model.config.ConfigError`
+The file's schema is :mod:`unicycle_scenario.schema` (pydantic v2 models).  Angles may be
+given in radians (``heading``) or degrees (``heading_deg``), never both; they are held in
+radians.  A malformed file raises :class:`unicycle_model.config.ConfigError`
 naming the file, the key and the problem.
 """
 
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping
 
 import yaml
 
 from unicycle_model.config import ConfigError, load_paramset, read_yaml
 from unicycle_model.environment import Environment, parse_environment
-from unicycle_model.paramset import ParameterError
-from unicycle_model.seeds import check_seed
 from unicycle_model.setpoints import SetpointLimits
 from unicycle_model.signals import Setpoint
+from pydantic import ValidationError
 
 from .criteria import PassCriteria
-from .timeline import (SPEED_PROFILE_KINDS, InitialSetup, SetpointChange, SetpointTimeline,
-                       SpeedProfile)
+from .schema import ScenarioFile, SinusoidProfile, error_text
+from .timeline import InitialSetup, SetpointChange, SetpointTimeline, SpeedProfile
 
 __all__ = ['Scenario', 'load_scenario', 'parse_scenario', 'default_setpoint_limits']
-
-#: Longest scenario accepted [s] (catches durations typed in milliseconds).
-DURATION_MAX = 24 * 3600.0
-
-_PARAM_RE = re.compile(r'^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$')
-_NAME_RE = re.compile(r'^[A-Za-z0-9_-]+$')
-
 
 @dataclass(frozen=True)
 class Scenario:
@@ -136,265 +128,52 @@ class Scenario:
 
 
 # ------------------------------------------------------------------------ parsing
-class _Parser:
-    """Checks one scenario document; every error names the file, the key and the problem."""
-
-    def __init__(self, source: str, limits: SetpointLimits) -> None:
-        self.source = source
-        self.limits = limits
-
-    def error(self, key: str, problem: str) -> ConfigError:
-        return ConfigError(f'{self.source}: {key}: {problem}' if key else
-                           f'{self.source}: {problem}')
-
-    def mapping(self, value: Any, key: str) -> Mapping[str, Any]:
-        if not isinstance(value, Mapping):
-            raise self.error(key, f'expected a mapping, got {_kind(value)}')
-        return value
-
-    def keys(self, mapping: Mapping[str, Any], key: str, allowed: Sequence[str],
-             required: Sequence[str] = ()) -> None:
-        unknown = [k for k in mapping if k not in allowed]
-        if unknown:
-            raise self.error(_join(key, str(unknown[0])),
-                             f'unknown key; allowed: {", ".join(allowed)}')
-        for k in required:
-            if k not in mapping:
-                raise self.error(_join(key, k), 'missing key')
-
-    def number(self, value: Any, key: str, *, low: float | None = None,
-               high: float | None = None, low_open: bool = False, unit: str = '') -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.error(key, f'expected a number{_unit(unit)}, got {_kind(value)}')
-        value = float(value)
-        if not math.isfinite(value):
-            raise self.error(key, f'{value!r} is not a finite number')
-        if low is not None and (value <= low if low_open else value < low):
-            raise self.error(key, f'{value:g}{_unit(unit)} must be '
-                                  f'{">" if low_open else ">="} {low:g}')
-        if high is not None and value > high:
-            raise self.error(key, f'{value:g}{_unit(unit)} must be <= {high:g}')
-        return value
-
-    def angle(self, mapping: Mapping[str, Any], base: str, key: str,
-              default: float | None, *, low: float | None = None) -> float | None:
-        """``base`` [rad] or ``base_deg`` [deg] (exclusive), returned in radians."""
-        deg_key = base + '_deg'
-        if base in mapping and deg_key in mapping:
-            raise self.error(_join(key, deg_key), f'give either {base} [rad] or {deg_key} '
-                                                  '[deg], not both')
-        if base in mapping:
-            return self.number(mapping[base], _join(key, base), low=low, unit='rad')
-        if deg_key in mapping:
-            deg_low = None if low is None else math.degrees(low)
-            return math.radians(self.number(mapping[deg_key], _join(key, deg_key),
-                                            low=deg_low, unit='deg'))
-        return default
-
-    def wheel_speed(self, value: Any, key: str) -> float:
-        speed = self.number(value, key, unit='rad/s')
-        lo, hi = self.limits.min_wheel_speed, self.limits.max_wheel_speed
-        if not lo <= speed <= hi:
-            raise self.error(key, f'{speed:g} rad/s is outside the controllable range '
-                                  f'[{lo}, {hi}] rad/s (setpoint_limits)')
-        return speed
-
-    def text(self, value: Any, key: str) -> str:
-        if not isinstance(value, str):
-            raise self.error(key, f'expected a string, got {_kind(value)}')
-        return value
-
-    # ------------------------------------------------------------------ sections
-    def scenario(self, doc: Any, default_name: str, source_path: Path | None,
-                 raw_text: str) -> Scenario:
-        doc = self.mapping(doc, '')
-        self.keys(doc, '', ('name', 'description', 'duration', 'seed', 'initial', 'setpoints',
-                            'criteria', 'surface', 'ground_map', 'disturbances',
-                            'parameters', 'speed_profile'),
-                  ('duration', 'seed', 'initial', 'setpoints', 'criteria'))
-        name = self.text(doc.get('name', default_name), 'name')
-        if not _NAME_RE.match(name):
-            raise self.error('name', f'{name!r} must match [A-Za-z0-9_-]+ (it names run '
-                                     'directories)')
-        description = self.text(doc.get('description', ''), 'description').strip()
-        duration = self.number(doc['duration'], 'duration', low=0.0, low_open=True,
-                               high=DURATION_MAX, unit='s')
-        try:
-            seed = check_seed(doc['seed'])
-        except ParameterError as err:
-            raise self.error('', str(err)) from None
-        initial = self.initial(doc['initial'])
-        changes = self.changes(doc['setpoints'], duration)
-        criteria = self.criteria(doc['criteria'])
-        profile = (self.speed_profile(doc['speed_profile'], duration)
-                   if 'speed_profile' in doc else None)
-        try:
-            timeline = SetpointTimeline(Setpoint(initial.wheel_speed, initial.heading), changes,
-                                        profile)
-        except ValueError as err:
-            raise self.error('speed_profile', str(err)) from None
-        environment = self.environment(doc, duration)
-        plant: dict[str, Any] = {}
-        if environment.surface is not None:
-            plant['surface'] = environment.surface
-        if environment.tire_pressure is not None:
-            plant['tire_pressure'] = environment.tire_pressure
-        node_params = self.parameters(doc.get('parameters', {}))
-        return Scenario(name, description, duration, seed, initial, timeline, criteria,
-                        source_path, raw_text, plant, node_params, environment)
-
-    def speed_profile(self, value: Any, duration: float) -> SpeedProfile:
-        """The ``speed_profile`` section; its setpoints stay in the controllable range."""
-        key = 'speed_profile'
-        m = self.mapping(value, key)
-        kind = m.get('kind')
-        if kind not in SPEED_PROFILE_KINDS:
-            raise self.error(key + '.kind', f'{kind!r}: expected one of '
-                                            f'{", ".join(SPEED_PROFILE_KINDS)}')
-        if kind == 'sinusoid':
-            self.keys(m, key, ('kind', 't', 'mean', 'amplitude', 'frequency_hz'),
-                      ('kind', 'mean', 'amplitude', 'frequency_hz'))
-        else:
-            self.keys(m, key, ('kind', 't', 'target', 'tau'), ('kind', 'target', 'tau'))
-        start = self.number(m.get('t', 0.0), key + '.t', low=0.0, unit='s')
-        if start >= duration:
-            raise self.error(key + '.t', f'{start:g} s is not before the end ({duration:g} s)')
-        if kind == 'sinusoid':
-            mean = self.number(m['mean'], key + '.mean', unit='rad/s')
-            amp = self.number(m['amplitude'], key + '.amplitude', low=0.0, unit='rad/s')
-            freq = self.number(m['frequency_hz'], key + '.frequency_hz', low=0.0, unit='Hz')
-            for name, v in (('mean - amplitude', mean - amp), ('mean + amplitude', mean + amp)):
-                self.wheel_speed(v, f'{key} ({name})')
-            return SpeedProfile(kind, start, mean=mean, amplitude=amp, frequency=freq)
-        target = self.wheel_speed(m['target'], key + '.target')
-        tau = self.number(m['tau'], key + '.tau', low=0.0, low_open=True, unit='s')
-        return SpeedProfile(kind, start, target=target, tau=tau)
-
-    def parameters(self, value: Any) -> dict[str, dict[str, Any]]:
-        """The ``parameters`` section: ``{node: {dotted.name: scalar or list}}``."""
-        out: dict[str, dict[str, Any]] = {}
-        for node, params in self.mapping(value, 'parameters').items():
-            key = f'parameters.{node}'
-            if not isinstance(node, str) or not _NAME_RE.match(node):
-                raise self.error(key, 'node names must match [A-Za-z0-9_-]+')
-            flat: dict[str, Any] = {}
-            for name, v in self.mapping(params, key).items():
-                pkey = f'{key}.{name}'
-                if not isinstance(name, str) or not _PARAM_RE.match(name):
-                    raise self.error(pkey, 'parameter names are dotted identifiers '
-                                           '(e.g. lateral.law)')
-                scalars = v if isinstance(v, list) else [v]
-                if not all(isinstance(x, (bool, int, float, str)) for x in scalars) or \
-                        any(isinstance(x, float) and not math.isfinite(x) for x in scalars):
-                    raise self.error(pkey, f'expected a finite number, bool, string or a list '
-                                           f'of them, got {_kind(v)}')
-                flat[name] = v
-            out[node] = flat
-        return out
-
-    def environment(self, doc: Mapping[str, Any], duration: float) -> Environment:
-        """The surface, ground_map and disturbances sections; their times within the run."""
-        env = parse_environment(doc, self.source)
-        for key, items in (('surface.switches', env.switches), ('disturbances', env.events)):
-            for i, item in enumerate(items):
-                if item.t >= duration:
-                    raise self.error(f'{key}[{i}].t', f'{item.t:g} s is not before the end '
-                                     f'of the scenario ({duration:g} s)')
-        return env
-
-    def initial(self, value: Any) -> InitialSetup:
-        key = 'initial'
-        m = self.mapping(value, key)
-        self.keys(m, key, ('wheel_speed', 'heading', 'heading_deg', 'roll', 'roll_deg',
-                           'pitch', 'pitch_deg'), ('wheel_speed',))
-        return InitialSetup(
-            wheel_speed=self.wheel_speed(m['wheel_speed'], 'initial.wheel_speed'),
-            heading=self.angle(m, 'heading', key, 0.0),  # type: ignore[arg-type]
-            roll=self.angle(m, 'roll', key, 0.0),  # type: ignore[arg-type]
-            pitch=self.angle(m, 'pitch', key, 0.0),  # type: ignore[arg-type]
-        )
-
-    def changes(self, value: Any, duration: float) -> tuple[SetpointChange, ...]:
-        if value is None:
-            value = []
-        if not isinstance(value, list):
-            raise self.error('setpoints', f'expected a list of changes, got {_kind(value)}')
-        out: list[SetpointChange] = []
-        channel_end = {'wheel_speed': 0.0, 'heading': 0.0}
-        for i, item in enumerate(value):
-            key = f'setpoints[{i}]'
-            m = self.mapping(item, key)
-            self.keys(m, key, ('t', 'ramp', 'wheel_speed', 'heading', 'heading_deg', 'label'),
-                      ('t',))
-            t = self.number(m['t'], key + '.t', low=0.0, unit='s')
-            if t >= duration:
-                raise self.error(key + '.t', f'{t:g} s is not before the end of the scenario '
-                                             f'(duration {duration:g} s)')
-            if out and t <= out[-1].time:
-                raise self.error(key + '.t', f'times must increase: {t:g} s is not after '
-                                             f'{out[-1].time:g} s (setpoints[{i - 1}].t)')
-            ramp = self.number(m.get('ramp', 0.0), key + '.ramp', low=0.0, unit='s')
-            if t + ramp > duration:
-                raise self.error(key + '.ramp', f'the ramp ends at {t + ramp:g} s, after the end '
-                                                f'of the scenario ({duration:g} s)')
-            speed = (self.wheel_speed(m['wheel_speed'], key + '.wheel_speed')
-                     if 'wheel_speed' in m else None)
-            heading = self.angle(m, 'heading', key, None)
-            if speed is None and heading is None:
-                raise self.error(key, 'a change needs wheel_speed and/or heading '
-                                      '(or heading_deg)')
-            for channel, target in (('wheel_speed', speed), ('heading', heading)):
-                if target is None:
-                    continue
-                if t < channel_end[channel]:
-                    raise self.error(key + '.t', f'{t:g} s is before the previous {channel} '
-                                                 f'ramp ends ({channel_end[channel]:g} s)')
-                channel_end[channel] = t + ramp
-            label = self.text(m.get('label', ''), key + '.label')
-            out.append(SetpointChange(t, ramp, speed, heading, label))
-        return tuple(out)
-
-    def criteria(self, value: Any) -> PassCriteria:
-        key = 'criteria'
-        m = self.mapping(value, key)
-        angles = ('max_abs_roll', 'max_rms_roll', 'max_heading_error', 'max_rms_heading_error')
-        plain = {'settling_time': 's', 'max_wheel_speed_error': 'rad/s',
-                 'max_rms_wheel_speed_error': 'rad/s', 'max_abs_turntable_speed': 'rad/s',
-                 'max_saturation_time': 's'}
-        allowed = ['no_fall', *plain, *angles, *(a + '_deg' for a in angles)]
-        self.keys(m, key, allowed)
-        kwargs: dict[str, Any] = {}
-        no_fall = m.get('no_fall', True)
-        if not isinstance(no_fall, bool):
-            raise self.error('criteria.no_fall', f'expected true or false, got {_kind(no_fall)}')
-        kwargs['no_fall'] = no_fall
-        for name, unit in plain.items():
-            if name in m:
-                kwargs[name] = self.number(m[name], _join(key, name), low=0.0, unit=unit)
-        for name in angles:
-            bound = self.angle(m, name, key, None, low=0.0)
-            if bound is not None:
-                kwargs[name] = bound
-        tracking = [n for n in ('max_wheel_speed_error', 'max_rms_wheel_speed_error',
-                                'max_heading_error', 'max_rms_heading_error') if n in kwargs]
-        if tracking and 'settling_time' not in kwargs:
-            raise self.error('criteria.settling_time',
-                             f'missing key (required with {tracking[0]})')
-        return PassCriteria(**kwargs)
-
-
-def _join(prefix: str, key: str) -> str:
-    return f'{prefix}.{key}' if prefix else key
-
-
-def _unit(unit: str) -> str:
-    return f' {unit}' if unit else ''
-
-
-def _kind(value: Any) -> str:
-    if value is None:
-        return 'nothing (null)'
-    return f'{type(value).__name__} {value!r}'
+def _scenario(doc: Any, source: str, default_name: str, source_path: Path | None,
+              raw_text: str, limits: SetpointLimits) -> Scenario:
+    """Validate one document (:class:`unicycle_scenario.schema.ScenarioFile`)."""
+    if isinstance(doc, Mapping) and 'name' not in doc:
+        doc = {'name': default_name, **doc}
+    try:
+        f = ScenarioFile.model_validate(doc, context={'limits': limits})
+    except ValidationError as err:
+        raise ConfigError(f'{source}: {error_text(err)}') from None
+    ini = f.initial
+    initial = InitialSetup(wheel_speed=ini.wheel_speed, heading=ini.radians('heading'),
+                           roll=ini.radians('roll'), pitch=ini.radians('pitch'))
+    changes = tuple(SetpointChange(sp.t, sp.ramp, sp.wheel_speed,
+                                   None if sp.heading is None and sp.heading_deg is None
+                                   else (sp.heading if sp.heading is not None
+                                         else math.radians(sp.heading_deg)),
+                                   sp.label)
+                    for sp in (f.setpoints or []))
+    profile = None
+    if isinstance(f.speed_profile, SinusoidProfile):
+        p = f.speed_profile
+        profile = SpeedProfile(p.kind, p.t, mean=p.mean, amplitude=p.amplitude,
+                               frequency=p.frequency_hz)
+    elif f.speed_profile is not None:
+        q = f.speed_profile
+        profile = SpeedProfile(q.kind, q.t, target=q.target, tau=q.tau)
+    try:
+        timeline = SetpointTimeline(Setpoint(initial.wheel_speed, initial.heading), changes,
+                                    profile)
+    except ValueError as err:
+        raise ConfigError(f'{source}: speed_profile: {err}') from None
+    environment = parse_environment(doc, source)
+    for key, items in (('surface.switches', environment.switches),
+                       ('disturbances', environment.events)):
+        for i, item in enumerate(items):
+            if item.t >= f.duration:
+                raise ConfigError(f'{source}: {key}[{i}].t: {item.t:g} s is not before the '
+                                  f'end of the scenario ({f.duration:g} s)')
+    plant: dict[str, Any] = {}
+    if environment.surface is not None:
+        plant['surface'] = environment.surface
+    if environment.tire_pressure is not None:
+        plant['tire_pressure'] = environment.tire_pressure
+    return Scenario(f.name, f.description.strip(), f.duration, f.seed, initial, timeline,
+                    PassCriteria(**f.criteria.kwargs()), source_path, raw_text, plant,
+                    f.parameters, environment)
 
 
 # ------------------------------------------------------------------------- public
@@ -425,8 +204,8 @@ def parse_scenario(text: str, source: str = '<scenario>', default_name: str = 's
         where = f' line {mark.line + 1} column {mark.column + 1}' if mark else ''
         problem = getattr(err, 'problem', None) or str(err)
         raise ConfigError(f'{source}:{where}: not valid YAML: {problem}') from None
-    return _Parser(source, limits or default_setpoint_limits()).scenario(
-        doc, default_name, source_path, text)
+    return _scenario(doc, source, default_name, source_path, text,
+                     limits or default_setpoint_limits())
 
 
 def load_scenario(path: str | Path, limits: SetpointLimits | None = None) -> Scenario:
@@ -441,5 +220,5 @@ def load_scenario(path: str | Path, limits: SetpointLimits | None = None) -> Sce
     path = Path(path)
     doc = read_yaml(path)
     raw_text = path.read_text(encoding='utf-8')
-    return _Parser(str(path), limits or default_setpoint_limits()).scenario(
-        doc, path.stem, path, raw_text)
+    return _scenario(doc, str(path), path.stem, path, raw_text,
+                     limits or default_setpoint_limits())
