@@ -83,17 +83,19 @@ class PlantParams(ParamSet):
     tire_pressure: float = param('psi', 20.0, 120.0, doc='tire pressure; tire friction and '
                                  'rolling resistance scale as (55/p)^0.5',
                                  source='55 psi in every thesis experiment (eq 2.14); scaling: '
-                                        'contact patch area N/p (assumption, unicycle_model README)',
+                                        'contact patch area N/p (assumption, '
+                                        'unicycle_model README)',
                                  default=55.0)
     environment_file: str = param(
         '', doc="YAML file whose surface, ground_map and disturbances sections (a scenario "
         "file, or any file with them) give the ground map, the scripted surface switches and "
         "the events, read at start-up (unicycle_model.environment.load_environment); '' = "
-        'the uniform plant.surface, no events', source='scenario', default='')
+        'the uniform plant.surface, no events; the default surface and the tire pressure are '
+        'always plant.surface and plant.tire_pressure', source='scenario', default='')
     rolling_resistance: bool = param('', doc='rolling resistance C_rr*N*r_w on the wheel '
                                      '(surface preset C_rr)',
-                                     source='assumption (unicycle_model README); the thesis lumps '
-                                            'rolling losses in the viscous wheel term',
+                                     source='assumption (unicycle_model README); the thesis '
+                                            'lumps rolling losses in the viscous wheel term',
                                      default=False)
     tire_model: str = param('', doc="tire yaw friction: 'coulomb' (Coulomb + stiction, "
                             "c(Omega) = coulomb_coefficient/|Omega|) or 'papadopoulos' "

@@ -22,7 +22,8 @@ per sub-step:
 
 Environment and faults, evaluated at every sub-step start ``tau``: the surface under the
 contact point (:mod:`unicycle_plant.surfaces`: ground map, scripted switches, tire
-pressure; the data: :mod:`unicycle_model.environment`) sets the tire friction scale; the pushes of :mod:`unicycle_plant.disturbances`
+pressure) sets the tire friction scale; the pushes of :mod:`unicycle_plant.disturbances`
+(the data of both: :mod:`unicycle_model.environment`, the run's ``environment``)
 act as an external yaw torque through the tire channel and as roll / longitudinal
 generalized impulses; torque-loss faults scale the motors' torques; rolling resistance
 (``plant.rolling_resistance``) is a generalized impulse on the wheel.  Sensor bias steps
