@@ -106,3 +106,44 @@ def test_later_file_overrides_and_node_patterns(tmp_path):
     override.write_text('/**/plant:\n  ros__parameters:\n    robot:\n      gravity: 9.8\n')
     assert node_parameters([ROBOT_YAML, override], '/unicycle/plant')['robot.gravity'] == 9.8
     assert node_parameters([ROBOT_YAML, override], '/unicycle/other')['robot.gravity'] == 9.81
+
+
+# ---------------------------------------------------------------- string lists
+from dataclasses import dataclass  # noqa: E402
+
+from unicycle_model.paramset import STRING_LIST, ParamSet, param  # noqa: E402
+
+
+@dataclass(frozen=True)
+class _Lists(ParamSet):
+    names: tuple[str, ...] = param('', doc='some names', source='test', default=())
+    laws: tuple[str, ...] = param('', doc='laws', source='test', choices=('a', 'b'),
+                                  default=('a',))
+
+
+def test_string_list_from_a_yaml_list_is_a_tuple():
+    doc = yaml.safe_load('names: [commander, recorder]\nlaws:\n  - b\n  - a\n')
+    got = _Lists.from_mapping(doc, 'x')
+    assert got.names == ('commander', 'recorder') and got.laws == ('b', 'a')
+    assert _Lists.from_mapping({}, 'x') == _Lists(names=(), laws=('a',))
+    assert _Lists(names=['p', 'q']).names == ('p', 'q')
+
+
+def test_comma_separated_string_is_not_a_list():
+    with pytest.raises(ParameterError) as err:
+        _Lists.from_mapping({'names': 'commander,recorder'}, 'x')
+    msg = str(err.value)
+    assert 'x.names' in msg and "'commander,recorder'" in msg and 'list of strings' in msg
+
+
+def test_string_list_item_type_and_choices_name_the_item():
+    with pytest.raises(ParameterError, match=r'x\.names\[1\] = 3: expected a string'):
+        _Lists.from_mapping({'names': ['a', 3]}, 'x')
+    with pytest.raises(ParameterError, match=r"x\.laws\[0\] = 'c' is not allowed; expected one of"):
+        _Lists.from_mapping({'laws': ['c']}, 'x')
+
+
+def test_string_list_specs_and_flat_values():
+    specs = {name: (ptype, default) for name, ptype, _spec, default in _Lists.specs('x')}
+    assert specs == {'x.names': (STRING_LIST, ()), 'x.laws': (STRING_LIST, ('a',))}
+    assert _Lists().to_flat('x') == {'x.names': (), 'x.laws': ('a',)}

@@ -1,9 +1,12 @@
 """Validated parameter sets: dataclasses whose fields carry unit, range and source.
 
 A parameter set is a frozen dataclass deriving from :class:`ParamSet`.  Each scalar field
-is declared with :func:`param`, which records its unit, allowed range, description and
+(``float``, ``int``, ``bool``, ``str``, or a list of strings typed ``tuple[str, ...]``) is
+declared with :func:`param`, which records its unit, allowed range, description and
 where the value comes from (thesis equation, derivation, assumption).  Nested parameter
-sets are fields whose type is another :class:`ParamSet`.
+sets are fields whose type is another :class:`ParamSet`.  A string list comes as a YAML
+list (a list or tuple of strings; a single comma-separated string is refused) and is held
+as a tuple; ``choices`` then applies to each item.
 
 The same metadata drives
 
@@ -26,7 +29,8 @@ import typing
 from dataclasses import dataclass, field
 from typing import Any, Iterator, Mapping, Sequence, TypeVar
 
-__all__ = ['ParamSet', 'ParamSpec', 'ParameterError', 'param', 'flatten', 'unflatten']
+__all__ = ['ParamSet', 'ParamSpec', 'ParameterError', 'param', 'flatten', 'unflatten',
+           'STRING_LIST', 'is_string_list']
 
 T = TypeVar('T', bound='ParamSet')
 
@@ -75,6 +79,19 @@ def param(unit: str, low: float | None = None, high: float | None = None, *, doc
     return field(default=default, metadata={'spec': spec})
 
 
+#: The type of a string-list parameter field.
+STRING_LIST = tuple[str, ...]
+
+
+def is_string_list(ftype: Any) -> bool:
+    """``True`` for a ``tuple[str, ...]`` field type (a list-of-strings parameter)."""
+    return typing.get_origin(ftype) is tuple and typing.get_args(ftype) == (str, ...)
+
+
+def _is_paramset(ftype: Any) -> bool:
+    return isinstance(ftype, type) and not typing.get_args(ftype) and issubclass(ftype, ParamSet)
+
+
 def _field_types(cls: type) -> dict[str, Any]:
     return typing.get_type_hints(cls)
 
@@ -88,7 +105,7 @@ class ParamSet:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
             ftype = types[f.name]
-            if isinstance(ftype, type) and issubclass(ftype, ParamSet):
+            if _is_paramset(ftype):
                 if not isinstance(value, ftype):
                     raise ParameterError(f'{f.name}: expected a {ftype.__name__} parameter set')
                 continue
@@ -127,7 +144,7 @@ class ParamSet:
         for f in dataclasses.fields(cls):
             name = _join(prefix, f.name)
             ftype = types[f.name]
-            if isinstance(ftype, type) and issubclass(ftype, ParamSet):
+            if _is_paramset(ftype):
                 kwargs[f.name] = ftype._from_nested(nested.get(f.name, {}), name)
                 continue
             spec: ParamSpec = f.metadata['spec']
@@ -146,13 +163,15 @@ class ParamSet:
     def specs(cls, prefix: str = '') -> Iterator[tuple[str, type, ParamSpec, Any]]:
         """Yield ``(dotted_name, python_type, spec, default)`` of every scalar parameter.
 
-        ``default`` is :data:`dataclasses.MISSING` when the field has none.
+        ``python_type`` is ``float``, ``int``, ``bool``, ``str`` or :data:`STRING_LIST`;
+        ``default`` is :data:`dataclasses.MISSING` when the field has none (a string
+        list's default is a tuple).
         """
         types = _field_types(cls)
         for f in dataclasses.fields(cls):
             ftype = types[f.name]
             name = _join(prefix, f.name)
-            if isinstance(ftype, type) and issubclass(ftype, ParamSet):
+            if _is_paramset(ftype):
                 yield from ftype.specs(name)
             else:
                 yield name, ftype, f.metadata['spec'], f.default
@@ -204,11 +223,29 @@ def _check_scalar(name: str, value: Any, ftype: Any, spec: ParamSpec) -> Any:
             raise ParameterError(f'{name} = {value!r} is not allowed; expected '
                                  f'{spec.range_text()}')
         return value
+    elif is_string_list(ftype):
+        return _check_string_list(name, value, spec)
     else:  # pragma: no cover - programming error in a ParamSet definition
         raise TypeError(f'{name}: unsupported parameter type {ftype!r}')
     if (spec.low is not None and value < spec.low) or (spec.high is not None and value > spec.high):
         raise ParameterError(f'{name} = {value!r} is out of range {spec.range_text()}')
     return value
+
+
+def _check_string_list(name: str, value: Any, spec: ParamSpec) -> tuple[str, ...]:
+    """A list or tuple of strings (each one of ``spec.choices`` if given) as a tuple."""
+    allowed = f'a list of strings, each {spec.range_text()}' if spec.choices \
+        else 'a list of strings'
+    if isinstance(value, str) or not isinstance(value, (list, tuple)):
+        raise ParameterError(f'{name} = {value!r}: expected {allowed} (a YAML list)')
+    for i, item in enumerate(value):
+        if not isinstance(item, str):
+            raise ParameterError(f'{name}[{i}] = {item!r}: expected a string '
+                                 f'({name} is {allowed})')
+        if spec.choices and item not in spec.choices:
+            raise ParameterError(f'{name}[{i}] = {item!r} is not allowed; expected '
+                                 f'{spec.range_text()}')
+    return tuple(value)
 
 
 def flatten(nested: Mapping[str, Any], prefix: str = '') -> dict[str, Any]:

@@ -92,3 +92,48 @@ def test_live_change_validated_and_applied():
         assert not ro.successful and p.value.order == 2
     finally:
         node.destroy_node()
+
+
+@dataclass(frozen=True)
+class Names(ParamSet):
+    names: tuple[str, ...] = param('', doc='node names', source='test', default=())
+    order: int = param('', 1, 4, doc='an order', source='test', default=1)
+
+
+def _names_node(**values):
+    _count[0] += 1
+    overrides = [Parameter(f'n.{k}', value=v) for k, v in values.items()]
+    return Node(f'params_test_{_count[0]}', parameter_overrides=overrides)
+
+
+def test_string_list_is_a_string_array_parameter():
+    node = _names_node(names=['commander', 'recorder'])
+    try:
+        p = declare_params(node, Names, 'n')
+        assert p.value.names == ('commander', 'recorder')
+        desc = node.describe_parameter('n.names')
+        assert desc.type == Parameter.Type.STRING_ARRAY.value and desc.read_only
+        assert 'source: test' in desc.description and 'list of strings' in \
+            desc.additional_constraints
+        assert node.get_parameter('n.names').value == ['commander', 'recorder']
+    finally:
+        node.destroy_node()
+
+
+def test_string_list_default_when_unset():
+    node = _names_node()
+    try:
+        assert declare_params(node, Names, 'n').value == Names()
+        assert node.describe_parameter('n.names').type == Parameter.Type.STRING_ARRAY.value
+    finally:
+        node.destroy_node()
+
+
+def test_comma_separated_string_for_a_string_list_is_refused_by_name():
+    node = _names_node(names='commander,recorder')
+    try:
+        with pytest.raises(ParameterError, match=r"n\.names = 'commander,recorder': expected "
+                                                 r"a list of strings"):
+            declare_params(node, Names, 'n')
+    finally:
+        node.destroy_node()

@@ -2,7 +2,9 @@
 
 Every scalar field becomes a ROS parameter named ``<prefix>.<field path>`` with a full
 ``ParameterDescriptor``: description (with unit and source), read-only flag and the
-allowed range.  Values come from the params files (``--params-file config/*.yaml``); the
+allowed range.  A string-list field (``tuple[str, ...]``) becomes a statically typed
+``STRING_ARRAY`` parameter (a YAML list in the params file; an empty list or none leaves
+the field's default).  Values come from the params files (``--params-file config/*.yaml``); the
 declared parameter set is validated by the dataclass, and an error names the
 parameter, the value and the allowed range.  Parameters that may change while running
 (``read_only=False``) are re-validated on every set request and refused with a reason.
@@ -15,16 +17,17 @@ from typing import Any, Callable, Generic, TypeVar
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.exceptions import InvalidParameterValueException
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from unicycle_model.paramset import ParameterError, ParamSet, ParamSpec
+from unicycle_model.paramset import ParameterError, ParamSet, ParamSpec, is_string_list
 
 __all__ = ['DeclaredParams', 'declare_params', 'descriptor_for']
 
 P = TypeVar('P', bound=ParamSet)
 
-def descriptor_for(name: str, ptype: type, spec: ParamSpec) -> ParameterDescriptor:
+
+def descriptor_for(name: str, ptype: Any, spec: ParamSpec) -> ParameterDescriptor:
     """The ``ParameterDescriptor`` of one parameter (description, unit, range, read-only)."""
     from rcl_interfaces.msg import ParameterType
 
@@ -34,6 +37,13 @@ def descriptor_for(name: str, ptype: type, spec: ParamSpec) -> ParameterDescript
     if spec.unit:
         text += f' [{spec.unit}]'
     text += f'; source: {spec.source}'
+    if is_string_list(ptype):
+        # Statically typed: a single string (a comma-separated list) is refused by rclpy.
+        return ParameterDescriptor(
+            name=name, type=ParameterType.PARAMETER_STRING_ARRAY, description=text,
+            read_only=spec.read_only,
+            additional_constraints='allowed: a list of strings'
+                                   + (f', each {spec.range_text()}' if spec.choices else ''))
     desc = ParameterDescriptor(
         name=name, type=type_ids[ptype], description=text, read_only=spec.read_only,
         additional_constraints=f'allowed: {spec.range_text()}',
@@ -69,9 +79,18 @@ class DeclaredParams(Generic[P]):
         self._specs = {name: (ptype, spec) for name, ptype, spec, _ in cls.specs(prefix)}
         flat: dict[str, Any] = {}
         for name, ptype, spec, default in cls.specs(prefix):
-            value = None if default is dataclasses.MISSING else default
+            value: Any = None if default is dataclasses.MISSING else default
+            if is_string_list(ptype):
+                # [] would be inferred as a byte array: declare the type, keep the default
+                # in the parameter set (an unset parameter gives the default).
+                value = list(value) if value else Parameter.Type.STRING_ARRAY
             try:
                 declared = node.declare_parameter(name, value, descriptor_for(name, ptype, spec))
+            except InvalidParameterTypeException:
+                override = getattr(node, '_parameter_overrides', {}).get(name)
+                shown = override.value if override is not None else '?'
+                raise ParameterError(f'{name} = {shown!r}: expected a list of strings (a YAML '
+                                     f'list, not a comma-separated string)') from None
             except InvalidParameterValueException as err:
                 # rclpy keeps command-line/params-file overrides here (no public getter).
                 override = getattr(node, '_parameter_overrides', {}).get(name)

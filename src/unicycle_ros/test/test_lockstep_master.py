@@ -1,0 +1,292 @@
+"""LockstepMaster without DDS: an injected clock and a fake graph drive the state machine."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from unicycle_model.paramset import ParameterError
+from unicycle_model.seeds import SEED_MAX
+from unicycle_ros.lockstep_master import (EXIT_FAILED, EXIT_OK, EXIT_STALLED, Advance, Finish,
+                                          LockstepMaster, MasterConfig, Publish, Resend,
+                                          RunParams, Start, jitter_stats)
+from unicycle_scenario.report import RunReport
+
+PERIOD = 54_945_055   # ns, 18.2 Hz
+NS = '/unicycle'
+WHEEL, TURNTABLE = f'{NS}/wheel/torque_cmd', f'{NS}/turntable/torque_cmd'
+LATERAL = f'{NS}/lateral/torque_gs'
+PARTICIPANTS = ('commander', 'longitudinal_controller', 'lateral_controller',
+                'friction_compensator')
+
+
+class FakeGraph:
+    """The graph as the middleware would report it."""
+
+    def __init__(self) -> None:
+        self.nodes: set[str] = set()
+        self.pubs: dict[str, set[str]] = {}
+        self.subs: dict[str, int] = {}
+
+    def complete(self) -> FakeGraph:
+        self.nodes = {'plant', *PARTICIPANTS}
+        self.pubs = {WHEEL: {f'{NS}/longitudinal_controller'},
+                     LATERAL: {f'{NS}/lateral_controller'},
+                     TURNTABLE: {f'{NS}/friction_compensator'},
+                     f'{NS}/imu': {f'{NS}/plant'}}
+        self.subs = {f'{NS}/imu': 3}
+        return self
+
+    def kill(self, name: str) -> None:
+        self.nodes.discard(name)
+        for pubs in self.pubs.values():
+            pubs.discard(f'{NS}/{name}')
+
+    def node_names(self):
+        return set(self.nodes)
+
+    def publishers(self, topic):
+        return set(self.pubs.get(topic, ()))
+
+    def publisher_count(self, topic):
+        return len(self.pubs.get(topic, ()))
+
+    def subscriber_count(self, topic):
+        return self.subs.get(topic, 0)
+
+    def topics(self):
+        return list(self.pubs)
+
+
+VERDICTS = {'fall_time': None, 'overspeed_time': 0.0, 'wheel_saturation_time': 0.5}
+
+
+def config(**changes) -> MasterConfig:
+    base = dict(mode='lockstep', period_ns=PERIOD, duration=1.0, participants=PARTICIPANTS,
+                inputs={'wheel': WHEEL, 'turntable': TURNTABLE}, watched=(f'{NS}/imu',),
+                resend_after=0.5, stall_timeout=5.0, startup_timeout=30.0, end_on_fall=True,
+                me=f'{NS}/plant')
+    base.update(changes)
+    return MasterConfig(**base)
+
+
+def started(now=0.0, **changes):
+    m = LockstepMaster(config(**changes), now, lambda: VERDICTS)
+    graph = FakeGraph().complete()
+    assert m.tick(now, graph) == [Start(0)]
+    return m, graph
+
+
+def answer(m: LockstepMaster, now: float) -> list:
+    """Both commands of the current step arrive."""
+    stamp = m.stamp_ns
+    assert m.command('wheel', stamp, 'w', now) == []
+    out = m.command('turntable', stamp, 't', now)
+    return out
+
+
+# ------------------------------------------------------------------ start-up
+def test_start_waits_for_every_participant_command_publisher_and_sensor_subscriber():
+    m = LockstepMaster(config(), 0.0)
+    graph = FakeGraph().complete()
+    graph.nodes.discard('lateral_controller')
+    assert m.tick(0.1, graph) == [] and not m.started
+    graph.nodes.add('lateral_controller')
+    graph.subs = {}
+    assert m.tick(0.2, graph) == []
+    graph.subs = {f'{NS}/imu': 1}
+    graph.pubs[TURNTABLE] = set()
+    assert m.tick(0.3, graph) == []
+    graph.pubs[TURNTABLE] = {f'{NS}/friction_compensator'}
+    assert m.tick(0.4, graph) == [Start(0)] and m.started
+    assert m.tick(0.41, graph) == []          # started once
+
+
+def test_startup_timeout_names_the_missing_participants():
+    m = LockstepMaster(config(startup_timeout=2.0), 10.0)
+    graph = FakeGraph().complete()
+    graph.kill('commander')
+    graph.pubs[TURNTABLE] = set()
+    assert m.tick(11.9, graph) == []
+    (fin,) = m.tick(12.1, graph)
+    assert isinstance(fin, Finish) and fin.code == EXIT_STALLED
+    assert fin.report.status == 'startup_failed' and fin.report.exit_code == EXIT_STALLED
+    assert 'participants missing from the graph: commander' in fin.report.message
+    assert 'command publishers: wheel 1, turntable 0' in fin.report.message
+    assert fin.report.wall_time == pytest.approx(2.1)
+    assert m.tick(20.0, graph) == []          # finished: silent
+
+
+# ------------------------------------------------------------------ lockstep stepping
+def test_a_step_advances_once_both_commands_of_its_stamp_arrived():
+    m, _ = started()
+    assert m.command('wheel', 0, 'w0', 0.1) == []
+    assert m.command('wheel', PERIOD, 'w-future', 0.1) == []     # not the current stamp
+    assert m.command('turntable', 0, 't0', 0.1) == [Advance(0, {'wheel': 'w0',
+                                                                'turntable': 't0'})]
+    assert m.advanced(0.1) == [Publish(1)]
+    assert m.command('turntable', 0, 't0', 0.2) == []             # repeat of a done step
+    assert m.k == 1 and m.stamp_ns == PERIOD
+
+
+def test_resend_cadence_without_progress():
+    m, graph = started(0.0, resend_after=0.5)
+    times = [0.1 * i for i in range(1, 23)]
+    resends = [t for t in times if m.tick(t, graph) == [Resend(0)]]
+    # first after > 0.5 s idle, then every > 0.5 s
+    assert resends == pytest.approx([0.6, 1.2, 1.8])
+    assert answer(m, 2.25) == [Advance(0, {'wheel': 'w', 'turntable': 't'})]
+    m.advanced(2.25)
+    assert m.tick(2.3, graph) == [] and m.tick(2.7, graph) == []   # progress resets idle
+    assert m.tick(2.8, graph) == [Resend(1)]
+
+
+def test_stall_blames_the_participant_at_the_head_of_the_wait_chain():
+    m, graph = started(0.0, stall_timeout=5.0)
+    answer(m, 0.1)
+    m.advanced(0.1)
+    m.command('wheel', m.stamp_ns, 'w', 0.2)      # the longitudinal path answered
+    # the compensator reports that it waits for the lateral command; lateral dies silently
+    m.diagnostic(f'{NS}/friction_compensator', 'waiting', {'waiting_for': LATERAL})
+    m.diagnostic(f'{NS}/commander', 'running', {})
+    graph.kill('lateral_controller')
+    assert m.tick(5.1, graph) == [Resend(1)]      # 5.0 s without progress: not yet
+    (fin,) = m.tick(5.3, graph)
+    assert fin.code == EXIT_STALLED and fin.report.status == 'stalled'
+    msg = fin.report.message
+    assert msg.startswith('lockstep stalled at t = 0.055 s (step 1): stalled participant(s): '
+                          'lateral_controller; plant waits for ' + TURNTABLE)
+    assert f'friction_compensator waits for {LATERAL}' in msg
+    assert 'no progress for 5.2 s; gone from the graph: lateral_controller' in msg
+    assert fin.report.stalled == ('lateral_controller',)
+    assert fin.report.waiting_for == (TURNTABLE,)
+    assert fin.values['stalled'] == 'lateral_controller'
+    assert fin.values['waiting_for'] == TURNTABLE
+
+
+def test_a_topic_nobody_ever_published_is_named():
+    m, graph = started(0.0)
+    graph.pubs[TURNTABLE] = set()
+    stalled, chain = m.blame([f'{NS}/nothing'], graph)
+    assert stalled == [f'(no publisher of {NS}/nothing)'] and chain == []
+
+
+def test_running_clears_a_reported_wait():
+    m, graph = started(0.0)
+    m.diagnostic(f'{NS}/friction_compensator', 'waiting', {'waiting_for': LATERAL})
+    m.diagnostic(f'{NS}/friction_compensator', 'running', {})
+    assert m.blame([TURNTABLE], graph) == (['friction_compensator'], [])
+
+
+# ------------------------------------------------------------------ end of run
+def test_run_ends_at_the_step_of_its_duration_with_a_complete_report():
+    m, _ = started(0.0, duration=1.0)
+    end = math.ceil(1.0 * 1e9 / PERIOD)
+    assert m.config.end_step == end == 19
+    now = 0.0
+    for k in range(end):
+        now += 0.01
+        assert answer(m, now) == [Advance(k, {'wheel': 'w', 'turntable': 't'})]
+        out = m.advanced(now)
+        assert out[0] == Publish(k + 1)
+    fin = out[-1]
+    assert isinstance(fin, Finish) and fin.code == EXIT_OK and fin.stamp_ns == end * PERIOD
+    r = fin.report
+    assert (r.status, r.exit_code, r.steps, r.mode) == ('complete', EXIT_OK, 19, 'lockstep')
+    assert r.sim_time == pytest.approx(19 * PERIOD * 1e-9)
+    assert r.wall_time == pytest.approx(0.19)
+    assert r.real_time_factor == pytest.approx(r.sim_time / 0.19)
+    assert r.message == f'run complete: 19 steps, {19 * PERIOD * 1e-9:.3f} s'
+    assert r.participants == PARTICIPANTS and r.verdicts == VERDICTS and r.jitter == {}
+    assert fin.values == {'steps': '19', 'sim_time': '1.044', 'wall_time': '0.190',
+                          'real_time_factor': f'{r.real_time_factor:.2f}', 'fall_time': 'none',
+                          'overspeed_time': '0.000', 'wheel_saturation_time': '0.500'}
+    assert RunReport.from_yaml(r.to_yaml()) == r
+    assert m.advanced(now) == [] and m.interrupted(now) is None
+
+
+def test_a_fall_ends_the_run_with_status_1():
+    m, _ = started(0.0)
+    answer(m, 0.1)
+    out = m.advanced(0.1, fallen=True, fall_detail='roll 0.700 rad, pitch 0.010 rad')
+    assert out[0] == Publish(1)
+    fin = out[1]
+    assert fin.code == EXIT_FAILED and fin.report.status == 'fell'
+    assert fin.report.message == 'fall at t = 0.055 s (roll 0.700 rad, pitch 0.010 rad)'
+
+
+def test_a_fall_does_not_end_the_run_without_end_on_fall():
+    m, _ = started(0.0, end_on_fall=False)
+    answer(m, 0.1)
+    assert m.advanced(0.1, fallen=True) == [Publish(1)]
+
+
+def test_unlimited_duration_never_ends():
+    m, _ = started(0.0, duration=0.0)
+    assert m.config.end_step is None
+    for k in range(50):
+        answer(m, 0.1)
+        assert m.advanced(0.1) == [Publish(k + 1)]
+
+
+def test_interrupted_report():
+    m, _ = started(0.0)
+    answer(m, 0.1)
+    m.advanced(0.1)
+    r = m.interrupted(3.0)
+    assert r.status == 'interrupted' and r.exit_code is None and r.steps == 1
+    assert r.wall_time == pytest.approx(3.0) and r.finished
+    assert LockstepMaster(config(), 0.0).interrupted(1.0).message == \
+        'interrupted before stepping started'
+
+
+# ------------------------------------------------------------------ realtime
+def test_jitter_statistics_of_synthetic_ticks():
+    p = PERIOD * 1e-9
+    periods = [p] * 197 + [p + 1e-3, p + 2e-3, 2 * p]      # 200 periods
+    ticks = [0.0]
+    for d in periods:
+        ticks.append(ticks[-1] + d)
+    j = jitter_stats(ticks, p)
+    assert j['p99_ms'] == pytest.approx(2.0, abs=1e-6)      # 99th percentile of 200
+    assert j['max_ms'] == pytest.approx(p * 1e3, abs=1e-6)
+    assert j['missed_periods'] == 1
+
+
+def test_realtime_steps_on_ticks_and_reports_jitter():
+    m = LockstepMaster(config(mode='realtime', duration=0.5), 100.0, lambda: {})
+    graph = FakeGraph().complete()
+    assert m.tick(100.0, graph) == [Start(0)]
+    assert m.command('wheel', 0, 'w', 100.0) == []           # realtime: no gating
+    p = PERIOD * 1e-9
+    now, out = 100.0, []
+    for k in range(m.config.end_step):
+        now += p if k != 4 else 2 * p                        # one late tick
+        assert m.realtime_tick(now) == [Advance(k, None)]
+        out = m.advanced(now)
+    fin = out[-1]
+    assert isinstance(fin, Finish) and fin.report.status == 'complete'
+    assert fin.report.jitter['missed_periods'] == 1
+    assert fin.report.jitter['max_ms'] == pytest.approx(p * 1e3, abs=1e-6)
+    assert fin.values['missed_periods'] == '1'
+    assert 'period jitter p99' in fin.report.message and 'missed periods 1' in fin.report.message
+    assert m.tick(now + 100, graph) == []                    # no stall watch in realtime
+
+
+# ------------------------------------------------------------------ run parameters
+def test_run_params_seed_range_is_int64_and_participants_a_list():
+    base = dict(duration=1.0, end_on_fall=True, startup_timeout=30.0)
+    r = RunParams.from_mapping({**base, 'seed': SEED_MAX, 'participants': ['a', 'b']}, 'run')
+    assert r.seed == SEED_MAX and r.participants == ('a', 'b') and r.report_file == ''
+    assert RunParams.from_mapping({**base, 'seed': 1}, 'run').participants == ()
+    with pytest.raises(ParameterError, match=r'run\.seed'):
+        RunParams.from_mapping({**base, 'seed': SEED_MAX + 1}, 'run')
+    with pytest.raises(ParameterError, match=r'run\.participants.*list of strings'):
+        RunParams.from_mapping({**base, 'seed': 1, 'participants': 'a,b'}, 'run')
+
+
+def test_config_refuses_a_bad_mode_and_period():
+    with pytest.raises(ValueError, match='mode'):
+        config(mode='fast')
+    with pytest.raises(ValueError, match='period_ns'):
+        config(period_ns=0)

@@ -1,0 +1,430 @@
+"""The time master of the graph (DESIGN §3) as a pure state machine: no ROS, no messages.
+
+The node that owns time (the plant today, a replay source next) feeds
+:class:`LockstepMaster` what it observes — the graph (through a :class:`GraphView`), the
+commands it receives, the ``/diagnostics`` of the participants, timer ticks — each with
+the wall-clock time ``now`` [s, steady clock], and carries out the actions the machine
+answers with (:class:`Start`, :class:`Publish`, :class:`Resend`, :class:`Advance`,
+:class:`Finish`).  :mod:`unicycle_ros.time_master` is the rclpy glue.
+
+What it owns:
+
+* start-up: wait until every participant is in the graph, every step input has a
+  publisher and every watched output a subscriber; give up after ``startup_timeout``;
+* lockstep: step k's inputs are gathered by stamp (:class:`~unicycle_ros.lockstep.StampGate`);
+  step k is re-published after ``resend_after`` without progress; after
+  ``stall_timeout`` the stalled participants are blamed by following the ``waiting_for``
+  diagnostics upstream (``waiting_for``: comma-separated topics a node waits for);
+* realtime: one step per tick of the wall-clock timer, with period jitter statistics
+  (p99 and max deviation from the period [ms], periods longer than 1.5 periods);
+* the end of a run: the end step from ``duration`` [s] and the period [ns], or a fall;
+  the end report (:class:`unicycle_scenario.report.RunReport`) and the key/values of the
+  final ``/diagnostics`` status.
+
+Times: stamps and the period are integer nanoseconds (t_k = k * period_ns); wall-clock
+times ``now`` are float seconds of a steady clock.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable, Collection, Iterable, Mapping, Protocol, Sequence
+
+from unicycle_model.paramset import ParamSet, param
+from unicycle_model.seeds import SEED_MAX, SEED_MIN
+from unicycle_scenario.report import RunReport
+
+from .lockstep import StampGate
+
+__all__ = ['RunParams', 'GraphView', 'MasterConfig', 'LockstepMaster', 'Action', 'Start', 'Publish',
+           'Resend', 'Advance', 'Finish', 'jitter_stats', 'EXIT_OK', 'EXIT_FAILED',
+           'EXIT_STALLED']
+
+# Exit statuses (the same numbers as unicycle_ros.node, which imports rclpy).
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_STALLED = 3
+
+
+@dataclass(frozen=True)
+class RunParams(ParamSet):
+    """One run of the time source (``run.*``), set per scenario by the runner."""
+
+    duration: float = param('s', 0.0, 1e6, doc='simulated duration of the run (0: unlimited)',
+                            source='scenario file')
+    seed: int = param('', SEED_MIN, SEED_MAX,
+                      doc='random seed of the plant (sensor noise, bias walk)',
+                      source='scenario file (unicycle_model.seeds)')
+    end_on_fall: bool = param('', doc='end the run when the robot falls', source='DESIGN §8')
+    startup_timeout: float = param('s (wall)', 0.1, 600.0,
+                                   doc='give up when participants do not appear in time',
+                                   source='design choice')
+    participants: tuple[str, ...] = param(
+        '', doc='node names the time master waits for before step 0',
+        source='graph runner (unicycle_scenario.graph.Graph.participants)', default=())
+    report_file: str = param('', doc='where the time master writes the run report '
+                                     '(unicycle_scenario.report; empty: nowhere)',
+                             source='graph runner', default='')
+
+
+class GraphView(Protocol):
+    """What the machine asks of the ROS graph (names fully qualified)."""
+
+    def node_names(self) -> Collection[str]:
+        """Names (without namespace) of the nodes in the graph now."""
+
+    def publishers(self, topic: str) -> Collection[str]:
+        """Fully qualified names of the nodes publishing ``topic`` now."""
+
+    def publisher_count(self, topic: str) -> int:
+        """Number of publishers of ``topic``."""
+
+    def subscriber_count(self, topic: str) -> int:
+        """Number of subscribers of ``topic``."""
+
+    def topics(self) -> Iterable[str]:
+        """Every topic in the graph now."""
+
+
+@dataclass(frozen=True)
+class MasterConfig:
+    """What the time master needs to know about its run.
+
+    :param mode: ``lockstep`` or ``realtime``
+    :param period_ns: sample period [ns]
+    :param duration: simulated duration of the run [s]; 0: unlimited
+    :param participants: node names to wait for at start-up
+    :param inputs: ``name -> fully qualified topic`` of each step input (the commands
+        stamped t_k that step k waits for in lockstep)
+    :param watched: outputs that need a subscriber before stepping starts
+    :param resend_after: lockstep: re-publish a step after this long without progress [s]
+    :param stall_timeout: lockstep: give up after this long without progress [s]
+    :param startup_timeout: give up when the graph is not complete after this long [s]
+    :param end_on_fall: end the run at a fall (exit status 1)
+    :param me: the time master's own fully qualified node name (never blamed)
+    """
+
+    mode: str
+    period_ns: int
+    duration: float
+    participants: tuple[str, ...]
+    inputs: Mapping[str, str]
+    watched: tuple[str, ...] = ()
+    resend_after: float = 0.5
+    stall_timeout: float = 5.0
+    startup_timeout: float = 30.0
+    end_on_fall: bool = True
+    me: str = ''
+
+    def __post_init__(self) -> None:
+        if self.mode not in ('lockstep', 'realtime'):
+            raise ValueError(f'mode = {self.mode!r}: expected lockstep or realtime')
+        if self.period_ns <= 0:
+            raise ValueError(f'period_ns = {self.period_ns!r}: expected > 0 ns')
+        if not self.inputs:
+            raise ValueError('a time master needs at least one step input')
+
+    @property
+    def end_step(self) -> int | None:
+        """The last step k of the run (``ceil(duration / period)``), ``None`` if unlimited."""
+        return math.ceil(self.duration * 1e9 / self.period_ns) if self.duration > 0 else None
+
+
+# ---------------------------------------------------------------------- actions
+@dataclass(frozen=True)
+class Start:
+    """Stepping starts: publish step 0 (realtime: start the period timer too)."""
+
+    k: int = 0
+
+
+@dataclass(frozen=True)
+class Publish:
+    """Publish the outputs of step ``k`` (stamped ``k * period_ns``)."""
+
+    k: int
+
+
+@dataclass(frozen=True)
+class Resend:
+    """Re-publish the outputs of step ``k`` unchanged (no progress for a while)."""
+
+    k: int
+
+
+@dataclass(frozen=True)
+class Advance:
+    """Integrate from t_k to t_{k+1} with ``inputs`` held, then call
+    :meth:`LockstepMaster.advanced`.
+
+    :param inputs: lockstep: ``name -> message`` stamped t_k; realtime: ``None`` (use the
+        newest messages)
+    """
+
+    k: int
+    inputs: Mapping[str, Any] | None = None
+
+
+@dataclass(frozen=True)
+class Finish:
+    """The run is over: report, then exit with ``code``.
+
+    :param code: exit status (0 complete, 1 fell, 3 stalled or could not start)
+    :param report: the end report
+    :param stamp_ns: stamp of the final ``/diagnostics`` status [ns]
+    :param values: key/values of the final ``/diagnostics`` status (strings)
+    """
+
+    code: int
+    report: RunReport
+    stamp_ns: int = 0
+    values: Mapping[str, str] = field(default_factory=dict)
+
+
+Action = Start | Publish | Resend | Advance | Finish
+
+
+def jitter_stats(ticks: Sequence[float], period_s: float) -> dict[str, float]:
+    """Deviation of the tick periods from the nominal period.
+
+    :param ticks: wall-clock time of every tick [s] (at least 3)
+    :param period_s: nominal period [s]
+    :returns: ``p99_ms`` and ``max_ms`` (|period - nominal| [ms]) and ``missed_periods``
+        (periods longer than 1.5 nominal periods)
+    """
+    periods = [b - a for a, b in zip(ticks, ticks[1:])]
+    dev = sorted(abs(p - period_s) * 1e3 for p in periods)
+    p99 = dev[min(len(dev) - 1, int(0.99 * len(dev)))]
+    missed = sum(1 for p in periods if p > 1.5 * period_s)
+    return {'p99_ms': p99, 'max_ms': dev[-1], 'missed_periods': missed}
+
+
+def _short(node: str) -> str:
+    return node.rsplit('/', 1)[-1]
+
+
+class LockstepMaster:
+    """The time master's state machine (see the module docstring).
+
+    Every event method takes the wall-clock time ``now`` [s] and returns the actions to
+    carry out, in order.  After :class:`Finish` every event returns nothing.
+
+    :param config: the run
+    :param now: wall-clock time of creation [s] (the start-up timeout counts from here)
+    :param verdicts: called once at the end: the time source's verdicts for the report
+        (``name -> seconds`` or ``None``), e.g. :meth:`unicycle_plant.plant.Plant.verdicts`
+    """
+
+    def __init__(self, config: MasterConfig, now: float,
+                 verdicts: Callable[[], Mapping[str, float | None]] | None = None) -> None:
+        self.config = config
+        self._verdicts = verdicts
+        self.k = 0
+        self.started = False
+        self.finished: Finish | None = None
+        self._t0 = self._progress = self._resent = now
+        self._gate = StampGate(list(config.inputs), self._on_gate)
+        self._fired: dict[int, Mapping[str, Any]] = {}
+        self._waiting: dict[str, list[str]] = {}          # node FQN -> topics it waits for
+        self._publishers_seen: dict[str, set[str]] = {}
+        self.ticks: list[float] = []                      # realtime: every period [s]
+
+    # ------------------------------------------------------------------ state
+    @property
+    def lockstep(self) -> bool:
+        return self.config.mode == 'lockstep'
+
+    @property
+    def stamp_ns(self) -> int:
+        """Stamp of the current step [ns]."""
+        return self.k * self.config.period_ns
+
+    @property
+    def sim_time(self) -> float:
+        """Simulated time of the current step [s]."""
+        return self.k * self.config.period_ns * 1e-9
+
+    def report(self, status: str, now: float, message: str = '') -> RunReport:
+        """A report of the run so far (``starting``, ``stepping``, ``interrupted``)."""
+        wall = now - self._t0 if self.started else 0.0
+        return RunReport(status=status, exit_code=None, mode=self.config.mode, steps=self.k,
+                         sim_time=self.sim_time, wall_time=wall, message=message,
+                         participants=tuple(self.config.participants))
+
+    # ------------------------------------------------------------------ events
+    def tick(self, now: float, graph: GraphView) -> list[Action]:
+        """The watchdog (every few tens of ms): start-up, resend, stall."""
+        if self.finished:
+            return []
+        cfg = self.config
+        if not self.started:
+            missing = self._missing_participants(graph)
+            if not missing and all(graph.subscriber_count(t) >= 1 for t in cfg.watched) \
+                    and all(graph.publisher_count(t) >= 1 for t in cfg.inputs.values()):
+                self.started = True
+                self._t0 = self._progress = self._resent = now
+                for topic in graph.topics():
+                    self._publishers_of(topic, graph)
+                if not self.lockstep:
+                    self.ticks.append(now)
+                return [Start(0)]
+            if now - self._t0 > cfg.startup_timeout:
+                counts = ', '.join(f'{name} {graph.publisher_count(topic)}'
+                                   for name, topic in cfg.inputs.items())
+                return [self._finish(now, EXIT_STALLED, 'startup_failed',
+                                     f'{cfg.mode} could not start: participants missing from '
+                                     f'the graph: {", ".join(missing) or "none"}; command '
+                                     f'publishers: {counts}')]
+            return []
+        if not self.lockstep:
+            return []
+        idle = now - self._progress
+        if idle > cfg.stall_timeout:
+            waiting = [cfg.inputs[n] for n in self._gate.missing()]
+            stalled, chain = self.blame(waiting, graph)
+            gone = self._missing_participants(graph)
+            return [self._finish(
+                now, EXIT_STALLED, 'stalled',
+                f'lockstep stalled at t = {self.sim_time:.3f} s (step {self.k}): stalled '
+                f'participant(s): {", ".join(stalled) or "unknown"}; '
+                f'{_short(cfg.me) or "the time master"} waits for '
+                f'{", ".join(waiting) or "nothing"}'
+                + (f'; {"; ".join(chain)}' if chain else '')
+                + f' (no progress for {idle:.1f} s; gone from the graph: '
+                f'{", ".join(gone) or "none"})',
+                stalled=stalled, waiting_for=waiting)]
+        if now - self._resent > cfg.resend_after and idle > cfg.resend_after:
+            self._resent = now
+            return [Resend(self.k)]
+        return []
+
+    def command(self, name: str, stamp_ns: int, msg: Any, now: float) -> list[Action]:
+        """Lockstep: step input ``name`` stamped ``stamp_ns`` arrived."""
+        if self.finished or not self.lockstep:
+            return []
+        self._gate.put(name, stamp_ns, msg)
+        return self._ready(now)
+
+    def realtime_tick(self, now: float) -> list[Action]:
+        """Realtime: the period timer fired; step with the newest inputs."""
+        if self.finished or not self.started:
+            return []
+        self.ticks.append(now)
+        return [Advance(self.k, None)]
+
+    def advanced(self, now: float, fallen: bool = False, fall_detail: str = '') -> list[Action]:
+        """The time source integrated the current step: now at step k + 1.
+
+        :param fallen: the robot has fallen (ends the run when ``end_on_fall``)
+        :param fall_detail: text for the end message, e.g. the roll and pitch
+        """
+        if self.finished:
+            return []
+        self.k += 1
+        out: list[Action] = [Publish(self.k)]
+        end = self.config.end_step
+        if fallen and self.config.end_on_fall:
+            out.append(self._finish(now, EXIT_FAILED, 'fell',
+                                    f'fall at t = {self.sim_time:.3f} s'
+                                    + (f' ({fall_detail})' if fall_detail else '')))
+        elif end is not None and self.k >= end:
+            out.append(self._finish(now, EXIT_OK, 'complete',
+                                    f'run complete: {self.k} steps, {self.sim_time:.3f} s'))
+        elif self.lockstep:
+            out += self._ready(now)
+        return out
+
+    def diagnostic(self, node: str, message: str, values: Mapping[str, str]) -> None:
+        """A ``/diagnostics`` status of ``node`` (fully qualified): track what it waits for
+        (key ``waiting_for``: comma-separated topics; message ``running``: nothing)."""
+        if 'waiting_for' in values:
+            self._waiting[node] = [t for t in values['waiting_for'].split(',') if t]
+        elif message == 'running':
+            self._waiting.pop(node, None)
+
+    def interrupted(self, now: float) -> RunReport | None:
+        """The report of a run stopped from outside (``None`` when it had ended)."""
+        if self.finished:
+            return None
+        return self.report('interrupted', now,
+                           f'interrupted at t = {self.sim_time:.3f} s (step {self.k})'
+                           if self.started else 'interrupted before stepping started')
+
+    # ------------------------------------------------------------------ blame
+    def blame(self, topics: Sequence[str], graph: GraphView) -> tuple[list[str], list[str]]:
+        """The stalled participants behind missing topics, and the chain of waits.
+
+        A participant that publishes a missing topic and itself reports waiting for
+        inputs passes the blame upstream; one that reports nothing is stalled (dead,
+        hung, or its messages lost).  Publishers seen since start-up count (a dead node
+        has left the graph).
+        """
+        stalled: list[str] = []
+        chain: list[str] = []
+        frontier, seen = list(topics), set(topics)
+        while frontier:
+            topic = frontier.pop(0)
+            pubs = sorted(self._publishers_of(topic, graph) - {self.config.me})
+            if not pubs:
+                stalled.append(f'(no publisher of {topic})')
+            for node in pubs:
+                waits = self._waiting.get(node)
+                if waits:
+                    chain.append(f'{_short(node)} waits for {", ".join(waits)}')
+                    frontier += [w for w in waits if w not in seen]
+                    seen.update(waits)
+                elif _short(node) not in stalled:
+                    stalled.append(_short(node))
+        return stalled, chain
+
+    # ------------------------------------------------------------------ internals
+    def _on_gate(self, stamp_ns: int, got: dict[str, Any]) -> None:
+        self._fired[stamp_ns] = got
+
+    def _ready(self, now: float) -> list[Action]:
+        """Advance when the inputs of the current step are complete."""
+        stamp = self.stamp_ns
+        for old in [s for s in self._fired if s < stamp]:
+            del self._fired[old]
+        got = self._fired.pop(stamp, None)
+        if got is None:
+            return []
+        self._progress = now
+        return [Advance(self.k, got)]
+
+    def _publishers_of(self, topic: str, graph: GraphView) -> set[str]:
+        seen = self._publishers_seen.setdefault(topic, set())
+        seen |= set(graph.publishers(topic))
+        return set(seen)
+
+    def _missing_participants(self, graph: GraphView) -> list[str]:
+        present = set(graph.node_names())
+        return [p for p in self.config.participants if p not in present]
+
+    def _finish(self, now: float, code: int, status: str, message: str,
+                stalled: Sequence[str] = (), waiting_for: Sequence[str] = ()) -> Finish:
+        cfg = self.config
+        wall = now - self._t0
+        sim = self.sim_time
+        rtf = sim / wall if wall > 0 else float('nan')
+        values: dict[str, str] = {'steps': str(self.k), 'sim_time': f'{sim:.3f}',
+                                  'wall_time': f'{wall:.3f}', 'real_time_factor': f'{rtf:.2f}'}
+        if status == 'stalled':
+            values.update(stalled=','.join(stalled), waiting_for=','.join(waiting_for))
+        verdicts = dict(self._verdicts()) if self._verdicts is not None else {}
+        for key, v in verdicts.items():
+            values[key] = 'none' if v is None else f'{v:.3f}'
+        jitter: dict[str, float] = {}
+        if len(self.ticks) > 2:
+            jitter = jitter_stats(self.ticks, cfg.period_ns * 1e-9)
+            values.update(jitter_p99_ms=f'{jitter["p99_ms"]:.3f}',
+                          jitter_max_ms=f'{jitter["max_ms"]:.3f}',
+                          missed_periods=str(jitter['missed_periods']))
+            message += (f'; period jitter p99 {values["jitter_p99_ms"]} ms, max '
+                        f'{values["jitter_max_ms"]} ms, missed periods {values["missed_periods"]}')
+        report = replace(self.report(status, now, message), exit_code=code, wall_time=wall,
+                         real_time_factor=rtf, stalled=tuple(stalled),
+                         waiting_for=tuple(waiting_for), verdicts=verdicts, jitter=jitter)
+        self.finished = Finish(code, report, self.stamp_ns, values)
+        return self.finished

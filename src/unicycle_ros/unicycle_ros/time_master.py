@@ -1,0 +1,208 @@
+"""ROS glue of the time master: a :class:`~unicycle_ros.lockstep_master.LockstepMaster`
+wired to a :class:`~unicycle_ros.node.GraphNode` that owns time (the plant, a replay
+source).
+
+:class:`TimeMaster` answers the machine's graph questions with the node's graph queries
+(:class:`RosGraphView`), drives it from a steady-clock watchdog (and, in realtime, a
+period timer), feeds it ``/diagnostics`` (lockstep) and carries out its actions through
+a :class:`TimeSource` — the node's own publishing and integration.  At the start of
+stepping and at the end it writes the run report (``run.report_file``); the final
+``/diagnostics`` status carries the report's YAML under
+:data:`unicycle_scenario.bag_format.RUN_REPORT_KEY`.  Wall-clock times are seconds of
+``time.monotonic``; stamps are integer nanoseconds.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any, Collection, Iterable, Mapping, Protocol, Sequence
+
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
+from unicycle_scenario.bag_format import RUN_REPORT_KEY
+from unicycle_scenario.report import RunReport, write_run_report
+from unicycle_scenario.topics import DIAGNOSTICS
+
+from .lockstep_master import (Action, Advance, Finish, LockstepMaster, MasterConfig, Publish,
+                              Resend, RunParams, Start)
+from .node import ERROR, EXIT_OK, OK, GraphNode
+from .qos import DIAGNOSTICS_QOS
+
+__all__ = ['TimeMaster', 'TimeSource', 'RosGraphView', 'RunParams', 'WATCHDOG_PERIOD']
+
+#: Period of the watchdog timer (start-up, resend, stall checks) [s wall].
+WATCHDOG_PERIOD = 0.02
+
+
+class TimeSource(Protocol):
+    """What a time-source node does for its time master."""
+
+    def publish_step(self, k: int) -> None:
+        """Publish the outputs of step ``k`` (stamped ``k * period_ns``)."""
+
+    def republish_step(self, k: int) -> None:
+        """Publish the outputs of step ``k`` again, unchanged."""
+
+    def integrate(self, k: int, inputs: Mapping[str, Any] | None) -> tuple[bool, str]:
+        """Integrate from t_k to t_{k+1}; ``inputs`` ``None``: realtime (newest values).
+
+        :returns: ``(fallen, detail)``: whether the run should end by a fall, and text
+            for the end message
+        """
+
+    def verdicts(self) -> Mapping[str, float | None]:
+        """Verdicts for the end report (``name -> seconds`` or ``None``)."""
+
+
+class RosGraphView:
+    """:class:`~unicycle_ros.lockstep_master.GraphView` over a node's graph queries."""
+
+    def __init__(self, node: GraphNode) -> None:
+        self._node = node
+
+    def node_names(self) -> Collection[str]:
+        return {name for name, _ns in self._node.get_node_names_and_namespaces()}
+
+    def publishers(self, topic: str) -> Collection[str]:
+        return {f'{i.node_namespace.rstrip("/")}/{i.node_name}'
+                for i in self._node.get_publishers_info_by_topic(topic)}
+
+    def publisher_count(self, topic: str) -> int:
+        return self._node.count_publishers(topic)
+
+    def subscriber_count(self, topic: str) -> int:
+        return self._node.count_subscribers(topic)
+
+    def topics(self) -> Iterable[str]:
+        return [name for name, _types in self._node.get_topic_names_and_types()]
+
+
+class TimeMaster:
+    """The time master of ``node`` (see the module docstring).
+
+    :param node: the time-source node (its ``graph.*`` parameters give mode and watchdogs)
+    :param source: the node's publishing and integration (often the node itself)
+    :param run: the run's parameters
+    :param period_ns: sample period [ns]
+    :param inputs: ``name -> topic`` of each step input (relative names are resolved in
+        the node's namespace)
+    :param watched: outputs that need a subscriber before stepping starts
+    :param flush: publishers to wait on (all acknowledged, 2 s at most) before exiting
+    :param verdicts: whether the end report carries ``source.verdicts()``
+    """
+
+    def __init__(self, node: GraphNode, source: TimeSource, run: RunParams, period_ns: int,
+                 inputs: Mapping[str, str], watched: Sequence[str] = (),
+                 flush: Sequence[Any] = (), verdicts: bool = True) -> None:
+        self._node = node
+        self._source = source
+        self._run = run
+        self._flush = list(flush)
+        self.view = RosGraphView(node)
+        g = node.graph
+        self.config = MasterConfig(
+            mode=g.mode, period_ns=period_ns, duration=run.duration,
+            participants=tuple(run.participants),
+            inputs={n: self._resolve(t) for n, t in inputs.items()},
+            watched=tuple(self._resolve(t) for t in watched), resend_after=g.resend_after,
+            stall_timeout=g.stall_timeout, startup_timeout=run.startup_timeout,
+            end_on_fall=run.end_on_fall, me=node.get_fully_qualified_name())
+        self.machine = LockstepMaster(self.config, time.monotonic(),
+                                      source.verdicts if verdicts else None)
+        self.report: RunReport | None = None
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._timer = None
+        if self.machine.lockstep:
+            self._diag_sub = node.create_subscription(DiagnosticArray, DIAGNOSTICS,
+                                                      self._on_diagnostics, DIAGNOSTICS_QOS)
+        self._watch = node.create_timer(WATCHDOG_PERIOD, self._watchdog, clock=self._steady)
+
+    def _resolve(self, topic: str) -> str:
+        return self._node.resolve_topic_name(topic)
+
+    # ------------------------------------------------------------------ state
+    @property
+    def k(self) -> int:
+        """The current step."""
+        return self.machine.k
+
+    @property
+    def stamp_ns(self) -> int:
+        """Stamp of the current step [ns]."""
+        return self.machine.stamp_ns
+
+    @property
+    def finished(self) -> bool:
+        return self.machine.finished is not None
+
+    # ------------------------------------------------------------------ events
+    def command(self, name: str, stamp_ns: int, msg: Any) -> None:
+        """Lockstep: a step input arrived (the node's subscription callback calls this)."""
+        self._do(self.machine.command(name, stamp_ns, msg, time.monotonic()))
+
+    def close(self) -> None:
+        """The node is shutting down (SIGINT): an unfinished run is reported interrupted
+        (file only: the middleware may already be gone)."""
+        report = self.machine.interrupted(time.monotonic())
+        if report is not None:
+            self._write(report)
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            self.machine.diagnostic(status.name, status.message,
+                                    {kv.key: kv.value for kv in status.values})
+
+    def _watchdog(self) -> None:
+        if not self.finished:
+            self._do(self.machine.tick(time.monotonic(), self.view))
+
+    def _realtime_tick(self) -> None:
+        self._do(self.machine.realtime_tick(time.monotonic()))
+
+    # ------------------------------------------------------------------ actions
+    def _do(self, actions: list[Action]) -> None:
+        for action in actions:
+            if isinstance(action, Advance):
+                fallen, detail = self._source.integrate(action.k, action.inputs)
+                self._do(self.machine.advanced(time.monotonic(), fallen, detail))
+            elif isinstance(action, Publish):
+                self._source.publish_step(action.k)
+            elif isinstance(action, Resend):
+                self._source.republish_step(action.k)
+            elif isinstance(action, Start):
+                self._start()
+            elif isinstance(action, Finish):
+                self._finish(action)
+
+    def _start(self) -> None:
+        node, mode = self._node, self.config.mode
+        node.get_logger().info(f'{mode} started')
+        node.diagnose(OK, f'{mode} started', 0, participants=','.join(self.config.participants))
+        self._write(self.machine.report('stepping', time.monotonic(), f'{mode} started'))
+        self._source.publish_step(0)
+        if not self.machine.lockstep:
+            self._timer = node.create_timer(self.config.period_ns * 1e-9, self._realtime_tick,
+                                            clock=self._steady)
+
+    def _finish(self, fin: Finish) -> None:
+        node, report = self._node, fin.report
+        level = OK if fin.code == EXIT_OK else ERROR
+        node.diagnose(level, report.message, fin.stamp_ns, force=True, **fin.values,
+                      **{RUN_REPORT_KEY: report.to_yaml()})
+        self._write(report)
+        log = node.get_logger().info if fin.code == EXIT_OK else node.get_logger().error
+        log(f'{report.message} (real-time factor {report.real_time_factor:.2f})')
+        for pub in self._flush:
+            pub.wait_for_all_acked(Duration(seconds=2.0))
+        node.request_exit(fin.code)
+
+    def _write(self, report: RunReport) -> None:
+        self.report = report
+        if not self._run.report_file:
+            return
+        try:
+            write_run_report(self._run.report_file, report)
+        except OSError as err:
+            self._node.get_logger().error(f'run.report_file = {self._run.report_file!r}: '
+                                          f'cannot write the run report: {err}')
