@@ -21,9 +21,9 @@
     run:
       duration: 40.0                # s simulated (the runner sets it per scenario)
       seed: 1
-      participants: commander,longitudinal_controller,lateral_controller,friction_compensator,recorder
       end_on_fall: true
       startup_timeout: 30.0         # s wall
+      report_file: ''               # the runner sets <run dir>/run_report.yaml ('': none)
 
 /**/commander:
   ros__parameters:
