@@ -23,7 +23,6 @@
       seed: 1
       end_on_fall: true
       startup_timeout: 30.0         # s wall
-      report_file: ''               # the runner sets <run dir>/run_report.yaml ('': none)
 
 /**/commander:
   ros__parameters:

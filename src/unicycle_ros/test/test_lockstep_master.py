@@ -290,3 +290,13 @@ def test_config_refuses_a_bad_mode_and_period():
         config(mode='fast')
     with pytest.raises(ValueError, match='period_ns'):
         config(period_ns=0)
+
+
+def test_stepping_report_while_running():
+    m, _ = started(2.0)
+    answer(m, 2.5)
+    m.advanced(2.5)
+    r = m.report('stepping', 3.0, 'lockstep started')
+    assert (r.status, r.exit_code, r.steps, r.finished) == ('stepping', None, 1, False)
+    assert r.wall_time == pytest.approx(1.0) and r.participants == PARTICIPANTS
+    assert LockstepMaster(config(), 0.0).report('starting', 5.0).wall_time == 0.0
