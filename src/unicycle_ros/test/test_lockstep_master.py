@@ -300,3 +300,14 @@ def test_stepping_report_while_running():
     assert (r.status, r.exit_code, r.steps, r.finished) == ('stepping', None, 1, False)
     assert r.wall_time == pytest.approx(1.0) and r.participants == PARTICIPANTS
     assert LockstepMaster(config(), 0.0).report('starting', 5.0).wall_time == 0.0
+
+
+def test_the_machine_imports_neither_rclpy_nor_messages():
+    import subprocess
+    import sys
+    code = ('import sys, unicycle_ros.lockstep_master; '
+            'print(sorted({m.split(".")[0] for m in sys.modules} & {"rclpy", "rcl_interfaces", '
+            '"diagnostic_msgs", "unicycle_msgs", "rosgraph_msgs", "sensor_msgs"}))')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == '[]'
