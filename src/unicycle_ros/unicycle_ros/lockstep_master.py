@@ -28,8 +28,10 @@ times ``now`` are float seconds of a steady clock.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any, Callable, Collection, Iterable, Mapping, Protocol, Sequence
+from itertools import pairwise
+from typing import Any, Protocol
 
 from unicycle_model.paramset import ParamSet, param
 from unicycle_model.seeds import SEED_MAX, SEED_MIN
@@ -37,9 +39,9 @@ from unicycle_scenario.report import RunReport
 
 from .lockstep import StampGate
 
-__all__ = ['RunParams', 'GraphView', 'MasterConfig', 'LockstepMaster', 'Action', 'Start', 'Publish',
-           'Resend', 'Advance', 'Finish', 'jitter_stats', 'EXIT_OK', 'EXIT_FAILED',
-           'EXIT_STALLED']
+__all__ = ['EXIT_FAILED', 'EXIT_OK', 'EXIT_STALLED', 'Action', 'Advance', 'Finish', 'GraphView',
+           'LockstepMaster', 'MasterConfig', 'Publish', 'Resend', 'RunParams', 'Start',
+           'jitter_stats']
 
 # Exit statuses (the same numbers as unicycle_ros.node, which imports rclpy).
 EXIT_OK = 0
@@ -193,7 +195,7 @@ def jitter_stats(ticks: Sequence[float], period_s: float) -> dict[str, float]:
     :returns: ``p99_ms`` and ``max_ms`` (|period - nominal| [ms]) and ``missed_periods``
         (periods longer than 1.5 nominal periods)
     """
-    periods = [b - a for a, b in zip(ticks, ticks[1:])]
+    periods = [b - a for a, b in pairwise(ticks)]
     dev = sorted(abs(p - period_s) * 1e3 for p in periods)
     p99 = dev[min(len(dev) - 1, int(0.99 * len(dev)))]
     missed = sum(1 for p in periods if p > 1.5 * period_s)

@@ -15,7 +15,8 @@ stepping and at the end it writes the run report (``run.report_file``); the fina
 from __future__ import annotations
 
 import time
-from typing import Any, Collection, Iterable, Mapping, Protocol, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
+from typing import Any, Protocol
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
@@ -29,7 +30,7 @@ from .lockstep_master import (Action, Advance, Finish, LockstepMaster, MasterCon
 from .node import ERROR, EXIT_OK, OK, GraphNode
 from .qos import DIAGNOSTICS_QOS
 
-__all__ = ['TimeMaster', 'TimeSource', 'RosGraphView', 'RunParams', 'WATCHDOG_PERIOD']
+__all__ = ['WATCHDOG_PERIOD', 'RosGraphView', 'RunParams', 'TimeMaster', 'TimeSource']
 
 #: Period of the watchdog timer (start-up, resend, stall checks) [s wall].
 WATCHDOG_PERIOD = 0.02
