@@ -110,7 +110,7 @@ def test_launch_gives_every_node_the_runner_s_parameters_for_a_scenario_with_dis
     runs = list((share.parent / 'runs').iterdir())
     assert len(runs) == 1 and runs[0].name.startswith('launch-')
     scenario = load_scenario(CONFIG / 'scenarios' / 'push.yaml')
-    assert scenario.plant_params.get('disturbances'), 'push has disturbances'
+    assert scenario.environment.events, 'push has disturbances'
     want = graph_node_params(scenario, runs[0], mode='lockstep',
                              files=default_params_files(CONFIG))
     expected = write_run_params(share.parent / 'runner_params.yaml', want).read_text()
@@ -123,7 +123,7 @@ def test_launch_gives_every_node_the_runner_s_parameters_for_a_scenario_with_dis
         assert got == {**flatten(want.get('_all', {})), **flatten(want.get(name, {}))}, name
     plant = [n for n in nodes if n.kwargs['name'] == 'plant'][0].kwargs['parameters'][-1]
     assert plant['run.duration'] == scenario.duration and plant['run.seed'] == scenario.seed
-    assert plant['plant.disturbances'] == scenario.plant_params['disturbances']
+    assert plant['plant.environment_file'] == str(scenario.source_path.resolve())
     assert plant['plant.initial_roll'] == scenario.initial.roll
     recorder = [n for n in nodes if n.kwargs['name'] == 'recorder'][0].kwargs['parameters'][-1]
     assert str(CONFIG / 'scenarios' / 'push.yaml') in recorder['recorder.metadata_files']
