@@ -9,8 +9,8 @@ import math
 
 import numpy as np
 import pytest
-from graph_helpers import bag_truth, graph_env, inprocess_truth
 from rosbags.highlevel import AnyReader
+
 from unicycle_analysis.bag_reader import load_run
 from unicycle_analysis.metrics import compute_metrics
 from unicycle_analysis.verdict import evaluate
@@ -18,6 +18,8 @@ from unicycle_bringup.graph_runner import run_graph
 from unicycle_bringup.inprocess import run_inprocess
 from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
 from unicycle_model.timebase import period_ns
+
+from graph_helpers import bag_truth, graph_env, inprocess_truth
 
 pytestmark = pytest.mark.graph
 DOMAIN = 61

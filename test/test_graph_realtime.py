@@ -12,6 +12,7 @@ from unicycle_analysis.bag_reader import read_bag
 from unicycle_bringup.bench_realtime import pacing_from_run
 from unicycle_bringup.graph_runner import run_graph
 from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
+from unicycle_scenario.report import read_run_report
 
 from graph_helpers import graph_env
 
@@ -47,10 +48,10 @@ def test_realtime_run_completes_with_one_truth_per_period(tmp_path):
 def test_realtime_plant_holds_zero_torque_on_stale_commands(tmp_path):
     def kill_longitudinal(procs):
         def killer():
-            log = tmp_path / 'logs' / 'plant.log'
             deadline = time.monotonic() + 60
             while time.monotonic() < deadline:
-                if log.is_file() and 'realtime started' in log.read_text(errors='replace'):
+                report = read_run_report(tmp_path)      # the plant's own run report
+                if report is not None and report.status != 'starting':
                     break
                 time.sleep(0.05)
             time.sleep(1.0)

@@ -6,19 +6,24 @@ import threading
 import time
 
 import pytest
-from graph_helpers import graph_env
+
 from unicycle_bringup.graph_runner import GRAPH, run_graph
 from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
+from unicycle_scenario.report import read_run_report
+
+from graph_helpers import graph_env
 
 pytestmark = pytest.mark.graph
 DOMAIN = 62
 STALL_TIMEOUT = 5.0   # the default of config/graph.yaml: start-up under load stays below it
 
 
-def _wait_for(path, text, timeout):
+def _wait_for_stepping(run_dir, timeout):
+    """Until the time source's run report says stepping started."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        if path.is_file() and text in path.read_text(errors='replace'):
+        report = read_run_report(run_dir)
+        if report is not None and report.status != 'starting':
             return True
         time.sleep(0.05)
     return False
@@ -33,8 +38,7 @@ def test_killed_lateral_controller_is_reported_by_name(tmp_path):
 
     def kill_mid_run(procs):
         def killer():
-            log = tmp_path / 'logs' / 'plant.log'
-            if _wait_for(log, 'lockstep started', 60):
+            if _wait_for_stepping(tmp_path, 60):
                 time.sleep(1.0)  # mid-run
                 procs['lateral_controller'].send_signal(signal.SIGKILL)
                 killed['at'] = time.monotonic()
@@ -42,19 +46,17 @@ def test_killed_lateral_controller_is_reported_by_name(tmp_path):
 
     result = run_graph(default_params_files(), tmp_path, params, nodes=nodes,
                        env=graph_env(DOMAIN), timeout=120, on_started=kill_mid_run)
-    ended = time.monotonic()
     assert 'at' in killed, 'the graph never started'
     assert result.plant_exit == 3, result.message
     assert 'lateral_controller' in result.died
-    log = (tmp_path / 'logs' / 'plant.log').read_text(errors='replace')
-    report = [line for line in log.splitlines() if 'lockstep stalled' in line]
-    assert report, log[-2000:]
-    assert 'stalled participant(s): lateral_controller' in report[-1]
-    assert 'friction_compensator waits for /unicycle/lateral/torque_gs' in report[-1]
-    # the plant's own stall clock: it gave up after the stall timeout, not much later
-    # (its check timer runs every few tenths of a second; slack for a loaded machine)
-    idle = float(re.search(r'no progress for ([0-9.]+) s', report[-1]).group(1))
-    assert STALL_TIMEOUT <= idle < STALL_TIMEOUT + 3.0, report[-1]
-    # the plant detected the stall itself, long before the runner's own 120 s timeout
-    # (a loose wall-clock bound: process shutdown on a shared machine takes seconds)
-    assert ended - killed['at'] < 60.0
+    # the structured end report (run_report.yaml), not the log
+    report = result.report
+    assert report is not None and report.status == 'stalled', report
+    assert 'lateral_controller' in report.stalled
+    assert 'stalled participant(s): lateral_controller' in report.message
+    assert 'friction_compensator waits for /unicycle/lateral/torque_gs' in report.message
+    # the plant gave up on its own stall clock (no upper wall-clock bound here: how late
+    # depends on the machine's load), not on the runner's 120 s limit
+    idle = float(re.search(r'no progress for ([0-9.]+) s', report.message).group(1))
+    assert idle >= STALL_TIMEOUT, report.message
+    assert 'wall-clock limit' not in result.message

@@ -10,6 +10,7 @@ import pytest
 from unicycle_analysis.bag_reader import BagReadError, load_run
 from unicycle_analysis.cli import main as analyze_main
 from unicycle_analysis.plot import plot_run
+
 from synthetic_runs import PERIOD_NS, SCENARIOS
 
 

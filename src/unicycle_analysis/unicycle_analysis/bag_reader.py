@@ -11,22 +11,35 @@ the ``mcap`` package (rosbags does not expose MCAP metadata records).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 import yaml
 
 from unicycle_model.conventions import TURNTABLE_JOINT, WHEEL_JOINT
 from unicycle_scenario import topics as T
-from unicycle_scenario.bag_format import (BAG_STATE_KEY, BAG_STATE_RECORDING, FILE_KEY_PREFIX,
-                                          RUN_METADATA_NAME, RUN_REPORT_KEY,
-                                          RUN_REPORT_METADATA_NAME)
+from unicycle_scenario.bag_format import (
+    BAG_STATE_KEY,
+    BAG_STATE_RECORDING,
+    FILE_KEY_PREFIX,
+    RUN_METADATA_NAME,
+    RUN_REPORT_KEY,
+    RUN_REPORT_METADATA_NAME,
+)
 from unicycle_scenario.report import RunReport
 
-from .run_series import (FRICTION_FIELDS, JOINT_FIELDS, TRUTH_FIELDS, TRUTH_FLAGS, RunSeries,
-                         hold_on, median_period)
+from .run_series import (
+    FRICTION_FIELDS,
+    JOINT_FIELDS,
+    TRUTH_FIELDS,
+    TRUTH_FLAGS,
+    RunSeries,
+    hold_on,
+    median_period,
+)
 
 __all__ = ['BagReadError', 'BagMessages', 'read_bag', 'load_run', 'read_run_metadata',
            'embedded_scenario_text', 'scenario_from_bag', 'read_run_report',
@@ -54,11 +67,11 @@ def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> BagMessag
     :param topics: topics to read; default every topic
     :raises BagReadError: when rosbags cannot open or read the bag
     """
+    from rosbags.interfaces import MessageDefinitionFormat
     from rosbags.rosbag2 import Reader
     from rosbags.rosbag2.errors import ReaderError
     from rosbags.serde import SerdeError
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-    from rosbags.interfaces import MessageDefinitionFormat
 
     path = Path(path)
     wanted = set(topics) if topics is not None else None

@@ -23,10 +23,11 @@ import time
 from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
-from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
+
+from launch import LaunchDescription
 from unicycle_model.paramset import flatten
 from unicycle_scenario.graph import build_graph
 from unicycle_scenario.locate import default_params_files, find_scenario

@@ -34,6 +34,7 @@ def step_messages(k: int) -> dict[str, bytes]:
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import Imu, JointState
+
     from unicycle_msgs.msg import PlantTruth, Setpoint, TorqueCommand
 
     ns = k * PERIOD_NS

@@ -3,8 +3,9 @@
 import sys
 import time
 
-from bag_samples import PERIOD_NS, step_messages, TOPICS
 from unicycle_bringup.bag_writer import BagWriter
+
+from bag_samples import PERIOD_NS, TOPICS, step_messages
 
 writer = BagWriter(sys.argv[1], TOPICS)
 writer.add_metadata('unicycle_run', {'seed': '1'})

@@ -13,10 +13,16 @@ import numpy as np
 import pytest
 import yaml
 
-from bag_samples import NS, PERIOD_NS, TOPICS, step_messages, write_sample_bag
-from unicycle_bringup.bag_writer import (BagWriter, BagWriterError, TopicSpec, recover_bag,
-                                         recover_main)
+from unicycle_bringup.bag_writer import (
+    BagWriter,
+    BagWriterError,
+    TopicSpec,
+    recover_bag,
+    recover_main,
+)
 from unicycle_bringup.msg_definitions import type_description_hash
+
+from bag_samples import NS, PERIOD_NS, TOPICS, step_messages, write_sample_bag
 
 HERE = Path(__file__).resolve().parent
 
@@ -241,10 +247,11 @@ def test_analysis_reads_our_bag(tmp_path):
 
 
 def test_the_run_report_record_round_trips_through_the_bag_reader(tmp_path):
-    from bag_samples import write_sample_bag
     from unicycle_analysis.bag_reader import read_run_report
     from unicycle_scenario.bag_format import RUN_REPORT_KEY, RUN_REPORT_METADATA_NAME
     from unicycle_scenario.report import RunReport
+
+    from bag_samples import write_sample_bag
 
     plain = write_sample_bag(tmp_path / 'plain', 3)
     assert read_run_report(plain.directory) is None

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-from unicycle_bringup.graph_runner import (GRAPH, find_executable, process_cpu_time,
-                                           write_run_params)
+
+from unicycle_bringup.graph_runner import GRAPH, find_executable, process_cpu_time, write_run_params
 from unicycle_model.config import node_parameters
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config'
@@ -79,11 +79,11 @@ def test_run_graph_starts_the_graph_s_processes_and_reads_the_time_source_s_repo
         tmp_path, monkeypatch):
     """The runner starts ``graph.start_order``, learns that stepping started and the
     result from ``run_dir/run_report.yaml`` (no log scraping), and hands the report back."""
+    from unicycle_bringup.graph_runner import run_graph
     from unicycle_scenario.graph import build_graph
+    from unicycle_scenario.locate import find_scenario
     from unicycle_scenario.run_params import graph_node_params
     from unicycle_scenario.spec import load_scenario
-    from unicycle_scenario.locate import find_scenario
-    from unicycle_bringup.graph_runner import run_graph
 
     graph = build_graph(record=False)
     prefix = tmp_path / 'prefix'

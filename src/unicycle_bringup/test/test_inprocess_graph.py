@@ -1,6 +1,7 @@
 """The in-process runner's step loop is derived from the graph (compute order, adapters)."""
 
 import pytest
+
 from unicycle_bringup.inprocess import ADAPTERS, run_inprocess
 from unicycle_scenario.graph import DEFAULT_GRAPH, NodeSpec, build_graph
 from unicycle_scenario.locate import default_params_files, find_scenario

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+
 from unicycle_bringup.graph_runner import DEFAULT_PARAMS_FILES, GRAPH, NAMESPACE
 from unicycle_model.paramset import flatten
 from unicycle_scenario.locate import default_params_files

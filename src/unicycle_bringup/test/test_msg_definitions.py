@@ -4,9 +4,15 @@ from __future__ import annotations
 
 import pytest
 
-from unicycle_bringup.msg_definitions import (SEPARATOR, MessageDefinitionError, field_types,
-                                              message_definition, normalize_type,
-                                              starts_with_stamp, type_description_hash)
+from unicycle_bringup.msg_definitions import (
+    SEPARATOR,
+    MessageDefinitionError,
+    field_types,
+    message_definition,
+    normalize_type,
+    starts_with_stamp,
+    type_description_hash,
+)
 
 
 def sections(text: str) -> list[str]:

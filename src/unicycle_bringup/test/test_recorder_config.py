@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import pytest
 
+from unicycle_bringup.recorder_config import (
+    RecorderParams,
+    parse_run_info,
+    parse_topic_entry,
+    run_metadata,
+)
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
-from unicycle_bringup.recorder_config import (RecorderParams, parse_run_info,
-                                              parse_topic_entry, run_metadata)
 
 
 def test_topic_entries():

@@ -42,6 +42,7 @@ def test_recorder_records_stamped_messages_and_closes_on_sigint(tmp_path, monkey
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
     from std_msgs.msg import String
+
     from unicycle_msgs.msg import PlantTruth, Setpoint
 
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -94,9 +95,9 @@ def test_recorder_records_stamped_messages_and_closes_on_sigint(tmp_path, monkey
     assert rec.returncode == 0, out
     assert 'bag closed' in out
 
+    import yaml
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-    import yaml
     info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     assert info['custom_data']['unicycle.bag_state'] == 'closed'
     store = get_typestore(Stores.EMPTY)
@@ -138,12 +139,13 @@ def test_recorder_records_the_graph_s_topics_and_stores_the_time_source_s_report
     """Without ``recorder.topics`` the recorder subscribes to every topic of the graph; the
     run report on /diagnostics goes into the bag's run report record at close."""
     import rclpy
+    import yaml
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
     from unicycle_analysis.bag_reader import read_run_report
     from unicycle_scenario.graph import DEFAULT_GRAPH
     from unicycle_scenario.report import RunReport
     from unicycle_scenario.topics import resolve
-    import yaml
 
     bag = tmp_path / 'bag'
     rec = start_recorder(bag, None)

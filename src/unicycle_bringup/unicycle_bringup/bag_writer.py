@@ -41,9 +41,10 @@ import heapq
 import os
 import shutil
 import sys
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 import yaml
 from mcap.data_stream import RecordBuilder
@@ -52,8 +53,12 @@ from mcap.stream_reader import StreamReader
 from mcap.writer import MCAP0_MAGIC, CompressionType, Writer
 from mcap.writer import __version__ as _mcap_version
 
-from unicycle_scenario.bag_format import (BAG_STATE_CLOSED, BAG_STATE_KEY, BAG_STATE_RECORDING,
-                                          RECOVERED_KEY)
+from unicycle_scenario.bag_format import (
+    BAG_STATE_CLOSED,
+    BAG_STATE_KEY,
+    BAG_STATE_RECORDING,
+    RECOVERED_KEY,
+)
 
 from .msg_definitions import message_definition, normalize_type, type_description_hash
 
@@ -110,7 +115,7 @@ class QosSpec:
         }
 
     @classmethod
-    def from_rosbag2(cls, entry: Mapping[str, Any]) -> 'QosSpec':
+    def from_rosbag2(cls, entry: Mapping[str, Any]) -> QosSpec:
         """Inverse of :meth:`to_rosbag2` (names or rmw enum numbers)."""
         def name(key: str, names: Sequence[str], default: str) -> str:
             value = entry.get(key, default)
@@ -338,7 +343,7 @@ class BagWriter:
         self._stream.close()
         self._write_metadata_yaml(self._written, self._time_range)
 
-    def __enter__(self) -> 'BagWriter':
+    def __enter__(self) -> BagWriter:
         return self
 
     def __exit__(self, *exc: object) -> None:

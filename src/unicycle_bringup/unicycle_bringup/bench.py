@@ -25,9 +25,9 @@ import time
 from pathlib import Path
 
 import numpy as np
-from unicycle_plant.dynamics import FIDELITIES
 
 from unicycle_model.config import load_paramset
+from unicycle_plant.dynamics import FIDELITIES
 from unicycle_scenario.graph import DEFAULT_GRAPH, build_graph
 from unicycle_scenario.locate import config_dir, default_params_files
 from unicycle_scenario.run_params import graph_node_params

@@ -19,17 +19,18 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping, Protocol, Sequence, TypeVar
+from typing import Any, Protocol, TypeVar
 
 from unicycle_control.lateral import LateralController, LateralParams
 from unicycle_control.longitudinal import LongitudinalController, LongitudinalParams
 from unicycle_friction.compensator import CompensatorParams, FrictionCompensator
 from unicycle_model.attitude import roll_pitch_roundtrip
 from unicycle_model.config import load_paramset
-from unicycle_model.paramset import ParamSet
 from unicycle_model.params import RobotParams
+from unicycle_model.paramset import ParamSet
 from unicycle_model.setpoints import SetpointLimits, validate_setpoint
 from unicycle_model.signals import Measurement, Setpoint, TruthState
 from unicycle_model.timebase import period_ns

@@ -14,9 +14,9 @@ from __future__ import annotations
 import json
 import os
 import re
-from functools import lru_cache
+from collections.abc import Sequence
+from functools import cache
 from pathlib import Path
-from typing import Sequence
 
 __all__ = ['MessageDefinitionError', 'normalize_type', 'msg_file', 'message_definition',
            'type_description_hash', 'field_types', 'starts_with_stamp']
@@ -64,7 +64,7 @@ def msg_file(type_name: str, prefixes: Sequence[str | Path] | None = None) -> Pa
     return _msg_file(normalize_type(type_name), _prefixes(prefixes))
 
 
-@lru_cache(maxsize=None)
+@cache
 def _msg_file(type_name: str, prefixes: tuple[Path, ...]) -> Path:
     pkg, _, name = type_name.split('/')
     for prefix in prefixes:
@@ -111,7 +111,7 @@ def message_definition(type_name: str, prefixes: Sequence[str | Path] | None = N
     return _message_definition(normalize_type(type_name), _prefixes(prefixes))
 
 
-@lru_cache(maxsize=None)
+@cache
 def _message_definition(type_name: str, prefixes: tuple[Path, ...]) -> str:
     root = _msg_file(type_name, prefixes).read_text(encoding='utf-8')
     text = root

@@ -41,9 +41,9 @@ import datetime as _dt
 import os
 import platform
 import subprocess
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Mapping, Sequence
 
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParamSet, param
@@ -212,7 +212,7 @@ def run_metadata(files: Iterable[str | Path], run_info: Mapping[str, str] | None
             raise ConfigError(f'recorder.metadata_files: {path}: cannot read: '
                               f'{err.strerror or err}') from None
     out['files'] = '\n'.join(str(p) for p in paths)
-    out['created_utc'] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec='seconds')
+    out['created_utc'] = _dt.datetime.now(_dt.UTC).isoformat(timespec='seconds')
     out['host'] = platform.node()
     out['git_describe'] = _git_describe(paths[0].parent if paths else Path(os.getcwd()))
     out['topics'] = '\n'.join(topics)

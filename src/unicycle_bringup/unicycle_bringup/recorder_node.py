@@ -27,8 +27,9 @@ import signal
 import sys
 import time
 from collections import deque
+from collections.abc import Sequence
 from functools import partial
-from typing import Any, Sequence
+from typing import Any
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
@@ -49,8 +50,14 @@ from unicycle_scenario.bag_format import RUN_REPORT_KEY, RUN_REPORT_METADATA_NAM
 from .bag_writer import BagWriter, BagWriterError, QosSpec, TopicSpec
 from .cdr_stamp import leading_stamp_ns
 from .msg_definitions import MessageDefinitionError, starts_with_stamp
-from .recorder_config import (RUN_METADATA_NAME, RecorderParams, parse_run_info,
-                              run_metadata, run_report_text, topic_entries)
+from .recorder_config import (
+    RUN_METADATA_NAME,
+    RecorderParams,
+    parse_run_info,
+    run_metadata,
+    run_report_text,
+    topic_entries,
+)
 
 __all__ = ['RecorderNode', 'main']
 

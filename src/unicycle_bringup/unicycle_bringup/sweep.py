@@ -23,9 +23,10 @@ import argparse
 import dataclasses
 import math
 import sys
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
+
 from unicycle_model.signals import Setpoint
 from unicycle_scenario.timeline import SetpointTimeline, SpeedProfile
 

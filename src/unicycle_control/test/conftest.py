@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from unicycle_model.config import load_robot_params
 from unicycle_control.params import load_lateral_params, load_longitudinal_params
+from unicycle_model.config import load_robot_params
 
 CONFIG_DIR = Path(__file__).resolve().parents[3] / 'config'
 ROBOT_YAML = CONFIG_DIR / 'robot.yaml'

@@ -7,10 +7,14 @@ from pathlib import Path
 import pytest
 import yaml
 
+from unicycle_control.params import (
+    LateralParams,
+    LongitudinalParams,
+    load_lateral_params,
+    load_longitudinal_params,
+)
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
-from unicycle_control.params import (LateralParams, LongitudinalParams, load_lateral_params,
-                                     load_longitudinal_params)
 
 CONTROL_YAML = Path(__file__).resolve().parents[3] / 'config' / 'control.yaml'
 

@@ -30,16 +30,26 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 from unicycle_model.config import ConfigError, load_robot_params  # noqa: E402
-from unicycle_scenario.locate import config_dir  # noqa: E402
 from unicycle_model.lateral import lateral_matrices  # noqa: E402
+from unicycle_scenario.locate import config_dir  # noqa: E402
 
 from .feedback_lti import LateralLTIModel, controllability_rank
 from .lateral import LateralController, design_z_gains
 from .lateral_design import closed_loop_matrix, thesis_inner_gains
-from .lti_analysis import (B_Z, enclosing_disk, first_order_rate_ratio, gain_margin_circle,
-                           lipschitz_bound, nyquist, place_z_gains, rate_sector,
-                           rate_sector_system, sinusoid_frequency_bound,
-                           slowly_varying_design, z_closed_loop)
+from .lti_analysis import (
+    B_Z,
+    enclosing_disk,
+    first_order_rate_ratio,
+    gain_margin_circle,
+    lipschitz_bound,
+    nyquist,
+    place_z_gains,
+    rate_sector,
+    rate_sector_system,
+    sinusoid_frequency_bound,
+    slowly_varying_design,
+    z_closed_loop,
+)
 from .lti_observer import continuous_kalman, discrete_kalman
 from .params import load_lateral_params
 
@@ -121,7 +131,7 @@ def analysis_rows(robot, lat, sweep: bool = False) -> tuple[list, dict]:
     _row(rows, 'eq 4.124 (Omegadot/Omega)max, 0.5->5 rad/s, tau 2 s', 5.0,
          first_order_rate_ratio(0.0, 2.0, 0.5, 5.0))
     rows.append(('eq 4.124 verdict: inside the sector?', 'no (5.0 > 3.8536)',
-                 f'{"yes" if 5.0 < disk.upper else "no"} (5.0 vs {disk.upper:.4g})', '',
+                 f'{"yes" if disk.upper > 5.0 else "no"} (5.0 vs {disk.upper:.4g})', '',
                  'follows from the mirrored sector'))
     eig125 = np.sort(np.linalg.eigvals(z_closed_loop(KZ_4_125)).real)
     _row(rows, 'eq 4.125 fast eigenvalue', -7.07, float(eig125[0]),

@@ -10,12 +10,12 @@ are read-only while a node runs because the design is computed at construction.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable
 
 from unicycle_model.config import load_paramset
-from unicycle_model.paramset import ParamSet, ParameterError, param
+from unicycle_model.paramset import ParameterError, ParamSet, param
 
 __all__ = ['LongitudinalParams', 'LateralParams', 'LATERAL_LAWS', 'OMEGA_RATE_SOURCES',
            'Z_DESIGN_SOURCES', 'load_longitudinal_params',

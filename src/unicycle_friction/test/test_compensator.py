@@ -3,6 +3,7 @@
 import math
 
 import pytest
+
 from unicycle_friction.compensator import CompensatorParams, FrictionCompensator
 from unicycle_model.paramset import ParameterError
 from unicycle_model.signals import Measurement

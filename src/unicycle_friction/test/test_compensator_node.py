@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 import rclpy
 from rclpy.parameter import Parameter
+
 from unicycle_friction.compensator import BaselineCompensation, NoCompensation
 from unicycle_friction.compensator_node import FrictionCompensatorNode
 

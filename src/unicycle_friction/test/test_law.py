@@ -7,10 +7,24 @@ from dataclasses import dataclass
 from types import SimpleNamespace
 
 import pytest
-from unicycle_friction.compensator import (METHODS, BaselineCompensation, CompensatorParams,
-                                           FrictionCompensator, NoCompensation)
-from unicycle_friction.law import (LAWS, CompensationLaw, CompensatorOutput, YawDrive,
-                                   law_names, make_law, register, unregister)
+
+from unicycle_friction.compensator import (
+    METHODS,
+    BaselineCompensation,
+    CompensatorParams,
+    FrictionCompensator,
+    NoCompensation,
+)
+from unicycle_friction.law import (
+    LAWS,
+    CompensationLaw,
+    CompensatorOutput,
+    YawDrive,
+    law_names,
+    make_law,
+    register,
+    unregister,
+)
 from unicycle_model.paramset import param
 from unicycle_model.signals import Measurement
 

@@ -7,9 +7,16 @@ import math
 import pytest
 
 from unicycle_model.config import ConfigError
-from unicycle_model.environment import (Environment, Push, Region, StuckSensor, SurfaceSwitch,
-                                        load_environment, parse_disturbances,
-                                        parse_environment)
+from unicycle_model.environment import (
+    Environment,
+    Push,
+    Region,
+    StuckSensor,
+    SurfaceSwitch,
+    load_environment,
+    parse_disturbances,
+    parse_environment,
+)
 from unicycle_model.paramset import ParameterError
 
 

@@ -8,14 +8,30 @@ import math
 import numpy as np
 import pytest
 
-from unicycle_model.friction_laws import (BASELINE_C, BASELINE_OMEGA, NOMINAL_COEFFICIENT,
-                                          STALL_AGAINST_AT_10, STALL_COMMAND, STALL_WITH_AT_10,
-                                          baseline_command, capped_inverse_speed_level,
-                                          coulomb, coulomb_regressor, footprint_time,
-                                          high_spot_factor, inverse_speed_level,
-                                          lumped_sliding_level, nominal_friction, papadopoulos,
-                                          papadopoulos_regressor, plateau, sgn,
-                                          sideslip_estimate, sideslip_samples, stall_level)
+from unicycle_model.friction_laws import (
+    BASELINE_C,
+    BASELINE_OMEGA,
+    NOMINAL_COEFFICIENT,
+    STALL_AGAINST_AT_10,
+    STALL_COMMAND,
+    STALL_WITH_AT_10,
+    baseline_command,
+    capped_inverse_speed_level,
+    coulomb,
+    coulomb_regressor,
+    footprint_time,
+    high_spot_factor,
+    inverse_speed_level,
+    lumped_sliding_level,
+    nominal_friction,
+    papadopoulos,
+    papadopoulos_regressor,
+    plateau,
+    sgn,
+    sideslip_estimate,
+    sideslip_samples,
+    stall_level,
+)
 
 N_T = 25.0                       # yaw gear ratio (eq 4.100)
 SPEEDS = [0.5, 1.0, 2.1, 3.3, 4.0, 5.7]

@@ -8,8 +8,8 @@ import pytest
 import yaml
 
 from unicycle_model.config import ConfigError, load_robot_params, node_parameters
-from unicycle_model.paramset import ParameterError, flatten
 from unicycle_model.params import RobotParams, WheelParams
+from unicycle_model.paramset import ParameterError, flatten
 
 ROBOT_YAML = Path(__file__).resolve().parents[3] / 'config' / 'robot.yaml'
 

@@ -3,6 +3,7 @@
 import math
 
 import pytest
+
 from unicycle_model.attitude import quaternion_to_roll_pitch, roll_pitch_to_quaternion
 from unicycle_model.paramset import ParameterError
 from unicycle_model.setpoints import SetpointLimits, validate_setpoint

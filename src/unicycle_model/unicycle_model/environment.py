@@ -42,8 +42,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal, Mapping, Union
+from typing import Annotated, Any, Literal, Union
 
 import yaml
 from pydantic import ConfigDict, Field, TypeAdapter, ValidationError, model_validator
@@ -215,7 +216,7 @@ class Region:
     y_max: _Bound = math.inf
 
     @model_validator(mode='after')
-    def _nonempty(self) -> 'Region':
+    def _nonempty(self) -> Region:
         for lo, hi in (('x_min', 'x_max'), ('y_min', 'y_max')):
             if not getattr(self, lo) < getattr(self, hi):
                 raise _fail(f'{lo} = {getattr(self, lo)!r} must be below '
@@ -254,7 +255,7 @@ class Push:
 
     @model_validator(mode='wrap')
     @classmethod
-    def _loads(cls, data: Any, handler: Any) -> 'Push':
+    def _loads(cls, data: Any, handler: Any) -> Push:
         push = handler(data)
         if not any((push.roll_torque, push.pitch_torque, push.yaw_torque, push.lateral_force,
                     push.longitudinal_force)):

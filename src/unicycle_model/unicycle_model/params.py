@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .paramset import ParamSet, ParameterError, param
+from .paramset import ParameterError, ParamSet, param
 
 __all__ = ['WheelParams', 'FrameParams', 'TurntableParams', 'DriveParams', 'ActuatorParams',
            'TireFrictionParams', 'TurntableFrictionParams', 'SensorParams', 'RobotParams']

@@ -26,8 +26,9 @@ from __future__ import annotations
 import dataclasses
 import math
 import typing
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Iterator, Mapping, Sequence, TypeVar
+from typing import Any, TypeVar
 
 __all__ = ['ParamSet', 'ParamSpec', 'ParameterError', 'param', 'flatten', 'unflatten',
            'STRING_LIST', 'is_string_list']

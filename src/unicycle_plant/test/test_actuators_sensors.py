@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from scipy import signal
 
+from unicycle_model.environment import LINES
 from unicycle_model.signals import all_finite
 from unicycle_plant.actuators import Motor
 from unicycle_plant.filters import DiscreteFilter2, butterworth2
 from unicycle_plant.plant import InitialCondition, Plant, PlantOptions
-from unicycle_model.environment import LINES
 from unicycle_plant.sensors import Quantization, SensorSuite
 
 

@@ -7,8 +7,15 @@ import math
 import pytest
 
 from unicycle_model.config import ConfigError
-from unicycle_model.environment import (LINES, BiasStep, Environment, Push, StuckSensor,
-                                        TorqueLoss, parse_disturbances)
+from unicycle_model.environment import (
+    LINES,
+    BiasStep,
+    Environment,
+    Push,
+    StuckSensor,
+    TorqueLoss,
+    parse_disturbances,
+)
 from unicycle_model.lateral import lateral_coefficients
 from unicycle_model.paramset import ParameterError
 from unicycle_plant.disturbances import DisturbanceSchedule

@@ -8,8 +8,13 @@ import math
 import pytest
 
 from unicycle_model.environment import Environment, parse_disturbances
-from unicycle_plant.friction import (STALL_AGAINST_AT_10, STALL_WITH_AT_10, PapadopoulosTire,
-                                     TireYawFriction, TurntableDriveFriction)
+from unicycle_plant.friction import (
+    STALL_AGAINST_AT_10,
+    STALL_WITH_AT_10,
+    PapadopoulosTire,
+    TireYawFriction,
+    TurntableDriveFriction,
+)
 from unicycle_plant.plant import InitialCondition, Plant, PlantOptions
 
 N_T = 25.0

@@ -7,10 +7,18 @@ import math
 import pytest
 
 from unicycle_model.config import ConfigError
-from unicycle_model.environment import (NOMINAL_TIRE_PRESSURE, SURFACE_PRESETS, SURFACES,
-                                        Environment, Region, SurfaceSwitch, parse_disturbances,
-                                        parse_ground_map, parse_surface_switches,
-                                        pressure_factor)
+from unicycle_model.environment import (
+    NOMINAL_TIRE_PRESSURE,
+    SURFACE_PRESETS,
+    SURFACES,
+    Environment,
+    Region,
+    SurfaceSwitch,
+    parse_disturbances,
+    parse_ground_map,
+    parse_surface_switches,
+    pressure_factor,
+)
 from unicycle_model.paramset import ParameterError
 from unicycle_plant.plant import Plant, PlantOptions
 from unicycle_plant.surfaces import GroundMap

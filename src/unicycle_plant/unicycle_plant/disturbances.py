@@ -17,7 +17,7 @@ contact point; a longitudinal force ``F`` is ``Q_alpha = F r_w``, ``Q_theta = F 
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

@@ -42,10 +42,19 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from unicycle_model.friction_laws import (STALL_AGAINST_AT_10, STALL_COMMAND, STALL_WITH_AT_10,
-                                          capped_inverse_speed_level, coulomb, footprint_time,
-                                          high_spot_factor, papadopoulos, plateau,
-                                          sideslip_estimate, stall_level)
+from unicycle_model.friction_laws import (
+    STALL_AGAINST_AT_10,
+    STALL_COMMAND,
+    STALL_WITH_AT_10,
+    capped_inverse_speed_level,
+    coulomb,
+    footprint_time,
+    high_spot_factor,
+    papadopoulos,
+    plateau,
+    sideslip_estimate,
+    stall_level,
+)
 from unicycle_model.params import TireFrictionParams, TurntableFrictionParams
 from unicycle_model.paramset import ParameterError
 
@@ -268,7 +277,7 @@ class YawAxisFriction:
         self.yaw.reset(yaw_rate)
         self.turntable.reset(turntable_speed)
 
-    def select(self, dynamics: 'RigidBodyDynamics', turntable_motor_torque: float,
+    def select(self, dynamics: RigidBodyDynamics, turntable_motor_torque: float,
                external_yaw: float = 0.0, turntable_angle: float = 0.0,
                heading: float = 0.0) -> tuple[bool, bool, float, float]:
         """Modes and sliding friction torques for the next integration segment.

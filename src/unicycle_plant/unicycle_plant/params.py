@@ -9,13 +9,13 @@ file (ground map, surface switches, events), initial condition and A/D quantizat
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable
 
 from unicycle_model.config import load_paramset
 from unicycle_model.environment import SURFACES
-from unicycle_model.paramset import ParamSet, ParameterError, param
+from unicycle_model.paramset import ParameterError, ParamSet, param
 
 from .dynamics import FIDELITIES
 

@@ -45,8 +45,12 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from unicycle_model.environment import (SURFACE_PRESETS, Environment, load_environment,
-                                        pressure_factor)
+from unicycle_model.environment import (
+    SURFACE_PRESETS,
+    Environment,
+    load_environment,
+    pressure_factor,
+)
 from unicycle_model.params import RobotParams
 from unicycle_model.paramset import ParameterError
 from unicycle_model.seeds import check_seed

@@ -28,6 +28,7 @@ from typing import Any
 
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
+
 from unicycle_model.params import RobotParams
 from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import PlantTruth, TorqueCommand
@@ -36,8 +37,15 @@ from unicycle_ros.node import ERROR, OK, WARN, GraphNode, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import CLOCK_QOS, STREAM_QOS
 from unicycle_ros.time_master import RunParams, TimeMaster
-from unicycle_scenario.topics import (CLOCK, IMU, JOINT_STATES, TRUTH, TURNTABLE_TORQUE_CMD,
-                                      WHEEL_TORQUE_CMD)
+from unicycle_scenario.graph import DEFAULT_GRAPH
+from unicycle_scenario.topics import (
+    CLOCK,
+    IMU,
+    JOINT_STATES,
+    TRUTH,
+    TURNTABLE_TORQUE_CMD,
+    WHEEL_TORQUE_CMD,
+)
 
 from .params import PlantParams
 from .plant import InitialCondition, Plant
@@ -83,6 +91,8 @@ class PlantNode(GraphNode):
         self._latest: dict[str, TorqueCommand] = {}
         self.master = TimeMaster(
             self, self, self.run, self.period_ns, COMMANDS, watched=(IMU,),
+            endpoints=DEFAULT_GRAPH.expected_endpoints(
+                (*self.run.participants, DEFAULT_GRAPH.time_source.name), self.graph.mode),
             flush=(self._truth_pub, self._imu_pub, self._js_pub, self._diag_pub),
             verdicts=not self.graph.null)
         self.get_logger().info(

@@ -10,7 +10,8 @@ point, else the default surface (``plant.surface``, switched at scripted times).
 from __future__ import annotations
 
 from bisect import bisect_right
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 from unicycle_model.environment import SURFACE_PRESETS, SURFACES, Region, SurfaceSwitch
 from unicycle_model.paramset import ParameterError
@@ -44,7 +45,7 @@ class GroundMap:
         self._names = [self.default] + [s.surface for s in self.switches]
         self._uniform = not self.regions and not self.switches
 
-    def with_switch(self, t: float, surface: str) -> 'GroundMap':
+    def with_switch(self, t: float, surface: str) -> GroundMap:
         """A copy whose default surface becomes ``surface`` at ``t`` [s] (a switch made
         while running; scripted switches after ``t`` are kept)."""
         _surface_name(surface, 'plant.surface')

@@ -4,6 +4,7 @@ import math
 
 import pytest
 from sensor_msgs.msg import JointState
+
 from unicycle_model.attitude import roll_pitch_roundtrip
 from unicycle_model.signals import Measurement, Setpoint, TruthState
 from unicycle_ros import convert

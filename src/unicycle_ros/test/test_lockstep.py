@@ -1,6 +1,7 @@
 """StampGate: one computation per stamp, in order, repeats answered from the cache."""
 
 import pytest
+
 from unicycle_ros.lockstep import StampGate
 
 
@@ -62,3 +63,13 @@ def test_missing_names_the_absent_inputs():
 def test_needs_an_exact_input():
     with pytest.raises(ValueError):
         StampGate([], lambda s, g: None)
+
+
+def test_gate_says_when_a_step_has_begun_to_arrive():
+    got = []
+    gate = StampGate(['a', 'b'], lambda stamp, msgs: got.append(stamp))
+    assert not gate.waiting
+    gate.put('a', 0, 'a0')
+    assert gate.waiting and gate.missing() == ['b']
+    gate.put('b', 0, 'b0')
+    assert got == [0] and not gate.waiting

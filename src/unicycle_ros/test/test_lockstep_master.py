@@ -5,11 +5,23 @@ from __future__ import annotations
 import math
 
 import pytest
+
 from unicycle_model.paramset import ParameterError
 from unicycle_model.seeds import SEED_MAX
-from unicycle_ros.lockstep_master import (EXIT_FAILED, EXIT_OK, EXIT_STALLED, Advance, Finish,
-                                          LockstepMaster, MasterConfig, Publish, Resend,
-                                          RunParams, Start, jitter_stats)
+from unicycle_ros.lockstep_master import (
+    EXIT_FAILED,
+    EXIT_OK,
+    EXIT_STALLED,
+    Advance,
+    Finish,
+    LockstepMaster,
+    MasterConfig,
+    Publish,
+    Resend,
+    RunParams,
+    Start,
+    jitter_stats,
+)
 from unicycle_scenario.report import RunReport
 
 PERIOD = 54_945_055   # ns, 18.2 Hz
@@ -115,6 +127,22 @@ def test_startup_timeout_names_the_missing_participants():
     assert 'command publishers: wheel 1, turntable 0' in fin.report.message
     assert fin.report.wall_time == pytest.approx(2.1)
     assert m.tick(20.0, graph) == []          # finished: silent
+
+
+def test_start_waits_for_the_endpoints_the_topology_expects():
+    """A node that is in the graph but whose subscription is not yet discovered (a late
+    DDS match: the recorder would miss the first steps) holds the start back, and a
+    start-up timeout names the short topic."""
+    imu = f'{NS}/imu'
+    m = LockstepMaster(config(endpoints={imu: (1, 4)}, startup_timeout=2.0), 0.0)
+    graph = FakeGraph().complete()            # 3 imu subscribers of 4
+    assert m.tick(0.1, graph) == [] and not m.started
+    (fin,) = m.tick(2.5, graph)
+    assert isinstance(fin, Finish) and fin.report.status == 'startup_failed'
+    assert f'endpoints missing: {imu} publishers 1/1, subscribers 3/4' in fin.report.message
+    m = LockstepMaster(config(endpoints={imu: (1, 4)}), 0.0)
+    graph.subs[imu] = 4
+    assert m.tick(0.1, graph) == [Start(0)]
 
 
 # ------------------------------------------------------------------ lockstep stepping

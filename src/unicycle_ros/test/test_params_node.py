@@ -7,6 +7,7 @@ import pytest
 import rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+
 from unicycle_model.paramset import ParameterError, ParamSet, param
 from unicycle_ros.params import declare_params
 

@@ -2,6 +2,7 @@
 
 import pytest
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+
 from unicycle_ros.qos import QOS, SETPOINT_QOS, STREAM_QOS, qos_for
 from unicycle_scenario import topics as T
 from unicycle_scenario.graph import DEFAULT_GRAPH, QOS_CLASS

@@ -17,9 +17,11 @@ from __future__ import annotations
 
 from builtin_interfaces.msg import Time
 from sensor_msgs.msg import Imu, JointState
+
 from unicycle_model.attitude import quaternion_to_roll_pitch, roll_pitch_to_quaternion
 from unicycle_model.signals import Measurement, Setpoint, TruthState
-from unicycle_msgs.msg import PlantTruth, Setpoint as SetpointMsg, TorqueCommand
+from unicycle_msgs.msg import PlantTruth, TorqueCommand
+from unicycle_msgs.msg import Setpoint as SetpointMsg
 
 __all__ = ['YAW_UNKNOWN_VARIANCE', 'JOINT_NAMES', 'to_time', 'from_time', 'measurement_to_msgs',
            'measurement_from_msgs', 'truth_to_msg', 'truth_from_msg', 'setpoint_to_msg',

@@ -13,7 +13,8 @@ step-k output instead.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 __all__ = ['StampGate']
 
@@ -57,6 +58,11 @@ class StampGate:
             return  # late or repeated input for a step already computed
         self._pending.setdefault(stamp_ns, {})[name] = msg
         self._flush()
+
+    @property
+    def waiting(self) -> bool:
+        """``True`` when some input of a step not yet computed has arrived."""
+        return bool(self._pending)
 
     def missing(self) -> list[str]:
         """Inputs still missing for the oldest pending stamp (for stall reports)."""

@@ -100,6 +100,9 @@ class MasterConfig:
     :param inputs: ``name -> fully qualified topic`` of each step input (the commands
         stamped t_k that step k waits for in lockstep)
     :param watched: outputs that need a subscriber before stepping starts
+    :param endpoints: ``fully qualified topic -> (publishers, subscribers)`` the graph must
+        show before stepping starts (from the topology:
+        :meth:`unicycle_scenario.graph.Graph.expected_endpoints`)
     :param resend_after: lockstep: re-publish a step after this long without progress [s]
     :param stall_timeout: lockstep: give up after this long without progress [s]
     :param startup_timeout: give up when the graph is not complete after this long [s]
@@ -113,6 +116,7 @@ class MasterConfig:
     participants: tuple[str, ...]
     inputs: Mapping[str, str]
     watched: tuple[str, ...] = ()
+    endpoints: Mapping[str, tuple[int, int]] = field(default_factory=dict)
     resend_after: float = 0.5
     stall_timeout: float = 5.0
     startup_timeout: float = 30.0
@@ -262,7 +266,9 @@ class LockstepMaster:
         cfg = self.config
         if not self.started:
             missing = self._missing_participants(graph)
-            if not missing and all(graph.subscriber_count(t) >= 1 for t in cfg.watched) \
+            short = self._short_endpoints(graph)
+            if not missing and not short \
+                    and all(graph.subscriber_count(t) >= 1 for t in cfg.watched) \
                     and all(graph.publisher_count(t) >= 1 for t in cfg.inputs.values()):
                 self.started = True
                 self._t0 = self._progress = self._resent = now
@@ -277,7 +283,9 @@ class LockstepMaster:
                 return [self._finish(now, EXIT_STALLED, 'startup_failed',
                                      f'{cfg.mode} could not start: participants missing from '
                                      f'the graph: {", ".join(missing) or "none"}; command '
-                                     f'publishers: {counts}')]
+                                     f'publishers: {counts}'
+                                     + (f'; endpoints missing: {"; ".join(short)}'
+                                        if short else ''))]
             return []
         if not self.lockstep:
             return []
@@ -300,6 +308,15 @@ class LockstepMaster:
             self._resent = now
             return [Resend(self.k)]
         return []
+
+    def _short_endpoints(self, graph: GraphView) -> list[str]:
+        """The topics with fewer publishers or subscribers than the topology says."""
+        out = []
+        for topic, (pubs, subs) in self.config.endpoints.items():
+            p, s = graph.publisher_count(topic), graph.subscriber_count(topic)
+            if p < pubs or s < subs:
+                out.append(f'{topic} publishers {p}/{pubs}, subscribers {s}/{subs}')
+        return out
 
     def command(self, name: str, stamp_ns: int, msg: Any, now: float) -> list[Action]:
         """Lockstep: step input ``name`` stamped ``stamp_ns`` arrived."""

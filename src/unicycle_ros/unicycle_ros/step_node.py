@@ -11,11 +11,13 @@ on ``/diagnostics``.
 from __future__ import annotations
 
 import time
-from typing import Any, Callable, Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 from rclpy.clock import Clock, ClockType
 from rclpy.publisher import Publisher
 from sensor_msgs.msg import Imu, JointState
+
 from unicycle_model.setpoints import SetpointLimits, validate_setpoint
 from unicycle_model.signals import Measurement, Setpoint, all_finite
 from unicycle_msgs.msg import Setpoint as SetpointMsg
@@ -103,7 +105,10 @@ class SensorStepNode(GraphNode):
 
     def _watch_inputs(self) -> None:
         """Lockstep: say on /diagnostics which inputs this node waits for (stall reports)."""
-        if self.steps == 0 or time.monotonic() - self._last_step_wall < self.graph.resend_after:
+        # before the first step only once a step has begun to arrive (not while the time
+        # source is still waiting for the graph to come up)
+        if (self.steps == 0 and not self._gate.waiting) \
+                or time.monotonic() - self._last_step_wall < self.graph.resend_after:
             return
         topics = [self._topic_of[n] for n in self._gate.missing()]
         self._waiting = True

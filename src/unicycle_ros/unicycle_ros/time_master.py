@@ -21,12 +21,22 @@ from typing import Any, Protocol
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
+
 from unicycle_scenario.bag_format import RUN_REPORT_KEY
 from unicycle_scenario.report import RunReport, write_run_report
 from unicycle_scenario.topics import DIAGNOSTICS
 
-from .lockstep_master import (Action, Advance, Finish, LockstepMaster, MasterConfig, Publish,
-                              Resend, RunParams, Start)
+from .lockstep_master import (
+    Action,
+    Advance,
+    Finish,
+    LockstepMaster,
+    MasterConfig,
+    Publish,
+    Resend,
+    RunParams,
+    Start,
+)
 from .node import ERROR, EXIT_OK, OK, GraphNode
 from .qos import DIAGNOSTICS_QOS
 
@@ -89,12 +99,15 @@ class TimeMaster:
     :param inputs: ``name -> topic`` of each step input (relative names are resolved in
         the node's namespace)
     :param watched: outputs that need a subscriber before stepping starts
+    :param endpoints: ``topic -> (publishers, subscribers)`` the graph must show before
+        stepping starts (relative names resolve in the node's namespace)
     :param flush: publishers to wait on (all acknowledged, 2 s at most) before exiting
     :param verdicts: whether the end report carries ``source.verdicts()``
     """
 
     def __init__(self, node: GraphNode, source: TimeSource, run: RunParams, period_ns: int,
                  inputs: Mapping[str, str], watched: Sequence[str] = (),
+                 endpoints: Mapping[str, tuple[int, int]] | None = None,
                  flush: Sequence[Any] = (), verdicts: bool = True) -> None:
         self._node = node
         self._source = source
@@ -106,7 +119,9 @@ class TimeMaster:
             mode=g.mode, period_ns=period_ns, duration=run.duration,
             participants=tuple(run.participants),
             inputs={n: self._resolve(t) for n, t in inputs.items()},
-            watched=tuple(self._resolve(t) for t in watched), resend_after=g.resend_after,
+            watched=tuple(self._resolve(t) for t in watched),
+            endpoints={self._resolve(t): c for t, c in (endpoints or {}).items()},
+            resend_after=g.resend_after,
             stall_timeout=g.stall_timeout, startup_timeout=run.startup_timeout,
             end_on_fall=run.end_on_fall, me=node.get_fully_qualified_name())
         self.machine = LockstepMaster(self.config, time.monotonic(),

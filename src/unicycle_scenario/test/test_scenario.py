@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 
 from unicycle_model.config import ConfigError
+from unicycle_model.signals import Setpoint
 from unicycle_scenario.locate import find_scenario, scenario_names
 from unicycle_scenario.spec import default_setpoint_limits, load_scenario, parse_scenario
 from unicycle_scenario.timeline import SetpointChange, SetpointTimeline
-from unicycle_model.signals import Setpoint
 
 SCENARIO_DIR = Path(__file__).resolve().parents[3] / 'config' / 'scenarios'
 

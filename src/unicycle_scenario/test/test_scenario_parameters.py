@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
+
 from unicycle_model.config import ConfigError
 from unicycle_scenario.spec import parse_scenario
 

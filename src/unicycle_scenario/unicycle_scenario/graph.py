@@ -20,8 +20,8 @@ No ROS import.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Iterable, Mapping
 
 from . import topics as T
 
@@ -181,6 +181,31 @@ class Graph:
         for topic in self.topics():
             if topic not in T.TOPIC_TYPES or topic not in QOS_CLASS:
                 raise ValueError(f'topic {topic}: no type or QoS class in unicycle_scenario')
+
+    def expected_endpoints(self, names: Iterable[str] | None = None, mode: str = 'lockstep'
+                           ) -> dict[str, tuple[int, int]]:
+        """``topic -> (publishers, subscribers)`` the graph has once the nodes ``names``
+        (default: all) are up: what the time master waits for before step 0, so that no
+        node (the recorder included) misses the first steps to a late DDS match.
+
+        ``/diagnostics`` is left out (every node has it); in ``realtime`` mode ``/clock`` too
+        (simulated time is lockstep only).
+
+        :param names: the nodes that take part (others are not counted)
+        :param mode: ``lockstep`` or ``realtime``
+        """
+        chosen = set(self.names() if names is None else names)
+        nodes = [n for n in self.all_nodes if n.name in chosen]
+        recording = RECORDER in nodes
+        out: dict[str, tuple[int, int]] = {}
+        for topic in self.topics():
+            if topic == T.DIAGNOSTICS or (mode == 'realtime' and topic == T.CLOCK):
+                continue
+            pubs = sum(topic in n.outputs for n in nodes)
+            subs = sum(topic in n.inputs for n in nodes) + int(recording)
+            if pubs or subs:
+                out[topic] = (pubs, subs)
+        return out
 
     def compute_order(self) -> tuple[NodeSpec, ...]:
         """The computing nodes sorted so that each comes after the publishers of its

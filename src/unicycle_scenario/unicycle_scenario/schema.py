@@ -18,10 +18,17 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
-from typing import Annotated, Any, Literal, Union, get_args
+from typing import Annotated, Any, Literal, get_args
 
-from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationError,
-                      ValidationInfo, model_validator)
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    model_validator,
+)
 from pydantic_core import PydanticCustomError
 
 from unicycle_model.paramset import ParameterError
@@ -102,7 +109,7 @@ class InitialSection(_Section):
     pitch_deg: _Deg | None = None
 
     @model_validator(mode='after')
-    def _check(self, info: ValidationInfo) -> 'InitialSection':
+    def _check(self, info: ValidationInfo) -> InitialSection:
         check_wheel_speed(self.wheel_speed, 'wheel_speed', _limits(info))
         for base in ('heading', 'roll', 'pitch'):
             _angle(self, base)
@@ -125,7 +132,7 @@ class SetpointSection(_Section):
     label: _Text = ''
 
     @model_validator(mode='after')
-    def _check(self, info: ValidationInfo) -> 'SetpointSection':
+    def _check(self, info: ValidationInfo) -> SetpointSection:
         if self.wheel_speed is not None:
             check_wheel_speed(self.wheel_speed, 'wheel_speed', _limits(info))
         if self.wheel_speed is None and _angle(self, 'heading') is None:
@@ -158,7 +165,7 @@ class CriteriaSection(_Section):
     max_rms_heading_error_deg: _num('deg', ge=0.0) | None = None   # type: ignore
 
     @model_validator(mode='after')
-    def _check(self) -> 'CriteriaSection':
+    def _check(self) -> CriteriaSection:
         given = self.kwargs()
         tracking = [n for n in _TRACKING if n in given]
         if tracking and 'settling_time' not in given:
@@ -189,7 +196,7 @@ class SinusoidProfile(_Section):
     frequency_hz: _num('Hz', ge=0.0)   # type: ignore[valid-type]
 
     @model_validator(mode='after')
-    def _check(self, info: ValidationInfo) -> 'SinusoidProfile':
+    def _check(self, info: ValidationInfo) -> SinusoidProfile:
         for name, v in (('mean - amplitude', self.mean - self.amplitude),
                         ('mean + amplitude', self.mean + self.amplitude)):
             check_wheel_speed(v, f' ({name})', _limits(info))
@@ -205,7 +212,7 @@ class FirstOrderProfile(_Section):
     tau: _num('s', gt=0.0)   # type: ignore[valid-type]
 
     @model_validator(mode='after')
-    def _check(self, info: ValidationInfo) -> 'FirstOrderProfile':
+    def _check(self, info: ValidationInfo) -> FirstOrderProfile:
         check_wheel_speed(self.target, 'target', _limits(info))
         return self
 
@@ -252,7 +259,7 @@ class ScenarioFile(_Section):
     initial: InitialSection
     setpoints: list[SetpointSection] | None
     criteria: CriteriaSection
-    speed_profile: Annotated[Union[SinusoidProfile, FirstOrderProfile],
+    speed_profile: Annotated[SinusoidProfile | FirstOrderProfile,
                              Field(discriminator='kind')] | None = None
     parameters: Annotated[dict[str, dict[str, Any]], BeforeValidator(_parameters)] = {}
     # the plant environment: unicycle_model.environment.parse_environment
@@ -261,7 +268,7 @@ class ScenarioFile(_Section):
     disturbances: Any = None
 
     @model_validator(mode='after')
-    def _check(self) -> 'ScenarioFile':
+    def _check(self) -> ScenarioFile:
         if not NAME_RE.match(self.name):
             raise _fail(f'{self.name!r} must match [A-Za-z0-9_-]+ (it names run directories)',
                         'name')

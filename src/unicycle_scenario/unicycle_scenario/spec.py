@@ -70,17 +70,18 @@ naming the file, the key and the problem.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import yaml
+from pydantic import ValidationError
 
 from unicycle_model.config import ConfigError, load_paramset, read_yaml
 from unicycle_model.environment import Environment, parse_environment
 from unicycle_model.setpoints import SetpointLimits
 from unicycle_model.signals import Setpoint
-from pydantic import ValidationError
 
 from .criteria import PassCriteria
 from .schema import ScenarioFile, SinusoidProfile, error_text

@@ -18,15 +18,15 @@ from dataclasses import dataclass
 
 from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
-from unicycle_model.paramset import ParamSet, param
+
 from unicycle_model.params import RobotParams
+from unicycle_model.paramset import ParamSet, param
 from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import Setpoint as SetpointMsg
 from unicycle_ros.convert import from_time, setpoint_to_msg
 from unicycle_ros.node import OK, GraphNode, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import qos_for
-
 from unicycle_scenario import topics as T
 from unicycle_scenario.locate import find_scenario
 from unicycle_scenario.spec import load_scenario
