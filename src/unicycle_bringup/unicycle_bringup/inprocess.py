@@ -24,8 +24,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol, TypeVar
 
-from unicycle_control.lateral import LateralController, LateralParams
-from unicycle_control.longitudinal import LongitudinalController, LongitudinalParams
+from unicycle_control.lateral import LateralController
+from unicycle_control.longitudinal import LongitudinalController
+from unicycle_control.params import LateralParams, LongitudinalParams
 from unicycle_friction.compensator import CompensatorParams, FrictionCompensator
 from unicycle_model.attitude import roll_pitch_roundtrip
 from unicycle_model.config import load_paramset

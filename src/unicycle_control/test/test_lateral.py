@@ -78,7 +78,7 @@ def test_margins(robot, controller, omega):
 def test_eq_2_5_gains_frozen_at_0_6_unstable_at_0_4(robot, controller):
     """eq 2.5: 0.6 rad/s design at 0.4 rad/s is unstable (printed -13.5, -2.98, -0.26,
     0.136 +- 2.3j); the scheduled gains at 0.4 rad/s are stable."""
-    period = robot.sample_period
+    period = robot.sample_period_s
     frozen = np.linalg.eigvals(closed_loop_matrix(robot, 0.4, controller.gains_at(0.6)))
     s = np.log(frozen.astype(complex)) / period
     unstable = s[s.real > 0]
@@ -116,7 +116,7 @@ def simulate_heading_step(robot, ctrl, omega, ref, seconds=15.0):
     a4[3, 2] = 1.0
     b4 = np.zeros((4, 1))
     b4[:3] = b
-    ad, bd, *_ = cont2discrete((a4, b4, np.eye(4), np.zeros((4, 1))), robot.sample_period)
+    ad, bd, *_ = cont2discrete((a4, b4, np.eye(4), np.zeros((4, 1))), robot.sample_period_s)
     ctrl.reset()
     x = np.zeros(4)
     n = int(round(seconds * 18.2))

@@ -137,7 +137,7 @@ def test_omega_rate_source_setpoint(robot, lat_params):
     c.reset()
     c.step(meas(w=2.0), Setpoint(2.0, 0.0))
     c.step(meas(w=2.0), Setpoint(2.5, 0.0))       # setpoint moved, measured speed did not
-    assert c.omega_rate == pytest.approx(0.5 / robot.sample_period)
+    assert c.omega_rate == pytest.approx(0.5 / robot.sample_period_s)
 
 
 @pytest.mark.parametrize('law', LATERAL_LAWS)

@@ -23,7 +23,7 @@ def controller(robot, long_params):
 def plant(robot):
     """Zero-order-hold model at 18.2 Hz, built independently of the design module."""
     a, b = longitudinal_model(robot).state_space()
-    ad, bd, *_ = cont2discrete((a, b, np.eye(3), np.zeros((3, 1))), robot.sample_period)
+    ad, bd, *_ = cont2discrete((a, b, np.eye(3), np.zeros((3, 1))), robot.sample_period_s)
     return ad, bd[:, 0]
 
 

@@ -181,7 +181,7 @@ def test_measurement_matrix_independent_of_omega(model):
 
 
 def test_discrete_observer_converges(model, robot):
-    kf = discrete_kalman(model, robot.sample_period)
+    kf = discrete_kalman(model, robot.sample_period_s)
     assert np.all(kf.error_eigenvalues.real < 0)
     obs = ZSpaceObserver(kf)
     z = np.array([0.05, -0.1, 0.3])
@@ -193,4 +193,4 @@ def test_discrete_observer_converges(model, robot):
     obs.correct(kf.c_z @ z)
     assert np.linalg.norm(obs.estimate - z) < 1e-6 * max(1.0, np.linalg.norm(z)) + 1e-9
     with pytest.raises(ValueError, match='positive'):
-        discrete_kalman(model, robot.sample_period, 1.0, (0.0, 1e-3))
+        discrete_kalman(model, robot.sample_period_s, 1.0, (0.0, 1e-3))

@@ -298,7 +298,7 @@ class LateralController:
             self._c_i = (0.0,)
         self._w_min = params.schedule_min_speed
         self._w_max = params.schedule_max_speed
-        self._period = robot.sample_period
+        self._period = robot.sample_period_s
         self._limit = robot.actuators.yaw_torque_limit
         self._int_limit = params.integrator_limit
         self._estimator = HeadingEstimator(self._period)

@@ -96,7 +96,7 @@ def lateral_discrete_model(robot: RobotParams, omega: float) -> tuple[np.ndarray
 
     :returns: ``(A, B)``, 5x5 and 5x1, input Gamma [N*m motor shaft].
     """
-    period = robot.sample_period
+    period = robot.sample_period_s
     a, b = lateral_matrices(robot, omega)
     a4 = np.zeros((4, 4))
     a4[:3, :3] = a
@@ -168,7 +168,7 @@ def design_outer_gains(robot: RobotParams, params: LateralParams,
         ``control_penalties`` are the unscaled ones.
     :returns: the schedule (design points and fitted polynomials).
     """
-    period = robot.sample_period
+    period = robot.sample_period_s
     speeds = np.linspace(params.design_min_speed, params.design_max_speed,
                          params.design_points)
     frac = (speeds - speeds[0]) / (speeds[-1] - speeds[0])

@@ -82,7 +82,8 @@ class LongitudinalDesign:
     @property
     def closed_loop_poles_continuous(self) -> np.ndarray:
         """Closed-loop poles mapped to the s-plane, ``log(z)/T`` [rad/s]."""
-        return np.log(self.closed_loop_poles.astype(complex)) / self.period
+        poles: np.ndarray = np.log(self.closed_loop_poles.astype(complex)) / self.period
+        return poles
 
 
 def augmented_model(robot: RobotParams, lead_pole: float, lead_zero: float
@@ -91,7 +92,7 @@ def augmented_model(robot: RobotParams, lead_pole: float, lead_zero: float
 
     :returns: ``(A_d, B_d, A, B, T)``: plant 3x3/3x1, augmented 5x5/5x1, period [s].
     """
-    period = robot.sample_period
+    period = robot.sample_period_s
     a_c, b_c = longitudinal_model(robot).state_space()
     a_d, b_d, *_ = cont2discrete((a_c, b_c, np.eye(3), np.zeros((3, 1))), period,
                                  method='zoh')

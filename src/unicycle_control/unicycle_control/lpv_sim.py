@@ -91,7 +91,7 @@ def simulate(robot: RobotParams, controller: LateralController,
     :param heading_ref: heading setpoint [rad]; :param substeps: RK4 steps per period;
     :param fall_limit: |roll| [rad] that ends the run.
     """
-    period = robot.sample_period
+    period = robot.sample_period_s
     n = int(round(duration / period))
     a0, b = lateral_matrices(robot, 0.0)
     a1, _ = lateral_matrices(robot, 1.0)

@@ -21,7 +21,7 @@ def robot_tree() -> dict:
 def test_robot_yaml_loads(robot):
     assert isinstance(robot, RobotParams)
     assert robot.wheel.radius == pytest.approx(0.2476617)
-    assert robot.sample_period == pytest.approx(1 / 18.2)
+    assert robot.sample_period_s == pytest.approx(1 / 18.2)
 
 
 def test_flat_and_nested_agree():

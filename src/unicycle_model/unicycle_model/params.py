@@ -220,8 +220,3 @@ class RobotParams(ParamSet):
         bit-identical to the designs computed so far).
         """
         return 1.0 / self.sensors.sample_rate
-
-    @property
-    def sample_period(self) -> float:
-        """Same as :attr:`sample_period_s` [s] (older name, kept for its callers)."""
-        return self.sample_period_s

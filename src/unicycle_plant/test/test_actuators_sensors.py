@@ -112,7 +112,7 @@ def test_saturation_flags_in_truth(robot, quiet_params):
     plant.step(5.0, -1.0)
     tr = plant.truth()
     assert tr.wheel_saturated and tr.turntable_saturated
-    settled = butter_step(robot.actuators.output_filter_hz, np.array([0.0, plant.period]))[1]
+    settled = butter_step(robot.actuators.output_filter_hz, np.array([0.0, plant.period_s]))[1]
     assert tr.wheel_torque == pytest.approx(robot.actuators.pitch_torque_limit * settled)
     assert tr.turntable_torque == pytest.approx(-robot.actuators.yaw_torque_limit * settled)
     plant.step(0.1, 0.1)
@@ -164,7 +164,7 @@ def test_noise_levels_and_bias_random_walk(robot, plant_params):
     assert np.std(data[:, 5]) == pytest.approx(s.tachometer_noise, rel=0.1)
     assert biases[0] == s.yaw_gyro_bias_initial
     steps = np.diff(biases)
-    assert np.std(steps) == pytest.approx(s.yaw_gyro_bias_walk * math.sqrt(plant.period), rel=0.1)
+    assert np.std(steps) == pytest.approx(s.yaw_gyro_bias_walk * math.sqrt(plant.period_s), rel=0.1)
     assert np.std(data[:, 2] - np.array(biases)) == pytest.approx(s.rate_gyro_noise, rel=0.1)
 
 

@@ -104,7 +104,7 @@ def test_roll_push_gives_its_impulse_and_starts_on_time(robot, quiet_params, bar
                                    f'duration: {d}}}]', options=bare)
     _, a = _run(ref, 12)
     _, b = _run(pushed, 12)
-    period = ref.period
+    period = ref.period_s
     k_start = math.floor(t0 / period)                # the step in which it starts
     assert [x.roll_rate for x in a[:k_start + 1]] == [x.roll_rate for x in b[:k_start + 1]]
     k_end = math.ceil((t0 + d) / period)
@@ -153,7 +153,7 @@ def test_bias_step_shifts_only_its_line(robot, quiet_params):
     for i, line in enumerate(LINES):
         diff = getattr(mb[-1], line) - getattr(ma[-1], line)
         assert diff == pytest.approx(0.02 if line == 'yaw_rate' else 0.0, abs=1e-9)
-    k = math.floor(0.3 / ref.period)
+    k = math.floor(0.3 / ref.period_s)
     assert ma[:k + 1] == mb[:k + 1]                     # nothing before its period
     assert ma[k + 1].yaw_rate != mb[k + 1].yaw_rate     # seen at the end of that period
 
@@ -165,7 +165,7 @@ def test_stuck_sensor_holds_then_resumes(robot, plant_params):
                                   'duration: 0.5}]', seed=5)
     ma, _ = _run(ref, 30, turntable=0.05)
     mb, _ = _run(stuck, 30, turntable=0.05)
-    period = ref.period
+    period = ref.period_s
     held = [i for i in range(len(mb)) if 0.5 <= i * period < 1.0]
     assert len(held) >= 9
     value = mb[held[0] - 1].roll_rate
@@ -186,7 +186,7 @@ def test_torque_loss_scales_the_delivered_torque(robot, quiet_params):
                                   'fraction: 1.0}]')
     _, ta = _run(ref, 12, wheel=0.1, turntable=0.3)
     _, tb = _run(lossy, 12, wheel=0.1, turntable=0.3)
-    period = ref.period
+    period = ref.period_s
     for k in range(len(ta)):
         t = k * period
         if 0.2 + 2.5e-3 < t < 0.5:

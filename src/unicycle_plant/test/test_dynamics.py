@@ -95,7 +95,7 @@ def test_coupled_lpv_response_matches_solve_ivp(robot, quiet_params):
         lat, lon = z[:3], z[3:]
         return np.concatenate([(a0 + lon[0] * a1) @ lat, a_lon @ lon + b_lon[:, 0] * wheel_torque])
 
-    times = plant.period * np.arange(1, 19)
+    times = plant.period_s * np.arange(1, 19)
     ref = solve_ivp(rhs, (0.0, times[-1]), [0.0, 0.01, 0.0, 2.0, 0.0, 0.004], method='DOP853',
                     t_eval=times, rtol=1e-12, atol=1e-14)
     for k in range(18):

@@ -137,8 +137,8 @@ def test_adc_and_actuator_saturation_times(robot, quiet_params):
     for k in range(5):
         plant.step(10.0 if k < 3 else 0.0, 0.0)
     v = plant.verdicts()
-    assert v.adc_wheel_saturation_time == pytest.approx(5 * plant.period)
-    assert v.wheel_saturation_time == pytest.approx(3 * plant.period)
+    assert v.adc_wheel_saturation_time == pytest.approx(5 * plant.period_s)
+    assert v.wheel_saturation_time == pytest.approx(3 * plant.period_s)
     assert v.turntable_saturation_time == 0.0 and v.adc_turntable_saturation_time == 0.0
     assert v.fall_time is None
 
@@ -151,7 +151,7 @@ def test_fall_and_overspeed_times(robot, quiet_params):
     while not plant.fallen:
         plant.step(0.0, robot.actuators.yaw_torque_limit)
         steps += 1
-    assert plant.verdicts().fall_time == pytest.approx(steps * plant.period)
+    assert plant.verdicts().fall_time == pytest.approx(steps * plant.period_s)
     spin = Plant(robot, quiet_params.replace(initial_wheel_speed=3.0), 0,
                  options=PlantOptions(turntable_friction=False, tire_friction=False,
                                       prescribed_wheel_speed=True))
@@ -160,7 +160,7 @@ def test_fall_and_overspeed_times(robot, quiet_params):
         spin.step(0.0, robot.actuators.yaw_torque_limit)
         over += spin.truth().turntable_overspeed
     assert over > 0
-    assert spin.verdicts().overspeed_time == pytest.approx(over * spin.period)
+    assert spin.verdicts().overspeed_time == pytest.approx(over * spin.period_s)
 
 
 def test_reset_forgets_a_runtime_surface_switch(robot, quiet_params):

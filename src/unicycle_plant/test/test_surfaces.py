@@ -109,7 +109,7 @@ def _straight(robot, params, seconds: float, environment=None) -> tuple[Plant, l
     plant = Plant(robot, params, 0, environment=environment,
                   options=PlantOptions(prescribed_wheel_speed=True))
     out = [plant.truth()]
-    for _ in range(int(round(seconds / plant.period))):
+    for _ in range(int(round(seconds / plant.period_s))):
         plant.step(0.0, 0.0)
         out.append(plant.truth())
     return plant, out
@@ -124,7 +124,7 @@ def test_transition_met_where_and_when_the_contact_point_crosses(robot, quiet_pa
     crossing = x0 / (omega * robot.wheel.radius)
     k = next(i for i, tr in enumerate(truths) if tr.surface == 'rubber_mat')
     assert truths[k - 1].x < x0 <= truths[k].x
-    assert (k - 1) * plant.period < crossing <= k * plant.period
+    assert (k - 1) * plant.period_s < crossing <= k * plant.period_s
     assert all(tr.surface == 'tile' for tr in truths[:k])
     # the tire levels follow the mat's scale
     c_tile = robot.tire.coulomb_coefficient / omega
@@ -135,8 +135,8 @@ def test_scripted_switch_at_its_time_and_pressure(robot, quiet_params):
     params = quiet_params.replace(tire_pressure=27.5)
     env = Environment(parse_surface_switches('[{t: 1.0, surface: wet_asphalt}]'))
     plant, truths = _straight(robot, params, 1.5, env)
-    times = [i * plant.period for i in range(len(truths))]
-    assert all(tr.surface == 'tile' for t, tr in zip(times, truths) if t < 1.0 - plant.period)
+    times = [i * plant.period_s for i in range(len(truths))]
+    assert all(tr.surface == 'tile' for t, tr in zip(times, truths) if t < 1.0 - plant.period_s)
     assert all(tr.surface == 'wet_asphalt' for t, tr in zip(times, truths) if t >= 1.0)
     # 0.9 (wet asphalt) x sqrt(2) (half the pressure: sqrt(2) x the patch radius)
     omega = params.initial_wheel_speed

@@ -2,7 +2,9 @@
 
 Public entry points: :class:`unicycle_plant.plant.Plant`,
 :class:`unicycle_plant.plant.InitialCondition`, :class:`unicycle_plant.plant.PlantOptions`,
-:class:`unicycle_plant.params.PlantParams`, :func:`unicycle_plant.params.load_plant_params`;
-environment: :mod:`unicycle_plant.surfaces` (surface presets, tire pressure, ground map),
-:mod:`unicycle_plant.disturbances` (pushes, sensor and actuator faults).
+:class:`unicycle_plant.params.PlantParams`.  What it simulates of the environment: the
+ground map (:mod:`unicycle_plant.surfaces`) and the scheduled disturbances and faults
+(:mod:`unicycle_plant.disturbances`); the environment's data and validation (surface
+presets, tire pressure, regions, events) are :mod:`unicycle_model.environment`.  The node
+(:mod:`unicycle_plant.plant_node`) is the only module that imports ROS.
 """

@@ -186,14 +186,14 @@ class Plant:
         #: (54 945 055 ns at 18.2 Hz; 1e-9 relative from 1/18.2 s), so that plant time and
         #: message stamps are the same numbers
         self.period_ns = period_ns(robot.sensors.sample_rate)
-        self.period = self.period_ns / 1e9
+        self.period_s = self.period_ns / 1e9
         name, largest = (('substep_nonlinear', params.substep_nonlinear)
                          if params.fidelity == 'nonlinear' else ('substep', params.substep))
-        if largest > self.period:
+        if largest > self.period_s:
             raise ParameterError(f'plant.{name} = {largest!r} is out of range: must '
-                                 f'not exceed the sample period {self.period!r} s')
-        self.substeps = max(1, math.ceil(self.period / largest - 1e-9))
-        self.substep = self.period / self.substeps
+                                 f'not exceed the sample period {self.period_s!r} s')
+        self.substeps = max(1, math.ceil(self.period_s / largest - 1e-9))
+        self.substep = self.period_s / self.substeps
         # surfaces (ground map, scripted switches, tire pressure)
         self._map = GroundMap(params.surface, environment.ground_map, environment.switches)
         self._pressure = pressure_factor(params.tire_pressure)
@@ -292,7 +292,7 @@ class Plant:
 
     def verdicts(self) -> PlantVerdicts:
         """Plant-side verdicts since reset (times counted in whole periods)."""
-        c, T = self._counts, self.period
+        c, T = self._counts, self.period_s
         return PlantVerdicts(self._verdicts.fall_time, c[0] * T, c[1] * T, c[2] * T,
                              c[3] * T, c[4] * T)
 
