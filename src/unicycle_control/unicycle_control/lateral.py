@@ -19,15 +19,8 @@ with ``x = [phidot, phi, psidot]`` and the inner gains G chosen by ``lateral.law
     eigenvalues of a system-space design at ``z_design_speed`` (eq 4.104-4.105; design
     ``z_design_source``: the inner LQR, or the eq 2.6-2.8 loop), mapped by Phi(Omega),
     with the Omegadot term ``(m22/n_t) Omegadot/Omega`` on the yaw rate.
-
-    Choice of the default (``config/control.yaml``: thesis_schedule eigenvalues at 2.5
-    rad/s, -4.46 +- 5.5j, -2.98): on the emulated plant (friction, stiction, noise;
-    in-process runs of scenarios default and speed_steps) the eq 4.104 poles (-3.01 +-
-    0.09j, -4.13) are too soft -- the torques stay inside the 2.5 N*m turntable dead band
-    (default: the robot never turns) or the loop is overpowered by the yaw friction at
-    1.5 rad/s (speed_steps: heading runs away, turntable to 40 rad/s); with the eq 2.6-2.8
-    eigenvalues feedback_lti gives max |roll| 3.3 / 2.8 deg there.  The chapter-4
-    simulation verdicts use the eq 4.104 design (``z_design_source = lqr`` at 0.5 rad/s).
+    Its default eigenvalues (``config/control.yaml``): see the package README, "Tuning
+    notes".
 ``feedback_linearized``
     the same without the Omegadot term (eq 4.115).
 ``lti_lqg``
@@ -58,12 +51,8 @@ difference + first-order filter, ``tau = omega_rate_filter_tau``), clamped to
 4.102c needs) but amplifies tachometer noise by ~1/(tau) and lags by tau; the setpoint
 source is noise-free but ignores the speed loop's own lag (a step in the setpoint is a
 pulse of Omegadot that the wheel has not yet made).  Only ``feedback_lti`` and
-``lti_lqg`` use it.  Measured: on the LPV simulator (fig 4.14a sinusoid) the lag moves
-the stability limit of feedback_lti from beyond 3 Hz (tau = 0) to 0.91 / 0.64 / 0.52 Hz
-(tau = 0.05 / 0.1 / 0.2 s) -- below feedback_linearized's 0.90 Hz, i.e. a late Omegadot
-term is worse than none; on the emulated plant (scenario speed_steps, slow speed
-changes) the source hardly matters: max |roll| 2.75 deg (measured, tau 0), 2.61 (measured,
-tau 0.1), 2.88 (setpoint, tau 0), 3.36 (setpoint, tau 0.6 s).  Default: measured, tau 0.
+``lti_lqg`` use it.  Default: measured, tau 0 (the
+measurements behind it: package README, "Tuning notes").
 
 :meth:`LateralController.step` costs a few tens of floating-point operations (plus a
 3x3/3x2 product for lti_lqg) and never returns NaN: on a non-finite input or result it

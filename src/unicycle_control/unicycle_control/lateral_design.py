@@ -25,21 +25,9 @@ to a heading loop of ~0.3-1 rad/s), leaving ``psidot = g(Omega) * Gamma_o`` with
 roll loop lean the robot out of the turn, so the steady yaw rate has the opposite sign --
 the non-minimum-phase countersteer; hence the negative heading gains, as the printed eq
 2.9-2.10).  The 2-state model ``[psi - psi_ref, iota]`` is discretized exactly and
-``K_h, K_i`` come from :func:`scipy.linalg.solve_discrete_are`.  The alternative of a full
-5-state LQR on the inner-closed plant, keeping only its outer gains, was tried and
-rejected: that LQR also wants large inner-gain corrections, and without them the loop is
-unstable for r <= 10 (|z|max 1.04-1.28 with q = diag(0, 0, 0, 1, 0.1..1)); it only works
-once the outer loop is slow enough for the corrections to be negligible, which is what
-the residualized model states explicitly.
-The resulting 5-state loop is checked on the full discrete model by the tests
-(stable over 0.5-5.7 rad/s, gain margins x0.4..x3.1, stable with one extra sample of delay;
-eq 2.5 behaviour reproduced: gains frozen at 0.6 rad/s applied at 0.4 rad/s give
--13.9, -2.98, -0.065, +0.19 +- 2.57j rad/s against the printed -13.5, -2.98, -0.26,
-0.136 +- 2.3j; the scheduled gains at 0.4 rad/s are stable).
-Weights (``config/control.yaml``): q = diag(1, 0.005), r from 50 at 0.5 rad/s to 12.5 at
-10 rad/s: a 20 degree heading step settles (5 %) in 2.3-4.6 s over 0.5-5.7 rad/s with
-10-23 % overshoot (the integrator's error area must return to zero), a 24-29 %
-initial countersteer the wrong way (non-minimum phase) and at most 3.6 degrees of roll.
+``K_h, K_i`` come from :func:`scipy.linalg.solve_discrete_are`.
+Weights: ``config/control.yaml``.  The alternative designs tried, the checks of the
+resulting loop and what the weights give: package README, "Outer-loop design notes".
 """
 
 from __future__ import annotations
