@@ -74,7 +74,8 @@ def _describe(j: Judged) -> str:
     m = j.metrics
     return (f'{j.scenario.name} seed {j.scenario.seed}: {"; ".join(j.verdict.reasons)} '
             f'(max|roll| {m.max_abs_roll / DEG:.2f} deg, heading err max '
-            f'{m.heading_error_max / DEG:.2f} deg, turntable {m.max_abs_turntable_speed:.2f} rad/s)')
+            f'{m.heading_error_max / DEG:.2f} deg, '
+            f'turntable {m.max_abs_turntable_speed:.2f} rad/s)')
 
 
 def test_friction_parameters_lump_to_eq_3_124():

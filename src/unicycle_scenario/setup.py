@@ -15,6 +15,7 @@ setup(
     zip_safe=True,
     maintainer='Unicycle developers',
     maintainer_email='dev@unicycle-robot.org',
-    description='The experiment as data (scenarios, criteria, run parameters, graph topology) of the unicycle robot; no ROS',
+    description=('The experiment as data (scenarios, criteria, run parameters, graph topology)'
+                 ' of the unicycle robot; no ROS'),
     license='Apache-2.0',
 )

@@ -15,7 +15,8 @@ from synthetic_runs import PERIOD_NS, SCENARIOS
 
 
 def truth_fn(t):
-    return {'roll': 0.02 * math.sin(math.pi * t), 'heading': math.radians(20.0) if t >= 10.5 else 0.0,
+    return {'roll': 0.02 * math.sin(math.pi * t),
+            'heading': math.radians(20.0) if t >= 10.5 else 0.0,
             'wheel_speed': 3.3 if t < 25.5 else 4.5, 'turntable_speed': 2.0 * math.cos(t),
             'turntable_saturated': t < 0.5}
 

@@ -11,10 +11,11 @@ the ``mcap`` package (rosbags does not expose MCAP metadata records).
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import operator
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import yaml
@@ -40,6 +41,9 @@ from .run_series import (
     hold_on,
     median_period,
 )
+
+if TYPE_CHECKING:       # the scenario parser is imported where it is used (pydantic)
+    from unicycle_scenario.spec import Scenario
 
 __all__ = ['BagReadError', 'BagMessages', 'read_bag', 'load_run', 'read_run_metadata',
            'embedded_scenario_text', 'scenario_from_bag', 'read_run_report',
@@ -190,14 +194,15 @@ def embedded_scenario_text(metadata: dict[str, str]) -> tuple[str, str] | None:
     return None
 
 
-def _series(samples: list[tuple[int, Any]], getter) -> tuple[np.ndarray, np.ndarray]:
+def _series(samples: list[tuple[int, Any]], getter: Callable[[Any], float]
+            ) -> tuple[np.ndarray, np.ndarray]:
     stamps = np.array([s for s, _ in samples], dtype=np.int64)
     values = np.array([getter(m) for _, m in samples], dtype=float)
     order = np.argsort(stamps, kind='stable')
     return stamps[order], values[order]
 
 
-def _joint(name: str):
+def _joint(name: str) -> Callable[[Any], float]:
     def get(msg: Any) -> float:
         try:
             return float(msg.velocity[list(msg.name).index(name)])
@@ -230,7 +235,7 @@ def load_run(path: str | Path, namespace: str = T.NAMESPACE) -> RunSeries:
     truth.update({k: np.array([bool(getattr(m, k)) for _, m in truth_msgs], dtype=bool)
                   for k in TRUTH_FLAGS})
 
-    def aligned(topic: str, getter) -> np.ndarray:
+    def aligned(topic: str, getter: Callable[[Any], float]) -> np.ndarray:
         samples = bag.messages.get(topic, [])
         if not samples:
             return np.full(len(t), np.nan)
@@ -240,7 +245,7 @@ def load_run(path: str | Path, namespace: str = T.NAMESPACE) -> RunSeries:
     def torque(topic: str) -> np.ndarray:
         return aligned(topic, lambda m: m.torque)
 
-    friction = {k: aligned(name[T.FRICTION_STATE], lambda m, k=k: getattr(m, k))
+    friction = {k: aligned(name[T.FRICTION_STATE], operator.attrgetter(k))
                 for k in FRICTION_FIELDS}
     imu = {'roll_rate': aligned(name[T.IMU], lambda m: m.angular_velocity.x),
            'pitch_rate': aligned(name[T.IMU], lambda m: m.angular_velocity.y),
@@ -270,7 +275,7 @@ def load_run(path: str | Path, namespace: str = T.NAMESPACE) -> RunSeries:
         start_stamp_ns=start, metadata=metadata, warnings=tuple(warnings))
 
 
-def scenario_from_bag(run: RunSeries, source: str = 'bag'):
+def scenario_from_bag(run: RunSeries, source: str = 'bag') -> Scenario | None:
     """The scenario embedded in the run's bag metadata, parsed; ``None`` when absent.
 
     :raises unicycle_model.config.ConfigError: when the embedded scenario is malformed

@@ -158,7 +158,8 @@ def assert_prefix(msgs: dict[str, list]) -> int:
 def test_killed_writer_leaves_a_readable_bag(tmp_path):
     """SIGKILL a writing process: rosbags and mcap read the bag as it is (no repair)."""
     bag = tmp_path / 'killed'
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(HERE), os.environ.get('PYTHONPATH', '')]))
+    env = dict(os.environ,
+               PYTHONPATH=os.pathsep.join([str(HERE), os.environ.get('PYTHONPATH', '')]))
     child = subprocess.Popen([sys.executable, str(HERE / 'bag_writer_child.py'), str(bag)],
                              stdout=subprocess.PIPE, text=True, env=env)
     try:
@@ -239,11 +240,13 @@ def test_analysis_reads_our_bag(tmp_path):
     assert np.array_equal(run.truth['fallen'], k % 7 == 0)
     assert np.allclose(run.wheel_torque_cmd, -0.5 * k)
     assert np.allclose(run.imu['roll_rate'], 0.25 * k)
-    assert np.allclose(run.joints['wheel_speed'], k) and np.allclose(run.joints['turntable_speed'], -k)
+    assert (np.allclose(run.joints['wheel_speed'], k)
+            and np.allclose(run.joints['turntable_speed'], -k))
     assert np.allclose(run.setpoint_wheel_speed, 3.3)
     assert run.metadata['file:/somewhere/robot.yaml'].startswith('/**')
     scenario = scenario_from_bag(run)
-    assert scenario is not None and scenario.name == 'default' and scenario.raw_text == scenario_text
+    assert (scenario is not None and scenario.name == 'default'
+            and scenario.raw_text == scenario_text)
 
 
 def test_the_run_report_record_round_trips_through_the_bag_reader(tmp_path):

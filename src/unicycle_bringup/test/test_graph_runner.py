@@ -60,7 +60,8 @@ import yaml
 from unicycle_scenario.report import RunReport, write_run_report
 params = yaml.safe_load(open(sys.argv[-1]))['/**/plant']['ros__parameters']['run']
 assert isinstance(params['participants'], list), params['participants']
-write_run_report(params['report_file'], RunReport('stepping', participants=tuple(params['participants'])))
+write_run_report(params['report_file'],
+                 RunReport('stepping', participants=tuple(params['participants'])))
 time.sleep(0.5)
 write_run_report(params['report_file'], RunReport('complete', exit_code=0, steps=10,
                  sim_time=0.5, wall_time=0.25, real_time_factor=2.0,

@@ -44,7 +44,7 @@ import sys
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import IO, Any, cast
 
 import yaml
 from mcap.data_stream import RecordBuilder
@@ -166,7 +166,8 @@ class _CheckpointFile:
     """
 
     def __init__(self, path: Path) -> None:
-        self.f = open(path, 'w+b', buffering=0)
+        # noqa SIM115: the stream owns the file for the recording; close() closes it
+        self.f = open(path, 'w+b', buffering=0)  # noqa: SIM115
         self.buffer = bytearray()
         self.committed = 0          # file offset where the buffered bytes will go
         self.writes = 0             # non-empty write calls of the MCAP writer
@@ -260,7 +261,8 @@ class BagWriter:
         self.metadata_path = self.directory / 'metadata.yaml'
 
         self._stream = _CheckpointFile(self.storage_path)
-        self._writer = Writer(self._stream, chunk_size=chunk_size,
+        # the MCAP writer duck-types its output: write, tell, flush are all it calls
+        self._writer = Writer(cast(IO[bytes], self._stream), chunk_size=chunk_size,
                               compression=compressions[compression])
         self._writer.start(profile='ros2', library=_LIBRARY)
         self._channel: dict[str, int] = {}
@@ -584,8 +586,8 @@ def recover_bag(directory: str | Path, keep_original: bool = True) -> RecoveryRe
 
 def recover_main(argv: Iterable[str] | None = None) -> int:
     """Console script ``bag_recover <bag_dir>...``: repair bags of killed recorders."""
-    parser = argparse.ArgumentParser(prog='bag_recover', description=recover_bag.__doc__
-                                     .split('\n')[0])
+    parser = argparse.ArgumentParser(prog='bag_recover',
+                                     description=(recover_bag.__doc__ or '').split('\n')[0])
     parser.add_argument('bags', nargs='+', type=Path, help='bag directories')
     parser.add_argument('--no-backup', action='store_true',
                         help='do not keep the original MCAP file as <name>.orig')

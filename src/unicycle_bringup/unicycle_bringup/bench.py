@@ -7,6 +7,9 @@
 * median and p99 compute time per step of each core, replaying the inputs of an
   in-process run of the default scenario;
 * the in-process runner's real-time factor on the default scenario;
+* realtime pacing of the full graph (``graph.mode: realtime``, 18.2 Hz wall-clock timer):
+  real-time factor, period jitter p99 / max and missed periods, as the plant measured them
+  (:mod:`unicycle_bringup.bench_realtime`; machine-dependent, so no test asserts them);
 * the rclpy round-trip latency between two processes, as the reference.
 
 Usage: ``python -m unicycle_bringup.bench --out bench/results [--quick]``.
@@ -15,6 +18,7 @@ Usage: ``python -m unicycle_bringup.bench --out bench/results [--quick]``.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import statistics
@@ -33,8 +37,13 @@ from unicycle_scenario.locate import config_dir, default_params_files
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.topics import NAMESPACE
 
+from .bench_realtime import bench_realtime, format_pacing
 from .graph_runner import run_graph
 from .run_cli import resolve_scenario
+
+#: Wall-clock length of the realtime pacing run [s] (``--quick``: the short one).
+REALTIME_S = 20.0
+REALTIME_QUICK_S = 6.0
 
 
 def _pct(samples: list[float]) -> tuple[float, float]:
@@ -45,7 +54,8 @@ def _pct(samples: list[float]) -> tuple[float, float]:
 def bench_cores(files, scenario) -> tuple[list[tuple[str, float, float]], float]:
     """Per-step compute time [ms] of each core, and the in-process real-time factor."""
     from unicycle_control.lateral import LateralController, LateralParams
-    from unicycle_control.longitudinal import LongitudinalController, LongitudinalParams
+    from unicycle_control.longitudinal import LongitudinalController
+    from unicycle_control.params import LongitudinalParams
     from unicycle_friction.compensator import CompensatorParams, FrictionCompensator
     from unicycle_model.params import RobotParams
     from unicycle_plant.params import PlantParams
@@ -212,7 +222,7 @@ def _sample_rate(files) -> float:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=(__doc__ or '').splitlines()[0])
     ap.add_argument('--out', default='bench/results', type=Path)
     ap.add_argument('--scenario', default='default')
     ap.add_argument('--repeat', type=int, default=2, help='graph runs per configuration')
@@ -222,7 +232,6 @@ def main(argv: list[str] | None = None) -> int:
     files = default_params_files()
     scenario = resolve_scenario(args.scenario)
     if args.quick:
-        import dataclasses
         scenario = dataclasses.replace(scenario, duration=min(scenario.duration, 10.0))
     domain = int(os.environ.get('UNICYCLE_BENCH_DOMAIN', '42'))
     env = {'ROS_DOMAIN_ID': str(domain), 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
@@ -249,7 +258,8 @@ def main(argv: list[str] | None = None) -> int:
 
     with tempfile.TemporaryDirectory(prefix='unicycle-bench-') as tmp:
         work = Path(tmp)
-        configs = [
+        # label, null graph, recorder, executor, plant fidelity (None: the params files')
+        configs: list[tuple[str, bool, bool, str, str | None]] = [
             ('full graph, recorder', False, True, 'events', None),
             ('null graph, recorder', True, True, 'events', None),
             ('null graph, no recorder', True, False, 'events', None),
@@ -270,16 +280,16 @@ def main(argv: list[str] | None = None) -> int:
             cpu[label] = {n: statistics.median(c.get(n, 0.0) for _, c in runs)
                           for n in runs[0][1]}
             print(f'[bench] {label}: {", ".join(f"{r:.2f}" for r, _ in runs)}', flush=True)
-        full, null = rtf['full graph, recorder'], rtf['null graph, recorder']
+        full, null_rtf = rtf['full graph, recorder'], rtf['null graph, recorder']
         lines += ['## Lockstep graph real-time factor (every node a process)', '',
                   '| configuration | real-time factor |', '|---|---:|']
         lines += [f'| {k} | {v:.2f}× |' for k, v in rtf.items()]
         lines += ['', f'Full graph / null graph (recorder on, EventsExecutor): '
-                      f'**{100 * full / null:.0f} %** (target ≥ 75 %); full graph '
+                      f'**{100 * full / null_rtf:.0f} %** (target ≥ 75 %); full graph '
                       f'{full:.2f}× (target ≥ 8×)']
         if 'full graph, nonlinear plant, recorder' in rtf:
             nl = rtf['full graph, nonlinear plant, recorder']
-            lines += [f'; nonlinear plant: {nl:.2f}×, **{100 * nl / null:.0f} %** of the null '
+            lines += [f'; nonlinear plant: {nl:.2f}×, **{100 * nl / null_rtf:.0f} %** of the null '
                       'graph (target ≥ 75 %)']
         lines += ['']
         shown = [k for k in cpu if 'SingleThreaded' not in k]
@@ -294,6 +304,14 @@ def main(argv: list[str] | None = None) -> int:
                   + ' |', '']
         results['graph_rtf'] = rtf
         results['graph_cpu_ms_per_step'] = cpu
+
+        pacing = bench_realtime(files, scenario, work / 'realtime',
+                                duration=REALTIME_QUICK_S if args.quick else REALTIME_S, env=env)
+        print(f'[bench] realtime: real-time factor {pacing.real_time_factor:.2f}, jitter p99 '
+              f'{pacing.jitter_p99_ms:.2f} ms, missed periods {pacing.missed_periods}',
+              flush=True)
+        lines += format_pacing(pacing)
+        results['realtime'] = dataclasses.asdict(pacing)
 
     med, p99 = bench_round_trip(2000, env)
     lines += ['## rclpy round trip between two processes (reference)', '',

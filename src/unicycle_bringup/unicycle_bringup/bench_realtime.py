@@ -84,13 +84,16 @@ def bench_realtime(files: Sequence[Path], scenario, workdir: Path, *, duration: 
     :param timeout: wall-clock limit of the whole run [s]
     :raises RuntimeError: when the run fails
     """
-    from .graph_runner import GRAPH, run_graph
-    from .run_cli import graph_node_params
+    from unicycle_scenario.graph import build_graph
+    from unicycle_scenario.run_params import graph_node_params
+
+    from .graph_runner import run_graph
 
     scenario = dataclasses.replace(scenario, duration=duration)
-    params = graph_node_params(scenario, workdir, mode='realtime', record=record)
-    nodes = [n for n in GRAPH if record or n.name != 'recorder']
-    result = run_graph(files, workdir, params, nodes=nodes, env=env, timeout=timeout)
+    graph = build_graph(record=record)      # the recorder's endpoints only when it runs
+    params = graph_node_params(scenario, workdir, mode='realtime', record=record, graph=graph,
+                               files=files)
+    result = run_graph(files, workdir, params, env=env, timeout=timeout, graph=graph)
     if result.plant_exit != 0:
         raise RuntimeError(f'realtime run failed (plant exit {result.plant_exit}; '
                            f'{result.message}); see {workdir}/logs')

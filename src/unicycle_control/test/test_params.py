@@ -67,7 +67,8 @@ def test_wrong_type():
 def test_unknown_law_rejected():
     values = tree(LAT_KEY, 'lateral')
     values['law'] = 'fuzzy'
-    with pytest.raises(ParameterError, match="lateral.law = 'fuzzy' is not allowed.*thesis_schedule"):
+    with pytest.raises(ParameterError,
+                       match="lateral.law = 'fuzzy' is not allowed.*thesis_schedule"):
         LateralParams.from_mapping(values, 'lateral')
 
 

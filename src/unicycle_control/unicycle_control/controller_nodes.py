@@ -40,20 +40,22 @@ class _ControllerNode(SensorStepNode):
         super().__init__(name, use_setpoint=True)
         self._pub = self.create_publisher(TorqueCommand, topic, qos_for(topic))
         self._last = 0.0
-        self.core = None
+        self.core: LongitudinalController | LateralController | None = None
 
     def null_outputs(self, stamp_ns):
         return [(self._pub, torque_msg(0.0, stamp_ns))]
 
     def compute(self, stamp_ns, meas, setpoint, inputs):
-        torque = float(self.core.step(meas, setpoint))
-        if self.core.fault:
-            self.diagnose(WARN, f'core held its output: {self.core.fault}', stamp_ns)
+        core = self.core
+        assert core is not None, 'the subclass constructor sets the core'
+        torque = float(core.step(meas, setpoint))
+        if core.fault:
+            self.diagnose(WARN, f'core held its output: {core.fault}', stamp_ns)
         if not math.isfinite(torque):  # defence in depth: the cores never return NaN
             self.diagnose(ERROR, f'core returned {torque!r}; holding {self._last:g} N*m', stamp_ns)
             torque = self._last
         self._last = torque
-        return [(self._pub, torque_msg(torque, stamp_ns, self.core.saturated))]
+        return [(self._pub, torque_msg(torque, stamp_ns, core.saturated))]
 
 
 class LongitudinalControllerNode(_ControllerNode):

@@ -26,18 +26,20 @@ import dataclasses  # noqa: E402
 import math  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
+from typing import Any  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 from unicycle_model.config import ConfigError, load_robot_params  # noqa: E402
 from unicycle_model.lateral import lateral_matrices  # noqa: E402
+from unicycle_model.params import RobotParams  # noqa: E402
 from unicycle_scenario.locate import config_dir  # noqa: E402
 
-from .feedback_lti import LateralLTIModel, controllability_rank
+from .feedback_lti import B_Z, LateralLTIModel, controllability_rank
 from .lateral import LateralController, design_z_gains
 from .lateral_design import closed_loop_matrix, thesis_inner_gains
 from .lti_analysis import (
-    B_Z,
+    CircleDisk,
     enclosing_disk,
     first_order_rate_ratio,
     gain_margin_circle,
@@ -51,15 +53,19 @@ from .lti_analysis import (
     z_closed_loop,
 )
 from .lti_observer import continuous_kalman, discrete_kalman
-from .params import load_lateral_params
+from .params import LateralParams, load_lateral_params
 
 __all__ = ['main', 'analysis_rows']
 
 KZ_4_105 = np.array([37.4233, 33.9111, 10.1465])
 KZ_4_125 = np.array([68.8, 53.8, 13.3])
 
+#: One row of the table: quantity, thesis, ours, diff, why.
+Row = tuple[str, str, str, str, str]
 
-def _row(rows, name, thesis, ours, why='', tol=None):
+
+def _row(rows: list[Row], name: str, thesis: float | str, ours: float | str, why: str = '',
+         tol: float | None = None) -> None:
     if isinstance(thesis, (int, float)) and isinstance(ours, (int, float)) and \
             math.isfinite(thesis) and math.isfinite(ours):
         diff = ours - thesis
@@ -71,11 +77,12 @@ def _row(rows, name, thesis, ours, why='', tol=None):
         rows.append((name, str(thesis), str(ours), '', why))
 
 
-def analysis_rows(robot, lat, sweep: bool = False) -> tuple[list, dict]:
+def analysis_rows(robot: RobotParams, lat: LateralParams, sweep: bool = False
+                  ) -> tuple[list[Row], dict[str, Any]]:
     """Compute the chapter-4 table rows ``(quantity, thesis, ours, diff, why)`` and the data
     the figures need."""
     model = LateralLTIModel.from_robot(robot)
-    rows: list = []
+    rows: list[Row] = []
     a = model.a_matrix(1.0)
     for name, th, ours in (('eq 4.100 k1g/m11 [1/s^2]', 8.9085, a[0, 1]),
                            ('eq 4.100 k2/m11 [per rad/s]', 0.22674, a[0, 2]),
@@ -185,15 +192,16 @@ def analysis_rows(robot, lat, sweep: bool = False) -> tuple[list, dict]:
     if sweep:
         from .lpv_sim import growth_rate, simulate, sinusoid, thesis_robot
         trobot = thesis_robot(robot)
-        for law, th in (('feedback_linearized', '0.8'), ('lqr_schedule', 'stable'),
-                        ('feedback_lti', 'stable')):
+        for law, th_text in (('feedback_linearized', '0.8'), ('lqr_schedule', 'stable'),
+                             ('feedback_lti', 'stable')):
             c = LateralController(trobot, dataclasses.replace(
                 lat, law=law, schedule_min_speed=0.05, schedule_max_speed=10.0,
                 heading_servo=False, omega_rate_filter_tau=0.0, omega_rate_limit=1e4,
                 z_design_source='lqr', z_design_speed=0.5))
             lo, hi = 0.3, 3.0
             if growth_rate(simulate(trobot, c, sinusoid(2.1, 2.0, hi), 20.0)) < 0:
-                rows.append((f'fig 4.14 loss of stability, {law} [Hz]', th, f'> {hi}', '', ''))
+                rows.append((f'fig 4.14 loss of stability, {law} [Hz]', th_text, f'> {hi}', '',
+                             ''))
                 continue
             for _ in range(8):
                 mid = 0.5 * (lo + hi)
@@ -201,13 +209,13 @@ def analysis_rows(robot, lat, sweep: bool = False) -> tuple[list, dict]:
                     hi = mid
                 else:
                     lo = mid
-            rows.append((f'fig 4.14 loss of stability, {law} [Hz]', th, f'{lo:.2f}', '',
+            rows.append((f'fig 4.14 loss of stability, {law} [Hz]', th_text, f'{lo:.2f}', '',
                          ''))
     data = {'model': model, 'svd': svd, 'kl': kl, 'lat': lat, 'robot': robot}
     return rows, data
 
 
-def _table(rows) -> str:
+def _table(rows: list[Row]) -> str:
     head = ('quantity', 'thesis', 'ours', 'diff', 'why')
     widths = [max(len(str(r[i])) for r in list(rows) + [head]) for i in range(4)]
     lines = ['  '.join(str(h).ljust(w) for h, w in zip(head[:4], widths)) + '  why',
@@ -217,22 +225,22 @@ def _table(rows) -> str:
     return '\n'.join(lines)
 
 
-def _figures(data, out: Path) -> list[Path]:
+def _figures(data: dict[str, Any], out: Path) -> list[Path]:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
     model, svd, lat, robot = data['model'], data['svd'], data['lat'], data['robot']
     out.mkdir(parents=True, exist_ok=True)
-    files = []
+    files: list[Path] = []
 
-    def save(fig, name):
+    def save(fig: Any, name: str) -> None:
         path = out / name
         fig.savefig(path, dpi=72)
         plt.close(fig)
         files.append(path)
 
-    def _locus(ax, eig, w):
+    def _locus(ax: Any, eig: np.ndarray, w: np.ndarray) -> None:
         ax.plot(eig.real, eig.imag, '.', ms=2, color='C0')
         ax.plot(eig[0].real, eig[0].imag, 'gs', ms=5, label=f'Omega = {w[0]:.2g}')
         ax.plot(eig[-1].real, eig[-1].imag, 'r^', ms=5, label=f'Omega = {w[-1]:.2g}')
@@ -249,11 +257,11 @@ def _figures(data, out: Path) -> list[Path]:
 
     sp = np.linspace(0.4, 10.0, 100)
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    eig = []
+    closed = []
     for w in sp:
         a, b = lateral_matrices(robot, w)
-        eig.append(np.linalg.eigvals(a - b @ thesis_inner_gains(w)[None, :]))
-    eig = np.array(eig)
+        closed.append(np.linalg.eigvals(a - b @ thesis_inner_gains(w)[None, :]))
+    eig = np.array(closed)
     _locus(ax, eig, sp)
     ax.set(title='Closed loop, eq 2.6-2.8 gains, vs Omega (fig 2.6)', xlabel='Re [rad/s]',
            ylabel='Im [rad/s]')
@@ -286,7 +294,7 @@ def _figures(data, out: Path) -> list[Path]:
     ax.grid(True)
     save(fig, 'fig4_10_z_gains.png')
 
-    def nyq(name, title, g, disk):
+    def nyq(name: str, title: str, g: np.ndarray, disk: CircleDisk) -> None:
         fig, ax = plt.subplots(figsize=(5.5, 5.5))
         g = g[::4]
         ax.plot(g.real, g.imag, label='g(jw)')
@@ -320,7 +328,7 @@ def main(argv: list[str] | None = None) -> int:
         cfg: Path | None = config_dir()        # the one config locator
     except ConfigError as err:
         cfg, missing = None, err
-    ap = argparse.ArgumentParser(prog='design', description=__doc__.split('\n')[0])
+    ap = argparse.ArgumentParser(prog='design', description=(__doc__ or '').split('\n')[0])
     ap.add_argument('--out', default='design_out', help='directory for the PNG figures')
     ap.add_argument('--robot', default=str(cfg / 'robot.yaml') if cfg else None,
                     help='robot params file (default: robot.yaml of the config directory)')

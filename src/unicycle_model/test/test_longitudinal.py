@@ -39,6 +39,7 @@ def test_mass_matrix_entries(robot):
     m = longitudinal_model(robot).mass
     w, dr = robot.wheel, robot.drive
     m_tot = w.mass + robot.frame.mass + robot.turntable.mass
-    expected = m_tot * w.radius ** 2 + w.spin_inertia + dr.pitch_gear_ratio ** 2 * dr.pitch_rotor_inertia
+    expected = (m_tot * w.radius ** 2 + w.spin_inertia
+                + dr.pitch_gear_ratio ** 2 * dr.pitch_rotor_inertia)
     assert m[0, 0] == pytest.approx(expected, rel=1e-12)
     assert m[0, 1] == pytest.approx(10.944, rel=5e-4)

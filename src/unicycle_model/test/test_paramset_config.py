@@ -26,7 +26,8 @@ def test_robot_yaml_loads(robot):
 
 def test_flat_and_nested_agree():
     tree = robot_tree()
-    assert RobotParams.from_mapping(flatten(tree), 'robot') == RobotParams.from_mapping(tree, 'robot')
+    assert (RobotParams.from_mapping(flatten(tree), 'robot')
+            == RobotParams.from_mapping(tree, 'robot'))
 
 
 def test_missing_key_names_parameter_and_range():

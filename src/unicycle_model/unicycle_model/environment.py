@@ -44,7 +44,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import TYPE_CHECKING, Annotated, Any, Literal, TypeAlias, TypeVar
 
 import yaml
 from pydantic import ConfigDict, Field, TypeAdapter, ValidationError, model_validator
@@ -152,14 +152,15 @@ class Number:
         hi = 'inf)' if self.high == math.inf else f'{self.high!r}]'
         return f'{lo}, {hi} {self.unit}'.rstrip()
 
-    def annotated(self) -> Any:
-        """``Annotated[float, ...]``: strict (no strings, no bools), finite, in range."""
-        bounds: dict[str, float] = {}
+    def metadata(self) -> tuple[Any, Number]:
+        """The metadata of ``Annotated[float, ...]``: strict (no strings, no bools), finite,
+        in range (a pydantic ``Field``), then this marker."""
+        bounds: dict[str, Any] = {}     # Any: Field's overloads take each bound by name
         if self.low != -math.inf:
             bounds['gt' if self.low_open else 'ge'] = self.low
         if self.high != math.inf:
             bounds['le'] = self.high
-        return Annotated[float, Field(strict=True, allow_inf_nan=False, **bounds), self]
+        return Field(strict=True, allow_inf_nan=False, **bounds), self
 
 
 @dataclasses.dataclass(frozen=True)
@@ -170,23 +171,37 @@ class Choice:
     what: str = ''
 
     def annotated(self) -> Any:
-        return Annotated[Literal[self.names], self]   # type: ignore[valid-type]
+        """``Annotated[Literal[*names], self]``: one of the names."""
+        return Annotated[Literal[self.names], self]
 
 
 def _num(low: float = -math.inf, high: float = math.inf, unit: str = '',
-         low_open: bool = False) -> Any:
-    return Number(low, high, unit, low_open).annotated()
+         low_open: bool = False) -> tuple[Any, Number]:
+    """The metadata of a number field (``Annotated[float, *_num(...)]``)."""
+    return Number(low, high, unit, low_open).metadata()
 
 
-_SurfaceName = Choice(SURFACES, 'surface').annotated()
-_Line = Choice(LINES).annotated()
-_Motor = Choice(MOTORS).annotated()
-_Label = Annotated[str, Field(strict=True)]
-_Bound = _num()
-_Time = _num(0.0, MAX_TIME, 's')
-_Duration = _num(0.0, MAX_TIME, 's', low_open=True)
-_Torque = _num(-MAX_PUSH_TORQUE, MAX_PUSH_TORQUE, 'N*m')
-_Force = _num(-MAX_PUSH_FORCE, MAX_PUSH_FORCE, 'N')
+if TYPE_CHECKING:
+    # The allowed names are only known at run time (the tuples above); mypy sees a str.
+    _SurfaceName: TypeAlias = str
+    _Line: TypeAlias = str
+    _Motor: TypeAlias = str
+else:
+    _SurfaceName = Choice(SURFACES, 'surface').annotated()
+    _Line = Choice(LINES).annotated()
+    _Motor = Choice(MOTORS).annotated()
+_Label: TypeAlias = Annotated[str, Field(strict=True)]
+_Bound: TypeAlias = Annotated[float, *_num()]
+_Time: TypeAlias = Annotated[float, *_num(0.0, MAX_TIME, 's')]
+_SwitchTime: TypeAlias = Annotated[float, *_num(0.0, unit='s')]
+_Duration: TypeAlias = Annotated[float, *_num(0.0, MAX_TIME, 's', low_open=True)]
+_PushDuration: TypeAlias = Annotated[float, *_num(0.0, MAX_PUSH_DURATION, 's', low_open=True)]
+_Torque: TypeAlias = Annotated[float, *_num(-MAX_PUSH_TORQUE, MAX_PUSH_TORQUE, 'N*m')]
+_Force: TypeAlias = Annotated[float, *_num(-MAX_PUSH_FORCE, MAX_PUSH_FORCE, 'N')]
+_Height: TypeAlias = Annotated[float, *_num(0.0, MAX_PUSH_HEIGHT, 'm', low_open=True)]
+_Step: TypeAlias = Annotated[float, *_num(-MAX_LINE_STEP, MAX_LINE_STEP, 'rad/s or rad')]
+_Fraction: TypeAlias = Annotated[float, *_num(0.0, 1.0)]
+_Pressure: TypeAlias = Annotated[float, *_num(TIRE_PRESSURE_MIN, TIRE_PRESSURE_MAX, 'psi')]
 _CONFIG = ConfigDict(extra='forbid')
 
 
@@ -232,7 +247,7 @@ class Region:
 class SurfaceSwitch:
     """The default surface becomes ``surface`` at time ``t`` [s]."""
 
-    t: _num(0.0, unit='s')   # type: ignore[valid-type]
+    t: _SwitchTime
     surface: _SurfaceName
 
 
@@ -243,20 +258,20 @@ class Push:
     heading (longitudinal) at ``height`` [m] above the ground."""
 
     t: _Time
-    duration: _num(0.0, MAX_PUSH_DURATION, 's', low_open=True)   # type: ignore[valid-type]
+    duration: _PushDuration
     roll_torque: _Torque = 0.0
     pitch_torque: _Torque = 0.0
     yaw_torque: _Torque = 0.0
     lateral_force: _Force = 0.0
     longitudinal_force: _Force = 0.0
-    height: _num(0.0, MAX_PUSH_HEIGHT, 'm', low_open=True) = DEFAULT_PUSH_HEIGHT  # type: ignore
+    height: _Height = DEFAULT_PUSH_HEIGHT
     kind: Literal['push'] = 'push'
     label: _Label = dataclasses.field(default='', compare=False)
 
     @model_validator(mode='wrap')
     @classmethod
     def _loads(cls, data: Any, handler: Any) -> Push:
-        push = handler(data)
+        push: Push = handler(data)
         if not any((push.roll_torque, push.pitch_torque, push.yaw_torque, push.lateral_force,
                     push.longitudinal_force)):
             raise _fail('a push needs a non-zero roll_torque, pitch_torque, yaw_torque, '
@@ -278,7 +293,7 @@ class BiasStep:
 
     t: _Time
     line: _Line
-    step: _num(-MAX_LINE_STEP, MAX_LINE_STEP, 'rad/s or rad')   # type: ignore[valid-type]
+    step: _Step
     kind: Literal['bias_step'] = 'bias_step'
     label: _Label = dataclasses.field(default='', compare=False)
 
@@ -305,7 +320,7 @@ class TorqueLoss:
 
     t: _Time
     motor: _Motor
-    fraction: _num(0.0, 1.0)   # type: ignore[valid-type]
+    fraction: _Fraction
     duration: _Duration = math.inf
     kind: Literal['torque_loss'] = 'torque_loss'
     label: _Label = dataclasses.field(default='', compare=False)
@@ -316,7 +331,7 @@ class TorqueLoss:
         return self.t + self.duration
 
 
-Event = Union[Push, BiasStep, StuckSensor, TorqueLoss]
+Event: TypeAlias = Push | BiasStep | StuckSensor | TorqueLoss
 _EVENT_TYPES = {'push': Push, 'bias_step': BiasStep, 'stuck_sensor': StuckSensor,
                 'torque_loss': TorqueLoss}
 
@@ -379,7 +394,7 @@ def error_text(err: ValidationError, root: str, types: Mapping[str, Any] | Any,
     if isinstance(types, Mapping):
         cls = None
         if loc and loc[0] in types:
-            tag = loc.pop(0)
+            tag = str(loc.pop(0))      # a key of types: a str already
             cls = types[tag]
     field = str(loc[0]) if loc else ''
     value, kind, ctx = e.get('input'), e['type'], e.get('ctx') or {}
@@ -449,8 +464,11 @@ def parse_yaml_list(text: Any, name: str) -> list[Any]:
     return value
 
 
-def _validate(adapter: TypeAdapter, items: list[Any], name: str, types: Any,
-              mapping_hint: str, unknown_hint: str = '') -> list[Any]:
+_T = TypeVar('_T')
+
+
+def _validate(adapter: TypeAdapter[list[_T]], items: list[Any], name: str, types: Any,
+              mapping_hint: str, unknown_hint: str = '') -> list[_T]:
     try:
         return adapter.validate_python(items)
     except ValidationError as err:
@@ -578,9 +596,8 @@ def load_environment(path: str | Path) -> Environment:
 
 @pydantic_dataclass(frozen=True, config=_CONFIG)
 class _SurfaceSection:
-    initial: Choice(SURFACES, 'surface').annotated() | None = None   # type: ignore[valid-type]
-    tire_pressure_psi: _num(TIRE_PRESSURE_MIN, TIRE_PRESSURE_MAX,   # type: ignore[valid-type]
-                            'psi') | None = None
+    initial: _SurfaceName | None = None
+    tire_pressure_psi: _Pressure | None = None
     switches: Any = None
 
 

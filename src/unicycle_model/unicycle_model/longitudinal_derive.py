@@ -42,6 +42,7 @@ import inspect
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import sympy as sp
 from sympy.physics import mechanics as me
@@ -107,14 +108,16 @@ def derive() -> list[sp.Matrix]:
     return [mass, damping, stiffness, inp]
 
 
-def lambdified(matrices: list[sp.Matrix] | None = None) -> Callable[..., list]:
+def lambdified(matrices: list[sp.Matrix] | None = None) -> Callable[..., list[Any]]:
     """The former run-time path: ``sympy.lambdify(PARAMETERS, [M, D, K, Bq], 'numpy')``.
 
     :param matrices: the output of :func:`derive` (derived when omitted).
     :returns: a function of the :data:`PARAMETERS` returning four numpy arrays.
     """
     exprs = derive() if matrices is None else matrices
-    return sp.lambdify(sp.symbols(' '.join(PARAMETERS)), exprs, modules='numpy')
+    fn: Callable[..., list[Any]] = sp.lambdify(sp.symbols(' '.join(PARAMETERS)), exprs,
+                                               modules='numpy')
+    return fn
 
 
 def _printer() -> NumPyPrinter:
@@ -153,12 +156,20 @@ def generate() -> str:
     w('')
     w('from __future__ import annotations')
     w('')
+    w('from typing import TYPE_CHECKING')
+    w('')
     w('from numpy import array')
+    w('')
+    w('if TYPE_CHECKING:')
+    w('    from numpy import float64')
+    w('    from numpy.typing import NDArray')
     w('')
     w(f'PARAMETERS = {PARAMETERS!r}')
     w('')
     w('')
-    w(f'def matrices({", ".join(PARAMETERS)}):')
+    w('def matrices(')
+    w(f'    {": float, ".join(PARAMETERS)}: float,')
+    w(') -> tuple[NDArray[float64], NDArray[float64], NDArray[float64], NDArray[float64]]:')
     w('    """``(M, D, K, Bq)`` as float arrays (M, D, K 2x2; Bq 2x1).')
     w('')
     w('    Parameters [SI]: wheel mass m_w [kg], radius r_w [m], spin inertia I_w [kg*m^2];')

@@ -13,12 +13,20 @@ same floats as ``sympy.lambdify`` of the derivation.  Plain numpy, no sympy.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from numpy import array
+
+if TYPE_CHECKING:
+    from numpy import float64
+    from numpy.typing import NDArray
 
 PARAMETERS = ('m_w', 'r_w', 'I_w', 'm_b', 'l_b', 'I_b', 'J_r', 'c', 'n_p', 'g')
 
 
-def matrices(m_w, r_w, I_w, m_b, l_b, I_b, J_r, c, n_p, g):
+def matrices(
+    m_w: float, r_w: float, I_w: float, m_b: float, l_b: float, I_b: float, J_r: float, c: float, n_p: float, g: float,
+) -> tuple[NDArray[float64], NDArray[float64], NDArray[float64], NDArray[float64]]:
     """``(M, D, K, Bq)`` as float arrays (M, D, K 2x2; Bq 2x1).
 
     Parameters [SI]: wheel mass m_w [kg], radius r_w [m], spin inertia I_w [kg*m^2];

@@ -150,7 +150,7 @@ def test_bias_step_shifts_only_its_line(robot, quiet_params):
     ma, ta = _run(ref, 30)
     mb, tb = _run(biased, 30)
     assert ta == tb                                     # the robot does not feel it
-    for i, line in enumerate(LINES):
+    for line in LINES:
         diff = getattr(mb[-1], line) - getattr(ma[-1], line)
         assert diff == pytest.approx(0.02 if line == 'yaw_rate' else 0.0, abs=1e-9)
     k = math.floor(0.3 / ref.period)

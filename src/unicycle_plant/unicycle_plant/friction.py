@@ -381,10 +381,7 @@ class YawAxisFriction:
             if v1 * d > 0.0:
                 continue
             a0 = v0 * d
-            if a0 <= 0.0:
-                fraction = 0.0 if v1 != 0.0 else 1.0
-            else:
-                fraction = a0 / (a0 - v1 * d)
+            fraction = (0.0 if v1 != 0.0 else 1.0) if a0 <= 0.0 else a0 / (a0 - v1 * d)
             if best is None or fraction < best[0]:
                 best = (fraction, index)
         return best

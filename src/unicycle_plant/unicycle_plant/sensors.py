@@ -32,6 +32,7 @@ one draw of 8 standard normals (7 lines + the bias walk), in a fixed order.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 import numpy as np
 
@@ -100,8 +101,9 @@ class SensorSuite:
         #: ``(wheel_speed, turntable_speed)`` channel saturated at the latest sample
         self.adc_saturated = (False, False)
 
-    def set_offsets(self, offsets) -> None:
-        """Per-line constants added ahead of the filters from the next sub-step on."""
+    def set_offsets(self, offsets: Iterable[float]) -> None:
+        """Per-line constants [line units: rad/s or rad] added ahead of the filters from the
+        next sub-step on."""
         self.offsets = [float(v) for v in offsets]
         self._offset = any(v != 0.0 for v in self.offsets)
 

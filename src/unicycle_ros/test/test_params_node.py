@@ -69,7 +69,8 @@ def test_missing_parameter_names_it():
 def test_out_of_range_names_parameter_value_and_range():
     node = node_with(gain=11.5, law='a', order=2)
     try:
-        with pytest.raises(ParameterError, match=r'g\.gain = 11\.5 is out of range \[0\.0, 10\.0\]'):
+        with pytest.raises(ParameterError,
+                           match=r'g\.gain = 11\.5 is out of range \[0\.0, 10\.0\]'):
             declare_params(node, Gains, 'g')
     finally:
         node.destroy_node()

@@ -21,6 +21,7 @@ from typing import Any, Protocol
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
+from rclpy.timer import Timer
 
 from unicycle_scenario.bag_format import RUN_REPORT_KEY
 from unicycle_scenario.report import RunReport, write_run_report
@@ -128,7 +129,7 @@ class TimeMaster:
                                       source.verdicts if verdicts else None)
         self.report: RunReport | None = None
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._timer = None
+        self._timer: Timer | None = None
         if self.machine.lockstep:
             self._diag_sub = node.create_subscription(DiagnosticArray, DIAGNOSTICS,
                                                       self._on_diagnostics, DIAGNOSTICS_QOS)

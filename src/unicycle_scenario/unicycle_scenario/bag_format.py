@@ -3,11 +3,12 @@
 The bag is a rosbag2 directory (``metadata.yaml`` + one MCAP file).  Beside the topics
 (:mod:`unicycle_scenario.topics`) it carries an MCAP metadata record
 :data:`RUN_METADATA_NAME` with the exact text of every params file and the scenario of the
-run, ``key=value`` run information; a second record :data:`RUN_REPORT_METADATA_NAME`, written when the
-recorder closes the bag, holds the time source's end-of-run report (key
+run, ``key=value`` run information; a second record :data:`RUN_REPORT_METADATA_NAME`,
+written when the recorder closes the bag, holds the time source's end-of-run report (key
 :data:`RUN_REPORT_KEY`, the YAML text of :class:`unicycle_scenario.report.RunReport`, as
-the time source's last ``/diagnostics`` status carried it); ``metadata.yaml`` carries :data:`BAG_STATE_KEY` in
-``custom_data`` (``recording`` while written, ``closed`` once complete).
+the time source's last ``/diagnostics`` status carried it); ``metadata.yaml`` carries
+:data:`BAG_STATE_KEY` in ``custom_data`` (``recording`` while written, ``closed`` once
+complete).
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
-from typing import Annotated, Any, Literal, get_args
+from typing import Annotated, Any, Literal, TypeAlias, get_args
 
 from pydantic import (
     BaseModel,
@@ -56,9 +56,11 @@ class Unit:
     unit: str
 
 
-def _num(unit: str, **bounds: float) -> Any:
-    """A strict, finite number [unit] with pydantic bounds (``ge``, ``gt``, ``le``)."""
-    return Annotated[float, Field(strict=True, allow_inf_nan=False, **bounds), Unit(unit)]
+def _num(unit: str, **bounds: Any) -> tuple[Any, Unit]:
+    """The metadata of a strict, finite number [unit] with pydantic bounds (``ge``, ``gt``,
+    ``le``): ``Annotated[float, *_num(...)]``.  (``bounds: Any``: ``Field``'s overloads take
+    each bound by name.)"""
+    return Field(strict=True, allow_inf_nan=False, **bounds), Unit(unit)
 
 
 def _fail(problem: str, key: str = '') -> PydanticCustomError:
@@ -67,7 +69,8 @@ def _fail(problem: str, key: str = '') -> PydanticCustomError:
 
 
 def _limits(info: ValidationInfo) -> SetpointLimits:
-    return (info.context or {})['limits']
+    limits: SetpointLimits = (info.context or {})['limits']
+    return limits
 
 
 def check_wheel_speed(speed: float, key: str, limits: SetpointLimits) -> None:
@@ -90,11 +93,18 @@ class _Section(BaseModel):
     model_config = ConfigDict(extra='forbid', frozen=True)
 
 
-_Rad = _num('rad')
-_Deg = _num('deg')
-_Speed = _num('rad/s')
-_Time = _num('s', ge=0.0)
-_Text = Annotated[str, Field(strict=True)]
+_Rad: TypeAlias = Annotated[float, *_num('rad')]
+_Deg: TypeAlias = Annotated[float, *_num('deg')]
+_Speed: TypeAlias = Annotated[float, *_num('rad/s')]
+_Time: TypeAlias = Annotated[float, *_num('s', ge=0.0)]
+_Text: TypeAlias = Annotated[str, Field(strict=True)]
+# bounds of the criteria and profile parameters: >= 0, or > 0
+_RadBound: TypeAlias = Annotated[float, *_num('rad', ge=0.0)]
+_DegBound: TypeAlias = Annotated[float, *_num('deg', ge=0.0)]
+_SpeedBound: TypeAlias = Annotated[float, *_num('rad/s', ge=0.0)]
+_Hz: TypeAlias = Annotated[float, *_num('Hz', ge=0.0)]
+_TimeConstant: TypeAlias = Annotated[float, *_num('s', gt=0.0)]
+_Duration: TypeAlias = Annotated[float, *_num('s', gt=0.0, le=DURATION_MAX)]
 
 
 class InitialSection(_Section):
@@ -125,7 +135,7 @@ class SetpointSection(_Section):
     """One entry of ``setpoints``: a step or ramp of the wheel speed and/or heading."""
 
     t: _Time
-    ramp: _num('s', ge=0.0) = 0.0   # type: ignore[valid-type]
+    ramp: _Time = 0.0
     wheel_speed: _Speed | None = None
     heading: _Rad | None = None
     heading_deg: _Deg | None = None
@@ -150,19 +160,19 @@ class CriteriaSection(_Section):
     """``criteria``: the pass criteria; every bound is optional."""
 
     no_fall: Annotated[bool, Field(strict=True)] = True
-    settling_time: _num('s', ge=0.0) | None = None   # type: ignore[valid-type]
-    max_wheel_speed_error: _num('rad/s', ge=0.0) | None = None   # type: ignore[valid-type]
-    max_rms_wheel_speed_error: _num('rad/s', ge=0.0) | None = None   # type: ignore
-    max_abs_turntable_speed: _num('rad/s', ge=0.0) | None = None   # type: ignore
-    max_saturation_time: _num('s', ge=0.0) | None = None   # type: ignore[valid-type]
-    max_abs_roll: _num('rad', ge=0.0) | None = None   # type: ignore[valid-type]
-    max_rms_roll: _num('rad', ge=0.0) | None = None   # type: ignore[valid-type]
-    max_heading_error: _num('rad', ge=0.0) | None = None   # type: ignore[valid-type]
-    max_rms_heading_error: _num('rad', ge=0.0) | None = None   # type: ignore[valid-type]
-    max_abs_roll_deg: _num('deg', ge=0.0) | None = None   # type: ignore[valid-type]
-    max_rms_roll_deg: _num('deg', ge=0.0) | None = None   # type: ignore[valid-type]
-    max_heading_error_deg: _num('deg', ge=0.0) | None = None   # type: ignore[valid-type]
-    max_rms_heading_error_deg: _num('deg', ge=0.0) | None = None   # type: ignore
+    settling_time: _Time | None = None
+    max_wheel_speed_error: _SpeedBound | None = None
+    max_rms_wheel_speed_error: _SpeedBound | None = None
+    max_abs_turntable_speed: _SpeedBound | None = None
+    max_saturation_time: _Time | None = None
+    max_abs_roll: _RadBound | None = None
+    max_rms_roll: _RadBound | None = None
+    max_heading_error: _RadBound | None = None
+    max_rms_heading_error: _RadBound | None = None
+    max_abs_roll_deg: _DegBound | None = None
+    max_rms_roll_deg: _DegBound | None = None
+    max_heading_error_deg: _DegBound | None = None
+    max_rms_heading_error_deg: _DegBound | None = None
 
     @model_validator(mode='after')
     def _check(self) -> CriteriaSection:
@@ -192,8 +202,8 @@ class SinusoidProfile(_Section):
     kind: Literal['sinusoid']
     t: _Time = 0.0
     mean: _Speed
-    amplitude: _num('rad/s', ge=0.0)   # type: ignore[valid-type]
-    frequency_hz: _num('Hz', ge=0.0)   # type: ignore[valid-type]
+    amplitude: _SpeedBound
+    frequency_hz: _Hz
 
     @model_validator(mode='after')
     def _check(self, info: ValidationInfo) -> SinusoidProfile:
@@ -209,7 +219,7 @@ class FirstOrderProfile(_Section):
     kind: Literal['first_order']
     t: _Time = 0.0
     target: _Speed
-    tau: _num('s', gt=0.0)   # type: ignore[valid-type]
+    tau: _TimeConstant
 
     @model_validator(mode='after')
     def _check(self, info: ValidationInfo) -> FirstOrderProfile:
@@ -254,7 +264,7 @@ class ScenarioFile(_Section):
 
     name: Annotated[str, Field(strict=True)]
     description: _Text = ''
-    duration: _num('s', gt=0.0, le=DURATION_MAX)   # type: ignore[valid-type]
+    duration: _Duration
     seed: Annotated[int, BeforeValidator(_seed)]
     initial: InitialSection
     setpoints: list[SetpointSection] | None

@@ -84,7 +84,7 @@ from unicycle_model.setpoints import SetpointLimits
 from unicycle_model.signals import Setpoint
 
 from .criteria import PassCriteria
-from .schema import ScenarioFile, SinusoidProfile, error_text
+from .schema import ScenarioFile, SetpointSection, SinusoidProfile, error_text
 from .timeline import InitialSetup, SetpointChange, SetpointTimeline, SpeedProfile
 
 __all__ = ['Scenario', 'load_scenario', 'parse_scenario', 'default_setpoint_limits']
@@ -141,11 +141,7 @@ def _scenario(doc: Any, source: str, default_name: str, source_path: Path | None
     ini = f.initial
     initial = InitialSetup(wheel_speed=ini.wheel_speed, heading=ini.radians('heading'),
                            roll=ini.radians('roll'), pitch=ini.radians('pitch'))
-    changes = tuple(SetpointChange(sp.t, sp.ramp, sp.wheel_speed,
-                                   None if sp.heading is None and sp.heading_deg is None
-                                   else (sp.heading if sp.heading is not None
-                                         else math.radians(sp.heading_deg)),
-                                   sp.label)
+    changes = tuple(SetpointChange(sp.t, sp.ramp, sp.wheel_speed, _heading(sp), sp.label)
                     for sp in (f.setpoints or []))
     profile = None
     if isinstance(f.speed_profile, SinusoidProfile):
@@ -184,6 +180,16 @@ def default_setpoint_limits() -> SetpointLimits:
     from .locate import default_params_files
     return load_paramset(default_params_files(), '/unicycle/commander', SetpointLimits,
                          'setpoint_limits')
+
+
+def _heading(sp: SetpointSection) -> float | None:
+    """The heading of a setpoint change [rad]: ``heading``, else ``heading_deg`` in radians,
+    else ``None`` (the schema refuses both given)."""
+    if sp.heading is not None:
+        return sp.heading
+    if sp.heading_deg is not None:
+        return math.radians(sp.heading_deg)
+    return None
 
 
 def parse_scenario(text: str, source: str = '<scenario>', default_name: str = 'scenario',
