@@ -117,10 +117,10 @@ class PlantNode(GraphNode):
             except Exception as err:  # noqa: BLE001
                 self.get_logger().error(f'{name} command with malformed stamp ignored: {err}')
                 return
-            if self.lockstep:
-                self.master.command(name, stamp, msg)
-            else:
+            if not self.lockstep:
                 self._latest[name] = msg
+            # lockstep: the step's input; realtime: the step-0 handshake (ignored after)
+            self.master.command(name, stamp, msg)
         return take
 
     # ------------------------------------------------------------------ time source

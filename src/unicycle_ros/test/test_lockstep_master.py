@@ -16,6 +16,7 @@ from unicycle_ros.lockstep_master import (
     Finish,
     LockstepMaster,
     MasterConfig,
+    Prime,
     Publish,
     Resend,
     RunParams,
@@ -269,6 +270,20 @@ def test_interrupted_report():
 
 
 # ------------------------------------------------------------------ realtime
+def test_realtime_handshake_resends_step_0_and_blames_a_silent_participant():
+    """A graph that never answers step 0 is re-sent it and, after the stall timeout,
+    named -- the wall clock never starts on a graph that cannot steer the robot."""
+    m = LockstepMaster(config(mode='realtime'), 0.0, lambda: {})
+    graph = FakeGraph().complete()
+    assert m.tick(0.0, graph) == [Prime(0)]
+    assert m.tick(0.6, graph) == [Resend(0)]
+    m.command('wheel', 0, 'w', 0.7)
+    (fin,) = m.tick(5.5, graph)
+    assert isinstance(fin, Finish) and fin.report.status == 'stalled'
+    assert 'friction_compensator' in fin.report.stalled
+    assert fin.report.waiting_for == (TURNTABLE,) and not m.started
+
+
 def test_jitter_statistics_of_synthetic_ticks():
     p = PERIOD * 1e-9
     periods = [p] * 197 + [p + 1e-3, p + 2e-3, 2 * p]      # 200 periods
@@ -284,8 +299,12 @@ def test_jitter_statistics_of_synthetic_ticks():
 def test_realtime_steps_on_ticks_and_reports_jitter():
     m = LockstepMaster(config(mode='realtime', duration=0.5), 100.0, lambda: {})
     graph = FakeGraph().complete()
-    assert m.tick(100.0, graph) == [Start(0)]
-    assert m.command('wheel', 0, 'w', 100.0) == []           # realtime: no gating
+    # handshake: step 0 goes out and the clock starts once its commands came back
+    assert m.tick(100.0, graph) == [Prime(0)] and not m.started
+    assert m.realtime_tick(100.01) == []                     # no clock yet
+    assert m.command('wheel', 0, 'w', 100.02) == []
+    assert m.command('turntable', 0, 't', 100.0) == [Start(0)] and m.started
+    assert m.command('wheel', PERIOD, 'w', 100.0) == []      # after it: no gating
     p = PERIOD * 1e-9
     now, out = 100.0, []
     for k in range(m.config.end_step):

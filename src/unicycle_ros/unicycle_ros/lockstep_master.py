@@ -15,8 +15,12 @@ What it owns:
   step k is re-published after ``resend_after`` without progress; after
   ``stall_timeout`` the stalled participants are blamed by following the ``waiting_for``
   diagnostics upstream (``waiting_for``: comma-separated topics a node waits for);
-* realtime: one step per tick of the wall-clock timer, with period jitter statistics
-  (p99 and max deviation from the period [ms], periods longer than 1.5 periods);
+* realtime: first a handshake -- step 0 is published (:class:`Prime`) and re-published
+  until its commands have come back, so that every edge of the graph has carried a
+  message before the wall clock starts (a late DDS match would otherwise cost the first
+  commands: the robot falls in about a second without them); then one step per tick of
+  the wall-clock timer (:class:`Start`), with period jitter statistics (p99 and max
+  deviation from the period [ms], periods longer than 1.5 periods);
 * the end of a run: the end step from ``duration`` [s] and the period [ns], or a fall;
   the end report (:class:`unicycle_scenario.report.RunReport`) and the key/values of the
   final ``/diagnostics`` status.
@@ -40,7 +44,7 @@ from unicycle_scenario.report import RunReport
 from .lockstep import StampGate
 
 __all__ = ['EXIT_FAILED', 'EXIT_OK', 'EXIT_STALLED', 'Action', 'Advance', 'Finish', 'GraphView',
-           'LockstepMaster', 'MasterConfig', 'Publish', 'Resend', 'RunParams', 'Start',
+           'LockstepMaster', 'MasterConfig', 'Prime', 'Publish', 'Resend', 'RunParams', 'Start',
            'jitter_stats']
 
 # Exit statuses (the same numbers as unicycle_ros.node, which imports rclpy).
@@ -140,7 +144,15 @@ class MasterConfig:
 # ---------------------------------------------------------------------- actions
 @dataclass(frozen=True)
 class Start:
-    """Stepping starts: publish step 0 (realtime: start the period timer too)."""
+    """Stepping starts: lockstep: publish step 0; realtime: step 0 is out and answered
+    (:class:`Prime`), start the period timer."""
+
+    k: int = 0
+
+
+@dataclass(frozen=True)
+class Prime:
+    """Realtime: publish step 0 and wait for its commands before the clock starts."""
 
     k: int = 0
 
@@ -188,7 +200,7 @@ class Finish:
     values: Mapping[str, str] = field(default_factory=dict)
 
 
-Action = Start | Publish | Resend | Advance | Finish
+Action = Start | Prime | Publish | Resend | Advance | Finish
 
 
 def jitter_stats(ticks: Sequence[float], period_s: float) -> dict[str, float]:
@@ -228,6 +240,7 @@ class LockstepMaster:
         self._verdicts = verdicts
         self.k = 0
         self.started = False
+        self.priming = False                              # realtime: step 0 out, no answer
         self.finished: Finish | None = None
         self._t0 = self._progress = self._resent = now
         self._gate = StampGate(list(config.inputs), self._on_gate)
@@ -264,18 +277,21 @@ class LockstepMaster:
         if self.finished:
             return []
         cfg = self.config
+        if self.priming:
+            return self._watch_step(now, graph)
         if not self.started:
             missing = self._missing_participants(graph)
             short = self._short_endpoints(graph)
             if not missing and not short \
                     and all(graph.subscriber_count(t) >= 1 for t in cfg.watched) \
                     and all(graph.publisher_count(t) >= 1 for t in cfg.inputs.values()):
-                self.started = True
                 self._t0 = self._progress = self._resent = now
                 for topic in graph.topics():
                     self._publishers_of(topic, graph)
                 if not self.lockstep:
-                    self.ticks.append(now)
+                    self.priming = True
+                    return [Prime(0)]
+                self.started = True
                 return [Start(0)]
             if now - self._t0 > cfg.startup_timeout:
                 counts = ', '.join(f'{name} {graph.publisher_count(topic)}'
@@ -289,6 +305,12 @@ class LockstepMaster:
             return []
         if not self.lockstep:
             return []
+        return self._watch_step(now, graph)
+
+    def _watch_step(self, now: float, graph: GraphView) -> list[Action]:
+        """No progress on the current step: resend it, and after ``stall_timeout`` blame
+        the stalled participants (lockstep, and realtime's step-0 handshake)."""
+        cfg = self.config
         idle = now - self._progress
         if idle > cfg.stall_timeout:
             waiting = [cfg.inputs[n] for n in self._gate.missing()]
@@ -319,11 +341,20 @@ class LockstepMaster:
         return out
 
     def command(self, name: str, stamp_ns: int, msg: Any, now: float) -> list[Action]:
-        """Lockstep: step input ``name`` stamped ``stamp_ns`` arrived."""
-        if self.finished or not self.lockstep:
+        """Step input ``name`` stamped ``stamp_ns`` arrived (lockstep; realtime while the
+        step-0 handshake runs, ignored after)."""
+        if self.finished or not (self.lockstep or self.priming):
             return []
         self._gate.put(name, stamp_ns, msg)
-        return self._ready(now)
+        if self.lockstep:
+            return self._ready(now)
+        if self._fired.pop(0, None) is None:
+            return []
+        self.priming = False
+        self.started = True
+        self._t0 = self._progress = now
+        self.ticks.append(now)
+        return [Start(0)]
 
     def realtime_tick(self, now: float) -> list[Action]:
         """Realtime: the period timer fired; step with the newest inputs."""

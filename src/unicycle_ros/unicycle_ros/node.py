@@ -21,6 +21,7 @@ from rclpy.node import Node
 
 from unicycle_model.config import ConfigError, node_parameters
 from unicycle_model.paramset import ParameterError
+from unicycle_scenario.topics import DIAGNOSTICS
 
 from .convert import to_time
 from .graph import GraphParams
@@ -52,7 +53,7 @@ class GraphNode(Node):
         if self.lockstep and not self.get_parameter('use_sim_time').value:
             self.get_logger().warning('graph.mode is lockstep but use_sim_time is false')
         self.exit_code: int | None = None
-        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', DIAGNOSTICS_QOS)
+        self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
         self._last_diag: tuple[int, str] | None = None
 
     def diagnose(self, level: int, message: str, stamp_ns: int, force: bool = False,

@@ -33,6 +33,7 @@ from .lockstep_master import (
     Finish,
     LockstepMaster,
     MasterConfig,
+    Prime,
     Publish,
     Resend,
     RunParams,
@@ -187,6 +188,10 @@ class TimeMaster:
                 self._source.publish_step(action.k)
             elif isinstance(action, Resend):
                 self._source.republish_step(action.k)
+            elif isinstance(action, Prime):
+                self._node.get_logger().info('realtime: step 0 out, waiting for the graph '
+                                             'to answer it before the clock starts')
+                self._source.publish_step(action.k)
             elif isinstance(action, Start):
                 self._start()
             elif isinstance(action, Finish):
@@ -197,8 +202,9 @@ class TimeMaster:
         node.get_logger().info(f'{mode} started')
         node.diagnose(OK, f'{mode} started', 0, participants=','.join(self.config.participants))
         self._write(self.machine.report('stepping', time.monotonic(), f'{mode} started'))
-        self._source.publish_step(0)
-        if not self.machine.lockstep:
+        if self.machine.lockstep:
+            self._source.publish_step(0)
+        else:   # step 0 went out and came back in the handshake (Prime)
             self._timer = node.create_timer(self.config.period_ns * 1e-9, self._realtime_tick,
                                             clock=self._steady)
 

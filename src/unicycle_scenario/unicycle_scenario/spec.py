@@ -86,6 +86,7 @@ from unicycle_model.signals import Setpoint
 from .criteria import PassCriteria
 from .schema import ScenarioFile, SetpointSection, SinusoidProfile, error_text
 from .timeline import InitialSetup, SetpointChange, SetpointTimeline, SpeedProfile
+from .topics import resolve
 
 __all__ = ['Scenario', 'load_scenario', 'parse_scenario', 'default_setpoint_limits']
 
@@ -177,9 +178,10 @@ def _scenario(doc: Any, source: str, default_name: str, source_path: Path | None
 def default_setpoint_limits() -> SetpointLimits:
     """The wheel-speed range every scenario setpoint must lie in: ``setpoint_limits.*`` of
     the commander in the default params files (``config/graph.yaml``)."""
+    from .graph import DEFAULT_GRAPH
     from .locate import default_params_files
-    return load_paramset(default_params_files(), '/unicycle/commander', SetpointLimits,
-                         'setpoint_limits')
+    return load_paramset(default_params_files(), resolve(DEFAULT_GRAPH.commander.name),
+                         SetpointLimits, 'setpoint_limits')
 
 
 def _heading(sp: SetpointSection) -> float | None:
