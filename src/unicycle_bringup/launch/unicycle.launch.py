@@ -9,8 +9,9 @@ parameters from :func:`unicycle_scenario.run_params.graph_node_params` — the s
 duration, seed, initial condition, surfaces, disturbances and ``parameters`` section, the
 participants, the time source's report file, the recorder's output and metadata.  Like
 the runner, it creates a run directory ``<runs_dir>/launch-<timestamp>/`` and writes the
-per-run parameters to ``run_params.yaml`` there (the record of the run; the nodes get the
-same values as a parameter dict).
+per-run parameters to ``run_params.yaml`` there, which every node gets after the params
+files, as with the runner.  When the time source exits (end of the run, a fall, a stall)
+the launch shuts the other nodes down.
 
 Arguments: ``config_dir`` (default: the installed share/unicycle_bringup/config),
 ``scenario`` (name in ``<config_dir>/scenarios`` or a path), ``mode`` (lockstep |
@@ -23,12 +24,13 @@ import time
 from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
-from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from launch import LaunchDescription
-from unicycle_model.paramset import flatten
 from unicycle_scenario.graph import build_graph
 from unicycle_scenario.locate import default_params_files, find_scenario
 from unicycle_scenario.run_params import graph_node_params, write_run_params
@@ -36,16 +38,8 @@ from unicycle_scenario.spec import load_scenario
 from unicycle_scenario.topics import NAMESPACE
 
 
-def node_parameter_dicts(node_params, graph):
-    """``{node: flat parameters}`` of every process of ``graph``: the ``_all`` entry
-    (``/**``) first, then the node's own, as rcl resolves ``run_params.yaml``."""
-    common = flatten(node_params.get('_all', {}))
-    return {spec.name: {**common, **flatten(node_params.get(spec.name, {}))}
-            for spec in graph.start_order}
-
-
 def _run_dir(runs_dir):
-    run_dir = Path(runs_dir) / f'launch-{time.strftime("%Y%m%d-%H%M%S")}'
+    run_dir = Path(runs_dir).resolve() / f'launch-{time.strftime("%Y%m%d-%H%M%S")}'
     if run_dir.exists():
         run_dir = run_dir.with_name(f'{run_dir.name}-{os.getpid()}')
     run_dir.mkdir(parents=True)
@@ -65,15 +59,20 @@ def _nodes(context):
     run_dir = _run_dir(LaunchConfiguration('runs_dir').perform(context))
     node_params = graph_node_params(scenario, run_dir, record=record, mode=mode, graph=graph,
                                     files=files)
-    write_run_params(run_dir / 'run_params.yaml', node_params)
+    # the nodes get the run's parameters as the runner gives them: a params file (a launch
+    # parameter dict would reach rcl through launch_ros's own YAML dump, which writes
+    # lists as !!python/tuple)
+    run_params = write_run_params(run_dir / 'run_params.yaml', node_params)
     user = LaunchConfiguration('run_params').perform(context)
-    extras = node_parameter_dicts(node_params, graph)
-    return [Node(package=spec.package, executable=spec.executable, name=spec.name,
-                 namespace=NAMESPACE.strip('/'),
-                 parameters=[*(str(f) for f in files), extras[spec.name],
-                             *([user] if user else [])],
-                 output='screen')
-            for spec in graph.start_order]
+    params = [*(str(f) for f in files), str(run_params), *([user] if user else [])]
+    nodes = {spec.name: Node(package=spec.package, executable=spec.executable, name=spec.name,
+                             namespace=NAMESPACE.strip('/'), parameters=params, output='screen')
+             for spec in graph.start_order}
+    # the run ends when the time source ends it (duration, fall, stall): stop the others
+    ended = RegisterEventHandler(OnProcessExit(
+        target_action=nodes[graph.time_source.name],
+        on_exit=[EmitEvent(event=Shutdown(reason=f'{graph.time_source.name} ended the run'))]))
+    return [*nodes.values(), ended]
 
 
 def generate_launch_description():

@@ -3,7 +3,10 @@
 ``launch`` and ``launch_ros`` are replaced by minimal stand-ins that record what the
 launch file asks for; the test then checks it against ``graph_runner.GRAPH``, the
 namespace and the params files, which must exist in the installed share directory, and
-the per-run parameters against the graph runner's (``graph_node_params``).
+the per-run parameters against the graph runner's (``graph_node_params``), resolved from
+the params files each node gets the way rcl resolves them.  (With the real launch_ros a
+parameter *dict* holding a list reaches rcl as ``!!python/tuple``: the launch passes the
+run's parameters as a file, like the runner.)
 """
 
 import importlib.util
@@ -16,7 +19,7 @@ import pytest
 import yaml
 
 from unicycle_bringup.graph_runner import DEFAULT_PARAMS_FILES, GRAPH, NAMESPACE
-from unicycle_model.paramset import flatten
+from unicycle_model.config import node_parameters
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.run_params import graph_node_params, write_run_params
 from unicycle_scenario.spec import load_scenario
@@ -51,7 +54,11 @@ def stubs(monkeypatch, tmp_path):
     mods = {
         'launch': types.SimpleNamespace(LaunchDescription=lambda actions: actions),
         'launch.actions': types.SimpleNamespace(DeclareLaunchArgument=_Recorded,
-                                                OpaqueFunction=_Recorded),
+                                                OpaqueFunction=_Recorded,
+                                                RegisterEventHandler=_Recorded,
+                                                EmitEvent=_Recorded),
+        'launch.event_handlers': types.SimpleNamespace(OnProcessExit=_Recorded),
+        'launch.events': types.SimpleNamespace(Shutdown=_Recorded),
         'launch.substitutions': types.SimpleNamespace(LaunchConfiguration=_LaunchConfiguration),
         'launch_ros': types.SimpleNamespace(),
         'launch_ros.actions': types.SimpleNamespace(Node=_Recorded),
@@ -72,7 +79,19 @@ def _nodes(module, share, **args):
                 if isinstance(a, _Recorded) and 'default_value' in a.kwargs}
     context = {**defaults, 'runs_dir': str(share.parent / 'runs'), **args}
     opaque = [a for a in actions if 'function' in a.kwargs][0]
-    return opaque.kwargs['function'](context), context
+    out = opaque.kwargs['function'](context)
+    nodes = [a for a in out if 'executable' in a.kwargs]
+    (handler,) = [a for a in out if a not in nodes]      # shutdown when the plant exits
+    (on_exit,) = handler.args
+    assert on_exit.kwargs['target_action'].kwargs['name'] == 'plant'
+    return nodes, context
+
+
+def _params(node) -> dict:
+    """The parameters a launched node gets: its params files resolved as rcl does."""
+    files = node.kwargs['parameters']
+    assert all(isinstance(f, str) for f in files), files
+    return node_parameters(files, f'{NAMESPACE}/{node.kwargs["name"]}')
 
 
 def test_launch_starts_every_node_of_the_graph_with_the_params_files(stubs):
@@ -83,11 +102,12 @@ def test_launch_starts_every_node_of_the_graph_with_the_params_files(stubs):
     assert got == [(s.name, s.package, s.executable) for s in GRAPH]
     for n in nodes:
         assert n.kwargs['namespace'] == NAMESPACE.strip('/')
-        files = [p for p in n.kwargs['parameters'] if isinstance(p, str)]
-        assert files == [str(share / 'config' / f) for f in DEFAULT_PARAMS_FILES]
+        files = n.kwargs['parameters']
+        assert files[:-1] == [str(share / 'config' / f) for f in DEFAULT_PARAMS_FILES]
+        assert Path(files[-1]).name == 'run_params.yaml'
         assert all(Path(f).is_file() for f in files)
     plant = [n for n in nodes if n.kwargs['name'] == 'plant'][0]
-    participants = plant.kwargs['parameters'][-1]['run.participants']
+    participants = _params(plant)['run.participants']
     assert sorted(participants) == sorted(s.name for s in GRAPH if s.name != 'plant')
 
 
@@ -97,7 +117,7 @@ def test_launch_without_recorder_and_in_realtime(stubs):
     names = [n.kwargs['name'] for n in nodes]
     assert 'recorder' not in names and 'plant' in names
     for n in nodes:
-        extra = n.kwargs['parameters'][-1]
+        extra = _params(n)
         assert extra['graph.mode'] == 'realtime' and extra['use_sim_time'] is False
 
 
@@ -116,17 +136,18 @@ def test_launch_gives_every_node_the_runner_s_parameters_for_a_scenario_with_dis
                              files=default_params_files(CONFIG))
     expected = write_run_params(share.parent / 'runner_params.yaml', want).read_text()
     assert (runs[0] / 'run_params.yaml').read_text() == expected
+    runner_files = [*default_params_files(CONFIG), share.parent / 'runner_params.yaml']
     for n in nodes:
         name = n.kwargs['name']
-        files = [p for p in n.kwargs['parameters'] if isinstance(p, str)]
-        assert files == [str(CONFIG / f) for f in DEFAULT_PARAMS_FILES]
-        got = n.kwargs['parameters'][-1]
-        assert got == {**flatten(want.get('_all', {})), **flatten(want.get(name, {}))}, name
-    plant = [n for n in nodes if n.kwargs['name'] == 'plant'][0].kwargs['parameters'][-1]
+        files = n.kwargs['parameters']
+        assert files == [*(str(CONFIG / f) for f in DEFAULT_PARAMS_FILES),
+                         str(runs[0] / 'run_params.yaml')]
+        assert _params(n) == node_parameters(runner_files, f'{NAMESPACE}/{name}'), name
+    plant = _params([n for n in nodes if n.kwargs['name'] == 'plant'][0])
     assert plant['run.duration'] == scenario.duration and plant['run.seed'] == scenario.seed
     assert plant['plant.environment_file'] == str(scenario.source_path.resolve())
     assert plant['plant.initial_roll'] == scenario.initial.roll
-    recorder = [n for n in nodes if n.kwargs['name'] == 'recorder'][0].kwargs['parameters'][-1]
+    recorder = _params([n for n in nodes if n.kwargs['name'] == 'recorder'][0])
     assert str(CONFIG / 'scenarios' / 'push.yaml') in recorder['recorder.metadata_files']
     assert 'scenario=push' in recorder['recorder.run_info']
     assert yaml.safe_load(expected)['/**/plant']['ros__parameters']['run']['report_file'] == \
@@ -138,7 +159,7 @@ def test_launch_gives_the_nodes_the_scenario_s_parameters_section(stubs):
     scenario = load_scenario(CONFIG / 'scenarios' / 'speed_changes.yaml')
     assert scenario.node_params
     nodes, _ = _nodes(module, share, config_dir=str(CONFIG), scenario='speed_changes')
-    by_name = {n.kwargs['name']: n.kwargs['parameters'][-1] for n in nodes}
+    by_name = {n.kwargs['name']: _params(n) for n in nodes}
     for node, flat in scenario.node_params.items():
         for key, value in flat.items():
             assert by_name[node][key] == value, (node, key)

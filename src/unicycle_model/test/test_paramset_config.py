@@ -148,3 +148,14 @@ def test_string_list_specs_and_flat_values():
     specs = {name: (ptype, default) for name, ptype, _spec, default in _Lists.specs('x')}
     assert specs == {'x.names': (STRING_LIST, ()), 'x.laws': (STRING_LIST, ('a',))}
     assert _Lists().to_flat('x') == {'x.names': (), 'x.laws': ('a',)}
+
+
+def test_params_file_with_launch_ros_tuple_tag_reads_as_a_list(tmp_path):
+    """launch_ros dumps a list from a launch file's parameter dict as ``!!python/tuple``;
+    the pre-check of the params files must read it (as rcl does), not refuse start-up."""
+    from unicycle_model.config import node_parameters
+    f = tmp_path / 'launch_params.yaml'
+    f.write_text('/**:\n  ros__parameters:\n    run.participants: !!python/tuple\n'
+                 '    - commander\n    - recorder\n')
+    assert node_parameters([f], '/unicycle/plant')['run.participants'] == ['commander',
+                                                                            'recorder']

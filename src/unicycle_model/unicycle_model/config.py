@@ -26,6 +26,16 @@ class ConfigError(ValueError):
     """A params or scenario file is malformed; the message names file, key and problem."""
 
 
+class _ParamsLoader(yaml.SafeLoader):
+    """Safe YAML, plus the ``!!python/tuple`` tag that launch_ros writes for a list given
+    in a launch file's parameter dict (read as a list, as rcl reads it)."""
+
+
+_ParamsLoader.add_constructor(
+    'tag:yaml.org,2002:python/tuple',
+    lambda loader, node: loader.construct_sequence(node))  # type: ignore[arg-type]  # yaml stubs: Node, not SequenceNode
+
+
 def read_yaml(path: str | Path) -> Any:
     """Parse one YAML file; raise :class:`ConfigError` naming the file on any problem."""
     path = Path(path)
@@ -34,7 +44,7 @@ def read_yaml(path: str | Path) -> Any:
     except OSError as err:
         raise ConfigError(f'{path}: cannot read: {err.strerror or err}') from None
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_ParamsLoader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as err:
         mark = getattr(err, 'problem_mark', None)
         where = f' line {mark.line + 1} column {mark.column + 1}' if mark else ''

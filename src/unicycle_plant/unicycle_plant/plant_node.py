@@ -62,7 +62,7 @@ class PlantNode(GraphNode):
     NODE_NAME = 'plant'
 
     def __init__(self) -> None:
-        super().__init__(self.NODE_NAME)
+        super().__init__(self.NODE_NAME, owns_time=True)
         self.robot = declare_params(self, RobotParams, 'robot').value
         self.params = declare_params(self, PlantParams, 'plant',
                                      on_change=self._on_plant_params).value

@@ -44,14 +44,20 @@ class GraphNode(Node):
     """A node of the unicycle graph.
 
     :param name: node name (the launch / runner puts it in namespace ``/unicycle``).
+    :param owns_time: the node is the time source (publishes ``/clock`` in lockstep and
+        runs on the wall clock itself, ``use_sim_time: false``)
     """
 
-    def __init__(self, name: str) -> None:
+    def __init__(self, name: str, owns_time: bool = False) -> None:
         super().__init__(name)
         self.graph: GraphParams = declare_params(self, GraphParams, 'graph').value
         self.lockstep = self.graph.mode == 'lockstep'
-        if self.lockstep and not self.get_parameter('use_sim_time').value:
+        sim_time = self.get_parameter('use_sim_time').value
+        if self.lockstep and not owns_time and not sim_time:
             self.get_logger().warning('graph.mode is lockstep but use_sim_time is false')
+        elif owns_time and sim_time:
+            self.get_logger().warning('the time source has use_sim_time true: it would wait '
+                                      'for its own /clock')
         self.exit_code: int | None = None
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
         self._last_diag: tuple[int, str] | None = None
