@@ -37,9 +37,7 @@ with ``==``.  The derivation history and measured numbers are in the package REA
 
 from __future__ import annotations
 
-import argparse
 import inspect
-import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -47,6 +45,8 @@ from typing import Any
 import sympy as sp
 from sympy.physics import mechanics as me
 from sympy.printing.numpy import NumPyPrinter
+
+from .codegen import generator_main
 
 __all__ = ['GENERATED_PATH', 'MATRICES', 'PARAMETERS', 'derive', 'generate', 'lambdified',
            'main']
@@ -190,24 +190,9 @@ def generate() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Write (``--write``) or compare (``--check``) the generated module.
-
-    :returns: 0, or 1 when ``--check`` finds a difference.
-    """
-    parser = argparse.ArgumentParser(description=(__doc__ or '').splitlines()[0])
-    mode = parser.add_mutually_exclusive_group(required=True)
-    mode.add_argument('--write', action='store_true', help='rewrite the generated module')
-    mode.add_argument('--check', action='store_true', help='compare, do not write')
-    parser.add_argument('--output', type=Path, default=GENERATED_PATH)
-    ns = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    text = generate()
-    if ns.check:
-        same = ns.output.exists() and ns.output.read_text() == text
-        print(f'{ns.output}: {"up to date" if same else "DIFFERS from a fresh generation"}')
-        return 0 if same else 1
-    ns.output.write_text(text)
-    print(f'wrote {ns.output}')
-    return 0
+    """Write (or with ``--check`` compare) the generated module
+    (:func:`unicycle_model.codegen.generator_main`)."""
+    return generator_main(generate, GENERATED_PATH, (__doc__ or '').splitlines()[0], argv)
 
 
 if __name__ == '__main__':  # pragma: no cover

@@ -107,14 +107,14 @@ Derivation and generation are deterministic (checked under different ``PYTHONHAS
 
 from __future__ import annotations
 
-import argparse
-import sys
 from pathlib import Path
 from typing import Any
 
 import sympy as sp
 from sympy.physics import mechanics as me
 from sympy.printing.pycode import PythonCodePrinter
+
+from .codegen import generator_main
 
 __all__ = ['PARAMETERS', 'INPUTS', 'derive', 'generate', 'main', 'GENERATED_PATH']
 
@@ -524,19 +524,9 @@ def generate() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Write (or with ``--check`` compare) the generated module."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--check', action='store_true', help='compare, do not write')
-    parser.add_argument('--output', type=Path, default=GENERATED_PATH)
-    ns = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    text = generate()
-    if ns.check:
-        same = ns.output.exists() and ns.output.read_text() == text
-        print(f'{ns.output}: {"up to date" if same else "DIFFERS from a fresh generation"}')
-        return 0 if same else 1
-    ns.output.write_text(text)
-    print(f'wrote {ns.output}')
-    return 0
+    """Write (or with ``--check`` compare) the generated module
+    (:func:`unicycle_model.codegen.generator_main`)."""
+    return generator_main(generate, GENERATED_PATH, (__doc__ or '').splitlines()[0], argv)
 
 
 if __name__ == '__main__':  # pragma: no cover
