@@ -179,3 +179,17 @@ def test_command_line_check_exits_1_with_one_line_per_violation(tmp_path, capsys
     ]
     assert ig.main(['--root', str(root)]) == 0
     assert capsys.readouterr().out == 'unicycle_model -> unicycle_plant\n'
+
+
+def test_every_package_declares_the_packages_it_imports():
+    """An import of a sibling package is an ``exec_depend`` of the importer's package.xml
+    (colcon orders the build by them; a missing one works here only by luck of order)."""
+    import xml.etree.ElementTree as ET
+    modules, found = ig.scan(ROOT)
+    missing = []
+    for pkg, dep in ig.package_edges(modules, found):
+        xml = ET.parse(ROOT / 'src' / pkg / 'package.xml').getroot()
+        declared = {e.text for e in xml if e.tag in ('exec_depend', 'depend')}
+        if dep not in declared:
+            missing.append(f'{pkg} imports {dep} but its package.xml does not depend on it')
+    assert missing == [], '\n'.join(missing)

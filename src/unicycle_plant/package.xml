@@ -7,6 +7,7 @@
   <maintainer email="dev@unicycle-robot.org">Unicycle developers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>unicycle_model</exec_depend>
+  <exec_depend>unicycle_scenario</exec_depend>
   <exec_depend>unicycle_ros</exec_depend>
   <exec_depend>unicycle_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>
