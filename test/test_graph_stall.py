@@ -18,12 +18,15 @@ DOMAIN = 62
 STALL_TIMEOUT = 5.0   # the default of config/graph.yaml: start-up under load stays below it
 
 
-def _wait_for_stepping(run_dir, timeout):
-    """Until the time source's run report says stepping started."""
+def _wait_for_progress(run_dir, timeout, steps=20):
+    """Until the time source's run report (rewritten about once a second while stepping)
+    says the graph has made ``steps`` steps: killing a node before the graph is through
+    its start-up (DDS matching can take seconds on a loaded machine) would stall it
+    elsewhere first."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         report = read_run_report(run_dir)
-        if report is not None and report.status != 'starting':
+        if report is not None and (report.finished or report.steps >= steps):
             return True
         time.sleep(0.05)
     return False
@@ -38,8 +41,7 @@ def test_killed_lateral_controller_is_reported_by_name(tmp_path):
 
     def kill_mid_run(procs):
         def killer():
-            if _wait_for_stepping(tmp_path, 60):
-                time.sleep(1.0)  # mid-run
+            if _wait_for_progress(tmp_path, 60):
                 procs['lateral_controller'].send_signal(signal.SIGKILL)
                 killed['at'] = time.monotonic()
         threading.Thread(target=killer, daemon=True).start()

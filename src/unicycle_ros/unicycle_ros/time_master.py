@@ -46,6 +46,8 @@ __all__ = ['WATCHDOG_PERIOD', 'RosGraphView', 'RunParams', 'TimeMaster', 'TimeSo
 
 #: Period of the watchdog timer (start-up, resend, stall checks) [s wall].
 WATCHDOG_PERIOD = 0.02
+#: while stepping, the run report is rewritten this often [s wall] (progress: steps so far)
+PROGRESS_PERIOD = 1.0
 
 
 class TimeSource(Protocol):
@@ -131,6 +133,7 @@ class TimeMaster:
         self.report: RunReport | None = None
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer: Timer | None = None
+        self._progress_written = 0.0
         if self.machine.lockstep:
             self._diag_sub = node.create_subscription(DiagnosticArray, DIAGNOSTICS,
                                                       self._on_diagnostics, DIAGNOSTICS_QOS)
@@ -172,8 +175,14 @@ class TimeMaster:
                                     {kv.key: kv.value for kv in status.values})
 
     def _watchdog(self) -> None:
-        if not self.finished:
-            self._do(self.machine.tick(time.monotonic(), self.view))
+        if self.finished:
+            return
+        now = time.monotonic()
+        self._do(self.machine.tick(now, self.view))
+        if self.machine.started and not self.finished \
+                and now - self._progress_written >= PROGRESS_PERIOD:
+            self._progress_written = now
+            self._write(self.machine.report('stepping', now, f'{self.config.mode} running'))
 
     def _realtime_tick(self) -> None:
         self._do(self.machine.realtime_tick(time.monotonic()))
@@ -201,7 +210,8 @@ class TimeMaster:
         node, mode = self._node, self.config.mode
         node.get_logger().info(f'{mode} started')
         node.diagnose(OK, f'{mode} started', 0, participants=','.join(self.config.participants))
-        self._write(self.machine.report('stepping', time.monotonic(), f'{mode} started'))
+        self._progress_written = time.monotonic()
+        self._write(self.machine.report('stepping', self._progress_written, f'{mode} started'))
         if self.machine.lockstep:
             self._source.publish_step(0)
         else:   # step 0 went out and came back in the handshake (Prime)

@@ -2,7 +2,8 @@
 
 The time master (the plant node's :class:`unicycle_ros.lockstep_master.LockstepMaster`)
 writes :data:`REPORT_FILE` into the run directory (parameter ``run.report_file``) when
-stepping starts (``status: stepping``) and again when the run ends; the same YAML text is
+stepping starts (``status: stepping``), about once a second while it steps (the steps so
+far), and again when the run ends; the same YAML text is
 the value :data:`~unicycle_scenario.bag_format.RUN_REPORT_KEY` of its final
 ``/diagnostics`` status, which the recorder stores in the bag as the metadata record
 :data:`~unicycle_scenario.bag_format.RUN_REPORT_METADATA_NAME` (``unicycle_run_report``).
