@@ -23,6 +23,10 @@
       seed: 1
       end_on_fall: true
       startup_timeout: 30.0         # s wall
+      report_file: ''               # run report (unicycle_scenario.report): the runner sets
+                                    # <run>/run_report.yaml; '' = none
+      # participants (a string list): the runner sets them from unicycle_scenario.graph;
+      # unset = wait for no node (only for the command publishers and sensor subscribers)
 
 /**/commander:
   ros__parameters:

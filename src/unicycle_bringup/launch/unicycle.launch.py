@@ -20,8 +20,6 @@ realtime), ``run_params`` (extra params file given last, optional: it overrides)
 """
 
 import os
-import time
-from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
 from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
@@ -33,17 +31,9 @@ from launch_ros.actions import Node
 from launch import LaunchDescription
 from unicycle_scenario.graph import build_graph
 from unicycle_scenario.locate import default_params_files, find_scenario
-from unicycle_scenario.run_params import graph_node_params, write_run_params
+from unicycle_scenario.run_params import graph_node_params, new_run_dir, write_run_params
 from unicycle_scenario.spec import load_scenario
 from unicycle_scenario.topics import NAMESPACE
-
-
-def _run_dir(runs_dir):
-    run_dir = Path(runs_dir).resolve() / f'launch-{time.strftime("%Y%m%d-%H%M%S")}'
-    if run_dir.exists():
-        run_dir = run_dir.with_name(f'{run_dir.name}-{os.getpid()}')
-    run_dir.mkdir(parents=True)
-    return run_dir
 
 
 def _nodes(context):
@@ -56,7 +46,9 @@ def _nodes(context):
                                                                            'scenarios')
     scenario = load_scenario(find_scenario(name, scenario_dir))
     graph = build_graph(record=record)
-    run_dir = _run_dir(LaunchConfiguration('runs_dir').perform(context))
+    # absolute: the nodes get run_params.yaml and their output paths from it
+    runs_dir = os.path.abspath(LaunchConfiguration('runs_dir').perform(context))
+    run_dir = new_run_dir(runs_dir, 'launch')
     node_params = graph_node_params(scenario, run_dir, record=record, mode=mode, graph=graph,
                                     files=files)
     # the nodes get the run's parameters as the runner gives them: a params file (a launch

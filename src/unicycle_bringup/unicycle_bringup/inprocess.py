@@ -192,7 +192,7 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
                     **over.get(source, {}), **(plant_overrides or {})}
     robot = params(source, RobotParams, 'robot')
     plant_params = params(source, PlantParams, 'plant')
-    cores = [(spec, ADAPTERS[spec.name](params, scenario)) for spec in order]
+    cores = [ADAPTERS[spec.name](params, scenario) for spec in order]
 
     plant = Plant(robot, plant_params, scenario.seed)
     plant.reset(InitialCondition(wheel_speed=plant_params.initial_wheel_speed,
@@ -210,7 +210,7 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
         m = dataclasses.replace(m, roll=roll, pitch=pitch)
         truth = plant.truth()
         values: dict[str, Any] = {T.CLOCK: stamp, T.IMU: m, T.JOINT_STATES: m, T.TRUTH: truth}
-        for _spec, core in cores:
+        for core in cores:
             values.update(core.step(values))
         run.stamps_ns.append(stamp)
         run.truth.append(truth)

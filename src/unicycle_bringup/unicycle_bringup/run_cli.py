@@ -16,13 +16,12 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 from pathlib import Path
 
 from unicycle_model.config import ConfigError
 from unicycle_scenario.graph import build_graph
 from unicycle_scenario.locate import config_dir, default_params_files, find_scenario
-from unicycle_scenario.run_params import check_params_files, graph_node_params
+from unicycle_scenario.run_params import check_params_files, graph_node_params, new_run_dir
 from unicycle_scenario.spec import Scenario, load_scenario
 
 from .graph_runner import run_graph
@@ -59,9 +58,7 @@ def main(argv: list[str] | None = None) -> int:
     except (ConfigError, FileNotFoundError) as err:
         print(f'run: {err}', file=sys.stderr)
         return 2
-    run_dir = args.runs_dir / f'{scenario.name}-{time.strftime("%Y%m%d-%H%M%S")}'
-    if run_dir.exists():
-        run_dir = run_dir.with_name(run_dir.name + f'-{os.getpid()}')
+    run_dir = new_run_dir(args.runs_dir, scenario.name)
     domain = args.domain_id if args.domain_id is not None else \
         int(os.environ.get('ROS_DOMAIN_ID', '0'))
     print(f'run: scenario {scenario.name!r} ({scenario.duration:g} s, {args.mode}), '

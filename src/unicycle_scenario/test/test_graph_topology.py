@@ -54,3 +54,9 @@ def test_a_cycle_is_refused_in_the_compute_order():
     with pytest.raises(ValueError, match='cycle'):
         DEFAULT_GRAPH.__class__(DEFAULT_GRAPH.time_source, DEFAULT_GRAPH.commander,
                                 (a, b)).compute_order()
+
+
+def test_new_run_dir_is_fresh_even_twice_in_one_second(tmp_path):
+    from unicycle_scenario.run_params import new_run_dir
+    a, b = new_run_dir(tmp_path, 'default'), new_run_dir(tmp_path, 'default')
+    assert a != b and a.is_dir() and b.is_dir() and a.name.startswith('default-')

@@ -20,8 +20,8 @@ No ROS import.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Iterable
+from dataclasses import dataclass
 
 from . import topics as T
 
@@ -105,7 +105,6 @@ class Graph:
     commander: NodeSpec
     nodes: tuple[NodeSpec, ...] = FIXED_NODES
     record: bool = True
-    roles: Mapping[str, str] = field(default_factory=dict, compare=False)
 
     # ------------------------------------------------------------------ node lists
     @property
@@ -242,8 +241,7 @@ def build_graph(commander: str = 'scenario', time_source: str = 'plant',
         if impl not in ROLES[role]:
             raise ValueError(f'{role} = {impl!r}: expected one of {", ".join(ROLES[role])}')
         specs[role] = ROLES[role][impl]
-    graph = Graph(specs['time_source'], specs['commander'], (*FIXED_NODES, *extra), record,
-                  chosen)
+    graph = Graph(specs['time_source'], specs['commander'], (*FIXED_NODES, *extra), record)
     graph.check()
     return graph
 

@@ -9,6 +9,8 @@ section < the run's mode.  No ROS import.
 
 from __future__ import annotations
 
+import os
+import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -24,8 +26,19 @@ from .report import REPORT_FILE
 from .spec import Scenario
 from .topics import NAMESPACE
 
-__all__ = ['graph_node_params', 'scenario_plant_params', 'scenario_node_overrides',
-           'write_run_params', 'check_params_files']
+__all__ = ['new_run_dir', 'graph_node_params', 'scenario_plant_params',
+           'scenario_node_overrides', 'write_run_params', 'check_params_files']
+
+
+def new_run_dir(runs_dir: str | Path, stem: str) -> Path:
+    """Create and return a fresh run directory ``<runs_dir>/<stem>-<YYYYmmdd-HHMMSS>``
+    (with ``-<pid>`` appended when that exists already): the runner's and the launch
+    file's run directories."""
+    run_dir = Path(runs_dir) / f'{stem}-{time.strftime("%Y%m%d-%H%M%S")}'
+    if run_dir.exists():
+        run_dir = run_dir.with_name(f'{run_dir.name}-{os.getpid()}')
+    run_dir.mkdir(parents=True)
+    return run_dir
 
 
 def scenario_plant_params(scenario: Scenario) -> dict[str, Any]:
