@@ -5,6 +5,8 @@
 SHELL := /bin/bash
 SCENARIO ?= default
 MODE ?= lockstep
+# ROS_DOMAIN_ID of `make run`: DOMAIN=<n>, else $$ROS_DOMAIN_ID, else the runner picks a free one
+DOMAIN ?=
 ENV := . tools/env.sh
 
 .PHONY: all setup run test test-fast lint bench clean
@@ -14,8 +16,12 @@ all: test
 setup:
 	@tools/setup.sh
 
+# GNU make exits 2 for any failing recipe: the runner's own status (0 pass, 1 fail,
+# 2 malformed, 3 stalled/died, 130/143 interrupted) is printed last and in make's
+# "Error N" line; tools/run.sh returns it as its exit status.
 run: setup
-	@$(ENV) && python -m unicycle_bringup.run_cli --scenario $(SCENARIO) --mode $(MODE)
+	@$(ENV) && python -m unicycle_bringup.run_cli --scenario $(SCENARIO) --mode $(MODE) \
+	  $(if $(DOMAIN),--domain-id $(DOMAIN))
 
 test: setup
 	@$(ENV) && tools/run-tests.sh

@@ -19,7 +19,9 @@ fi
 . tools/env.sh --no-install
 
 stamp=install/.build.stamp
-if [ ! -f "$stamp" ] || [ -n "$(find src -newer "$stamp" -print -quit)" ] \
+# -L: follow src/unicycle_bringup/config -> ../../config, so a config/*.yaml edit rebuilds
+# (the installed share/unicycle_bringup/config that `ros2 launch` reads is a copy)
+if [ ! -f "$stamp" ] || [ -n "$(find -L src -newer "$stamp" -print -quit)" ] \
    || [ "$venv/.requirements.stamp" -nt "$stamp" ]; then
   echo "[setup] colcon build"
   colcon --log-base log build --base-paths src \

@@ -10,27 +10,41 @@ duration, seed, initial condition, surfaces, disturbances and ``parameters`` sec
 participants, the time source's report file, the recorder's output and metadata.  Like
 the runner, it creates a run directory ``<runs_dir>/launch-<timestamp>/`` and writes the
 per-run parameters to ``run_params.yaml`` there, which every node gets after the params
-files, as with the runner.  When the time source exits (end of the run, a fall, a stall)
-the launch shuts the other nodes down.
+files, as with the runner.  Every node's parameters are checked before any process starts
+(:func:`unicycle_bringup.param_check.check_graph_params`: a bad value stops the launch
+naming file, key, value and range).  When the time source exits (end of the run, a fall,
+a stall) the launch shuts the other nodes down and ``ros2 launch`` exits with the time
+source's status (0 pass, 1 fail, 3 stalled or a node died; launch itself only knows 0
+and 1, so a non-zero status is set when the launch process exits).  The nodes get the
+loopback-only DDS profile (``dds_profile``; :func:`unicycle_scenario.locate.dds_environment`).
 
-Arguments: ``config_dir`` (default: the installed share/unicycle_bringup/config),
-``scenario`` (name in ``<config_dir>/scenarios`` or a path), ``mode`` (lockstep |
-realtime), ``run_params`` (extra params file given last, optional: it overrides),
-``record`` (true | false), ``runs_dir`` (default ``runs``).
+Arguments: see :data:`ARGUMENTS` (``ros2 launch unicycle_bringup unicycle.launch.py
+--show-args``).
 """
 
+import atexit
+import logging
 import os
+import sys
 
 from ament_index_python.packages import get_package_share_directory
-from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
+from launch.actions import (
+    DeclareLaunchArgument,
+    EmitEvent,
+    LogInfo,
+    OpaqueFunction,
+    RegisterEventHandler,
+    SetEnvironmentVariable,
+)
 from launch.event_handlers import OnProcessExit
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from launch import LaunchDescription
+from unicycle_bringup.param_check import check_graph_params
 from unicycle_scenario.graph import build_graph
-from unicycle_scenario.locate import default_params_files, find_scenario
+from unicycle_scenario.locate import dds_environment, default_params_files, find_scenario
 from unicycle_scenario.run_params import graph_node_params, new_run_dir, write_run_params
 from unicycle_scenario.spec import load_scenario
 from unicycle_scenario.topics import NAMESPACE
@@ -57,24 +71,82 @@ def _nodes(context):
     run_params = write_run_params(run_dir / 'run_params.yaml', node_params)
     user = LaunchConfiguration('run_params').perform(context)
     params = [*(str(f) for f in files), str(run_params), *([user] if user else [])]
+    check_graph_params(params, graph)     # before any process starts
+    dds = dds_environment(LaunchConfiguration('dds_profile').perform(context) or 'none',
+                          config_dir)
     nodes = {spec.name: Node(package=spec.package, executable=spec.executable, name=spec.name,
                              namespace=NAMESPACE.strip('/'), parameters=params, output='screen')
              for spec in graph.start_order}
-    # the run ends when the time source ends it (duration, fall, stall): stop the others
+    # the run ends when the time source ends it (duration, fall, stall): stop the others,
+    # and exit with its status
+    source = graph.time_source.name
     ended = RegisterEventHandler(OnProcessExit(
-        target_action=nodes[graph.time_source.name],
-        on_exit=[EmitEvent(event=Shutdown(reason=f'{graph.time_source.name} ended the run'))]))
-    return [*nodes.values(), ended]
+        target_action=nodes[source],
+        on_exit=lambda event, _context: [
+            LogInfo(msg=f'{source} ended the run: exit {event.returncode}; launch exits '
+                        f'{exit_status(event.returncode)}'),
+            OpaqueFunction(function=lambda _c: _exit_with(exit_status(event.returncode))),
+            EmitEvent(event=Shutdown(reason=f'{source} ended the run (exit '
+                                            f'{event.returncode})'))]))
+    env = [SetEnvironmentVariable(k, v) for k, v in sorted(dds.items())]
+    return [*env, LogInfo(msg=f'run directory {run_dir}; DDS: {dds}'), *nodes.values(), ended]
+
+
+def exit_status(returncode: int | None) -> int:
+    """The launch's exit status for the time source's: 0 pass, 1 fail, 2 refused
+    parameters, 3 stalled or a node died; 130 when a SIGINT (Ctrl-C) stopped it; 3 when
+    anything else ended it (SIGTERM, a kill: it died)."""
+    if returncode in (0, 1, 2, 3, 130):
+        return returncode
+    return 3
+
+
+_EXIT = {'code': 0}
+
+
+def _exit_with(code: int) -> None:
+    """Make the launch process exit ``code`` (``ros2 launch`` returns only 0 or 1): an
+    ``atexit`` hook, run first (last registered), that flushes and ends the process."""
+    if code == 0 or _EXIT['code']:
+        return
+    _EXIT['code'] = code
+
+    def hook() -> None:
+        logging.shutdown()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    atexit.register(hook)
+
+
+#: the launch arguments: name, default (``None``: computed), description
+ARGUMENTS = (
+    ('config_dir', None, 'directory of the params files (robot, graph, plant, control, '
+     'friction .yaml) and scenarios/; default: the installed share/unicycle_bringup/config '
+     '(rebuilt by make setup after a config/ edit)'),
+    ('scenario', 'default', 'scenario: a name in <config_dir>/scenarios (default, push, '
+     'straight, ...) or a path to a scenario YAML file'),
+    ('mode', 'lockstep', 'lockstep (the plant owns simulated time, deterministic, as fast '
+     'as the graph goes) or realtime (18.2 Hz wall clock)'),
+    ('run_params', '', 'an extra params file given to every node last (it overrides '
+     'everything else, e.g. -p style changes: see README "Parameters"); empty: none'),
+    ('record', 'true', 'true: start the recorder (bag in <runs_dir>/launch-<timestamp>/bag); '
+     'false: no recorder'),
+    ('runs_dir', 'runs', 'where the run directory launch-<timestamp>/ is created (run_params.'
+     'yaml, run_report.yaml, bag/)'),
+    ('dds_profile', None, 'Fast DDS profile of the nodes: default the shipped loopback-only '
+     'config/dds/fastdds_localhost.xml; empty: none (to go off-host, with '
+     'ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET); or a path'),
+)
 
 
 def generate_launch_description():
     share = get_package_share_directory('unicycle_bringup')
+    defaults = {'config_dir': os.path.join(share, 'config'),
+                'dds_profile': os.path.join(share, 'config', 'dds', 'fastdds_localhost.xml')}
     return LaunchDescription([
-        DeclareLaunchArgument('config_dir', default_value=os.path.join(share, 'config')),
-        DeclareLaunchArgument('scenario', default_value='default'),
-        DeclareLaunchArgument('mode', default_value='lockstep'),
-        DeclareLaunchArgument('run_params', default_value=''),
-        DeclareLaunchArgument('record', default_value='true'),
-        DeclareLaunchArgument('runs_dir', default_value='runs'),
+        *(DeclareLaunchArgument(name, default_value=defaults.get(name, default) or '',
+                                description=text)
+          for name, default, text in ARGUMENTS),
         OpaqueFunction(function=_nodes),
     ])

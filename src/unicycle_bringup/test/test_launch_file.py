@@ -48,15 +48,17 @@ def stubs(monkeypatch, tmp_path):
     share = tmp_path / 'share'
     (share / 'config').mkdir(parents=True)
     for f in DEFAULT_PARAMS_FILES:
-        (share / 'config' / f).write_text('{}')
+        shutil.copy(CONFIG / f, share / 'config' / f)
     shutil.copytree(CONFIG / 'scenarios', share / 'config' / 'scenarios')
+    shutil.copytree(CONFIG / 'dds', share / 'config' / 'dds')
     monkeypatch.delenv('UNICYCLE_SCENARIO_DIR', raising=False)
     mods = {
         'launch': types.SimpleNamespace(LaunchDescription=lambda actions: actions),
         'launch.actions': types.SimpleNamespace(DeclareLaunchArgument=_Recorded,
                                                 OpaqueFunction=_Recorded,
                                                 RegisterEventHandler=_Recorded,
-                                                EmitEvent=_Recorded),
+                                                EmitEvent=_Recorded, LogInfo=_Recorded,
+                                                SetEnvironmentVariable=_Recorded),
         'launch.event_handlers': types.SimpleNamespace(OnProcessExit=_Recorded),
         'launch.events': types.SimpleNamespace(Shutdown=_Recorded),
         'launch.substitutions': types.SimpleNamespace(LaunchConfiguration=_LaunchConfiguration),
@@ -81,7 +83,8 @@ def _nodes(module, share, **args):
     opaque = [a for a in actions if 'function' in a.kwargs][0]
     out = opaque.kwargs['function'](context)
     nodes = [a for a in out if 'executable' in a.kwargs]
-    (handler,) = [a for a in out if a not in nodes]      # shutdown when the plant exits
+    (handler,) = [a for a in out if a.args and isinstance(a.args[0], _Recorded)
+                  and 'target_action' in a.args[0].kwargs]    # shutdown when the plant exits
     (on_exit,) = handler.args
     assert on_exit.kwargs['target_action'].kwargs['name'] == 'plant'
     return nodes, context
@@ -163,3 +166,42 @@ def test_launch_gives_the_nodes_the_scenario_s_parameters_section(stubs):
     for node, flat in scenario.node_params.items():
         for key, value in flat.items():
             assert by_name[node][key] == value, (node, key)
+
+
+def test_every_launch_argument_is_described(stubs):
+    """``ros2 launch ... --show-args`` showed "no description given" for each argument."""
+    module, _share = stubs
+    args = [a for a in module.generate_launch_description() if 'default_value' in a.kwargs]
+    assert {a.args[0] for a in args} >= {'config_dir', 'scenario', 'mode', 'run_params',
+                                         'record', 'runs_dir', 'dds_profile'}
+    for a in args:
+        assert len(a.kwargs.get('description', '')) > 20, a.args[0]
+
+
+def test_launch_sets_the_loopback_dds_profile_and_exits_with_the_time_source_s_status(
+        stubs, monkeypatch):
+    module, share = stubs
+    monkeypatch.delenv('FASTRTPS_DEFAULT_PROFILES_FILE', raising=False)
+    monkeypatch.delenv('UNICYCLE_DDS_PROFILE', raising=False)
+    actions = module.generate_launch_description()
+    defaults = {a.args[0]: a.kwargs['default_value'] for a in actions
+                if isinstance(a, _Recorded) and 'default_value' in a.kwargs}
+    context = {**defaults, 'runs_dir': str(share.parent / 'runs')}
+    out = [a for a in actions if 'function' in a.kwargs][0].kwargs['function'](context)
+    env = {a.args[0]: a.args[1] for a in out if len(a.args) == 2 and isinstance(a.args[0], str)}
+    assert env['FASTRTPS_DEFAULT_PROFILES_FILE'] == str(
+        share / 'config' / 'dds' / 'fastdds_localhost.xml')
+    assert env['ROS_AUTOMATIC_DISCOVERY_RANGE']
+    # the time source's status is the launch's: pass, fail, stalled; killed -> 3
+    assert [module.exit_status(c) for c in (0, 1, 2, 3, 130, 143, -9, None)] == \
+        [0, 1, 2, 3, 130, 3, 3, 3]
+    assert set(module._EXIT) == {'code'}
+
+
+def test_a_bad_parameter_stops_the_launch_before_any_node_starts(stubs, tmp_path):
+    module, share = stubs
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('/**/plant:\n  ros__parameters:\n    plant:\n      fall_angle: 100.0\n')
+    from unicycle_model.config import ConfigError
+    with pytest.raises(ConfigError, match=r'bad\.yaml.*plant\.fall_angle = 100\.0.*range'):
+        _nodes(module, share, run_params=str(bad))

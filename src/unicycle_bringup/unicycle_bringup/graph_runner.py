@@ -15,26 +15,41 @@ machine that has them).  It
    learns that stepping started, and how the run went, from the time source's run report
    (:func:`unicycle_scenario.report.read_run_report` on the run directory), not from logs,
 5. stops every node with SIGINT (the recorder closes the bag), SIGKILL after a grace time.
+
+SIGINT and SIGTERM to the runner mean the same: the run is stopped as in 5. (the bag is
+closed, no process is left) and :attr:`GraphResult.interrupted` names the signal; a
+second signal while stopping is ignored.  Nodes die with their runner even when it is
+killed (SIGKILL): each child asks the kernel for SIGTERM when its parent dies
+(``prctl(PR_SET_PDEATHSIG)``, Linux) and runs in its own session (a terminal's Ctrl-C
+reaches only the runner, which stops the nodes in order).
+
+:func:`pick_domain` chooses a free ``ROS_DOMAIN_ID`` for a run that was given none.
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import fcntl
 import os
 import signal
 import subprocess
+import threading
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from unicycle_scenario.graph import DEFAULT_GRAPH, Graph, NodeSpec
 from unicycle_scenario.locate import PARAMS_FILES as DEFAULT_PARAMS_FILES
+from unicycle_scenario.locate import dds_environment
 from unicycle_scenario.report import REPORT_FILE, RunReport, read_run_report
 from unicycle_scenario.run_params import write_run_params
 from unicycle_scenario.topics import NAMESPACE
 
 __all__ = ['NodeSpec', 'GRAPH', 'GraphResult', 'run_graph', 'find_executable',
-           'DEFAULT_PARAMS_FILES', 'NAMESPACE', 'write_run_params']
+           'DEFAULT_PARAMS_FILES', 'NAMESPACE', 'write_run_params', 'pick_domain',
+           'DomainLock', 'RunInterrupted']
 
 #: the default graph's processes in start order (``DEFAULT_GRAPH.start_order``: the
 #: recorder first, the time source, which starts the clock, last)
@@ -63,6 +78,8 @@ class GraphResult:
     cpu_time_started: dict[str, float] = field(default_factory=dict)
     #: the time source's last run report (``None`` when it wrote none)
     report: RunReport | None = None
+    #: the signal (SIGINT, SIGTERM) that stopped the run, ``None`` when none did
+    interrupted: int | None = None
 
     @property
     def real_time_factor(self) -> float:
@@ -111,6 +128,127 @@ def _report(run_dir: Path) -> RunReport | None:
         return None
 
 
+class RunInterrupted(Exception):
+    """SIGINT or SIGTERM reached the runner (:attr:`signum`)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def _signals_interrupt() -> Iterator[dict[str, int]]:
+    """SIGINT and SIGTERM raise :class:`RunInterrupted` once, later ones are recorded only
+    (the stop that follows is not cut short).  Outside the main thread: no change."""
+    state: dict[str, int] = {}
+    if threading.current_thread() is not threading.main_thread():
+        yield state
+        return
+
+    def handler(signum: int, _frame: object) -> None:
+        if 'signum' in state or 'stopping' in state:
+            return
+        state['signum'] = signum
+        raise RunInterrupted(signum)
+
+    old = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield state
+    finally:
+        for sig, h in old.items():
+            signal.signal(sig, h)
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent(parent: int) -> Callable[[], None]:
+    """A ``preexec_fn``: SIGTERM when the parent dies (Linux ``prctl``); exit at once when
+    it died already (between fork and prctl)."""
+    def preexec() -> None:
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
+        except (OSError, AttributeError):   # not Linux: the runner's stop still applies
+            return
+        if os.getppid() != parent:
+            os._exit(1)
+    return preexec
+
+
+#: RTPS port mapping (the DDS interoperability spec, every vendor's default): domain d
+#: uses the UDP ports ``PORT_BASE + DOMAIN_GAIN * d`` ... ``+ DOMAIN_GAIN - 1``
+PORT_BASE, DOMAIN_GAIN = 7400, 250
+#: domains :func:`pick_domain` tries (above 101 the ports reach Linux's ephemeral range)
+DOMAIN_CANDIDATES = range(0, 102)
+_LOCK_DIR = Path(os.environ.get('TMPDIR', '/tmp'))
+
+
+def bound_udp_ports() -> set[int]:
+    """Local UDP ports bound on this host (``/proc/net/udp``, ``udp6``; empty elsewhere)."""
+    ports: set[int] = set()
+    for table in ('/proc/net/udp', '/proc/net/udp6'):
+        try:
+            lines = Path(table).read_text().splitlines()[1:]
+        except OSError:
+            continue
+        for line in lines:
+            local = line.split()[1]                     # address:port, hex
+            ports.add(int(local.rsplit(':', 1)[1], 16))
+    return ports
+
+
+def domain_in_use(domain: int, ports: set[int] | None = None) -> bool:
+    """Some DDS participant on this host uses ``domain``: a UDP port of the domain's RTPS
+    range is bound (discovery and user traffic ports of every participant)."""
+    ports = bound_udp_ports() if ports is None else ports
+    low = PORT_BASE + DOMAIN_GAIN * domain
+    return any(low <= p < low + DOMAIN_GAIN for p in ports)
+
+
+class DomainLock:
+    """An exclusive ``flock`` on ``$TMPDIR/unicycle-ros-domain-<d>.lock`` held for a run:
+    two runners starting at once never pick the same domain.  Released on :meth:`release`
+    or when the process ends (the kernel drops the lock)."""
+
+    def __init__(self, domain: int) -> None:
+        self.domain = domain
+        self.path = _LOCK_DIR / f'unicycle-ros-domain-{domain}.lock'
+        self._file = open(self.path, 'a')  # noqa: SIM115 - held until release()
+        try:
+            fcntl.flock(self._file, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self._file.close()
+            raise
+
+    def release(self) -> None:
+        if not self._file.closed:
+            self._file.close()
+
+
+def pick_domain(candidates: Iterable[int] = DOMAIN_CANDIDATES) -> DomainLock:
+    """The first free ``ROS_DOMAIN_ID``, locked for this run.
+
+    "Free": no UDP port of its RTPS port range is bound on this host (no DDS participant
+    of any process -- another run, ``ros2`` tools, other ROS software -- uses it) and no
+    other runner holds its lock.  Domain 0 first, so that a single run is on the ROS
+    tools' default domain.  Participants on other hosts are not seen (the graph stays on
+    loopback by default: ``config/dds/fastdds_localhost.xml``).
+
+    :raises RuntimeError: when every candidate is taken
+    """
+    ports = bound_udp_ports()
+    for domain in candidates:
+        if domain_in_use(domain, ports):
+            continue
+        try:
+            return DomainLock(domain)
+        except OSError:
+            continue
+    raise RuntimeError('no free ROS_DOMAIN_ID in '
+                       f'{min(candidates, default=0)}..{max(candidates, default=0)}')
+
+
 def _stop(procs: Mapping[str, subprocess.Popen], grace: float) -> None:
     for proc in procs.values():
         if proc.poll() is None:
@@ -150,10 +288,13 @@ def run_graph(params_files: Sequence[Path], run_dir: Path,
     run_params = write_run_params(run_dir / 'run_params.yaml', node_params)
     files = [str(p) for p in params_files] + [str(run_params)]
     penv = dict(os.environ)
-    penv.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     penv['PYTHONUNBUFFERED'] = '1'
     if env:
         penv.update(env)
+    # loopback only unless told otherwise (config/dds/fastdds_localhost.xml)
+    penv.update(dds_environment(penv.get('UNICYCLE_DDS_PROFILE')))
+    if env and 'ROS_AUTOMATIC_DISCOVERY_RANGE' in env:
+        penv['ROS_AUTOMATIC_DISCOVERY_RANGE'] = env['ROS_AUTOMATIC_DISCOVERY_RANGE']
     procs: dict[str, subprocess.Popen] = {}
     handles = []
     died: list[str] = []
@@ -164,52 +305,62 @@ def run_graph(params_files: Sequence[Path], run_dir: Path,
     nodes = list(graph.start_order if nodes is None else nodes)
     master = graph.time_source.name
     report: RunReport | None = None
+    interrupted: int | None = None
     start = time.monotonic()
-    try:
-        for spec in nodes:
-            exe = find_executable(spec.package, spec.executable)
-            args = [str(exe), '--ros-args', '-r', f'__ns:={NAMESPACE}', '-r',
-                    f'__node:={spec.name}']
-            for f in files:
-                args += ['--params-file', f]
-            log = open(logs / f'{spec.name}.log', 'wb')  # noqa: SIM115 - closed below
-            handles.append(log)
-            procs[spec.name] = subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT,
-                                                env=penv, start_new_session=True)
-        if on_started is not None:
-            on_started(procs)
-        time_source = procs[master]
-        while time_source.poll() is None:
+    parent = os.getpid()
+    with _signals_interrupt() as caught:
+        try:
+            for spec in nodes:
+                exe = find_executable(spec.package, spec.executable)
+                args = [str(exe), '--ros-args', '-r', f'__ns:={NAMESPACE}', '-r',
+                        f'__node:={spec.name}']
+                for f in files:
+                    args += ['--params-file', f]
+                log = open(logs / f'{spec.name}.log', 'wb')  # noqa: SIM115 - closed below
+                handles.append(log)
+                procs[spec.name] = subprocess.Popen(
+                    args, stdout=log, stderr=subprocess.STDOUT, env=penv,
+                    start_new_session=True, preexec_fn=_die_with_parent(parent))
+            if on_started is not None:
+                on_started(procs)
+            time_source = procs[master]
+            while time_source.poll() is None:
+                for name, proc in procs.items():
+                    used = process_cpu_time(proc.pid)
+                    if used is not None:
+                        cpu[name] = used
+                    code = proc.poll()
+                    if name != master and code is not None and name not in died:
+                        died.append(name)
+                if not cpu_started:
+                    report = _report(run_dir)
+                    if report is not None and report.status != 'starting':
+                        cpu_started = dict(cpu)
+                if time.monotonic() - start > timeout:
+                    message = f'run exceeded the {timeout:.0f} s wall-clock limit'
+                    break
+                time.sleep(0.05)
+            wall = time.monotonic() - start
             for name, proc in procs.items():
-                used = process_cpu_time(proc.pid)
-                if used is not None:
-                    cpu[name] = used
-                code = proc.poll()
-                if name != master and code is not None and name not in died:
+                if name != master and proc.poll() is not None and name not in died:
                     died.append(name)
-            if not cpu_started:
-                report = _report(run_dir)
-                if report is not None and report.status != 'starting':
-                    cpu_started = dict(cpu)
-            if time.monotonic() - start > timeout:
-                message = f'run exceeded the {timeout:.0f} s wall-clock limit'
-                break
-            time.sleep(0.05)
-        wall = time.monotonic() - start
-        for name, proc in procs.items():
-            if name != master and proc.poll() is not None and name not in died:
-                died.append(name)
-    finally:
-        _stop(procs, grace=10.0)
-        for h in handles:
-            h.close()
+        except RunInterrupted as stop:
+            interrupted = stop.signum
+            wall = time.monotonic() - start
+            message = f'interrupted by {signal.Signals(stop.signum).name}'
+        finally:
+            caught['stopping'] = 1
+            _stop(procs, grace=10.0)
+            for h in handles:
+                h.close()
     codes = {name: proc.returncode for name, proc in procs.items()}
     report = _report(run_dir) or report
-    if died:
+    if died and interrupted is None:
         message = (message + '; ' if message else '') + 'node(s) died during the run: ' + \
             ', '.join(f'{n} (exit {codes[n]})' for n in died)
     bag = node_params.get('recorder', {}).get('recorder', {})
     bag_dir = Path(bag['output_dir']) if isinstance(bag, dict) and 'output_dir' in bag else None
     return GraphResult(plant_exit=codes.get(master), exit_codes=codes, died=died,
                        wall_time=wall, run_dir=run_dir, bag_dir=bag_dir, message=message,
-                       cpu_time=cpu, cpu_time_started=cpu_started, report=report)
+                       cpu_time=cpu, cpu_time_started=cpu_started, report=report,
+                       interrupted=interrupted)

@@ -7,24 +7,44 @@ run to ``runs/<scenario>-<timestamp>/bag``, reads the bag back with rosbags, and
 a one-screen summary: scenario, duration, verdict, max and RMS roll, wheel-speed and
 heading tracking error, max turntable speed, saturation time, real-time factor (from the
 time source's run report, ``<run>/run_report.yaml``).  Writes
-``time_histories.png`` beside the bag.  Exit status 0 when the verdict is a pass, 1 on
-a fail, 2 on a malformed scenario or params file, 3 when the graph stalled or a node died.
+``time_histories.png`` beside the bag.  Exit status: 0 the verdict is a pass, 1 a fail,
+2 a malformed scenario or params file (every node's parameters are checked before any
+process starts), 3 the graph stalled or a node died (the time source included), 130 / 143
+interrupted by SIGINT / SIGTERM (the nodes are stopped, the bag is closed, no verdict).
+
+``ROS_DOMAIN_ID``: ``--domain-id``, else ``$ROS_DOMAIN_ID`` when set, else the first free
+domain (:func:`unicycle_bringup.graph_runner.pick_domain`: no DDS participant on this host
+uses it, no other runner holds it), printed.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
+import tempfile
 from pathlib import Path
 
 from unicycle_model.config import ConfigError
-from unicycle_scenario.graph import build_graph
+from unicycle_scenario.graph import Graph, build_graph
 from unicycle_scenario.locate import config_dir, default_params_files, find_scenario
-from unicycle_scenario.run_params import check_params_files, graph_node_params, new_run_dir
+from unicycle_scenario.run_params import (
+    check_params_files,
+    graph_node_params,
+    new_run_dir,
+    write_run_params,
+)
 from unicycle_scenario.spec import Scenario, load_scenario
 
-from .graph_runner import run_graph
+from .graph_runner import DomainLock, pick_domain, run_graph
+from .param_check import check_graph_params
+
+EXIT_INTERRUPTED = 128 + signal.SIGINT      # 130 (SIGTERM: 143)
+#: the runner's exit statuses (README's table)
+EXIT_MEANING = {0: 'pass', 1: 'fail', 2: 'malformed scenario, params file or argument',
+                3: 'graph stalled or a node died', 130: 'interrupted (SIGINT)',
+                143: 'interrupted (SIGTERM)'}
 
 __all__ = ['config_dir', 'default_params_files', 'resolve_scenario', 'graph_node_params',
            'main']
@@ -37,41 +57,102 @@ def resolve_scenario(name_or_path: str) -> Scenario:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the scenario; the exit status of the module docstring."""
+    ap = argparse.ArgumentParser(description='Run one scenario through the node graph.')
+    ap.add_argument('--scenario', default='default', help='name in config/scenarios or path')
+    ap.add_argument('--mode', default='lockstep', choices=('lockstep', 'realtime'))
+    ap.add_argument('--runs-dir', default='runs', type=Path)
+    ap.add_argument('--domain-id', type=int, default=None,
+                    help='ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID when set, else the first '
+                         'free domain on this host)')
+    args = ap.parse_args(argv)
+    try:
+        code = _run(args)
+    except KeyboardInterrupt:           # outside the graph run (start-up, analysis)
+        code = EXIT_INTERRUPTED
+    # make reports any failure as its own status 2: say which one it was
+    print(f'run: exit status {code} ({EXIT_MEANING.get(code, "?")})',
+          file=sys.stderr if code else sys.stdout)
+    return code
+
+
+def describe_exit(code: int | None) -> str:
+    """``exit 3``, ``exit 143 (SIGTERM)``, ``killed by SIGKILL`` ... of a process."""
+    if code is None:
+        return 'still running'
+    if code < 0:
+        return f'killed by {signal.Signals(-code).name}'
+    if code > 128 and code - 128 in signal.Signals._value2member_map_:
+        return f'exit {code} ({signal.Signals(code - 128).name})'
+    return f'exit {code}'
+
+
+def check_run(scenario: Scenario, files: list[Path], mode: str, graph: Graph) -> None:
+    """Every node's parameters for this run -- the params files, the scenario's sections and
+    its ``parameters`` -- checked as the nodes will build them, before anything starts.
+
+    :raises ConfigError: naming the file, the node, the key, the value and the range
+    """
+    with tempfile.TemporaryDirectory(prefix='unicycle-check-') as tmp:
+        probe = Path(tmp)
+        params = graph_node_params(scenario, probe, mode=mode, graph=graph, files=files)
+        run_params = write_run_params(probe / 'run_params.yaml', params)
+        check_graph_params([*files, run_params], graph)
+
+
+def _domain(args: argparse.Namespace) -> tuple[int, str, DomainLock | None]:
+    """The run's domain, how it was chosen, and the lock that holds it (picked ones)."""
+    if args.domain_id is not None:
+        return args.domain_id, 'given by --domain-id', None
+    env = os.environ.get('ROS_DOMAIN_ID', '').strip()
+    if env:
+        return int(env), 'from $ROS_DOMAIN_ID', None
+    lock = pick_domain()
+    return lock.domain, 'free: no DDS participant on this host, no other run', lock
+
+
+def _run(args: argparse.Namespace) -> int:
     from unicycle_analysis.bag_reader import load_run
     from unicycle_analysis.metrics import compute_metrics
     from unicycle_analysis.plot import plot_run
     from unicycle_analysis.summary import format_summary
     from unicycle_analysis.verdict import evaluate
 
-    ap = argparse.ArgumentParser(description='Run one scenario through the node graph.')
-    ap.add_argument('--scenario', default='default', help='name in config/scenarios or path')
-    ap.add_argument('--mode', default='lockstep', choices=('lockstep', 'realtime'))
-    ap.add_argument('--runs-dir', default='runs', type=Path)
-    ap.add_argument('--domain-id', type=int, default=None,
-                    help='ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID, else 0)')
-    args = ap.parse_args(argv)
-
+    graph = build_graph(record=True)
     try:
         scenario = resolve_scenario(args.scenario)
         files = default_params_files()
-        check_params_files(files)
-    except (ConfigError, FileNotFoundError) as err:
+        check_params_files(files, graph)
+        check_run(scenario, files, args.mode, graph)
+    except (ConfigError, FileNotFoundError, ValueError) as err:
         print(f'run: {err}', file=sys.stderr)
         return 2
+    try:
+        domain, how, lock = _domain(args)
+    except (ValueError, RuntimeError) as err:
+        print(f'run: ROS_DOMAIN_ID: {err}', file=sys.stderr)
+        return 2
     run_dir = new_run_dir(args.runs_dir, scenario.name)
-    domain = args.domain_id if args.domain_id is not None else \
-        int(os.environ.get('ROS_DOMAIN_ID', '0'))
     print(f'run: scenario {scenario.name!r} ({scenario.duration:g} s, {args.mode}), '
-          f'ROS_DOMAIN_ID={domain}, every node its own process; output {run_dir}', flush=True)
-    graph = build_graph(record=True)
-    result = run_graph(files, run_dir,
-                       graph_node_params(scenario, run_dir, mode=args.mode, graph=graph),
-                       graph=graph, env={'ROS_DOMAIN_ID': str(domain)},
-                       timeout=max(120.0, 30.0 * scenario.duration))
+          f'ROS_DOMAIN_ID={domain} ({how}), every node its own process; output {run_dir}',
+          flush=True)
+    node_params = graph_node_params(scenario, run_dir, mode=args.mode, graph=graph, files=files)
+    try:
+        result = run_graph(files, run_dir, node_params, graph=graph,
+                           env={'ROS_DOMAIN_ID': str(domain)},
+                           timeout=max(120.0, 30.0 * scenario.duration))
+    finally:
+        if lock is not None:
+            lock.release()
     rtf = result.real_time_factor          # from the time source's run report
+    if result.interrupted is not None:
+        print(f'run: {result.message}; nodes stopped, bag closed: {run_dir / "bag"}',
+              file=sys.stderr)
+        return 128 + result.interrupted
     if result.plant_exit not in (0, 1) or result.died:
-        print(f'run: the graph did not complete: plant exit {result.plant_exit}; '
-              f'{result.message or "see logs"}', file=sys.stderr)
+        print(f'run: the graph did not complete: {graph.time_source.name} '
+              f'{describe_exit(result.plant_exit)}; {result.message or "see logs"}',
+              file=sys.stderr)
         if result.report is not None:
             print(f'run: time source report: {result.report.status}: {result.report.message}',
                   file=sys.stderr)

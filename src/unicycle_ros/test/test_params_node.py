@@ -19,6 +19,7 @@ class Gains(ParamSet):
     gain: float = param('N*m/rad', 0.0, 10.0, doc='a gain', source='test', read_only=False)
     law: str = param('', doc='a law', source='test', choices=('a', 'b'), read_only=False)
     order: int = param('', 1, 4, doc='an order', source='test')
+    on: bool = param('', doc='a switch', source='test', default=True, read_only=False)
 
 
 @pytest.fixture(scope='module', autouse=True)
@@ -49,6 +50,7 @@ def test_values_descriptors_and_int_for_float():
     try:
         p = declare_params(node, Gains, 'g')
         assert p.value == Gains(gain=2.0, law='a', order=3)
+        assert node.get_parameter('g.gain').type_ == Parameter.Type.DOUBLE
         desc = node.describe_parameter('g.gain')
         assert 'N*m/rad' in desc.description and 'source: test' in desc.description
         assert desc.floating_point_range[0].to_value == 10.0 and not desc.read_only
@@ -142,5 +144,24 @@ def test_comma_separated_string_for_a_string_list_is_refused_by_name():
         with pytest.raises(ParameterError, match=r"n\.names = 'commander,recorder': expected "
                                                  r"a list of strings"):
             declare_params(node, Names, 'n')
+    finally:
+        node.destroy_node()
+
+
+def test_a_float_parameter_stays_a_float_and_booleans_show_no_range():
+    """``dynamic_typing`` let ``ros2 param set g.gain 3`` turn the float into an integer;
+    booleans showed ``allowed: [-inf, inf]``."""
+    node = node_with(gain=2.5, law='a', order=3)
+    try:
+        p = declare_params(node, Gains, 'g')
+        result = node.set_parameters([Parameter('g.gain', Parameter.Type.INTEGER, 3)])[0]
+        assert not result.successful and 'type' in result.reason.lower()
+        assert node.get_parameter('g.gain').type_ == Parameter.Type.DOUBLE
+        assert p.value.gain == 2.5
+        assert node.set_parameters([Parameter('g.gain', value=3.0)])[0].successful
+        assert p.value.gain == 3.0
+        for name in ('g.gain', 'g.law', 'g.order', 'g.on'):
+            assert not node.describe_parameter(name).dynamic_typing, name
+        assert node.describe_parameter('g.on').additional_constraints == 'allowed: true or false'
     finally:
         node.destroy_node()

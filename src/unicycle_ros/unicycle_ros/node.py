@@ -5,19 +5,36 @@
 the rclpy life cycle: start-up errors in parameters or files are reported with the
 parameter/file, the value and the problem, and give exit status 2; a node never crashes
 on a malformed message (each node catches per message and reports it).
+
+SIGINT and SIGTERM mean the same: stop spinning, close the node while its context is still
+valid (the time source writes its "interrupted" report), exit.  rclpy's own handlers are
+not installed: they shut the context down under a running callback ("publisher's context
+is invalid" tracebacks).  The time source exits ``128 + signal`` (130, 143) when a signal
+cut its run -- a run that did not end by itself is never reported as complete; the other
+nodes exit 0 (being stopped is how their run ends).
+
+``/diagnostics``: :meth:`GraphNode.diagnose` publishes on change; a 1 Hz wall-clock timer
+(as ``diagnostic_updater``) re-publishes the node's last status message unchanged -- same
+stamp, same bytes -- so ``ros2 topic echo /diagnostics --once`` returns on a healthy graph,
+nothing runs on the per-step path, and the recorder, which records a byte-identical
+re-delivery once, writes the same bag as without it (lockstep bags stay deterministic).
 """
 
 from __future__ import annotations
 
+import signal
 import sys
 import traceback
 from collections.abc import Callable
+from typing import Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy_impl
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from unicycle_model.config import ConfigError, node_parameters
 from unicycle_model.paramset import ParameterError
@@ -34,6 +51,9 @@ EXIT_OK = 0
 EXIT_FAILED = 1        # the run ended with a failure verdict (fall, ...)
 EXIT_BAD_CONFIG = 2    # start-up refused: bad parameter or file
 EXIT_STALLED = 3       # lockstep stalled: a participant stopped answering
+
+#: period [s, wall] of the re-published last status on ``/diagnostics`` (diagnostic_updater)
+DIAGNOSTICS_PERIOD = 1.0
 
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
@@ -58,9 +78,14 @@ class GraphNode(Node):
         elif owns_time and sim_time:
             self.get_logger().warning('the time source has use_sim_time true: it would wait '
                                       'for its own /clock')
+        self.owns_time = owns_time
         self.exit_code: int | None = None
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
         self._last_diag: tuple[int, str] | None = None
+        self._last_diag_msg: DiagnosticArray | None = None
+        # wall clock (steady): fires in lockstep too, whatever /clock does
+        self._diag_timer = self.create_timer(DIAGNOSTICS_PERIOD, self._republish_diagnostics,
+                                             clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def diagnose(self, level: int, message: str, stamp_ns: int, force: bool = False,
                  **values: object) -> None:
@@ -84,7 +109,13 @@ class GraphNode(Node):
         arr = DiagnosticArray()
         arr.header.stamp = to_time(stamp_ns)
         arr.status = [status]
+        self._last_diag_msg = arr
         self._diag_pub.publish(arr)
+
+    def _republish_diagnostics(self) -> None:
+        """The 1 Hz repeat of the last status (unchanged: see the module docstring)."""
+        if self._last_diag_msg is not None:
+            self._diag_pub.publish(self._last_diag_msg)
 
     def request_exit(self, code: int) -> None:
         """Ask :func:`run_node` to stop spinning and exit with ``code``."""
@@ -99,15 +130,38 @@ def _make_executor(kind: str):
     return SingleThreadedExecutor()
 
 
+class StopSignals:
+    """SIGINT and SIGTERM recorded (not raised): the spin loop ends at its next turn.
+
+    :attr:`signum` is the first signal received (``None``: none).
+    """
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+
+    def install(self) -> None:
+        for sig in self.SIGNALS:
+            signal.signal(sig, self._handle)
+
+    def _handle(self, signum: int, _frame: Any) -> None:
+        if self.signum is None:
+            self.signum = signum
+
+
 def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) -> int:
-    """Create the node, spin it until it asks to exit or is shut down; return exit status."""
+    """Create the node, spin it until it asks to exit or a signal stops it; return the
+    exit status (see the module docstring for signals)."""
     files = [a for prev, a in zip(args or [], (args or [])[1:]) if prev == '--params-file']
     where = f' (params files: {", ".join(files)})' if files else ''
     name = getattr(factory, 'NODE_NAME', 'node')
+    stop = StopSignals()
+    stop.install()
     try:
         # rcl's own parse error says neither the line nor the problem: check first.
         node_parameters(files, '/_')
-        rclpy.init(args=args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except (ConfigError, _rclpy_impl.RCLError) as err:
         print(f'[{name}] start-up refused: {err}', file=sys.stderr, flush=True)
         return EXIT_BAD_CONFIG
@@ -117,9 +171,12 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
         node = factory()
         executor = _make_executor(node.graph.executor)
         executor.add_node(node)
-        while rclpy.ok() and node.exit_code is None:
+        while rclpy.ok() and node.exit_code is None and stop.signum is None:
             executor.spin_once(timeout_sec=0.1)
-        code = node.exit_code if node.exit_code is not None else EXIT_OK
+        if node.exit_code is not None:
+            code = node.exit_code
+        elif stop.signum is not None and node.owns_time:
+            code = 128 + stop.signum       # the run was cut, not complete
     except (ParameterError, ConfigError) as err:
         print(f'[{name}] start-up refused: {err}{where}', file=sys.stderr, flush=True)
         code = EXIT_BAD_CONFIG
@@ -129,10 +186,13 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
         traceback.print_exc()
         code = EXIT_FAILED
     finally:
-        if node is not None:
-            if hasattr(node, 'close'):
-                node.close()
-            node.destroy_node()
+        try:
+            if node is not None:
+                if hasattr(node, 'close'):
+                    node.close()
+                node.destroy_node()
+        except Exception:  # noqa: BLE001 - a failing close must not hide the exit status
+            traceback.print_exc()
         rclpy.try_shutdown()
     return code
 

@@ -4,7 +4,10 @@ Every scalar field becomes a ROS parameter named ``<prefix>.<field path>`` with 
 ``ParameterDescriptor``: description (with unit and source), read-only flag and the
 allowed range.  A string-list field (``tuple[str, ...]``) becomes a statically typed
 ``STRING_ARRAY`` parameter (a YAML list in the params file; an empty list or none leaves
-the field's default).  Values come from the params files (``--params-file config/*.yaml``); the
+the field's default).  Every parameter is statically typed (``dynamic_typing`` off): a float
+parameter stays a float -- ``ros2 param set`` with an integer is refused by rclpy ("Wrong
+parameter type") -- while an integer written for it in a params file (``fall_angle: 1``)
+is read as the float it means.  Values come from the params files (``--params-file config/*.yaml``); the
 declared parameter set is validated by the dataclass, and an error names the
 parameter, the value and the allowed range.  Parameters that may change while running
 (``read_only=False``) are re-validated on every set request and refused with a reason.
@@ -50,12 +53,10 @@ def descriptor_for(name: str, ptype: Any, spec: ParamSpec) -> ParameterDescripto
             read_only=spec.read_only,
             additional_constraints='allowed: a list of strings'
                                    + (f', each {spec.range_text()}' if spec.choices else ''))
+    allowed = 'true or false' if ptype is bool else spec.range_text()
     desc = ParameterDescriptor(
         name=name, type=type_ids[ptype], description=text, read_only=spec.read_only,
-        additional_constraints=f'allowed: {spec.range_text()}',
-        # Integers written as 23 for a float parameter are accepted and converted by the
-        # parameter set, so the declared type is not enforced by rclpy.
-        dynamic_typing=True)
+        additional_constraints=f'allowed: {allowed}')
     if ptype is float and spec.low is not None and spec.high is not None:
         desc.floating_point_range = [FloatingPointRange(
             from_value=float(spec.low), to_value=float(spec.high), step=0.0)]
@@ -63,6 +64,28 @@ def descriptor_for(name: str, ptype: Any, spec: ParamSpec) -> ParameterDescripto
         desc.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
                                            step=0)]
     return desc
+
+
+_PTYPES = {float: Parameter.Type.DOUBLE, int: Parameter.Type.INTEGER,
+           bool: Parameter.Type.BOOL, str: Parameter.Type.STRING}
+
+
+def _as_float(value: Any) -> Any:
+    """An integer default of a float field as a float (the declared type is DOUBLE)."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    return value
+
+
+def _float_override(node: Node, name: str) -> None:
+    """A params-file integer for a float parameter (``fall_angle: 1``) as the float it
+    means: rclpy keeps the overrides in ``_parameter_overrides`` (no public setter)."""
+    overrides = getattr(node, '_parameter_overrides', None)
+    if not isinstance(overrides, dict):
+        return
+    override = overrides.get(name)
+    if override is not None and override.type_ == Parameter.Type.INTEGER:
+        overrides[name] = Parameter(name, Parameter.Type.DOUBLE, float(override.value))
 
 
 class DeclaredParams(Generic[P]):
@@ -90,13 +113,22 @@ class DeclaredParams(Generic[P]):
                 # [] would be inferred as a byte array: declare the type, keep the default
                 # in the parameter set (an unset parameter gives the default).
                 value = list(value) if value else Parameter.Type.STRING_ARRAY
+            elif value is None:
+                # no default: statically typed and uninitialized unless a file gives it
+                # (a missing value is then named by the parameter set)
+                value = _PTYPES[ptype]
+            if ptype is float:
+                value = _as_float(value)
+                _float_override(node, name)
             try:
                 declared = node.declare_parameter(name, value, descriptor_for(name, ptype, spec))
             except InvalidParameterTypeException:
                 override = getattr(node, '_parameter_overrides', {}).get(name)
                 shown = override.value if override is not None else '?'
-                raise ParameterError(f'{name} = {shown!r}: expected a list of strings (a YAML '
-                                     f'list, not a comma-separated string)') from None
+                want = ('a list of strings (a YAML list, not a comma-separated string)'
+                        if is_string_list(ptype) else
+                        f'a {ptype.__name__} in {spec.range_text()}')
+                raise ParameterError(f'{name} = {shown!r}: expected {want}') from None
             except InvalidParameterValueException as err:
                 # rclpy keeps command-line/params-file overrides here (no public getter).
                 override = getattr(node, '_parameter_overrides', {}).get(name)

@@ -21,6 +21,7 @@ from pathlib import Path
 from unicycle_model.config import ConfigError
 
 __all__ = ['PARAMS_FILES', 'INSTALL_PACKAGE', 'config_dir', 'default_params_files',
+           'DDS_PROFILE', 'dds_environment',
            'scenario_dir', 'scenario_names', 'find_scenario']
 
 #: The params files every node gets, in ``--params-file`` order (later ones override).
@@ -101,3 +102,40 @@ def find_scenario(name_or_path: str | Path, directory: str | Path | None = None)
         raise ConfigError(f'{path}: no scenario named {str(name_or_path)!r}; known in '
                           f'{directory}: {known}')
     return path
+
+
+#: the Fast DDS profile that keeps the graph on loopback, relative to the config directory
+DDS_PROFILE = Path('dds') / 'fastdds_localhost.xml'
+
+
+def dds_environment(profile: str | None = None,
+                    directory: str | Path | None = None) -> dict[str, str]:
+    """The DDS environment the graph's processes get (the runner and the launch file).
+
+    :param profile: ``None``: ``$UNICYCLE_DDS_PROFILE``, else the shipped
+        :data:`DDS_PROFILE` (every socket on 127.0.0.1); ``'none'`` or ``''``: no profile
+        (go off-host; then also set ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``); a path: that
+        Fast DDS profile
+    :param directory: the config directory (default :func:`config_dir`)
+    :returns: ``FASTRTPS_DEFAULT_PROFILES_FILE`` (unless the profile is off or the
+        environment names one already) and ``ROS_AUTOMATIC_DISCOVERY_RANGE`` (``LOCALHOST``
+        unless set)
+    :raises ConfigError: when the profile file does not exist
+    """
+    choice = os.environ.get('UNICYCLE_DDS_PROFILE') if profile is None else profile
+    out = {'ROS_AUTOMATIC_DISCOVERY_RANGE':
+           os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE') or 'LOCALHOST'}
+    if choice is not None and choice.strip().lower() in ('', 'none'):
+        return out
+    if choice:
+        path = Path(choice)
+    elif os.environ.get('FASTRTPS_DEFAULT_PROFILES_FILE'):
+        return out                                   # the user's own profile
+    else:
+        path = Path(directory) if directory is not None else config_dir()
+        path = path / DDS_PROFILE
+    if not path.is_file():
+        raise ConfigError(f'DDS profile {path}: no such file (UNICYCLE_DDS_PROFILE=none runs '
+                          'without one)')
+    out['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(path.resolve())
+    return out

@@ -32,13 +32,21 @@ __all__ = ['new_run_dir', 'graph_node_params', 'scenario_plant_params',
 
 def new_run_dir(runs_dir: str | Path, stem: str) -> Path:
     """Create and return a fresh run directory ``<runs_dir>/<stem>-<YYYYmmdd-HHMMSS>``
-    (with ``-<pid>`` appended when that exists already): the runner's and the launch
-    file's run directories."""
-    run_dir = Path(runs_dir) / f'{stem}-{time.strftime("%Y%m%d-%H%M%S")}'
-    if run_dir.exists():
-        run_dir = run_dir.with_name(f'{run_dir.name}-{os.getpid()}')
-    run_dir.mkdir(parents=True)
-    return run_dir
+    (``-<pid>``, then ``-<pid>-<n>``, appended when that exists already): the runner's and
+    the launch file's run directories.  Created with an exclusive ``mkdir``: two runs
+    started in the same second (or by one process) never share one."""
+    base = Path(runs_dir) / f'{stem}-{time.strftime("%Y%m%d-%H%M%S")}'
+    base.parent.mkdir(parents=True, exist_ok=True)
+    names = [base.name, f'{base.name}-{os.getpid()}']
+    n = 2
+    while True:
+        name = names.pop(0) if names else f'{base.name}-{os.getpid()}-{n}'
+        try:
+            (base.parent / name).mkdir()
+            return base.parent / name
+        except FileExistsError:
+            if not names:
+                n += 1
 
 
 def scenario_plant_params(scenario: Scenario) -> dict[str, Any]:

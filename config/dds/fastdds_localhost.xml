@@ -1,0 +1,38 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  Fast DDS profile of the unicycle graph: every socket on loopback, discovery on this host.
+
+  The graph runner (make run, tools/run.sh) and the launch file give it to every node as
+  FASTRTPS_DEFAULT_PROFILES_FILE (with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST); without it
+  Fast DDS binds its UDP sockets to 0.0.0.0 (every interface) even when discovery is
+  limited to localhost.  Shared memory carries the data between processes; UDP on
+  127.0.0.1 only (interfaceWhiteList) carries discovery and what shared memory cannot.
+
+  Going off-host (nodes on several machines): run with UNICYCLE_DDS_PROFILE=none
+  (runner) or dds_profile:='' (launch) and ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET, or point
+  UNICYCLE_DDS_PROFILE / dds_profile:= at a profile of your own.  README, "DDS".
+-->
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <transport_descriptors>
+    <transport_descriptor>
+      <transport_id>unicycle_shm</transport_id>
+      <type>SHM</type>
+    </transport_descriptor>
+    <transport_descriptor>
+      <transport_id>unicycle_loopback_udp</transport_id>
+      <type>UDPv4</type>
+      <interfaceWhiteList>
+        <address>127.0.0.1</address>
+      </interfaceWhiteList>
+    </transport_descriptor>
+  </transport_descriptors>
+  <participant profile_name="unicycle_localhost" is_default_profile="true">
+    <rtps>
+      <userTransports>
+        <transport_id>unicycle_shm</transport_id>
+        <transport_id>unicycle_loopback_udp</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+</profiles>
