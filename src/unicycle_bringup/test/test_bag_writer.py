@@ -265,3 +265,48 @@ def test_the_run_report_record_round_trips_through_the_bag_reader(tmp_path):
     writer.add_metadata(RUN_REPORT_METADATA_NAME, {RUN_REPORT_KEY: report.to_yaml()})
     writer.close()
     assert read_run_report(writer.directory) == report
+
+
+def _read_both(bag: Path) -> tuple[int, int]:
+    """Messages of a bag read as it is by rosbags and by mcap-ros2 (no recovery)."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    n_rosbags = sum(len(v) for v in rosbags_read(bag).values())
+    with open(next(bag.glob('*.mcap')), 'rb') as f:
+        n_mcap = sum(1 for _ in make_reader(f, decoder_factories=[DecoderFactory()])
+                     .iter_decoded_messages())
+    return n_rosbags, n_mcap
+
+
+def test_every_prefix_of_a_bag_with_late_stamps_reads_in_both_readers(tmp_path):
+    """A killed realtime recorder left a bag rosbags refused ("Unindexed MCAP messages are
+    not in timestamp order"): statuses stamped at their event (0) and foreign stamps from
+    the past arrived after newer data.  The file is now in log-time order at every
+    checkpoint: a copy taken while writing (what a kill leaves) reads in both readers."""
+    import shutil
+    bag = tmp_path / 'live'
+    w = BagWriter(bag, TOPICS, chunk_size=2048)
+    first, second = TOPICS[0].name, TOPICS[1].name
+    snapshots = []
+    for k in range(400):
+        for topic, data in step_messages(k).items():
+            w.write(topic, data, 1_800_000_000 * 10**9 + k * PERIOD_NS)   # ROS time
+        if k % 7 == 0:                                       # a status stamped 0
+            w.write(first, step_messages(0)[first], 0)
+        if k % 11 == 0:                                      # a stamp from 30 s ago
+            w.write(second, step_messages(k)[second], max(0, (k - 546) * PERIOD_NS))
+        if k % 50 == 25:
+            snap = tmp_path / f'snap{k}'
+            snap.mkdir()
+            for f in bag.iterdir():
+                shutil.copy(f, snap / f.name.replace('live', f'snap{k}'))
+            (snap / 'metadata.yaml').write_text((bag / 'metadata.yaml').read_text()
+                                                .replace('live_0.mcap', f'snap{k}_0.mcap'))
+            snapshots.append(snap)
+    assert w.late_messages > 0
+    w.close()
+    counts = [_read_both(s) for s in snapshots]
+    for n_rosbags, n_mcap in counts:
+        assert n_rosbags == n_mcap > 0
+    assert [c[0] for c in counts] == sorted(c[0] for c in counts)   # prefixes grow
+    assert sum(_read_both(bag)) == 2 * sum(w.message_counts.values())

@@ -127,6 +127,55 @@ def test_recorder_records_stamped_messages_and_closes_on_sigint(tmp_path, monkey
     assert run[f'file:{scenario.resolve()}'] == 'name: x\n' and run['seed'] == '5'
 
 
+def test_recorder_keeps_every_distinct_foreign_message_and_a_byte_identical_repeat_once(
+        tmp_path, monkeypatch):
+    """The recorder kept one message per (topic, stamp): of 300 ``ros2 topic pub``-style
+    messages (all stamped 0) about 56 survived.  Now distinct messages are all recorded,
+    in the order received; a byte-identical repeat (a lockstep re-delivery) once."""
+    import rclpy
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    from unicycle_msgs.msg import TorqueCommand
+
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    bag = tmp_path / 'bag'
+    rec = start_recorder(bag, ['wheel/torque_cmd:unicycle_msgs/msg/TorqueCommand'])
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain())
+    try:
+        node = rclpy.create_node('foreign', namespace='/unicycle', context=ctx)
+        pub = node.create_publisher(TorqueCommand, 'wheel/torque_cmd',
+                                    QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+        deadline = time.monotonic() + 20
+        while pub.get_subscription_count() == 0:
+            assert time.monotonic() < deadline, 'recorder did not subscribe'
+            time.sleep(0.05)
+        time.sleep(0.3)
+        for i in range(300):                      # distinct, all stamped 0
+            pub.publish(TorqueCommand(torque=0.001 * i))
+            time.sleep(0.002)                     # a publisher's pace, not a burst
+        repeat = TorqueCommand(torque=-1.0)
+        repeat.header.stamp.sec = 7
+        for _ in range(3):                        # one message delivered three times
+            pub.publish(repeat)
+        time.sleep(1.0)
+    finally:
+        rec.send_signal(signal.SIGINT)
+        out, _ = rec.communicate(timeout=20)
+        rclpy.try_shutdown(context=ctx)
+    assert rec.returncode == 0, out
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+    store = get_typestore(Stores.EMPTY)
+    with Reader(bag) as reader:
+        for c in reader.connections:
+            store.register(get_types_from_msg(c.msgdef.data, c.msgtype))
+        torques = [store.deserialize_cdr(raw, c.msgtype).torque
+                   for c, _t, raw in reader.messages()]
+    assert torques == [0.001 * i for i in range(300)] + [-1.0]
+    assert '2 byte-identical repeats' in out
+
+
 def test_bad_parameter_stops_start_up_naming_it(tmp_path):
     rec = start_recorder(tmp_path / 'bag', ['truth:unicycle_msgs/msg/PlantTruth:latched'])
     out, _ = rec.communicate(timeout=30)

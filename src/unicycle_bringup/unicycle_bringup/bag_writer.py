@@ -22,9 +22,14 @@ Surviving a kill (SIGKILL, power cut aside):
   = ``recording``), so a killed
   bag's directory is a readable rosbag2 bag; :meth:`BagWriter.close` writes the MCAP
   summary (indexes, statistics) and the final ``metadata.yaml`` (``bag_state: closed``);
-* messages pass through a short reorder buffer (``reorder_window_ns`` of log time, default
-  1 s) so the file is in log-time order: an unindexed reader of a killed bag (rosbags)
-  requires that order.
+* the file is always in log-time order, so that every prefix of it -- a killed bag -- is
+  read by an unindexed reader (rosbags refuses "Unindexed MCAP messages are not in
+  timestamp order"): messages pass through a short reorder buffer (``reorder_window_ns``
+  of log time, default 1 s), and a message that arrives older than one already written
+  (later than the window: a stamp from the past, e.g. a status stamped at its event, or a
+  foreign publisher's stamp) is written with the newest log time written so far -- its
+  receipt position -- while its publish time keeps its own stamp
+  (:attr:`BagWriter.late_messages` counts them).
 
 What a kill loses: the messages of the chunk being filled and of the reorder buffer, i.e.
 up to ``chunk_size`` bytes plus ``reorder_window_ns`` of log time.  The process dying
@@ -364,8 +369,8 @@ class BagWriter:
 
     @property
     def late_messages(self) -> int:
-        """Messages that arrived older than one already written (file not in log-time
-        order: a killed bag then needs :func:`recover_bag` to be read by rosbags)."""
+        """Messages that arrived older than one already written: written at the newest
+        log time so far (their own stamp is their publish time)."""
         return self._late
 
     @property
@@ -378,7 +383,8 @@ class BagWriter:
         while heap and heap[0][0] <= up_to_ns:
             log_time, seq, topic, data, publish = heapq.heappop(heap)
             if log_time < self._last_written:
-                self._late += 1
+                self._late += 1            # keep the file in log-time order
+                log_time = self._last_written
             else:
                 self._last_written = log_time
             writer.add_message(self._channel[topic], log_time, data, publish, seq)

@@ -7,7 +7,11 @@ Subscribes with ``raw=True`` (no deserialization) and hands the CDR bytes to
 :class:`~unicycle_bringup.bag_writer.BagWriter` with log time = the message's own stamp
 (simulated time in lockstep), read from the bytes by
 :func:`~unicycle_bringup.cdr_stamp.leading_stamp_ns`; messages without a leading stamp
-get the node clock's receive time.  The parameters are those of
+get the node clock's receive time.  Every message is recorded as received, except a
+byte-identical repeat of one of the last :data:`REPEAT_WINDOW` messages on its topic: a
+lockstep re-delivery (a step re-published, answered from a cache) or the 1 Hz repeat of a
+node's last ``/diagnostics`` status, recorded once -- distinct messages with one stamp (a
+foreign publisher's) are all kept.  The parameters are those of
 :mod:`unicycle_bringup.recorder_config`; the run metadata record
 (:data:`~unicycle_scenario.bag_format.RUN_METADATA_NAME`) holds the exact text of
 ``recorder.metadata_files``.  The last run report seen on ``/diagnostics`` (the time
@@ -26,7 +30,7 @@ import importlib
 import signal
 import sys
 import time
-from collections import deque
+from collections import OrderedDict
 from collections.abc import Sequence
 from functools import partial
 from typing import Any
@@ -59,7 +63,31 @@ from .recorder_config import (
     topic_entries,
 )
 
-__all__ = ['RecorderNode', 'main']
+__all__ = ['RecorderNode', 'main', 'RepeatFilter', 'REPEAT_WINDOW']
+
+#: how many recent messages per topic a repeat is looked for in
+REPEAT_WINDOW = 256
+
+
+class RepeatFilter:
+    """Byte-identical repeats among the last ``window`` messages of one topic.
+
+    :param window: messages remembered (a repeat refreshes its entry)
+    """
+
+    def __init__(self, window: int = REPEAT_WINDOW) -> None:
+        self.window = window
+        self._seen: OrderedDict[bytes, None] = OrderedDict()
+
+    def is_repeat(self, data: bytes) -> bool:
+        """``True`` for a repeat (not to be recorded again); remembers ``data``."""
+        if data in self._seen:
+            self._seen.move_to_end(data)
+            return True
+        self._seen[data] = None
+        if len(self._seen) > self.window:
+            self._seen.popitem(last=False)
+        return False
 
 _ARRAYS = {
     'recorder.topics': 'topics to record instead of the graph\'s (empty: every topic of '
@@ -109,7 +137,7 @@ class RecorderNode(Node):
         self._subscriptions_by_topic: dict[str, Any] = {}
         specs: list[TopicSpec] = []
         self._stamped: dict[str, bool] = {}
-        self._recent: dict[str, deque | None] = {}
+        self._repeats: dict[str, RepeatFilter] = {}
         self.repeats = 0
         self.run_report: str | None = None
         self._diagnostics_topic = self.resolve_topic_name(T.DIAGNOSTICS)
@@ -127,10 +155,7 @@ class RecorderNode(Node):
             self._subscriptions_by_topic[topic] = self.create_subscription(
                 cls, topic, partial(self._on_message, topic), qos_profile(entry.qos), raw=True)
             specs.append(TopicSpec(topic, entry.type, entry.qos))
-            # lockstep re-deliveries (same stamp again) are recorded once; diagnostics of
-            # several nodes legitimately share stamps
-            self._recent[topic] = deque(maxlen=16) if self._stamped_type_unique(entry.type) \
-                else None
+            self._repeats[topic] = RepeatFilter()
             try:
                 self._stamped[topic] = starts_with_stamp(entry.type)
             except MessageDefinitionError as err:
@@ -157,22 +182,15 @@ class RecorderNode(Node):
             return []
         return list(value or [])
 
-    @staticmethod
-    def _stamped_type_unique(type_name: str) -> bool:
-        """One message per stamp on this topic (every topic but the diagnostics)."""
-        return type_name != T.TOPIC_TYPES[T.DIAGNOSTICS]
-
     # --------------------------------------------------------------- messages
     def _on_message(self, topic: str, data: bytes) -> None:
+        data = bytes(data)
+        if self._repeats[topic].is_repeat(data):
+            self.repeats += 1
+            return
         stamp = leading_stamp_ns(data) if self._stamped[topic] else None
-        if stamp is None:
+        if stamp is None or stamp < 0:
             stamp = self.get_clock().now().nanoseconds
-        recent = self._recent[topic]
-        if recent is not None:
-            if stamp in recent:
-                self.repeats += 1
-                return
-            recent.append(stamp)
         self.writer.write(topic, data, stamp)
         self.received += 1
         if topic == self._diagnostics_topic and RUN_REPORT_KEY.encode() in data:
@@ -195,7 +213,9 @@ class RecorderNode(Node):
         self.writer.close()
         counts = ', '.join(f'{t} {n}' for t, n in self.writer.message_counts.items())
         self.get_logger().info(f'bag closed: {self.writer.directory} ({counts}; '
-                               f'{self.repeats} re-delivered messages recorded once; run '
+                               f'{self.repeats} byte-identical repeats recorded once; '
+                               f'{self.writer.late_messages} late messages at their receipt '
+                               f'position; run '
                                f'report {"stored" if self.run_report else "not seen"})')
 
 
