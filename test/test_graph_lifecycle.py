@@ -1,0 +1,205 @@
+"""Process life cycle over real DDS: signals to the runner and to the plant, a killed
+realtime recorder, the graph's sockets on loopback, ``/diagnostics`` on a healthy graph.
+
+Each test is one short run (a few seconds of lockstep or realtime).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from unicycle_bringup.graph_runner import DOMAIN_GAIN, PORT_BASE, run_graph
+from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
+from unicycle_scenario.report import read_run_report
+
+from graph_helpers import REPO, graph_env, offset_domain
+
+pytestmark = pytest.mark.graph
+DOMAIN = 85
+
+
+def _wait_for_steps(run_dir: Path, steps: int, timeout: float = 60.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        report = read_run_report(run_dir) if (run_dir / 'run_report.yaml').exists() else None
+        if report is not None and (report.finished or report.steps >= steps):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _processes_mentioning(text: str) -> list[int]:
+    """Live processes whose command line holds ``text`` (the run's params file)."""
+    out = []
+    for entry in Path('/proc').iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            cmd = (entry / 'cmdline').read_bytes().replace(b'\0', b' ').decode(errors='replace')
+            state = (entry / 'stat').read_text().rsplit(')', 1)[1].split()[0]
+        except OSError:
+            continue
+        if text in cmd and state != 'Z':
+            out.append(int(entry.name))
+    return out
+
+
+def _socket_addresses(pid: int) -> list[tuple[str, int]]:
+    """(local address, port) of the UDP sockets of process ``pid``."""
+    inodes = set()
+    for fd in Path(f'/proc/{pid}/fd').iterdir():
+        try:
+            link = os.readlink(fd)
+        except OSError:
+            continue
+        if link.startswith('socket:['):
+            inodes.add(link[8:-1])
+    out = []
+    for line in Path('/proc/net/udp').read_text().splitlines()[1:]:
+        f = line.split()
+        if f[9] in inodes:
+            addr, port = f[1].split(':')
+            octets = [str(int(addr[i:i + 2], 16)) for i in (6, 4, 2, 0)]
+            out.append(('.'.join(octets), int(port, 16)))
+    return out
+
+
+def test_sigterm_to_the_runner_stops_every_node_closes_the_bag_and_keeps_dds_on_loopback(
+        tmp_path):
+    """SIGTERM to the runner exited 143 in 0.05 s and left all six nodes running; the
+    graph's DDS sockets were bound to 0.0.0.0."""
+    domain = offset_domain(DOMAIN)
+    env = {k: v for k, v in os.environ.items()
+           if k not in ('FASTRTPS_DEFAULT_PROFILES_FILE', 'UNICYCLE_DDS_PROFILE')}
+    runs = tmp_path / 'runs'
+    runner = subprocess.Popen(
+        [sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', 'default',
+         '--runs-dir', str(runs), '--domain-id', str(domain)],
+        env={**env, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}, cwd=REPO,
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 30
+        while not runs.exists() or not any(runs.iterdir()):
+            assert time.monotonic() < deadline and runner.poll() is None, 'no run directory'
+            time.sleep(0.05)
+        (run_dir,) = runs.iterdir()
+        assert _wait_for_steps(run_dir, 20), 'the graph never stepped'
+        nodes = _processes_mentioning(str(run_dir / 'run_params.yaml'))
+        assert len(nodes) == 6, nodes
+        # every socket of the domain's RTPS ports is on loopback (config/dds profile)
+        low = PORT_BASE + DOMAIN_GAIN * domain
+        rtps = [(a, p) for pid in nodes for a, p in _socket_addresses(pid)
+                if low <= p < low + DOMAIN_GAIN]
+        assert rtps and all(a.startswith('127.') for a, _ in rtps), rtps
+        runner.send_signal(signal.SIGTERM)
+        out, _ = runner.communicate(timeout=60)
+    finally:
+        if runner.poll() is None:
+            runner.kill()
+    assert runner.returncode == 143, out
+    assert 'interrupted by SIGTERM' in out and 'Traceback' not in out, out
+    assert _processes_mentioning(str(run_dir / 'run_params.yaml')) == []
+    info = yaml.safe_load((run_dir / 'bag' / 'metadata.yaml').read_text())
+    assert info['rosbag2_bagfile_information']['custom_data']['unicycle.bag_state'] == 'closed'
+    assert read_run_report(run_dir).status == 'interrupted'
+    for log in (run_dir / 'logs').iterdir():
+        assert 'Traceback' not in log.read_text(errors='replace'), log.name
+
+
+def _run(tmp_path: Path, mode: str, duration: float, on_started) -> object:
+    scenario = dataclasses.replace(resolve_scenario('straight'), duration=duration)
+    params = graph_node_params(scenario, tmp_path, mode=mode)
+    return run_graph(default_params_files(), tmp_path, params, env=graph_env(DOMAIN + 1),
+                     timeout=120, on_started=on_started)
+
+
+def _after_steps(run_dir: Path, steps: int, action) -> object:
+    def on_started(procs):
+        def later():
+            if _wait_for_steps(run_dir, steps):
+                action(procs)
+        threading.Thread(target=later, daemon=True).start()
+    return on_started
+
+
+def test_sigterm_to_the_plant_is_a_dead_time_source_without_traceback(tmp_path):
+    """SIGTERM to the plant gave "publisher's context is invalid" tracebacks and exit 0,
+    read as "Verdict FAIL: run ended early" (1) instead of a dead node (3)."""
+    result = _run(tmp_path, 'lockstep', 40.0, _after_steps(
+        tmp_path, 40, lambda procs: procs['plant'].send_signal(signal.SIGTERM)))
+    assert result.plant_exit == 143, result.message            # not 0: the run was cut
+    assert result.report is not None and result.report.status == 'interrupted'
+    log = (tmp_path / 'logs' / 'plant.log').read_text(errors='replace')
+    assert 'Traceback' not in log and 'context is invalid' not in log, log[-2000:]
+    from unicycle_bringup.run_cli import describe_exit
+    assert describe_exit(result.plant_exit) == 'exit 143 (SIGTERM)'
+
+
+def test_a_killed_realtime_recorder_leaves_a_bag_both_readers_read_as_it_is(tmp_path):
+    """kill -9 of the realtime recorder left a bag rosbags refused ("Unindexed MCAP
+    messages are not in timestamp order") until bag_recover ran."""
+    result = _run(tmp_path, 'realtime', 8.0, _after_steps(
+        tmp_path, 90, lambda procs: procs['recorder'].send_signal(signal.SIGKILL)))
+    assert 'recorder' in result.died
+    bag = tmp_path / 'bag'
+    info = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert info['custom_data']['unicycle.bag_state'] == 'recording'     # never closed
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from rosbags.highlevel import AnyReader
+    with AnyReader([bag]) as reader:
+        n_rosbags = sum(1 for _ in reader.messages())
+        truth = sum(1 for c, _t, _r in reader.messages() if c.topic == '/unicycle/truth')
+    with open(next(bag.glob('*.mcap')), 'rb') as f:
+        n_mcap = sum(1 for _ in make_reader(f, decoder_factories=[DecoderFactory()])
+                     .iter_decoded_messages())
+    assert n_rosbags == n_mcap > 0
+    assert truth >= 30, truth          # ~5 s of 18.2 Hz minus the last chunk and window
+
+
+def test_diagnostics_echo_once_returns_on_a_healthy_node():
+    """``ros2 topic echo /diagnostics --once`` hung on a healthy graph (on change only,
+    volatile): a late subscriber now gets the 1 Hz repeat of the last status, unchanged."""
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.serialization import serialize_message
+
+    from unicycle_ros.node import OK, GraphNode
+    from unicycle_ros.qos import DIAGNOSTICS_QOS
+
+    from graph_helpers import CONFIG
+    rclpy.init(args=['--ros-args', '--params-file', str(CONFIG / 'graph.yaml')],
+               domain_id=offset_domain(DOMAIN + 2))
+    try:
+        node = GraphNode('healthy')
+        node.diagnose(OK, 'running', 123)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        end = time.monotonic() + 1.2                 # the status went out before anyone
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        got = []
+        late = rclpy.create_node('late_echo')
+        late.create_subscription(DiagnosticArray, '/diagnostics', got.append, DIAGNOSTICS_QOS)
+        executor.add_node(late)
+        end = time.monotonic() + 3.0
+        while not got and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        assert got, 'no /diagnostics within 3 s on a healthy node'
+        first = got[0]
+        assert first.status[0].message == 'running'
+        assert first.header.stamp.nanosec == 123     # the status as it was: same stamp
+        assert serialize_message(first) == serialize_message(node._last_diag_msg)
+    finally:
+        rclpy.try_shutdown()
