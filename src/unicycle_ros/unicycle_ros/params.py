@@ -7,8 +7,8 @@ allowed range.  A string-list field (``tuple[str, ...]``) becomes a statically t
 the field's default).  Every parameter is statically typed (``dynamic_typing`` off): a float
 parameter stays a float -- ``ros2 param set`` with an integer is refused by rclpy ("Wrong
 parameter type") -- while an integer written for it in a params file (``fall_angle: 1``)
-is read as the float it means.  Values come from the params files (``--params-file config/*.yaml``); the
-declared parameter set is validated by the dataclass, and an error names the
+is read as the float it means.  Values come from the params files (``--params-file
+config/*.yaml``); the declared parameter set is validated by the dataclass, and an error names the
 parameter, the value and the allowed range.  Parameters that may change while running
 (``read_only=False``) are re-validated on every set request and refused with a reason.
 """
