@@ -37,6 +37,7 @@
   ros__parameters:
     use_sim_time: true
     recorder:
-      output_dir: runs/launch/bag   # the runner sets a fresh directory per run
+      output_dir: ''                # the runner and the launch set <run>/bag; '' = a fresh
+                                    # runs/recorder-<timestamp>/bag (ros2 run)
       # topics: every topic of the graph (unicycle_scenario.graph.Graph.recorded_topics,
       # QoS by topic class: recorder_config.RECORDER_QOS); recorder.topics overrides it.

@@ -119,3 +119,21 @@ def test_from_samples_checks_lengths():
                                [0.0, 0.0], [0.0, 0.0])
     with pytest.raises(ValueError):
         compute_metrics(make_run(n=5), settling_time=-1.0)
+
+
+def test_nan_and_infinite_setpoints_give_no_numpy_warning():
+    """``analyze`` printed a numpy RuntimeWarning on a bag with NaN/inf setpoints (refused
+    by the controllers, but recorded as received)."""
+    import dataclasses
+    import warnings
+    run = make_run(n=100)
+    heading = np.array(run.setpoint_heading, dtype=float)
+    speed = np.array(run.setpoint_wheel_speed, dtype=float)
+    heading[10], heading[20], speed[30] = np.nan, np.inf, -np.inf
+    bad = dataclasses.replace(run, setpoint_heading=heading, setpoint_wheel_speed=speed)
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')
+        m = compute_metrics(bad, settling_time=0.5)
+        wrapped = wrap_angle(np.array([np.nan, np.inf, -np.inf, 4.0]))
+    assert np.isnan(wrapped[:3]).all() and wrapped[3] == pytest.approx(4.0 - 2 * np.pi)
+    assert m.settled_steps < 100 and math.isfinite(m.heading_error_max)

@@ -23,8 +23,12 @@ __all__ = ['RunMetrics', 'compute_metrics', 'setpoint_change_intervals', 'settle
 
 
 def wrap_angle(a: np.ndarray) -> np.ndarray:
-    """Angles wrapped to [-pi, pi) [rad]."""
-    return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi
+    """Angles wrapped to [-pi, pi) [rad]; non-finite angles (a NaN or infinite setpoint
+    that was recorded) give NaN, without numpy's "invalid value" warning."""
+    a = np.asarray(a, dtype=float)
+    finite = np.isfinite(a)
+    return np.where(finite, (np.where(finite, a, 0.0) + np.pi) % (2.0 * np.pi) - np.pi,
+                    np.nan)
 
 
 @dataclass(frozen=True)

@@ -225,3 +225,24 @@ def test_recorder_records_the_graph_s_topics_and_stores_the_time_source_s_report
     topics = [e['topic_metadata']['name'] for e in info['topics_with_message_count']]
     assert sorted(topics) == sorted(resolve(t) for t in DEFAULT_GRAPH.topics())
     assert read_run_report(bag) == report
+
+
+def test_two_recorders_started_with_the_default_output_get_two_bags(tmp_path):
+    """A second ``ros2 run unicycle_bringup recorder`` refused the fixed default
+    ``runs/launch/bag`` (and the plant then waited 30 s for it)."""
+    graph_yaml = Path(__file__).resolve().parents[3] / 'config' / 'graph.yaml'
+    args = [sys.executable, '-m', 'unicycle_bringup.recorder_node', '--ros-args',
+            '-r', '__ns:=/unicycle', '--params-file', str(graph_yaml)]
+    recs = [subprocess.Popen(args, env=recorder_env(), cwd=tmp_path, stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True) for _ in range(2)]
+    try:
+        deadline = time.monotonic() + 30
+        while len(list((tmp_path / 'runs').glob('recorder-*/bag/metadata.yaml'))) < 2:
+            assert time.monotonic() < deadline and all(r.poll() is None for r in recs), \
+                [r.poll() for r in recs]
+            time.sleep(0.05)
+    finally:
+        for r in recs:
+            r.send_signal(signal.SIGINT)
+        outs = [r.communicate(timeout=20)[0] for r in recs]
+    assert [r.returncode for r in recs] == [0, 0], outs

@@ -77,7 +77,8 @@ RECORDER_QOS: dict[str, QosSpec] = {
 class RecorderParams(ParamSet):
     """Scalar parameters of the recorder (``recorder.*``); defaults are the writer's design."""
 
-    output_dir: str = param('', doc='bag directory to create (must not exist or be empty)',
+    output_dir: str = param('', doc='bag directory to create (must not exist or be empty); '
+                                    "'' = a fresh runs/recorder-<timestamp>/bag",
                             source='run layout runs/<scenario>-<timestamp>/')
     chunk_size: int = param('bytes', 1024, 16 * 2**20, default=32 * 1024,
                             doc='MCAP chunk size: at most this much is lost when the '

@@ -50,6 +50,7 @@ from unicycle_model.paramset import ParameterError
 from unicycle_ros.params import declare_params
 from unicycle_scenario import topics as T
 from unicycle_scenario.bag_format import RUN_REPORT_KEY, RUN_REPORT_METADATA_NAME
+from unicycle_scenario.run_params import new_run_dir
 
 from .bag_writer import BagWriter, BagWriterError, QosSpec, TopicSpec
 from .cdr_stamp import leading_stamp_ns
@@ -162,12 +163,13 @@ class RecorderNode(Node):
                 raise ConfigError(f'recorder.topics: {err}') from None
         metadata = run_metadata(arrays['recorder.metadata_files'], run_info,
                                 [f'{s.name} {s.type}' for s in specs])
+        output_dir = params.output_dir or str(new_run_dir('runs', 'recorder') / 'bag')
         try:
-            self.writer = BagWriter(params.output_dir, specs, chunk_size=params.chunk_size,
+            self.writer = BagWriter(output_dir, specs, chunk_size=params.chunk_size,
                                     compression=params.compression,
                                     reorder_window_ns=int(params.reorder_window * 1e9))
         except (BagWriterError, MessageDefinitionError, OSError) as err:
-            raise ConfigError(f'recorder.output_dir = {params.output_dir!r}: {err}') from None
+            raise ConfigError(f'recorder.output_dir = {output_dir!r}: {err}') from None
         self.writer.add_metadata(RUN_METADATA_NAME, metadata)
         self.received = 0
         self.get_logger().info(f'recording {len(specs)} topics to {self.writer.directory}')
