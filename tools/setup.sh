@@ -21,7 +21,7 @@ fi
 stamp=install/.build.stamp
 # -L: follow src/unicycle_bringup/config -> ../../config, so a config/*.yaml edit rebuilds
 # (the installed share/unicycle_bringup/config that `ros2 launch` reads is a copy)
-if [ ! -f "$stamp" ] || [ -n "$(find -L src -newer "$stamp" -print -quit)" ] \
+if [ ! -f "$stamp" ] || [ -n "$(tools/stale.sh "$stamp")" ] \
    || [ "$venv/.requirements.stamp" -nt "$stamp" ]; then
   echo "[setup] colcon build"
   colcon --log-base log build --base-paths src \

@@ -152,3 +152,23 @@ def _alive(pid: int) -> bool:
     except OSError:
         return False
     return state != 'Z'
+
+
+def test_a_config_edit_makes_the_build_stale(tmp_path):
+    """``make setup`` did not rebuild after a ``config/*.yaml`` edit (the freshness check
+    did not follow the ``src/unicycle_bringup/config`` link): ``ros2 launch`` ran old values."""
+    stale = Path(__file__).resolve().parents[3] / 'tools' / 'stale.sh'
+    (tmp_path / 'config').mkdir()
+    (tmp_path / 'src' / 'pkg').mkdir(parents=True)
+    (tmp_path / 'src' / 'pkg' / 'config').symlink_to('../../config')
+    (tmp_path / 'config' / 'graph.yaml').write_text('a: 1\n')
+    stamp = tmp_path / 'stamp'
+    stamp.write_text('')
+    os.utime(tmp_path / 'config' / 'graph.yaml', (1, 1))
+    os.utime(tmp_path / 'src' / 'pkg', (1, 1))
+    os.utime(tmp_path / 'src', (1, 1))
+    check = [str(stale), str(stamp)]
+    assert subprocess.run(check, cwd=tmp_path, capture_output=True, text=True).stdout == ''
+    (tmp_path / 'config' / 'graph.yaml').write_text('a: 2\n')           # the edit
+    out = subprocess.run(check, cwd=tmp_path, capture_output=True, text=True).stdout
+    assert out.strip() == 'src/pkg/config/graph.yaml'
