@@ -1,0 +1,62 @@
+"""``param_check.NODE_PARAM_SETS`` says what each node declares: checked against the nodes.
+
+The start-up check refuses unknown keys by that table, so a node that declares a new
+parameter set without an entry there would have its keys refused: this test builds each
+node of the graph in-process (the shipped params files) and compares.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from pathlib import Path
+
+import pytest
+
+from unicycle_bringup.param_check import declared_names
+from unicycle_scenario.graph import DEFAULT_GRAPH
+
+pytestmark = pytest.mark.graph      # rclpy nodes: DDS participants
+CONFIG = Path(__file__).resolve().parents[3] / 'config'
+DOMAIN = 86
+
+#: the node class behind each executable of the graph
+NODE_CLASSES = {
+    ('unicycle_plant', 'plant'): 'unicycle_plant.plant_node:PlantNode',
+    ('unicycle_teleop', 'commander'): 'unicycle_teleop.commander_node:CommanderNode',
+    ('unicycle_control', 'longitudinal_controller'):
+        'unicycle_control.controller_nodes:LongitudinalControllerNode',
+    ('unicycle_control', 'lateral_controller'):
+        'unicycle_control.controller_nodes:LateralControllerNode',
+    ('unicycle_friction', 'friction_compensator'):
+        'unicycle_friction.compensator_node:FrictionCompensatorNode',
+    ('unicycle_bringup', 'recorder'): 'unicycle_bringup.recorder_node:RecorderNode',
+}
+
+
+def test_node_param_sets_match_what_the_nodes_declare(tmp_path, monkeypatch):
+    import rclpy
+
+    monkeypatch.chdir(tmp_path)                    # the recorder's default bag goes here
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    files = [CONFIG / f for f in ('robot.yaml', 'graph.yaml', 'plant.yaml', 'control.yaml',
+                                  'friction.yaml')]
+    args = ['--ros-args', '-r', '__ns:=/unicycle']
+    for f in files:
+        args += ['--params-file', str(f)]
+    rclpy.init(args=args, domain_id=DOMAIN + int(os.environ.get('UNICYCLE_TEST_DOMAIN_OFFSET',
+                                                                 '0')))
+    try:
+        for spec in DEFAULT_GRAPH.all_nodes:
+            module, _, cls = NODE_CLASSES[(spec.package, spec.executable)].partition(':')
+            node = getattr(importlib.import_module(module), cls)()
+            try:
+                declared = set(node.list_parameters([], 0).names)
+            finally:
+                if hasattr(node, 'close'):
+                    node.close()
+                node.destroy_node()
+            rclpy_own = {'start_type_description_service'}     # not every rclpy has it
+            assert declared - rclpy_own == set(declared_names(spec)) - rclpy_own, spec.name
+    finally:
+        rclpy.try_shutdown()
