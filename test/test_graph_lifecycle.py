@@ -106,7 +106,9 @@ def test_sigterm_to_the_runner_stops_every_node_closes_the_bag_and_keeps_dds_on_
     finally:
         if runner.poll() is None:
             runner.kill()
-    assert runner.returncode == 143, out
+    # after its clean stop the runner ends by the signal (the shell shows 143)
+    assert runner.returncode == -signal.SIGTERM, out
+    assert 'exit status 143' in out
     assert 'interrupted by SIGTERM' in out and 'Traceback' not in out, out
     assert _processes_mentioning(str(run_dir / 'run_params.yaml')) == []
     info = yaml.safe_load((run_dir / 'bag' / 'metadata.yaml').read_text())

@@ -170,10 +170,20 @@ def _run(args: argparse.Namespace) -> int:
     return 0 if verdict.passed else 1
 
 
-if __name__ == '__main__':
-    sys.exit(main())
-
-
 def main_entry() -> None:
-    """Console script ``run``."""
-    sys.exit(main())
+    """Console script ``run`` and ``python -m``: :func:`main`'s status; interrupted (130,
+    143), the process ends by the signal itself after its clean stop, as the shell
+    convention asks, so that a parent (make, a shell script) sees an interruption --
+    make then stops and exits 130 too instead of 2.  The shell shows 130 / 143."""
+    code = main()
+    if code in (EXIT_INTERRUPTED, 128 + signal.SIGTERM):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        sig = code - 128
+        signal.signal(sig, signal.SIG_DFL)
+        os.kill(os.getpid(), sig)
+    sys.exit(code)
+
+
+if __name__ == '__main__':
+    main_entry()
