@@ -20,6 +20,7 @@ setup(
     entry_points={
         'console_scripts': [
             'commander = unicycle_teleop.commander_node:main',
+            'teleop_keyboard = unicycle_teleop.teleop_keyboard_node:console_main',
         ],
     },
 )
