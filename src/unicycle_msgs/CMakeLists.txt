@@ -32,6 +32,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/TorqueCommand.msg"
   "msg/FrictionState.msg"
   "msg/PlantTruth.msg"
+  "msg/CommanderStatus.msg"
   DEPENDENCIES std_msgs builtin_interfaces
 )
 

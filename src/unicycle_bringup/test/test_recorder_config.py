@@ -76,11 +76,15 @@ def test_the_recorded_topics_come_from_the_graph_with_the_qos_the_config_listed(
         'joint_states:sensor_msgs/msg/JointState:keep_all',
         'truth:unicycle_msgs/msg/PlantTruth:keep_all',
         'setpoint:unicycle_msgs/msg/Setpoint:keep_all,transient_local',
+        'commander/status:unicycle_msgs/msg/CommanderStatus:keep_all',
         'wheel/torque_cmd:unicycle_msgs/msg/TorqueCommand:keep_all',
         'lateral/torque_gs:unicycle_msgs/msg/TorqueCommand:keep_all',
         'turntable/torque_cmd:unicycle_msgs/msg/TorqueCommand:keep_all',
         'friction/state:unicycle_msgs/msg/FrictionState:keep_all',
         '/diagnostics:diagnostic_msgs/msg/DiagnosticArray:keep_all',
+        'joy:sensor_msgs/msg/Joy:keep_all',
+        'cmd_vel:geometry_msgs/msg/Twist:keep_all',
+        'setpoint_in:unicycle_msgs/msg/Setpoint:keep_all',
     ]
     assert graph_topic_entries(DEFAULT_GRAPH) == [parse_topic_entry(e) for e in listed]
     assert topic_entries([]) == graph_topic_entries()

@@ -70,6 +70,8 @@ RECORDER_QOS: dict[str, QosSpec] = {
                            depth=100),
     'setpoint': QosSpec(reliability='reliable', durability='transient_local',
                         history='keep_all', depth=100),
+    'operator': QosSpec(reliability='reliable', durability='volatile', history='keep_all',
+                        depth=100),
 }
 
 

@@ -9,7 +9,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from unicycle_scenario.graph import QOS_CLASS
 
-__all__ = ['STREAM_QOS', 'SETPOINT_QOS', 'CLOCK_QOS', 'DIAGNOSTICS_QOS', 'QOS', 'qos_for']
+__all__ = ['STREAM_QOS', 'SETPOINT_QOS', 'CLOCK_QOS', 'DIAGNOSTICS_QOS', 'OPERATOR_QOS', 'QOS',
+           'qos_for']
 
 #: sensors, torque commands, truth, friction state: reliable, keep-last.  The depth covers
 #: far more than the one or two samples in flight in lockstep.
@@ -29,9 +30,15 @@ CLOCK_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPo
 DIAGNOSTICS_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
                              history=HistoryPolicy.KEEP_LAST, depth=100)
 
+#: operator inputs (joy, cmd_vel, setpoint_in): the rclpy and ``ros2 topic pub`` defaults
+#: (reliable, volatile, keep-last 10), so a publisher with default QoS reaches the commander.
+OPERATOR_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+                          depth=10, durability=DurabilityPolicy.VOLATILE)
+
 #: The profile of each QoS class (the classes of :data:`unicycle_scenario.graph.QOS_CLASS`).
 QOS: dict[str, QoSProfile] = {'stream': STREAM_QOS, 'setpoint': SETPOINT_QOS,
-                              'clock': CLOCK_QOS, 'diagnostics': DIAGNOSTICS_QOS}
+                              'clock': CLOCK_QOS, 'diagnostics': DIAGNOSTICS_QOS,
+                              'operator': OPERATOR_QOS}
 
 
 def qos_for(topic: str) -> QoSProfile:

@@ -30,11 +30,14 @@ __all__ = ['NodeSpec', 'Graph', 'ROLES', 'FIXED_NODES', 'RECORDER', 'build_graph
 
 #: QoS class of each topic (``unicycle_ros.qos`` maps a class to a profile):
 #: ``stream`` reliable keep-last; ``setpoint`` reliable transient-local; ``clock``
-#: reliable; ``diagnostics`` reliable keep-last.
+#: reliable; ``diagnostics`` reliable keep-last; ``operator`` the rclpy / ``ros2 topic pub``
+#: defaults (reliable, volatile, depth 10), so any publisher reaches the commander.
 QOS_CLASS: dict[str, str] = {
     T.CLOCK: 'clock', T.IMU: 'stream', T.JOINT_STATES: 'stream', T.TRUTH: 'stream',
     T.SETPOINT: 'setpoint', T.WHEEL_TORQUE_CMD: 'stream', T.LATERAL_TORQUE_GS: 'stream',
     T.TURNTABLE_TORQUE_CMD: 'stream', T.FRICTION_STATE: 'stream', T.DIAGNOSTICS: 'diagnostics',
+    T.COMMANDER_STATUS: 'stream', T.JOY: 'operator', T.CMD_VEL: 'operator',
+    T.SETPOINT_IN: 'operator',
 }
 
 
@@ -50,6 +53,8 @@ class NodeSpec:
     :param outputs: topics it publishes (besides ``/diagnostics``)
     :param role: the swappable role it fills (``''`` for a fixed node)
     :param participant: the time master waits for it at start-up and in the stall report
+    :param external_inputs: topics it listens to that are published from outside the
+        graph (operator inputs): never waited for, recorded as received
     """
 
     name: str
@@ -59,6 +64,7 @@ class NodeSpec:
     outputs: tuple[str, ...] = ()
     role: str = ''
     participant: bool = True
+    external_inputs: tuple[str, ...] = ()
 
 
 #: Implementations of each swappable role, by name.
@@ -71,7 +77,8 @@ ROLES: dict[str, dict[str, NodeSpec]] = {
     },
     'commander': {
         'scenario': NodeSpec('commander', 'unicycle_teleop', 'commander',
-                             inputs=(T.CLOCK,), outputs=(T.SETPOINT,), role='commander'),
+                             inputs=(T.CLOCK,), outputs=(T.SETPOINT, T.COMMANDER_STATUS),
+                             role='commander', external_inputs=T.OPERATOR_INPUTS),
     },
 }
 
@@ -154,14 +161,23 @@ class Graph:
 
     def topics(self) -> list[str]:
         """Every topic of the graph, ``/diagnostics`` included, in a stable order (the
-        time source's outputs, then each node's, in data-flow order)."""
+        time source's outputs, then each node's, in data-flow order, then the external
+        inputs)."""
         out: list[str] = []
         for spec in (self.time_source, *self.computing):
             for topic in spec.outputs:
                 if topic not in out:
                     out.append(topic)
         out.append(T.DIAGNOSTICS)
+        for spec in self.computing:
+            for topic in spec.external_inputs:
+                if topic not in out:
+                    out.append(topic)
         return out
+
+    def external_inputs(self) -> list[str]:
+        """Topics published from outside the graph (operator inputs)."""
+        return [t for spec in self.computing for t in spec.external_inputs]
 
     def recorded_topics(self) -> list[tuple[str, str, str]]:
         """``(topic, type, qos class)`` of every topic the recorder subscribes to."""
@@ -201,7 +217,8 @@ class Graph:
             if topic == T.DIAGNOSTICS or (mode == 'realtime' and topic == T.CLOCK):
                 continue
             pubs = sum(topic in n.outputs for n in nodes)
-            subs = sum(topic in n.inputs for n in nodes) + int(recording)
+            subs = sum(topic in n.inputs or topic in n.external_inputs for n in nodes) \
+                + int(recording)
             if pubs or subs:
                 out[topic] = (pubs, subs)
         return out

@@ -1,7 +1,7 @@
 """Where the configuration lives: the one locator of params files and scenarios.
 
 The config directory holds ``robot.yaml``, ``graph.yaml``, ``plant.yaml``,
-``control.yaml``, ``friction.yaml`` and ``scenarios/``.  It is found, in order:
+``control.yaml``, ``friction.yaml``, ``teleop.yaml`` and ``scenarios/``.  It is found, in order:
 
 1. ``$UNICYCLE_CONFIG_DIR``;
 2. ``config/`` in the current directory or one of its parents (a workspace checkout);
@@ -24,7 +24,8 @@ __all__ = ['PARAMS_FILES', 'INSTALL_PACKAGE', 'config_dir', 'default_params_file
            'scenario_dir', 'scenario_names', 'find_scenario']
 
 #: The params files every node gets, in ``--params-file`` order (later ones override).
-PARAMS_FILES = ('robot.yaml', 'graph.yaml', 'plant.yaml', 'control.yaml', 'friction.yaml')
+PARAMS_FILES = ('robot.yaml', 'graph.yaml', 'plant.yaml', 'control.yaml', 'friction.yaml',
+                'teleop.yaml')
 #: The package whose share directory holds the installed config.
 INSTALL_PACKAGE = 'unicycle_bringup'
 _MARKER = 'robot.yaml'

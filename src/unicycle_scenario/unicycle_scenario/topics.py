@@ -9,6 +9,7 @@ from __future__ import annotations
 
 __all__ = ['NAMESPACE', 'CLOCK', 'IMU', 'JOINT_STATES', 'TRUTH', 'SETPOINT', 'WHEEL_TORQUE_CMD',
            'LATERAL_TORQUE_GS', 'TURNTABLE_TORQUE_CMD', 'FRICTION_STATE', 'DIAGNOSTICS',
+           'JOY', 'CMD_VEL', 'SETPOINT_IN', 'COMMANDER_STATUS', 'OPERATOR_INPUTS',
            'TOPIC_TYPES', 'resolve']
 
 #: Namespace of the graph (the launch file and the runners put every node in it).
@@ -24,6 +25,13 @@ LATERAL_TORQUE_GS = 'lateral/torque_gs'       #: linear yaw command, lateral →
 TURNTABLE_TORQUE_CMD = 'turntable/torque_cmd'  #: yaw-motor torque, compensator → plant
 FRICTION_STATE = 'friction/state'             #: compensator estimates, compensator → anyone
 DIAGNOSTICS = '/diagnostics'                  #: health, every node
+COMMANDER_STATUS = 'commander/status'         #: active source, mode, refusals, commander → anyone
+# Operator inputs (published from outside the graph; the commander and the recorder listen):
+JOY = 'joy'                                   #: sensor_msgs/Joy, R/C sticks and buttons
+CMD_VEL = 'cmd_vel'                           #: geometry_msgs/Twist, e.g. teleop_twist_keyboard
+SETPOINT_IN = 'setpoint_in'                   #: absolute setpoints from programs
+#: the operator inputs, highest default priority first
+OPERATOR_INPUTS = (JOY, CMD_VEL, SETPOINT_IN)
 
 #: ``topic -> 'pkg/msg/Type'``
 TOPIC_TYPES: dict[str, str] = {
@@ -37,6 +45,10 @@ TOPIC_TYPES: dict[str, str] = {
     TURNTABLE_TORQUE_CMD: 'unicycle_msgs/msg/TorqueCommand',
     FRICTION_STATE: 'unicycle_msgs/msg/FrictionState',
     DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray',
+    COMMANDER_STATUS: 'unicycle_msgs/msg/CommanderStatus',
+    JOY: 'sensor_msgs/msg/Joy',
+    CMD_VEL: 'geometry_msgs/msg/Twist',
+    SETPOINT_IN: 'unicycle_msgs/msg/Setpoint',
 }
 
 

@@ -1,0 +1,11 @@
+# State of the setpoint commander (commander -> anyone), one per setpoint it publishes.
+std_msgs/Header header        # stamp of the setpoint this status goes with
+
+string mode                   # "timeline", "live" or "failsafe"
+string source                 # in charge: "timeline", "joy", "cmd_vel", "setpoint_in" (failsafe: the lost source)
+string event                  # what changed at this setpoint ("" when nothing did)
+float64 wheel_speed           # the setpoint published [rad/s]
+float64 heading               # the setpoint published [rad]
+uint32 refused_joy            # refused inputs so far, per source (malformed, non-finite, out of range)
+uint32 refused_cmd_vel
+uint32 refused_setpoint_in
