@@ -7,7 +7,7 @@ SCENARIO ?= default
 MODE ?= lockstep
 ENV := . tools/env.sh
 
-.PHONY: all setup run test test-fast lint bench clean
+.PHONY: all setup run teleop test test-fast lint bench clean
 
 all: test
 
@@ -16,6 +16,9 @@ setup:
 
 run: setup
 	@$(ENV) && python -m unicycle_bringup.run_cli --scenario $(SCENARIO) --mode $(MODE)
+
+teleop: setup
+	@$(ENV) && python -m unicycle_bringup.teleop_cli
 
 test: setup
 	@$(ENV) && tools/run-tests.sh

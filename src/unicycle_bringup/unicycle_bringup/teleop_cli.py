@@ -1,0 +1,97 @@
+"""``make teleop``: drive the robot from this terminal while the recorded graph runs behind.
+
+``python -m unicycle_bringup.teleop_cli [--scenario teleop] [--runs-dir runs]``
+
+Starts the whole graph in realtime mode (:mod:`unicycle_bringup.run_cli`, its own process
+group, output in ``<run>/teleop_runner.log``), waits until it steps, then runs the
+``teleop_keyboard`` driver in the foreground on this terminal.  When the driver quits
+(``q``, Ctrl-C) the graph is stopped with SIGINT (the bag is closed) and the bag's path
+and the runner's status are printed.  Exit status: the runner's (0 pass, 1 fail, 3 died,
+130 interrupted), 2 when the scenario or params are bad or stdin is not a terminal.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from unicycle_scenario.locate import config_dir
+from unicycle_scenario.report import read_run_report
+
+__all__ = ['main']
+
+#: how long the graph may take to start stepping [s wall]
+START_TIMEOUT = 120.0
+
+
+def _newest_run(runs_dir: Path, name: str, after: float) -> Path | None:
+    runs = [p for p in runs_dir.glob(f'{name}-*') if p.is_dir() and p.stat().st_mtime >= after]
+    return max(runs, key=lambda p: p.stat().st_mtime) if runs else None
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run a teleop session; returns the exit status."""
+    ap = argparse.ArgumentParser(description='Drive the robot live from the keyboard.')
+    ap.add_argument('--scenario', default='teleop', help='name in config/scenarios or path')
+    ap.add_argument('--runs-dir', default='runs', type=Path)
+    args = ap.parse_args(argv)
+    if not os.isatty(sys.stdin.fileno()):
+        print('teleop: needs a terminal (stdin is not a tty)', file=sys.stderr)
+        return 2
+    args.runs_dir.mkdir(parents=True, exist_ok=True)
+    log_path = args.runs_dir / f'teleop-runner-{os.getpid()}.log'
+    started = time.time() - 1.0
+    with open(log_path, 'wb') as log:
+        runner = subprocess.Popen(
+            [sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', args.scenario,
+             '--mode', 'realtime', '--runs-dir', str(args.runs_dir)],
+            stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+            start_new_session=True)
+    try:
+        print(f'teleop: starting the graph (realtime, scenario {args.scenario}); '
+              f'runner log {log_path}', flush=True)
+        name = Path(args.scenario).stem
+        deadline = time.monotonic() + START_TIMEOUT
+        run_dir = None
+        while time.monotonic() < deadline and runner.poll() is None:
+            run_dir = run_dir or _newest_run(args.runs_dir, name, started)
+            report = read_run_report(run_dir) if run_dir is not None else None
+            if report is not None and report.status != 'starting':
+                break
+            time.sleep(0.2)
+        else:
+            code = runner.poll()
+            print(f'teleop: the graph did not start (runner exit {code}); see {log_path}',
+                  file=sys.stderr)
+            return code if code else 3
+        cfg = config_dir()
+        keyboard = subprocess.run(
+            [sys.executable, '-m', 'unicycle_teleop.teleop_keyboard_node', '--ros-args',
+             '-p', 'use_sim_time:=false', '--params-file', str(cfg / 'graph.yaml'),
+             '--params-file', str(cfg / 'teleop.yaml')], check=False)
+        if keyboard.returncode != 0:
+            print(f'teleop: keyboard driver exit {keyboard.returncode}', file=sys.stderr)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if runner.poll() is None:
+            os.killpg(runner.pid, signal.SIGINT)
+        try:
+            code = runner.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            os.killpg(runner.pid, signal.SIGKILL)
+            code = runner.wait()
+    if code < 0:                      # killed by a signal: the shell's convention
+        code = 128 - code
+    print(log_path.read_text(errors='replace').rstrip()[-3000:])
+    print(f'teleop: runner exit {code}; bag under {run_dir}', flush=True)
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())
