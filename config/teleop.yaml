@@ -9,7 +9,7 @@
         wheel_speed_scale: 2.7      # rad/s at full stick: 0.3 .. 5.7, clamped to 0.5 .. 5.7
         heading_axis: 3             # right stick horizontal
         heading_mode: rate          # rate (R/C rudder) | absolute
-        heading_scale: 0.5          # rad/s at full stick, positive = left (CCW)
+        heading_scale: 0.35         # rad/s at full stick (= shaping.heading_rate_limit), + = left
         dead_zone: 0.05
         expo: 0.3
         enable_button: 4            # dead-man (LB on most gamepads); -1 = none
