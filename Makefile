@@ -9,7 +9,7 @@ MODE ?= lockstep
 DOMAIN ?=
 ENV := . tools/env.sh
 
-.PHONY: all setup run test test-fast lint bench clean
+.PHONY: all setup run teleop test test-fast lint bench clean
 
 all: test
 
@@ -22,6 +22,9 @@ setup:
 run: setup
 	@$(ENV) && python -m unicycle_bringup.run_cli --scenario $(SCENARIO) --mode $(MODE) \
 	  $(if $(DOMAIN),--domain-id $(DOMAIN))
+
+teleop: setup
+	@$(ENV) && python -m unicycle_bringup.teleop_cli
 
 test: setup
 	@$(ENV) && tools/run-tests.sh
