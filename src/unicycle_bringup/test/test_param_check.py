@@ -31,6 +31,7 @@ from unicycle_bringup.graph_runner import (
 )
 from unicycle_bringup.param_check import NODE_PARAM_SETS, check_graph_params
 from unicycle_scenario.graph import DEFAULT_GRAPH
+from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.run_params import new_run_dir
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config'
@@ -94,8 +95,7 @@ def test_a_misspelt_scenario_parameter_is_a_clear_error_not_a_traceback(
 
 
 def test_the_shipped_config_passes_and_every_graph_node_has_its_parameter_sets():
-    files = [CONFIG / f for f in ('robot.yaml', 'graph.yaml', 'plant.yaml', 'control.yaml',
-                                  'friction.yaml')]
+    files = default_params_files(CONFIG)
     check_graph_params(files)
     for node in DEFAULT_GRAPH.all_nodes:
         assert (node.package, node.executable) in NODE_PARAM_SETS, node.name

@@ -15,6 +15,7 @@ import pytest
 
 from unicycle_bringup.param_check import declared_names
 from unicycle_scenario.graph import DEFAULT_GRAPH
+from unicycle_scenario.locate import default_params_files
 
 pytestmark = pytest.mark.graph      # rclpy nodes: DDS participants
 CONFIG = Path(__file__).resolve().parents[3] / 'config'
@@ -39,8 +40,7 @@ def test_node_param_sets_match_what_the_nodes_declare(tmp_path, monkeypatch):
 
     monkeypatch.chdir(tmp_path)                    # the recorder's default bag goes here
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    files = [CONFIG / f for f in ('robot.yaml', 'graph.yaml', 'plant.yaml', 'control.yaml',
-                                  'friction.yaml')]
+    files = default_params_files(CONFIG)
     args = ['--ros-args', '-r', '__ns:=/unicycle']
     for f in files:
         args += ['--params-file', str(f)]

@@ -21,6 +21,7 @@ import tempfile
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -46,9 +47,11 @@ def _operator(samples: int, interval: float, domain: int, run_dir: Path,
     rclpy.init(context=ctx, domain_id=domain)
     node = rclpy.create_node('latency_probe', namespace=T.NAMESPACE, context=ctx)
     seen: list[tuple[float, float]] = []
-    node.create_subscription(Setpoint, T.SETPOINT,
-                             lambda m: seen.append((time.monotonic(), m.heading)),
-                             qos_for(T.SETPOINT))
+
+    def on_setpoint(msg: Any) -> None:
+        seen.append((time.monotonic(), float(msg.heading)))
+
+    node.create_subscription(Setpoint, T.SETPOINT, on_setpoint, qos_for(T.SETPOINT))
     pub = node.create_publisher(Setpoint, T.SETPOINT_IN, 10)
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(node)
