@@ -8,10 +8,13 @@ Subscribes with ``raw=True`` (no deserialization) and hands the CDR bytes to
 (simulated time in lockstep), read from the bytes by
 :func:`~unicycle_bringup.cdr_stamp.leading_stamp_ns`; messages without a leading stamp
 get the node clock's receive time.  Every message is recorded as received, except a
-byte-identical repeat of one of the last :data:`REPEAT_WINDOW` messages on its topic: a
+byte-identical repeat of one of the last :data:`REPEAT_WINDOW` messages on a graph topic: a
 lockstep re-delivery (a step re-published, answered from a cache) or the 1 Hz repeat of a
 node's last ``/diagnostics`` status, recorded once -- distinct messages with one stamp (a
-foreign publisher's) are all kept.  The parameters are those of
+foreign publisher's) are all kept.  The operator inputs (``joy``, ``cmd_vel``,
+``setpoint_in``: :data:`unicycle_scenario.topics.OPERATOR_INPUTS`) are recorded every one,
+repeats included (a joystick repeats its state; each message refreshes its source's
+timeout), with the receive time as log time (their stamps are the sender's clock).  The parameters are those of
 :mod:`unicycle_bringup.recorder_config`; the run metadata record
 (:data:`~unicycle_scenario.bag_format.RUN_METADATA_NAME`) holds the exact text of
 ``recorder.metadata_files``.  The last run report seen on ``/diagnostics`` (the time
@@ -138,7 +141,7 @@ class RecorderNode(Node):
         self._subscriptions_by_topic: dict[str, Any] = {}
         specs: list[TopicSpec] = []
         self._stamped: dict[str, bool] = {}
-        self._repeats: dict[str, RepeatFilter] = {}
+        self._repeats: dict[str, RepeatFilter | None] = {}
         self.repeats = 0
         self.run_report: str | None = None
         self._diagnostics_topic = self.resolve_topic_name(T.DIAGNOSTICS)
@@ -156,9 +159,10 @@ class RecorderNode(Node):
             self._subscriptions_by_topic[topic] = self.create_subscription(
                 cls, topic, partial(self._on_message, topic), qos_profile(entry.qos), raw=True)
             specs.append(TopicSpec(topic, entry.type, entry.qos))
-            self._repeats[topic] = RepeatFilter()
+            external = entry.name in T.OPERATOR_INPUTS
+            self._repeats[topic] = None if external else RepeatFilter()
             try:
-                self._stamped[topic] = starts_with_stamp(entry.type)
+                self._stamped[topic] = not external and starts_with_stamp(entry.type)
             except MessageDefinitionError as err:
                 raise ConfigError(f'recorder.topics: {err}') from None
         metadata = run_metadata(arrays['recorder.metadata_files'], run_info,
@@ -187,7 +191,8 @@ class RecorderNode(Node):
     # --------------------------------------------------------------- messages
     def _on_message(self, topic: str, data: bytes) -> None:
         data = bytes(data)
-        if self._repeats[topic].is_repeat(data):
+        repeats = self._repeats[topic]
+        if repeats is not None and repeats.is_repeat(data):
             self.repeats += 1
             return
         stamp = leading_stamp_ns(data) if self._stamped[topic] else None
