@@ -1,0 +1,18 @@
+"""Shared fixtures: the robot of config/robot.yaml."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from unicycle_model.config import load_robot_params
+from unicycle_model.params import RobotParams
+
+CONFIG_DIR = Path(__file__).resolve().parents[3] / 'config'
+
+
+@pytest.fixture(scope='session')
+def robot() -> RobotParams:
+    """Physical parameters from ``config/robot.yaml``."""
+    return load_robot_params([CONFIG_DIR / 'robot.yaml'])
