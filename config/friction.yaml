@@ -2,5 +2,32 @@
 /**/friction_compensator:
   ros__parameters:
     friction:
-      method: baseline              # none | baseline (eq 2.14)
+      method: baseline              # none | baseline (eq 2.14) | mrac_yaw | mrac_lateral | mrac_turntable
       baseline_c: 1.25              # N m about the yaw axis (eq 2.14, tuned at 4 rad/s, tile, 55 psi)
+      # Fixed turntable drive-train cancellation under every law (fig 3.6-3.7, eq 3.70):
+      # break-away robot.turntable_friction.deadband while stuck, sliding .coulomb and
+      # robot.drive.turntable_joint_damping while it turns (src/unicycle_friction/README.md).
+      turntable_model: false
+      turntable_stick_speed: 0.05   # rad/s, 5 x robot.sensors.tachometer_noise
+      # MRAC laws mrac_yaw | mrac_lateral | mrac_turntable (eq 3.37-3.124); the five fixes
+      # of ch 3 each a switch.  Gains: tuning evidence in src/unicycle_friction/README.md.
+      mrac:
+        gain: 0.5                   # gamma, eq 3.112 (c_hat_dot = -(gamma/I3) e sgn(psidot))
+        reset_every: 1              # z, eq 3.97 (0: never reset, fig 3.12)
+        bound: true                 # c_hat >= 0 (fig 3.14)
+        structure: coulomb          # coulomb (eq 3.107) | papadopoulos (eq 3.108)
+        dither: true                # eq 3.114
+        dither_a: 0.0               # eq 3.117; must satisfy 1 - beta <= a <= 1 + beta (3.116)
+        dither_beta: 1.0            # eq 3.117
+        nominal: true               # eq 3.120-3.123: adapt the deviation from xi_nom only
+        nominal_coefficient: 5.5    # N m rad/s, xi_nom = 5.5/Omega (eq 3.124)
+        min_speed: 1.0              # rad/s, |Omega| floor of 5.5/Omega, psidot/Omega, t1
+        gain_k1: 0.5                # papadopoulos: K1_hat gain (eq 3.68)
+        gain_k2: 0.5                # papadopoulos: K2_hat gain (eq 3.68)
+        initial_k1: 0.0             # N m/rad
+        initial_k2: 1.0             # N m (x psidot/Omega)
+        footprint_length: 0.04      # m, l_fp (eq 3.3)
+        lateral_p33: 0.04           # P33 (eq 3.68); 1/n_t: same gain as mrac_yaw
+        turntable_gain: 0.5         # gamma_2 x I3t (eq 3.87)
+        max_estimate: 20.0          # N m: clamp + report as diverging
+        pin_report_samples: 18      # ~1 s at the bound -> reported on /diagnostics

@@ -121,7 +121,7 @@ class _Compensator:
         robot = params('friction_compensator', RobotParams, 'robot')
         self.core = FrictionCompensator(
             params('friction_compensator', CompensatorParams, 'friction'),
-            robot.drive.yaw_gear_ratio, robot.actuators.yaw_torque_limit)
+            robot.drive.yaw_gear_ratio, robot.actuators.yaw_torque_limit, robot)
 
     def step(self, values: Mapping[str, Any]) -> dict[str, Any]:
         out = self.core.step(values[T.IMU], values[T.LATERAL_TORQUE_GS])

@@ -42,7 +42,7 @@ def test_live_method_change_switches_the_law(node):
 def test_live_gain_change_reaches_the_running_law(node):
     law = node.core.law
     assert node.set_parameters([Parameter('friction.baseline_c', value=2.0)])[0].successful
-    assert node.core.law is law and node.core.parameters() == [2.0]
+    assert node.core.law is law and node.core.estimates() == [2.0]
 
 
 def test_unregistered_method_is_refused_and_the_law_kept(node):

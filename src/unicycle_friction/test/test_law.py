@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
@@ -25,17 +26,29 @@ from unicycle_friction.law import (
     register,
     unregister,
 )
+from unicycle_model.config import load_paramset, load_robot_params
 from unicycle_model.paramset import param
 from unicycle_model.signals import Measurement
 
+CONFIG = Path(__file__).resolve().parents[3] / 'config'
+BASE = load_paramset([CONFIG / 'friction.yaml'], '/unicycle/friction_compensator',
+                     CompensatorParams, 'friction')
+
+
+def friction_params(**changes) -> CompensatorParams:
+    """``friction.*`` of config/friction.yaml with some top-level fields changed."""
+    return BASE.replace(**changes) if changes else BASE
+
+
 N_T, LIMIT = 25.0, 0.6
-DRIVE = YawDrive(N_T, LIMIT)
+ROBOT = load_robot_params([CONFIG / 'robot.yaml'])
+DRIVE = YawDrive(N_T, LIMIT, ROBOT)
 MEAS = Measurement(0.0, 0.0, 0.1, 0.0, 0.0, 4.0, 0.0)     # Omega = 4 rad/s (eq 2.14 tuning)
 INPUTS = [0.01, -0.2, 0.0, 0.55, -0.7, 0.3]              # N*m at the shaft
 
 
 def params(method: str = 'baseline', c: float = 1.25) -> CompensatorParams:
-    return CompensatorParams(method=method, baseline_c=c)
+    return friction_params(method=method, baseline_c=c)
 
 
 # ------------------------------------------------------------- a stateful law for the tests
@@ -74,6 +87,10 @@ class ToyIntegrator:
     def estimates(self) -> list[float]:
         return [self.estimate]
 
+    @property
+    def fixes(self) -> tuple[str, ...]:
+        return ()
+
 
 @pytest.fixture
 def toy():
@@ -83,7 +100,10 @@ def toy():
 
 
 def toy_params(method: str = 'toy', gain: float = 1.0) -> ToyParams:
-    return ToyParams(method=method, baseline_c=1.25, toy_gain=gain)
+    base = friction_params()
+    return ToyParams(method=method, baseline_c=1.25, turntable_model=False,
+                     turntable_stick_speed=base.turntable_stick_speed, mrac=base.mrac,
+                     toy_gain=gain)
 
 
 def run(comp_or_law, inputs=INPUTS) -> list[CompensatorOutput]:
@@ -92,7 +112,10 @@ def run(comp_or_law, inputs=INPUTS) -> list[CompensatorOutput]:
 
 # ------------------------------------------------------------------------------ protocol
 def test_registered_methods_are_the_parameter_choices():
-    assert METHODS == law_names() == ('none', 'baseline')
+    assert law_names() == METHODS
+    assert METHODS[:2] == ('none', 'baseline')
+    for name in ('mrac_yaw', 'mrac_lateral', 'mrac_turntable'):
+        assert name in METHODS
     assert [s.choices for name, _, s, _ in CompensatorParams.specs() if name == 'method'] == [
         METHODS]
     assert LAWS['none'] is NoCompensation and LAWS['baseline'] is BaselineCompensation
@@ -132,7 +155,7 @@ def test_reset_restores_an_adapted_state(toy):
 
 
 def test_compensator_reset_forgets_the_held_command():
-    comp = FrictionCompensator(params(), N_T, LIMIT)
+    comp = FrictionCompensator(params(), N_T, LIMIT, ROBOT)
     assert comp.step(MEAS, 0.2).gamma != 0.0
     comp.reset()
     assert comp.step(MEAS, math.nan).gamma == 0.0
@@ -157,42 +180,42 @@ def test_yaw_drive_clamps_at_the_motor_limit():
 # ---------------------------------------------------------------- switching while running
 def test_compensator_follows_the_selected_law_bit_for_bit():
     for method in METHODS:
-        comp = FrictionCompensator(params(method), N_T, LIMIT)
+        comp = FrictionCompensator(params(method), N_T, LIMIT, ROBOT)
         assert run(comp) == run(make_law(params(method), DRIVE))
         assert comp.params.method == method and type(comp.law) is LAWS[method]
 
 
 def test_switching_methods_back_and_forth_applies_at_the_next_step():
-    comp = FrictionCompensator(params('baseline'), N_T, LIMIT)
+    comp = FrictionCompensator(params('baseline'), N_T, LIMIT, ROBOT)
     for method in ('none', 'baseline', 'none'):
         comp.set_params(params(method))
         assert comp.params.method == method
         assert comp.step(MEAS, 0.1) == make_law(params(method), DRIVE).step(MEAS, 0.1)
-        assert comp.parameters() == make_law(params(method), DRIVE).estimates()
+        assert comp.estimates() == make_law(params(method), DRIVE).estimates()
 
 
 def test_new_gains_apply_at_the_next_step_without_rebuilding_the_law():
-    comp = FrictionCompensator(params(c=1.25), N_T, LIMIT)
+    comp = FrictionCompensator(params(c=1.25), N_T, LIMIT, ROBOT)
     law = comp.law
     comp.set_params(params(c=2.5))
-    assert comp.law is law and comp.parameters() == [2.5]
+    assert comp.law is law and comp.estimates() == [2.5]
     assert comp.step(MEAS, 0.1).gamma == pytest.approx(0.1 + 2.5 / N_T)
 
 
 def test_new_gains_keep_the_adapted_state_a_new_method_starts_fresh(toy):
-    comp = FrictionCompensator(toy_params(), N_T, LIMIT)
+    comp = FrictionCompensator(toy_params(), N_T, LIMIT, ROBOT)
     run(comp, [0.1, 0.1])
-    assert comp.parameters() == [pytest.approx(0.2)]
+    assert comp.estimates() == [pytest.approx(0.2)]
     comp.set_params(toy_params(gain=2.0))                    # same method: state kept
     assert comp.step(MEAS, 0.1).friction_estimate == pytest.approx(0.4)
     comp.set_params(toy_params('baseline'))
-    assert comp.parameters() == [1.25]
+    assert comp.estimates() == [1.25]
     comp.set_params(toy_params())                            # back: a fresh law
-    assert comp.parameters() == [0.0]
+    assert comp.estimates() == [0.0]
 
 
 def test_a_non_finite_command_from_a_law_is_refused_and_the_last_held(toy):
-    comp = FrictionCompensator(toy_params(), N_T, LIMIT)
+    comp = FrictionCompensator(toy_params(), N_T, LIMIT, ROBOT)
     good = comp.step(MEAS, 0.1).gamma
     out = comp.step(MEAS, 0.5)
     assert out.gamma == good and "friction.method 'toy'" in out.refused

@@ -12,7 +12,7 @@ from __future__ import annotations
 from unicycle_model.params import RobotParams
 from unicycle_msgs.msg import FrictionState, TorqueCommand
 from unicycle_ros.convert import to_time, torque_msg
-from unicycle_ros.node import WARN, main_for
+from unicycle_ros.node import OK, WARN, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import qos_for
 from unicycle_ros.step_node import Input, SensorStepNode
@@ -33,7 +33,8 @@ class FrictionCompensatorNode(SensorStepNode):
         params = declare_params(self, CompensatorParams, 'friction',
                                 on_change=lambda p: self.core.set_params(p))
         self.core = FrictionCompensator(params.value, robot.drive.yaw_gear_ratio,
-                                        robot.actuators.yaw_torque_limit)
+                                        robot.actuators.yaw_torque_limit, robot)
+        self._warned = False
         self._cmd_pub = self.create_publisher(TorqueCommand, T.TURNTABLE_TORQUE_CMD,
                                               qos_for(T.TURNTABLE_TORQUE_CMD))
         self._state_pub = self.create_publisher(FrictionState, T.FRICTION_STATE,
@@ -50,6 +51,13 @@ class FrictionCompensatorNode(SensorStepNode):
         if out.refused:
             self.get_logger().warning(out.refused)
             self.diagnose(WARN, out.refused, stamp_ns)
+            self._warned = True
+        elif out.status:
+            self.diagnose(WARN, out.status, stamp_ns, method=self.core.params.method)
+            self._warned = True
+        elif self._warned:  # back to normal after a warning (no OK traffic otherwise)
+            self.diagnose(OK, 'adapting normally', stamp_ns, method=self.core.params.method)
+            self._warned = False
         state = FrictionState()
         state.header.stamp = to_time(stamp_ns)
         state.method = self.core.params.method
@@ -58,8 +66,9 @@ class FrictionCompensatorNode(SensorStepNode):
         state.friction_estimate = out.friction_estimate
         state.reference_yaw_rate = out.reference_yaw_rate
         state.tracking_error = out.tracking_error
-        state.parameters = self.core.parameters()
-        state.parameter_names = self.core.parameter_names
+        state.parameters = self.core.estimates()
+        state.parameter_names = self.core.estimate_names
+        state.fixes = list(self.core.fixes)
         return [(self._cmd_pub, torque_msg(out.gamma, stamp_ns, out.saturated)),
                 (self._state_pub, state)]
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Protocol, TypeVar, runtime_checkable
 
+from unicycle_model.params import RobotParams
 from unicycle_model.signals import Measurement
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -42,6 +43,10 @@ class CompensatorOutput:
     :param tracking_error: measured minus reference yaw rate [rad/s] (NaN: none).
     :param saturated: the command was clamped to the yaw motor limit.
     :param refused: reason when a non-finite input was refused this step, else ``''``.
+    :param estimates: the law's adapted parameters after this step (names:
+        :attr:`CompensationLaw.estimate_names`).
+    :param status: health note of the adaptation, e.g. an estimate pinned at its bound
+        or diverging (reported on ``/diagnostics``), else ``''``.
     """
 
     gamma: float
@@ -50,6 +55,8 @@ class CompensatorOutput:
     tracking_error: float
     saturated: bool
     refused: str
+    estimates: tuple[float, ...] = ()
+    status: str = ''
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,10 +65,24 @@ class YawDrive:
 
     :param gear_ratio: n_t, yaw motor to turntable [1] (eq 4.100: 25).
     :param torque_limit: yaw motor torque limit [N*m, motor shaft].
+    :param robot: the robot's physical parameters (reference models, the turntable
+        model); ``None`` for laws that need none (``none``, ``baseline``).
     """
 
     gear_ratio: float
     torque_limit: float
+    robot: RobotParams | None = None
+
+    def require_robot(self, method: str) -> RobotParams:
+        """The robot parameters, which law ``method`` needs.
+
+        :raises ValueError: when the drive was built without them.
+        """
+        if self.robot is None:
+            raise ValueError(f'friction.method {method!r} needs the robot parameters '
+                             '(robot.*) for its reference model; build the compensator '
+                             'with robot=...')
+        return self.robot
 
     def saturate(self, gamma: float) -> tuple[float, bool]:
         """Clamp a command to the motor limit.
@@ -112,6 +133,12 @@ class CompensationLaw(Protocol):
 
     def estimates(self) -> list[float]:
         """The law's current (adapted) parameters, e.g. C of eq 2.14 or c-hat of eq 3.112."""
+
+    @property
+    def fixes(self) -> tuple[str, ...]:
+        """The practical fixes of ch 3 in effect (``friction/state.fixes``), e.g.
+        ``'error_reset(z=1)'``, ``'bound'``, ``'dither(a=0,beta=1)'``; ``()`` for none.
+        The turntable layer (``friction.turntable_model``) is added by the compensator."""
 
 
 #: Builds a law in its initial state: ``factory(params, drive)``.

@@ -1,0 +1,529 @@
+"""Model reference adaptive friction compensation (MRAC, thesis ch 3, eq 3.37-3.124).
+
+Three laws, registered as ``friction.method`` values:
+
+* ``mrac_yaw`` (:class:`MracYaw`, eq 3.37-3.46): reference model = the yaw equation
+  without friction (eq 3.38, discretized as eq 3.11) driven by Gamma_gs; tracking error
+  ``e = psidot_p - psidot_m``; Lyapunov update ``xi_dot = -(gamma/I3) e dF/dxi``
+  (eq 3.45, 3.112); command ``Gamma = Gamma_gs + F_hat/n_t`` (eq 3.40).
+* ``mrac_lateral`` (:class:`MracLateral`, eq 3.48-3.69): reference model = the full
+  lateral model (roll rate, roll, yaw rate; :class:`~unicycle_friction.reference.
+  LateralReferenceModel`); update ``xi_dot = -Gamma L' B' P e`` (eq 3.61) with P and
+  Gamma diagonal, which reduces to ``-Gamma_ii L_i B3 P33 e_3`` (eq 3.68): the yaw law with
+  ``B3 P33`` in place of ``1/I3`` (the thesis's conclusion: the full lateral design gives
+  the same update laws).  ``friction.mrac.lateral_p33 = 1/n_t`` makes the two equal.
+* ``mrac_turntable`` (:class:`MracTurntable`, eq 3.70-3.88): reference model with the
+  turntable speed as a second state (:class:`~unicycle_friction.reference.
+  TurntableReferenceModel`, eq 3.71); the tire parameter adapts on the yaw-rate error
+  (eq 3.86) and the drive-train sliding level c_t on the turntable-speed error (eq 3.87),
+  command ``Gamma = Gamma_gs + (F_hat_f - F_hat_t)/n_t`` (eq 3.73) with F_hat_t the fig 3.7
+  drive-train model (:mod:`unicycle_friction.turntable`) at the adapted level.  Sign: the
+  printed eq 3.86-3.87 have ``+gamma dF/dxi e``; with eq 3.79's ``L = -dF/dxi`` and
+  ``theta = xi - xi_hat`` the law ``theta_dot = gamma L' e`` of eq 3.85 gives
+  ``xi_hat_dot = -gamma dF/dxi e``, the sign of eq 3.45/3.112 (and the only one that
+  converges: ``test_mrac.py``).  Gains: ``gamma_1 = gain/(I3f + I3w)``,
+  ``gamma_2 = turntable_gain/I3t`` (the scale of eq 3.112).
+
+The five practical fixes of the thesis, each its own switch under ``friction.mrac.*``:
+
+1. ``reset_every`` z (eq 3.97): the reference model is propagated from the measured state
+   every z samples (z = 1: every sample); 0 = never reset (fig 3.12).
+2. ``bound`` (fig 3.13-3.14): projection of the estimates on ``c_hat >= 0`` (K_hat >= 0).
+3. ``structure`` (eq 3.107-3.109): ``coulomb`` ``F_hat = c_hat sgn(psidot)`` or
+   ``papadopoulos`` ``F_hat = K1_hat alpha + K2_hat psidot/Omega`` (eq 3.7 with the
+   sideslip alpha = psi(k) - psi(k - n) of eq 3.5-3.6, psi integrated from the yaw gyro;
+   the regressors of :func:`unicycle_model.friction_laws.papadopoulos_regressor`).
+4. ``dither`` (eq 3.114-3.117): ``Gamma = Gamma_gs + (c_hat/n_t)(a sgn(psidot) - beta
+   sgn(e))``, refused at validation outside ``1 - beta <= a <= 1 + beta`` (eq 3.116);
+   with ``papadopoulos`` the amplitude c_hat is ``|F_hat|`` (the thesis defines the
+   dither for the Coulomb model only).
+5. ``nominal`` (eq 3.120-3.124): ``c_hat = xi_nom(Omega) + delta_c_hat`` with
+   ``xi_nom = nominal_coefficient/max(|Omega|, min_speed)`` (5.5/Omega, eq 3.124) and the
+   update law on delta_c_hat only (eq 3.123); Coulomb structure only (validation refuses
+   it with ``papadopoulos``).
+
+Discrete implementation: at sample k the error ``e_k = psidot_k - psidot_ref,k`` against
+the reference predicted at k-1 drives ``xi_k = xi_{k-1} - g e_k L_k dT`` with the
+regressor at the same sample (eq 3.112 takes e and sgn(psidot) at the same instant; the
+regressor of sample k-1, tried first, lags half a sample, and on the plant the dither then
+grows c_hat into a period-2 yaw oscillation: 480 deg/s peak-to-peak on ``default``,
+README), then the command uses ``L_k`` and ``e_k``, then
+the model predicts ``psidot_ref,k+1`` from Gamma_gs,k (eq 3.38: the model is driven by the
+linear command, the plant by the compensated one).  The first sample has no error and
+does not adapt.  Bumpless start: every law starts from the nominal model (c_hat =
+xi_nom(Omega) at its first sample, delta = 0), never from zero; a live change of
+``nominal`` keeps c_hat continuous; a change of ``structure`` restarts the estimates.
+Estimates beyond ``max_estimate`` are clamped and reported as diverging; an estimate
+held at its bound for ``pin_report_samples`` samples is reported as pinned (both in
+:attr:`CompensatorOutput.status`, which the node puts on ``/diagnostics``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from unicycle_model.friction_laws import (
+    footprint_time,
+    papadopoulos_regressor,
+    sgn,
+    sideslip_samples,
+)
+from unicycle_model.paramset import ParameterError, ParamSet, param
+from unicycle_model.signals import Measurement
+
+from .law import CompensatorOutput, YawDrive, register
+from .reference import LateralReferenceModel, TurntableReferenceModel
+from .turntable import TurntableModel
+from .yaw_model import YawModel, YawReferenceModel
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .compensator import CompensatorParams
+
+__all__ = ['MracParams', 'MracYaw', 'MracLateral', 'MracTurntable', 'STRUCTURES']
+
+#: Friction structures of the MRAC (fix 3, eq 3.107-3.109).
+STRUCTURES = ('coulomb', 'papadopoulos')
+
+_HISTORY = 64  # heading samples kept for the sideslip estimate (eq 3.5)
+
+
+def _p(unit: str, low: float | None, high: float | None, doc: str, source: str,
+       choices: tuple[str, ...] = ()) -> Any:
+    return param(unit, low, high, doc=doc, source=source, read_only=False, choices=choices)
+
+
+@dataclass(frozen=True)
+class MracParams(ParamSet):
+    """``friction.mrac.*``: gains and the five fixes of the MRAC laws (all live)."""
+
+    gain: float = _p('N*m*kg*m^2/rad', 0.0, 1.0e4,
+                     'adaptation gain gamma of the Coulomb level (c_hat_dot = '
+                     '-(gamma/I3) e sgn(psidot))', 'eq 3.45, 3.112; tuned (README)')
+    reset_every: int = _p('samples', 0, 100000,
+                          'error reset: reference from the measurement every z samples; '
+                          '0 = never', 'eq 3.97 (z = 1)')
+    bound: bool = _p('', None, None, 'project the estimates on c_hat >= 0 (K_hat >= 0)',
+                     'fig 3.13-3.14')
+    structure: str = _p('', None, None, 'friction model of the estimate',
+                        'eq 3.107-3.109', choices=STRUCTURES)
+    dither: bool = _p('', None, None,
+                      'adaptive switching Gamma_gs + (c_hat/n_t)(a sgn(psidot) - beta sgn(e))',
+                      'eq 3.114')
+    dither_a: float = _p('1', 0.0, 10.0, 'dither a (eq 3.114)', 'eq 3.117: a = 0')
+    dither_beta: float = _p('1', 0.0, 10.0, 'dither beta (eq 3.114)', 'eq 3.117: beta = 1')
+    nominal: bool = _p('', None, None,
+                       'adapt only the deviation from xi_nom(Omega) = k/Omega',
+                       'eq 3.120-3.123')
+    nominal_coefficient: float = _p('N*m*rad/s', 0.0, 100.0, 'k of xi_nom = k/Omega',
+                                    'eq 3.124: 5.5')
+    min_speed: float = _p('rad/s', 0.05, 10.0,
+                          '|Omega| floor in k/Omega, psidot/Omega and the footprint time',
+                          'eq 3.124 needs Omega != 0; fig 3.17 covers 1-5.5 rad/s')
+    gain_k1: float = _p('N*m*kg*m^2/rad^2', 0.0, 1.0e6, 'adaptation gain of K1_hat',
+                        'eq 3.68 (Gamma_22)')
+    gain_k2: float = _p('N*m*kg*m^2/rad', 0.0, 1.0e6, 'adaptation gain of K2_hat',
+                        'eq 3.68 (Gamma_11)')
+    initial_k1: float = _p('N*m/rad', 0.0, 1.0e4, 'initial K1_hat (sideslip)',
+                           'eq 3.7; starting value')
+    initial_k2: float = _p('N*m', 0.0, 1.0e3, 'initial K2_hat (scrubbing, x psidot/Omega)',
+                           'eq 3.7; starting value')
+    footprint_length: float = _p('m', 0.0, 1.0, 'effective footprint length l_fp',
+                                 'eq 3.3, 3.6')
+    lateral_p33: float = _p('1', 1.0e-6, 100.0,
+                            'P33 of the full-lateral update law (P diagonal)',
+                            'eq 3.65, 3.68; 1/n_t = the yaw law')
+    turntable_gain: float = _p('N*m*kg*m^2/rad', 0.0, 1.0e4,
+                               'adaptation gain of the drive-train sliding level c_t_hat',
+                               'eq 3.87')
+    max_estimate: float = _p('N*m', 0.1, 1000.0,
+                             'estimates clamped to +-this and reported as diverging',
+                             'bad-input guard (issue 9 item 10)')
+    pin_report_samples: int = _p('samples', 1, 100000,
+                                 'report an estimate held at its bound this long',
+                                 'bad-input guard (issue 9 item 10)')
+
+    def validate(self) -> None:
+        """Eq 3.116 for the dither; the nominal model is a Coulomb level.
+
+        :raises ParameterError: naming the bound that is violated.
+        """
+        a, b = self.dither_a, self.dither_beta
+        if self.dither and not (1.0 - b <= a <= 1.0 + b):
+            raise ParameterError(
+                f'mrac.dither_a = {a!r} with mrac.dither_beta = {b!r} violates the '
+                f'stability bound 1 - beta <= a <= 1 + beta (eq 3.116): allowed a in '
+                f'[{1.0 - b:g}, {1.0 + b:g}]')
+        if self.nominal and self.structure != 'coulomb':
+            raise ParameterError(
+                f'mrac.nominal = true needs mrac.structure = \'coulomb\' (the nominal model '
+                f'xi_nom(Omega) = k/Omega of eq 3.124 is a Coulomb level), got '
+                f'{self.structure!r}; set mrac.nominal = false for the Papadopoulos model')
+
+    def fixes(self) -> tuple[str, ...]:
+        """The fixes in effect, for ``friction/state.fixes``."""
+        out = []
+        if self.reset_every > 0:
+            out.append(f'error_reset(z={self.reset_every})')
+        if self.bound:
+            out.append('bound')
+        out.append(self.structure)
+        if self.dither:
+            out.append(f'dither(a={self.dither_a:g},beta={self.dither_beta:g})')
+        if self.nominal:
+            out.append(f'nominal({self.nominal_coefficient:g}/Omega)')
+        return tuple(out)
+
+
+class _Mrac:
+    """What the three MRAC laws share (estimates, fixes, command); subclasses supply the
+    reference model, the error and the gain scale."""
+
+    METHOD = ''
+    #: the law applies its own drive-train term (the compensator skips its fixed layer)
+    turntable_inside = False
+
+    def __init__(self, params: CompensatorParams, drive: YawDrive) -> None:
+        robot = drive.require_robot(self.METHOD)
+        self._drive = drive
+        self._robot = robot
+        self._model = YawModel.from_robot(robot)
+        self._dt = self._model.period
+        self._n_t = drive.gear_ratio
+        self._radius = robot.wheel.radius
+        self._params = params
+        self._started = False
+        self._adapt = 0.0         # delta_c_hat (nominal) or c_hat [N*m, yaw axis]
+        self._c_base = 0.0        # xi_nom(Omega) (nominal) or 0 [N*m, yaw axis]
+        self._omega = math.nan    # last wheel speed [rad/s]
+        self._build(params)
+        self.reset()
+
+    # ------------------------------------------------------------- subclass hooks
+    def _build(self, params: CompensatorParams) -> None:
+        raise NotImplementedError
+
+    def _scale(self) -> float:
+        """Factor g of the update ``xi -= gain * g * e * L * dT`` [1/(kg*m^2)]."""
+        raise NotImplementedError
+
+    def _error(self, m: Measurement) -> tuple[float, float]:
+        """``(yaw-rate error, reference yaw rate)`` at this sample (NaN: none)."""
+        raise NotImplementedError
+
+    def _predict(self, m: Measurement, gamma_gs: float, gamma_a: float) -> None:
+        raise NotImplementedError
+
+    def _reset_model(self) -> None:
+        raise NotImplementedError
+
+    def _set_reset_every(self, z: int) -> None:
+        raise NotImplementedError
+
+    # ------------------------------------------------------------------ protocol
+    @property
+    def parameters(self) -> CompensatorParams:
+        """The ``friction.*`` set in effect."""
+        return self._params
+
+    @parameters.setter
+    def parameters(self, params: CompensatorParams) -> None:
+        old, new = self._params.mrac, params.mrac
+        self._params = params
+        self._set_reset_every(new.reset_every)
+        if new.structure != old.structure:
+            self._started = False       # new structure: restart from the nominal model
+        elif new.nominal != old.nominal and self._started and math.isfinite(self._omega):
+            nom = self._nominal(self._omega, new)
+            c = self._c_base + self._adapt
+            self._c_base = nom if new.nominal else 0.0
+            self._adapt = c - self._c_base  # keep c_hat continuous (bumpless)
+
+    def reset(self) -> None:
+        """Back to the initial state: estimates restart from the nominal model."""
+        self._reset_model()
+        self._started = False
+        self._adapt = 0.0
+        self._c_base = 0.0
+        self._k1 = 0.0
+        self._k2 = 0.0
+        self._ct = 0.0
+        self._heading = 0.0
+        self._history: deque[float] = deque(maxlen=_HISTORY)
+        self._pinned = 0
+        self._omega = math.nan
+
+    def on_refused(self) -> None:
+        """A sample was refused: the next error would span two samples; restart the
+        reference from the next measurement and skip that update (estimates kept)."""
+        self._reset_model()
+
+    @property
+    def estimate_names(self) -> list[str]:
+        """Names with units of :meth:`estimates`."""
+        if self._params.mrac.structure == 'coulomb':
+            names = ['c_hat [N*m yaw axis]', 'xi_nom [N*m yaw axis]']
+        else:
+            names = ['K1_hat [N*m/rad]', 'K2_hat [N*m]']
+        if self.turntable_inside:
+            names.append('c_t_hat [N*m turntable axis]')
+        return names
+
+    def estimates(self) -> list[float]:
+        """Current estimates (:attr:`estimate_names`)."""
+        return list(self._estimates())
+
+    @property
+    def fixes(self) -> tuple[str, ...]:
+        """The MRAC fixes in effect."""
+        return self._params.mrac.fixes()
+
+    # ------------------------------------------------------------------- helpers
+    def _nominal(self, omega: float, p: MracParams | None = None) -> float:
+        p = p or self._params.mrac
+        return p.nominal_coefficient / max(abs(omega), p.min_speed)
+
+    def _estimates(self) -> tuple[float, ...]:
+        p = self._params.mrac
+        if p.structure == 'coulomb':
+            nom = self._nominal(self._omega) if math.isfinite(self._omega) else math.nan
+            out: tuple[float, ...] = (self._c_base + self._adapt, nom)
+        else:
+            out = (self._k1, self._k2)
+        return out + (self._ct,) if self.turntable_inside else out
+
+    def _start(self, omega: float) -> None:
+        p = self._params.mrac
+        nom = self._nominal(omega)
+        self._c_base = nom if p.nominal else 0.0
+        self._adapt = 0.0 if p.nominal else nom   # c_hat = xi_nom(Omega) either way
+        self._k1, self._k2 = p.initial_k1, p.initial_k2
+        self._ct = self._robot.turntable_friction.coulomb
+        self._started = True
+
+    def _limit(self, value: float, low: float | None) -> tuple[float, str]:
+        cap = self._params.mrac.max_estimate
+        if low is not None and value < low:
+            return low, 'bound'
+        if value > cap:
+            return cap, 'diverging'
+        if value < -cap:
+            return -cap, 'diverging'
+        return value, ''
+
+    def _sideslip(self, m: Measurement) -> tuple[float, float]:
+        p = self._params.mrac
+        speed = max(abs(m.wheel_speed), p.min_speed)
+        n = sideslip_samples(footprint_time(p.footprint_length, speed, self._radius), self._dt)
+        h = self._history
+        past = h[-n] if len(h) >= n else (h[0] if h else self._heading)
+        return papadopoulos_regressor(self._heading - past, m.yaw_rate, speed)
+
+    # ---------------------------------------------------------------------- step
+    def step(self, measurement: Measurement, gamma_gs: float) -> CompensatorOutput:
+        """One sample of the MRAC (module doc).
+
+        :param measurement: sensors at t_k (finite: the compensator refuses others).
+        :param gamma_gs: gain-scheduled command [N*m, motor shaft].
+        """
+        m = measurement
+        p = self._params.mrac
+        omega = m.wheel_speed
+        self._omega = omega
+        if not self._started:
+            self._start(omega)
+        coulomb = p.structure == 'coulomb'
+        if coulomb and p.nominal:
+            self._c_base = self._nominal(omega)   # c_hat = xi_nom(Omega) + delta (eq 3.121)
+        e, ref = self._error(m)
+        notes = []
+        g = self._scale() * self._dt
+        lo = 0.0 if p.bound else None
+        # regressors at this sample (eq 3.112: e and sgn(psidot) at the same instant)
+        if coulomb:
+            r1, r2 = sgn(m.yaw_rate), math.nan
+        else:
+            self._heading += m.yaw_rate * self._dt
+            self._history.append(self._heading)
+            r1, r2 = self._sideslip(m)
+        if math.isfinite(e):
+            if coulomb:
+                self._adapt -= p.gain * g * e * r1                         # eq 3.112/3.123
+            else:
+                self._k1 -= p.gain_k1 * g * e * r1                          # eq 3.68
+                self._k2 -= p.gain_k2 * g * e * r2
+        if coulomb:
+            c, why = self._limit(self._c_base + self._adapt, lo)
+            self._adapt = c - self._c_base
+            bounded = why == 'bound' or (lo is not None and c <= lo)
+            if why == 'diverging':
+                notes.append(f'c_hat diverging: clamped at {c:g} N*m '
+                             f'(friction.mrac.max_estimate)')
+        else:
+            self._k1, why1 = self._limit(self._k1, lo)
+            self._k2, why2 = self._limit(self._k2, lo)
+            bounded = 'bound' in (why1, why2)
+            if 'diverging' in (why1, why2):
+                notes.append(f'K_hat diverging: clamped at +-{p.max_estimate:g} '
+                             f'(friction.mrac.max_estimate)')
+        # command: eq 3.40 / 3.114
+        se = sgn(e) if math.isfinite(e) else 0.0
+        if coulomb:
+            s = r1
+            amplitude = c
+            f_model = c * s
+        else:
+            f_model = self._k1 * r1 + self._k2 * r2
+            amplitude = abs(f_model)
+            s = sgn(f_model)
+        comp = (amplitude * (p.dither_a * s - p.dither_beta * se) if p.dither else f_model)
+        gamma_a = gamma_gs + comp / self._n_t
+        gamma = self._turntable(m, gamma_a, e)
+        self._predict(m, gamma_gs, gamma_a)
+        self._pinned = self._pinned + 1 if bounded else 0
+        if self._pinned >= p.pin_report_samples:
+            notes.append(f'estimate pinned at its bound 0 for >= {p.pin_report_samples} '
+                         'samples (friction.mrac.bound)')
+        gamma_out, saturated = self._drive.saturate(gamma)
+        return CompensatorOutput(gamma_out, self._n_t * (gamma - gamma_gs), ref, e, saturated,
+                                 '', self._estimates(), '; '.join(notes))
+
+    def _turntable(self, m: Measurement, gamma_a: float, e: float) -> float:
+        return gamma_a
+
+
+@register('mrac_yaw')
+class MracYaw(_Mrac):
+    """MRAC on the yaw equation only (eq 3.37-3.46; module doc).
+
+    :param params: ``friction.*``.
+    :param drive: gear ratio, motor limit and the robot parameters.
+    """
+
+    METHOD = 'mrac_yaw'
+
+    def _build(self, params: CompensatorParams) -> None:
+        self._ref_model = YawReferenceModel(self._model, params.mrac.reset_every)
+
+    def _scale(self) -> float:
+        return 1.0 / self._model.inertia
+
+    def _error(self, m: Measurement) -> tuple[float, float]:
+        ref = self._ref_model.reference
+        if math.isnan(ref):
+            return math.nan, math.nan
+        return m.yaw_rate - ref, ref
+
+    def _predict(self, m: Measurement, gamma_gs: float, gamma_a: float) -> None:
+        self._ref_model.step(m.yaw_rate, m.roll_rate, m.wheel_speed, gamma_gs)
+
+    def _reset_model(self) -> None:
+        self._ref_model.reset()
+
+    def _set_reset_every(self, z: int) -> None:
+        self._ref_model.reset_every = z
+
+
+@register('mrac_lateral')
+class MracLateral(_Mrac):
+    """MRAC designed on the full lateral model (eq 3.48-3.69; module doc).
+
+    :param params: ``friction.*``.
+    :param drive: gear ratio, motor limit and the robot parameters.
+    """
+
+    METHOD = 'mrac_lateral'
+
+    def _build(self, params: CompensatorParams) -> None:
+        self._ref_model = LateralReferenceModel(self._robot, self._dt,
+                                                params.mrac.reset_every)
+
+    def _scale(self) -> float:
+        return self._ref_model.b3 * self._params.mrac.lateral_p33    # B3 P33, eq 3.68
+
+    def _error(self, m: Measurement) -> tuple[float, float]:
+        ref = self._ref_model.reference
+        if ref is None:
+            return math.nan, math.nan
+        return m.yaw_rate - ref[2], ref[2]
+
+    def _predict(self, m: Measurement, gamma_gs: float, gamma_a: float) -> None:
+        self._ref_model.step((m.roll_rate, m.roll, m.yaw_rate), m.wheel_speed, gamma_gs)
+
+    def _reset_model(self) -> None:
+        self._ref_model.reset()
+
+    def _set_reset_every(self, z: int) -> None:
+        self._ref_model.reset_every = z
+
+
+@register('mrac_turntable')
+class MracTurntable(_Mrac):
+    """MRAC with the turntable dynamics (eq 3.70-3.88; module doc).
+
+    :param params: ``friction.*`` (``turntable_model``: cancel the dead band while the
+        turntable is stuck; ``turntable_stick_speed``).
+    :param drive: gear ratio, motor limit and the robot parameters.
+    """
+
+    METHOD = 'mrac_turntable'
+    turntable_inside = True
+
+    def _build(self, params: CompensatorParams) -> None:
+        self._ref_model = TurntableReferenceModel(self._robot, self._dt,
+                                                  params.mrac.reset_every)
+        self._tt = TurntableModel.from_robot(self._robot, params.turntable_stick_speed)
+
+    @property
+    def parameters(self) -> CompensatorParams:
+        """The ``friction.*`` set in effect."""
+        return self._params
+
+    @parameters.setter
+    def parameters(self, params: CompensatorParams) -> None:
+        _Mrac.parameters.fset(self, params)  # type: ignore[attr-defined]
+        self._tt = TurntableModel.from_robot(self._robot, params.turntable_stick_speed)
+
+    @property
+    def fixes(self) -> tuple[str, ...]:
+        """The MRAC fixes plus the adaptive drive-train model."""
+        extra = ('turntable_model(adaptive c_t)' if self._params.turntable_model
+                 else 'turntable_sliding(adaptive c_t)')
+        return self._params.mrac.fixes() + (extra,)
+
+    def _scale(self) -> float:
+        return 1.0 / self._ref_model.frame_inertia
+
+    def _error(self, m: Measurement) -> tuple[float, float]:
+        ref = self._ref_model.reference
+        if ref is None:
+            self._e_eta = math.nan
+            return math.nan, math.nan
+        self._e_eta = m.turntable_speed - ref[1]
+        return m.yaw_rate - ref[0], ref[0]
+
+    def _predict(self, m: Measurement, gamma_gs: float, gamma_a: float) -> None:
+        self._ref_model.step(m.yaw_rate, m.turntable_speed, m.roll_rate, m.wheel_speed,
+                             gamma_gs, gamma_a)
+
+    def _reset_model(self) -> None:
+        self._ref_model.reset()
+        self._e_eta = math.nan
+
+    def _set_reset_every(self, z: int) -> None:
+        self._ref_model.reset_every = z
+
+    def _turntable(self, m: Measurement, gamma_a: float, e: float) -> float:
+        p = self._params.mrac
+        e_eta = self._e_eta
+        eta = m.turntable_speed
+        reg = 0.0 if self._tt.stuck(eta) else sgn(eta)   # adapt only while sliding
+        if math.isfinite(e_eta) and reg != 0.0:                          # eq 3.87
+            g = p.turntable_gain / self._ref_model.turntable_inertia * self._dt
+            self._ct -= g * e_eta * reg
+        self._ct, _ = self._limit(self._ct, 0.0 if p.bound else None)
+        f_t = self._tt.torque(gamma_a, eta, sliding_level=self._ct,
+                              breakaway=self._params.turntable_model)
+        return gamma_a + f_t / self._n_t
