@@ -50,3 +50,33 @@ def test_unregistered_method_is_refused_and_the_law_kept(node):
     result = node.set_parameters([Parameter('friction.method', value='mrac')])[0]
     assert not result.successful and "'mrac' is not allowed" in result.reason
     assert node.core.law is law
+
+
+def test_mrac_state_carries_method_fixes_estimates_and_refusals_go_to_diagnostics(node):
+    from types import SimpleNamespace
+
+    from unicycle_model.signals import Measurement
+    published = []
+    node.diagnose = lambda level, message, stamp_ns, **kw: published.append((level, message))
+    assert node.set_parameters([Parameter('friction.method', value='mrac_turntable'),
+                                Parameter('friction.turntable_model', value=True)])[0].successful
+    meas = Measurement(0.0, 0.0, 0.05, 0.0, 0.0, 3.3, 0.0)
+    gs = {'gamma_gs': SimpleNamespace(torque=0.01)}
+    node.compute(0, meas, None, gs)
+    (_, cmd), (_, state) = node.compute(1, meas, None, gs)
+    assert state.method == 'mrac_turntable'
+    assert 'error_reset(z=1)' in state.fixes and 'turntable_model(adaptive c_t)' in state.fixes
+    assert list(state.parameter_names) == node.core.estimate_names
+    assert state.parameters[0] > 0.0 and state.tracking_error == state.tracking_error
+    bad = Measurement(0.0, 0.0, float('nan'), 0.0, 0.0, 3.3, 0.0)
+    before = node.core.estimates()
+    (_, cmd2), (_, state2) = node.compute(2, bad, None, gs)
+    assert cmd2.torque == cmd.torque and node.core.estimates() == before
+    assert published and 'non-finite measurement' in published[-1][1]
+    assert node.set_parameters([Parameter('friction.method', value='baseline'),
+                                Parameter('friction.turntable_model', value=False)])[0].successful
+
+
+def test_dither_outside_its_bound_is_refused_live(node):
+    result = node.set_parameters([Parameter('friction.mrac.dither_a', value=2.5)])[0]
+    assert not result.successful and '1 - beta <= a <= 1 + beta' in result.reason

@@ -9,10 +9,16 @@ name with :func:`register`; :class:`~unicycle_friction.compensator.FrictionCompe
 builds the selected one and handles what is common to all (non-finite input refused, the
 last command held).  The friction formulas come from :mod:`unicycle_model.friction_laws`.
 
-Adding a law (e.g. an MRAC variant, eq 3.37-3.124): write the class, decorate it with
+Adding a law (as :mod:`unicycle_friction.mrac` does): write the class, decorate it with
 ``@register('name')`` in a module that :mod:`unicycle_friction.compensator` imports
 before it builds ``CompensatorParams`` (the method's allowed values are the registered
-names), and add its gains as ``friction.*`` fields of ``CompensatorParams``.
+names), and add its gains as ``friction.*`` fields of ``CompensatorParams`` (a nested
+parameter set such as ``friction.mrac.*``, values in config/friction.yaml).  A law that
+needs the robot's physical parameters (a reference model) takes them from
+``drive.require_robot(method)``.  Optional members the compensator looks for:
+``turntable_inside = True`` (the law models the drive train itself; the compensator then
+skips its fixed turntable layer) and ``on_refused()`` (called when a sample was refused:
+e.g. restart a reference model so that the next error does not span two samples).
 """
 
 from __future__ import annotations
