@@ -80,3 +80,23 @@ def test_mrac_state_carries_method_fixes_estimates_and_refusals_go_to_diagnostic
 def test_dither_outside_its_bound_is_refused_live(node):
     result = node.set_parameters([Parameter('friction.mrac.dither_a', value=2.5)])[0]
     assert not result.successful and '1 - beta <= a <= 1 + beta' in result.reason
+
+
+def test_diverging_estimate_is_reported_on_diagnostics(node):
+    from types import SimpleNamespace
+
+    from unicycle_model.signals import Measurement
+    from unicycle_ros.node import OK, WARN
+    published = []
+    node.diagnose = lambda level, message, stamp_ns, **kw: published.append((level, message))
+    assert node.set_parameters([Parameter('friction.method', value='mrac_yaw'),
+                                Parameter('friction.mrac.max_estimate', value=0.5)]
+                               )[0].successful
+    gs = {'gamma_gs': SimpleNamespace(torque=0.0)}
+    node.compute(0, Measurement(0.0, 0.0, 0.05, 0.0, 0.0, 3.3, 0.0), None, gs)
+    assert published[-1][0] == WARN and 'diverging' in published[-1][1]  # 5.5/3.3 > 0.5
+    assert node.set_parameters([Parameter('friction.mrac.max_estimate', value=20.0)]
+                               )[0].successful
+    node.compute(1, Measurement(0.0, 0.0, 0.05, 0.0, 0.0, 3.3, 0.0), None, gs)
+    assert published[-1][0] == OK
+    assert node.set_parameters([Parameter('friction.method', value='baseline')])[0].successful
