@@ -316,3 +316,12 @@ def test_turntable_sliding_level_adapts_toward_the_true_one():
         hist.append(out.estimates[2])
     assert hist[0] == pytest.approx(ROBOT.turntable_friction.coulomb)
     assert np.mean(hist[-500:]) == pytest.approx(ct_true, rel=0.2)
+
+
+def test_live_stick_speed_change_reaches_the_turntable_law():
+    c = comp('mrac_turntable', turntable_model=True)
+    c.set_params(params('mrac_turntable', turntable_model=True).replace(
+        turntable_stick_speed=0.3))
+    out = c.step(meas(0.0, turntable_speed=0.2), 0.01)          # now taken as stuck:
+    d = ROBOT.turntable_friction.deadband                         # the dead band is broken
+    assert out.gamma == pytest.approx(0.01 + d / N_T, abs=1e-9)

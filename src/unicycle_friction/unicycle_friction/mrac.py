@@ -222,6 +222,9 @@ class _Mrac:
     def _set_reset_every(self, z: int) -> None:
         raise NotImplementedError
 
+    def _new_params(self, params: CompensatorParams) -> None:
+        """New ``friction.*`` of the same method (after the common handling)."""
+
     # ------------------------------------------------------------------ protocol
     @property
     def parameters(self) -> CompensatorParams:
@@ -233,6 +236,7 @@ class _Mrac:
         old, new = self._params.mrac, params.mrac
         self._params = params
         self._set_reset_every(new.reset_every)
+        self._new_params(params)
         if new.structure != old.structure:
             self._started = False       # new structure: restart from the nominal model
         elif new.nominal != old.nominal and self._started and math.isfinite(self._omega):
@@ -476,14 +480,7 @@ class MracTurntable(_Mrac):
                                                   params.mrac.reset_every)
         self._tt = TurntableModel.from_robot(self._robot, params.turntable_stick_speed)
 
-    @property
-    def parameters(self) -> CompensatorParams:
-        """The ``friction.*`` set in effect."""
-        return self._params
-
-    @parameters.setter
-    def parameters(self, params: CompensatorParams) -> None:
-        _Mrac.parameters.fset(self, params)  # type: ignore[attr-defined]
+    def _new_params(self, params: CompensatorParams) -> None:
         self._tt = TurntableModel.from_robot(self._robot, params.turntable_stick_speed)
 
     @property
