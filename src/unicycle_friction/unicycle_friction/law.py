@@ -9,10 +9,16 @@ name with :func:`register`; :class:`~unicycle_friction.compensator.FrictionCompe
 builds the selected one and handles what is common to all (non-finite input refused, the
 last command held).  The friction formulas come from :mod:`unicycle_model.friction_laws`.
 
-Adding a law (e.g. an MRAC variant, eq 3.37-3.124): write the class, decorate it with
+Adding a law (as :mod:`unicycle_friction.mrac` does): write the class, decorate it with
 ``@register('name')`` in a module that :mod:`unicycle_friction.compensator` imports
 before it builds ``CompensatorParams`` (the method's allowed values are the registered
-names), and add its gains as ``friction.*`` fields of ``CompensatorParams``.
+names), and add its gains as ``friction.*`` fields of ``CompensatorParams`` (a nested
+parameter set such as ``friction.mrac.*``, values in config/friction.yaml).  A law that
+needs the robot's physical parameters (a reference model) takes them from
+``drive.require_robot(method)``.  Optional members the compensator looks for:
+``turntable_inside = True`` (the law models the drive train itself; the compensator then
+skips its fixed turntable layer) and ``on_refused()`` (called when a sample was refused:
+e.g. restart a reference model so that the next error does not span two samples).
 """
 
 from __future__ import annotations
@@ -23,6 +29,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Protocol, TypeVar, runtime_checkable
 
+from unicycle_model.params import RobotParams
 from unicycle_model.signals import Measurement
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -42,6 +49,10 @@ class CompensatorOutput:
     :param tracking_error: measured minus reference yaw rate [rad/s] (NaN: none).
     :param saturated: the command was clamped to the yaw motor limit.
     :param refused: reason when a non-finite input was refused this step, else ``''``.
+    :param estimates: the law's adapted parameters after this step (names:
+        :attr:`CompensationLaw.estimate_names`).
+    :param status: health note of the adaptation, e.g. an estimate pinned at its bound
+        or diverging (reported on ``/diagnostics``), else ``''``.
     """
 
     gamma: float
@@ -50,6 +61,8 @@ class CompensatorOutput:
     tracking_error: float
     saturated: bool
     refused: str
+    estimates: tuple[float, ...] = ()
+    status: str = ''
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,10 +71,24 @@ class YawDrive:
 
     :param gear_ratio: n_t, yaw motor to turntable [1] (eq 4.100: 25).
     :param torque_limit: yaw motor torque limit [N*m, motor shaft].
+    :param robot: the robot's physical parameters (reference models, the turntable
+        model); ``None`` for laws that need none (``none``, ``baseline``).
     """
 
     gear_ratio: float
     torque_limit: float
+    robot: RobotParams | None = None
+
+    def require_robot(self, method: str) -> RobotParams:
+        """The robot parameters, which law ``method`` needs.
+
+        :raises ValueError: when the drive was built without them.
+        """
+        if self.robot is None:
+            raise ValueError(f'friction.method {method!r} needs the robot parameters '
+                             '(robot.*) for its reference model; build the compensator '
+                             'with robot=...')
+        return self.robot
 
     def saturate(self, gamma: float) -> tuple[float, bool]:
         """Clamp a command to the motor limit.
@@ -112,6 +139,12 @@ class CompensationLaw(Protocol):
 
     def estimates(self) -> list[float]:
         """The law's current (adapted) parameters, e.g. C of eq 2.14 or c-hat of eq 3.112."""
+
+    @property
+    def fixes(self) -> tuple[str, ...]:
+        """The practical fixes of ch 3 in effect (``friction/state.fixes``), e.g.
+        ``'error_reset(z=1)'``, ``'bound'``, ``'dither(a=0,beta=1)'``; ``()`` for none.
+        The turntable layer (``friction.turntable_model``) is added by the compensator."""
 
 
 #: Builds a law in its initial state: ``factory(params, drive)``.
