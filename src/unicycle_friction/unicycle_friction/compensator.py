@@ -23,6 +23,7 @@ from unicycle_model.paramset import ParamSet, param
 from unicycle_model.signals import Measurement
 
 from .law import CompensationLaw, CompensatorOutput, YawDrive, law_names, make_law, register
+from .neural import INPUT_NAMES
 
 __all__ = ['CompensatorParams', 'CompensatorOutput', 'FrictionCompensator', 'METHODS',
            'NoCompensation', 'BaselineCompensation']
@@ -96,6 +97,10 @@ class BaselineCompensation:
         return [self.parameters.baseline_c]
 
 
+# -- neural network law (h9nn): registers 'nn' before METHODS is read --------------
+from . import neural_law as _neural_law  # noqa: E402,F401
+# -- end neural network law --------------------------------------------------------
+
 #: The ``friction.method`` names (the registered laws).
 METHODS = law_names()
 
@@ -109,6 +114,52 @@ class CompensatorParams(ParamSet):
     baseline_c: float = param('N*m (yaw axis)', 0.0, 20.0,
                               doc='baseline Coulomb compensation level C',
                               source='C = 1.25 N*m, eq 2.14', read_only=False)
+    # -- neural network law 'nn' (eq 3.23-3.27; unicycle_friction.neural_law) ---------
+    # Defaults keep CompensatorParams(method=..., baseline_c=...) constructible; the
+    # values in effect are config/friction.yaml's nn block.
+    nn_weights_file: str = param('', doc='weights file of the network (YAML, see README); '
+                                 "relative to the config directory; '' = a fresh network "
+                                 'made from the nn_* fields below',
+                                 source='off-line pre-training on baseline runs (ch 3)',
+                                 default='')
+    nn_online_learning: bool = param('', doc='one back-propagation step per sample on the '
+                                     'eq 3.12 teacher', source='ch 3, fig 3.10',
+                                     read_only=False, default=True)
+    nn_learning_rate: float = param('1 (normalized units)', 0.0, 10.0,
+                                    doc='back-propagation learning rate eta',
+                                    source='tuned on the plant (README)', read_only=False,
+                                    default=0.05)
+    nn_prune_threshold: float = param('1 (of the largest weight of a layer)', 0.0, 0.99,
+                                      doc='prune weights smaller than this fraction at '
+                                      'start (0: none)', source='fig 3.9', default=0.0)
+    nn_hidden: int = param('', 1, 64, doc='hidden units of a fresh network',
+                           source='fig 3.9', default=4)
+    nn_inputs: tuple[str, ...] = param('', doc='inputs of a fresh network',
+                                       source='fig 3.9: yaw rate and wheel speed',
+                                       choices=tuple(INPUT_NAMES),
+                                       default=('yaw_rate', 'wheel_speed'))
+    nn_yaw_rate_scale: float = param('rad/s', 1e-3, 100.0, doc='yaw rate normalization '
+                                     '(fresh network)', source='ch 3: inputs normalized',
+                                     default=0.3)
+    nn_wheel_speed_offset: float = param('rad/s', -20.0, 20.0, doc='wheel speed '
+                                         'normalization offset (fresh network)',
+                                         source='ch 3: inputs normalized', default=3.0)
+    nn_wheel_speed_scale: float = param('rad/s', 1e-3, 100.0, doc='wheel speed '
+                                        'normalization (fresh network)',
+                                        source='ch 3: inputs normalized', default=1.5)
+    nn_torque_gs_scale: float = param('N*m (yaw motor shaft)', 1e-3, 100.0,
+                                      doc='Gamma_gs normalization (fresh network)',
+                                      source='ch 3: inputs normalized', default=0.3)
+    nn_roll_rate_scale: float = param('rad/s', 1e-3, 100.0, doc='roll rate normalization '
+                                      '(fresh network)', source='ch 3: inputs normalized',
+                                      default=0.3)
+    nn_output_scale: float = param('N*m (yaw axis)', 0.1, 100.0,
+                                   doc='friction estimate of a saturated output neuron '
+                                   '(fresh network)', source='ch 3: outputs scaled',
+                                   default=5.0)
+    nn_seed: int = param('', 0, 2**31 - 1, doc='random seed of a fresh network',
+                         source='-', default=0)
+    # -- end neural network law ---------------------------------------------------------
 
 
 class FrictionCompensator:
