@@ -97,8 +97,9 @@ class BaselineCompensation:
         return [self.parameters.baseline_c]
 
 
-# -- neural network law (h9nn): registers 'nn' before METHODS is read --------------
+# -- neural network law: registers 'nn' before METHODS is read --------------
 from . import neural_law as _neural_law  # noqa: E402,F401
+
 # -- end neural network law --------------------------------------------------------
 
 #: The ``friction.method`` names (the registered laws).

@@ -42,6 +42,7 @@ __all__ = ['INPUT_NAMES', 'WEIGHTS_FORMAT', 'WEIGHTS_VERSION', 'WeightsFileError
            'init_weights', 'save_weights', 'load_weights']
 
 Array = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
 
 #: Inputs a network may use, with their unit: yaw rate gyro [rad/s], wheel speed
 #: tachometer [rad/s], the linear (gain-scheduled) command Gamma_gs [N*m, yaw motor shaft],
@@ -109,8 +110,8 @@ class NetworkWeights:
     b_hidden: Array
     w_output: Array
     b_output: float
-    mask_hidden: Array | None = None
-    mask_output: Array | None = None
+    mask_hidden: BoolArray | None = None
+    mask_output: BoolArray | None = None
     metadata: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -180,8 +181,8 @@ class NetworkWeights:
                 f'{self.w_hidden.size + self.w_output.size}')
 
 
-def init_weights(inputs: Sequence[str], n_hidden: int, input_offset: Sequence[float],
-                 input_scale: Sequence[float], output_scale: float, seed: int = 0,
+def init_weights(inputs: Sequence[str], n_hidden: int, input_offset: Sequence[float] | Array,
+                 input_scale: Sequence[float] | Array, output_scale: float, seed: int = 0,
                  spread: float = 0.5) -> NetworkWeights:
     """A fresh network: weights uniform in +-``spread``, biases zero (output zero at the
     offsets).

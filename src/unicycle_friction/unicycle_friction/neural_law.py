@@ -193,15 +193,16 @@ class NeuralCompensation:
         gamma, saturated = self._drive.saturate(gamma_gs + self._estimate
                                                 / self._drive.gear_ratio)
         self._prev = (m.yaw_rate, m.roll_rate, m.wheel_speed, gamma)
-        return CompensatorOutput(gamma, self._estimate, reference, m.yaw_rate - reference,
-                                 saturated, refused)
+        tracking = m.yaw_rate - reference if math.isfinite(reference) else math.nan
+        return CompensatorOutput(gamma, self._estimate, reference, tracking, saturated,
+                                 refused)
 
     @property
     def estimate_names(self) -> list[str]:
         """The teacher, the training error and its running RMS, the samples trained on."""
         return ['teacher F eq 3.12 [N*m yaw axis]', 'NN error F_hat - F [N*m yaw axis]',
                 f'NN error RMS ({ERROR_AVERAGING} samples) [N*m yaw axis]',
-                'samples trained']
+                'samples trained [1]']
 
     def estimates(self) -> list[float]:
         """Values of :attr:`estimate_names` (NaN until the first teacher)."""
