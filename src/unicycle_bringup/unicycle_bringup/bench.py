@@ -74,10 +74,15 @@ def bench_cores(files, scenario) -> tuple[list[tuple[str, float, float]], float]
     comp = FrictionCompensator(node_paramset(files, 'friction_compensator', CompensatorParams,
                                              'friction'),
                                robot.drive.yaw_gear_ratio, robot.actuators.yaw_torque_limit)
+    nn = FrictionCompensator(node_paramset(files, 'friction_compensator', CompensatorParams,
+                                           'friction', {'friction.method': 'nn'}),
+                             robot.drive.yaw_gear_ratio, robot.actuators.yaw_torque_limit)
     pc = time.perf_counter
     for name, fn in (('longitudinal controller', lambda m, s, g: lon.step(m, s)),
                      ('lateral controller (thesis_schedule)', lambda m, s, g: lat.step(m, s)),
-                     ('friction compensator (baseline)', lambda m, s, g: comp.step(m, g))):
+                     ('friction compensator (baseline)', lambda m, s, g: comp.step(m, g)),
+                     ('friction compensator (nn, one backprop step)',
+                      lambda m, s, g: nn.step(m, g))):
         samples = []
         for m, s, g in zip(run.measurements, run.setpoints, run.gamma_gs):
             t0 = pc()

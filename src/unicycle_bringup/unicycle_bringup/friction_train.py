@@ -294,7 +294,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         'made_by': 'friction_train ' + ' '.join(shlex.quote(str(a)) for a in
                                                 (sys.argv[1:] if argv is None else argv)),
         'date': datetime.datetime.now(datetime.UTC).strftime('%Y-%m-%dT%H:%M:%SZ'),
-        'bags': ', '.join(f'{Path(b).name} ({n} samples)' for b, n in data.runs),
+        'bags': ', '.join(f'{Path(b).parent.name}/{Path(b).name} ({n} samples)'
+                          for b, n in data.runs),
         'teacher': 'eq 3.12 from the applied turntable command (yaw_model.friction_teacher)',
         'epochs': str(final[0]),
         'train_rms_N_m': f'{final[2]:.4f}',

@@ -389,7 +389,8 @@ def save_weights(path: str | Path, weights: NetworkWeights) -> Path:
     header = ('# Neural-network friction estimator weights (unicycle_friction.neural, '
               'eq 3.23-3.27).\n# Format: src/unicycle_friction/README.md '
               '"Weights file".\n')
-    path.write_text(header + yaml.safe_dump(doc, sort_keys=False, width=100))
+    path.write_text(header + yaml.safe_dump(doc, sort_keys=False, width=100,
+                                                    default_flow_style=None))
     return path
 
 
