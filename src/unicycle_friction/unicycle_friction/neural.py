@@ -37,6 +37,8 @@ import numpy as np
 import numpy.typing as npt
 import yaml
 
+from unicycle_model.config import ConfigError
+
 __all__ = ['INPUT_NAMES', 'WEIGHTS_FORMAT', 'WEIGHTS_VERSION', 'WeightsFileError',
            'NetworkWeights', 'FrictionNetwork', 'activation', 'activation_derivative',
            'init_weights', 'save_weights', 'load_weights']
@@ -59,9 +61,10 @@ WEIGHTS_FORMAT = 'unicycle_friction.neural'
 WEIGHTS_VERSION = 1
 
 
-class WeightsFileError(ValueError):
+class WeightsFileError(ConfigError):
     """A weights file is missing, unreadable or inconsistent (the message names the file
-    and the problem)."""
+    and the problem).  A :class:`~unicycle_model.config.ConfigError`, so a node refuses to
+    start with it (exit status 2) like with a malformed params file."""
 
 
 def activation(x: Array | float) -> Any:
