@@ -15,6 +15,7 @@ from unicycle_bringup.friction_train import main
 from unicycle_bringup.inprocess import run_inprocess
 from unicycle_friction.compensator import CompensatorParams, FrictionCompensator
 from unicycle_friction.neural import load_weights
+from unicycle_model.config import load_paramset, load_robot_params
 from unicycle_model.conventions import TURNTABLE_JOINT, WHEEL_JOINT
 from unicycle_scenario import topics as T
 from unicycle_scenario.locate import default_params_files, find_scenario
@@ -87,8 +88,12 @@ def test_friction_train_writes_weights_the_nn_law_loads_and_a_plot(bag, tmp_path
     assert w.inputs == ('yaw_rate', 'wheel_speed', 'torque_gs')
     assert w.metadata['made_by'].startswith('friction_train') and 'bag' in w.metadata['bags']
     assert out.with_suffix('.png').stat().st_size > 10_000
-    params = CompensatorParams(method='nn', baseline_c=1.25, nn_weights_file=str(out))
-    assert FrictionCompensator(params, 25.0, 0.5).law.net.inputs == w.inputs  # type: ignore
+    files = default_params_files(REPO / 'config')
+    params = load_paramset(files, '/unicycle/friction_compensator', CompensatorParams,
+                           'friction', {'friction.method': 'nn',
+                                        'friction.nn_weights_file': str(out)})
+    comp = FrictionCompensator(params, 25.0, 0.5, load_robot_params(files))
+    assert comp.law.net.inputs == w.inputs  # type: ignore[attr-defined]
 
 
 def test_friction_train_refuses_bad_arguments_and_unreadable_bags(tmp_path, capsys):

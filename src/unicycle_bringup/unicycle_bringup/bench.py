@@ -76,7 +76,7 @@ def bench_cores(files, scenario) -> tuple[list[tuple[str, float, float]], float]
                                robot.drive.yaw_gear_ratio, robot.actuators.yaw_torque_limit)
     nn = FrictionCompensator(node_paramset(files, 'friction_compensator', CompensatorParams,
                                            'friction', {'friction.method': 'nn'}),
-                             robot.drive.yaw_gear_ratio, robot.actuators.yaw_torque_limit)
+                             robot.drive.yaw_gear_ratio, robot.actuators.yaw_torque_limit, robot)
     pc = time.perf_counter
     for name, fn in (('longitudinal controller', lambda m, s, g: lon.step(m, s)),
                      ('lateral controller (thesis_schedule)', lambda m, s, g: lat.step(m, s)),

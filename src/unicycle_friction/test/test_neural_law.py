@@ -12,7 +12,7 @@ from unicycle_friction.compensator import METHODS, CompensatorParams, FrictionCo
 from unicycle_friction.neural import WeightsFileError, init_weights, load_weights, save_weights
 from unicycle_friction.neural_law import NeuralCompensation, resolve_weights_file
 from unicycle_friction.yaw_model import YawModel, friction_teacher
-from unicycle_model.config import load_paramset
+from unicycle_model.config import load_paramset, load_robot_params
 from unicycle_model.signals import Measurement
 
 CONFIG_DIR = Path(__file__).resolve().parents[3] / 'config'
@@ -25,10 +25,20 @@ def meas(yaw_rate: float, wheel_speed: float = 3.0, roll_rate: float = 0.0) -> M
     return Measurement(roll_rate, 0.0, yaw_rate, 0.0, 0.0, wheel_speed, 0.0)
 
 
+BASE = load_paramset([CONFIG_DIR / 'friction.yaml'], '/unicycle/friction_compensator',
+                     CompensatorParams, 'friction')
+ROBOT = load_robot_params([CONFIG_DIR / 'robot.yaml'])
+
+
 def params(**nn) -> CompensatorParams:
-    base = {'method': 'nn', 'baseline_c': 1.25, 'nn_weights_file': ''}
-    base.update({f'nn_{k}': v for k, v in nn.items()})
-    return CompensatorParams(**base)
+    """config/friction.yaml's ``friction.*`` with method nn, a fresh network (no weights
+    file) and some ``nn_*`` fields changed."""
+    changes = {'method': 'nn', 'nn_weights_file': '', **{f'nn_{k}': v for k, v in nn.items()}}
+    return BASE.replace(**changes)
+
+
+def compensator(p: CompensatorParams) -> FrictionCompensator:
+    return FrictionCompensator(p, 25.0, LIMIT, ROBOT)
 
 
 @pytest.fixture(scope='module')
@@ -37,9 +47,9 @@ def model(robot) -> YawModel:
 
 
 def law(model: YawModel, **nn) -> NeuralCompensation:
-    comp = FrictionCompensator(params(**nn), 25.0, LIMIT)
+    comp = compensator(params(**nn))
     assert isinstance(comp.law, NeuralCompensation)
-    comp.law.yaw_model = model
+    assert comp.law.yaw_model == model             # the robot's eq 3.8 model
     return comp.law
 
 
@@ -56,7 +66,7 @@ def test_nn_is_a_registered_method_and_the_shipped_config_loads_the_default_weig
     path = resolve_weights_file(p.nn_weights_file, CONFIG_DIR)
     w = load_weights(path)                       # the shipped pre-trained network
     assert 'yaw_rate' in w.inputs and w.metadata.get('made_by', '').startswith('friction_train')
-    comp = FrictionCompensator(p, 25.0, LIMIT)
+    comp = compensator(p)
     out = comp.step(meas(0.1), 0.02)
     assert math.isfinite(out.gamma) and out.refused == ''
 
@@ -142,21 +152,29 @@ def test_non_finite_measurement_is_refused_weights_untouched_estimate_held(model
 
 
 def test_compensator_refuses_nan_gamma_gs_before_the_law(model):
-    comp = FrictionCompensator(params(), 25.0, LIMIT)
-    comp.law.yaw_model = model                     # type: ignore[attr-defined]
+    comp = compensator(params(learning_rate=0.5))
     comp.step(meas(0.1), 0.02)
+    comp.step(meas(0.11), 0.02)
+    before = weights_of(comp.law)                  # type: ignore[arg-type]
+    trained = comp.estimates()[3]
     out = comp.step(meas(0.1), math.nan)
     assert out.refused and math.isfinite(out.gamma)
+    out = comp.step(meas(math.nan), 0.01)          # the compensator refuses it first
+    assert out.refused and math.isfinite(out.gamma)
+    comp.step(meas(0.1), 0.02)                     # predecessor refused: not trained on
+    assert comp.estimates()[3] == trained
+    for a, b in zip(before, weights_of(comp.law)):  # type: ignore[arg-type]
+        np.testing.assert_array_equal(a, b)
 
 
 def test_missing_or_corrupt_weights_file_is_refused_at_start(tmp_path):
     with pytest.raises(WeightsFileError, match='cannot read') as info:
-        FrictionCompensator(params(weights_file=str(tmp_path / 'none.yaml')), 25.0, LIMIT)
+        compensator(params(weights_file=str(tmp_path / 'none.yaml')))
     assert 'none.yaml' in str(info.value)
     bad = tmp_path / 'bad.yaml'
     bad.write_text('format: unicycle_friction.neural\nversion: 1\n')
     with pytest.raises(WeightsFileError, match='bad.yaml: missing key'):
-        FrictionCompensator(params(weights_file=str(bad)), 25.0, LIMIT)
+        compensator(params(weights_file=str(bad)))
 
 
 def test_weights_file_network_is_used_and_pruned_at_start(tmp_path, model):
@@ -171,8 +189,7 @@ def test_weights_file_network_is_used_and_pruned_at_start(tmp_path, model):
 
 
 def test_gains_change_keeps_the_network_structure_change_is_refused(model):
-    comp = FrictionCompensator(params(learning_rate=0.5), 25.0, LIMIT)
-    comp.law.yaw_model = model                     # type: ignore[attr-defined]
+    comp = compensator(params(learning_rate=0.5))
     for k in range(5):
         comp.step(meas(0.1 + 0.01 * k), 0.02)
     w = weights_of(comp.law)                       # type: ignore[arg-type]

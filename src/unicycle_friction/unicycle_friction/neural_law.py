@@ -25,7 +25,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from unicycle_model.config import load_robot_params
 from unicycle_model.signals import Measurement
 
 from .law import CompensatorOutput, YawDrive, register
@@ -75,34 +74,22 @@ def fresh_weights(p: CompensatorParams) -> NetworkWeights:
                         [scales[n] for n in p.nn_inputs], p.nn_output_scale, p.nn_seed)
 
 
-def _default_yaw_model(drive: YawDrive) -> YawModel:
-    """The yaw model of the robot in the config directory's ``robot.yaml`` (used when the
-    drive carries none)."""
-    from unicycle_scenario.locate import default_params_files
-    robot = load_robot_params(default_params_files(), '/unicycle/friction_compensator')
-    return YawModel.from_robot(robot)
-
-
 @register('nn')
 class NeuralCompensation:
     """Neural-network friction compensation trained on the eq 3.12 teacher (fig 3.8).
 
     :param params: ``friction.*`` (the ``nn_*`` fields).
-    :param drive: gear ratio n_t and motor limit; its ``yaw_model`` (a
-        :class:`~unicycle_friction.yaw_model.YawModel`) when it has one, else the robot
-        of the config directory.
-    :param yaw_model: the eq 3.8 model for the teacher (overrides the drive's).
+    :param drive: gear ratio n_t, motor limit and the robot (the eq 3.8 model of the
+        teacher, :meth:`~unicycle_friction.yaw_model.YawModel.from_robot`).
     :raises WeightsFileError: when the weights file is missing or corrupt (file and
         problem named).
+    :raises ValueError: when the drive carries no robot parameters.
     """
 
-    def __init__(self, params: CompensatorParams, drive: YawDrive,
-                 yaw_model: YawModel | None = None) -> None:
+    def __init__(self, params: CompensatorParams, drive: YawDrive) -> None:
         self._params = params
         self._drive = drive
-        model = yaw_model if yaw_model is not None else getattr(drive, 'yaw_model', None)
-        self.yaw_model: YawModel = model if isinstance(model, YawModel) \
-            else _default_yaw_model(drive)
+        self.yaw_model = YawModel.from_robot(drive.require_robot('nn'))
         if params.nn_weights_file:
             self.weights_path: Path | None = resolve_weights_file(params.nn_weights_file)
             self._initial = load_weights(self.weights_path)
@@ -143,6 +130,13 @@ class NeuralCompensation:
         self.trained = 0
         self.refused = 0
 
+    def on_refused(self) -> None:
+        """The compensator refused this sample (non-finite input): the weights stay as
+        they are and the next sample, whose predecessor is unknown, is not trained on."""
+        self._prev_x = None
+        self._prev = (math.nan,) * 4
+        self.refused += 1
+
     def step(self, measurement: Measurement, gamma_gs: float) -> CompensatorOutput:
         """Train on the previous sample (eq 3.12 teacher), estimate, command (eq 3.23).
 
@@ -158,16 +152,14 @@ class NeuralCompensation:
         finite = (math.isfinite(m.yaw_rate) and math.isfinite(m.roll_rate)
                   and math.isfinite(m.wheel_speed) and bool(np.all(np.isfinite(u))))
         if not finite:
-            self._prev_x = None
-            self._prev = (math.nan,) * 4
-            self.refused += 1
+            self.on_refused()
             gamma, saturated = self._drive.saturate(
                 gamma_gs + self._estimate / self._drive.gear_ratio)
             return CompensatorOutput(
                 gamma, self._estimate, math.nan, math.nan, saturated,
                 f'friction.method nn: non-finite measurement (yaw rate {m.yaw_rate!r}, roll '
                 f'rate {m.roll_rate!r}, wheel speed {m.wheel_speed!r}); weights untouched, '
-                f'estimate {self._estimate:g} N*m held')
+                f'estimate {self._estimate:g} N*m held', tuple(self.estimates()))
         refused = ''
         self.teacher = math.nan
         if math.isfinite(reference):
@@ -195,7 +187,7 @@ class NeuralCompensation:
         self._prev = (m.yaw_rate, m.roll_rate, m.wheel_speed, gamma)
         tracking = m.yaw_rate - reference if math.isfinite(reference) else math.nan
         return CompensatorOutput(gamma, self._estimate, reference, tracking, saturated,
-                                 refused)
+                                 refused, tuple(self.estimates()))
 
     @property
     def estimate_names(self) -> list[str]:
@@ -204,7 +196,13 @@ class NeuralCompensation:
                 f'NN error RMS ({ERROR_AVERAGING} samples) [N*m yaw axis]',
                 'samples trained [1]']
 
+    @property
+    def fixes(self) -> tuple[str, ...]:
+        """None of the MRAC fixes apply; ``()``."""
+        return ()
+
     def estimates(self) -> list[float]:
         """Values of :attr:`estimate_names` (NaN until the first teacher)."""
-        return [self.teacher, self.last_error, math.sqrt(self._mean_sq), float(self.trained)]
+        rms = math.sqrt(self._mean_sq) if math.isfinite(self._mean_sq) else math.nan
+        return [self.teacher, self.last_error, rms, float(self.trained)]
 
