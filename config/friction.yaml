@@ -34,7 +34,7 @@
       # -- neural network, friction.method nn (eq 3.23-3.27; unicycle_friction.neural_law) --
       nn_weights_file: friction_nn_weights.yaml  # relative to config/; '' = a fresh network from the fields below
       nn_online_learning: true      # one back-propagation step per sample on the eq 3.12 teacher
-      nn_learning_rate: 0.05        # delta-rule rate (normalized units)
+      nn_learning_rate: 0.05        # delta-rule rate (normalized units); a fresh network needs ~0.3
       nn_prune_threshold: 0.0       # prune weights < this fraction of their layer's largest at start (fig 3.9)
       nn_hidden: 4                  # fresh network only (a weights file carries its own structure)
       nn_inputs: [yaw_rate, wheel_speed]   # fresh network: the two inputs of fig 3.9
