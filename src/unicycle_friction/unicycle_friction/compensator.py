@@ -10,7 +10,9 @@ Laws:
   sgn(Gamma_gs), C [N*m about the yaw axis] (1.25 N*m, tuned at Omega = 4 rad/s on the
   tiled floor at 55 psi, ch 2); dividing by n_t = 25 gives the yaw-motor shaft torque;
 * ``mrac_yaw``, ``mrac_lateral``, ``mrac_turntable`` (:mod:`unicycle_friction.mrac`,
-  eq 3.37-3.124, with the five fixes under ``friction.mrac.*``).
+  eq 3.37-3.124, with the five fixes under ``friction.mrac.*``);
+* ``nn`` (:mod:`unicycle_friction.neural_law`, eq 3.23-3.27): a neural network trained on
+  the eq 3.12 teacher, gains ``friction.nn_*``.
 
 Under every law the compensator applies the fixed turntable drive-train cancellation of
 fig 3.7 when ``friction.turntable_model`` is true (:mod:`unicycle_friction.turntable`;
@@ -35,6 +37,7 @@ from unicycle_model.paramset import ParamSet, param
 from unicycle_model.signals import Measurement, all_finite
 
 from .law import CompensationLaw, CompensatorOutput, YawDrive, law_names, make_law, register
+from .neural import INPUT_NAMES
 from .turntable import TurntableModel
 
 __all__ = ['CompensatorParams', 'CompensatorOutput', 'FrictionCompensator', 'METHODS',
@@ -120,6 +123,8 @@ class BaselineCompensation:
         return ()
 
 
+# the laws of their own modules register here, after none and baseline, before METHODS
+from . import neural_law as _neural_law  # noqa: E402,F401  (registers nn)
 from .mrac import MracParams  # noqa: E402  (registers the MRAC laws after none, baseline)
 
 #: The ``friction.method`` names (the registered laws).
@@ -142,6 +147,52 @@ class CompensatorParams(ParamSet):
         source='above the tachometer noise (robot.sensors.tachometer_noise)',
         read_only=False)
     mrac: MracParams = None  # type: ignore[assignment]
+    # -- neural network law 'nn' (eq 3.23-3.27; unicycle_friction.neural_law) ---------
+    # Defaults keep CompensatorParams(method=..., baseline_c=...) constructible; the
+    # values in effect are config/friction.yaml's nn block.
+    nn_weights_file: str = param('', doc='weights file of the network (YAML, see README); '
+                                 "relative to the config directory; '' = a fresh network "
+                                 'made from the nn_* fields below',
+                                 source='off-line pre-training on baseline runs (ch 3)',
+                                 default='')
+    nn_online_learning: bool = param('', doc='one back-propagation step per sample on the '
+                                     'eq 3.12 teacher', source='ch 3, fig 3.10',
+                                     read_only=False, default=True)
+    nn_learning_rate: float = param('1 (normalized units)', 0.0, 10.0,
+                                    doc='back-propagation learning rate eta',
+                                    source='tuned on the plant (README)', read_only=False,
+                                    default=0.05)
+    nn_prune_threshold: float = param('1 (of the largest weight of a layer)', 0.0, 0.99,
+                                      doc='prune weights smaller than this fraction at '
+                                      'start (0: none)', source='fig 3.9', default=0.0)
+    nn_hidden: int = param('', 1, 64, doc='hidden units of a fresh network',
+                           source='fig 3.9', default=4)
+    nn_inputs: tuple[str, ...] = param('', doc='inputs of a fresh network',
+                                       source='fig 3.9: yaw rate and wheel speed',
+                                       choices=tuple(INPUT_NAMES),
+                                       default=('yaw_rate', 'wheel_speed'))
+    nn_yaw_rate_scale: float = param('rad/s', 1e-3, 100.0, doc='yaw rate normalization '
+                                     '(fresh network)', source='ch 3: inputs normalized',
+                                     default=0.3)
+    nn_wheel_speed_offset: float = param('rad/s', -20.0, 20.0, doc='wheel speed '
+                                         'normalization offset (fresh network)',
+                                         source='ch 3: inputs normalized', default=3.0)
+    nn_wheel_speed_scale: float = param('rad/s', 1e-3, 100.0, doc='wheel speed '
+                                        'normalization (fresh network)',
+                                        source='ch 3: inputs normalized', default=1.5)
+    nn_torque_gs_scale: float = param('N*m (yaw motor shaft)', 1e-3, 100.0,
+                                      doc='Gamma_gs normalization (fresh network)',
+                                      source='ch 3: inputs normalized', default=0.3)
+    nn_roll_rate_scale: float = param('rad/s', 1e-3, 100.0, doc='roll rate normalization '
+                                      '(fresh network)', source='ch 3: inputs normalized',
+                                      default=0.3)
+    nn_output_scale: float = param('N*m (yaw axis)', 0.1, 100.0,
+                                   doc='friction estimate of a saturated output neuron '
+                                   '(fresh network)', source='ch 3: outputs scaled',
+                                   default=5.0)
+    nn_seed: int = param('', 0, 2**31 - 1, doc='random seed of a fresh network',
+                         source='-', default=0)
+    # -- end neural network law ---------------------------------------------------------
 
 
 class FrictionCompensator:
