@@ -14,8 +14,8 @@ node's last ``/diagnostics`` status, recorded once -- distinct messages with one
 foreign publisher's) are all kept.  The operator inputs (``joy``, ``cmd_vel``,
 ``setpoint_in``: :data:`unicycle_scenario.topics.OPERATOR_INPUTS`) are recorded every one,
 repeats included (a joystick repeats its state; each message refreshes its source's
-timeout), with the receive time as log time (their stamps are the sender's clock).  The parameters are those of
-:mod:`unicycle_bringup.recorder_config`; the run metadata record
+timeout), with the receive time as log time (their stamps are the sender's clock).
+The parameters are those of :mod:`unicycle_bringup.recorder_config`; the run metadata record
 (:data:`~unicycle_scenario.bag_format.RUN_METADATA_NAME`) holds the exact text of
 ``recorder.metadata_files``.  The last run report seen on ``/diagnostics`` (the time
 source's status value :data:`~unicycle_scenario.bag_format.RUN_REPORT_KEY`) is written as
