@@ -8,7 +8,10 @@
       mode: lockstep                # lockstep | realtime (DESIGN §3)
       resend_after: 0.5             # s wall: re-publish a step that made no progress
       stall_timeout: 5.0            # s wall: report stalled participants and stop
-      command_timeout_periods: 3    # realtime: older commands are lost -> zero torque
+      command_timeout_periods: 3    # realtime: older commands are stale
+      command_grace_periods: 10     # realtime: stale -> command_loss this long, then uncontrolled
+      command_loss: hold            # realtime: zero | hold | decay (measured: README Realtime)
+      dead_after: 1.0               # s wall, realtime: a dead/silent participant ends the run (3)
       executor: events              # events | single_threaded (make bench compares)
       null: false                   # true: null graph, messaging only (make bench)
     setpoint_limits:

@@ -8,15 +8,23 @@ The time master — start-up wait for ``run.participants``, re-publishing a step
 progress, stall blame, end of run (``run.duration`` or a fall with ``run.end_on_fall``,
 exit status 1), realtime period jitter, the run report (``run.report_file``) — is
 :class:`unicycle_ros.time_master.TimeMaster` (DESIGN §3); this node integrates a step
-when it says so.  In realtime (``graph.mode: realtime``) the newest commands are applied;
-a command older than ``graph.command_timeout_periods`` is treated as lost and zero torque
-is held (reported on ``/diagnostics``).
+when it says so.  Lockstep: a command drives only the step it is stamped for, once that
+step is out (a future-stamped one is refused, reported).  Realtime (``graph.mode:
+realtime``): stamps are ROS time on the step grid (``origin + k * period_ns``); each
+input is a :class:`unicycle_ros.command_slot.CommandSlot` -- the newest command by stamp,
+neither future-stamped nor older than ``graph.command_timeout_periods``, finite; the rest
+is refused, reported.  A stale input gets ``graph.command_loss`` for
+``graph.command_grace_periods``, then is reported uncontrolled; the time master ends the
+run when it stays silent ``graph.dead_after`` (exit status 3).  ``/clock`` is published in
+both modes (the commander follows it; realtime: it carries the ROS time of the step).
 
 Plant-side verdicts on ``/diagnostics`` (DESIGN §8): fall, turntable over-speed and motor
 saturation (also on ``truth``), A/D saturation of the wheel-speed and turntable-speed
 channels and surface changes (diagnostics only: ``PlantTruth`` has no field for them), each
-reported when it changes; the end-of-run report carries the accumulated times
-(:meth:`unicycle_plant.plant.Plant.verdicts`).
+reported when it changes; a turntable over-speed that lasts ``OVERSPEED_SUSTAINED`` or
+longer is reported again (ERROR, ``sustained``, with its duration and the run's total) at
+that mark and every ``OVERSPEED_SUSTAINED`` after; the end-of-run report carries the
+accumulated times (:meth:`unicycle_plant.plant.Plant.verdicts`).
 """
 
 from __future__ import annotations
@@ -32,6 +40,7 @@ from sensor_msgs.msg import Imu, JointState
 from unicycle_model.params import RobotParams
 from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import PlantTruth, TorqueCommand
+from unicycle_ros.command_slot import CommandSlot
 from unicycle_ros.convert import from_time, measurement_to_msgs, to_time, truth_to_msg
 from unicycle_ros.node import ERROR, OK, WARN, GraphNode, main_for
 from unicycle_ros.params import declare_params
@@ -54,6 +63,8 @@ __all__ = ['PlantNode', 'RunParams', 'main']
 
 #: The step inputs: name (in messages) -> topic.
 COMMANDS = {'wheel': WHEEL_TORQUE_CMD, 'turntable': TURNTABLE_TORQUE_CMD}
+#: a turntable over-speed lasting this long is "sustained" (reported again) [s simulated]
+OVERSPEED_SUSTAINED = 1.0
 
 
 class PlantNode(GraphNode):
@@ -88,7 +99,12 @@ class PlantNode(GraphNode):
         self._surface = self.core.surface
         self._null_meas = self.core.measure()
         self._null_truth = self.core.truth()
-        self._latest: dict[str, TorqueCommand] = {}
+        g = self.graph
+        self._slots = {name: CommandSlot(name, self.period_ns, g.command_timeout_periods,
+                                         g.command_grace_periods, g.command_loss)
+                       for name in COMMANDS}
+        self._slot_state: dict[str, str] = {}
+        self._overspeed_periods = 0
         self.master = TimeMaster(
             self, self, self.run, self.period_ns, COMMANDS, watched=(IMU,),
             endpoints=DEFAULT_GRAPH.expected_endpoints(
@@ -117,16 +133,20 @@ class PlantNode(GraphNode):
             except Exception as err:  # noqa: BLE001
                 self.get_logger().error(f'{name} command with malformed stamp ignored: {err}')
                 return
-            if not self.lockstep:
-                self._latest[name] = msg
-            # lockstep: the step's input; realtime: the step-0 handshake (ignored after)
+            if not self.lockstep and self.master.machine.started:
+                reason = self._slots[name].offer(stamp, float(msg.torque),
+                                                 self.master.stamp_ns)
+                if reason is not None:
+                    self.master.refused(name, stamp, reason)
+                    return
+            # lockstep: the step's input; realtime: the step-0 handshake, then liveness
             self.master.command(name, stamp, msg)
         return take
 
     # ------------------------------------------------------------------ time source
     def publish_step(self, k: int) -> None:
         """Publish the sensors and truth of step k."""
-        stamp = k * self.period_ns
+        stamp = self.master.stamp_of(k)
         if self.graph.null:  # null graph: same messages, no plant computation
             meas, state = self._null_meas, self._null_truth
         else:
@@ -134,10 +154,9 @@ class PlantNode(GraphNode):
         imu, js = measurement_to_msgs(meas, stamp, self._rp_var, self._rate_var)
         truth = truth_to_msg(state, stamp)
         out = [(self._truth_pub, truth), (self._imu_pub, imu), (self._js_pub, js)]
-        if self.lockstep:
-            clk = ClockMsg()
-            clk.clock = to_time(stamp)
-            out.insert(0, (self._clock_pub, clk))
+        clk = ClockMsg()
+        clk.clock = to_time(stamp)
+        out.insert(0, (self._clock_pub, clk))
         self._outbox = out
         for pub, msg in out:
             pub.publish(msg)
@@ -150,36 +169,60 @@ class PlantNode(GraphNode):
     def integrate(self, k: int, inputs: Mapping[str, Any] | None) -> tuple[bool, str]:
         """Integrate from t_k to t_{k+1} with the commands held; report changed flags.
 
-        :param inputs: lockstep: the commands stamped t_k; ``None`` (realtime): the newest
-            ones, zero torque for a stale one
+        :param inputs: lockstep: the commands stamped t_k; ``None`` (realtime): each
+            input's :class:`CommandSlot`
         :returns: ``(fallen, roll and pitch text)``
         """
-        stamp = k * self.period_ns
-        wheel, turntable = (
-            self._torque(name, self._fresh(name, stamp) if inputs is None else inputs[name],
-                         stamp)
-            for name in COMMANDS)
+        stamp = self.master.stamp_of(k)
+        if inputs is None:
+            wheel, turntable = (self._slot_torque(name, stamp) for name in COMMANDS)
+        else:
+            wheel, turntable = (self._torque(name, inputs[name], stamp) for name in COMMANDS)
         if not self.graph.null:
             self.core.step(wheel, turntable)
         truth = self._null_truth if self.graph.null else self.core.truth()
-        self._report_flags(truth, (k + 1) * self.period_ns)
+        self._report_flags(truth, self.master.stamp_of(k + 1))
         return bool(truth.fallen), f'roll {truth.roll:.3f} rad, pitch {truth.pitch:.3f} rad'
 
     def verdicts(self) -> Mapping[str, float | None]:
         """The plant-side verdicts for the end report [s] (``fall_time`` ``None``: no fall)."""
         return dataclasses.asdict(self.core.verdicts())
 
-    def _fresh(self, name: str, stamp: int) -> TorqueCommand | None:
-        """Realtime: the newest command, ``None`` when older than the command timeout."""
-        msg = self._latest.get(name)
-        if msg is not None:
-            age = (stamp - from_time(msg.header.stamp)) // self.period_ns
-            if age > self.graph.command_timeout_periods:
+    def _slot_torque(self, name: str, stamp: int) -> float:
+        """Realtime: the torque of input ``name`` for the step stamped ``stamp``; a change
+        of its state (fresh, grace, lost) is reported."""
+        out = self._slots[name].at(stamp)
+        if out.state != self._slot_state.get(name, 'fresh'):
+            g = self.graph
+            if out.state == 'grace':
                 self.diagnose(WARN, f'{name} command stale (older than '
-                                    f'{self.graph.command_timeout_periods} periods): zero '
-                                    'torque held', stamp, age_periods=age)
-                return None
-        return msg
+                                    f'{g.command_timeout_periods} periods): {g.command_loss} '
+                                    f'for {g.command_grace_periods} periods', stamp,
+                              force=True, age_periods=out.age_periods, torque=out.value)
+            elif out.state == 'lost':
+                self.diagnose(ERROR, f'{name} command lost: robot uncontrolled '
+                                     f'({out.age_periods} periods without a command)', stamp,
+                              force=True, age_periods=out.age_periods)
+            elif out.state == 'fresh':
+                self.diagnose(OK, f'{name} command fresh again', stamp, force=True)
+        self._slot_state[name] = out.state
+        return out.value
+
+    def _report_sustained_overspeed(self, truth, stamp_ns: int) -> None:
+        """A turntable over-speed lasting :data:`OVERSPEED_SUSTAINED` and every further
+        :data:`OVERSPEED_SUSTAINED`: ERROR on ``/diagnostics`` with its duration."""
+        if self.graph.null or not truth.turntable_overspeed:
+            self._overspeed_periods = 0
+            return
+        self._overspeed_periods += 1
+        mark = max(1, round(OVERSPEED_SUSTAINED * 1e9 / self.period_ns))
+        if self._overspeed_periods % mark == 0:
+            lasted = self._overspeed_periods * self.period_ns * 1e-9
+            self.diagnose(ERROR, f'turntable over-speed sustained for {lasted:.1f} s', stamp_ns,
+                          force=True, sustained=f'{lasted:.3f}',
+                          overspeed_time=f'{self.core.verdicts().overspeed_time:.3f}',
+                          turntable_speed=truth.turntable_speed,
+                          limit=self.params.turntable_overspeed_limit)
 
     def _torque(self, name: str, msg: TorqueCommand | None, stamp_ns: int) -> float:
         if msg is None:
@@ -192,6 +235,7 @@ class PlantNode(GraphNode):
         return value
 
     def _report_flags(self, truth, stamp_ns: int) -> None:
+        self._report_sustained_overspeed(truth, stamp_ns)
         adc = (False, False) if self.graph.null else self.core.adc_saturated
         extra = {'adc_wheel_saturated': adc[0], 'adc_turntable_saturated': adc[1]}
         surface = truth.surface

@@ -2,7 +2,7 @@
 
 import pytest
 
-from unicycle_ros.lockstep import StampGate
+from unicycle_ros.lockstep import DEFAULT_MAX_PENDING, DEFAULT_TOLERANCE_NS, StampGate, snap_to_grid
 
 
 def make(latest=()):
@@ -73,3 +73,79 @@ def test_gate_says_when_a_step_has_begun_to_arrive():
     assert gate.waiting and gate.missing() == ['b']
     gate.put('b', 0, 'b0')
     assert got == [0] and not gate.waiting
+
+
+# ---------------------------------------------------------------- foreign stamps (issue 8)
+P = 54_945_055
+
+
+def make_grid(latest=()):
+    fired, refused = [], []
+    gate = StampGate(['imu', 'js'], lambda s, got: fired.append((s, dict(got))), latest=latest,
+                     period_ns=P, on_refuse=lambda n, s, why: refused.append((n, s, why)))
+    return gate, fired, refused
+
+
+def test_one_ns_off_grid_input_is_snapped_and_does_not_stall():
+    gate, fired, refused = make_grid()
+    gate.put('imu', 3 * P + 1, 'foreign')       # 1 ns off: snapped to step 3
+    gate.put('js', 3 * P, 'b')
+    assert [s for s, _ in fired] == [3 * P] and refused == []
+
+
+def test_k_over_18_2_float_stamps_stay_on_the_grid_for_a_million_steps():
+    for k in (10, 1000, 10**6):
+        stamp = round(k / 18.2 * 1e9)           # a foreign publisher's arithmetic
+        assert stamp != k * P or k < 10
+        assert snap_to_grid(stamp, P, DEFAULT_TOLERANCE_NS) == k * P
+
+
+def test_far_off_grid_input_is_refused_with_a_reason_and_the_step_still_fires():
+    gate, fired, refused = make_grid()
+    gate.put('imu', 3 * P + P // 3, 'foreign')  # 18 ms off
+    assert refused and 'off the step grid' in refused[0][2]
+    gate.put('imu', 3 * P, 'a')
+    gate.put('js', 3 * P, 'b')
+    assert [s for s, _ in fired] == [3 * P]
+
+
+def test_an_incomplete_older_stamp_never_blocks_a_completed_newer_one():
+    gate, fired, refused = make_grid()
+    gate.put('js', 2 * P, 'foreign')            # a stray input for a step nobody computes
+    gate.put('imu', 3 * P, 'a')
+    gate.put('js', 3 * P, 'b')
+    assert [s for s, _ in fired] == [3 * P]
+    assert refused == [('js', 2 * P, f'step {2 * P} ns never completed (step {3 * P} ns did)')]
+    assert gate.pending_stamps == []
+
+
+def test_pending_memory_is_bounded_against_never_reached_stamps():
+    gate, fired, refused = make_grid()
+    for k in range(1000, 1100):                  # far-future stamps that never complete
+        gate.put('imu', k * P, 'foreign')
+    assert len(gate.pending_stamps) <= DEFAULT_MAX_PENDING
+    gate.put('imu', 5 * P, 'a')
+    gate.put('js', 5 * P, 'b')                   # the real step is unaffected
+    assert fired[-1][0] == 5 * P and len(refused) >= 100 - DEFAULT_MAX_PENDING
+
+
+def test_latest_input_applies_from_its_stamp_on():
+    gate, fired, _ = make_grid(latest=['setpoint'])
+    gate.put('setpoint', 4 * P, 'sp4')          # a setpoint for a later step
+    gate.put('imu', 3 * P, 'a')
+    gate.put('js', 3 * P, 'b')
+    assert fired == []                          # none applies at step 3 yet: wait
+    gate.put('setpoint', 3 * P, 'sp3')
+    assert fired == [(3 * P, {'imu': 'a', 'js': 'b', 'setpoint': 'sp3'})]
+    gate.put('imu', 4 * P, 'a')
+    gate.put('js', 4 * P, 'b')
+    assert fired[-1][1]['setpoint'] == 'sp4'
+
+
+def test_when_several_stamps_complete_at_once_only_the_newest_fires():
+    gate, fired, _ = make_grid(latest=['setpoint'])
+    for k in (1, 2, 3):
+        gate.put('imu', k * P, 'a')
+        gate.put('js', k * P, 'b')
+    gate.put('setpoint', 0, 'sp')
+    assert [s for s, _ in fired] == [3 * P]

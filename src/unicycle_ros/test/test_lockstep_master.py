@@ -18,6 +18,7 @@ from unicycle_ros.lockstep_master import (
     MasterConfig,
     Prime,
     Publish,
+    Refuse,
     Resend,
     RunParams,
     Start,
@@ -150,7 +151,8 @@ def test_start_waits_for_the_endpoints_the_topology_expects():
 def test_a_step_advances_once_both_commands_of_its_stamp_arrived():
     m, _ = started()
     assert m.command('wheel', 0, 'w0', 0.1) == []
-    assert m.command('wheel', PERIOD, 'w-future', 0.1) == []     # not the current stamp
+    (refused,) = m.command('wheel', PERIOD, 'w-future', 0.1)     # not the current stamp
+    assert isinstance(refused, Refuse) and 'stamped for step 1 refused at step 0' in refused.reason
     assert m.command('turntable', 0, 't0', 0.1) == [Advance(0, {'wheel': 'w0',
                                                                 'turntable': 't0'})]
     assert m.advanced(0.1) == [Publish(1)]
@@ -358,3 +360,107 @@ def test_the_machine_imports_neither_rclpy_nor_messages():
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          check=True).stdout
     assert out.strip() == '[]'
+
+
+# ------------------------------------------------------------------ foreign input (issue 8)
+def test_future_stamped_foreign_command_never_drives_its_step():
+    """Six 1e6 N*m commands stamped 20 steps ahead: refused at once, and step 20 runs on
+    the genuine commands."""
+    m, _ = started(duration=10.0)
+    for _ in range(6):
+        (r,) = m.command('turntable', 20 * PERIOD, 'foreign 1e6', 0.05)
+        assert isinstance(r, Refuse) and 'step 20 refused at step 0' in r.reason
+    for k in range(20):
+        out = answer(m, 0.1 + k)
+        assert isinstance(out[-1], Advance)
+        m.advanced(0.1 + k)
+    m.command('wheel', m.stamp_ns, 'w', 30.0)
+    assert m.command('turntable', m.stamp_ns, 't', 30.0) == [
+        Advance(20, {'wheel': 'w', 'turntable': 't'})]
+
+
+def test_off_grid_command_snaps_and_far_off_one_is_refused_never_stalls():
+    m, _ = started()
+    assert m.command('wheel', 1, 'w', 0.1) == []                  # 1 ns off: step 0
+    (r,) = m.command('turntable', PERIOD // 2 - 7, 'x', 0.1)      # 27 ms off: refused
+    assert isinstance(r, Refuse) and 'off the step grid' in r.reason
+    assert m.command('turntable', 0, 't', 0.1) == [Advance(0, {'wheel': 'w', 'turntable': 't'})]
+
+
+def test_second_graph_on_the_domain_refuses_start_naming_the_duplicates():
+    m = LockstepMaster(config(), 0.0)
+
+    class Twice(FakeGraph):
+        def node_names(self):
+            return [*self.nodes, 'plant', 'commander']
+
+    graph = Twice().complete()
+    (fin,) = m.tick(0.1, graph)
+    assert isinstance(fin, Finish) and fin.code == EXIT_STALLED
+    assert fin.report.status == 'startup_failed'
+    assert 'another graph on this ROS domain' in fin.report.message
+    assert 'commander, plant' in fin.report.message and 'ROS_DOMAIN_ID' in fin.report.message
+
+
+def test_second_time_master_publishing_clock_refuses_start():
+    m = LockstepMaster(config(), 0.0)
+    graph = FakeGraph().complete()
+    graph.pubs['/clock'] = {f'{NS}/plant', '/other/plant'}
+    (fin,) = m.tick(0.1, graph)
+    assert 'another time master' in fin.report.message and '/other/plant' in fin.report.message
+
+
+def test_foreign_command_publisher_is_reported_once():
+    m, graph = started(endpoints={TURNTABLE: (1, 0)})
+    graph.pubs[TURNTABLE] = {f'{NS}/friction_compensator', '/intruder'}
+    first = [a for t in (0.3, 0.6, 0.9) for a in m.tick(t, graph) if isinstance(a, Refuse)]
+    assert len(first) == 1 and 'foreign /intruder' in first[0].reason
+
+
+def prime(m, graph, now=0.0):
+    m.set_origin(1_797_000_000_123_456_789)
+    assert m.tick(now, graph) == [Prime(0)]
+    s0 = m.stamp_ns
+    m.command('wheel', s0, 'w', now + 0.01)
+    assert m.command('turntable', s0, 't', now + 0.01) == [Start(0)]
+
+
+def test_realtime_stamps_follow_ros_time_on_the_grid():
+    m = LockstepMaster(config(mode='realtime'), 0.0)
+    graph = FakeGraph().complete()
+    prime(m, graph)
+    assert m.origin_ns % PERIOD == 0 and 0 <= 1_797_000_000_123_456_789 - m.origin_ns < PERIOD
+    assert m.stamp_of(3) - m.stamp_of(0) == 3 * PERIOD
+    assert m.sim_time == 0.0
+
+
+def test_realtime_dead_participant_is_named_within_the_dead_time():
+    m = LockstepMaster(config(mode='realtime', dead_after=1.0), 0.0)
+    graph = FakeGraph().complete()
+    prime(m, graph)
+    now = 0.0
+    while now < 0.9:
+        now += 0.05
+        m.realtime_tick(now)
+        m.command('wheel', m.stamp_ns, 'w', now)
+        m.command('turntable', m.stamp_ns, 't', now)
+        assert not [a for a in m.tick(now, graph) if isinstance(a, Finish)]
+    graph.kill('commander')                   # the commander sends no command: graph view
+    (fin,) = [a for a in m.tick(now + 0.3, graph) if isinstance(a, Finish)]
+    assert fin.code == EXIT_STALLED and 'commander' in fin.report.stalled
+
+
+def test_realtime_silent_command_input_blames_its_publisher():
+    m = LockstepMaster(config(mode='realtime', dead_after=1.0), 0.0)
+    graph = FakeGraph().complete()
+    prime(m, graph)
+    for i in range(1, 30):                    # the wheel command stops at once
+        now = 0.05 * i
+        m.command('turntable', m.stamp_ns, 't', now)
+        fins = [a for a in m.tick(now, graph) if isinstance(a, Finish)]
+        if fins:
+            break
+    (fin,) = fins
+    assert now <= 1.0 + 0.3 and fin.code == EXIT_STALLED
+    assert fin.report.stalled == ('longitudinal_controller',)
+    assert WHEEL in fin.report.message

@@ -23,8 +23,23 @@ class GraphParams(ParamSet):
                                  doc='lockstep: report the stalled participants and stop after '
                                      'this long without progress', source='design choice')
     command_timeout_periods: int = param('periods', 1, 1000,
-                                         doc='realtime: commands older than this are lost and '
-                                             'the plant holds zero torque', source='DESIGN §3, §8')
+                                         doc='realtime: commands older than this are stale '
+                                             '(graph.command_loss applies)',
+                                         source='DESIGN §3, §8')
+    command_grace_periods: int = param('periods', 0, 1000,
+                                       doc='realtime: after a command went stale, apply '
+                                           'graph.command_loss this long, then report the '
+                                           'robot uncontrolled', source='design choice '
+                                           '(README Realtime: the robot falls about 1.2 s '
+                                           'after losing the wheel command)')
+    command_loss: str = param('', doc='realtime: torque applied while a command is stale: '
+                                      'zero, hold (the last command) or decay',
+                              source='measured: test/test_command_loss.py (README Realtime)',
+                              choices=('zero', 'hold', 'decay'))
+    dead_after: float = param('s (wall)', 0.1, 600.0,
+                              doc='realtime: a participant gone from the graph, or a command '
+                                  'input silent this long, ends the run (exit status 3)',
+                              source='issue 8: a dead participant named within 2 s')
     null: bool = param('', doc='null graph: same processes, topics, messages and waits, but no '
                                  'computation (benchmark of the messaging ceiling)',
                        source='make bench')

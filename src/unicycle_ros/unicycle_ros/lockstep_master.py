@@ -44,7 +44,8 @@ from unicycle_scenario.report import RunReport
 from .lockstep import StampGate
 
 __all__ = ['EXIT_FAILED', 'EXIT_OK', 'EXIT_STALLED', 'Action', 'Advance', 'Finish', 'GraphView',
-           'LockstepMaster', 'MasterConfig', 'Prime', 'Publish', 'Resend', 'RunParams', 'Start',
+           'LockstepMaster', 'MasterConfig', 'Prime', 'Publish', 'Refuse', 'Resend', 'RunParams',
+           'Start',
            'jitter_stats']
 
 # Exit statuses (the same numbers as unicycle_ros.node, which imports rclpy).
@@ -112,6 +113,10 @@ class MasterConfig:
     :param startup_timeout: give up when the graph is not complete after this long [s]
     :param end_on_fall: end the run at a fall (exit status 1)
     :param me: the time master's own fully qualified node name (never blamed)
+    :param dead_after: realtime: a participant gone from the graph, or a step input silent
+        this long, ends the run as stalled (exit status 3) naming it [s]
+    :param graph_check_period: how often the graph is checked for a second graph on the
+        domain (duplicate node names) and foreign command publishers [s]
     """
 
     mode: str
@@ -126,6 +131,8 @@ class MasterConfig:
     startup_timeout: float = 30.0
     end_on_fall: bool = True
     me: str = ''
+    dead_after: float = 1.0
+    graph_check_period: float = 0.25
 
     def __post_init__(self) -> None:
         if self.mode not in ('lockstep', 'realtime'):
@@ -200,7 +207,21 @@ class Finish:
     values: Mapping[str, str] = field(default_factory=dict)
 
 
-Action = Start | Prime | Publish | Resend | Advance | Finish
+@dataclass(frozen=True)
+class Refuse:
+    """An input was refused or dropped: report it on ``/diagnostics``.
+
+    :param name: the step input (``wheel``, ``turntable``) or ``graph``
+    :param stamp_ns: its stamp [ns]
+    :param reason: why
+    """
+
+    name: str
+    stamp_ns: int
+    reason: str
+
+
+Action = Start | Prime | Publish | Resend | Advance | Finish | Refuse
 
 
 def jitter_stats(ticks: Sequence[float], period_s: float) -> dict[str, float]:
@@ -242,8 +263,13 @@ class LockstepMaster:
         self.started = False
         self.priming = False                              # realtime: step 0 out, no answer
         self.finished: Finish | None = None
-        self._t0 = self._progress = self._resent = now
-        self._gate = StampGate(list(config.inputs), self._on_gate)
+        self._t0 = self._progress = self._resent = self._checked = now
+        self.origin_ns = 0                                # stamp of step 0 [ns]
+        self._refusals: list[Refuse] = []
+        self._gate = StampGate(list(config.inputs), self._on_gate, period_ns=config.period_ns,
+                               on_refuse=self._on_refuse)
+        self._heard: dict[str, float] = {}                # realtime: input -> last arrival [s]
+        self._foreign: dict[str, frozenset[str]] = {}     # topic -> foreign publishers reported
         self._fired: dict[int, Mapping[str, Any]] = {}
         self._waiting: dict[str, list[str]] = {}          # node FQN -> topics it waits for
         self._publishers_seen: dict[str, set[str]] = {}
@@ -256,8 +282,23 @@ class LockstepMaster:
 
     @property
     def stamp_ns(self) -> int:
-        """Stamp of the current step [ns]."""
-        return self.k * self.config.period_ns
+        """Stamp of the current step [ns]: ``origin_ns + k * period_ns``."""
+        return self.origin_ns + self.k * self.config.period_ns
+
+    def stamp_of(self, k: int) -> int:
+        """Stamp of step ``k`` [ns]."""
+        return self.origin_ns + k * self.config.period_ns
+
+    def set_origin(self, now_ns: int) -> None:
+        """Realtime: stamps follow the nodes' clock (ROS time): step 0 is stamped
+        ``now_ns`` rounded down to the step grid, so every stamp stays a multiple of the
+        period (lockstep: 0, simulated time).  Only before stepping starts.
+
+        :param now_ns: the node's ROS time now [ns]
+        """
+        if self.started:
+            raise RuntimeError('the origin of the stamps is set before step 0')
+        self.origin_ns = now_ns - now_ns % self.config.period_ns
 
     @property
     def sim_time(self) -> float:
@@ -280,6 +321,10 @@ class LockstepMaster:
         if self.priming:
             return self._watch_step(now, graph)
         if not self.started:
+            other = self._other_graph(graph)
+            if other:
+                return [self._finish(now, EXIT_STALLED, 'startup_failed',
+                                     f'{cfg.mode} refused to start: {other}')]
             missing = self._missing_participants(graph)
             short = self._short_endpoints(graph)
             if not missing and not short \
@@ -303,9 +348,73 @@ class LockstepMaster:
                                      + (f'; endpoints missing: {"; ".join(short)}'
                                         if short else ''))]
             return []
+        out: list[Action] = []
+        if now - self._checked >= cfg.graph_check_period:
+            self._checked = now
+            other = self._other_graph(graph)
+            if other:
+                return [self._finish(now, EXIT_STALLED, 'stalled',
+                                     f'{cfg.mode} stopped at t = {self.sim_time:.3f} s: '
+                                     f'{other}')]
+            out += self._foreign_publishers(graph)
+            if not self.lockstep:
+                dead = self._dead(now, graph)
+                if dead is not None:
+                    return out + [dead]
         if not self.lockstep:
-            return []
-        return self._watch_step(now, graph)
+            return out
+        return out + self._watch_step(now, graph)
+
+    def _other_graph(self, graph: GraphView) -> str:
+        """Text naming a second graph on this ROS domain (duplicate node names, a second
+        publisher of ``/clock``), ``''`` when there is none."""
+        names = list(graph.node_names())
+        mine = {*self.config.participants, _short(self.config.me)} - {''}
+        dup = sorted(n for n in mine if names.count(n) > 1)
+        if dup:
+            return (f'another graph on this ROS domain: node name(s) {", ".join(dup)} '
+                    'appear more than once (two runs share ROS_DOMAIN_ID: give each its own)')
+        clocks = sorted(set(graph.publishers('/clock')) - {self.config.me})
+        if clocks:
+            return (f'another time master on this ROS domain: {", ".join(clocks)} publishes '
+                    '/clock (two runs share ROS_DOMAIN_ID: give each its own)')
+        return ''
+
+    def _foreign_publishers(self, graph: GraphView) -> list[Action]:
+        """A step input with more publishers than the topology names: report the extra
+        nodes once (their commands are refused unless stamped for the current step)."""
+        out: list[Action] = []
+        for name, topic in self.config.inputs.items():
+            expected = self.config.endpoints.get(topic, (1, 0))[0]
+            pubs = sorted(graph.publishers(topic))
+            if len(pubs) <= expected:
+                continue
+            seen = self._publishers_seen.get(topic, set())
+            foreign = frozenset(p for p in pubs if p not in seen) or frozenset(pubs)
+            if self._foreign.get(topic) != foreign:
+                self._foreign[topic] = foreign
+                out.append(Refuse(name, self.stamp_ns,
+                                  f'{len(pubs)} publishers of {topic} (expected {expected}): '
+                                  f'foreign {", ".join(sorted(foreign))}'))
+        return out
+
+    def _dead(self, now: float, graph: GraphView) -> Finish | None:
+        """Realtime: a participant gone, or a step input silent for ``dead_after``."""
+        cfg = self.config
+        gone = self._missing_participants(graph)
+        silent = [cfg.inputs[n] for n in cfg.inputs
+                  if now - self._heard.get(n, self._progress) > cfg.dead_after]
+        if not gone and not silent:
+            return None
+        stalled, chain = self.blame(silent, graph) if silent else ([], [])
+        stalled = sorted({*gone, *stalled})
+        return self._finish(
+            now, EXIT_STALLED, 'stalled',
+            f'realtime: participant(s) dead or hung at t = {self.sim_time:.3f} s (step '
+            f'{self.k}): {", ".join(stalled) or "unknown"}; gone from the graph: '
+            f'{", ".join(gone) or "none"}; silent for more than {cfg.dead_after:g} s: '
+            f'{", ".join(silent) or "none"}' + (f'; {"; ".join(chain)}' if chain else ''),
+            stalled=stalled, waiting_for=silent)
 
     def _watch_step(self, now: float, graph: GraphView) -> list[Action]:
         """No progress on the current step: resend it, and after ``stall_timeout`` blame
@@ -343,18 +452,31 @@ class LockstepMaster:
     def command(self, name: str, stamp_ns: int, msg: Any, now: float) -> list[Action]:
         """Step input ``name`` stamped ``stamp_ns`` arrived (lockstep; realtime while the
         step-0 handshake runs, ignored after)."""
-        if self.finished or not (self.lockstep or self.priming):
+        if self.finished:
             return []
-        self._gate.put(name, stamp_ns, msg)
+        if not (self.lockstep or self.priming):
+            self._heard[name] = now
+            return []
+        snapped = self._gate.snap(name, stamp_ns)
+        if snapped is None:
+            return self._drain()
+        if self.lockstep and snapped > self.stamp_ns:
+            return self._drain() + [Refuse(name, stamp_ns, (
+                f'{name} command stamped for step {self._step_of(stamp_ns)} refused at step '
+                f'{self.k}: a command drives only the step it is stamped for, once that step '
+                'is out'))]
+        self._heard[name] = now
+        self._gate.put(name, snapped, msg)
         if self.lockstep:
-            return self._ready(now)
-        if self._fired.pop(0, None) is None:
+            return self._drain() + self._ready(now)
+        if self._fired.pop(self.stamp_of(0), None) is None:
             return []
         self.priming = False
         self.started = True
         self._t0 = self._progress = now
+        self._heard = dict.fromkeys(self.config.inputs, now)
         self.ticks.append(now)
-        return [Start(0)]
+        return self._drain() + [Start(0)]
 
     def realtime_tick(self, now: float) -> list[Action]:
         """Realtime: the period timer fired; step with the newest inputs."""
@@ -429,6 +551,17 @@ class LockstepMaster:
         return stalled, chain
 
     # ------------------------------------------------------------------ internals
+    def _step_of(self, stamp_ns: int) -> int:
+        return round((stamp_ns - self.origin_ns) / self.config.period_ns)
+
+    def _on_refuse(self, name: str, stamp_ns: int, reason: str) -> None:
+        self._refusals.append(Refuse(name, stamp_ns, f'{name} command refused: {reason}'))
+
+    def _drain(self) -> list[Action]:
+        out: list[Action] = list(self._refusals)
+        self._refusals.clear()
+        return out
+
     def _on_gate(self, stamp_ns: int, got: dict[str, Any]) -> None:
         self._fired[stamp_ns] = got
 

@@ -5,7 +5,13 @@ stamped inputs), gates them by stamp (:class:`~unicycle_ros.lockstep.StampGate`)
 :meth:`SensorStepNode.compute` once per stamp and publishes what it returns with the
 same stamp.  A re-delivered step is answered from the cache, not recomputed.  A malformed
 message never crashes the node: the last good value is used and the problem is reported
-on ``/diagnostics``.
+on ``/diagnostics``.  Stamps are snapped to the step grid or refused, reported (see
+:mod:`unicycle_ros.lockstep`).
+
+Setpoint: lockstep: the setpoint stamped t_k; realtime: the newest one stamped at or
+before the sensors' t_k (a setpoint applies from its stamp on).  Without one the node
+does not step: after ``graph.resend_after`` it warns (log and ``/diagnostics``) naming the
+setpoint topic it waits for.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ from sensor_msgs.msg import Imu, JointState
 
 from unicycle_model.setpoints import SetpointLimits, validate_setpoint
 from unicycle_model.signals import Measurement, Setpoint, all_finite
+from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import Setpoint as SetpointMsg
 from unicycle_scenario import topics as T
 
@@ -60,7 +67,10 @@ class SensorStepNode(GraphNode):
             self.setpoint_limits: SetpointLimits = declare_params(
                 self, SetpointLimits, 'setpoint_limits').value
             (exact if self.lockstep else latest).append(T.SETPOINT)
-        self._gate = StampGate(exact, self._on_step, latest=latest, on_repeat=self._on_repeat)
+        self._gate = StampGate(exact, self._on_step, latest=latest, on_repeat=self._on_repeat,
+                               on_refuse=self._on_refuse)
+        self._gridded = False
+        self._refusals = 0
         self._cache: list[tuple[Publisher, Any]] = []
         self._meas: Measurement | None = None
         self._setpoint: Setpoint | None = None
@@ -82,9 +92,8 @@ class SensorStepNode(GraphNode):
         self._topic_of = {n: sub.topic_name for n, sub in zip(names, self._subs)}
         self._last_step_wall = time.monotonic()
         self._waiting = False
-        if self.lockstep:
-            self._watch = self.create_timer(0.25, self._watch_inputs,
-                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._watch = self.create_timer(0.25, self._watch_inputs,
+                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # ----------------------------------------------------------------- subclass API
     def compute(self, stamp_ns: int, meas: Measurement, setpoint: Setpoint | None,
@@ -100,8 +109,19 @@ class SensorStepNode(GraphNode):
             except Exception as err:  # noqa: BLE001 - malformed header
                 self.get_logger().error(f'{name}: malformed message ignored: {err}')
                 return
+            if not self._gridded:     # robot.* is declared by the subclass constructor
+                self._gridded = True
+                self._gate.set_grid(period_ns(
+                    self.get_parameter('robot.sensors.sample_rate').value))
             self._gate.put(name, stamp, msg)
         return take
+
+    def _on_refuse(self, name: str, stamp_ns: int, reason: str) -> None:
+        self._refusals += 1
+        text = f'{self._topic_of.get(name, name)} input refused: {reason}'
+        self.get_logger().warning(f'{text} ({self._refusals} refused in all)',
+                                  throttle_duration_sec=1.0)
+        self.diagnose(WARN, text, stamp_ns, refused=self._refusals)
 
     def _watch_inputs(self) -> None:
         """Lockstep: say on /diagnostics which inputs this node waits for (stall reports)."""
@@ -110,10 +130,14 @@ class SensorStepNode(GraphNode):
         if (self.steps == 0 and not self._gate.waiting) \
                 or time.monotonic() - self._last_step_wall < self.graph.resend_after:
             return
-        topics = [self._topic_of[n] for n in self._gate.missing()]
+        missing = self._gate.missing()
+        topics = [self._topic_of[n] for n in missing]
         self._waiting = True
-        self.diagnose(WARN, 'waiting for ' + ', '.join(topics), self._gate.last_stamp or 0,
-                      waiting_for=','.join(topics))
+        text = 'waiting for ' + ', '.join(topics)
+        if T.SETPOINT in missing and self._gate.waiting:
+            text = (f'no setpoint on {self._topic_of[T.SETPOINT]}: not stepping (' + text + ')')
+            self.get_logger().warning(text, throttle_duration_sec=2.0)
+        self.diagnose(WARN, text, self._gate.last_stamp or 0, waiting_for=','.join(topics))
 
     def _on_repeat(self, stamp_ns: int) -> None:
         for pub, msg in self._cache:

@@ -35,11 +35,12 @@ from .lockstep_master import (
     MasterConfig,
     Prime,
     Publish,
+    Refuse,
     Resend,
     RunParams,
     Start,
 )
-from .node import ERROR, EXIT_OK, OK, GraphNode
+from .node import ERROR, EXIT_OK, OK, WARN, GraphNode
 from .qos import DIAGNOSTICS_QOS
 
 __all__ = ['WATCHDOG_PERIOD', 'RosGraphView', 'RunParams', 'TimeMaster', 'TimeSource']
@@ -48,6 +49,8 @@ __all__ = ['WATCHDOG_PERIOD', 'RosGraphView', 'RunParams', 'TimeMaster', 'TimeSo
 WATCHDOG_PERIOD = 0.02
 #: while stepping, the run report is rewritten this often [s wall] (progress: steps so far)
 PROGRESS_PERIOD = 1.0
+#: refused inputs are reported on /diagnostics at most this often [s wall] (with a count)
+REFUSAL_REPORT_PERIOD = 0.5
 
 
 class TimeSource(Protocol):
@@ -77,7 +80,9 @@ class RosGraphView:
         self._node = node
 
     def node_names(self) -> Collection[str]:
-        return {name for name, _ns in self._node.get_node_names_and_namespaces()}
+        # a list: a name twice means a second graph on the domain
+        ns = self._node.get_namespace()
+        return [name for name, n in self._node.get_node_names_and_namespaces() if n == ns]
 
     def publishers(self, topic: str) -> Collection[str]:
         return {f'{i.node_namespace.rstrip("/")}/{i.node_name}'
@@ -127,16 +132,20 @@ class TimeMaster:
             endpoints={self._resolve(t): c for t, c in (endpoints or {}).items()},
             resend_after=g.resend_after,
             stall_timeout=g.stall_timeout, startup_timeout=run.startup_timeout,
-            end_on_fall=run.end_on_fall, me=node.get_fully_qualified_name())
+            end_on_fall=run.end_on_fall, me=node.get_fully_qualified_name(),
+            dead_after=g.dead_after)
         self.machine = LockstepMaster(self.config, time.monotonic(),
                                       source.verdicts if verdicts else None)
         self.report: RunReport | None = None
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer: Timer | None = None
         self._progress_written = 0.0
-        if self.machine.lockstep:
-            self._diag_sub = node.create_subscription(DiagnosticArray, DIAGNOSTICS,
-                                                      self._on_diagnostics, DIAGNOSTICS_QOS)
+        self._refusal_reported = 0.0
+        self._refusals_unreported = 0
+        self.refusals = 0
+        # both modes: participants say on /diagnostics what they wait for (stall blame)
+        self._diag_sub = node.create_subscription(DiagnosticArray, DIAGNOSTICS,
+                                                  self._on_diagnostics, DIAGNOSTICS_QOS)
         self._watch = node.create_timer(WATCHDOG_PERIOD, self._watchdog, clock=self._steady)
 
     def _resolve(self, topic: str) -> str:
@@ -158,9 +167,18 @@ class TimeMaster:
         return self.machine.finished is not None
 
     # ------------------------------------------------------------------ events
+    def stamp_of(self, k: int) -> int:
+        """Stamp of step ``k`` [ns] (realtime: on the nodes' ROS clock)."""
+        return self.machine.stamp_of(k)
+
     def command(self, name: str, stamp_ns: int, msg: Any) -> None:
-        """Lockstep: a step input arrived (the node's subscription callback calls this)."""
+        """A step input arrived (lockstep: gated by stamp; realtime: the step-0 handshake,
+        then only its arrival time counts -- call it for accepted commands only)."""
         self._do(self.machine.command(name, stamp_ns, msg, time.monotonic()))
+
+    def refused(self, name: str, stamp_ns: int, reason: str) -> None:
+        """Report a refused input (rate-limited on ``/diagnostics``, counted)."""
+        self._do([Refuse(name, stamp_ns, reason)])
 
     def close(self) -> None:
         """The node is shutting down (SIGINT): an unfinished run is reported interrupted
@@ -197,7 +215,11 @@ class TimeMaster:
                 self._source.publish_step(action.k)
             elif isinstance(action, Resend):
                 self._source.republish_step(action.k)
+            elif isinstance(action, Refuse):
+                self._refuse(action)
             elif isinstance(action, Prime):
+                if not self.machine.lockstep:   # stamps on the nodes' clock (ROS time)
+                    self.machine.set_origin(self._node.get_clock().now().nanoseconds)
                 self._node.get_logger().info('realtime: step 0 out, waiting for the graph '
                                              'to answer it before the clock starts')
                 self._source.publish_step(action.k)
@@ -205,6 +227,19 @@ class TimeMaster:
                 self._start()
             elif isinstance(action, Finish):
                 self._finish(action)
+
+    def _refuse(self, r: Refuse) -> None:
+        self.refusals += 1
+        self._refusals_unreported += 1
+        now = time.monotonic()
+        if now - self._refusal_reported < REFUSAL_REPORT_PERIOD:
+            return
+        self._refusal_reported = now
+        count, self._refusals_unreported = self._refusals_unreported, 0
+        self._node.get_logger().warning(f'{r.reason} ({count} refused since the last report, '
+                                        f'{self.refusals} in all)')
+        self._node.diagnose(WARN, r.reason, self.machine.stamp_ns, force=True, input=r.name,
+                            stamp=r.stamp_ns, refused=self.refusals)
 
     def _start(self) -> None:
         node, mode = self._node, self.config.mode

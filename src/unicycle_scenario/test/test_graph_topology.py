@@ -29,7 +29,8 @@ def test_expected_endpoints_count_every_subscriber_the_recorder_included():
     assert ends[T.WHEEL_TORQUE_CMD] == (1, 2)   # plant and recorder
     assert ends[T.CLOCK] == (1, 2)            # commander and recorder
     assert T.DIAGNOSTICS not in ends
-    assert T.CLOCK not in DEFAULT_GRAPH.expected_endpoints(mode='realtime')
+    # realtime too: the commander follows the time master's /clock (one start instant)
+    assert DEFAULT_GRAPH.expected_endpoints(mode='realtime')[T.CLOCK] == (1, 2)
     # without the recorder and the lateral controller (a test graph)
     some = [n for n in DEFAULT_GRAPH.names() if n not in ('recorder', 'lateral_controller')]
     ends = DEFAULT_GRAPH.expected_endpoints(some)

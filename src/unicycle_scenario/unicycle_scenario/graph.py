@@ -25,17 +25,24 @@ from dataclasses import dataclass
 
 from . import topics as T
 
-__all__ = ['NodeSpec', 'Graph', 'ROLES', 'FIXED_NODES', 'RECORDER', 'build_graph',
+__all__ = ['NodeSpec', 'Graph', 'EXTERNAL_INPUTS', 'ROLES', 'FIXED_NODES', 'RECORDER',
+           'build_graph',
            'DEFAULT_GRAPH', 'QOS_CLASS']
 
 #: QoS class of each topic (``unicycle_ros.qos`` maps a class to a profile):
 #: ``stream`` reliable keep-last; ``setpoint`` reliable transient-local; ``clock``
-#: reliable; ``diagnostics`` reliable keep-last.
+#: reliable; ``diagnostics`` reliable keep-last.  ``setpoint_in`` (input from outside) is
+#: ``stream``: reliable, volatile -- what ``ros2 topic pub`` offers by default.
 QOS_CLASS: dict[str, str] = {
     T.CLOCK: 'clock', T.IMU: 'stream', T.JOINT_STATES: 'stream', T.TRUTH: 'stream',
     T.SETPOINT: 'setpoint', T.WHEEL_TORQUE_CMD: 'stream', T.LATERAL_TORQUE_GS: 'stream',
     T.TURNTABLE_TORQUE_CMD: 'stream', T.FRICTION_STATE: 'stream', T.DIAGNOSTICS: 'diagnostics',
+    T.SETPOINT_IN: 'stream',
 }
+
+#: Topics the graph takes from outside (``node -> topics``): no node of the graph publishes
+#: them; what arrives there is external input (to be recorded as received).
+EXTERNAL_INPUTS: dict[str, tuple[str, ...]] = {'commander': (T.SETPOINT_IN,)}
 
 
 @dataclass(frozen=True)
@@ -187,8 +194,8 @@ class Graph:
         (default: all) are up: what the time master waits for before step 0, so that no
         node (the recorder included) misses the first steps to a late DDS match.
 
-        ``/diagnostics`` is left out (every node has it); in ``realtime`` mode ``/clock`` too
-        (simulated time is lockstep only).
+        ``/diagnostics`` is left out (every node has it).  ``/clock`` counts in both modes:
+        the commander follows the time master's steps in realtime too.
 
         :param names: the nodes that take part (others are not counted)
         :param mode: ``lockstep`` or ``realtime``
@@ -198,7 +205,7 @@ class Graph:
         recording = RECORDER in nodes
         out: dict[str, tuple[int, int]] = {}
         for topic in self.topics():
-            if topic == T.DIAGNOSTICS or (mode == 'realtime' and topic == T.CLOCK):
+            if topic == T.DIAGNOSTICS:
                 continue
             pubs = sum(topic in n.outputs for n in nodes)
             subs = sum(topic in n.inputs for n in nodes) + int(recording)

@@ -7,7 +7,8 @@ Names are relative (resolved in the graph's namespace :data:`NAMESPACE`) except
 
 from __future__ import annotations
 
-__all__ = ['NAMESPACE', 'CLOCK', 'IMU', 'JOINT_STATES', 'TRUTH', 'SETPOINT', 'WHEEL_TORQUE_CMD',
+__all__ = ['NAMESPACE', 'CLOCK', 'IMU', 'JOINT_STATES', 'TRUTH', 'SETPOINT', 'SETPOINT_IN',
+           'WHEEL_TORQUE_CMD',
            'LATERAL_TORQUE_GS', 'TURNTABLE_TORQUE_CMD', 'FRICTION_STATE', 'DIAGNOSTICS',
            'TOPIC_TYPES', 'resolve']
 
@@ -19,6 +20,7 @@ IMU = 'imu'                                   #: body rates, roll and pitch, pla
 JOINT_STATES = 'joint_states'                 #: wheel and turntable speeds, plant → control
 TRUTH = 'truth'                               #: true state, plant → recorder, analysis
 SETPOINT = 'setpoint'                         #: wheel speed and heading, commander → control
+SETPOINT_IN = 'setpoint_in'                   #: live setpoints, anyone → commander
 WHEEL_TORQUE_CMD = 'wheel/torque_cmd'         #: pitch-motor torque, longitudinal → plant
 LATERAL_TORQUE_GS = 'lateral/torque_gs'       #: linear yaw command, lateral → compensator
 TURNTABLE_TORQUE_CMD = 'turntable/torque_cmd'  #: yaw-motor torque, compensator → plant
@@ -32,6 +34,7 @@ TOPIC_TYPES: dict[str, str] = {
     JOINT_STATES: 'sensor_msgs/msg/JointState',
     TRUTH: 'unicycle_msgs/msg/PlantTruth',
     SETPOINT: 'unicycle_msgs/msg/Setpoint',
+    SETPOINT_IN: 'unicycle_msgs/msg/Setpoint',
     WHEEL_TORQUE_CMD: 'unicycle_msgs/msg/TorqueCommand',
     LATERAL_TORQUE_GS: 'unicycle_msgs/msg/TorqueCommand',
     TURNTABLE_TORQUE_CMD: 'unicycle_msgs/msg/TorqueCommand',
