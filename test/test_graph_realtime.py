@@ -1,4 +1,11 @@
-"""Realtime mode: the graph on a steady 18.2 Hz wall clock, and the stale-command watchdog."""
+"""Realtime mode over real DDS (issue 8): the graph on a steady 18.2 Hz wall clock.
+
+* one start instant: the commander follows the time master's ``/clock``, so ``default``
+  passes its own criteria in realtime (the heading step lands at 10 s of the plant's
+  timeline, not seconds early);
+* header stamps are ROS time (the nodes' clock) on the k·period grid;
+* a participant killed with SIGKILL is named within 2 s and the run ends with exit 3.
+"""
 
 import dataclasses
 import math
@@ -8,7 +15,9 @@ import time
 
 import pytest
 
-from unicycle_analysis.bag_reader import read_bag
+from unicycle_analysis.bag_reader import load_run, read_bag
+from unicycle_analysis.metrics import compute_metrics
+from unicycle_analysis.verdict import evaluate
 from unicycle_bringup.bench_realtime import pacing_from_run
 from unicycle_bringup.graph_runner import run_graph
 from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
@@ -18,34 +27,46 @@ from graph_helpers import graph_env
 
 pytestmark = pytest.mark.graph
 DOMAIN = 64
-DURATION = 6.0
 PERIOD_NS = 54_945_055
 
 
-def _run(tmp_path, on_started=None):
-    scenario = dataclasses.replace(resolve_scenario('straight'), duration=DURATION)
+def _run(tmp_path, name, duration, on_started=None):
+    scenario = dataclasses.replace(resolve_scenario(name), duration=duration)
     params = graph_node_params(scenario, tmp_path, mode='realtime')
-    start = time.monotonic()
     result = run_graph(default_params_files(), tmp_path, params, env=graph_env(DOMAIN),
                        timeout=120, on_started=on_started)
-    return result, time.monotonic() - start
+    return scenario, result
 
 
-def test_realtime_run_completes_with_one_truth_per_period(tmp_path):
-    # How well the wall clock is held (real-time factor, jitter, missed periods) depends on
-    # the machine and its load: it is measured by unicycle_bringup.bench_realtime, not here.
-    result, _ = _run(tmp_path)
-    assert result.plant_exit == 0, result.message
-    pacing = pacing_from_run(tmp_path)          # the plant reported its pacing figures
+def test_realtime_default_passes_its_criteria_with_ros_time_stamps(tmp_path):
+    # 17 s: the heading step at 10 s and 6 s of settling after it are judged.  How well
+    # the wall clock is held is measured by unicycle_bringup.bench_realtime, not here.
+    wall0 = time.time_ns()
+    scenario, result = _run(tmp_path, 'default', 17.0)
+    assert result.plant_exit == 0, (result.message, result.logs)
+    pacing = pacing_from_run(tmp_path)
     assert pacing.missed_periods >= 0 and math.isfinite(pacing.jitter_p99_ms)
-    truth = [m for m in read_bag(result.bag_dir).messages.get('/unicycle/truth', [])]
-    assert abs(len(truth) - DURATION * 18.2) <= 2
-    stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
-              for _t, m in sorted(truth, key=lambda tm: tm[0])]
+    run = load_run(result.bag_dir)
+    crit = scenario.criteria
+    metrics = compute_metrics(run, crit.settling_time,
+                              scenario.timeline.unsettled_intervals(crit.settling_time,
+                                                                    scenario.duration))
+    verdict = evaluate(crit, metrics)
+    assert verdict.passed, verdict
+    truth = read_bag(result.bag_dir).messages['/unicycle/truth']
+    stamps = sorted(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _t, m in truth)
+    assert abs(len(stamps) - 17.0 * 18.2) <= 2
     assert all(b - a == PERIOD_NS for a, b in zip(stamps, stamps[1:])), stamps[:10]
+    assert stamps[0] % PERIOD_NS == 0                       # on the grid
+    assert wall0 < stamps[0] < time.time_ns()               # ROS time, not k * period
+    setpoints = read_bag(result.bag_dir).messages['/unicycle/setpoint']
+    sp_stamps = {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for _t, m in setpoints}
+    assert stamps[0] in sp_stamps                            # the commander's step 0 is the plant's
 
 
-def test_realtime_plant_holds_zero_torque_on_stale_commands(tmp_path):
+def test_realtime_killed_participant_is_named_within_2_s_exit_3(tmp_path):
+    marks = {}
+
     def kill_longitudinal(procs):
         def killer():
             deadline = time.monotonic() + 60
@@ -54,12 +75,21 @@ def test_realtime_plant_holds_zero_torque_on_stale_commands(tmp_path):
                 if report is not None and report.status != 'starting':
                     break
                 time.sleep(0.05)
-            time.sleep(1.0)
+            time.sleep(2.0)
             procs['longitudinal_controller'].send_signal(signal.SIGKILL)
+            marks['kill'] = time.monotonic()
+            while time.monotonic() < deadline:
+                report = read_run_report(tmp_path)
+                if report is not None and report.exit_code is not None:
+                    marks['named'] = time.monotonic()
+                    return
+                time.sleep(0.02)
         threading.Thread(target=killer, daemon=True).start()
 
-    result, _ = _run(tmp_path, on_started=kill_longitudinal)
-    assert 'longitudinal_controller' in result.died
+    _scenario, result = _run(tmp_path, 'straight', 30.0, on_started=kill_longitudinal)
+    assert result.plant_exit == 3, result.message
+    assert 'longitudinal_controller' in result.report.stalled, result.report
+    assert marks['named'] - marks['kill'] <= 2.0, marks
     diags = read_bag(result.bag_dir).messages.get('/diagnostics', [])
     texts = [s.message for _t, m in diags for s in m.status]
-    assert any('wheel command stale' in t and 'zero torque' in t for t in texts), texts
+    assert any('wheel command stale' in t and 'hold' in t for t in texts), texts
