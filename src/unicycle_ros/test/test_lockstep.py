@@ -149,3 +149,13 @@ def test_when_several_stamps_complete_at_once_only_the_newest_fires():
         gate.put('js', k * P, 'b')
     gate.put('setpoint', 0, 'sp')
     assert [s for s, _ in fired] == [3 * P]
+
+
+def test_a_second_different_message_for_a_step_is_refused_the_first_kept():
+    gate, fired, refused = make_grid(latest=())
+    gate.put('imu', P, 'genuine')
+    gate.put('imu', P, 'genuine')               # a re-delivered copy: silent
+    gate.put('imu', P, 'foreign')
+    gate.put('js', P, 'b')
+    assert fired == [(P, {'imu': 'genuine', 'js': 'b'})]
+    assert len(refused) == 1 and 'second, different message' in refused[0][2]

@@ -21,6 +21,8 @@ Foreign or malformed stamps never stall the gate (issue 8, items 3 and 19):
   then can never complete (in lockstep the time source publishes step k + 1 only after
   step k) and are dropped, reported.  When several stamps are complete at once (realtime,
   a late "latest" input) only the newest fires;
+* the first message of an input for a stamp is kept; a different second one is refused
+  (in lockstep the graph's own setpoint runs a step ahead, so a foreign one comes later);
 * at most ``max_pending`` stamps are held; beyond that the farthest-future ones are
   dropped, reported, so never-reached stamps cannot grow memory;
 * "latest" inputs (the setpoint in realtime) keep the few newest values by stamp; a step
@@ -132,7 +134,13 @@ class StampGate:
             if stamp == self.last_stamp and name == self._trigger and self._on_repeat:
                 self._on_repeat(stamp)
             return  # late or repeated input for a step already computed
-        self._pending.setdefault(stamp, {})[name] = msg
+        have = self._pending.setdefault(stamp, {})
+        if name in have:                 # the first message of a (name, stamp) is kept
+            if have[name] != msg:
+                self._refuse(name, stamp, 'a second, different message for this step '
+                                          '(the first is kept)')
+            return
+        have[name] = msg
         while len(self._pending) > self._max_pending:
             far = max(self._pending)
             for n in self._pending.pop(far):
