@@ -65,3 +65,14 @@ def test_no_bounds_no_checks_but_fall():
     assert v.passed and [c.name for c in v.checks] == ['no_fall']
     v2 = evaluate(dataclasses.replace(PassCriteria(), no_fall=False), m)
     assert v2.checks == ()
+
+
+def test_sustained_turntable_overspeed_fails_the_overspeed_criterion():
+    """Issue 8, item 20: a run whose turntable ran away (over-speed from 10 s on) fails a
+    scenario with ``max_overspeed_time``; the same run passes without the bound."""
+    run = make_run(n=400, turntable_overspeed=lambda t: t > 10.0)
+    m = compute_metrics(run)
+    assert m.turntable_overspeed_time > 5.0
+    v = evaluate(PassCriteria(no_fall=True, max_overspeed_time=1.0), m)
+    assert not v.passed and any('turntable over-speed' in r for r in v.reasons), v.reasons
+    assert evaluate(PassCriteria(no_fall=True), m).passed

@@ -113,4 +113,6 @@ def evaluate(criteria: PassCriteria, metrics: RunMetrics,
           criteria.max_saturation_time, 's')
     bound('max_saturation_time', 'yaw-motor saturation', metrics.turntable_saturation_time,
           criteria.max_saturation_time, 's')
+    bound('max_overspeed_time', 'turntable over-speed', metrics.turntable_overspeed_time,
+          criteria.max_overspeed_time, 's')
     return Verdict(not reasons, reasons, tuple(checks))

@@ -25,6 +25,9 @@ class PassCriteria:
     :param max_rms_heading_error: bound on its RMS [rad]
     :param max_abs_turntable_speed: bound on max |turntable speed| [rad/s]
     :param max_saturation_time: bound on the time each actuator spends saturated [s]
+    :param max_overspeed_time: bound on the time the turntable spends over
+        ``plant.turntable_overspeed_limit`` [s] (sustained over-speed, issue 8: the plant
+        reports it on ``/diagnostics`` and ``truth.turntable_overspeed``)
     """
 
     no_fall: bool = True
@@ -37,3 +40,4 @@ class PassCriteria:
     max_rms_heading_error: float | None = None
     max_abs_turntable_speed: float | None = None
     max_saturation_time: float | None = None
+    max_overspeed_time: float | None = None

@@ -165,6 +165,7 @@ class CriteriaSection(_Section):
     max_rms_wheel_speed_error: _SpeedBound | None = None
     max_abs_turntable_speed: _SpeedBound | None = None
     max_saturation_time: _Time | None = None
+    max_overspeed_time: _Time | None = None
     max_abs_roll: _RadBound | None = None
     max_rms_roll: _RadBound | None = None
     max_heading_error: _RadBound | None = None
@@ -186,7 +187,7 @@ class CriteriaSection(_Section):
         """Keyword arguments of :class:`~unicycle_scenario.criteria.PassCriteria` (radians)."""
         out: dict[str, Any] = {'no_fall': self.no_fall}
         for name in ('settling_time', 'max_wheel_speed_error', 'max_rms_wheel_speed_error',
-                     'max_abs_turntable_speed', 'max_saturation_time'):
+                     'max_abs_turntable_speed', 'max_saturation_time', 'max_overspeed_time'):
             if getattr(self, name) is not None:
                 out[name] = getattr(self, name)
         for name in _ANGLE_BOUNDS:
