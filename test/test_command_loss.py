@@ -12,9 +12,9 @@ whole 10 s horizon with every policy.
 import statistics
 
 from command_loss_sim import time_up_after_loss
-from graph_helpers import CONFIG
-
 from unicycle_model.config import node_parameters
+
+from graph_helpers import CONFIG
 
 
 def test_hold_last_keeps_the_robot_up_longer_than_zero_or_decay_and_is_the_default():
