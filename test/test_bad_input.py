@@ -129,3 +129,97 @@ def test_nan_and_out_of_range_setpoints_never_reach_the_torque(tmp_path, monkeyp
     assert any('non-finite' in d for d in diags), diags
     assert any('outside [0.5, 5.7] rad/s; clamped to 5.7' in d for d in diags), diags
     assert any('clamped to 0.5' in d for d in diags), diags
+
+
+def _spin_until(ex, cond, timeout):
+    deadline = time.monotonic() + timeout
+    while not cond() and time.monotonic() < deadline:
+        ex.spin_once(timeout_sec=0.05)
+    return cond()
+
+
+@pytest.mark.graph
+def test_second_graph_on_the_domain_refused_at_start_up(tmp_path, monkeypatch):
+    """Issue 8, item 5: a node called ``plant`` already in ``/unicycle`` (another run on
+    this ROS_DOMAIN_ID): the plant refuses to start, exit 3, and says why."""
+    env = graph_env(DOMAIN)
+    for key, value in env.items():
+        monkeypatch.setenv(key, value)
+    rclpy.init()
+    try:
+        other = rclpy.create_node('plant', namespace='/unicycle')
+        ex = SingleThreadedExecutor()
+        ex.add_node(other)
+        files = [CONFIG / f for f in ('robot.yaml', 'plant.yaml', 'graph.yaml')]
+        exe = find_executable('unicycle_plant', 'plant')
+        proc = subprocess.Popen([str(exe), '--ros-args', '-r', '__ns:=/unicycle',
+                                 *[a for f in files for a in ('--params-file', str(f))]],
+                                env={**os.environ, **env}, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True)
+        assert _spin_until(ex, lambda: proc.poll() is not None, 40), 'plant did not stop'
+        out = proc.communicate(timeout=10)[0]
+    finally:
+        rclpy.try_shutdown()
+    assert proc.returncode == 3, out
+    assert 'another graph on this ROS domain' in out and 'plant' in out, out
+
+
+@pytest.mark.graph
+def test_setpoint_in_with_ros2_topic_pub_defaults_reaches_the_setpoint_shaped(monkeypatch):
+    """Issue 8, item 9: ``setpoint_in`` takes a default-QoS publisher (what ``ros2 topic
+    pub`` offers); a 1e6 rad heading is refused with a diagnostic; a valid setpoint comes
+    out on ``setpoint`` with the wheel speed slewed (eq 4.120 bound), not stepped."""
+    from rosgraph_msgs.msg import Clock
+
+    from unicycle_msgs.msg import Setpoint as SetpointMsg
+    from unicycle_ros.convert import from_time, to_time
+    from unicycle_ros.qos import CLOCK_QOS
+    env = graph_env(DOMAIN)
+    for key, value in env.items():
+        monkeypatch.setenv(key, value)
+    files = [CONFIG / f for f in ('robot.yaml', 'graph.yaml')]
+    exe = find_executable('unicycle_teleop', 'commander')
+    proc = subprocess.Popen([str(exe), '--ros-args', '-r', '__ns:=/unicycle',
+                             *[a for f in files for a in ('--params-file', str(f))],
+                             '-p', 'commander.scenario:=straight'],
+                            env={**os.environ, **env}, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    rclpy.init()
+    try:
+        node = rclpy.create_node('setpoint_probe', namespace='/unicycle')
+        clock = node.create_publisher(Clock, '/clock', CLOCK_QOS)
+        live = node.create_publisher(SetpointMsg, 'setpoint_in', 10)   # rclpy/ros2 defaults
+        out, diags = {}, []
+        node.create_subscription(SetpointMsg, 'setpoint',
+                                 lambda m: out.__setitem__(from_time(m.header.stamp), m),
+                                 SETPOINT_QOS)
+        node.create_subscription(DiagnosticArray, '/diagnostics',
+                                 lambda m: diags.extend(s.message for s in m.status),
+                                 DIAGNOSTICS_QOS)
+        ex = SingleThreadedExecutor()
+        ex.add_node(node)
+        assert _spin_until(ex, lambda: live.get_subscription_count() > 0
+                           and clock.get_subscription_count() > 0, 30), 'commander not up'
+
+        def step(k):
+            clock.publish(Clock(clock=to_time(k * PERIOD)))
+            assert _spin_until(ex, lambda: (k + 1) * PERIOD in out, 10), k
+
+        step(0)
+        bad = SetpointMsg(wheel_speed=3.3, heading=1e6)
+        live.publish(bad)
+        assert _spin_until(ex, lambda: any('heading = 1e+06 rad outside' in d for d in diags),
+                           10), diags
+        live.publish(SetpointMsg(wheel_speed=0.5, heading=0.3))
+        _spin_until(ex, lambda: False, 0.5)
+        for k in range(1, 16):
+            step(k)
+    finally:
+        rclpy.try_shutdown()
+        proc.terminate()
+        log = proc.communicate(timeout=10)[0]
+    speeds = [out[k * PERIOD].wheel_speed for k in range(0, 17)]
+    assert speeds[0] == 3.3 and all(out[k * PERIOD].heading != 1e6 for k in range(17)), log
+    assert out[16 * PERIOD].heading == 0.3 and speeds[-1] == 0.5, speeds
+    drops = [a - b for a, b in zip(speeds, speeds[1:])]
+    assert max(drops) <= 3.85 * 3.3 / 18.2 + 1e-9 and sum(d > 0 for d in drops) >= 7, speeds

@@ -40,17 +40,19 @@ from sensor_msgs.msg import Imu, JointState
 from unicycle_model.params import RobotParams
 from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import PlantTruth, TorqueCommand
+from unicycle_msgs.msg import Setpoint as SetpointMsg
 from unicycle_ros.command_slot import CommandSlot
 from unicycle_ros.convert import from_time, measurement_to_msgs, to_time, truth_to_msg
 from unicycle_ros.node import ERROR, OK, WARN, GraphNode, main_for
 from unicycle_ros.params import declare_params
-from unicycle_ros.qos import CLOCK_QOS, STREAM_QOS
+from unicycle_ros.qos import CLOCK_QOS, STREAM_QOS, qos_for
 from unicycle_ros.time_master import RunParams, TimeMaster
 from unicycle_scenario.graph import DEFAULT_GRAPH
 from unicycle_scenario.topics import (
     CLOCK,
     IMU,
     JOINT_STATES,
+    SETPOINT,
     TRUTH,
     TURNTABLE_TORQUE_CMD,
     WHEEL_TORQUE_CMD,
@@ -110,7 +112,12 @@ class PlantNode(GraphNode):
             endpoints=DEFAULT_GRAPH.expected_endpoints(
                 (*self.run.participants, DEFAULT_GRAPH.time_source.name), self.graph.mode),
             flush=(self._truth_pub, self._imu_pub, self._js_pub, self._diag_pub),
-            verdicts=not self.graph.null)
+            verdicts=not self.graph.null,
+            heartbeats={} if self.lockstep else {'setpoint': SETPOINT})
+        if not self.lockstep:   # realtime: the commander answers every step: its heartbeat
+            self._sp_sub = self.create_subscription(
+                SetpointMsg, SETPOINT, lambda _m: self.master.heard('setpoint'),
+                qos_for(SETPOINT))
         self.get_logger().info(
             f'plant ready: mode={self.graph.mode}, period={self.period_ns} ns, '
             f'duration={self.run.duration} s, participants={list(self.run.participants)}')

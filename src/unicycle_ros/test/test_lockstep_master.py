@@ -464,3 +464,26 @@ def test_realtime_silent_command_input_blames_its_publisher():
     assert now <= 1.0 + 0.3 and fin.code == EXIT_STALLED
     assert fin.report.stalled == ('longitudinal_controller',)
     assert WHEEL in fin.report.message
+
+
+def test_realtime_silent_heartbeat_names_the_commander():
+    """A SIGKILLed commander stays in the graph view until its DDS lease ends (20 s with
+    Fast DDS); its silent ``setpoint`` names it within the dead time."""
+    sp = f'{NS}/setpoint'
+    m = LockstepMaster(config(mode='realtime', dead_after=1.0, heartbeats={'setpoint': sp}),
+                       0.0)
+    graph = FakeGraph().complete()
+    graph.pubs[sp] = {f'{NS}/commander'}
+    prime(m, graph)
+    fins = []
+    for i in range(1, 30):
+        now = 0.05 * i
+        m.command('wheel', m.stamp_ns, 'w', now)
+        m.command('turntable', m.stamp_ns, 't', now)
+        if i < 4:
+            m.heard('setpoint', now)
+        fins = [a for a in m.tick(now, graph) if isinstance(a, Finish)]
+        if fins:
+            break
+    (fin,) = fins
+    assert fin.report.stalled == ('commander',) and now <= 0.2 + 1.0 + 0.3

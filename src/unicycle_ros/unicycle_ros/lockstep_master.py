@@ -115,6 +115,10 @@ class MasterConfig:
     :param me: the time master's own fully qualified node name (never blamed)
     :param dead_after: realtime: a participant gone from the graph, or a step input silent
         this long, ends the run as stalled (exit status 3) naming it [s]
+    :param heartbeats: realtime: ``name -> fully qualified topic`` of further outputs whose
+        silence for ``dead_after`` ends the run like a silent step input (e.g. the
+        commander's ``setpoint``; the graph API sees a SIGKILLed node only when its DDS
+        lease ends, 20 s with Fast DDS's default)
     :param graph_check_period: how often the graph is checked for a second graph on the
         domain (duplicate node names) and foreign command publishers [s]
     """
@@ -132,6 +136,7 @@ class MasterConfig:
     end_on_fall: bool = True
     me: str = ''
     dead_after: float = 1.0
+    heartbeats: Mapping[str, str] = field(default_factory=dict)
     graph_check_period: float = 0.25
 
     def __post_init__(self) -> None:
@@ -402,7 +407,8 @@ class LockstepMaster:
         """Realtime: a participant gone, or a step input silent for ``dead_after``."""
         cfg = self.config
         gone = self._missing_participants(graph)
-        silent = [cfg.inputs[n] for n in cfg.inputs
+        watched = {**cfg.inputs, **cfg.heartbeats}
+        silent = [watched[n] for n in watched
                   if now - self._heard.get(n, self._progress) > cfg.dead_after]
         if not gone and not silent:
             return None
@@ -474,9 +480,13 @@ class LockstepMaster:
         self.priming = False
         self.started = True
         self._t0 = self._progress = now
-        self._heard = dict.fromkeys(self.config.inputs, now)
+        self._heard = dict.fromkeys([*self.config.inputs, *self.config.heartbeats], now)
         self.ticks.append(now)
         return self._drain() + [Start(0)]
+
+    def heard(self, name: str, now: float) -> None:
+        """Realtime: heartbeat ``name`` (of ``config.heartbeats``) arrived."""
+        self._heard[name] = now
 
     def realtime_tick(self, now: float) -> list[Action]:
         """Realtime: the period timer fired; step with the newest inputs."""

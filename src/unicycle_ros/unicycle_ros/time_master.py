@@ -110,6 +110,8 @@ class TimeMaster:
     :param watched: outputs that need a subscriber before stepping starts
     :param endpoints: ``topic -> (publishers, subscribers)`` the graph must show before
         stepping starts (relative names resolve in the node's namespace)
+    :param heartbeats: realtime: ``name -> topic`` of outputs whose silence for
+        ``graph.dead_after`` ends the run (the node calls :meth:`heard`)
     :param flush: publishers to wait on (all acknowledged, 2 s at most) before exiting
     :param verdicts: whether the end report carries ``source.verdicts()``
     """
@@ -117,7 +119,8 @@ class TimeMaster:
     def __init__(self, node: GraphNode, source: TimeSource, run: RunParams, period_ns: int,
                  inputs: Mapping[str, str], watched: Sequence[str] = (),
                  endpoints: Mapping[str, tuple[int, int]] | None = None,
-                 flush: Sequence[Any] = (), verdicts: bool = True) -> None:
+                 flush: Sequence[Any] = (), verdicts: bool = True,
+                 heartbeats: Mapping[str, str] | None = None) -> None:
         self._node = node
         self._source = source
         self._run = run
@@ -133,7 +136,8 @@ class TimeMaster:
             resend_after=g.resend_after,
             stall_timeout=g.stall_timeout, startup_timeout=run.startup_timeout,
             end_on_fall=run.end_on_fall, me=node.get_fully_qualified_name(),
-            dead_after=g.dead_after)
+            dead_after=g.dead_after,
+            heartbeats={n: self._resolve(t) for n, t in (heartbeats or {}).items()})
         self.machine = LockstepMaster(self.config, time.monotonic(),
                                       source.verdicts if verdicts else None)
         self.report: RunReport | None = None
@@ -175,6 +179,10 @@ class TimeMaster:
         """A step input arrived (lockstep: gated by stamp; realtime: the step-0 handshake,
         then only its arrival time counts -- call it for accepted commands only)."""
         self._do(self.machine.command(name, stamp_ns, msg, time.monotonic()))
+
+    def heard(self, name: str) -> None:
+        """Realtime: a heartbeat output arrived."""
+        self.machine.heard(name, time.monotonic())
 
     def refused(self, name: str, stamp_ns: int, reason: str) -> None:
         """Report a refused input (rate-limited on ``/diagnostics``, counted)."""
