@@ -60,6 +60,7 @@ from unicycle_scenario.topics import (
 
 from .params import PlantParams
 from .plant import InitialCondition, Plant
+from .sustained import Sustained
 
 __all__ = ['PlantNode', 'RunParams', 'main']
 
@@ -106,7 +107,7 @@ class PlantNode(GraphNode):
                                          g.command_grace_periods, g.command_loss)
                        for name in COMMANDS}
         self._slot_state: dict[str, str] = {}
-        self._overspeed_periods = 0
+        self._overspeed = Sustained(max(1, round(OVERSPEED_SUSTAINED * 1e9 / self.period_ns)))
         self.master = TimeMaster(
             self, self, self.run, self.period_ns, COMMANDS, watched=(IMU,),
             endpoints=DEFAULT_GRAPH.expected_endpoints(
@@ -218,13 +219,10 @@ class PlantNode(GraphNode):
     def _report_sustained_overspeed(self, truth, stamp_ns: int) -> None:
         """A turntable over-speed lasting :data:`OVERSPEED_SUSTAINED` and every further
         :data:`OVERSPEED_SUSTAINED`: ERROR on ``/diagnostics`` with its duration."""
-        if self.graph.null or not truth.turntable_overspeed:
-            self._overspeed_periods = 0
-            return
-        self._overspeed_periods += 1
-        mark = max(1, round(OVERSPEED_SUSTAINED * 1e9 / self.period_ns))
-        if self._overspeed_periods % mark == 0:
-            lasted = self._overspeed_periods * self.period_ns * 1e-9
+        periods = self._overspeed.update(bool(truth.turntable_overspeed)
+                                         and not self.graph.null)
+        if periods is not None:
+            lasted = periods * self.period_ns * 1e-9
             self.diagnose(ERROR, f'turntable over-speed sustained for {lasted:.1f} s', stamp_ns,
                           force=True, sustained=f'{lasted:.3f}',
                           overspeed_time=f'{self.core.verdicts().overspeed_time:.3f}',

@@ -378,11 +378,13 @@ class LockstepMaster:
         dup = sorted(n for n in mine if names.count(n) > 1)
         if dup:
             return (f'another graph on this ROS domain: node name(s) {", ".join(dup)} '
-                    'appear more than once (two runs share ROS_DOMAIN_ID: give each its own)')
+                    'appear more than once (two runs share ROS_DOMAIN_ID: give each its own; '
+                    'or a run killed with SIGKILL less than 20 s ago: its DDS lease runs out)')
         clocks = sorted(set(graph.publishers('/clock')) - {self.config.me})
         if clocks:
             return (f'another time master on this ROS domain: {", ".join(clocks)} publishes '
-                    '/clock (two runs share ROS_DOMAIN_ID: give each its own)')
+                    '/clock (two runs share ROS_DOMAIN_ID: give each its own; or a run killed '
+                    'with SIGKILL less than 20 s ago: its DDS lease runs out)')
         return ''
 
     def _foreign_publishers(self, graph: GraphView) -> list[Action]:
