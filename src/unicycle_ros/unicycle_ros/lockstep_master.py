@@ -21,11 +21,21 @@ What it owns:
   commands: the robot falls in about a second without them); then one step per tick of
   the wall-clock timer (:class:`Start`), with period jitter statistics (p99 and max
   deviation from the period [ms], periods longer than 1.5 periods);
+* foreign input (issue 8): stamps are snapped to the step grid or refused; in lockstep a
+  command drives only the step that is out (a future-stamped one is refused at once);
+  publishers of a step input beyond the topology's are named (:class:`Refuse`: the glue
+  reports it on ``/diagnostics``);
+* one graph per ROS domain: a node name of the graph seen twice, or another ``/clock``
+  publisher, refuses the start (exit status 3) or ends a running graph;
+* realtime liveness: a participant gone from the graph, or a step input or heartbeat
+  silent for ``dead_after``, ends the run (exit status 3) naming it;
+* realtime stamps on the nodes' clock: ``origin_ns + k * period_ns``
+  (:meth:`LockstepMaster.set_origin`; lockstep: origin 0);
 * the end of a run: the end step from ``duration`` [s] and the period [ns], or a fall;
   the end report (:class:`unicycle_scenario.report.RunReport`) and the key/values of the
   final ``/diagnostics`` status.
 
-Times: stamps and the period are integer nanoseconds (t_k = k * period_ns); wall-clock
+Times: stamps and the period are integer nanoseconds (t_k = origin + k * period_ns); wall-clock
 times ``now`` are float seconds of a steady clock.
 """
 
