@@ -223,3 +223,55 @@ def test_setpoint_in_with_ros2_topic_pub_defaults_reaches_the_setpoint_shaped(mo
     assert out[16 * PERIOD].heading == 0.3 and speeds[-1] == 0.5, speeds
     drops = [a - b for a, b in zip(speeds, speeds[1:])]
     assert max(drops) <= 3.85 * 3.3 / 18.2 + 1e-9 and sum(d > 0 for d in drops) >= 7, speeds
+
+
+@pytest.mark.graph
+def test_realtime_controller_without_setpoint_does_not_step_and_names_it(monkeypatch):
+    """Issue 8, item 9: sensors but no setpoint: no torque, and a warning naming the
+    setpoint topic (log and /diagnostics)."""
+    from sensor_msgs.msg import Imu, JointState
+    env = graph_env(DOMAIN)
+    for key, value in env.items():
+        monkeypatch.setenv(key, value)
+    files = [CONFIG / f for f in ('robot.yaml', 'graph.yaml', 'control.yaml')]
+    exe = find_executable('unicycle_control', 'longitudinal_controller')
+    proc = subprocess.Popen([str(exe), '--ros-args', '-r', '__ns:=/unicycle',
+                             *[a for f in files for a in ('--params-file', str(f))],
+                             '-p', 'graph.mode:=realtime', '-p', 'use_sim_time:=false'],
+                            env={**os.environ, **env}, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    rclpy.init()
+    try:
+        node = rclpy.create_node('no_setpoint_probe', namespace='/unicycle')
+        imu_pub = node.create_publisher(Imu, 'imu', STREAM_QOS)
+        js_pub = node.create_publisher(JointState, 'joint_states', STREAM_QOS)
+        torques, diags = [], []
+        node.create_subscription(TorqueCommand, 'wheel/torque_cmd', torques.append, STREAM_QOS)
+        node.create_subscription(DiagnosticArray, '/diagnostics',
+                                 lambda m: diags.extend(s.message for s in m.status),
+                                 DIAGNOSTICS_QOS)
+        ex = SingleThreadedExecutor()
+        ex.add_node(node)
+        assert _spin_until(ex, lambda: imu_pub.get_subscription_count() > 0, 30)
+        k = 0
+
+        def warned():
+            nonlocal k
+            k += 1
+            imu, js = measurement_to_msgs(Measurement(0.0, 0.0, 0.0, 0.0, 0.0, 3.3, 0.0),
+                                          k * PERIOD, 1e-6, 1e-6)
+            imu_pub.publish(imu)
+            js_pub.publish(js)
+            ex.spin_once(timeout_sec=0.05)
+            return any('no setpoint on /unicycle/setpoint: not stepping' in d for d in diags)
+
+        deadline = time.monotonic() + 15
+        while not warned() and time.monotonic() < deadline:
+            pass
+    finally:
+        rclpy.try_shutdown()
+        proc.terminate()
+        out = proc.communicate(timeout=10)[0]
+    assert any('no setpoint on /unicycle/setpoint' in d for d in diags), (diags, out)
+    assert torques == [], 'stepped without a setpoint'
+    assert 'no setpoint on /unicycle/setpoint' in out

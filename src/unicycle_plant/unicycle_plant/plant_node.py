@@ -141,7 +141,8 @@ class PlantNode(GraphNode):
             except Exception as err:  # noqa: BLE001
                 self.get_logger().error(f'{name} command with malformed stamp ignored: {err}')
                 return
-            if not self.lockstep and self.master.machine.started:
+            machine = self.master.machine
+            if not self.lockstep and (machine.started or machine.priming):
                 reason = self._slots[name].offer(stamp, float(msg.torque),
                                                  self.master.stamp_ns)
                 if reason is not None:
