@@ -278,7 +278,9 @@ def test_realtime_handshake_resends_step_0_and_blames_a_silent_participant():
     m = LockstepMaster(config(mode='realtime'), 0.0, lambda: {})
     graph = FakeGraph().complete()
     assert m.tick(0.0, graph) == [Prime(0)]
-    assert m.tick(0.6, graph) == [Resend(0)]
+    # resent every 50 ms (its duration is how far the stamps lag the nodes' clock)
+    assert m.tick(0.03, graph) == [] and m.tick(0.06, graph) == [Resend(0)]
+    assert m.tick(0.09, graph) == [] and m.tick(0.12, graph) == [Resend(0)]
     m.command('wheel', 0, 'w', 0.7)
     (fin,) = m.tick(5.5, graph)
     assert isinstance(fin, Finish) and fin.report.status == 'stalled'

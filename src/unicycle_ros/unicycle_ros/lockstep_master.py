@@ -62,6 +62,8 @@ __all__ = ['EXIT_FAILED', 'EXIT_OK', 'EXIT_STALLED', 'Action', 'Advance', 'Finis
 EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_STALLED = 3
+#: realtime: step 0 is re-published this often until its commands are back [s wall]
+PRIME_RESEND = 0.05
 
 
 @dataclass(frozen=True)
@@ -453,7 +455,10 @@ class LockstepMaster:
                 + f' (no progress for {idle:.1f} s; gone from the graph: '
                 f'{", ".join(gone) or "none"})',
                 stalled=stalled, waiting_for=waiting)]
-        if now - self._resent > cfg.resend_after and idle > cfg.resend_after:
+        # realtime's handshake resends faster: its duration is the lag of the stamps
+        # (origin at step 0) behind the nodes' clock
+        every = min(cfg.resend_after, PRIME_RESEND) if self.priming else cfg.resend_after
+        if now - self._resent > every and idle > every:
             self._resent = now
             return [Resend(self.k)]
         return []
