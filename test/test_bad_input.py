@@ -26,6 +26,7 @@ from unicycle_ros.qos import DIAGNOSTICS_QOS, SETPOINT_QOS, STREAM_QOS
 from graph_helpers import CONFIG, graph_env
 
 DOMAIN = 63
+DOMAIN_NO_SETPOINT = 67     # no transient-local setpoint of an earlier test can reach it
 PERIOD = 54_945_055
 
 
@@ -81,6 +82,7 @@ def test_nan_and_out_of_range_setpoints_never_reach_the_torque(tmp_path, monkeyp
                             stderr=subprocess.STDOUT, text=True)
     for key, value in env.items():      # this process's participant too; restored after
         monkeypatch.setenv(key, value)
+    node = None
     rclpy.init()
     try:
         node = rclpy.create_node('bad_input_probe', namespace='/unicycle')
@@ -102,6 +104,7 @@ def test_nan_and_out_of_range_setpoints_never_reach_the_torque(tmp_path, monkeyp
         ex.add_node(node)
         deadline = time.monotonic() + 30
         while (imu_pub.get_subscription_count() == 0 or sp_pub.get_subscription_count() == 0
+               or js_pub.get_subscription_count() == 0
                or node.count_publishers('lateral/torque_gs') == 0):
             assert time.monotonic() < deadline, 'controller did not come up'
             ex.spin_once(timeout_sec=0.1)
@@ -121,7 +124,7 @@ def test_nan_and_out_of_range_setpoints_never_reach_the_torque(tmp_path, monkeyp
         while time.monotonic() < end:
             ex.spin_once(timeout_sec=0.05)
     finally:
-        rclpy.try_shutdown()
+        _shutdown(node)
         proc.terminate()
         out = proc.communicate(timeout=10)[0]
     assert sorted(torques) == [k * PERIOD for k in range(len(setpoints))], out
@@ -129,6 +132,16 @@ def test_nan_and_out_of_range_setpoints_never_reach_the_torque(tmp_path, monkeyp
     assert any('non-finite' in d for d in diags), diags
     assert any('outside [0.5, 5.7] rad/s; clamped to 5.7' in d for d in diags), diags
     assert any('clamped to 0.5' in d for d in diags), diags
+
+
+def _shutdown(*nodes):
+    """Destroy this process's nodes, then shut rclpy down: a node left to the garbage
+    collector keeps its DDS participant -- and its transient-local setpoints -- alive
+    into the next test."""
+    for node in nodes:
+        if node is not None:
+            node.destroy_node()
+    rclpy.try_shutdown()
 
 
 def _spin_until(ex, cond, timeout):
@@ -145,6 +158,7 @@ def test_second_graph_on_the_domain_refused_at_start_up(tmp_path, monkeypatch):
     env = graph_env(DOMAIN)
     for key, value in env.items():
         monkeypatch.setenv(key, value)
+    other = None
     rclpy.init()
     try:
         other = rclpy.create_node('plant', namespace='/unicycle')
@@ -159,7 +173,7 @@ def test_second_graph_on_the_domain_refused_at_start_up(tmp_path, monkeypatch):
         assert _spin_until(ex, lambda: proc.poll() is not None, 40), 'plant did not stop'
         out = proc.communicate(timeout=10)[0]
     finally:
-        rclpy.try_shutdown()
+        _shutdown(other)
     assert proc.returncode == 3, out
     assert 'another graph on this ROS domain' in out and 'plant' in out, out
 
@@ -184,6 +198,7 @@ def test_setpoint_in_with_ros2_topic_pub_defaults_reaches_the_setpoint_shaped(mo
                              '-p', 'commander.scenario:=straight'],
                             env={**os.environ, **env}, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
+    node = None
     rclpy.init()
     try:
         node = rclpy.create_node('setpoint_probe', namespace='/unicycle')
@@ -215,7 +230,7 @@ def test_setpoint_in_with_ros2_topic_pub_defaults_reaches_the_setpoint_shaped(mo
         for k in range(1, 16):
             step(k)
     finally:
-        rclpy.try_shutdown()
+        _shutdown(node)
         proc.terminate()
         log = proc.communicate(timeout=10)[0]
     speeds = [out[k * PERIOD].wheel_speed for k in range(0, 17)]
@@ -230,7 +245,7 @@ def test_realtime_controller_without_setpoint_does_not_step_and_names_it(monkeyp
     """Issue 8, item 9: sensors but no setpoint: no torque, and a warning naming the
     setpoint topic (log and /diagnostics)."""
     from sensor_msgs.msg import Imu, JointState
-    env = graph_env(DOMAIN)
+    env = graph_env(DOMAIN_NO_SETPOINT)
     for key, value in env.items():
         monkeypatch.setenv(key, value)
     files = [CONFIG / f for f in ('robot.yaml', 'graph.yaml', 'control.yaml')]
@@ -240,6 +255,7 @@ def test_realtime_controller_without_setpoint_does_not_step_and_names_it(monkeyp
                              '-p', 'graph.mode:=realtime', '-p', 'use_sim_time:=false'],
                             env={**os.environ, **env}, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
+    node = None
     rclpy.init()
     try:
         node = rclpy.create_node('no_setpoint_probe', namespace='/unicycle')
@@ -269,7 +285,7 @@ def test_realtime_controller_without_setpoint_does_not_step_and_names_it(monkeyp
         while not warned() and time.monotonic() < deadline:
             pass
     finally:
-        rclpy.try_shutdown()
+        _shutdown(node)
         proc.terminate()
         out = proc.communicate(timeout=10)[0]
     assert any('no setpoint on /unicycle/setpoint' in d for d in diags), (diags, out)
