@@ -28,7 +28,7 @@
         speed_rate_up: 2.59
         speed_rate_down: 2.04
         heading_rate_limit: 0.35    # rad/s (20 deg/s)
-        heading_limit: 1000.0       # rad
+        heading_limit: 100.0        # rad (16 turns): an absolute heading beyond is refused
       failsafe:
         cruise_speed: 3.0           # rad/s, heading held
         resume_timeline: false

@@ -203,8 +203,8 @@ class Graph:
         (default: all) are up: what the time master waits for before step 0, so that no
         node (the recorder included) misses the first steps to a late DDS match.
 
-        ``/diagnostics`` is left out (every node has it); in ``realtime`` mode ``/clock`` too
-        (simulated time is lockstep only).
+        ``/diagnostics`` is left out (every node has it).  ``/clock`` counts in both modes:
+        the commander follows the time master's steps in realtime too.
 
         :param names: the nodes that take part (others are not counted)
         :param mode: ``lockstep`` or ``realtime``
@@ -214,7 +214,7 @@ class Graph:
         recording = RECORDER in nodes
         out: dict[str, tuple[int, int]] = {}
         for topic in self.topics():
-            if topic == T.DIAGNOSTICS or (mode == 'realtime' and topic == T.CLOCK):
+            if topic == T.DIAGNOSTICS:
                 continue
             pubs = sum(topic in n.outputs for n in nodes)
             subs = sum(topic in n.inputs or topic in n.external_inputs for n in nodes) \

@@ -57,3 +57,6 @@ def test_twist_and_setpoint_conversion():
     assert setpoint_command(3.0, 0.5) == OperatorCommand(3.0, heading=0.5)
     bad = setpoint_command(3.0, float('inf'))
     assert isinstance(bad, Refusal) and 'heading=inf' in bad.reason
+    far = setpoint_command(3.3, 1e6, 100.0)
+    assert isinstance(far, Refusal) and 'heading = 1e+06 rad outside [-100, 100]' in far.reason
+    assert setpoint_command(3.3, -99.0, 100.0) == OperatorCommand(3.3, heading=-99.0)

@@ -1,16 +1,23 @@
 """Setpoint commander node: the scenario timeline, overridden by live operator inputs.
 
-Publishes ``setpoint`` (reliable, transient-local) and ``commander/status`` (mode, source
-in charge, refusals).  The setpoint comes from the live source of highest priority —
-``joy``, ``cmd_vel``, ``setpoint_in`` (:mod:`unicycle_teleop.live_sources_node`; priorities,
-timeouts, stick mapping, shaping and failsafe in ``teleop.*``, ``config/teleop.yaml``) —
-else from the scenario's timeline (:class:`~unicycle_teleop.operator_commander.OperatorCommander`).
+Publishes ``setpoint`` (reliable, transient-local, stamped with the step it applies from)
+and ``commander/status`` (mode, source in charge, event, refusals; one per setpoint).  The
+setpoint comes from the live source of highest priority -- ``joy``, ``cmd_vel``,
+``setpoint_in`` (:mod:`unicycle_teleop.live_sources_node`; the ``ros2 topic pub`` default
+QoS; priorities, timeouts, stick mapping, shaping and failsafe in ``teleop.*``,
+``config/teleop.yaml``) -- else from the scenario's timeline
+(:class:`~unicycle_teleop.operator_commander.OperatorCommander`).
 
-Lockstep: subscribes ``/clock`` reliably and answers each t_k; it publishes the setpoint
-for t_{k+1} together with the one for t_k, so the controllers never wait on the
-commander (a live demand that arrived before the ``/clock`` of t_k shapes the setpoint
-for t_{k+1}; its timeout counts in simulated time).  Realtime: a steady 18.2 Hz timer
-publishes the setpoint of the elapsed time; timeouts count in wall time.
+It follows the time master's ``/clock`` in both modes (one start instant for the graph):
+each step t_k it answers with the setpoint for t_k and the one for t_{k+1}, so the
+controllers never wait on the commander.  Lockstep: ``/clock`` is simulated time k·T.
+Realtime: ``/clock`` carries the ROS time of the step (``origin + k·T``); the scenario's
+time is counted from the first ``/clock`` heard -- step 0, which the time master
+publishes, and re-publishes, before its wall clock starts -- so the timeline runs on the
+plant's timeline, not from the commander's creation.  Live demands count from the step
+they arrive in (a demand that arrived before the ``/clock`` of t_k shapes the setpoint
+for t_{k+1}; source timeouts count in steps of T, simulated or wall); their header stamps
+are not used.
 
 Parameters: ``commander.scenario`` (a file path, or a name in ``config/scenarios``),
 ``teleop.*``, ``setpoint_limits.*``, ``robot.*`` (sample rate, wheel radius), ``graph.*``.
@@ -19,10 +26,8 @@ A malformed scenario stops start-up with the file, the key and the problem (exit
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
-from rclpy.clock import Clock, ClockType
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from unicycle_model.params import RobotParams
@@ -32,6 +37,7 @@ from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import CommanderStatus as StatusMsg
 from unicycle_msgs.msg import Setpoint as SetpointMsg
 from unicycle_ros.convert import from_time, setpoint_to_msg, to_time
+from unicycle_ros.lockstep import DEFAULT_TOLERANCE_NS, snap_to_grid
 from unicycle_ros.node import OK, WARN, GraphNode, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import qos_for
@@ -50,7 +56,7 @@ class CommanderParams(ParamSet):
     """Parameters ``commander.*``."""
 
     scenario: str = param('', doc='scenario file path, or name in config/scenarios',
-                          source='config/scenarios/*.yaml')
+                          source='config/scenarios/*.yaml', default='default')
 
 
 class CommanderNode(GraphNode):
@@ -77,30 +83,25 @@ class CommanderNode(GraphNode):
         self._sent: dict[int, tuple[SetpointMsg, StatusMsg]] = {}
         self._next_k = 0  # first step whose setpoint is not yet published
         self._last_clock_k = -1
-        self._clock_k = 0   # the step of the last /clock (lockstep) or timer tick
-        if self.lockstep:
-            self._sub = self.create_subscription(ClockMsg, T.CLOCK, self._on_clock,
-                                                 qos_for(T.CLOCK))
-            now = self._sim_now
-        else:
-            self._t0 = time.monotonic()
-            self._timer = self.create_timer(self._dt, self._on_timer,
-                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
-            now = time.monotonic
+        self._origin: int | None = 0 if self.lockstep else None   # stamp of step 0 [ns]
         self.live = LiveSources(self, self.core, JoyMapper(teleop.joy), robot.wheel.radius,
-                                now, lambda: self._clock_k * self.period_ns)
+                                self._now, lambda: self._stamp(max(self._last_clock_k, 0)))
+        self._sub = self.create_subscription(ClockMsg, T.CLOCK, self._on_clock, qos_for(T.CLOCK))
         self.get_logger().info(f'scenario {self.scenario.name!r} from {path}')
         self.diagnose(OK, f'scenario {self.scenario.name}', 0, file=str(path))
 
-    def _sim_now(self) -> float:
-        """Simulated time of the last ``/clock`` [s] (live demands count from it)."""
-        return self._clock_k * self._dt
+    def _now(self) -> float:
+        """Time of the last step heard [s since step 0]: the clock of the source timeouts."""
+        return max(self._last_clock_k, 0) * self._dt
+
+    def _stamp(self, k: int) -> int:
+        return (self._origin or 0) + k * self.period_ns
 
     def _compute(self, k: int) -> tuple[SetpointMsg, StatusMsg]:
-        """Setpoint and status of step ``k`` (each step computed once, in order)."""
-        stamp = k * self.period_ns
-        t_mux = self._sim_now() if self.lockstep else time.monotonic()
-        status = self.core.step(t_mux, self._dt, self.timeline.at(stamp * 1e-9))
+        """Setpoint and status of step ``k`` (each step computed once, in order: the
+        shaping and the failsafe have state)."""
+        status = self.core.step(self._now(), self._dt, self.timeline.at(k * self._dt))
+        stamp = self._stamp(k)
         if status.event:
             self._report(status, stamp)
         return setpoint_to_msg(status.setpoint, stamp), self._status_msg(status, stamp)
@@ -116,37 +117,43 @@ class CommanderNode(GraphNode):
         return msg
 
     def _report(self, status: CommanderStatus, stamp: int) -> None:
-        level = WARN if status.mode == 'failsafe' else OK
-        self.get_logger().info(status.event) if level == OK \
-            else self.get_logger().warning(status.event)
-        self.diagnose(level, status.event, stamp, mode=status.mode, source=status.source)
+        if status.mode == 'failsafe':
+            self.get_logger().warning(status.event)
+        else:
+            self.get_logger().info(status.event)
+        self.diagnose(WARN if status.mode == 'failsafe' else OK, status.event, stamp,
+                      force=True, mode=status.mode, source=status.source)
 
     def _publish(self, k: int) -> None:
         if k not in self._sent:
             self._sent[k] = self._compute(k)
-            self._sent.pop(k - 3, None)
+            for old in [j for j in self._sent if j < k - 2]:
+                del self._sent[old]
         sp, status = self._sent[k]
         self._pub.publish(sp)
         self._status_pub.publish(status)
 
     def _on_clock(self, msg: ClockMsg) -> None:
-        k = from_time(msg.clock) // self.period_ns
+        stamp = snap_to_grid(from_time(msg.clock), self.period_ns, DEFAULT_TOLERANCE_NS)
+        if stamp is None:
+            self.get_logger().warning(f'/clock {from_time(msg.clock)} ns off the step grid: '
+                                      'ignored', throttle_duration_sec=1.0)
+            return
+        if self._origin is None:
+            self._origin = stamp          # realtime: the first /clock is step 0
+        k = (stamp - self._origin) // self.period_ns
+        if k < 0:
+            return
         if k <= self._last_clock_k:
             # a re-delivered step (the plant saw no progress): the first delivery of our
             # answer may have been lost at start-up, so publish it again (unchanged).
             self._publish(k)
             self._publish(k + 1)
             return
-        self._last_clock_k = self._clock_k = k
+        self._last_clock_k = k
         for j in range(max(self._next_k, k), k + 2):
             self._publish(j)
         self._next_k = k + 2
-
-    def _on_timer(self) -> None:
-        k = round((time.monotonic() - self._t0) * 1e9 / self.period_ns)
-        self._clock_k = k
-        self._sent.clear()
-        self._publish(k)
 
 
 main = main_for(CommanderNode)

@@ -100,4 +100,6 @@ class LiveSources:
 
     def _on_setpoint_in(self, msg: SetpointMsg) -> None:
         self.received[T.SETPOINT_IN] += 1
-        self._offer('setpoint_in', setpoint_command(float(msg.wheel_speed), float(msg.heading)))
+        self._offer('setpoint_in', setpoint_command(
+            float(msg.wheel_speed), float(msg.heading),
+            self._core.params.shaping.heading_limit))

@@ -60,13 +60,20 @@ def twist_command(linear_x: float, angular_z: float,
     return OperatorCommand(wheel_speed=linear_x / wheel_radius, heading_rate=angular_z)
 
 
-def setpoint_command(wheel_speed: float, heading: float) -> OperatorCommand | Refusal:
+def setpoint_command(wheel_speed: float, heading: float,
+                     heading_limit: float = math.inf) -> OperatorCommand | Refusal:
     """``setpoint_in`` (absolute setpoints for programs) as a demand.
 
     :param wheel_speed: wheel speed [rad/s].
-    :param heading: heading [rad], CCW positive.
+    :param heading: heading [rad], CCW positive; refused beyond ``heading_limit`` (a 1e6
+        rad heading is a typo, not a command to spin 159 155 turns).
+    :param heading_limit: largest accepted |heading| [rad] (``teleop.shaping.heading_limit``).
     """
     bad = _finite(wheel_speed=wheel_speed, heading=heading)
     if bad:
         return Refusal(f'setpoint_in refused: non-finite {bad}')
+    if abs(heading) > heading_limit:
+        return Refusal(f'setpoint_in refused: heading = {heading:g} rad outside '
+                       f'[{-heading_limit:g}, {heading_limit:g}] rad '
+                       f'(teleop.shaping.heading_limit)')
     return OperatorCommand(wheel_speed=wheel_speed, heading=heading)

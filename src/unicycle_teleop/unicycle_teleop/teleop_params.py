@@ -109,8 +109,10 @@ class ShapingParams(ParamSet):
     heading_rate_limit: float = param('rad/s', 0.01, 5.0, doc='largest heading setpoint rate',
                                       source='assumption: the 20 deg step of `default` '
                                              'settles in about 2 s')
-    heading_limit: float = param('rad', 1.0, 1.0e4, doc='largest |heading setpoint|',
-                                 source='assumption: a few hundred turns; a bounded integral')
+    heading_limit: float = param('rad', 1.0, 1.0e4,
+                                 doc='largest |heading setpoint|; an absolute demand beyond '
+                                     'is refused',
+                                 source='assumption: 16 turns; a bounded integral')
 
 
 @dataclass(frozen=True)
