@@ -99,8 +99,10 @@ class CommanderNode(GraphNode):
 
     def _compute(self, k: int) -> tuple[SetpointMsg, StatusMsg]:
         """Setpoint and status of step ``k`` (each step computed once, in order: the
-        shaping and the failsafe have state)."""
-        status = self.core.step(self._now(), self._dt, self.timeline.at(k * self._dt))
+        shaping and the failsafe have state).  The timeline is read at ``(k*T_ns)*1e-9``
+        s, as the in-process runner reads it (``k*T`` in float differs in the last bits)."""
+        timeline = self.timeline.at((k * self.period_ns) * 1e-9)
+        status = self.core.step(self._now(), self._dt, timeline)
         stamp = self._stamp(k)
         if status.event:
             self._report(status, stamp)
