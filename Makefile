@@ -24,7 +24,7 @@ run: setup
 	  $(if $(DOMAIN),--domain-id $(DOMAIN))
 
 teleop: setup
-	@$(ENV) && python -m unicycle_bringup.teleop_cli
+	@$(ENV) && python -m unicycle_bringup.teleop_cli --mode $(MODE)
 
 test: setup
 	@$(ENV) && tools/run-tests.sh

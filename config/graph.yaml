@@ -11,6 +11,7 @@
       command_timeout_periods: 3    # realtime: older commands are stale
       command_grace_periods: 10     # realtime: stale -> command_loss this long, then uncontrolled
       command_loss: hold            # realtime: zero | hold | decay (measured: README Realtime)
+      pace: 0.0                     # lockstep: 1.0 = no faster than real time; 0 = flat out
       dead_after: 1.0               # s wall, realtime: a dead/silent participant ends the run (3)
       executor: events              # events | single_threaded (make bench compares)
       null: false                   # true: null graph, messaging only (make bench)

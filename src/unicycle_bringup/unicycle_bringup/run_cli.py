@@ -62,6 +62,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--scenario', default='default', help='name in config/scenarios or path')
     ap.add_argument('--mode', default='lockstep', choices=('lockstep', 'realtime'))
     ap.add_argument('--runs-dir', default='runs', type=Path)
+    ap.add_argument('--pace', type=float, default=None,
+                    help='lockstep: step no faster than this multiple of real time (1.0: an '
+                         'operator can drive it); default graph.pace (0: flat out)')
     ap.add_argument('--domain-id', type=int, default=None,
                     help='ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID when set, else the first '
                          'free domain on this host)')
@@ -137,6 +140,8 @@ def _run(args: argparse.Namespace) -> int:
           f'ROS_DOMAIN_ID={domain} ({how}), every node its own process; output {run_dir}',
           flush=True)
     node_params = graph_node_params(scenario, run_dir, mode=args.mode, graph=graph, files=files)
+    if args.pace is not None:
+        node_params[graph.time_source.name].setdefault('graph', {})['pace'] = float(args.pace)
     try:
         result = run_graph(files, run_dir, node_params, graph=graph,
                            env={'ROS_DOMAIN_ID': str(domain)},

@@ -1,10 +1,14 @@
 """``make teleop``: drive the robot from this terminal while the recorded graph runs behind.
 
-``python -m unicycle_bringup.teleop_cli [--scenario teleop] [--runs-dir runs]``
+``python -m unicycle_bringup.teleop_cli [--scenario teleop] [--mode realtime|lockstep]
+[--runs-dir runs]``
 
-Starts the whole graph in realtime mode (:mod:`unicycle_bringup.run_cli`, its own process
-group, output in ``<run>/teleop_runner.log``), waits until it steps, then runs the
-``teleop_keyboard`` driver in the foreground on this terminal.  When the driver quits
+Starts the whole graph (:mod:`unicycle_bringup.run_cli`, its own process group, output in
+``<runs>/teleop-runner-<pid>.log``) in realtime mode, or in lockstep paced at real time
+(``graph.pace: 1.0``: deterministic and fully recorded, so the session can be re-run from
+its bag), on one ROS domain (``$ROS_DOMAIN_ID``, else a free one, held for the session)
+with the graph's DDS profile, waits until it steps, then runs the ``teleop_keyboard``
+driver in the foreground on this terminal.  When the driver quits
 (``q``, Ctrl-C) the graph is stopped with SIGINT (the bag is closed) and the bag's path
 and the runner's status are printed.  Exit status: the runner's (0 pass, 1 fail, 3 died,
 130 interrupted), 2 when the scenario or params are bad or stdin is not a terminal.
@@ -20,8 +24,10 @@ import sys
 import time
 from pathlib import Path
 
-from unicycle_scenario.locate import config_dir
+from unicycle_scenario.locate import config_dir, dds_environment
 from unicycle_scenario.report import read_run_report
+
+from .graph_runner import pick_domain
 
 __all__ = ['main']
 
@@ -38,6 +44,8 @@ def main(argv: list[str] | None = None) -> int:
     """Run a teleop session; returns the exit status."""
     ap = argparse.ArgumentParser(description='Drive the robot live from the keyboard.')
     ap.add_argument('--scenario', default='teleop', help='name in config/scenarios or path')
+    ap.add_argument('--mode', default='realtime', choices=('realtime', 'lockstep'),
+                    help='lockstep is paced at real time (graph.pace 1.0)')
     ap.add_argument('--runs-dir', default='runs', type=Path)
     args = ap.parse_args(argv)
     if not os.isatty(sys.stdin.fileno()):
@@ -45,16 +53,21 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     args.runs_dir.mkdir(parents=True, exist_ok=True)
     log_path = args.runs_dir / f'teleop-runner-{os.getpid()}.log'
+    env_domain = os.environ.get('ROS_DOMAIN_ID', '').strip()
+    lock = None if env_domain else pick_domain()
+    domain = int(env_domain) if env_domain else lock.domain  # type: ignore[union-attr]
+    env = {**os.environ, **dds_environment(), 'ROS_DOMAIN_ID': str(domain)}
     started = time.time() - 1.0
+    cmd = [sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', args.scenario,
+           '--mode', args.mode, '--runs-dir', str(args.runs_dir), '--domain-id', str(domain)]
+    if args.mode == 'lockstep':
+        cmd += ['--pace', '1.0']
     with open(log_path, 'wb') as log:
-        runner = subprocess.Popen(
-            [sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', args.scenario,
-             '--mode', 'realtime', '--runs-dir', str(args.runs_dir)],
-            stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
-            start_new_session=True)
+        runner = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log,
+                                  stderr=subprocess.STDOUT, start_new_session=True, env=env)
     try:
-        print(f'teleop: starting the graph (realtime, scenario {args.scenario}); '
-              f'runner log {log_path}', flush=True)
+        print(f'teleop: starting the graph ({args.mode}, scenario {args.scenario}, '
+              f'ROS_DOMAIN_ID={domain}); runner log {log_path}', flush=True)
         name = Path(args.scenario).stem
         deadline = time.monotonic() + START_TIMEOUT
         run_dir = None
@@ -73,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
         keyboard = subprocess.run(
             [sys.executable, '-m', 'unicycle_teleop.teleop_keyboard_node', '--ros-args',
              '-p', 'use_sim_time:=false', '--params-file', str(cfg / 'graph.yaml'),
-             '--params-file', str(cfg / 'teleop.yaml')], check=False)
+             '--params-file', str(cfg / 'teleop.yaml')], check=False, env=env)
         if keyboard.returncode != 0:
             print(f'teleop: keyboard driver exit {keyboard.returncode}', file=sys.stderr)
     except KeyboardInterrupt:
@@ -86,6 +99,8 @@ def main(argv: list[str] | None = None) -> int:
         except subprocess.TimeoutExpired:
             os.killpg(runner.pid, signal.SIGKILL)
             code = runner.wait()
+        if lock is not None:
+            lock.release()
     if code < 0:                      # killed by a signal: the shell's convention
         code = 128 - code
     print(log_path.read_text(errors='replace').rstrip()[-3000:])

@@ -45,3 +45,8 @@ class GraphParams(ParamSet):
                        source='make bench')
     executor: str = param('', doc='rclpy executor', source='benchmarked (make bench)',
                           choices=('events', 'single_threaded'))
+    pace: float = param('x real time', 0.0, 100.0,
+                        doc='lockstep: step no faster than this multiple of real time '
+                            '(1.0 = real time, so an operator can drive a deterministic, '
+                            'recorded run); 0 = as fast as the graph computes',
+                        source='issue 10 (operator pacing)', default=0.0)

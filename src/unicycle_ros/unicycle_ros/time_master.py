@@ -143,6 +143,10 @@ class TimeMaster:
         self.report: RunReport | None = None
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer: Timer | None = None
+        self._pace_t0: float | None = None       # graph.pace: when step 0 went out
+        self._pace_timer: Timer | None = None
+        self._paced_k: int | None = None
+        self._paced_finish: Finish | None = None
         self._progress_written = 0.0
         self._refusal_reported = 0.0
         self._refusals_unreported = 0
@@ -220,9 +224,10 @@ class TimeMaster:
                 fallen, detail = self._source.integrate(action.k, action.inputs)
                 self._do(self.machine.advanced(time.monotonic(), fallen, detail))
             elif isinstance(action, Publish):
-                self._source.publish_step(action.k)
+                self._publish_paced(action.k)
             elif isinstance(action, Resend):
-                self._source.republish_step(action.k)
+                if self._paced_k is None:      # a paced step not yet out is not resent
+                    self._source.republish_step(action.k)
             elif isinstance(action, Refuse):
                 self._refuse(action)
             elif isinstance(action, Prime):
@@ -234,7 +239,36 @@ class TimeMaster:
             elif isinstance(action, Start):
                 self._start()
             elif isinstance(action, Finish):
-                self._finish(action)
+                if self._paced_k is not None:   # the last step goes out first, paced
+                    self._paced_finish = action
+                else:
+                    self._finish(action)
+
+    def _publish_paced(self, k: int) -> None:
+        """Publish step ``k`` now, or -- lockstep with ``graph.pace`` > 0 -- not before
+        ``k * T / pace`` after step 0 went out (a one-shot timer on the steady clock)."""
+        pace = self._node.graph.pace
+        delay = -1.0
+        if self.machine.lockstep and pace > 0.0 and self._pace_t0 is not None:
+            due = self._pace_t0 + k * self.config.period_ns * 1e-9 / pace
+            delay = due - time.monotonic()
+        if delay <= 0.0:
+            self._source.publish_step(k)
+            return
+        self._paced_k = k
+        self._pace_timer = self._node.create_timer(delay, self._paced_fire, clock=self._steady)
+
+    def _paced_fire(self) -> None:
+        timer, self._pace_timer = self._pace_timer, None
+        if timer is not None:
+            timer.cancel()
+            self._node.destroy_timer(timer)
+        if self._paced_k is not None:
+            k, self._paced_k = self._paced_k, None
+            self._source.publish_step(k)
+        if self._paced_finish is not None:
+            fin, self._paced_finish = self._paced_finish, None
+            self._finish(fin)
 
     def _refuse(self, r: Refuse) -> None:
         self.refusals += 1
@@ -256,6 +290,7 @@ class TimeMaster:
         self._progress_written = time.monotonic()
         self._write(self.machine.report('stepping', self._progress_written, f'{mode} started'))
         if self.machine.lockstep:
+            self._pace_t0 = time.monotonic()
             self._source.publish_step(0)
         else:   # step 0 went out and came back in the handshake (Prime)
             self._timer = node.create_timer(self.config.period_ns * 1e-9, self._realtime_tick,
