@@ -20,6 +20,7 @@ setup(
     entry_points={
         'console_scripts': [
             'analyze = unicycle_analysis.cli:main',
+            'compare = unicycle_analysis.compare:main',
         ],
     },
 )

@@ -29,6 +29,9 @@ setup(
             'bag_recover = unicycle_bringup.bag_writer:recover_main',
             'run = unicycle_bringup.run_cli:main_entry',
             'bench = unicycle_bringup.bench:main',
+            # bag replay for analysis (issue 11)
+            'redrive = unicycle_bringup.redrive:main',
+            'rerun = unicycle_bringup.rerun:main',
         ],
     },
 )

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import operator
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -62,6 +62,7 @@ class BagMessages:
     topics: dict[str, str]                        # topic -> type
     messages: dict[str, list[tuple[int, Any]]]
     custom_data: dict[str, str]
+    definitions: dict[str, str] = field(default_factory=dict)   # type -> ros2msg text
 
 
 def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> BagMessages:
@@ -82,6 +83,7 @@ def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> BagMessag
     store = get_typestore(Stores.EMPTY)
     out: dict[str, list[tuple[int, Any]]] = {}
     types: dict[str, str] = {}
+    definitions: dict[str, str] = {}
     try:
         with Reader(path) as reader:
             connections = []
@@ -93,6 +95,7 @@ def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> BagMessag
                 out.setdefault(conn.topic, [])
                 if conn.msgdef.format != MessageDefinitionFormat.MSG:
                     continue      # no schema in the file (recorder killed before any data)
+                definitions[conn.msgtype] = conn.msgdef.data
                 if conn.msgtype not in registered:
                     store.register(get_types_from_msg(conn.msgdef.data, conn.msgtype))
                     registered.add(conn.msgtype)
@@ -103,7 +106,7 @@ def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> BagMessag
     except (ReaderError, FileNotFoundError, SerdeError) as err:
         raise BagReadError(f'{path}: cannot read the bag: {err} (a bag whose recorder was '
                            f'killed can be repaired with: bag_recover {path})') from None
-    return BagMessages(path, types, out, _custom_data(path))
+    return BagMessages(path, types, out, _custom_data(path), definitions)
 
 
 def _deserialize(store: Any, raw: bytes, msgtype: str) -> Any:

@@ -1,9 +1,11 @@
-"""One PNG of a run's key time histories (matplotlib, Agg canvas; no display needed).
+"""The key time histories of a run, or of several runs overlaid (matplotlib, Agg canvas).
 
-Panels, sharing the time axis: roll rate, roll, yaw rate, heading vs setpoint, wheel speed
-vs setpoint, pitch-motor torque, yaw-motor torque (command and the linear Gamma_gs).
-Setpoint changes are marked with dotted vertical lines, a fall with a red one.
-Angles are shown in degrees.  No ROS dependency.
+Panels, sharing the time axis (:func:`time_history_panels`): roll rate, roll, yaw rate,
+heading vs setpoint, wheel speed vs setpoint, pitch-motor torque, yaw-motor torque
+(command and the linear Gamma_gs).  Setpoint changes are marked with dotted vertical
+lines, a fall with a red one.  Angles are shown in degrees.  :func:`plot_run` writes one
+run's ``time_histories.png``; :func:`plot_runs` overlays several runs on the same panels
+(``compare``).  No ROS dependency.
 """
 
 from __future__ import annotations
@@ -19,31 +21,18 @@ from matplotlib.figure import Figure
 from .metrics import setpoint_change_intervals
 from .run_series import RunSeries
 
-__all__ = ['plot_run']
+__all__ = ['plot_run', 'plot_runs', 'time_history_panels', 'Panel']
 
 _DEG = 180.0 / math.pi
 
+#: ``(y label, [(values, label, line style), ...])``
+Panel = tuple[str, list[tuple[np.ndarray, str, str]]]
 
-def plot_run(run: RunSeries, path: str | Path, title: str = '',
-             change_times: Sequence[float] | None = None, dpi: int = 100) -> Path:
-    """Write the plot of ``run`` to ``path`` (PNG).
 
-    :param run: the run
-    :param path: output file (parent directories are created)
-    :param title: figure title (e.g. scenario name and verdict)
-    :param change_times: setpoint change times to mark [s]; default: found in the run
-    :returns: ``path``
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    t = run.t
+def time_history_panels(run: RunSeries) -> list[Panel]:
+    """The panels of ``time_histories.png`` for ``run`` (degrees for angles)."""
     tr = run.truth
-    if change_times is None:
-        change_times = [a for a, _ in setpoint_change_intervals(run)]
-    fig = Figure(figsize=(10, 13), dpi=dpi, layout='constrained')
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(7, 1, sharex=True)
-    panels = [
+    return [
         ('roll rate [deg/s]', [(tr['roll_rate'] * _DEG, 'true', '-'),
                                (run.imu['roll_rate'] * _DEG, 'gyro', ':')]),
         ('roll [deg]', [(tr['roll'] * _DEG, 'true', '-')]),
@@ -58,20 +47,66 @@ def plot_run(run: RunSeries, path: str | Path, title: str = '',
         ('yaw motor [N m]', [(run.turntable_torque_cmd, 'command', '-'),
                              (run.lateral_torque_gs, 'Gamma_gs', ':')]),
     ]
-    fall_t = float(t[np.argmax(tr['fallen'])]) if np.any(tr['fallen']) else None
-    for ax, (ylabel, lines) in zip(axes, panels):
-        drawn = 0
-        for values, label, style in lines:
-            if np.any(np.isfinite(values)):
-                ax.plot(t, values, style, label=label, linewidth=1.0)
-                drawn += 1
+
+
+def _fall_time(run: RunSeries) -> float | None:
+    fallen = run.truth['fallen']
+    return float(run.t[np.argmax(fallen)]) if np.any(fallen) else None
+
+
+def plot_run(run: RunSeries, path: str | Path, title: str = '',
+             change_times: Sequence[float] | None = None, dpi: int = 100) -> Path:
+    """Write the plot of ``run`` to ``path`` (PNG).
+
+    :param run: the run
+    :param path: output file (parent directories are created)
+    :param title: figure title (e.g. scenario name and verdict)
+    :param change_times: setpoint change times to mark [s]; default: found in the run
+    :returns: ``path``
+    """
+    if change_times is None:
+        change_times = [a for a, _ in setpoint_change_intervals(run)]
+    return _plot([run], [''], path, title, change_times, dpi)
+
+
+def plot_runs(runs: Sequence[RunSeries], path: str | Path, labels: Sequence[str] = (),
+              title: str = '', dpi: int = 100) -> Path:
+    """The panels of :func:`plot_run` with every run overlaid (one colour per run; the
+    first run's setpoint changes marked).
+
+    :param labels: one legend label per run (default ``[0]``, ``[1]`` ...)
+    """
+    labels = list(labels) or [f'[{i}]' for i in range(len(runs))]
+    change = [a for a, _ in setpoint_change_intervals(runs[0])] if runs else []
+    return _plot(list(runs), labels, path, title, change, dpi)
+
+
+def _plot(runs: list[RunSeries], labels: list[str], path: str | Path, title: str,
+          change_times: Sequence[float], dpi: int) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig = Figure(figsize=(10, 13), dpi=dpi, layout='constrained')
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(7, 1, sharex=True)
+    overlay = len(runs) > 1
+    drawn = [0] * len(axes)
+    for r, (run, run_label) in enumerate(zip(runs, labels)):
+        fall_t = _fall_time(run)
+        for i, (ax, (ylabel, lines)) in enumerate(zip(axes, time_history_panels(run))):
+            for values, label, style in lines:
+                if np.any(np.isfinite(values)):
+                    kw = {'color': f'C{r}'} if overlay else {}
+                    ax.plot(run.t, values, style, linewidth=1.0,
+                            label=f'{run_label} {label}' if overlay else label, **kw)
+                    drawn[i] += 1
+            if fall_t is not None:
+                ax.axvline(fall_t, color='red', linewidth=1.0)
+            ax.set_ylabel(ylabel)
+    for i, ax in enumerate(axes):
         for tc in change_times:
             ax.axvline(tc, color='0.5', linestyle=':', linewidth=0.8)
-        if fall_t is not None:
-            ax.axvline(fall_t, color='red', linewidth=1.0)
-        ax.set_ylabel(ylabel)
         ax.grid(True, linewidth=0.3)
-        if drawn > 1:
+        if drawn[i] > 1:
             ax.legend(loc='upper right', fontsize='small')
     axes[-1].set_xlabel('time [s]')
     if title:

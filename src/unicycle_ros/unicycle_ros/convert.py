@@ -18,17 +18,19 @@ from __future__ import annotations
 from builtin_interfaces.msg import Time
 from sensor_msgs.msg import Imu, JointState
 
-from unicycle_model.attitude import quaternion_to_roll_pitch, roll_pitch_to_quaternion
+from unicycle_model.attitude import roll_pitch_to_quaternion
 from unicycle_model.signals import Measurement, Setpoint, TruthState
 from unicycle_msgs.msg import PlantTruth, TorqueCommand
 from unicycle_msgs.msg import Setpoint as SetpointMsg
+
+# message -> core input: pure, shared with the tools that re-drive cores from bags
+from .step_inputs import JOINT_NAMES, measurement_from_msgs, setpoint_from_msg
 
 __all__ = ['YAW_UNKNOWN_VARIANCE', 'JOINT_NAMES', 'to_time', 'from_time', 'measurement_to_msgs',
            'measurement_from_msgs', 'truth_to_msg', 'truth_from_msg', 'setpoint_to_msg',
            'setpoint_from_msg', 'torque_msg']
 
 YAW_UNKNOWN_VARIANCE = 1e9
-JOINT_NAMES = ['wheel_joint', 'turntable_joint']
 _TRUTH_FIELDS = tuple(TruthState.__dataclass_fields__)
 
 
@@ -68,29 +70,6 @@ def measurement_to_msgs(m: Measurement, stamp_ns: int, roll_pitch_variance: floa
     return imu, js
 
 
-def measurement_from_msgs(imu: Imu, js: JointState) -> Measurement:
-    """The measurement carried by an ``Imu`` and a ``JointState``.
-
-    :raises ValueError: when the joint state lacks the two joints' velocities.
-    """
-    q = imu.orientation
-    roll, pitch = quaternion_to_roll_pitch(q.w, q.x, q.y, q.z)
-    names = list(js.name)
-    vel = list(js.velocity)
-    if names[:2] == JOINT_NAMES and len(vel) >= 2:
-        wheel, turntable = vel[0], vel[1]
-    else:
-        try:
-            wheel = vel[names.index('wheel_joint')]
-            turntable = vel[names.index('turntable_joint')]
-        except (ValueError, IndexError):
-            raise ValueError(f'joint_states lacks velocities of {JOINT_NAMES}: names={names}, '
-                             f'{len(vel)} velocities') from None
-    w = imu.angular_velocity
-    return Measurement(roll_rate=w.x, pitch_rate=w.y, yaw_rate=w.z, roll=roll, pitch=pitch,
-                       wheel_speed=float(wheel), turntable_speed=float(turntable))
-
-
 def truth_to_msg(s: TruthState, stamp_ns: int) -> PlantTruth:
     """``PlantTruth`` of a truth state."""
     msg = PlantTruth()
@@ -113,11 +92,6 @@ def setpoint_to_msg(sp: Setpoint, stamp_ns: int) -> SetpointMsg:
     msg.wheel_speed = sp.wheel_speed
     msg.heading = sp.heading
     return msg
-
-
-def setpoint_from_msg(msg: SetpointMsg) -> Setpoint:
-    """Setpoint of a ``unicycle_msgs/Setpoint`` (not validated)."""
-    return Setpoint(wheel_speed=msg.wheel_speed, heading=msg.heading)
 
 
 def torque_msg(torque: float, stamp_ns: int, saturated: bool = False) -> TorqueCommand:

@@ -1,0 +1,194 @@
+"""redrive, rerun and compare on bags the test records itself (in process, no DDS).
+
+The bag is written by :func:`unicycle_bringup.rerun.record_inprocess` with the messages
+the graph's nodes publish; the graph test ``test/test_graph_bag_tools.py`` runs the same
+checks on a bag of the real node graph.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from unicycle_analysis.bag_reader import load_run, read_run_metadata
+from unicycle_analysis.compare import compare, first_divergence
+from unicycle_bringup import redrive as redrive_mod
+from unicycle_bringup.bag_run import NotOurBagError, parse_overrides, run_from_files
+from unicycle_bringup.bag_writer import BagWriter, TopicSpec
+from unicycle_bringup.redrive import NODES, redrive
+from unicycle_bringup.rerun import record_inprocess, rerun
+from unicycle_model.config import ConfigError
+from unicycle_model.timebase import period_ns
+from unicycle_scenario.locate import default_params_files
+
+SCENARIO = """
+name: bagtools
+description: short run with a heading step and a sideways push
+duration: 6.0
+seed: 3
+initial: {wheel_speed: 3.3, heading_deg: 0.0, roll_deg: 0.0, pitch_deg: 0.0}
+setpoints:
+  - {t: 1.0, heading_deg: 15.0}
+disturbances:
+  - {t: 2.5, kind: push, lateral_force: 60.0, height: 0.9, duration: 0.15}
+criteria:
+  no_fall: true
+  settling_time: 1.0
+"""
+#: k = 0 ... ceil(6 s / period)
+STEPS = math.ceil(6e9 / period_ns(18.2)) + 1
+
+
+def make_bag(tmp: Path, scenario_text: str = SCENARIO) -> Path:
+    """Record the scenario in process into ``tmp/bag`` (returns the bag)."""
+    tmp.mkdir(parents=True, exist_ok=True)
+    scen = tmp / 'bagtools.yaml'
+    scen.write_text(scenario_text, encoding='utf-8')
+    bag = tmp / 'bag'
+    record_inprocess(run_from_files(default_params_files(), scen), bag)
+    return bag
+
+
+@pytest.fixture(scope='module')
+def bag(tmp_path_factory) -> Path:
+    return make_bag(tmp_path_factory.mktemp('bagtools'))
+
+
+@pytest.mark.parametrize('node', list(NODES))
+def test_redrive_with_the_bag_s_own_parameters_is_bit_identical(bag, node):
+    result = redrive(bag, node)
+    assert len(result.stamps_ns) == STEPS
+    assert result.identical(), result.table()
+    # the channels carry the run, not zeros: the comparison is not vacuous
+    torque = result.channels[0]
+    assert np.nanmax(np.abs(torque.recorded)) > 1e-3
+
+
+def test_redrive_sees_a_changed_gain_and_writes_a_table_and_a_plot(bag, tmp_path, capsys):
+    result = redrive(bag, 'friction_compensator', ['friction.baseline_c=0.5'])
+    assert not result.identical()
+    first = result.first_difference()
+    assert first is not None and first[1].endswith('turntable/torque_cmd.torque')
+    out = tmp_path / 'rd'
+    code = redrive_mod.main([str(bag), '--node', 'lateral_controller', '--set',
+                             'lateral.law=feedback_lti', '--out', str(out)])
+    assert code == 0
+    text = (out / 'redrive.txt').read_text()
+    assert 'lateral_controller:lateral.law=feedback_lti' in text
+    assert 'first difference' in text
+    assert (out / 'redrive.png').stat().st_size > 10_000
+
+
+def test_redrive_without_overrides_fails_when_the_recorded_commands_differ(bag, tmp_path):
+    """A bag whose recorded command differs from what the core computes: exit status 1."""
+    from rosbags.rosbag2 import Reader
+    changed = tmp_path / 'changed'
+    with Reader(bag) as reader:
+        specs = {c.topic: TopicSpec(c.topic, c.msgtype) for c in reader.connections}
+        with BagWriter(changed, list(specs.values())) as writer:
+            writer.add_metadata('unicycle_run', read_run_metadata(bag))
+            for i, (conn, t, raw) in enumerate(reader.messages()):
+                raw = bytes(raw)
+                if conn.topic.endswith('wheel/torque_cmd') and i > 200 and i < 400:
+                    raw = raw[:-9] + bytes([raw[-9] ^ 1]) + raw[-8:] if len(raw) > 20 \
+                        else raw
+                writer.write(conn.topic, raw, t)
+    res = redrive(changed, 'longitudinal_controller')
+    assert not res.identical()
+    assert redrive_mod.main([str(changed), '--node', 'longitudinal_controller']) == 1
+
+
+def test_overrides_go_to_every_node_that_has_the_parameter(bag):
+    files = default_params_files()
+    over = parse_overrides(['robot.actuators.yaw_torque_limit=2.0', 'lateral.law=lti_lqg',
+                            'plant:plant.noise=false'], files)
+    assert over['lateral_controller'] == {'robot.actuators.yaw_torque_limit': 2.0,
+                                          'lateral.law': 'lti_lqg'}
+    assert over['friction_compensator'] == {'robot.actuators.yaw_torque_limit': 2.0}
+    assert over['plant']['plant.noise'] is False
+    with pytest.raises(ConfigError, match='no node has parameter'):
+        parse_overrides(['lateral.nope=1'], files)
+    with pytest.raises(ConfigError, match='unknown node'):
+        parse_overrides(['nobody:lateral.law=1'], files)
+
+
+def test_rerun_without_overrides_reproduces_the_bag_bit_for_bit(bag, tmp_path):
+    res = rerun(bag, out=tmp_path / 'again')
+    assert res.divergence is None
+    assert res.steps == STEPS
+
+
+def test_rerun_with_overrides_is_a_what_if_bag_linked_to_its_parent(bag, tmp_path):
+    res = rerun(bag, ['friction.method=none'], out=tmp_path / 'whatif')
+    assert res.divergence is not None          # no compensation: another run
+    meta = read_run_metadata(res.bag)
+    assert meta['parent_bag'] == str(bag.resolve())
+    assert meta['overrides'] == 'friction_compensator:friction.method=none'
+    # the what-if bag carries its overrides in its scenario: it re-runs by itself
+    again = rerun(res.bag, out=tmp_path / 'whatif_again')
+    assert again.divergence is None
+    run = load_run(res.bag)
+    assert np.all(run.friction['friction_estimate'] == 0.0)
+
+
+def test_compare_names_the_first_divergence_and_tables_the_deltas(bag, tmp_path):
+    whatif = rerun(bag, ['lateral.q_heading=4.0'], out=tmp_path / 'gain').bag
+    div = first_divergence(bag, whatif)
+    assert div is not None
+    # the changed node's output diverges first; the trajectory one step later
+    assert div.topic == '/unicycle/lateral/torque_gs' and div.field == 'torque'
+    truth = first_divergence(bag, whatif, topics=['truth'])
+    assert truth is not None and truth.stamp_ns == div.stamp_ns + period_ns(18.2)
+    png = tmp_path / 'cmp.png'
+    text = compare([bag, whatif], png)
+    assert f'first divergence at step {div.step}' in text and 'lateral/torque_gs torque' in text
+    assert 'max |roll|' in text and 'Δ' in text
+    assert png.stat().st_size > 20_000
+    assert first_divergence(bag, bag) is None
+
+
+def _strip_metadata(bag: Path, out: Path) -> Path:
+    from rosbags.rosbag2 import Reader
+    with Reader(bag) as reader:
+        specs = [TopicSpec(c.topic, c.msgtype) for c in reader.connections]
+        with BagWriter(out, specs) as writer:
+            for conn, t, raw in reader.messages():
+                writer.write(conn.topic, bytes(raw), t)
+    return out
+
+
+def test_a_foreign_bag_compares_but_redrive_and_rerun_refuse_it_by_name(bag, tmp_path):
+    foreign = _strip_metadata(bag, tmp_path / 'foreign')
+    with pytest.raises(NotOurBagError, match="redrive needs the bag's 'unicycle_run'"):
+        redrive(foreign, 'lateral_controller')
+    with pytest.raises(NotOurBagError, match="rerun needs the bag's 'unicycle_run'"):
+        rerun(foreign)
+    assert redrive_mod.main([str(foreign), '--node', 'lateral_controller']) == 2
+    assert first_divergence(bag, foreign) is None
+    assert 'identical on every simulated topic' in compare([bag, foreign])
+
+
+def test_rerun_refuses_a_realtime_bag(bag, tmp_path):
+    rt = tmp_path / 'rt'
+    shutil.copytree(bag, rt)
+    meta = read_run_metadata(bag)
+    meta['mode'] = 'realtime'
+    shutil.rmtree(rt)
+    from rosbags.rosbag2 import Reader
+    with Reader(bag) as reader:
+        specs = [TopicSpec(c.topic, c.msgtype) for c in reader.connections]
+        with BagWriter(rt, specs) as writer:
+            writer.add_metadata('unicycle_run', meta)
+            for conn, t, raw in reader.messages():
+                writer.write(conn.topic, bytes(raw), t)
+    with pytest.raises(NotOurBagError, match='rerun needs a lockstep run'):
+        rerun(rt)
+    res = redrive(rt, 'lateral_controller')      # realtime: newest setpoint <= t_k
+    assert any('realtime bag' in w for w in res.warnings)
+    assert res.identical()     # the commander's setpoints carry the step's own stamp here
+    assert yaml.safe_load((rt / 'metadata.yaml').read_text())

@@ -1,0 +1,226 @@
+"""``rerun <bag> [--set key=value ...]``: re-simulate a recorded lockstep run, in process.
+
+Everything comes from the bag (:mod:`unicycle_bringup.bag_run`): the params files, the
+scenario (timeline, initial condition, surfaces, disturbances, its ``parameters``
+section) and its seed.  The cores run in one loop as in the in-process runner
+(:func:`unicycle_bringup.inprocess.run_inprocess`: the same adapters, the same order, the
+same parameter precedence), and every step's messages are written -- as the graph's nodes
+build them (:mod:`unicycle_ros.convert`) -- into a new bag with the recorder's topics and
+QoS, its run metadata record holding the re-run's files (the scenario with the overrides
+merged into its ``parameters`` section, so the new bag re-runs by itself) and
+``parent_bag`` / ``parent_created_utc`` / ``overrides`` linking it to the bag it came from.
+The new bag is then compared with its parent step by step
+(:func:`unicycle_analysis.compare.first_divergence`): without overrides the trajectory
+must equal the recorded one bit for bit (exit status 1 and the first differing step,
+topic and field otherwise); with overrides the first divergence is reported and the
+what-if bag is there for ``analyze`` / ``compare``.  Realtime bags are refused (their
+steps depend on wall-clock timing).  Exit status 0, 1 (differs without overrides), 2 (the
+bag cannot be used).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from rclpy.serialization import serialize_message
+from rosgraph_msgs.msg import Clock
+
+from unicycle_analysis.bag_reader import BagReadError
+from unicycle_analysis.compare import Divergence, first_divergence
+from unicycle_model.config import ConfigError
+from unicycle_model.params import RobotParams
+from unicycle_model.paramset import ParameterError
+from unicycle_model.timebase import period_ns
+from unicycle_msgs.msg import FrictionState
+from unicycle_plant.params import PlantParams
+from unicycle_plant.plant import InitialCondition, Plant
+from unicycle_ros.convert import (
+    measurement_to_msgs,
+    setpoint_to_msg,
+    to_time,
+    torque_msg,
+    truth_to_msg,
+)
+from unicycle_ros.step_inputs import measurement_from_msgs
+from unicycle_scenario import topics as T
+from unicycle_scenario.bag_format import RUN_METADATA_NAME
+from unicycle_scenario.graph import DEFAULT_GRAPH
+from unicycle_scenario.run_params import scenario_node_overrides, scenario_plant_params
+
+from .bag_run import NotOurBagError, RecordedRun, apply_overrides, parse_overrides, recorded_run
+from .bag_writer import BagWriter, TopicSpec
+from .inprocess import ADAPTERS, node_paramset
+from .recorder_config import graph_topic_entries, run_metadata
+
+__all__ = ['RerunResult', 'rerun', 'record_inprocess', 'main']
+
+
+@dataclass(frozen=True)
+class RerunResult:
+    """A re-run: its bag, the parent, the first divergence from it (``None``: identical)."""
+
+    bag: Path
+    parent: Path
+    steps: int
+    overrides: Mapping[str, Mapping[str, Any]]
+    divergence: Divergence | None
+    wall_time: float
+
+
+def record_inprocess(run: RecordedRun, out_bag: str | Path,
+                     run_info: Mapping[str, str] | None = None) -> int:
+    """Simulate ``run`` in process and record every step's messages to ``out_bag``.
+
+    The loop is :func:`unicycle_bringup.inprocess.run_inprocess`'s (the plant's raw
+    measurement is what goes into the ``imu`` message, as the plant node publishes it; the
+    cores get it through the quaternion, as over the graph), ending at the scenario's
+    duration or at a fall, as the plant node does.
+
+    :returns: the number of steps recorded
+    """
+    scenario, files, graph = run.scenario, run.files, DEFAULT_GRAPH
+    over = scenario_node_overrides(scenario, files, graph)
+    source = graph.time_source.name
+    over[source] = {**{f'plant.{k}': v for k, v in scenario_plant_params(scenario).items()},
+                    **over.get(source, {})}
+
+    def params(node: str, cls: type, prefix: str) -> Any:
+        return node_paramset(files, node, cls, prefix, over.get(node, {}))
+
+    order = graph.compute_order()
+    adapters: list[Any] = [ADAPTERS[spec.name](params, scenario) for spec in order]
+    cores = {spec.name: a for spec, a in zip(order, adapters)}
+    robot = params(source, RobotParams, 'robot')
+    plant_params = params(source, PlantParams, 'plant')
+    plant = Plant(robot, plant_params, scenario.seed)
+    plant.reset(InitialCondition(wheel_speed=plant_params.initial_wheel_speed,
+                                 heading=plant_params.initial_heading,
+                                 roll=plant_params.initial_roll, pitch=plant_params.initial_pitch))
+    rp_var = robot.sensors.vertical_gyro_noise ** 2
+    rate_var = robot.sensors.rate_gyro_noise ** 2
+    period = period_ns(robot.sensors.sample_rate)
+    end_k = math.ceil(scenario.duration * 1e9 / period)
+    step_inputs = graph.step_inputs()
+    ns = T.NAMESPACE
+    specs = [TopicSpec(T.resolve(e.name, ns), e.type, e.qos)
+             for e in graph_topic_entries(graph) if e.name != T.DIAGNOSTICS]
+    meta_files = [*files, run.scenario_file]
+    writer = BagWriter(out_bag, specs)
+    writer.add_metadata(RUN_METADATA_NAME, run_metadata(meta_files, {
+        'scenario': scenario.name, 'seed': str(scenario.seed), 'mode': 'lockstep',
+        'runner': 'rerun (in process)', **(run_info or {})}))
+    lat = cores.get('lateral_controller')
+    lon = cores.get('longitudinal_controller')
+    comp = cores.get('friction_compensator')
+    k = 0
+    try:
+        for k in range(end_k + 1):
+            stamp = k * period
+            raw = plant.measure()
+            imu, js = measurement_to_msgs(raw, stamp, rp_var, rate_var)
+            m = measurement_from_msgs(imu, js)
+            truth = plant.truth()
+            values: dict[str, Any] = {T.CLOCK: stamp, T.IMU: m, T.JOINT_STATES: m,
+                                      T.TRUTH: truth}
+            for core in adapters:
+                values.update(core.step(values))
+            clk = Clock()
+            clk.clock = to_time(stamp)
+            fs_out = values[T.FRICTION_STATE]
+            state = FrictionState()
+            state.header.stamp = to_time(stamp)
+            state.method = comp.core.params.method if comp else ''
+            state.gamma_gs = float(values[T.LATERAL_TORQUE_GS])
+            state.gamma_out = fs_out.gamma
+            state.friction_estimate = fs_out.friction_estimate
+            state.reference_yaw_rate = fs_out.reference_yaw_rate
+            state.tracking_error = fs_out.tracking_error
+            if comp:
+                state.parameters = comp.core.parameters()
+                state.parameter_names = comp.core.parameter_names
+            out = {
+                T.CLOCK: clk, T.IMU: imu, T.JOINT_STATES: js,
+                T.TRUTH: truth_to_msg(truth, stamp),
+                T.SETPOINT: setpoint_to_msg(scenario.timeline.at(stamp * 1e-9), stamp),
+                T.WHEEL_TORQUE_CMD: torque_msg(values[T.WHEEL_TORQUE_CMD], stamp,
+                                               bool(lon.core.saturated) if lon else False),
+                T.LATERAL_TORQUE_GS: torque_msg(values[T.LATERAL_TORQUE_GS], stamp,
+                                                bool(lat.core.saturated) if lat else False),
+                T.TURNTABLE_TORQUE_CMD: torque_msg(fs_out.gamma, stamp, fs_out.saturated),
+                T.FRICTION_STATE: state,
+            }
+            for topic, msg in out.items():
+                writer.write(T.resolve(topic, ns), serialize_message(msg), stamp)
+            if truth.fallen or k == end_k:
+                # the commander answers step k with the setpoints of t_k and t_{k+1}
+                nxt = stamp + period
+                writer.write(T.resolve(T.SETPOINT, ns), serialize_message(
+                    setpoint_to_msg(scenario.timeline.at(nxt * 1e-9), nxt)), nxt)
+                break
+            plant.step(*(values[t] for t in step_inputs))
+    finally:
+        writer.close()
+    return k + 1
+
+
+def rerun(bag: str | Path, overrides: Sequence[str] = (), out: str | Path | None = None
+          ) -> RerunResult:
+    """Re-run the lockstep run of ``bag`` (with ``overrides``) into a new bag.
+
+    :param out: the new bag directory (default: ``<bag>_rerun-<YYYYmmdd-HHMMSS>`` beside
+        the bag)
+    :raises NotOurBagError: for a foreign bag (no run metadata) or a realtime run
+    """
+    bag = Path(bag)
+    run = recorded_run(bag, feature='rerun')
+    if run.mode != 'lockstep':
+        raise NotOurBagError(f'{bag}: rerun needs a lockstep run (this bag is mode='
+                             f'{run.mode}: its steps depended on wall-clock timing)')
+    over = parse_overrides(overrides, run.files) if overrides else {}
+    run = apply_overrides(run, over)
+    out = Path(out) if out is not None else \
+        bag.with_name(f'{bag.name}_rerun-{time.strftime("%Y%m%d-%H%M%S")}')
+    start = time.perf_counter()
+    steps = record_inprocess(run, out, {
+        'parent_bag': str(bag.resolve()),
+        'parent_created_utc': run.info.get('created_utc', ''),
+        'overrides': '\n'.join(f'{n}:{k}={v}' for n, p in over.items() for k, v in p.items()),
+    })
+    wall = time.perf_counter() - start
+    return RerunResult(out, bag, steps, over, first_divergence(bag, out), wall)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Console script ``rerun``."""
+    ap = argparse.ArgumentParser(prog='rerun', description=__doc__.split('\n')[0])
+    ap.add_argument('bag', type=Path)
+    ap.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                    help='parameter override (repeatable), e.g. friction.method=none')
+    ap.add_argument('--out', type=Path, help='the new bag directory')
+    args = ap.parse_args(None if argv is None else list(argv))
+    try:
+        res = rerun(args.bag, args.set, args.out)
+    except (BagReadError, ConfigError, ParameterError, ValueError) as err:
+        print(f'rerun: {err}', file=sys.stderr)
+        return 2
+    over = ', '.join(f'{n}:{k}={v}' for n, p in res.overrides.items() for k, v in p.items())
+    print(f'rerun of {res.parent}: {res.steps} steps in {res.wall_time:.1f} s, overrides: '
+          f'{over or "none"}\nbag   {res.bag}')
+    if res.divergence is None:
+        print('trajectory bit-identical to the parent bag (every simulated topic)')
+        return 0
+    print(f'diverges from the parent: {res.divergence}')
+    return 0 if res.overrides else 1
+
+
+__all__ += ['NotOurBagError']
+
+if __name__ == '__main__':
+    sys.exit(main())
