@@ -32,6 +32,7 @@ setup(
             # bag replay for analysis (issue 11)
             'redrive = unicycle_bringup.redrive:main',
             'rerun = unicycle_bringup.rerun:main',
+            'replay = unicycle_bringup.replay:main',
         ],
     },
 )

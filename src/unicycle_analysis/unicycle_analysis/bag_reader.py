@@ -45,7 +45,8 @@ from .run_series import (
 if TYPE_CHECKING:       # the scenario parser is imported where it is used (pydantic)
     from unicycle_scenario.spec import Scenario
 
-__all__ = ['BagReadError', 'BagMessages', 'read_bag', 'load_run', 'read_run_metadata',
+__all__ = ['BagReadError', 'BagMessages', 'RawTopic', 'RawBag', 'read_raw', 'read_bag',
+           'load_run', 'read_run_metadata',
            'embedded_scenario_text', 'scenario_from_bag', 'read_run_report',
            'RUN_METADATA_NAME']
 
@@ -104,9 +105,166 @@ def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> BagMessag
                 for conn, stamp, raw in reader.messages(connections=connections):
                     out[conn.topic].append((stamp, _deserialize(store, raw, conn.msgtype)))
     except (ReaderError, FileNotFoundError, SerdeError) as err:
+        # rosbags needs an intact file (or an index); a file cut inside a record, or a
+        # directory without metadata.yaml, still reads linearly up to the cut
+        try:
+            return _read_bag_linear(path, wanted, store)
+        except BagReadError:
+            pass
         raise BagReadError(f'{path}: cannot read the bag: {err} (a bag whose recorder was '
                            f'killed can be repaired with: bag_recover {path})') from None
     return BagMessages(path, types, out, _custom_data(path), definitions)
+
+
+@dataclass(frozen=True)
+class RawTopic:
+    """A topic of a bag as recorded.
+
+    :param name: fully qualified name
+    :param type: ``pkg/msg/Type``
+    :param definition: the ``ros2msg`` schema text ('' when the file has none)
+    :param qos_profiles: the offered QoS profiles as rosbag2 stores them (dicts)
+    """
+
+    name: str
+    type: str
+    definition: str
+    qos_profiles: tuple[dict[str, Any], ...]
+
+
+@dataclass(frozen=True)
+class RawBag:
+    """Every message of a bag as serialized bytes, in log-time order.
+
+    :param path: the bag directory (or MCAP file)
+    :param topics: ``name -> RawTopic``
+    :param messages: ``(topic, log_time_ns, cdr bytes)`` sorted by log time (stable)
+    :param complete: every MCAP file read to its end
+    :param problems: why reading stopped early, per file cut short
+    """
+
+    path: Path
+    topics: dict[str, RawTopic]
+    messages: list[tuple[str, int, bytes]]
+    complete: bool
+    problems: tuple[str, ...]
+
+
+def _profiles(value: Any) -> tuple[dict[str, Any], ...]:
+    if isinstance(value, str):
+        try:
+            value = yaml.safe_load(value) or []
+        except yaml.YAMLError:
+            value = []
+    return tuple(v for v in (value or []) if isinstance(v, dict))
+
+
+def _mcap_files(path: Path) -> list[Path]:
+    if path.is_file():
+        return [path]
+    try:
+        doc = yaml.safe_load((path / 'metadata.yaml').read_text(encoding='utf-8'))
+        rel = doc['rosbag2_bagfile_information']['relative_file_paths']
+        files = [path / Path(r).name for r in rel]
+        if all(f.exists() for f in files):
+            return files
+    except (OSError, KeyError, TypeError, yaml.YAMLError):
+        pass
+    return sorted(path.glob('*.mcap'))
+
+
+def read_raw(path: str | Path, topics: Iterable[str] | None = None) -> RawBag:
+    """The serialized messages of a bag, read linearly with the ``mcap`` stream reader:
+    no index needed, so a bag whose writer was killed -- even one cut inside a record --
+    gives every message before the cut (``complete`` false, ``problems`` say where).
+
+    The QoS profiles come from each channel's ``offered_qos_profiles`` (rosbag2's MCAP
+    channel metadata), else from ``metadata.yaml``; a topic listed in ``metadata.yaml``
+    without a channel in the file (no message written) is listed with no definition.
+
+    :param path: bag directory (rosbag2 layout, or any directory of ``.mcap`` files) or an
+        MCAP file
+    :param topics: topics to keep (default: all)
+    :raises BagReadError: when there is no MCAP file
+    """
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+
+    path = Path(path)
+    files = _mcap_files(path)
+    if not files:
+        raise BagReadError(f'{path}: no MCAP file (not a bag directory?)')
+    wanted = set(topics) if topics is not None else None
+    out_topics: dict[str, RawTopic] = {}
+    messages: list[tuple[str, int, int, bytes]] = []
+    problems: list[str] = []
+    for file in files:
+        schemas: dict[int, Any] = {}
+        channels: dict[int, Any] = {}
+        try:
+            with open(file, 'rb') as f:
+                for record in StreamReader(f, validate_crcs=True).records:
+                    if isinstance(record, Schema):
+                        schemas[record.id] = record
+                    elif isinstance(record, Channel):
+                        channels[record.id] = record
+                        if wanted is None or record.topic in wanted:
+                            schema = schemas.get(record.schema_id)
+                            out_topics.setdefault(record.topic, RawTopic(
+                                record.topic, schema.name if schema else '',
+                                schema.data.decode('utf-8') if schema else '',
+                                _profiles(record.metadata.get('offered_qos_profiles'))))
+                    elif isinstance(record, Message):
+                        channel = channels.get(record.channel_id)
+                        if channel is not None and channel.topic in out_topics:
+                            messages.append((channel.topic, record.log_time,
+                                             len(messages), bytes(record.data)))
+        except Exception as err:  # noqa: BLE001 - a file cut short ends in any parse error
+            problems.append(f'{file.name}: cut short after {len(messages)} messages '
+                            f'({type(err).__name__}: {err})')
+    try:
+        doc = yaml.safe_load((path / 'metadata.yaml').read_text(encoding='utf-8'))
+        listed = doc['rosbag2_bagfile_information'].get('topics_with_message_count', [])
+    except (OSError, KeyError, TypeError, AttributeError, yaml.YAMLError):
+        listed = []
+    for entry in listed:
+        tm = entry.get('topic_metadata', {})
+        name = tm.get('name')
+        if not name or (wanted is not None and name not in wanted):
+            continue
+        known = out_topics.get(name)
+        profiles = _profiles(tm.get('offered_qos_profiles'))
+        if known is None:
+            out_topics[name] = RawTopic(name, tm.get('type', ''), '', profiles)
+        elif not known.qos_profiles and profiles:
+            out_topics[name] = RawTopic(name, known.type, known.definition, profiles)
+    messages.sort(key=lambda m: (m[1], m[2]))
+    return RawBag(path, out_topics, [(t, s, d) for t, s, _, d in messages], not problems,
+                  tuple(problems))
+
+
+def _read_bag_linear(path: Path, wanted: set[str] | None, store: Any) -> BagMessages:
+    """:func:`read_bag` through :func:`read_raw` (the fallback for a damaged file)."""
+    from rosbags.typesys import get_types_from_msg
+
+    raw = read_raw(path, wanted)
+    if not raw.messages:
+        raise BagReadError(f'{path}: no message readable')
+    registered: set[str] = set()
+    out: dict[str, list[tuple[int, Any]]] = {name: [] for name in raw.topics}
+    for topic in raw.topics.values():
+        if topic.definition and topic.type not in registered:
+            store.register(get_types_from_msg(topic.definition, topic.type))
+            registered.add(topic.type)
+    for name, stamp, data in raw.messages:
+        msgtype = raw.topics[name].type
+        if msgtype in registered:
+            out[name].append((stamp, _deserialize(store, data, msgtype)))
+    custom = _custom_data(path)
+    if raw.problems:
+        custom.setdefault(BAG_STATE_KEY, BAG_STATE_RECORDING)
+    return BagMessages(path, {n: t.type for n, t in raw.topics.items()}, out, custom,
+                       {t.type: t.definition for t in raw.topics.values() if t.definition})
 
 
 def _deserialize(store: Any, raw: bytes, msgtype: str) -> Any:
@@ -136,6 +294,16 @@ def _custom_data(path: Path) -> dict[str, str]:
         doc = yaml.safe_load((path / 'metadata.yaml').read_text(encoding='utf-8'))
         return dict(doc['rosbag2_bagfile_information'].get('custom_data') or {})
     except (OSError, KeyError, TypeError, yaml.YAMLError):
+        return {}
+
+
+def _listed_counts(path: Path) -> dict[str, int]:
+    """``metadata.yaml``'s message count per topic (``{}`` when unreadable)."""
+    try:
+        doc = yaml.safe_load((path / 'metadata.yaml').read_text(encoding='utf-8'))
+        return {e['topic_metadata']['name']: int(e['message_count'])
+                for e in doc['rosbag2_bagfile_information']['topics_with_message_count']}
+    except (OSError, KeyError, TypeError, ValueError, yaml.YAMLError):
         return {}
 
 
@@ -260,6 +428,13 @@ def load_run(path: str | Path, namespace: str = T.NAMESPACE) -> RunSeries:
     if state == BAG_STATE_RECORDING:
         warnings.append('the recorder did not close this bag (killed?): its last second '
                         'or so is missing')
+    listed = _listed_counts(path)
+    short = {t: (len(bag.messages.get(t, [])), n) for t, n in listed.items()
+             if t in bag.messages and len(bag.messages[t]) < n}
+    if short:
+        topic, (got, n) = next(iter(short.items()))
+        warnings.append(f'the file holds fewer messages than metadata.yaml lists (e.g. {topic}: '
+                        f'{got} of {n}): cut short?')
     for key in (T.SETPOINT, T.WHEEL_TORQUE_CMD, T.TURNTABLE_TORQUE_CMD):
         if not bag.messages.get(name[key]):
             warnings.append(f'no messages on {name[key]}')
