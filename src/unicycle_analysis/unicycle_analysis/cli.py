@@ -1,5 +1,9 @@
-"""``analyze <bag_dir> [--scenario NAME|PATH] [--png OUT.png]``: summary and plot of a run.
+"""``analyze <bag_dir> [--scenario NAME|PATH] [--png OUT.png] [--figure NAME ...] [--csv DIR]``.
 
+Summary and plot of a run; ``--figure`` draws thesis-style figure sets by name
+(:mod:`unicycle_analysis.figures`: ``fig3_16``, ``fig4_15`` ..., ``all``) to
+``<bag_dir>_<name>.png`` (or into ``--figure-dir``); ``--csv DIR`` writes one CSV per
+topic (:mod:`unicycle_analysis.csv_export`).
 The scenario (for the pass criteria and settling windows) is, in order: ``--scenario``,
 the scenario file embedded in the bag's run metadata record, none (figures only).
 Exit status: 0 pass (or no criteria), 1 fail, 2 the bag or scenario cannot be read.
@@ -12,17 +16,22 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from unicycle_model.config import ConfigError
 from unicycle_scenario.locate import find_scenario
 from unicycle_scenario.spec import Scenario, load_scenario
 
-from .bag_reader import BagReadError, load_run, scenario_from_bag
+from .bag_reader import BagReadError, load_run, read_bag, scenario_from_bag
+from .csv_export import export_csv
+from .figures import figure_names, friction_parameters, plot_figure
 from .metrics import compute_metrics
 from .plot import plot_run
+from .run_series import RunSeries
 from .summary import format_summary
 from .verdict import evaluate
 
-__all__ = ['main', 'analyze']
+__all__ = ['main', 'analyze', 'draw_figures']
 
 
 def analyze(bag: str | Path, scenario: Scenario | None = None, png: str | Path | None = None,
@@ -56,6 +65,41 @@ def analyze(bag: str | Path, scenario: Scenario | None = None, png: str | Path |
     return text, None if verdict is None else verdict.passed
 
 
+def draw_figures(bag: str | Path, names: Sequence[str], out_dir: str | Path | None = None,
+                 namespace: str = '/unicycle', extra: dict[str, np.ndarray] | None = None,
+                 run: RunSeries | None = None) -> list[Path]:
+    """Draw the figure sets ``names`` (``all``: every one) of the bag's run.
+
+    :param out_dir: directory of ``<name>.png`` (default: ``<bag_dir>_<name>.png`` beside
+        the bag)
+    :param extra: further series on the run's time base (e.g. the scheduled gains)
+    :raises KeyError: for an unknown figure name
+    """
+    bag = Path(bag)
+    run = run or load_run(bag, namespace)
+    wanted = figure_names() if 'all' in names else list(names)
+    unknown = [n for n in wanted if n not in figure_names()]
+    if unknown:
+        raise KeyError(f'unknown figure(s) {", ".join(unknown)}; figures: '
+                       f'{", ".join(figure_names())}, all')
+    fs_topic = f'{namespace.rstrip("/")}/friction/state'
+    msgs = read_bag(bag, [fs_topic]).messages.get(fs_topic, [])
+    stamps = run.start_stamp_ns + np.round(run.t * 1e9).astype(np.int64)
+    series = {**friction_parameters(msgs, stamps), **(extra or {})}
+    scenario = None
+    try:
+        scenario = scenario_from_bag(run, str(bag))
+    except ConfigError:
+        pass
+    title = scenario.name if scenario is not None else bag.name
+    out = []
+    for name in wanted:
+        path = (Path(out_dir) / f'{name}.png') if out_dir is not None else \
+            bag.with_name(f'{bag.name}_{name}.png')
+        out.append(plot_figure(run, name, path, title=title, extra=series))
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Console script ``analyze``."""
     parser = argparse.ArgumentParser(prog='analyze', description=__doc__.split('\n')[0])
@@ -68,15 +112,32 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--namespace', default='/unicycle', help='namespace of the topics')
     parser.add_argument('--rtf', type=float, help='real-time factor to report (measured by '
                                                   'the caller)')
+    parser.add_argument('--figure', action='append', default=[], metavar='NAME',
+                        help='thesis-style figure set (repeatable; "all"): '
+                             + ', '.join(figure_names()))
+    parser.add_argument('--figure-dir', type=Path, help='directory of the figures')
+    parser.add_argument('--csv', type=Path, metavar='DIR',
+                        help='write one CSV per topic into DIR')
     args = parser.parse_args(None if argv is None else list(argv))
+    unknown = [n for n in args.figure if n != 'all' and n not in figure_names()]
+    if unknown:
+        parser.error(f'unknown figure(s) {", ".join(unknown)}; figures: '
+                     f'{", ".join(figure_names())}, all')
     png = None if args.no_png else (args.png or args.bag.with_name(args.bag.name + '.png'))
     try:
         scenario = load_scenario(find_scenario(args.scenario)) if args.scenario else None
         text, passed = analyze(args.bag, scenario, png, args.namespace, args.rtf)
+        figures = draw_figures(args.bag, args.figure, args.figure_dir, args.namespace) \
+            if args.figure else []
+        tables = export_csv(args.bag, args.csv) if args.csv else []
     except (BagReadError, ConfigError) as err:
         print(f'analyze: {err}', file=sys.stderr)
         return 2
     print(text)
+    for path in figures:
+        print(f'Figure        {path}')
+    if tables:
+        print(f'CSV           {len(tables)} files in {args.csv}')
     return 1 if passed is False else 0
 
 

@@ -192,3 +192,54 @@ def test_rerun_refuses_a_realtime_bag(bag, tmp_path):
     assert any('realtime bag' in w for w in res.warnings)
     assert res.identical()     # the commander's setpoints carry the step's own stamp here
     assert yaml.safe_load((rt / 'metadata.yaml').read_text())
+
+
+def test_analyze_draws_thesis_figure_sets_by_name(bag, tmp_path, capsys):
+    from unicycle_analysis import cli
+    from unicycle_analysis.figures import FIGURES
+    out = tmp_path / 'figs'
+    assert cli.main([str(bag), '--no-png', '--figure', 'fig3_16', '--figure', 'fig4_15',
+                     '--figure-dir', str(out)]) == 0
+    for name in ('fig3_16', 'fig4_15'):
+        assert (out / f'{name}.png').stat().st_size > 30_000
+    assert [p.ylabel for p in FIGURES['fig3_16'].panels][:5] == [
+        'roll rate [deg/s]', 'roll [deg]', 'yaw rate [deg/s]', 'friction [N m]',
+        'tracking error [deg/s]']
+    assert [p.ylabel for p in FIGURES['fig4_15'].panels] == [
+        'wheel speed [rad/s]', 'Omegadot/Omega [1/s]', 'roll [deg]', 'scheduled gains']
+    with pytest.raises(SystemExit):
+        cli.main([str(bag), '--no-png', '--figure', 'fig9_99'])
+
+
+def test_redrive_adds_the_scheduled_gains_to_the_chapter_4_figures(bag, tmp_path):
+    result = redrive(bag, 'lateral_controller')
+    gains = result.internals
+    assert sorted(gains) == sorted(f'gain.{n}' for n in
+                                   ('K_roll_rate', 'K_roll', 'K_yaw_rate', 'K_heading',
+                                    'K_integrator'))
+    assert all(np.all(np.isfinite(v)) for v in gains.values())
+    paths = redrive_mod.redrive_figures(result, ['fig4_13'], tmp_path)
+    assert paths[0].stat().st_size > 30_000
+
+
+def test_csv_has_one_file_per_topic_with_si_units_and_exact_values(bag, tmp_path):
+    import csv
+
+    from unicycle_analysis.csv_export import export_csv
+    files = {p.name: p for p in export_csv(bag, tmp_path / 'csv')}
+    assert {'unicycle.truth.csv', 'unicycle.imu.csv', 'unicycle.wheel.torque_cmd.csv',
+            'unicycle.friction.state.csv', 'clock.csv'} <= set(files)
+    with open(files['unicycle.truth.csv'], newline='') as f:
+        rows = list(csv.reader(f))
+    head = rows[0]
+    for col in ('log_time [ns]', 't [s]', 'roll [rad]', 'yaw_rate [rad/s]', 'x [m]',
+                'yaw_friction_torque [N*m]', 'fallen', 'surface'):
+        assert col in head, col
+    run = load_run(bag)
+    roll = np.array([float(r[head.index('roll [rad]')]) for r in rows[1:]])
+    assert np.array_equal(roll, run.truth['roll'])          # exact, not rounded
+    with open(files['unicycle.imu.csv'], newline='') as f:
+        imu_head = next(csv.reader(f))
+    assert 'angular_velocity.z [rad/s]' in imu_head
+    with open(files['unicycle.wheel.torque_cmd.csv'], newline='') as f:
+        assert 'torque [N*m]' in next(csv.reader(f))

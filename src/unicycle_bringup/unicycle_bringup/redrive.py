@@ -39,7 +39,9 @@ from typing import Any
 
 import numpy as np
 
-from unicycle_analysis.bag_reader import BagReadError, read_bag
+from unicycle_analysis.bag_reader import BagReadError, load_run, read_bag
+from unicycle_analysis.cli import draw_figures
+from unicycle_analysis.figures import GAIN_NAMES, figure_names
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
 from unicycle_model.setpoints import SetpointLimits
@@ -49,7 +51,8 @@ from unicycle_scenario import topics as T
 from .bag_run import RecordedRun, apply_overrides, parse_overrides, recorded_run
 from .inprocess import ADAPTERS
 
-__all__ = ['NODES', 'Channel', 'RedriveResult', 'redrive', 'main']
+__all__ = ['NODES', 'Channel', 'RedriveResult', 'redrive', 'redrive_figures', 'plot_redrive',
+           'main']
 
 #: node -> (its extra stamped input, its torque topic, takes a setpoint)
 NODES: dict[str, tuple[str | None, str, bool]] = {
@@ -98,6 +101,9 @@ class RedriveResult:
     channels: list[Channel]
     overrides: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    #: per-step internals of the core (lateral controller: ``gain.<name>`` of
+    #: :data:`unicycle_analysis.figures.GAIN_NAMES`, ``omega_rate`` [rad/s^2])
+    internals: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def t(self) -> np.ndarray:
@@ -199,6 +205,8 @@ def redrive(bag: str | Path, node: str, overrides: Sequence[str] = (),
     inputs = StepInputs(run.params(node, SetpointLimits, 'setpoint_limits')
                         if uses_setpoint else None)
     torques, sats, fstate, params = [], [], [], []
+    gains: list[np.ndarray] = []
+    no_gains = np.full(len(GAIN_NAMES), math.nan)
     last_out: tuple[float, bool, tuple[float, ...], tuple[float, ...]] = \
         (0.0, False, (math.nan,) * len(_FRICTION_FLOATS), ())
     refused = 0
@@ -231,6 +239,11 @@ def redrive(bag: str | Path, node: str, overrides: Sequence[str] = (),
             last_out = (torque, sat, floats, par)
         except Exception:  # noqa: BLE001 - the node holds its last outputs on a failing step
             torque, sat, floats, par = last_out
+        if node == 'lateral_controller':
+            try:
+                gains.append(core.gains_at(meas.wheel_speed, core.omega_rate))
+            except ValueError:
+                gains.append(no_gains)
         torques.append(torque)
         sats.append(sat)
         fstate.append(floats)
@@ -270,8 +283,12 @@ def redrive(bag: str | Path, node: str, overrides: Sequence[str] = (),
         new_par = np.empty(len(steps), dtype=object)
         new_par[:] = params
         channels.append(Channel(f'{fs_name}.parameters', '', rec_par, new_par))
+    internals: dict[str, np.ndarray] = {}
+    if gains:
+        g = np.array(gains)
+        internals = {f'gain.{n}': g[:, i] for i, n in enumerate(GAIN_NAMES)}
     return RedriveResult(node, bag, np.array(steps, dtype=np.int64), channels, over,
-                         list(dict.fromkeys(warnings)))
+                         list(dict.fromkeys(warnings)), internals)
 
 
 def plot_redrive(result: RedriveResult, path: str | Path) -> Path:
@@ -303,6 +320,20 @@ def plot_redrive(result: RedriveResult, path: str | Path) -> Path:
     return path
 
 
+def redrive_figures(result: RedriveResult, names: Sequence[str], out_dir: str | Path,
+                    namespace: str = T.NAMESPACE) -> list[Path]:
+    """The thesis-style figure sets ``names`` of the bag's run
+    (:func:`unicycle_analysis.cli.draw_figures`), with the core's internals (the lateral
+    controller's scheduled gains) as extra series."""
+    run = load_run(result.bag, namespace)
+    stamps = run.start_stamp_ns + np.round(run.t * 1e9).astype(np.int64)
+    where = {int(s): i for i, s in enumerate(result.stamps_ns)}
+    idx = np.array([where.get(int(s), -1) for s in stamps])
+    extra = {k: np.where(idx >= 0, v[np.clip(idx, 0, None)], math.nan)
+             for k, v in result.internals.items()}
+    return draw_figures(result.bag, names, out_dir, namespace, extra=extra, run=run)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Console script ``redrive``."""
     ap = argparse.ArgumentParser(prog='redrive', description=__doc__.split('\n')[0])
@@ -313,7 +344,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument('--out', type=Path, help='directory of redrive.txt and redrive.png '
                                              '(default: <bag>_redrive_<node> beside the bag)')
     ap.add_argument('--namespace', default=T.NAMESPACE)
+    ap.add_argument('--figure', action='append', default=[], metavar='NAME',
+                    help='also draw these thesis-style figure sets into --out, with the '
+                         'core\'s scheduled gains: ' + ', '.join(figure_names()) + ', all')
     args = ap.parse_args(None if argv is None else list(argv))
+    bad = [n for n in args.figure if n != 'all' and n not in figure_names()]
+    if bad:
+        ap.error(f'unknown figure(s) {", ".join(bad)}')
     try:
         result = redrive(args.bag, args.node, args.set, args.namespace)
     except (BagReadError, ConfigError, ParameterError, ValueError) as err:
@@ -321,8 +358,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     text = result.table()
     print(text)
+    out = args.out or args.bag.with_name(f'{args.bag.name}_redrive_{args.node}')
+    for path in redrive_figures(result, args.figure, out, args.namespace) \
+            if args.figure else []:
+        print(f'figure {path}')
     if args.set:
-        out = args.out or args.bag.with_name(f'{args.bag.name}_redrive_{args.node}')
         out.mkdir(parents=True, exist_ok=True)
         (out / 'redrive.txt').write_text(text + '\n', encoding='utf-8')
         print(f'table {out / "redrive.txt"}\nplot  {plot_redrive(result, out / "redrive.png")}')
