@@ -243,3 +243,33 @@ def test_csv_has_one_file_per_topic_with_si_units_and_exact_values(bag, tmp_path
     assert 'angular_velocity.z [rad/s]' in imu_head
     with open(files['unicycle.wheel.torque_cmd.csv'], newline='') as f:
         assert 'torque [N*m]' in next(csv.reader(f))
+
+
+def test_the_foxglove_layout_plots_fields_that_our_bags_have(bag):
+    """config/foxglove_layout.json: every plotted path names a recorded topic and one of its
+    message's fields; every panel of the layout tree is configured."""
+    import json
+
+    from unicycle_analysis.bag_reader import read_bag
+    from unicycle_analysis.messages import flatten
+    from unicycle_scenario.locate import config_dir
+    doc = json.loads((config_dir() / 'foxglove_layout.json').read_text())
+    data = read_bag(bag)
+    fields = {t: {k for k, _ in flatten(msgs[0][1])} for t, msgs in data.messages.items()
+              if msgs}
+    paths = [p['value'] for cfg in doc['configById'].values() for p in cfg.get('paths', [])]
+    assert len(paths) >= 12
+    for path in paths:
+        topic = max((t for t in fields if path.startswith(t + '.')), key=len, default=None)
+        assert topic is not None, path
+        assert path[len(topic) + 1:] in fields[topic], path
+    covered = {p.split('.')[0] for p in paths}
+    for wanted in ('/unicycle/truth', '/unicycle/setpoint', '/unicycle/wheel/torque_cmd',
+                   '/unicycle/turntable/torque_cmd', '/unicycle/friction/state'):
+        assert wanted in covered
+
+    def leaves(node):
+        if isinstance(node, str):
+            return [node]
+        return leaves(node['first']) + leaves(node['second'])
+    assert sorted(leaves(doc['layout'])) == sorted(doc['configById'])
