@@ -126,18 +126,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     png = None if args.no_png else (args.png or args.bag.with_name(args.bag.name + '.png'))
     try:
         scenario = load_scenario(find_scenario(args.scenario)) if args.scenario else None
+        tables = export_csv(args.bag, args.csv) if args.csv else []     # any bag
+        if tables:
+            print(f'CSV           {len(tables)} files in {args.csv}')
         text, passed = analyze(args.bag, scenario, png, args.namespace, args.rtf)
         figures = draw_figures(args.bag, args.figure, args.figure_dir, args.namespace) \
             if args.figure else []
-        tables = export_csv(args.bag, args.csv) if args.csv else []
     except (BagReadError, ConfigError) as err:
         print(f'analyze: {err}', file=sys.stderr)
         return 2
     print(text)
     for path in figures:
         print(f'Figure        {path}')
-    if tables:
-        print(f'CSV           {len(tables)} files in {args.csv}')
     return 1 if passed is False else 0
 
 

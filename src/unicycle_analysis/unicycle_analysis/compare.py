@@ -11,7 +11,8 @@
   runs it reports that their stamps differ.
 
 Bags without our run metadata record compare too (metrics without the scenario's
-settling windows).  No ROS dependency.
+settling windows); bags without our topics compare on the topics they share (first
+divergence only).  No ROS dependency.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from typing import Any
 from unicycle_model.config import ConfigError
 from unicycle_scenario import topics as T
 
-from .bag_reader import BagReadError, load_run, read_bag, scenario_from_bag
+from .bag_reader import BagReadError, load_run, read_bag, read_raw, scenario_from_bag
 from .messages import flatten, same_value
 from .metrics import RunMetrics, compute_metrics
 from .plot import plot_runs
@@ -160,9 +161,16 @@ def compare(bags: Sequence[str | Path], png: str | Path | None = None,
 
     :raises BagReadError: when a bag cannot be read
     """
-    runs, metrics = [], []
+    runs, metrics, notes = [], [], []
     for bag in bags:
-        run = load_run(bag, namespace)
+        try:
+            run = load_run(bag, namespace)
+        except BagReadError as err:
+            if not Path(bag).exists():
+                raise
+            notes.append(f'no metrics or time histories: {err}')
+            runs, metrics = [], []
+            break
         try:
             scenario = scenario_from_bag(run, str(bag))
         except ConfigError:
@@ -177,14 +185,21 @@ def compare(bags: Sequence[str | Path], png: str | Path | None = None,
         metrics.append(m)
     labels = [Path(b).parent.name if Path(b).name == 'bag' else Path(b).name for b in bags]
     out = ['runs:'] + [f'  [{i}] {b}' for i, b in enumerate(bags)]
-    out += ['', metrics_table([f'[{i}]' for i in range(len(bags))], metrics), '']
+    if metrics:
+        out += ['', metrics_table([f'[{i}]' for i in range(len(bags))], metrics), '']
+    out += notes
+    ours = bool(metrics)
     for i, bag in enumerate(bags[1:], start=1):
-        div = first_divergence(bags[0], bag, namespace=namespace)
-        out.append(f'[0] vs [{i}]: ' + ('identical on every simulated topic' if div is None
+        topics: Sequence[str] = SIMULATED_TOPICS
+        if not ours:      # not our graph's bags: every topic the two have in common
+            topics = sorted(set(read_raw(bags[0]).topics) & set(read_raw(bag).topics))
+        div = first_divergence(bags[0], bag, topics, namespace=namespace)
+        what = 'every simulated topic' if ours else f'{len(topics)} common topics'
+        out.append(f'[0] vs [{i}]: ' + (f'identical on {what}' if div is None
                                          else f'first divergence at {div}'))
     for i, run in enumerate(runs):
         out += [f'[{i}] warning: {w}' for w in run.warnings]
-    if png is not None:
+    if png is not None and runs:
         plot_runs(runs, png, labels=labels, title='compare: ' + ' vs '.join(labels))
         out.append(f'plot {png}')
     return '\n'.join(out)

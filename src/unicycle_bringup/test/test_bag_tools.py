@@ -273,3 +273,31 @@ def test_the_foxglove_layout_plots_fields_that_our_bags_have(bag):
             return [node]
         return leaves(node['first']) + leaves(node['second'])
     assert sorted(leaves(doc['layout'])) == sorted(doc['configById'])
+
+
+def _string_bag(path: Path, texts: list[str]) -> Path:
+    from rclpy.serialization import serialize_message
+    from std_msgs.msg import String
+    with BagWriter(path, [TopicSpec('/chatter', 'std_msgs/msg/String')]) as writer:
+        for i, text in enumerate(texts):
+            writer.write('/chatter', serialize_message(String(data=text)), i * 10**8)
+    return path
+
+
+def test_bags_of_other_graphs_compare_on_their_common_topics_replay_and_export(tmp_path):
+    from unicycle_analysis.bag_reader import read_raw
+    from unicycle_analysis.csv_export import export_csv
+    from unicycle_bringup.replay import ReplayOptions, schedule
+    a = _string_bag(tmp_path / 'a', ['x', 'y', 'z'])
+    b = _string_bag(tmp_path / 'b', ['x', 'y', 'w'])
+    text = compare([a, b])
+    assert 'no metrics or time histories' in text
+    assert "first divergence at step 2 (t = 0.200000 s), /chatter data: 'z' vs 'w'" in text
+    assert 'identical on 1 common topics' in compare([a, a])
+    assert [i.data for i in schedule(read_raw(a), ReplayOptions())] == \
+        [d for _, _, d in read_raw(a).messages]
+    (csv_file,) = export_csv(a, tmp_path / 'csv')
+    assert csv_file.read_text().splitlines()[1:] == ['0,0.0,x', '100000000,0.1,y',
+                                                      '200000000,0.2,z']
+    with pytest.raises(NotOurBagError, match='redrive'):
+        redrive(a, 'lateral_controller')
