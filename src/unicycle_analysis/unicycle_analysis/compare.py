@@ -32,6 +32,7 @@ from .bag_reader import BagReadError, load_run, read_bag, read_raw, scenario_fro
 from .messages import flatten, same_value
 from .metrics import RunMetrics, compute_metrics
 from .plot import plot_runs
+from .run_series import RunSeries
 
 __all__ = ['SIMULATED_TOPICS', 'Divergence', 'first_divergence', 'metrics_table', 'main']
 
@@ -161,7 +162,9 @@ def compare(bags: Sequence[str | Path], png: str | Path | None = None,
 
     :raises BagReadError: when a bag cannot be read
     """
-    runs, metrics, notes = [], [], []
+    runs: list[RunSeries] = []
+    metrics: list[RunMetrics] = []
+    notes: list[str] = []
     for bag in bags:
         try:
             run = load_run(bag, namespace)
