@@ -173,3 +173,15 @@ def test_replay_steps_while_paused(graph_bag, tmp_path):
     got = pickle.loads(out.read_bytes())['messages']['/unicycle/imu']
     recorded = [d for t, _, d in raw.messages if t == '/unicycle/imu']
     assert got == recorded[:3]
+
+
+def test_rerun_through_the_graph_reproduces_a_graph_bag_and_links_its_parent(graph_bag,
+                                                                            tmp_path):
+    from unicycle_analysis.bag_reader import read_run_metadata
+    res = rerun(graph_bag, out=tmp_path / 'graph_rerun', graph=True,
+                domain=int(graph_env(DOMAIN + 1)['ROS_DOMAIN_ID']))
+    assert res.steps == STEPS
+    assert res.divergence is None, str(res.divergence)
+    meta = read_run_metadata(res.bag)
+    assert meta['parent_bag'] == str(graph_bag.resolve())
+    assert meta['runner'] == 'rerun (graph)'

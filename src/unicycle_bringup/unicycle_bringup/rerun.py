@@ -1,4 +1,4 @@
-"""``rerun <bag> [--set key=value ...]``: re-simulate a recorded lockstep run, in process.
+"""``rerun <bag> [--set key=value ...] [--graph]``: re-simulate a recorded lockstep run.
 
 Everything comes from the bag (:mod:`unicycle_bringup.bag_run`): the params files, the
 scenario (timeline, initial condition, surfaces, disturbances, its ``parameters``
@@ -14,7 +14,9 @@ The new bag is then compared with its parent step by step
 must equal the recorded one bit for bit (exit status 1 and the first differing step,
 topic and field otherwise); with overrides the first divergence is reported and the
 what-if bag is there for ``analyze`` / ``compare``.  Realtime bags are refused (their
-steps depend on wall-clock timing).  Exit status 0, 1 (differs without overrides), 2 (the
+steps depend on wall-clock timing).  ``--graph`` runs the node graph instead (every node
+its own process, real DDS, the recorder writing the bag: :func:`record_graph`), from the
+same files.  Exit status 0, 1 (differs without overrides), 2 (the
 bag cannot be used).
 """
 
@@ -170,13 +172,45 @@ def record_inprocess(run: RecordedRun, out_bag: str | Path,
     return k + 1
 
 
-def rerun(bag: str | Path, overrides: Sequence[str] = (), out: str | Path | None = None
-          ) -> RerunResult:
+def record_graph(run: RecordedRun, run_dir: str | Path, run_info: Mapping[str, str],
+                 domain: int | None = None) -> Path:
+    """Run ``run`` through the node graph (every node its own process, as ``make run``)
+    into ``run_dir`` (its bag: ``run_dir/bag``), the recorder's run metadata carrying
+    ``run_info`` too.
+
+    :param domain: ``ROS_DOMAIN_ID`` (default: the environment's)
+    :raises RuntimeError: when the graph does not complete
+    """
+    from unicycle_scenario.graph import build_graph
+    from unicycle_scenario.run_params import graph_node_params
+
+    from .graph_runner import run_graph
+
+    run_dir = Path(run_dir)
+    graph = build_graph(record=True)
+    params = graph_node_params(run.scenario, run_dir, mode='lockstep', graph=graph,
+                               files=list(run.files))
+    info = params['recorder']['recorder']['run_info']
+    info += [f'{k}={v}' for k, v in run_info.items()] + ['runner=rerun (graph)']
+    env = {'ROS_DOMAIN_ID': str(domain)} if domain is not None else None
+    result = run_graph(list(run.files), run_dir, params, graph=graph, env=env,
+                       timeout=max(120.0, 30.0 * run.scenario.duration))
+    if result.plant_exit not in (0, 1) or result.died:
+        raise RuntimeError(f'rerun --graph: the graph did not complete (plant exit '
+                           f'{result.plant_exit}; {result.message or "see"} {result.logs})')
+    return run_dir / 'bag'
+
+
+def rerun(bag: str | Path, overrides: Sequence[str] = (), out: str | Path | None = None,
+          graph: bool = False, domain: int | None = None) -> RerunResult:
     """Re-run the lockstep run of ``bag`` (with ``overrides``) into a new bag.
 
     :param out: the new bag directory (default: ``<bag>_rerun-<YYYYmmdd-HHMMSS>`` beside
-        the bag)
+        the bag); with ``graph``, the run directory (the bag is ``out/bag``)
+    :param graph: through the node graph instead of in process
+    :param domain: ``ROS_DOMAIN_ID`` of the graph
     :raises NotOurBagError: for a foreign bag (no run metadata) or a realtime run
+    :raises RuntimeError: when the graph does not complete
     """
     bag = Path(bag)
     run = recorded_run(bag, feature='rerun')
@@ -188,13 +222,19 @@ def rerun(bag: str | Path, overrides: Sequence[str] = (), out: str | Path | None
     out = Path(out) if out is not None else \
         bag.with_name(f'{bag.name}_rerun-{time.strftime("%Y%m%d-%H%M%S")}')
     start = time.perf_counter()
-    steps = record_inprocess(run, out, {
-        'parent_bag': str(bag.resolve()),
-        'parent_created_utc': run.info.get('created_utc', ''),
-        'overrides': '\n'.join(f'{n}:{k}={v}' for n, p in over.items() for k, v in p.items()),
-    })
+    info = {'parent_bag': str(bag.resolve()),
+            'parent_created_utc': run.info.get('created_utc', ''),
+            'overrides': '; '.join(f'{n}:{k}={v}' for n, p in over.items()
+                                   for k, v in p.items())}
+    if graph:
+        new_bag = record_graph(run, out, info, domain)
+        from unicycle_analysis.bag_reader import read_raw
+        steps = sum(1 for t, _, _ in read_raw(new_bag, [T.resolve(T.TRUTH)]).messages)
+    else:
+        new_bag = out
+        steps = record_inprocess(run, out, info)
     wall = time.perf_counter() - start
-    return RerunResult(out, bag, steps, over, first_divergence(bag, out), wall)
+    return RerunResult(new_bag, bag, steps, over, first_divergence(bag, new_bag), wall)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -203,11 +243,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument('bag', type=Path)
     ap.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                     help='parameter override (repeatable), e.g. friction.method=none')
-    ap.add_argument('--out', type=Path, help='the new bag directory')
+    ap.add_argument('--out', type=Path, help='the new bag directory (--graph: run directory)')
+    ap.add_argument('--graph', action='store_true',
+                    help='through the node graph (every node its own process, real DDS)')
+    ap.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID of the graph')
     args = ap.parse_args(None if argv is None else list(argv))
     try:
-        res = rerun(args.bag, args.set, args.out)
-    except (BagReadError, ConfigError, ParameterError, ValueError) as err:
+        res = rerun(args.bag, args.set, args.out, args.graph, args.domain_id)
+    except (BagReadError, ConfigError, ParameterError, ValueError, RuntimeError) as err:
         print(f'rerun: {err}', file=sys.stderr)
         return 2
     over = ', '.join(f'{n}:{k}={v}' for n, p in res.overrides.items() for k, v in p.items())
