@@ -301,3 +301,37 @@ def test_bags_of_other_graphs_compare_on_their_common_topics_replay_and_export(t
                                                       '200000000,0.2,z']
     with pytest.raises(NotOurBagError, match='redrive'):
         redrive(a, 'lateral_controller')
+
+
+def test_rerun_plays_recorded_operator_setpoints(bag, tmp_path):
+    """A run whose setpoints did not come from the scenario (an operator turned at 2 s):
+    with --setpoints recorded the re-run reproduces it; with the scenario's timeline it
+    diverges at the first changed setpoint."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from rosbags.rosbag2 import Reader
+
+    from unicycle_msgs.msg import Setpoint as SetpointMsg
+    first = rerun(bag, ['lateral.q_heading=2.0'], out=tmp_path / 'base')   # a run to edit
+    operated = tmp_path / 'operated'
+    with Reader(first.bag) as reader:
+        specs = [TopicSpec(c.topic, c.msgtype) for c in reader.connections]
+        with BagWriter(operated, specs) as writer:
+            writer.add_metadata('unicycle_run', read_run_metadata(first.bag))
+            for conn, t, raw in reader.messages():
+                raw = bytes(raw)
+                if conn.topic == '/unicycle/setpoint' and t >= 2_000_000_000:
+                    msg = deserialize_message(raw, SetpointMsg)
+                    msg.heading = -0.3
+                    raw = serialize_message(msg)
+                writer.write(conn.topic, raw, t)
+    # the edited bag is not a consistent run: re-simulate it with the operator's setpoints
+    whatif = rerun(operated, out=tmp_path / 'op_rerun', setpoints='recorded')
+    div = first_divergence(operated, whatif.bag, topics=['setpoint'])
+    assert div is None                                    # the operator's setpoints, replayed
+    run = load_run(whatif.bag)
+    late = run.t >= 2.0
+    assert np.all(run.setpoint_heading[late] == -0.3)
+    assert abs(run.truth['heading'][-1] + 0.3) < abs(run.truth['heading'][-1] - 0.26)
+    scen = rerun(operated, out=tmp_path / 'sc_rerun')
+    assert scen.divergence is not None and scen.divergence.topic == '/unicycle/setpoint'
+    assert scen.divergence.stamp_ns >= 2_000_000_000

@@ -4,7 +4,8 @@ Everything comes from the bag (:mod:`unicycle_bringup.bag_run`): the params file
 scenario (timeline, initial condition, surfaces, disturbances, its ``parameters``
 section) and its seed.  The cores run in one loop as in the in-process runner
 (:func:`unicycle_bringup.inprocess.run_inprocess`: the same adapters, the same order, the
-same parameter precedence), and every step's messages are written -- as the graph's nodes
+same parameter precedence; ``--setpoints recorded`` plays the bag's setpoints -- operator
+inputs -- instead of the scenario's timeline), and every step's messages are written -- as the graph's nodes
 build them (:mod:`unicycle_ros.convert`) -- into a new bag with the recorder's topics and
 QoS, its run metadata record holding the re-run's files (the scenario with the overrides
 merged into its ``parameters`` section, so the new bag re-runs by itself) and
@@ -39,6 +40,8 @@ from unicycle_analysis.compare import Divergence, first_divergence
 from unicycle_model.config import ConfigError
 from unicycle_model.params import RobotParams
 from unicycle_model.paramset import ParameterError
+from unicycle_model.setpoints import SetpointLimits, validate_setpoint
+from unicycle_model.signals import Setpoint
 from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import FrictionState
 from unicycle_plant.params import PlantParams
@@ -50,7 +53,7 @@ from unicycle_ros.convert import (
     torque_msg,
     truth_to_msg,
 )
-from unicycle_ros.step_inputs import measurement_from_msgs
+from unicycle_ros.step_inputs import measurement_from_msgs, setpoint_from_msg
 from unicycle_scenario import topics as T
 from unicycle_scenario.bag_format import RUN_METADATA_NAME
 from unicycle_scenario.graph import DEFAULT_GRAPH
@@ -61,7 +64,8 @@ from .bag_writer import BagWriter, TopicSpec
 from .inprocess import ADAPTERS, node_paramset
 from .recorder_config import graph_topic_entries, run_metadata
 
-__all__ = ['RerunResult', 'rerun', 'record_inprocess', 'main']
+__all__ = ['RerunResult', 'rerun', 'record_inprocess', 'record_graph', 'recorded_setpoints',
+           'main']
 
 
 @dataclass(frozen=True)
@@ -76,8 +80,43 @@ class RerunResult:
     wall_time: float
 
 
+def recorded_setpoints(bag: str | Path, namespace: str = T.NAMESPACE) -> dict[int, Setpoint]:
+    """The setpoints recorded in ``bag`` by stamp [ns] (as published, not validated)."""
+    from unicycle_analysis.bag_reader import read_bag
+
+    topic = T.resolve(T.SETPOINT, namespace)
+    out = {}
+    for _, msg in read_bag(bag, [topic]).messages.get(topic, []):
+        stamp = int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+        out[stamp] = setpoint_from_msg(msg)
+    return out
+
+
+class _RecordedCommander:
+    """The commander of a re-run that plays the recorded setpoints (operator inputs) at
+    their stamps, the scenario's timeline where the bag has none; validated as the
+    in-process commander validates the timeline."""
+
+    def __init__(self, params: Any, scenario: Any, recorded: Mapping[int, Setpoint]) -> None:
+        self.timeline = scenario.timeline
+        self.recorded = recorded
+        self.limits = params('lateral_controller', SetpointLimits, 'setpoint_limits')
+        self.setpoint = Setpoint(self.limits.min_wheel_speed, 0.0)
+
+    def raw(self, stamp: int) -> Setpoint:
+        """The setpoint the commander publishes at ``stamp``."""
+        got = self.recorded.get(stamp)
+        return got if got is not None else self.timeline.at(stamp * 1e-9)
+
+    def step(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        self.setpoint, _ = validate_setpoint(self.raw(values[T.CLOCK]), self.limits,
+                                             self.setpoint)
+        return {T.SETPOINT: self.setpoint}
+
+
 def record_inprocess(run: RecordedRun, out_bag: str | Path,
-                     run_info: Mapping[str, str] | None = None) -> int:
+                     run_info: Mapping[str, str] | None = None,
+                     setpoints: Mapping[int, Setpoint] | None = None) -> int:
     """Simulate ``run`` in process and record every step's messages to ``out_bag``.
 
     The loop is :func:`unicycle_bringup.inprocess.run_inprocess`'s (the plant's raw
@@ -85,6 +124,8 @@ def record_inprocess(run: RecordedRun, out_bag: str | Path,
     cores get it through the quaternion, as over the graph), ending at the scenario's
     duration or at a fall, as the plant node does.
 
+    :param setpoints: setpoints by stamp to play instead of the scenario's timeline (a
+        run driven by an operator: :func:`recorded_setpoints`)
     :returns: the number of steps recorded
     """
     scenario, files, graph = run.scenario, run.files, DEFAULT_GRAPH
@@ -97,7 +138,10 @@ def record_inprocess(run: RecordedRun, out_bag: str | Path,
         return node_paramset(files, node, cls, prefix, over.get(node, {}))
 
     order = graph.compute_order()
-    adapters: list[Any] = [ADAPTERS[spec.name](params, scenario) for spec in order]
+    adapters: list[Any] = [
+        _RecordedCommander(params, scenario, setpoints)
+        if setpoints is not None and spec.name == graph.commander.name
+        else ADAPTERS[spec.name](params, scenario) for spec in order]
     cores = {spec.name: a for spec, a in zip(order, adapters)}
     robot = params(source, RobotParams, 'robot')
     plant_params = params(source, PlantParams, 'plant')
@@ -121,6 +165,9 @@ def record_inprocess(run: RecordedRun, out_bag: str | Path,
     lat = cores.get('lateral_controller')
     lon = cores.get('longitudinal_controller')
     comp = cores.get('friction_compensator')
+    commander = cores.get(graph.commander.name)
+    publish_sp = commander.raw if isinstance(commander, _RecordedCommander) else \
+        (lambda stamp: scenario.timeline.at(stamp * 1e-9))
     k = 0
     try:
         for k in range(end_k + 1):
@@ -150,7 +197,7 @@ def record_inprocess(run: RecordedRun, out_bag: str | Path,
             out = {
                 T.CLOCK: clk, T.IMU: imu, T.JOINT_STATES: js,
                 T.TRUTH: truth_to_msg(truth, stamp),
-                T.SETPOINT: setpoint_to_msg(scenario.timeline.at(stamp * 1e-9), stamp),
+                T.SETPOINT: setpoint_to_msg(publish_sp(stamp), stamp),
                 T.WHEEL_TORQUE_CMD: torque_msg(values[T.WHEEL_TORQUE_CMD], stamp,
                                                bool(lon.core.saturated) if lon else False),
                 T.LATERAL_TORQUE_GS: torque_msg(values[T.LATERAL_TORQUE_GS], stamp,
@@ -164,7 +211,7 @@ def record_inprocess(run: RecordedRun, out_bag: str | Path,
                 # the commander answers step k with the setpoints of t_k and t_{k+1}
                 nxt = stamp + period
                 writer.write(T.resolve(T.SETPOINT, ns), serialize_message(
-                    setpoint_to_msg(scenario.timeline.at(nxt * 1e-9), nxt)), nxt)
+                    setpoint_to_msg(publish_sp(nxt), nxt)), nxt)
                 break
             plant.step(*(values[t] for t in step_inputs))
     finally:
@@ -202,13 +249,17 @@ def record_graph(run: RecordedRun, run_dir: str | Path, run_info: Mapping[str, s
 
 
 def rerun(bag: str | Path, overrides: Sequence[str] = (), out: str | Path | None = None,
-          graph: bool = False, domain: int | None = None) -> RerunResult:
+          graph: bool = False, domain: int | None = None,
+          setpoints: str = 'scenario') -> RerunResult:
     """Re-run the lockstep run of ``bag`` (with ``overrides``) into a new bag.
 
     :param out: the new bag directory (default: ``<bag>_rerun-<YYYYmmdd-HHMMSS>`` beside
         the bag); with ``graph``, the run directory (the bag is ``out/bag``)
     :param graph: through the node graph instead of in process
     :param domain: ``ROS_DOMAIN_ID`` of the graph
+    :param setpoints: ``scenario`` (the scenario's timeline, as the scenario commander
+        played it) or ``recorded`` (the bag's setpoints at their stamps: operator inputs;
+        in process only)
     :raises NotOurBagError: for a foreign bag (no run metadata) or a realtime run
     :raises RuntimeError: when the graph does not complete
     """
@@ -226,13 +277,20 @@ def rerun(bag: str | Path, overrides: Sequence[str] = (), out: str | Path | None
             'parent_created_utc': run.info.get('created_utc', ''),
             'overrides': '; '.join(f'{n}:{k}={v}' for n, p in over.items()
                                    for k, v in p.items())}
+    if setpoints not in ('scenario', 'recorded'):
+        raise ValueError(f'rerun: setpoints {setpoints!r}; allowed: scenario, recorded')
+    if graph and setpoints == 'recorded':
+        raise ValueError('rerun: --setpoints recorded runs in process only (the graph\'s '
+                         'commander plays the scenario)')
     if graph:
         new_bag = record_graph(run, out, info, domain)
         from unicycle_analysis.bag_reader import read_raw
         steps = sum(1 for t, _, _ in read_raw(new_bag, [T.resolve(T.TRUTH)]).messages)
     else:
         new_bag = out
-        steps = record_inprocess(run, out, info)
+        info['setpoints'] = setpoints
+        steps = record_inprocess(run, out, info, recorded_setpoints(bag)
+                                 if setpoints == 'recorded' else None)
     wall = time.perf_counter() - start
     return RerunResult(new_bag, bag, steps, over, first_divergence(bag, new_bag), wall)
 
@@ -247,9 +305,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument('--graph', action='store_true',
                     help='through the node graph (every node its own process, real DDS)')
     ap.add_argument('--domain-id', type=int, help='ROS_DOMAIN_ID of the graph')
+    ap.add_argument('--setpoints', choices=('scenario', 'recorded'), default='scenario',
+                    help='the scenario\'s timeline, or the recorded setpoints (a run '
+                         'driven by an operator)')
     args = ap.parse_args(None if argv is None else list(argv))
     try:
-        res = rerun(args.bag, args.set, args.out, args.graph, args.domain_id)
+        res = rerun(args.bag, args.set, args.out, args.graph, args.domain_id, args.setpoints)
     except (BagReadError, ConfigError, ParameterError, ValueError, RuntimeError) as err:
         print(f'rerun: {err}', file=sys.stderr)
         return 2
