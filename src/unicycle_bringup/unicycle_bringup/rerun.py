@@ -5,8 +5,8 @@ scenario (timeline, initial condition, surfaces, disturbances, its ``parameters`
 section) and its seed.  The cores run in one loop as in the in-process runner
 (:func:`unicycle_bringup.inprocess.run_inprocess`: the same adapters, the same order, the
 same parameter precedence; ``--setpoints recorded`` plays the bag's setpoints -- operator
-inputs -- instead of the scenario's timeline), and every step's messages are written -- as the graph's nodes
-build them (:mod:`unicycle_ros.convert`) -- into a new bag with the recorder's topics and
+inputs -- instead of the scenario's timeline), and every step's messages are written --
+as the graph's nodes build them (:mod:`unicycle_ros.convert`) -- into a new bag with the recorder's topics and
 QoS, its run metadata record holding the re-run's files (the scenario with the overrides
 merged into its ``parameters`` section, so the new bag re-runs by itself) and
 ``parent_bag`` / ``parent_created_utc`` / ``overrides`` linking it to the bag it came from.
