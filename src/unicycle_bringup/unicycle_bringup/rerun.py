@@ -5,20 +5,20 @@ scenario (timeline, initial condition, surfaces, disturbances, its ``parameters`
 section) and its seed.  The cores run in one loop as in the in-process runner
 (:func:`unicycle_bringup.inprocess.run_inprocess`: the same adapters, the same order, the
 same parameter precedence; ``--setpoints recorded`` plays the bag's setpoints -- operator
-inputs -- instead of the scenario's timeline), and every step's messages are written --
-as the graph's nodes build them (:mod:`unicycle_ros.convert`) -- into a new bag with the recorder's topics and
-QoS, its run metadata record holding the re-run's files (the scenario with the overrides
-merged into its ``parameters`` section, so the new bag re-runs by itself) and
-``parent_bag`` / ``parent_created_utc`` / ``overrides`` linking it to the bag it came from.
-The new bag is then compared with its parent step by step
+inputs -- instead of the scenario's timeline), and every step's messages are written, as
+the graph's nodes build them (:mod:`unicycle_ros.convert`), into a new bag with the
+recorder's topics and QoS, its run metadata record holding the re-run's files (the
+scenario with the overrides merged into its ``parameters`` section, so the new bag
+re-runs by itself) and ``parent_bag`` / ``parent_created_utc`` / ``overrides`` linking it
+to the bag it came from.  ``--graph`` runs the node graph instead (every node its own
+process, real DDS, the recorder writing the bag: :func:`record_graph`), from the same
+files.  The new bag is then compared with its parent step by step
 (:func:`unicycle_analysis.compare.first_divergence`): without overrides the trajectory
 must equal the recorded one bit for bit (exit status 1 and the first differing step,
 topic and field otherwise); with overrides the first divergence is reported and the
 what-if bag is there for ``analyze`` / ``compare``.  Realtime bags are refused (their
-steps depend on wall-clock timing).  ``--graph`` runs the node graph instead (every node
-its own process, real DDS, the recorder writing the bag: :func:`record_graph`), from the
-same files.  Exit status 0, 1 (differs without overrides), 2 (the
-bag cannot be used).
+steps depend on wall-clock timing).  Exit status 0, 1 (differs without overrides), 2
+(the bag cannot be used).
 """
 
 from __future__ import annotations
