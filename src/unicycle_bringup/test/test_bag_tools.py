@@ -335,3 +335,29 @@ def test_rerun_plays_recorded_operator_setpoints(bag, tmp_path):
     scen = rerun(operated, out=tmp_path / 'sc_rerun')
     assert scen.divergence is not None and scen.divergence.topic == '/unicycle/setpoint'
     assert scen.divergence.stamp_ns >= 2_000_000_000
+
+
+def test_a_bag_older_than_the_code_redrives_with_the_missing_parameters_filled_in(bag,
+                                                                                 tmp_path,
+                                                                                 capsys):
+    """A bag whose friction.yaml predates friction.baseline_c: refused naming the parameter
+    and the remedy; --fill-missing takes it from the current config (same value here)."""
+    from rosbags.rosbag2 import Reader
+    meta = read_run_metadata(bag)
+    key = next(k for k in meta if k.startswith('file:') and k.endswith('friction.yaml'))
+    meta[key] = '\n'.join(line for line in meta[key].splitlines() if 'baseline_c' not in line)
+    old = tmp_path / 'old'
+    with Reader(bag) as reader:
+        specs = [TopicSpec(c.topic, c.msgtype) for c in reader.connections]
+        with BagWriter(old, specs) as writer:
+            writer.add_metadata('unicycle_run', meta)
+            for conn, t, raw in reader.messages():
+                writer.write(conn.topic, bytes(raw), t)
+    with pytest.raises(ConfigError, match='missing parameter friction.baseline_c'):
+        redrive(old, 'friction_compensator')
+    assert redrive_mod.main([str(old), '--node', 'friction_compensator']) == 2
+    assert '--fill-missing' in capsys.readouterr().err
+    res = redrive(old, 'friction_compensator', fill_from=default_params_files())
+    assert res.identical(), res.table()
+    assert redrive_mod.main([str(old), '--node', 'friction_compensator',
+                             '--fill-missing']) == 0

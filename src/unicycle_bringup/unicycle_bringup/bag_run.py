@@ -37,7 +37,8 @@ from unicycle_scenario.topics import NAMESPACE
 
 from .inprocess import node_paramset
 
-__all__ = ['NotOurBagError', 'RecordedRun', 'recorded_run', 'run_from_files', 'parse_overrides',
+__all__ = ['NotOurBagError', 'RecordedRun', 'recorded_run', 'run_from_files', 'fill_files',
+           'missing_hint', 'parse_overrides',
            'apply_overrides']
 
 
@@ -84,11 +85,16 @@ def _embedded_files(meta: Mapping[str, str]) -> list[tuple[str, str]]:
 
 
 def recorded_run(bag: str | Path, directory: str | Path | None = None,
-                 feature: str = 'this feature') -> RecordedRun:
+                 feature: str = 'this feature',
+                 fill_from: Sequence[str | Path] = ()) -> RecordedRun:
     """The run recorded in ``bag``, its files written to ``directory`` (default: a fresh
     temporary directory, left for the caller).
 
     :param feature: the feature's name, for the refusal of a foreign bag
+    :param fill_from: params files given *before* the bag's (the bag's values win): the
+        values of parameters that the code has gained since the bag was recorded (an old
+        bag's files lack them and the parameter sets refuse to build); e.g. the current
+        ``config/`` files
     :raises NotOurBagError: when the bag has no run metadata record, or no params files
         or no scenario in it
     :raises BagReadError: when the bag cannot be read
@@ -124,6 +130,7 @@ def recorded_run(bag: str | Path, directory: str | Path | None = None,
     if not files or scenario_file is None:
         raise NotOurBagError(f'{bag}: {feature}: the {RUN_METADATA_NAME!r} record holds no '
                              'params files')
+    files = [Path(f) for f in fill_from] + files
     limits = node_paramset(files, 'lateral_controller', SetpointLimits, 'setpoint_limits')
     scenario = load_scenario(scenario_file, limits)
     info = {k: v for k, v in meta.items() if not k.startswith(FILE_KEY_PREFIX)}
@@ -139,6 +146,21 @@ def run_from_files(files: Sequence[str | Path], scenario_file: str | Path) -> Re
     scenario = load_scenario(scenario_file, limits)
     return RecordedRun(Path(scenario_file), paths, scenario, Path(scenario_file), 'lockstep',
                        {'scenario': scenario.name, 'seed': str(scenario.seed)})
+
+
+def fill_files(arg: str | None) -> list[Path]:
+    """The ``--fill-missing [DIR]`` option's params files: none (``None``), the current
+    config's (``'config'``) or those of ``DIR``."""
+    from unicycle_scenario.locate import default_params_files
+    if arg is None:
+        return []
+    return default_params_files(None if arg == 'config' else arg)
+
+
+def missing_hint(err: Exception) -> str:
+    """A hint for an error about a parameter an old bag's files lack."""
+    return (' (a bag recorded before the code gained this parameter? --fill-missing takes '
+            'it from the current config/)') if 'missing parameter' in str(err) else ''
 
 
 def parse_overrides(items: Sequence[str], files: Sequence[str | Path],

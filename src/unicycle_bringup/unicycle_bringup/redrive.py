@@ -48,7 +48,14 @@ from unicycle_model.setpoints import SetpointLimits
 from unicycle_ros.step_inputs import StepInputs
 from unicycle_scenario import topics as T
 
-from .bag_run import RecordedRun, apply_overrides, parse_overrides, recorded_run
+from .bag_run import (
+    RecordedRun,
+    apply_overrides,
+    fill_files,
+    missing_hint,
+    parse_overrides,
+    recorded_run,
+)
 from .inprocess import ADAPTERS
 
 __all__ = ['NODES', 'Channel', 'RedriveResult', 'redrive', 'redrive_figures', 'plot_redrive',
@@ -154,7 +161,8 @@ class RedriveResult:
 
 
 def redrive(bag: str | Path, node: str, overrides: Sequence[str] = (),
-            namespace: str = T.NAMESPACE, run: RecordedRun | None = None) -> RedriveResult:
+            namespace: str = T.NAMESPACE, run: RecordedRun | None = None,
+            fill_from: Sequence[str | Path] = ()) -> RedriveResult:
     """Re-drive ``node``'s core from the recorded inputs of ``bag``.
 
     :param bag: bag directory
@@ -162,6 +170,8 @@ def redrive(bag: str | Path, node: str, overrides: Sequence[str] = (),
     :param overrides: ``key=value`` / ``node:key=value``
         (:func:`~unicycle_bringup.bag_run.parse_overrides`)
     :param run: the recorded run (default: read from the bag)
+    :param fill_from: params files for parameters the bag's files lack
+        (:func:`~unicycle_bringup.bag_run.recorded_run`)
     :raises NotOurBagError: for a bag without our run metadata
     :raises BagReadError, ConfigError: when the bag or its files cannot be used
     :raises ValueError: for an unknown node
@@ -169,7 +179,7 @@ def redrive(bag: str | Path, node: str, overrides: Sequence[str] = (),
     if node not in NODES:
         raise ValueError(f'redrive: --node {node!r}; allowed: {", ".join(NODES)}')
     bag = Path(bag)
-    run = run or recorded_run(bag, feature='redrive')
+    run = run or recorded_run(bag, feature='redrive', fill_from=fill_from)
     over = parse_overrides(overrides, run.files) if overrides else {}
     run = apply_overrides(run, over)
     extra, out_topic, uses_setpoint = NODES[node]
@@ -347,14 +357,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument('--figure', action='append', default=[], metavar='NAME',
                     help='also draw these thesis-style figure sets into --out, with the '
                          'core\'s scheduled gains: ' + ', '.join(figure_names()) + ', all')
+    ap.add_argument('--fill-missing', nargs='?', const='config', metavar='DIR',
+                    help='params the bag\'s files lack (a bag older than the code) from the '
+                         'params files of DIR (default: the current config/)')
     args = ap.parse_args(None if argv is None else list(argv))
     bad = [n for n in args.figure if n != 'all' and n not in figure_names()]
     if bad:
         ap.error(f'unknown figure(s) {", ".join(bad)}')
     try:
-        result = redrive(args.bag, args.node, args.set, args.namespace)
+        result = redrive(args.bag, args.node, args.set, args.namespace,
+                         fill_from=fill_files(args.fill_missing))
     except (BagReadError, ConfigError, ParameterError, ValueError) as err:
-        print(f'redrive: {err}', file=sys.stderr)
+        print(f'redrive: {err}{missing_hint(err)}', file=sys.stderr)
         return 2
     text = result.table()
     print(text)

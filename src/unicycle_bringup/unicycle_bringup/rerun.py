@@ -59,7 +59,15 @@ from unicycle_scenario.bag_format import RUN_METADATA_NAME
 from unicycle_scenario.graph import DEFAULT_GRAPH
 from unicycle_scenario.run_params import scenario_node_overrides, scenario_plant_params
 
-from .bag_run import NotOurBagError, RecordedRun, apply_overrides, parse_overrides, recorded_run
+from .bag_run import (
+    NotOurBagError,
+    RecordedRun,
+    apply_overrides,
+    fill_files,
+    missing_hint,
+    parse_overrides,
+    recorded_run,
+)
 from .bag_writer import BagWriter, TopicSpec
 from .inprocess import ADAPTERS, node_paramset
 from .recorder_config import graph_topic_entries, run_metadata
@@ -250,7 +258,7 @@ def record_graph(run: RecordedRun, run_dir: str | Path, run_info: Mapping[str, s
 
 def rerun(bag: str | Path, overrides: Sequence[str] = (), out: str | Path | None = None,
           graph: bool = False, domain: int | None = None,
-          setpoints: str = 'scenario') -> RerunResult:
+          setpoints: str = 'scenario', fill_from: Sequence[str | Path] = ()) -> RerunResult:
     """Re-run the lockstep run of ``bag`` (with ``overrides``) into a new bag.
 
     :param out: the new bag directory (default: ``<bag>_rerun-<YYYYmmdd-HHMMSS>`` beside
@@ -260,11 +268,13 @@ def rerun(bag: str | Path, overrides: Sequence[str] = (), out: str | Path | None
     :param setpoints: ``scenario`` (the scenario's timeline, as the scenario commander
         played it) or ``recorded`` (the bag's setpoints at their stamps: operator inputs;
         in process only)
+    :param fill_from: params files for parameters the bag's files lack
+        (:func:`~unicycle_bringup.bag_run.recorded_run`)
     :raises NotOurBagError: for a foreign bag (no run metadata) or a realtime run
     :raises RuntimeError: when the graph does not complete
     """
     bag = Path(bag)
-    run = recorded_run(bag, feature='rerun')
+    run = recorded_run(bag, feature='rerun', fill_from=fill_from)
     if run.mode != 'lockstep':
         raise NotOurBagError(f'{bag}: rerun needs a lockstep run (this bag is mode='
                              f'{run.mode}: its steps depended on wall-clock timing)')
@@ -308,11 +318,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument('--setpoints', choices=('scenario', 'recorded'), default='scenario',
                     help='the scenario\'s timeline, or the recorded setpoints (a run '
                          'driven by an operator)')
+    ap.add_argument('--fill-missing', nargs='?', const='config', metavar='DIR',
+                    help='params the bag\'s files lack (a bag older than the code) from the '
+                         'params files of DIR (default: the current config/)')
     args = ap.parse_args(None if argv is None else list(argv))
     try:
-        res = rerun(args.bag, args.set, args.out, args.graph, args.domain_id, args.setpoints)
+        res = rerun(args.bag, args.set, args.out, args.graph, args.domain_id, args.setpoints,
+                    fill_files(args.fill_missing))
     except (BagReadError, ConfigError, ParameterError, ValueError, RuntimeError) as err:
-        print(f'rerun: {err}', file=sys.stderr)
+        print(f'rerun: {err}{missing_hint(err)}', file=sys.stderr)
         return 2
     over = ', '.join(f'{n}:{k}={v}' for n, p in res.overrides.items() for k, v in p.items())
     print(f'rerun of {res.parent}: {res.steps} steps in {res.wall_time:.1f} s, overrides: '
