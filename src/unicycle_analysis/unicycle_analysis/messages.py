@@ -33,7 +33,7 @@ UNITS: dict[str, dict[str, str]] = {
                                         'tracking_error': 'rad/s'},
 }
 _STAMP_UNITS = {'sec': 's', 'nanosec': 'ns'}
-_FIELD_UNIT = re.compile(r'^\s*[\w/]+(?:\[\d*\])?\s+(\w+)\s*(?:\S+)?\s*#[^\[]*\[([^\]]+)\]')
+_FIELD_UNIT = re.compile(r'^\s*[\w/]+(?:\[[^\]]*\])?\s+(\w+)(?![\w=])\s*(?:[^#\s]+)?\s*#[^\[]*\[([^\]]+)\]')
 
 
 def _fields(msg: Any) -> list[str] | None:
