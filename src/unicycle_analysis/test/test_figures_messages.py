@@ -20,7 +20,7 @@ def test_every_thesis_figure_set_draws_on_a_run_without_friction_state(tmp_path)
     run = make_run(n=200, roll=lambda t: 0.01 * math.sin(t),
                    wheel_speed=lambda t: 2.1 + 2.0 * math.sin(0.5 * 2 * math.pi * t))
     assert {'fig3_12', 'fig3_16', 'fig4_13', 'fig4_14a', 'fig4_15'} <= set(figure_names())
-    gains = {f'gain.K_roll': np.linspace(1.0, 2.0, 200)}
+    gains = {'gain.K_roll': np.linspace(1.0, 2.0, 200)}
     for name in figure_names():
         path = plot_figure(run, name, tmp_path / f'{name}.png', extra=gains)
         assert path.stat().st_size > 10_000

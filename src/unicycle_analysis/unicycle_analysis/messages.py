@@ -33,7 +33,9 @@ UNITS: dict[str, dict[str, str]] = {
                                         'tracking_error': 'rad/s'},
 }
 _STAMP_UNITS = {'sec': 's', 'nanosec': 'ns'}
-_FIELD_UNIT = re.compile(r'^\s*[\w/]+(?:\[[^\]]*\])?\s+(\w+)(?![\w=])\s*(?:[^#\s]+)?\s*#[^\[]*\[([^\]]+)\]')
+#: ``type name [# ... [unit, ...]]``; constants (``NAME=value``) are not fields
+_FIELD_UNIT = re.compile(r'^\s*[\w/]+(?:\[[^\]]*\])?\s+(\w+)(?![\w=])\s*(?:[^#\s]+)?'
+                         r'\s*#[^\[]*\[([^\]]+)\]')
 
 
 def _fields(msg: Any) -> list[str] | None:
