@@ -12,9 +12,11 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        # the Foxglove layout (README, Replay and analysis)
+        ('share/' + package_name + '/config', glob('config/*.json')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
         # config/ is a symlink to the workspace's config/ (one source of truth)
-        ('share/' + package_name + '/config', glob('config/*.yaml') + glob('config/*.json')),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
     ],
     install_requires=['setuptools'],
@@ -25,14 +27,14 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'recorder = unicycle_bringup.recorder_node:main',
-            'bag_recover = unicycle_bringup.bag_writer:recover_main',
-            'run = unicycle_bringup.run_cli:main_entry',
-            'bench = unicycle_bringup.bench:main',
             # bag replay for analysis (issue 11)
             'redrive = unicycle_bringup.redrive:main',
             'rerun = unicycle_bringup.rerun:main',
             'replay = unicycle_bringup.replay:main',
+            'recorder = unicycle_bringup.recorder_node:main',
+            'bag_recover = unicycle_bringup.bag_writer:recover_main',
+            'run = unicycle_bringup.run_cli:main_entry',
+            'bench = unicycle_bringup.bench:main',
         ],
     },
 )
