@@ -38,6 +38,7 @@ from unicycle_scenario.topics import NAMESPACE
 from .inprocess import node_paramset
 
 __all__ = ['NotOurBagError', 'RecordedRun', 'recorded_run', 'run_from_files', 'fill_files',
+           'compensator_estimates',
            'missing_hint', 'parse_overrides',
            'apply_overrides']
 
@@ -146,6 +147,17 @@ def run_from_files(files: Sequence[str | Path], scenario_file: str | Path) -> Re
     scenario = load_scenario(scenario_file, limits)
     return RecordedRun(Path(scenario_file), paths, scenario, Path(scenario_file), 'lockstep',
                        {'scenario': scenario.name, 'seed': str(scenario.seed)})
+
+
+def compensator_estimates(core: Any) -> tuple[list[str], list[float], list[str]]:
+    """``(names, values, fixes)`` of a friction compensator core's adapted parameters, as
+    the node puts them into ``friction/state`` (``parameter_names``, ``parameters``,
+    ``fixes``).  Either API of :class:`unicycle_friction.compensator.FrictionCompensator`:
+    ``estimates()`` / ``estimate_names`` / ``fixes`` (issue 9), or the earlier
+    ``parameters()`` / ``parameter_names`` (no fixes)."""
+    if hasattr(core, 'estimates'):
+        return list(core.estimate_names), list(core.estimates()), list(core.fixes)
+    return list(core.parameter_names), list(core.parameters()), []
 
 
 def fill_files(arg: str | None) -> list[Path]:

@@ -51,6 +51,7 @@ from unicycle_scenario import topics as T
 from .bag_run import (
     RecordedRun,
     apply_overrides,
+    compensator_estimates,
     fill_files,
     missing_hint,
     parse_overrides,
@@ -245,7 +246,7 @@ def redrive(bag: str | Path, node: str, overrides: Sequence[str] = (),
             fs = out.get(T.FRICTION_STATE)
             floats = (fs.gamma, fs.friction_estimate, fs.reference_yaw_rate,
                       fs.tracking_error) if fs is not None else last_out[2]
-            par = tuple(core.parameters()) if fs is not None else ()
+            par = tuple(compensator_estimates(core)[1]) if fs is not None else ()
             last_out = (torque, sat, floats, par)
         except Exception:  # noqa: BLE001 - the node holds its last outputs on a failing step
             torque, sat, floats, par = last_out

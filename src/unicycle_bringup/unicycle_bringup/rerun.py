@@ -63,6 +63,7 @@ from .bag_run import (
     NotOurBagError,
     RecordedRun,
     apply_overrides,
+    compensator_estimates,
     fill_files,
     missing_hint,
     parse_overrides,
@@ -200,8 +201,11 @@ def record_inprocess(run: RecordedRun, out_bag: str | Path,
             state.reference_yaw_rate = fs_out.reference_yaw_rate
             state.tracking_error = fs_out.tracking_error
             if comp:
-                state.parameters = comp.core.parameters()
-                state.parameter_names = comp.core.parameter_names
+                names, estimates, fixes = compensator_estimates(comp.core)
+                state.parameters = estimates
+                state.parameter_names = names
+                if hasattr(state, 'fixes'):
+                    state.fixes = fixes
             out = {
                 T.CLOCK: clk, T.IMU: imu, T.JOINT_STATES: js,
                 T.TRUTH: truth_to_msg(truth, stamp),
