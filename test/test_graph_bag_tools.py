@@ -47,6 +47,10 @@ criteria:
   settling_time: 1.0
 """
 STEPS = math.ceil(6e9 / period_ns(18.2)) + 1
+#: the topics every step publishes (others, e.g. operator inputs, may be empty)
+SIMULATED = {f'/unicycle/{t}' for t in ('imu', 'joint_states', 'truth', 'setpoint',
+                                        'wheel/torque_cmd', 'lateral/torque_gs',
+                                        'turntable/torque_cmd', 'friction/state')} | {'/clock'}
 
 
 @pytest.fixture(scope='module')
@@ -122,7 +126,8 @@ def test_replay_delivers_every_message_byte_for_byte(graph_bag, tmp_path):
     got = pickle.loads(out.read_bytes())
     for topic in topics:
         recorded = [d for t, _, d in raw.messages if t == topic]
-        assert len(recorded) >= STEPS - 1, topic
+        if topic in SIMULATED:
+            assert len(recorded) >= STEPS - 1, topic
         assert got['messages'][topic] == recorded, topic
         # and as typed messages: what the subscriber's rclpy message holds, re-serialized
         # there with serialize_message, equals the file's message field by field (not byte
