@@ -10,6 +10,7 @@
   <exec_depend>unicycle_scenario</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <!-- PyPI: rosbags (bag reader, independent of our writer) -->
   <test_depend>python3-pytest</test_depend>
   <export>

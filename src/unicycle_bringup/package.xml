@@ -27,6 +27,7 @@
   <exec_depend>unicycle_analysis</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <!-- PyPI: mcap (writer); rosbags and mcap-ros2-support are the independent readers of the tests -->
+  <!-- PyPI: dask[distributed] (the campaign engine) -->
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

@@ -16,6 +16,7 @@ setup(
         # config/ is a symlink to the workspace's config/ (one source of truth)
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
+        ('share/' + package_name + '/config/campaigns', glob('config/campaigns/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -29,6 +30,7 @@ setup(
             'bag_recover = unicycle_bringup.bag_writer:recover_main',
             'run = unicycle_bringup.run_cli:main_entry',
             'bench = unicycle_bringup.bench:main',
+            'campaign = unicycle_bringup.campaign_cli:main_entry',
         ],
     },
 )

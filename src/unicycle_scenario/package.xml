@@ -7,6 +7,7 @@
   <maintainer email="dev@unicycle-robot.org">Unicycle developers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>unicycle_model</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-pydantic</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>
