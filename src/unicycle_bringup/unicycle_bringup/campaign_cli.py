@@ -237,13 +237,13 @@ def prepare_dir(campaign: Campaign, out: Path, params: Mapping[str, str], resume
 
 def make_client(scheduler: str | None, workers: int | None) -> Any:
     """A Dask client: of ``scheduler``, or of a new LocalCluster (``workers`` processes,
-    one thread each; default one per core; no dashboard)."""
+    one thread each; default one per core; dashboard on a free port)."""
     from distributed import Client, LocalCluster
     if scheduler:
         return Client(scheduler, timeout='30s')
     n = workers or os.cpu_count() or 1
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=None, scheduler_port=0)
+                           dashboard_address=':0', scheduler_port=0)
     return Client(cluster)
 
 

@@ -291,6 +291,7 @@ class LateralController:
         self._limit = robot.actuators.yaw_torque_limit
         self._int_limit = params.integrator_limit
         self._estimator = HeadingEstimator(self._period)
+        self._k_tt = params.turntable_speed_gain
         self._rate_from_setpoint = params.omega_rate_source == 'setpoint'
         self._rate = OmegaRateEstimator(self._period, params.omega_rate_filter_tau,
                                         params.omega_rate_limit)
@@ -429,6 +430,15 @@ class LateralController:
             return self._hold(f'non-finite or out-of-range input: roll_rate={rr!r}, '
                               f'roll={roll!r}, yaw_rate={yr!r}, wheel_speed={speed!r}, '
                               f'setpoint.heading={ref!r}')
+        if self._k_tt != 0.0:              # turntable spin-up management (module docstring)
+            tt = meas.turntable_speed
+            if not math.isfinite(tt):
+                self._estimator.update(yr)
+                if self._observer is not None:
+                    self._observer.reset()
+                return self._hold(f'non-finite turntable_speed={tt!r} (turntable_speed_gain '
+                                  'is on)')
+            ref = ref + self._k_tt * tt
         if inner.uses_rate:
             self._rate.update(setpoint.wheel_speed if self._rate_from_setpoint else speed)
         if speed < self._w_min:

@@ -125,6 +125,12 @@ class LateralParams(ParamSet):
     heading_servo: bool = param('', doc='wrap the inner law in the heading servo (false: the '
                                 'roll regulator alone, the ch 4 simulation setting)',
                                 source='eq 2.15 (true); fig 4.13-4.15 regulator (false)')
+    turntable_speed_gain: float = param(
+        'rad/(rad/s)', -1.0, 1.0,
+        doc='turntable spin-up management: the heading reference is offset by this gain '
+            'times the measured turntable speed (0: off, the thesis controller)',
+        source='beyond the thesis (issue 12; unicycle_control.lateral, "Turntable spin-up '
+               'management")')
     # ---- chapter 4 inner-loop design (laws lqr_schedule, feedback_lti,
     #      feedback_linearized, lti_lqg)
     q_roll_rate: float = param('1/(rad/s)^2', 0.0, 1e6,
