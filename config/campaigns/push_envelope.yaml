@@ -1,10 +1,11 @@
 # The largest sideways push recovered, vs wheel speed and the push's height (beyond the
 # thesis, which reports none).  A 0.15 s lateral push 5 s into a 14 s straight run, to the
 # left or the right at random; grid: 3 speeds x 2 heights x 6 forces, 3 runs each.
+# Nonlinear three-body plant (large roll angles; see initial_roll.yaml).
 name: push_envelope
 description: >
   Sideways push (0.15 s, 100-600 N, at 0.6 or 0.9 m, left or right) at 1.5, 3.0 and
-  4.5 rad/s; failure = fall.
+  4.5 rad/s, nonlinear plant; failure = fall.
 base: straight
 seed: 5
 runs: 108
@@ -17,3 +18,4 @@ factors:
   - {name: direction_deg, target: push.direction_deg, choice: [0.0, 180.0]}
   - {name: t_push, target: push.t, value: 5.0}
   - {name: duration, target: duration, value: 14.0}
+  - {name: fidelity, target: parameters.plant.plant.fidelity, value: nonlinear}

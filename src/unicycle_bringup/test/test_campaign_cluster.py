@@ -15,6 +15,8 @@ import pytest
 from unicycle_analysis.campaign_report import read_rows
 from unicycle_bringup.campaign_cli import final_rows, main
 
+pytestmark = pytest.mark.graph     # starts processes (a Dask scheduler and workers)
+
 BASE = """\
 name: tiny
 duration: 3.0

@@ -227,8 +227,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--scenario', default='default')
     ap.add_argument('--repeat', type=int, default=2, help='graph runs per configuration')
     ap.add_argument('--quick', action='store_true', help='shorter graph runs (10 s simulated)')
+    ap.add_argument('--campaign-only', action='store_true',
+                    help='only the campaign throughput block (bench_campaign.md)')
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
+    if args.campaign_only:               # campaign throughput (issue 12): bench_campaign.py
+        from .bench_campaign import campaign_lines
+        res: dict[str, object] = {}
+        text = '\n'.join(campaign_lines(res))
+        (args.out / 'bench_campaign.md').write_text(text + '\n', encoding='utf-8')
+        (args.out / 'bench_campaign.json').write_text(json.dumps(res, indent=2),
+                                                      encoding='utf-8')
+        print(text)
+        return 0
     files = default_params_files()
     scenario = resolve_scenario(args.scenario)
     if args.quick:
@@ -318,6 +329,10 @@ def main(argv: list[str] | None = None) -> int:
               f'publish → echo process → publish back → callback, EventsExecutor, 2000 '
               f'samples: median **{med:.3f} ms**, p99 {p99:.3f} ms', '']
     results['round_trip_ms'] = {'median': med, 'p99': p99}
+
+    # ---- campaign throughput, 1 vs 2 workers (issue 12): bench_campaign.py
+    from .bench_campaign import campaign_lines
+    lines += campaign_lines(results)
 
     text = '\n'.join(lines)
     (args.out / 'bench.md').write_text(text + '\n', encoding='utf-8')

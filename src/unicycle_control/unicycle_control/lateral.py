@@ -54,6 +54,23 @@ pulse of Omegadot that the wheel has not yet made).  Only ``feedback_lti`` and
 ``lti_lqg`` use it.  Default: measured, tau 0 (the
 measurements behind it: package README, "Tuning notes").
 
+Turntable spin-up management (``turntable_speed_gain`` k [rad per rad/s], beyond the
+thesis, issue 12; default 0 = off, the thesis controller bit for bit): the heading reference
+becomes ``psi_ref + k omega_t`` with ``omega_t`` the measured turntable speed relative to the
+frame.  Why: about the yaw axis the only external torque is the floor's on the tire, so the
+total yaw momentum ``H = (J_f + J_t) psidot + J_t omega_t`` (frame + turntable, ch 2) obeys
+``Hdot = tau_floor``; on a straight run (``psidot`` ~ 0 on average) ``J_t omega_t`` is the
+integral of the floor's torque -- the spin-up of table 5.1 is momentum that tire friction
+pushed in while the heading servo fought yaw creep (gyro-bias drift of the estimate,
+friction-limit cycles).  The floor's torque opposes the frame's yaw rate, so momentum only
+leaves while the frame turns *with* the turntable's sense (``psidot omega_t > 0``): the
+offset asks the heading servo for exactly that slow turn, in proportion to the stored
+momentum.  It acts through the heading loop only (``K_h(Omega)``, the slow outer loop of
+eq 2.15, with ``omega_t`` changing at ``n_t Gamma / J_t``, far below the roll loop's
+bandwidth); the inner gains ``G(Omega)`` -- the roll stiffness -- are unchanged.  Cost: a
+heading offset of ``k omega_t``.  Measured (nonlinear plant, campaigns parking_lot /
+parking_lot_managed, package README): k = 0.1 keeps the turntable under ~7 rad/s.
+
 :meth:`LateralController.step` costs a few tens of floating-point operations (plus a
 3x3/3x2 product for lti_lqg) and never returns NaN: on a non-finite input or result it
 holds its previous output and says why in :attr:`LateralController.fault`.
