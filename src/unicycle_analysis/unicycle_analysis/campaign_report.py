@@ -274,6 +274,7 @@ def write_report(campaign: Campaign, rows: Sequence[Mapping[str, Any]], out_dir:
                                  'failures': sum(fl), 'low': a, 'high': b})
             lines.append('| ' + ' | '.join(str(v) for v in key) + f' | {len(fl)} | {sum(fl)} | '
                          f'{100 * sum(fl) / len(fl):.0f} % | {100 * a:.0f}-{100 * b:.0f} % |')
+        lines += _envelope(grid, rows, rep)
     lines += ['', '## Metrics', '', '| metric | unit | min | 5 % | median | 95 % | max |',
               '|---|---|---|---|---|---|---|']
     for name, s in metrics.items():
@@ -286,6 +287,33 @@ def write_report(campaign: Campaign, rows: Sequence[Mapping[str, Any]], out_dir:
     (out_dir / 'report.json').write_text(json.dumps(rep, indent=1, default=str) + '\n',
                                          encoding='utf-8')
     return rep
+
+
+def _envelope(grid: Sequence[Factor], rows: Sequence[Mapping[str, Any]],
+              rep: dict[str, Any]) -> list[str]:
+    """Per level of the first grid factor, the largest level of the second one up to which
+    no run failed (over every other factor): the recovery envelope, as lines."""
+    fx, fy = grid[0], grid[1]
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in fy.values):
+        return []
+    out = ['', f'Recovery envelope: largest {fy.name} up to which no run failed, per '
+           f'{fx.name}:', '', f'| {fx.name} | largest {fy.name} recovered (all runs) | '
+           f'first failing {fy.name} |', '|---|---|---|']
+    rep['envelope'] = {}
+    for x in fx.values:
+        best, first = None, None
+        for y in sorted(fy.values):
+            fl = [bool(r['failed']) for r in rows if r[fx.name] == x and r[fy.name] == y]
+            if not fl:
+                continue
+            if any(fl):
+                first = y
+                break
+            best = y
+        rep['envelope'][str(x)] = {'recovered': best, 'first_failure': first}
+        out.append(f'| {x} | {best if best is not None else "none"} | '
+                   f'{first if first is not None else "none in the grid"} |')
+    return out
 
 
 def _plots(campaign: Campaign, rows: Sequence[Mapping[str, Any]],
