@@ -15,7 +15,7 @@ description: >
 base: parking_lot
 seed: 51
 runs: 64
-failure: [fall]
+failure: [fall, spinup]         # did not reach the end
 stop_on_spinup: true
 metrics: [end_time, max_abs_roll_deg, rms_roll_deg, max_abs_turntable_speed,
           wheel_speed_min, wheel_speed_max, distance]

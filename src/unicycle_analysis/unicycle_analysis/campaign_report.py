@@ -220,6 +220,9 @@ def write_report(campaign: Campaign, rows: Sequence[Mapping[str, Any]], out_dir:
     :returns: the report as a mapping (what ``report.json`` holds)
     """
     out_dir.mkdir(parents=True, exist_ok=True)
+    # failures from the outcome and the campaign's failure kinds (a report of old rows
+    # follows the file's current definition)
+    rows = [{**r, 'failed': r['outcome'] in campaign.failure} for r in rows]
     n = len(rows)
     k = sum(bool(r['failed']) for r in rows)
     lo, hi = proportion_interval(k, n)

@@ -66,13 +66,19 @@ def bench_campaign(workers: int, runs: int = 24, duration: float = 10.0) -> dict
 def campaign_lines(results: dict[str, Any], runs: int = 24, duration: float = 10.0
                    ) -> list[str]:
     """Measure 1 and 2 workers; the bench.md block (``results['campaign']`` filled)."""
+    import os
+    load0 = os.getloadavg()[0]
     one, two = bench_campaign(1, runs, duration), bench_campaign(2, runs, duration)
+    load = max(load0, os.getloadavg()[0])
     speedup = two['runs_per_min'] / one['runs_per_min']
-    results['campaign'] = {'one_worker': one, 'two_workers': two, 'speedup': speedup}
+    results['campaign'] = {'one_worker': one, 'two_workers': two, 'speedup': speedup,
+                           'load_average': load}
     return ['## Campaign throughput (`campaign`, Dask LocalCluster)', '',
             f'{runs} in-process runs of {duration:g} s (`straight`, speed 2.5-4 rad/s), '
             'one warm-up task per worker not counted', '',
             '| workers | wall [s] | runs/min | scenario-s per wall-s |', '|---:|---:|---:|---:|',
             *(f'| {r["workers"]} | {r["wall_s"]:.1f} | {r["runs_per_min"]:.1f} | '
               f'{r["sim_per_wall"]:.1f} |' for r in (one, two)), '',
-            f'2 workers / 1 worker: **{speedup:.2f}×** (target ≥ 1.8× on 2 cores)', '']
+            f'2 workers / 1 worker: **{speedup:.2f}×** (target ≥ 1.8× on 2 cores; load '
+            f'average {load:.1f} on {os.cpu_count()} cores while measured: a second worker '
+            'only helps on an idle core)', '']
