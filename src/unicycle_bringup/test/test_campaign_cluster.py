@@ -147,3 +147,27 @@ def test_an_interrupted_campaign_resumes_without_running_a_finished_run_again(tm
     # another campaign in the same directory is refused
     path.write_text(CAMPAIGN.format(runs=8).replace('seed: 3', 'seed: 4'))
     assert main([str(path), '--out', str(out), '--resume', '--no-plots']) == 2
+
+
+def test_ctrl_c_keeps_every_finished_run_and_resume_completes_the_rest(tmp_path):
+    path = campaign_file(tmp_path, 12)
+    out = tmp_path / 'out'
+    cmd = [sys.executable, '-m', 'unicycle_bringup.campaign_cli', str(path), '--out',
+           str(out), '--workers', '1', '--no-plots']
+    child = subprocess.Popen(cmd, stdout=subprocess.DEVNULL,
+                             stderr=(tmp_path / 'campaign.log').open('w'))
+    try:
+        wait_for(lambda: len(rows_of(out)) >= 2, 240, 'two finished runs')
+        child.send_signal(signal.SIGINT)                 # Ctrl-C
+        assert child.wait(timeout=60) == 130, (tmp_path / 'campaign.log').read_text()
+    finally:
+        if child.poll() is None:
+            child.kill()
+    kept = rows_of(out)
+    assert 2 <= len(kept) < 12
+    assert 'resume' in (tmp_path / 'campaign.log').read_text()
+    assert main([str(path), '--out', str(out), '--resume', '--workers', '1',
+                 '--no-plots']) == 0
+    rows = rows_of(out)
+    assert rows[:len(kept)] == kept
+    assert sorted(r['index'] for r in rows) == list(range(12))
