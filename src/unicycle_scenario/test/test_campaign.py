@@ -116,6 +116,12 @@ def test_surface_pair_and_push_targets_build_the_switch_and_the_push(tmp_path):
      'factors[0].bin: unknown key; allowed: name, target'),
     (('uniform: [2.5, 3.5]', 'value: 9.0'), 'run 0 (speed=9.0, roll=0.0'),
     (('base: tiny.yaml', 'base: nowhere'), "base: 'nowhere'"),
+    (('uniform: [2.5, 3.5]', 'uniform: [2.5, 9.0]'),
+     'factors[0] (speed): the value 9.0 gives a bad scenario: initial.wheel_speed: 9 rad/s is '
+     'outside the controllable range'),
+    (('lateral_controller.lateral.law', 'lateral_controller.lateral.lw'),
+     "factors[2] (law): the value 'thesis_schedule' gives a bad scenario: "
+     'parameters.lateral_controller: unknown parameter(s) lateral.lw'),
 ])
 def test_a_malformed_campaign_names_the_file_the_key_and_the_problem(tmp_path, edit, expected):
     text = CAMPAIGN.format(runs=8).replace(*edit)

@@ -490,7 +490,34 @@ def parse_campaign(text: str, source: str = '<campaign>', default_name: str = 'c
     limits = limits or default_setpoint_limits()
     for i in range(min(campaign.runs, campaign.cells)):     # every grid cell's first run
         run_spec(campaign, i, limits)
+    _check_levels(campaign, limits)
     return campaign
+
+
+def _check_levels(campaign: Campaign, limits: SetpointLimits) -> None:
+    """Every value a factor can take (each choice and grid value, both ends of a uniform
+    range) in run 0's scenario, so that no run fails later on a worker for a bad value
+    (node parameters: the node and the parameter name must exist in the default params
+    files; their values are checked by the runs, which report a bad one as an error row).
+
+    :raises ConfigError: naming the factor, the value and the scenario's problem
+    """
+    base = run_spec(campaign, 0, limits, check=False)
+    for i, f in enumerate(campaign.factors):
+        for v in f.values:
+            values = {**base.factors, f.name: v}
+            doc = _apply(campaign, values, f'{campaign.name}-check', base.seed)
+            try:
+                sc = parse_scenario(yaml.safe_dump(doc, sort_keys=False), 'check', 'check',
+                                    limits=limits)
+                if f.target.startswith('parameters.'):    # the node and the name exist
+                    from .locate import default_params_files
+                    from .run_params import scenario_node_overrides
+                    scenario_node_overrides(sc, default_params_files())
+            except ConfigError as err:
+                raise ConfigError(f'{campaign.source_path or campaign.name}: factors[{i}] '
+                                  f'({f.name}): the value {v!r} gives a bad scenario: '
+                                  f'{str(err).split(": ", 1)[-1]}') from None
 
 
 def _error_text(err: ValidationError) -> str:
