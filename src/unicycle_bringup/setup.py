@@ -19,6 +19,7 @@ setup(
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
         ('share/' + package_name + '/config/dds', glob('config/dds/*.xml')),
+        ('share/' + package_name + '/config/campaigns', glob('config/campaigns/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -37,6 +38,7 @@ setup(
             'run = unicycle_bringup.run_cli:main_entry',
             'bench = unicycle_bringup.bench:main',
             'friction_train = unicycle_bringup.friction_train:main_entry',
+            'campaign = unicycle_bringup.campaign_cli:main_entry',
         ],
     },
 )
