@@ -1,0 +1,89 @@
+"""A recorded teleop session re-runs bit for bit from its bag (issue 10, item 6).
+
+A scripted foreign ``Joy`` publisher (this test's own DDS participant) drives a lockstep
+run paced at real time (``graph.pace: 1.0``): dead-man held, a heading-stick turn, a
+speed-stick push, then released (failsafe).  The re-run from the bag alone (``rerun
+--setpoints recorded``: the recorded setpoints -- the operator's effect -- at their
+stamps, everything else from the bag's params and scenario) must give the same trajectory
+and commands bit for bit; and the session must really have been driven (joy in charge,
+heading moved).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from unicycle_analysis.bag_reader import read_bag
+from unicycle_bringup.graph_runner import run_graph
+from unicycle_bringup.rerun import rerun
+from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
+from unicycle_scenario.report import read_run_report
+
+from graph_helpers import graph_env, offset_domain
+
+pytestmark = pytest.mark.graph
+DOMAIN = 87
+DURATION = 9.0
+
+
+def joy_operator(run_dir: Path, stop: threading.Event) -> None:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from sensor_msgs.msg import Joy
+
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and not stop.is_set():
+        report = read_run_report(run_dir)
+        if report is not None and report.status != 'starting':
+            break
+        time.sleep(0.05)
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=offset_domain(DOMAIN))
+    node = rclpy.create_node('joy_operator', namespace='/unicycle', context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    pub = node.create_publisher(Joy, 'joy', 10)
+    try:
+        t0 = time.monotonic()
+        while not stop.is_set() and (t := time.monotonic() - t0) < 7.0:
+            msg = Joy()
+            axes = [0.0] * 8
+            axes[3] = 1.0 if 1.0 <= t < 3.0 else 0.0          # turn left for 2 s
+            axes[1] = 0.5 if 3.0 <= t < 5.0 else 0.0          # then speed up
+            msg.axes = axes
+            buttons = [0] * 12
+            buttons[4] = 1 if t < 6.0 else 0                  # dead-man, then released
+            msg.buttons = buttons
+            pub.publish(msg)
+            ex.spin_once(timeout_sec=0.05)
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+
+
+def test_paced_teleop_session_reruns_bit_for_bit_from_its_bag(tmp_path):
+    scenario = dataclasses.replace(resolve_scenario('teleop'), duration=DURATION)
+    params = graph_node_params(scenario, tmp_path)
+    params['plant'].setdefault('graph', {})['pace'] = 1.0
+    stop = threading.Event()
+    thread = threading.Thread(target=joy_operator, args=(tmp_path, stop), daemon=True)
+    try:
+        result = run_graph(default_params_files(), tmp_path, params, env=graph_env(DOMAIN),
+                           timeout=180, on_started=lambda _procs: thread.start())
+    finally:
+        stop.set()
+        thread.join(timeout=20)
+    assert result.plant_exit == 0, result.message
+    bag = read_bag(result.bag_dir)
+    status = [m for _t, m in bag.messages['/unicycle/commander/status']]
+    modes = {(m.mode, m.source) for m in status}
+    assert ('live', 'joy') in modes and ('failsafe', 'joy') in modes, modes
+    assert max(m.heading for m in status) > 0.3                   # it was driven
+    again = rerun(result.bag_dir, setpoints='recorded', out=tmp_path / 'rerun_bag')
+    assert again.steps > 150
+    assert again.divergence is None, again.divergence
