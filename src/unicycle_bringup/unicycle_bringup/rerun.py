@@ -24,6 +24,7 @@ steps depend on wall-clock timing).  Exit status 0, 1 (differs without overrides
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 import time
@@ -260,6 +261,25 @@ def record_graph(run: RecordedRun, run_dir: str | Path, run_info: Mapping[str, s
     return run_dir / 'bag'
 
 
+def _recorded_length(run: RecordedRun, bag: Path) -> RecordedRun:
+    """``run`` cut to the parent's recorded length: a run can end before its scenario's
+    duration (an operator's Ctrl-C in a teleop session, ``run.duration`` set by the runner
+    or a test); the re-run stops at the parent's last step (its last ``truth`` stamp)."""
+    from unicycle_analysis.bag_reader import read_raw
+
+    robot = run.params('plant', RobotParams, 'robot')
+    period = period_ns(robot.sensors.sample_rate)
+    stamps = [t for _, t, _ in read_raw(bag, [T.resolve(T.TRUTH)]).messages]
+    if not stamps:
+        return run
+    last_k = round(max(stamps) / period)
+    if last_k >= math.ceil(run.scenario.duration * 1e9 / period):
+        return run
+    # end_k = ceil(duration / T) = last_k (half a period below, safe from rounding)
+    cut = dataclasses.replace(run.scenario, duration=(last_k - 0.5) * period * 1e-9)
+    return dataclasses.replace(run, scenario=cut)
+
+
 def rerun(bag: str | Path, overrides: Sequence[str] = (), out: str | Path | None = None,
           graph: bool = False, domain: int | None = None,
           setpoints: str = 'scenario', fill_from: Sequence[str | Path] = ()) -> RerunResult:
@@ -284,6 +304,7 @@ def rerun(bag: str | Path, overrides: Sequence[str] = (), out: str | Path | None
                              f'{run.mode}: its steps depended on wall-clock timing)')
     over = parse_overrides(overrides, run.files) if overrides else {}
     run = apply_overrides(run, over)
+    run = _recorded_length(run, bag)
     out = Path(out) if out is not None else \
         bag.with_name(f'{bag.name}_rerun-{time.strftime("%Y%m%d-%H%M%S")}')
     start = time.perf_counter()
