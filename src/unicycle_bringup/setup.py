@@ -29,6 +29,7 @@ setup(
             'bag_recover = unicycle_bringup.bag_writer:recover_main',
             'run = unicycle_bringup.run_cli:main_entry',
             'bench = unicycle_bringup.bench:main',
+            'friction_table = unicycle_bringup.friction_eval:main',
         ],
     },
 )

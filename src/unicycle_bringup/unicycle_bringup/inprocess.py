@@ -44,7 +44,7 @@ from unicycle_scenario.spec import Scenario
 from unicycle_scenario.topics import NAMESPACE
 
 __all__ = ['InProcessRun', 'run_inprocess', 'node_paramset', 'scenario_node_overrides',
-           'scenario_plant_params', 'CoreAdapter', 'ADAPTERS']
+           'scenario_plant_params', 'CoreAdapter', 'ADAPTERS', 'FRICTION_PARAMETERS']
 
 P = TypeVar('P', bound=ParamSet)
 
@@ -125,8 +125,14 @@ class _Compensator:
 
     def step(self, values: Mapping[str, Any]) -> dict[str, Any]:
         out = self.core.step(values[T.IMU], values[T.LATERAL_TORQUE_GS])
-        return {T.TURNTABLE_TORQUE_CMD: out.gamma, T.FRICTION_STATE: out}
+        return {T.TURNTABLE_TORQUE_CMD: out.gamma, T.FRICTION_STATE: out,
+                FRICTION_PARAMETERS: (tuple(self.core.parameter_names),
+                                      tuple(self.core.parameters()))}
 
+
+#: Key of the compensator's adapted parameters in a step's values (``friction/state``'s
+#: ``parameter_names`` and ``parameters``): ``(names, values)``.
+FRICTION_PARAMETERS = 'friction/state.parameters'
 
 #: Core adapter of each computing node, by node name: ``factory(params, scenario)``.
 ADAPTERS: dict[str, Callable[[ParamsOf, Scenario], CoreAdapter]] = {
@@ -148,6 +154,10 @@ class InProcessRun:
     wheel_torque: list[float] = field(default_factory=list)
     gamma_gs: list[float] = field(default_factory=list)
     turntable_torque: list[float] = field(default_factory=list)
+    #: the compensator's output (``friction/state``) and adapted parameters per step
+    friction: list[Any] = field(default_factory=list)
+    friction_parameters: list[tuple[float, ...]] = field(default_factory=list)
+    friction_parameter_names: tuple[str, ...] = ()
     wall_time: float = 0.0
     fell: bool = False
 
@@ -219,6 +229,10 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
         run.wheel_torque.append(values[T.WHEEL_TORQUE_CMD])
         run.gamma_gs.append(values[T.LATERAL_TORQUE_GS])
         run.turntable_torque.append(values[T.TURNTABLE_TORQUE_CMD])
+        run.friction.append(values.get(T.FRICTION_STATE))
+        names, estimates = values.get(FRICTION_PARAMETERS, ((), ()))
+        run.friction_parameter_names = names
+        run.friction_parameters.append(estimates)
         if (truth.fallen and end_on_fall) or k == end_k:
             run.fell = truth.fallen
             break
