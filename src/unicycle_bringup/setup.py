@@ -30,6 +30,7 @@ setup(
             'run = unicycle_bringup.run_cli:main_entry',
             'bench = unicycle_bringup.bench:main',
             'friction_table = unicycle_bringup.friction_eval:main',
+            'friction_figures = unicycle_bringup.friction_figures:main',
         ],
     },
 )
