@@ -176,7 +176,8 @@ class InverseSpeedFit:
     points: int
 
 
-def fit_inverse_speed(speed: Sequence[float], level: Sequence[float]) -> InverseSpeedFit:
+def fit_inverse_speed(speed: Sequence[float] | np.ndarray,
+                      level: Sequence[float] | np.ndarray) -> InverseSpeedFit:
     """Fit ``level = c/|Omega|`` by least squares (the thesis's "curve fitting through
     the experimentally obtained parameter estimate data", fig 3.17): c minimizes
     sum(level - c/Omega)^2, i.e. ``c = sum(level/Omega) / sum(1/Omega^2)``.

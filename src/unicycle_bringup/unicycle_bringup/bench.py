@@ -12,7 +12,10 @@
   (:mod:`unicycle_bringup.bench_realtime`; machine-dependent, so no test asserts them);
 * the rclpy round-trip latency between two processes, as the reference.
 
-Usage: ``python -m unicycle_bringup.bench --out bench/results [--quick]``.
+* median and p99 of one friction-compensator step for every method (issue 9; budget
+  0.2 ms), ``--friction-only`` for that table alone.
+
+Usage: ``python -m unicycle_bringup.bench --out bench/results [--quick] [--friction-only]``.
 """
 
 from __future__ import annotations
@@ -105,6 +108,49 @@ def bench_cores(files, scenario) -> tuple[list[tuple[str, float, float]], float]
     rows += [(f'lateral law {law} (one step)', med, p99)
              for law, med, p99 in bench_lateral_laws(config_dir=config_dir())]
     return rows, run.real_time_factor
+
+
+# --- issue 9 (h9eval): one row per friction-compensator variant ------------------------
+#: Budget of one compensator step, NN back-propagation included (issue 9 item 9) [ms].
+FRICTION_STEP_BUDGET_MS = 0.2
+
+
+def bench_friction_laws(files, run) -> list[tuple[str, float, float]]:
+    """Median and p99 compute time [ms] of one :class:`FrictionCompensator` step for every
+    registered variant of :data:`unicycle_bringup.friction_eval.VARIANTS`, replaying the
+    measurements and Gamma_gs of ``run`` (an in-process run of the bench's scenario)."""
+    from unicycle_friction.compensator import CompensatorParams, FrictionCompensator
+    from unicycle_model.params import RobotParams
+
+    from .friction_eval import available_variants
+    from .inprocess import node_paramset
+
+    robot = node_paramset(files, 'friction_compensator', RobotParams, 'robot')
+    rows = []
+    pc = time.perf_counter
+    for variant in available_variants():
+        params = node_paramset(files, 'friction_compensator', CompensatorParams, 'friction',
+                               dict(variant.params))
+        comp = FrictionCompensator(params, robot.drive.yaw_gear_ratio,
+                                   robot.actuators.yaw_torque_limit)
+        samples = []
+        for m, g in zip(run.measurements, run.gamma_gs):
+            t0 = pc()
+            comp.step(m, g)
+            samples.append(pc() - t0)
+        rows.append((variant.label, *_pct(samples)))
+    return rows
+
+
+def format_friction_rows(rows: list[tuple[str, float, float]]) -> list[str]:
+    """The Markdown table of :func:`bench_friction_laws`."""
+    lines = ['## Friction compensator step per method (issue 9)', '',
+             f'One `FrictionCompensator.step` (law + refusal checks), replayed inputs; budget '
+             f'≤ {FRICTION_STEP_BUDGET_MS} ms median.', '',
+             '| method | median [ms] | p99 [ms] | within budget |', '|---|---:|---:|:---:|']
+    lines += [f'| {n} | {m:.4f} | {p:.4f} | {"yes" if m <= FRICTION_STEP_BUDGET_MS else "NO"} |'
+              for n, m, p in rows]
+    return lines + ['']
 
 
 def bench_design_command(workdir: Path) -> float:
@@ -227,10 +273,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--scenario', default='default')
     ap.add_argument('--repeat', type=int, default=2, help='graph runs per configuration')
     ap.add_argument('--quick', action='store_true', help='shorter graph runs (10 s simulated)')
+    ap.add_argument('--friction-only', action='store_true',
+                    help='only the friction-compensator table (no graph runs)')
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     files = default_params_files()
     scenario = resolve_scenario(args.scenario)
+    if args.friction_only:
+        from .inprocess import run_inprocess
+        text = '\n'.join(format_friction_rows(
+            bench_friction_laws(files, run_inprocess(files, scenario))))
+        (args.out / 'bench_friction.md').write_text(text + '\n', encoding='utf-8')
+        print(text)
+        return 0
     if args.quick:
         scenario = dataclasses.replace(scenario, duration=min(scenario.duration, 10.0))
     domain = int(os.environ.get('UNICYCLE_BENCH_DOMAIN', '42'))
@@ -250,6 +305,11 @@ def main(argv: list[str] | None = None) -> int:
     lines += ['', f'In-process runner (no DDS), default scenario: real-time factor '
                   f'**{inproc_rtf:.1f}×**', '']
     results['inprocess_rtf'] = inproc_rtf
+    from .inprocess import run_inprocess
+    friction_rows = bench_friction_laws(files, run_inprocess(files, scenario))
+    lines += format_friction_rows(friction_rows)
+    results['friction_laws'] = [{'method': n, 'median_ms': m, 'p99_ms': p}
+                                for n, m, p in friction_rows]
     with tempfile.TemporaryDirectory(prefix='unicycle-design-') as tmp:
         design_s = bench_design_command(Path(tmp))
     lines += [f'Chapter-4 analysis command (`design`: table + figures, fresh process): '
