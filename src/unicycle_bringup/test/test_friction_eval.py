@@ -16,9 +16,9 @@ from unicycle_bringup.friction_eval import (
     run_case,
     with_variant,
 )
+from unicycle_bringup.friction_figures import FIGURES, plant_lumped_level
 from unicycle_bringup.inprocess import run_inprocess
 from unicycle_bringup.run_cli import default_params_files, resolve_scenario
-from unicycle_bringup.friction_figures import FIGURES, plant_lumped_level
 from unicycle_friction.law import law_names
 
 
