@@ -107,3 +107,16 @@ def test_plant_lumped_level_is_the_robot_yaml_split():
     # config/robot.yaml: 4.3/Omega (tire) + 0.35 (drive train) N*m
     assert plant_lumped_level(4.0) == pytest.approx(4.3 / 4.0 + 0.35)
     assert plant_lumped_level(2.0, scale=1.6) == pytest.approx(1.6 * 4.3 / 2.0 + 0.35)
+
+
+def test_figure_judges_can_fail(baseline_case):
+    """Two identical runs cannot show a difference: the comparing judges say so."""
+    from unicycle_bringup.friction_figures import judge_3_12, judge_3_16, judge_3_18
+    same = baseline_case
+    v12 = judge_3_12({'mrac_no_reset': same, 'mrac_coulomb': same})
+    assert not v12.passed and not v12.checks['no reset loses balance']
+    v16 = judge_3_16({'mrac_coulomb': same, 'mrac_dither': same})
+    assert not v16.passed and not v16.checks['lower roll RMS']
+    v18 = judge_3_18({'mrac_coulomb': same, 'mrac_nominal': same})
+    assert not v18.checks['eq 3.112 worse (max roll or fall)']
+    assert 'DOES NOT HOLD' in v12.text()

@@ -75,6 +75,8 @@ def _v(label: str, doc: str, **params: Any) -> Variant:
 VARIANTS: dict[str, Variant] = {v.label: v for v in (
     _v('none', 'no compensation: Gamma = Gamma_gs', method='none'),
     _v('baseline', 'fixed Coulomb cancellation, eq 2.14, C = 1.25 N*m', method='baseline'),
+    _v('nn', 'neural network trained on line on the eq 3.12 teacher, eq 3.23-3.27',
+       method='nn'),
 )}
 
 

@@ -285,19 +285,22 @@ def judge_3_18(cases: Mapping[str, Case]) -> FigureVerdict:
 
 
 def judge_3_10(cases: Mapping[str, Case]) -> FigureVerdict:
-    """Fig 3.10: the network tracks its teacher (RMS tracking error of the last 10 s below
-    that of the first 5 s after start-up) but regulates roll worse (higher roll RMS) than
-    MRAC with dither."""
+    """Fig 3.10: the network tracks its teacher -- its training error (the law's running
+    RMS of F-hat - F against the eq 3.12 teacher) is lower over the last 10 s than over
+    the first 5 s -- but regulates roll worse (higher roll RMS) than MRAC with dither."""
     n, d = cases['nn'], cases['mrac_dither']
     t = n.series.t
-    err = n.series.friction['tracking_error']
-    early = float(np.sqrt(np.nanmean(err[window_mask(t, 1.0, 6.0)] ** 2)))
-    late = float(np.sqrt(np.nanmean(err[window_mask(t, t[-1] - 10.0)] ** 2)))
+    err = np.abs(n.parameter('NN error RMS'))
+    early = float(np.nanmean(err[window_mask(t, 0.0, 5.0)]))
+    late = float(np.nanmean(err[window_mask(t, t[-1] - 10.0)]))
+    teacher = float(np.sqrt(np.nanmean(n.parameter('teacher') ** 2)))
     checks = {'training error falls': late < early,
               'roll worse than MRAC + dither': n.metrics.rms_roll > d.metrics.rms_roll}
     return FigureVerdict('3.10', 'the network tracks its teacher but regulates roll worse '
                          'than MRAC with dither', all(checks.values()),
-                         {'early tracking error RMS': early, 'late tracking error RMS': late,
+                         {'training error RMS, first 5 s [N*m]': early,
+                          'training error RMS, last 10 s [N*m]': late,
+                          'teacher RMS [N*m]': teacher,
                           **_roll_numbers('nn', n), **_roll_numbers('MRAC dither', d)}, checks)
 
 

@@ -1,0 +1,88 @@
+"""Chapter 3's figures as verdicts (issue 9 item 6): one scenario, one judged claim each.
+
+Each test runs its figure's compensator variants on the figure's scenario in process
+(as :func:`unicycle_bringup.friction_figures.run_figure`; ``test_graph_friction_figure.py``
+shows the graph runner gives the same numbers) and asserts the figure's verdict: the
+thesis's claim, judged on numbers with bounds that bracket it
+(:mod:`unicycle_bringup.friction_figures` says which and why).  Runs are shared between
+figures that use the same scenario and variant.  A figure whose compensator is not
+registered is reported as skipped with the missing law named.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from unicycle_bringup.friction_eval import Case, available_variants, run_case
+from unicycle_bringup.friction_figures import FIGURES, FigureVerdict, judge_figure
+
+_runs: dict[tuple[str, str], Case] = {}
+
+
+def _verdict(number: str) -> FigureVerdict:
+    fig = FIGURES[number]
+    try:
+        cases = {}
+        for label in fig.variants:
+            key = (fig.scenario, label)
+            if key not in _runs:
+                _runs[key] = run_figure_variant(number, label)
+            cases[label] = _runs[key]
+    except KeyError as err:
+        pytest.skip(str(err.args[0]))
+    return judge_figure(number, cases)
+
+
+def run_figure_variant(number: str, label: str) -> Case:
+    """One variant of a figure (KeyError when its law is not registered)."""
+    fig = FIGURES[number]
+    if label not in {v.label for v in available_variants()}:
+        raise KeyError(f'fig {number}: variant {label} not available (law not registered)')
+    return run_case(fig.scenario, label, extra=fig.extra)
+
+
+def _check(number: str) -> None:
+    v = _verdict(number)
+    assert v.passed, v.text()
+
+
+def test_fig_3_10_network_tracks_its_teacher_but_regulates_roll_worse_than_mrac_dither():
+    _check('3.10')
+
+
+def test_fig_3_12_without_error_reset_balance_is_lost_with_reset_it_holds():
+    _check('3.12')
+
+
+def test_fig_3_13_unbounded_estimate_goes_negative_and_balance_is_lost():
+    _check('3.13')
+
+
+def test_fig_3_14_bounded_estimate_stays_positive_and_holds():
+    _check('3.14')
+
+
+def test_fig_3_15a_coulomb_estimate_converges_near_the_plants_friction():
+    _check('3.15a')
+
+
+def test_fig_3_15b_papadopoulos_estimates_converge_to_reasonable_values():
+    _check('3.15b')
+
+
+def test_fig_3_16_dither_lowers_roll_rms_and_speeds_push_recovery():
+    _check('3.16')
+
+
+def test_fig_3_17_estimate_over_wheel_speed_fits_c_over_omega():
+    _check('3.17')
+
+
+def test_fig_3_18_nominal_plus_error_law_keeps_roll_bounded_under_fast_speed_changes():
+    _check('3.18')
+
+
+def test_every_figure_has_a_test():
+    names = {n for n in globals() if n.startswith('test_fig_')}
+    for number in FIGURES:
+        assert any(n.startswith(f'test_fig_{number.replace(".", "_")}_') for n in names), number
