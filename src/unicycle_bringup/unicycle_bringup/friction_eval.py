@@ -36,8 +36,10 @@ from unicycle_analysis.metrics import compute_metrics
 from unicycle_analysis.run_series import FRICTION_FIELDS, RunSeries
 from unicycle_analysis.verdict import Verdict, evaluate
 from unicycle_friction.law import law_names
+from unicycle_model.config import node_parameters
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.spec import Scenario
+from unicycle_scenario.topics import NAMESPACE
 
 from .inprocess import InProcessRun, run_inprocess
 from .run_cli import resolve_scenario
@@ -80,8 +82,48 @@ VARIANTS: dict[str, Variant] = {v.label: v for v in (
 )}
 
 
+def _mrac(label: str, doc: str, method: str = 'mrac_yaw', *, reset: int = 1,
+          bound: bool = True, structure: str = 'coulomb', dither: bool = False,
+          nominal: bool = False, turntable: bool = False) -> Variant:
+    """An MRAC variant with every switch of the five fixes given explicitly (so that the
+    defaults of config/friction.yaml never leak into a figure)."""
+    return Variant(label, {'friction.method': method, 'friction.turntable_model': turntable,
+                           'friction.mrac.reset_every': reset, 'friction.mrac.bound': bound,
+                           'friction.mrac.structure': structure,
+                           'friction.mrac.dither': dither, 'friction.mrac.dither_a': 0.0,
+                           'friction.mrac.dither_beta': 1.0, 'friction.mrac.nominal': nominal},
+                   doc)
+
+
+#: The MRAC family (eq 3.37-3.124), one variant per figure's law plus the full set.
+VARIANTS.update({v.label: v for v in (
+    _mrac('mrac_raw', 'MRAC yaw, eq 3.112 as derived: no reset, unbounded, Coulomb',
+          reset=0, bound=False),
+    _mrac('mrac_no_reset', 'MRAC yaw, bounded, reference model never reset (fig 3.12)',
+          reset=0),
+    _mrac('mrac_unbounded', 'MRAC yaw, error reset z = 1, c-hat unbounded (fig 3.13)',
+          bound=False),
+    _mrac('mrac_coulomb', 'MRAC yaw, reset z = 1, c-hat >= 0, Coulomb, eq 3.112 '
+          '(fig 3.14, 3.15a, 3.17, 3.18a)'),
+    _mrac('mrac_papadopoulos', 'as mrac_coulomb with the Papadopoulos structure eq 3.108 '
+          '(fig 3.15b)', structure='papadopoulos'),
+    _mrac('mrac_dither', 'as mrac_coulomb with adaptive dither eq 3.114, a = 0, beta = 1 '
+          '(fig 3.16)', dither=True),
+    _mrac('mrac_nominal', 'as mrac_coulomb, nominal 5.5/Omega + adapted error eq 3.123 '
+          '(fig 3.18b)', nominal=True),
+    _mrac('mrac_all', 'MRAC yaw, all five fixes (reset, bound, Coulomb, dither, nominal) '
+          '+ turntable model (fig 3.6-3.7): where ch 3 ends', dither=True, nominal=True,
+          turntable=True),
+    _mrac('mrac_lateral_all', 'MRAC on the full lateral model (eq 3.48-3.69), all fixes '
+          '+ turntable model', 'mrac_lateral', dither=True, nominal=True, turntable=True),
+    _mrac('mrac_turntable_all', 'MRAC with turntable dynamics (eq 3.70-3.88), all fixes '
+          '+ turntable model', 'mrac_turntable', dither=True, nominal=True, turntable=True),
+)})
+
+
 def available_variants(labels: Sequence[str] | None = None) -> list[Variant]:
-    """The variants (default: all of :data:`VARIANTS`) whose law is registered.
+    """The variants (default: all of :data:`VARIANTS`) whose law is registered and whose
+    ``friction.*`` names are in the params files (a figure never runs on a half-merged law).
 
     :raises KeyError: for a label that is not in :data:`VARIANTS`, naming the known ones.
     """
@@ -91,7 +133,9 @@ def available_variants(labels: Sequence[str] | None = None) -> list[Variant]:
     if unknown:
         raise KeyError(f'unknown variant(s) {", ".join(unknown)}; known: {", ".join(VARIANTS)}')
     registered = set(law_names())
-    return [VARIANTS[x] for x in labels if VARIANTS[x].method in registered]
+    known = node_parameters(default_params_files(), f'{NAMESPACE}/friction_compensator')
+    return [VARIANTS[x] for x in labels if VARIANTS[x].method in registered
+            and all(k in known for k in VARIANTS[x].params)]
 
 
 def with_variant(scenario: Scenario, variant: Variant, seed: int | None = None,
