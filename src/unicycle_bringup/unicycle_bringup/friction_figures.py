@@ -118,15 +118,23 @@ def _roll_numbers(prefix: str, c: Case) -> dict[str, float]:
 # ------------------------------------------------------------------ judges
 
 def judge_3_12(cases: Mapping[str, Case]) -> FigureVerdict:
-    """Fig 3.12: without error reset the loop loses balance (thesis: after 4-5 s); with the
-    reset (eq 3.97, z = 1) the run passes its criteria for the whole run."""
+    """Fig 3.12: without error reset the loop loses roll regulation -- it leaves the
+    scenario's roll bounds (max 5 deg, RMS 1.5 deg) or falls (thesis: unstable after
+    4-5 s) -- while with the reset (eq 3.97, z = 1) the run passes its criteria for the
+    whole run.  Reported beside it: whether it fell, and the estimate's range (without
+    reset the integrated error, not the friction, drives c-hat)."""
     off, on = cases['mrac_no_reset'], cases['mrac_coulomb']
-    checks = {'no reset loses balance': _lost_balance(off),
+    checks = {'no reset loses roll regulation': _lost_balance(off),
               'reset holds (criteria passed)': on.verdict.passed}
+    c_off, c_on = _estimate(off, 'c'), _estimate(on, 'c')
     return FigureVerdict('3.12', 'with a drifting gyro bias, an MRAC that propagates its '
-                         'reference model forever loses balance; error reset holds',
+                         'reference model forever loses roll regulation; error reset holds',
                          all(checks.values()),
-                         {**_roll_numbers('no reset', off), **_roll_numbers('reset', on)},
+                         {**_roll_numbers('no reset', off),
+                          'no reset fell': float(off.metrics.fell),
+                          'no reset c-hat max [N*m]': float(np.nanmax(c_off)),
+                          **_roll_numbers('reset', on),
+                          'reset c-hat max [N*m]': float(np.nanmax(c_on))},
                          checks)
 
 
@@ -165,10 +173,18 @@ REASONABLE_FACTOR = 2.0
 CONVERGED_CV = 0.25
 
 
+def _realized(c: Case, field: str) -> float:
+    """RMS over :data:`STEADY` of a true friction torque of the plant [N*m]."""
+    w = window_mask(c.series.t, *STEADY)
+    return float(np.sqrt(np.nanmean(c.series.truth[field][w] ** 2)))
+
+
 def judge_3_15a(cases: Mapping[str, Case]) -> FigureVerdict:
     """Fig 3.15a: the Coulomb estimate converges (std over 10-20 s < 25 % of its mean) to a
     physically reasonable value: within a factor 2 of the plant's true lumped sliding
-    friction at 4 rad/s (4.3/4 + 0.35 = 1.425 N*m)."""
+    friction at 4 rad/s (4.3/4 + 0.35 = 1.425 N*m, config/robot.yaml).  The friction that
+    actually acted (RMS of the plant's tire and drive-train torques, mostly stiction
+    below the sliding level) is reported beside it."""
     c = cases['mrac_coulomb']
     s = estimate_stats(c.series.t, _estimate(c, 'c'), *STEADY)
     truth = plant_lumped_level(c.scenario.initial.wheel_speed)
@@ -181,14 +197,18 @@ def judge_3_15a(cases: Mapping[str, Case]) -> FigureVerdict:
                           'plant lumped level [N*m]': truth, 'ratio': ratio,
                           'nominal 5.5/Omega [N*m]': NOMINAL_COEFFICIENT
                           / c.scenario.initial.wheel_speed,
+                          'acting tire friction RMS [N*m]': _realized(c, 'yaw_friction_torque'),
+                          'acting drive-train friction RMS [N*m]':
+                              _realized(c, 'turntable_friction_torque'),
                           **_roll_numbers('Coulomb', c)}, checks)
 
 
 def judge_3_15b(cases: Mapping[str, Case]) -> FigureVerdict:
     """Fig 3.15b: the Papadopoulos estimates converge to physically reasonable values:
     K-hat_2 (scrubbing, the term that matters near psi-dot = 0, eq 3.108-3.109) positive
-    and steady, and the friction it predicts at the run's RMS yaw rate within a factor 2
-    of the plant's lumped level (eq 3.109: c sgn(psi-dot) ~ K2 psi-dot)."""
+    and steady over 10-20 s, and the friction the model predicts, F-hat = K1 dpsi +
+    K2 psi-dot/Omega, of the size of the tire friction that acted (RMS within a factor 2
+    of the RMS of the plant's true tire torque over the same window)."""
     c = cases['mrac_papadopoulos']
     t = c.series.t
     k2 = estimate_stats(t, _estimate(c, 'K2'), *STEADY)
@@ -196,15 +216,18 @@ def judge_3_15b(cases: Mapping[str, Case]) -> FigureVerdict:
     win = window_mask(t, *STEADY)
     fhat = c.series.friction['friction_estimate'][win]
     f_rms = float(np.sqrt(np.nanmean(fhat ** 2)))
-    truth = plant_lumped_level(c.scenario.initial.wheel_speed)
-    ratio = f_rms / truth
-    checks = {'K2-hat > 0': k2.mean > 0.0, 'K2-hat converged': k2.std < CONVERGED_CV * abs(k2.mean),
-              'RMS F-hat within x2 of the plant': 1 / REASONABLE_FACTOR <= ratio
-              <= REASONABLE_FACTOR}
+    acting = _realized(c, 'yaw_friction_torque')
+    ratio = f_rms / acting
+    checks = {'K2-hat > 0': k2.mean > 0.0,
+              'K2-hat converged': k2.std < CONVERGED_CV * abs(k2.mean),
+              'RMS F-hat within x2 of the acting tire friction':
+                  1 / REASONABLE_FACTOR <= ratio <= REASONABLE_FACTOR}
     return FigureVerdict('3.15b', 'the Papadopoulos estimates converge to physically '
                          'reasonable values', all(checks.values()),
                          {'K1-hat mean': k1.mean, 'K2-hat mean': k2.mean, 'K2-hat std': k2.std,
-                          'RMS F-hat [N*m]': f_rms, 'plant lumped level [N*m]': truth,
+                          'RMS F-hat [N*m]': f_rms, 'acting tire friction RMS [N*m]': acting,
+                          'ratio': ratio, 'plant lumped level [N*m]':
+                              plant_lumped_level(c.scenario.initial.wheel_speed),
                           **_roll_numbers('Papadopoulos', c)}, checks)
 
 

@@ -126,8 +126,8 @@ class _Compensator:
     def step(self, values: Mapping[str, Any]) -> dict[str, Any]:
         out = self.core.step(values[T.IMU], values[T.LATERAL_TORQUE_GS])
         return {T.TURNTABLE_TORQUE_CMD: out.gamma, T.FRICTION_STATE: out,
-                FRICTION_PARAMETERS: (tuple(self.core.parameter_names),
-                                      tuple(self.core.parameters()))}
+                FRICTION_PARAMETERS: (tuple(self.core.law.estimate_names),
+                                      tuple(self.core.law.estimates()))}
 
 
 #: Key of the compensator's adapted parameters in a step's values (``friction/state``'s
