@@ -114,7 +114,7 @@ def test_figure_judges_can_fail(baseline_case):
     from unicycle_bringup.friction_figures import judge_3_12, judge_3_16, judge_3_18
     same = baseline_case
     v12 = judge_3_12({'mrac_no_reset': same, 'mrac_coulomb': same})
-    assert not v12.passed and not v12.checks['no reset loses balance']
+    assert not v12.passed and not v12.checks['no reset loses roll regulation']
     v16 = judge_3_16({'mrac_coulomb': same, 'mrac_dither': same})
     assert not v16.passed and not v16.checks['lower roll RMS']
     v18 = judge_3_18({'mrac_coulomb': same, 'mrac_nominal': same})

@@ -76,11 +76,13 @@ def bench_cores(files, scenario) -> tuple[list[tuple[str, float, float]], float]
                                                  'lateral'))
     comp = FrictionCompensator(node_paramset(files, 'friction_compensator', CompensatorParams,
                                              'friction'),
-                               robot.drive.yaw_gear_ratio, robot.actuators.yaw_torque_limit)
+                               robot.drive.yaw_gear_ratio, robot.actuators.yaw_torque_limit,
+                               robot)
     pc = time.perf_counter
     for name, fn in (('longitudinal controller', lambda m, s, g: lon.step(m, s)),
                      ('lateral controller (thesis_schedule)', lambda m, s, g: lat.step(m, s)),
-                     ('friction compensator (baseline)', lambda m, s, g: comp.step(m, g))):
+                     (f'friction compensator ({comp.params.method})',
+                      lambda m, s, g: comp.step(m, g))):
         samples = []
         for m, s, g in zip(run.measurements, run.setpoints, run.gamma_gs):
             t0 = pc()
@@ -132,7 +134,7 @@ def bench_friction_laws(files, run) -> list[tuple[str, float, float]]:
         params = node_paramset(files, 'friction_compensator', CompensatorParams, 'friction',
                                dict(variant.params))
         comp = FrictionCompensator(params, robot.drive.yaw_gear_ratio,
-                                   robot.actuators.yaw_torque_limit)
+                                   robot.actuators.yaw_torque_limit, robot)
         samples = []
         for m, g in zip(run.measurements, run.gamma_gs):
             t0 = pc()

@@ -126,7 +126,7 @@ def judge_3_12(cases: Mapping[str, Case]) -> FigureVerdict:
     off, on = cases['mrac_no_reset'], cases['mrac_coulomb']
     checks = {'no reset loses roll regulation': _lost_balance(off),
               'reset holds (criteria passed)': on.verdict.passed}
-    c_off, c_on = _estimate(off, 'c'), _estimate(on, 'c')
+    c_off, c_on = _estimate_or_nan(off, 'c_hat'), _estimate_or_nan(on, 'c_hat')
     return FigureVerdict('3.12', 'with a drifting gyro bias, an MRAC that propagates its '
                          'reference model forever loses roll regulation; error reset holds',
                          all(checks.values()),
@@ -140,6 +140,14 @@ def judge_3_12(cases: Mapping[str, Case]) -> FigureVerdict:
 
 def _estimate(c: Case, prefix: str) -> np.ndarray:
     return c.parameter(prefix) if prefix else c.series.friction['friction_estimate']
+
+
+def _estimate_or_nan(c: Case, prefix: str) -> np.ndarray:
+    """The parameter's series, all NaN when the law has no such parameter."""
+    try:
+        return _estimate(c, prefix)
+    except KeyError:
+        return np.full(c.series.steps, np.nan)
 
 
 def judge_3_13(cases: Mapping[str, Case]) -> FigureVerdict:

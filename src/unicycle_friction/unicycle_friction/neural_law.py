@@ -207,3 +207,9 @@ class NeuralCompensation:
         """Values of :attr:`estimate_names` (NaN until the first teacher)."""
         return [self.teacher, self.last_error, math.sqrt(self._mean_sq), float(self.trained)]
 
+    @property
+    def fixes(self) -> tuple[str, ...]:
+        """None of the MRAC fixes (merge of h9core's protocol: ``friction/state.fixes``);
+        ``'online_learning'`` when the network trains on line."""
+        return ('online_learning',) if self._params.nn_online_learning else ()
+
