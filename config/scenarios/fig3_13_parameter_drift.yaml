@@ -5,8 +5,9 @@
 # Coulomb with error reset, bounding off / on.  Format: unicycle_teleop/scenario.py.
 name: fig3_13_parameter_drift
 description: >
-  Straight ahead at 3.3 rad/s, upright start (little excitation: the yaw rate sits near 0,
-  where the Coulomb regressor sgn(psi-dot) carries only noise), 40 s.
+  Straight ahead at 3.3 rad/s, 0.5 deg initial roll (little excitation: the yaw rate sits
+  near 0, where the Coulomb regressor sgn(psi-dot) carries mostly noise), 40 s, with a
+  high adaptation gain (parameters below).
 duration: 40.0                 # s
 seed: 1
 initial:
@@ -14,6 +15,15 @@ initial:
   heading_deg: 0.0
   roll_deg: 0.5
 setpoints: []
+parameters:
+  friction_compensator:
+    # Adaptation gain 40 x config/friction.yaml's 0.5: with the default gain the unbounded
+    # estimate never leaves [0.9, 1.7] N m on this run (the tire friction keeps it up); the
+    # thesis's gain is not printed.  Measured (seeds 1-3): gain 5 -> c-hat down to -1.4 N m,
+    # roll RMS 0.6 deg (holds); 10 -> -20 N m (the max_estimate clamp) on 2 of 3 seeds,
+    # roll RMS 6-7.5 deg; 20 -> -20 N m on every seed, max |roll| 15-16 deg, RMS 7.2-7.5
+    # deg; bounded at gain 20: RMS 0.45-0.53 deg.
+    friction.mrac.gain: 20.0
 criteria:
   # No turntable-speed bound: spin-up under sustained yaw torque is chapter 5's concern
   # (table 5.1); the chapter-3 figures judge balance.

@@ -19,6 +19,13 @@ setpoints: []
 disturbances:
   - {t: 20.0, kind: push, lateral_force: 60.0, height: 0.9, duration: 0.15,
      label: sideways push}
+parameters:
+  friction_compensator:
+    # Papadopoulos scrubbing gain 4 x config/friction.yaml's 0.5 (only the papadopoulos
+    # structure reads it): at 0.5 K2-hat still ramps after 40 s (1.5 -> 3.7 N m over
+    # 120 s; trend 47 % of its mean over 10-40 s); at 2.0 it settles at ~2.6 N m (trend
+    # 2 %); at 20-50 it keeps wandering.  The thesis prints no gains.
+    friction.mrac.gain_k2: 2.0
 criteria:
   # No turntable-speed bound: spin-up under sustained yaw torque is chapter 5's concern
   # (table 5.1); the chapter-3 figures judge balance.

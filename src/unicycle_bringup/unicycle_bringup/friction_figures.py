@@ -173,12 +173,27 @@ def judge_3_14(cases: Mapping[str, Case]) -> FigureVerdict:
                          {'min c-hat [N*m]': lo, **_roll_numbers('bounded', c)}, checks)
 
 
-#: Window of the steady estimate in the fig 3.15/3.16 scenario (before the push at 20 s) [s].
-STEADY = (10.0, 20.0)
-#: "Physically reasonable" (fig 3.15): within this factor of the plant's lumped level.
+#: Window over which the fig 3.15 estimates are judged: after start-up to the end, the
+#: push at 20 s included (a converged estimate survives it) [s].
+STEADY = (10.0, 40.0)
+#: "Physically reasonable" (fig 3.15): within this factor of the plant's friction.
 REASONABLE_FACTOR = 2.0
-#: "Converged": std over the steady window below this fraction of the mean.
-CONVERGED_CV = 0.25
+#: "Converged": over :data:`STEADY`, std and linear trend (slope x window) each below
+#: this fraction of the mean (a steady band, not a ramp).
+CONVERGED_FRACTION = 0.25
+
+
+def _converged(t: np.ndarray, est: np.ndarray) -> tuple[bool, float, float]:
+    """(converged, std/mean, trend/mean) of ``est`` over :data:`STEADY`."""
+    w = window_mask(t, *STEADY) & np.isfinite(est)
+    x, y = np.asarray(t)[w], np.asarray(est)[w]
+    mean = float(np.mean(y))
+    if x.size < 3 or mean == 0.0:
+        return False, math.inf, math.inf
+    slope = float(np.polyfit(x, y, 1)[0])
+    cv = float(np.std(y)) / abs(mean)
+    trend = abs(slope) * (STEADY[1] - STEADY[0]) / abs(mean)
+    return cv < CONVERGED_FRACTION and trend < CONVERGED_FRACTION, cv, trend
 
 
 def _realized(c: Case, field: str) -> float:
@@ -188,7 +203,8 @@ def _realized(c: Case, field: str) -> float:
 
 
 def judge_3_15a(cases: Mapping[str, Case]) -> FigureVerdict:
-    """Fig 3.15a: the Coulomb estimate converges (std over 10-20 s < 25 % of its mean) to a
+    """Fig 3.15a: the Coulomb estimate converges (over 10-40 s its std and its linear trend
+    are each < 25 % of its mean) to a
     physically reasonable value: within a factor 2 of the plant's true lumped sliding
     friction at 4 rad/s (4.3/4 + 0.35 = 1.425 N*m, config/robot.yaml).  The friction that
     actually acted (RMS of the plant's tire and drive-train torques, mostly stiction
@@ -197,11 +213,13 @@ def judge_3_15a(cases: Mapping[str, Case]) -> FigureVerdict:
     s = estimate_stats(c.series.t, _estimate(c, 'c'), *STEADY)
     truth = plant_lumped_level(c.scenario.initial.wheel_speed)
     ratio = s.mean / truth
-    checks = {'converged': s.std < CONVERGED_CV * abs(s.mean),
+    ok, cv, drift = _converged(c.series.t, _estimate(c, 'c'))
+    checks = {'converged': ok,
               'within x2 of the plant': 1 / REASONABLE_FACTOR <= ratio <= REASONABLE_FACTOR}
     return FigureVerdict('3.15a', 'the Coulomb estimate converges to a physically reasonable '
                          'value', all(checks.values()),
                          {'c-hat mean [N*m]': s.mean, 'c-hat std [N*m]': s.std,
+                          'c-hat std/mean': cv, 'c-hat trend/mean': drift,
                           'plant lumped level [N*m]': truth, 'ratio': ratio,
                           'nominal 5.5/Omega [N*m]': NOMINAL_COEFFICIENT
                           / c.scenario.initial.wheel_speed,
@@ -214,9 +232,10 @@ def judge_3_15a(cases: Mapping[str, Case]) -> FigureVerdict:
 def judge_3_15b(cases: Mapping[str, Case]) -> FigureVerdict:
     """Fig 3.15b: the Papadopoulos estimates converge to physically reasonable values:
     K-hat_2 (scrubbing, the term that matters near psi-dot = 0, eq 3.108-3.109) positive
-    and steady over 10-20 s, and the friction the model predicts, F-hat = K1 dpsi +
-    K2 psi-dot/Omega, of the size of the tire friction that acted (RMS within a factor 2
-    of the RMS of the plant's true tire torque over the same window)."""
+    and converged over 10-40 s (std and trend < 25 % of the mean), and the friction the
+    model predicts, F-hat = K1 dpsi + K2 psi-dot/Omega, of the size of the tire friction
+    that acted (RMS within a factor 2 of the RMS of the plant's true tire torque over the
+    same window)."""
     c = cases['mrac_papadopoulos']
     t = c.series.t
     k2 = estimate_stats(t, _estimate(c, 'K2'), *STEADY)
@@ -226,13 +245,14 @@ def judge_3_15b(cases: Mapping[str, Case]) -> FigureVerdict:
     f_rms = float(np.sqrt(np.nanmean(fhat ** 2)))
     acting = _realized(c, 'yaw_friction_torque')
     ratio = f_rms / acting
-    checks = {'K2-hat > 0': k2.mean > 0.0,
-              'K2-hat converged': k2.std < CONVERGED_CV * abs(k2.mean),
+    ok, cv, drift = _converged(t, _estimate(c, 'K2'))
+    checks = {'K2-hat > 0': k2.mean > 0.0, 'K2-hat converged': ok,
               'RMS F-hat within x2 of the acting tire friction':
                   1 / REASONABLE_FACTOR <= ratio <= REASONABLE_FACTOR}
     return FigureVerdict('3.15b', 'the Papadopoulos estimates converge to physically '
                          'reasonable values', all(checks.values()),
                          {'K1-hat mean': k1.mean, 'K2-hat mean': k2.mean, 'K2-hat std': k2.std,
+                          'K2-hat std/mean': cv, 'K2-hat trend/mean': drift,
                           'RMS F-hat [N*m]': f_rms, 'acting tire friction RMS [N*m]': acting,
                           'ratio': ratio, 'plant lumped level [N*m]':
                               plant_lumped_level(c.scenario.initial.wheel_speed),
