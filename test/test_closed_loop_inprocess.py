@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import tempfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -38,17 +40,29 @@ class Judged:
     verdict: Verdict
 
 
+def _method_text(method: str) -> str:
+    return ('/**/friction_compensator:\n  ros__parameters:\n    friction:\n'
+            f'      method: {method}\n      turntable_model: false\n')
+
+
 def _method_file(tmp_path_factory, method: str):
-    """A params file that switches the friction compensator to ``method`` (appended last,
-    it overrides config/friction.yaml as a later --params-file does)."""
+    """A params file that switches the friction compensator to ``method`` without the
+    chapter-3 turntable layer (appended last, it overrides config/friction.yaml as a later
+    --params-file does)."""
     path = tmp_path_factory.mktemp('params') / f'friction_{method}.yaml'
-    path.write_text('/**/friction_compensator:\n  ros__parameters:\n    friction:\n'
-                    f'      method: {method}\n')
+    path.write_text(_method_text(method))
     return path
 
 
+#: This module's claims are chapter 2's (the baseline of eq 2.14); since issue 9 the
+#: default compensator is the chapter-3 MRAC (config/friction.yaml), judged by
+#: test_friction_figures.py and the README's comparison table.  Every run here pins it.
+_BASELINE = Path(tempfile.mkdtemp(prefix='closed-loop-')) / 'friction_baseline.yaml'
+_BASELINE.write_text(_method_text('baseline'))
+
+
 def _judge(scenario: Scenario, extra_files=(), plant_overrides=None) -> Judged:
-    files = [*default_params_files(), *extra_files]
+    files = [*default_params_files(), _BASELINE, *extra_files]
     run = run_inprocess(files, scenario, plant_overrides)
     series = RunSeries.from_samples([s * 1e-9 for s in run.stamps_ns], run.truth,
                                     run.setpoints, run.wheel_torque, run.turntable_torque,
@@ -184,7 +198,7 @@ def _measurement_matrix(run: InProcessRun) -> np.ndarray:
 
 
 def test_same_seed_gives_identical_trajectories(default_baseline):
-    again = run_inprocess(default_params_files(), resolve_scenario('default'))
+    again = run_inprocess([*default_params_files(), _BASELINE], resolve_scenario('default'))
     np.testing.assert_array_equal(_truth_matrix(again), _truth_matrix(default_baseline.run))
     np.testing.assert_array_equal(_measurement_matrix(again),
                                   _measurement_matrix(default_baseline.run))

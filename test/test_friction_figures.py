@@ -87,6 +87,21 @@ def test_fig_3_18_nominal_plus_error_law_keeps_roll_bounded_under_fast_speed_cha
     _check('3.18')
 
 
+def test_default_compensator_is_where_chapter_3_ends_and_passes_the_default_scenario():
+    """config/friction.yaml's default is the table's mrac_turntable_all (MRAC with the
+    turntable dynamics, all five fixes, the turntable model): the default scenario (seed 1)
+    passes its criteria with it, with less roll than the baseline of eq 2.14."""
+    from unicycle_bringup.inprocess import run_inprocess
+    from unicycle_bringup.run_cli import default_params_files, resolve_scenario
+    scenario = resolve_scenario('default')
+    default = run_inprocess(default_params_files(), scenario)
+    table = run_case(scenario, 'mrac_turntable_all')
+    assert [t.roll for t in default.truth] == list(table.series.truth['roll'])
+    assert table.verdict.passed, table.verdict.reasons
+    base = run_case(scenario, 'baseline')
+    assert table.metrics.rms_roll < base.metrics.rms_roll
+
+
 def test_every_figure_has_a_test():
     names = {n for n in globals() if n.startswith('test_fig_')}
     for number in FIGURES:

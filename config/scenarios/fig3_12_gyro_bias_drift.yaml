@@ -1,3 +1,8 @@
+# Measured (merged MRAC, seeds 1-2): without reset the robot falls at 3.4-3.5 s here; with
+# the plant's default bias (0.002 rad/s, walk 0.0005) also at 3.4-3.5 s, and with no bias
+# at all at 4.7-4.8 s -- the model error Delta of eq 3.92 (stiction, dead band, turntable
+# coupling the linear reference model of eq 3.11 leaves out) is enough on its own; the
+# bias brings the fall forward.  With reset: no fall, criteria passed.
 # Fig 3.12 (ch 3, "The Reference Model in Implementation"): the yaw-rate gyro's slowly
 # drifting bias drives an MRAC whose reference model propagates the tracking error forever
 # unstable within seconds (thesis: 4-5 s); with the error reset every sample (eq 3.97, z = 1)

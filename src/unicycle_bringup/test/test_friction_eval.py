@@ -31,7 +31,8 @@ def test_variant_goes_in_as_the_scenarios_parameters():
     sc = resolve_scenario('speed_changes')          # has its own lateral_controller section
     out = with_variant(sc, VARIANTS['none'], seed=9)
     assert out.seed == 9
-    assert out.node_params['friction_compensator'] == {'friction.method': 'none'}
+    assert out.node_params['friction_compensator'] == {'friction.method': 'none',
+                                                       'friction.turntable_model': False}
     assert out.node_params['lateral_controller'] == sc.node_params['lateral_controller']
     assert 'friction_compensator' not in sc.node_params             # original untouched
 
@@ -120,3 +121,15 @@ def test_figure_judges_can_fail(baseline_case):
     v18 = judge_3_18({'mrac_coulomb': same, 'mrac_nominal': same})
     assert not v18.checks['eq 3.112 worse (max roll or fall)']
     assert 'DOES NOT HOLD' in v12.text()
+
+
+def test_table_csv_round_trip(tmp_path):
+    from unicycle_bringup.friction_eval import read_csv, write_csv
+    rows = [TableRow('mrac_all', 'push', 3, False, math.nan, True, 0.5, 1.0, 7.0, 3.0, 9.0,
+                     11.5, ''),
+            TableRow('none', 'default', 1, True, 4.2, False, 2.0, 20.0, math.nan, math.nan,
+                     math.nan, math.nan, 'fell')]
+    write_csv(rows, tmp_path / 't.csv')
+    back = read_csv(tmp_path / 't.csv')
+    assert format_table(back) == format_table(rows)
+    assert '| none | default | 1/1 | 0/1 | 2.00 | – / – | – | – | – |' in format_table(rows)

@@ -75,10 +75,13 @@ def _v(label: str, doc: str, **params: Any) -> Variant:
 
 #: The compared compensators, by label (table rows in this order).
 VARIANTS: dict[str, Variant] = {v.label: v for v in (
-    _v('none', 'no compensation: Gamma = Gamma_gs', method='none'),
-    _v('baseline', 'fixed Coulomb cancellation, eq 2.14, C = 1.25 N*m', method='baseline'),
+    # the turntable layer is a chapter-3 fix: off for the laws before it (explicit, so that
+    # friction.yaml's default never leaks into a row)
+    _v('none', 'no compensation: Gamma = Gamma_gs', method='none', turntable_model=False),
+    _v('baseline', 'fixed Coulomb cancellation, eq 2.14, C = 1.25 N*m', method='baseline',
+       turntable_model=False),
     _v('nn', 'neural network trained on line on the eq 3.12 teacher, eq 3.23-3.27',
-       method='nn'),
+       method='nn', turntable_model=False),
 )}
 
 
@@ -296,9 +299,15 @@ def _mean(xs: Sequence[float]) -> float:
     return sum(v) / len(v) if v else math.nan
 
 
+def _f(x: float, fmt: str) -> str:
+    """``x`` formatted, ``–`` when not finite (every run fell before it was judged)."""
+    return format(x, fmt) if math.isfinite(x) else '–'
+
+
 def format_table(rows: Sequence[TableRow]) -> str:
     """The Markdown table: one line per (method, scenario); means over seeds (falls and
-    passes counted; heading error max as median and worst)."""
+    passes counted; heading error max as median and worst; ``–``: no run was judged,
+    e.g. every one fell before its settling time)."""
     out = ['| method | scenario | falls | criteria passed | roll RMS [deg] | heading err '
            'max [deg] median / worst | heading err RMS [deg] | yaw-rate limit cycle '
            '[deg/s] | chatter [1/s] |',
@@ -315,11 +324,27 @@ def format_table(rows: Sequence[TableRow]) -> str:
         hworst = max(hmax) if hmax else math.nan
         out.append(
             f'| {method} | {scenario} | {sum(r.fell for r in rs)}/{n} | '
-            f'{sum(r.passed for r in rs)}/{n} | {_mean([r.rms_roll_deg for r in rs]):.2f} | '
-            f'{hmed:.1f} / {hworst:.1f} | {_mean([r.heading_error_rms_deg for r in rs]):.1f} | '
-            f'{_mean([r.limit_cycle_deg_s for r in rs]):.1f} | '
-            f'{_mean([r.chatter_per_s for r in rs]):.1f} |')
+            f'{sum(r.passed for r in rs)}/{n} | {_f(_mean([r.rms_roll_deg for r in rs]), ".2f")} | '
+            f'{_f(hmed, ".1f")} / {_f(hworst, ".1f")} | '
+            f'{_f(_mean([r.heading_error_rms_deg for r in rs]), ".1f")} | '
+            f'{_f(_mean([r.limit_cycle_deg_s for r in rs]), ".1f")} | '
+            f'{_f(_mean([r.chatter_per_s for r in rs]), ".1f")} |')
     return '\n'.join(out)
+
+
+def read_csv(path: Path) -> list[TableRow]:
+    """Rows written by :func:`write_csv` (to re-format a table without re-running it)."""
+    out = []
+    with open(path, newline='', encoding='utf-8') as fh:
+        for rec in csv.DictReader(fh):
+            kw: dict[str, Any] = {}
+            for f in dataclasses.fields(TableRow):
+                v = rec[f.name]
+                kw[f.name] = (v == 'True' if f.type in ('bool', bool) else
+                              int(v) if f.type in ('int', int) else
+                              float(v) if f.type in ('float', float) else v)
+            out.append(TableRow(**kw))
+    return out
 
 
 def write_csv(rows: Sequence[TableRow], path: Path) -> None:

@@ -132,14 +132,20 @@ def judge_3_12(cases: Mapping[str, Case]) -> FigureVerdict:
                          all(checks.values()),
                          {**_roll_numbers('no reset', off),
                           'no reset fell': float(off.metrics.fell),
-                          'no reset c-hat max [N*m]': float(np.nanmax(c_off)),
+                          'no reset c-hat max [N*m]': _nanmax(c_off),
                           **_roll_numbers('reset', on),
-                          'reset c-hat max [N*m]': float(np.nanmax(c_on))},
+                          'reset c-hat max [N*m]': _nanmax(c_on)},
                          checks)
 
 
 def _estimate(c: Case, prefix: str) -> np.ndarray:
     return c.parameter(prefix) if prefix else c.series.friction['friction_estimate']
+
+
+def _nanmax(x: np.ndarray) -> float:
+    """Largest finite value, NaN when there is none."""
+    v = np.asarray(x)[np.isfinite(x)]
+    return float(np.max(v)) if v.size else math.nan
 
 
 def _estimate_or_nan(c: Case, prefix: str) -> np.ndarray:

@@ -15,8 +15,13 @@ DOMAIN = 94
 
 
 @pytest.fixture(scope='module')
-def node():
-    files = [CONFIG / f for f in ('robot.yaml', 'graph.yaml', 'friction.yaml')]
+def node(tmp_path_factory):
+    # start from the pre-chapter-3 compensator (config/friction.yaml's default is the MRAC
+    # since issue 9): a later params file pins baseline without the turntable layer
+    pin = tmp_path_factory.mktemp('params') / 'friction_baseline.yaml'
+    pin.write_text('/**/friction_compensator:\n  ros__parameters:\n    friction:\n'
+                   '      method: baseline\n      turntable_model: false\n')
+    files = [*(CONFIG / f for f in ('robot.yaml', 'graph.yaml', 'friction.yaml')), pin]
     args = ['--ros-args', '-r', '__ns:=/frictionlawtest',
             *[a for f in files for a in ('--params-file', str(f))]]
     domain = DOMAIN + int(os.environ.get('UNICYCLE_TEST_DOMAIN_OFFSET', '0'))

@@ -31,8 +31,11 @@ from unicycle_model.paramset import param
 from unicycle_model.signals import Measurement
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config'
+# The laws' tests start from the pre-chapter-3 configuration (baseline, no turntable
+# layer); config/friction.yaml's default is the MRAC since issue 9 (README, Chapter 3).
 BASE = load_paramset([CONFIG / 'friction.yaml'], '/unicycle/friction_compensator',
-                     CompensatorParams, 'friction')
+                     CompensatorParams, 'friction').replace(method='baseline',
+                                                           turntable_model=False)
 
 
 def friction_params(**changes) -> CompensatorParams:

@@ -121,11 +121,10 @@ class BaselineCompensation:
         return ()
 
 
-from .mrac import MracParams  # noqa: E402  (registers the MRAC laws after none, baseline)
-
-# -- neural network law (h9nn): registers 'nn' before METHODS is read --------------
+# the laws registered after none and baseline, before METHODS is read: 'nn' (h9nn) and
+# the MRAC family
 from . import neural_law as _neural_law  # noqa: E402,F401
-# -- end neural network law --------------------------------------------------------
+from .mrac import MracParams  # noqa: E402
 
 #: The ``friction.method`` names (the registered laws).
 METHODS = law_names()
