@@ -31,6 +31,7 @@ setup(
             'bench = unicycle_bringup.bench:main',
             'friction_table = unicycle_bringup.friction_eval:main',
             'friction_figures = unicycle_bringup.friction_figures:main',
+            'friction_train = unicycle_bringup.friction_train:main_entry',
         ],
     },
 )

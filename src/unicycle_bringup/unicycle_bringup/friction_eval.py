@@ -80,8 +80,12 @@ VARIANTS: dict[str, Variant] = {v.label: v for v in (
     _v('none', 'no compensation: Gamma = Gamma_gs', method='none', turntable_model=False),
     _v('baseline', 'fixed Coulomb cancellation, eq 2.14, C = 1.25 N*m', method='baseline',
        turntable_model=False),
-    _v('nn', 'neural network trained on line on the eq 3.12 teacher, eq 3.23-3.27',
-       method='nn', turntable_model=False),
+    _v('nn', 'neural network trained on line on the eq 3.12 teacher, eq 3.23-3.27; the '
+       'shipped pre-trained weights (inputs include Gamma_gs)', method='nn',
+       turntable_model=False),
+    _v('nn_fig3_9', 'the same network with the thesis\'s pruned inputs of fig 3.9 (yaw rate, '
+       'wheel speed), pre-trained weights', method='nn', turntable_model=False,
+       nn_weights_file='friction_nn_weights_fig3_9.yaml'),
 )}
 
 

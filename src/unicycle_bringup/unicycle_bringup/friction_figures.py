@@ -342,16 +342,18 @@ def judge_3_18(cases: Mapping[str, Case]) -> FigureVerdict:
 
 
 def judge_3_10(cases: Mapping[str, Case]) -> FigureVerdict:
-    """Fig 3.10: the network tracks its teacher -- its training error (the law's running
-    RMS of F-hat - F against the eq 3.12 teacher) is lower over the last 10 s than over
-    the first 5 s -- but regulates roll worse (higher roll RMS) than MRAC with dither."""
-    n, d = cases['nn'], cases['mrac_dither']
+    """Fig 3.10: the network with the thesis's inputs (fig 3.9: yaw rate, wheel speed)
+    tracks its teacher -- its training error (the law's running RMS of F-hat - F against
+    the eq 3.12 teacher) over the last 10 s is below the teacher's own RMS, i.e. it
+    explains part of F (it starts pre-trained, so the error need not fall; the first 5 s
+    are reported) -- but regulates roll worse (higher roll RMS) than MRAC with dither."""
+    n, d = cases['nn_fig3_9'], cases['mrac_dither']
     t = n.series.t
     err = np.abs(n.parameter('NN error RMS'))
     early = float(np.nanmean(err[window_mask(t, 0.0, 5.0)]))
     late = float(np.nanmean(err[window_mask(t, t[-1] - 10.0)]))
     teacher = float(np.sqrt(np.nanmean(n.parameter('teacher') ** 2)))
-    checks = {'training error falls': late < early,
+    checks = {'tracks its teacher (error < teacher RMS)': late < teacher,
               'roll worse than MRAC + dither': n.metrics.rms_roll > d.metrics.rms_roll}
     return FigureVerdict('3.10', 'the network tracks its teacher but regulates roll worse '
                          'than MRAC with dither', all(checks.values()),
@@ -364,7 +366,7 @@ def judge_3_10(cases: Mapping[str, Case]) -> FigureVerdict:
 #: The figures, by number.
 FIGURES: dict[str, Figure] = {f.number: f for f in (
     Figure('3.10', 'neural network vs MRAC with dither', 'fig3_10_neural_network',
-           ('nn', 'mrac_dither'), judge_3_10),
+           ('nn_fig3_9', 'mrac_dither'), judge_3_10),
     Figure('3.12', 'error reset vs propagating the reference model', 'fig3_12_gyro_bias_drift',
            ('mrac_no_reset', 'mrac_coulomb'), judge_3_12, 'c'),
     Figure('3.13', 'parameter drift without bounding', 'fig3_13_parameter_drift',

@@ -10,7 +10,9 @@ Laws:
   sgn(Gamma_gs), C [N*m about the yaw axis] (1.25 N*m, tuned at Omega = 4 rad/s on the
   tiled floor at 55 psi, ch 2); dividing by n_t = 25 gives the yaw-motor shaft torque;
 * ``mrac_yaw``, ``mrac_lateral``, ``mrac_turntable`` (:mod:`unicycle_friction.mrac`,
-  eq 3.37-3.124, with the five fixes under ``friction.mrac.*``).
+  eq 3.37-3.124, with the five fixes under ``friction.mrac.*``);
+* ``nn`` (:mod:`unicycle_friction.neural_law`, eq 3.23-3.27): a neural network trained on
+  the eq 3.12 teacher, gains ``friction.nn_*``.
 
 Under every law the compensator applies the fixed turntable drive-train cancellation of
 fig 3.7 when ``friction.turntable_model`` is true (:mod:`unicycle_friction.turntable`;
@@ -121,10 +123,9 @@ class BaselineCompensation:
         return ()
 
 
-# the laws registered after none and baseline, before METHODS is read: 'nn' (h9nn) and
-# the MRAC family
-from . import neural_law as _neural_law  # noqa: E402,F401
-from .mrac import MracParams  # noqa: E402
+# the laws of their own modules register here, after none and baseline, before METHODS
+from . import neural_law as _neural_law  # noqa: E402,F401  (registers nn)
+from .mrac import MracParams  # noqa: E402  (registers the MRAC laws after none, baseline)
 
 #: The ``friction.method`` names (the registered laws).
 METHODS = law_names()

@@ -37,11 +37,14 @@ import numpy as np
 import numpy.typing as npt
 import yaml
 
+from unicycle_model.config import ConfigError
+
 __all__ = ['INPUT_NAMES', 'WEIGHTS_FORMAT', 'WEIGHTS_VERSION', 'WeightsFileError',
            'NetworkWeights', 'FrictionNetwork', 'activation', 'activation_derivative',
            'init_weights', 'save_weights', 'load_weights']
 
 Array = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
 
 #: Inputs a network may use, with their unit: yaw rate gyro [rad/s], wheel speed
 #: tachometer [rad/s], the linear (gain-scheduled) command Gamma_gs [N*m, yaw motor shaft],
@@ -58,9 +61,10 @@ WEIGHTS_FORMAT = 'unicycle_friction.neural'
 WEIGHTS_VERSION = 1
 
 
-class WeightsFileError(ValueError):
+class WeightsFileError(ConfigError):
     """A weights file is missing, unreadable or inconsistent (the message names the file
-    and the problem)."""
+    and the problem).  A :class:`~unicycle_model.config.ConfigError`, so a node refuses to
+    start with it (exit status 2) like with a malformed params file."""
 
 
 def activation(x: Array | float) -> Any:
@@ -109,8 +113,8 @@ class NetworkWeights:
     b_hidden: Array
     w_output: Array
     b_output: float
-    mask_hidden: Array | None = None
-    mask_output: Array | None = None
+    mask_hidden: BoolArray | None = None
+    mask_output: BoolArray | None = None
     metadata: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -180,8 +184,8 @@ class NetworkWeights:
                 f'{self.w_hidden.size + self.w_output.size}')
 
 
-def init_weights(inputs: Sequence[str], n_hidden: int, input_offset: Sequence[float],
-                 input_scale: Sequence[float], output_scale: float, seed: int = 0,
+def init_weights(inputs: Sequence[str], n_hidden: int, input_offset: Sequence[float] | Array,
+                 input_scale: Sequence[float] | Array, output_scale: float, seed: int = 0,
                  spread: float = 0.5) -> NetworkWeights:
     """A fresh network: weights uniform in +-``spread``, biases zero (output zero at the
     offsets).
@@ -388,7 +392,8 @@ def save_weights(path: str | Path, weights: NetworkWeights) -> Path:
     header = ('# Neural-network friction estimator weights (unicycle_friction.neural, '
               'eq 3.23-3.27).\n# Format: src/unicycle_friction/README.md '
               '"Weights file".\n')
-    path.write_text(header + yaml.safe_dump(doc, sort_keys=False, width=100))
+    path.write_text(header + yaml.safe_dump(doc, sort_keys=False, width=100,
+                                                    default_flow_style=None))
     return path
 
 
