@@ -19,6 +19,9 @@ from unicycle_bringup.inprocess import run_inprocess
 from unicycle_bringup.run_cli import default_params_files, resolve_scenario
 
 MRAC = {'friction.method': 'mrac_turntable', 'friction.turntable_model': True}
+#: eq 2.14 without the turntable layer (config/friction.yaml's default is the MRAC since
+#: issue 9)
+BASELINE = {'friction.method': 'baseline', 'friction.turntable_model': False}
 
 
 def _run(name: str, friction: dict | None = None, seed: int = 1):
@@ -44,7 +47,7 @@ def _run(name: str, friction: dict | None = None, seed: int = 1):
 
 @pytest.mark.parametrize('name', ['speed_steps', 'surface_transition'])
 def test_mrac_with_all_fixes_and_turntable_model_beats_the_baseline(name):
-    base, mrac = _run(name), _run(name, MRAC)
+    base, mrac = _run(name, BASELINE), _run(name, MRAC)
     assert not base['fell'] and not mrac['fell']
     assert mrac['finite']
     # measured seed 1: speed_steps heading err max 45 -> 7 deg, roll RMS 0.97 -> 0.29 deg;

@@ -37,6 +37,8 @@ setup(
             'bag_recover = unicycle_bringup.bag_writer:recover_main',
             'run = unicycle_bringup.run_cli:main_entry',
             'bench = unicycle_bringup.bench:main',
+            'friction_table = unicycle_bringup.friction_eval:main',
+            'friction_figures = unicycle_bringup.friction_figures:main',
             'friction_train = unicycle_bringup.friction_train:main_entry',
             'campaign = unicycle_bringup.campaign_cli:main_entry',
         ],

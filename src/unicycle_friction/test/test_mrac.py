@@ -19,8 +19,11 @@ from unicycle_model.paramset import ParameterError
 from unicycle_model.signals import Measurement
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config'
+# start from the pre-chapter-3 configuration (baseline, no turntable layer);
+# config/friction.yaml's default is the MRAC since issue 9 (README, Chapter 3)
 BASE = load_paramset([CONFIG / 'friction.yaml'], '/unicycle/friction_compensator',
-                     CompensatorParams, 'friction')
+                     CompensatorParams, 'friction').replace(method='baseline',
+                                                           turntable_model=False)
 ROBOT = load_robot_params([CONFIG / 'robot.yaml'])
 MODEL = YawModel.from_robot(ROBOT)
 N_T, LIMIT = 25.0, 0.6
