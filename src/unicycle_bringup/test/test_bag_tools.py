@@ -70,7 +70,7 @@ def test_redrive_with_the_bag_s_own_parameters_is_bit_identical(bag, node):
 
 
 def test_redrive_sees_a_changed_gain_and_writes_a_table_and_a_plot(bag, tmp_path, capsys):
-    result = redrive(bag, 'friction_compensator', ['friction.baseline_c=0.5'])
+    result = redrive(bag, 'friction_compensator', ['friction.mrac.gain=2.0'])
     assert not result.identical()
     first = result.first_difference()
     assert first is not None and first[1].endswith('turntable/torque_cmd.torque')
@@ -124,11 +124,13 @@ def test_rerun_without_overrides_reproduces_the_bag_bit_for_bit(bag, tmp_path):
 
 
 def test_rerun_with_overrides_is_a_what_if_bag_linked_to_its_parent(bag, tmp_path):
-    res = rerun(bag, ['friction.method=none'], out=tmp_path / 'whatif')
+    res = rerun(bag, ['friction.method=none', 'friction.turntable_model=false'],
+                out=tmp_path / 'whatif')
     assert res.divergence is not None          # no compensation: another run
     meta = read_run_metadata(res.bag)
     assert meta['parent_bag'] == str(bag.resolve())
-    assert meta['overrides'] == 'friction_compensator:friction.method=none'
+    assert meta['overrides'] == ('friction_compensator:friction.method=none; '
+                                 'friction_compensator:friction.turntable_model=False')
     # the what-if bag carries its overrides in its scenario: it re-runs by itself
     again = rerun(res.bag, out=tmp_path / 'whatif_again')
     assert again.divergence is None

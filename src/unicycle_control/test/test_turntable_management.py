@@ -61,6 +61,9 @@ speed_profile: {kind: sinusoid, t: 3.0, mean: 2.7405, amplitude: 1.0918, frequen
 surface: {initial: dry_asphalt}
 parameters:
   plant: {plant.fidelity: nonlinear}
+  # the thesis's robot (baseline eq 2.14, no turntable model) spins the turntable up here;
+  # the default MRAC with the turntable model keeps it under 6 rad/s on this run by itself
+  friction_compensator: {friction.method: baseline, friction.turntable_model: false}
 criteria: {no_fall: true}
 """
 
