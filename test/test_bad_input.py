@@ -223,8 +223,13 @@ def test_setpoint_in_with_ros2_topic_pub_defaults_reaches_the_setpoint_shaped(mo
                            and clock.get_subscription_count() > 0, 30), 'commander not up'
 
         def step(k):
-            clock.publish(Clock(clock=to_time(k * PERIOD)))
-            assert _spin_until(ex, lambda: (k + 1) * PERIOD in out, 10), k
+            # re-published until answered, as the plant resends a step (a DDS match can
+            # still be completing on the commander's side on a loaded machine)
+            for _ in range(20):
+                clock.publish(Clock(clock=to_time(k * PERIOD)))
+                if _spin_until(ex, lambda: (k + 1) * PERIOD in out, 0.5):
+                    return
+            raise AssertionError(f'no setpoint for step {k + 1}')
 
         step(0)
         bad = SetpointMsg(wheel_speed=3.3, heading=1e6)

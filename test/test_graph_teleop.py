@@ -29,7 +29,7 @@ from graph_helpers import CONFIG, graph_env, offset_domain
 
 pytestmark = pytest.mark.graph
 DOMAIN = 89
-DURATION = 18.0
+DURATION = 22.0
 PERIOD = 54_945_055e-9
 
 
@@ -43,18 +43,21 @@ def operator(tmp_path: Path, stop: threading.Event, log: list[str]) -> None:
 
     from unicycle_msgs.msg import Setpoint
 
-    deadline = time.monotonic() + 90
-    while time.monotonic() < deadline and not stop.is_set():
-        report = read_run_report(tmp_path)
-        if report is not None and report.status != 'starting':
-            break
-        time.sleep(0.05)
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=offset_domain(DOMAIN))
     node = rclpy.create_node('operator', namespace='/unicycle', context=ctx)
     try:
         sp_pub = node.create_publisher(Setpoint, 'setpoint_in', 10)   # ros2 topic pub defaults
         joy_pub = node.create_publisher(Joy, 'joy', 10)
+        # the script starts once the graph steps and both inputs reach the commander and
+        # the recorder (a DDS match can take seconds on a loaded machine)
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and not stop.is_set():
+            report = read_run_report(tmp_path)
+            if report is not None and report.status != 'starting' and \
+                    sp_pub.get_subscription_count() >= 2 and joy_pub.get_subscription_count() >= 2:
+                break
+            time.sleep(0.05)
 
         def joy(turn=0.0, enable=1, axes=None):
             msg = Joy()

@@ -36,18 +36,21 @@ def joy_operator(run_dir: Path, stop: threading.Event) -> None:
     from rclpy.executors import SingleThreadedExecutor
     from sensor_msgs.msg import Joy
 
-    deadline = time.monotonic() + 90
-    while time.monotonic() < deadline and not stop.is_set():
-        report = read_run_report(run_dir)
-        if report is not None and report.status != 'starting':
-            break
-        time.sleep(0.05)
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=offset_domain(DOMAIN))
     node = rclpy.create_node('joy_operator', namespace='/unicycle', context=ctx)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
     pub = node.create_publisher(Joy, 'joy', 10)
+    # the script starts once the graph steps and joy reaches the commander and the
+    # recorder (a DDS match can take seconds on a loaded machine)
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and not stop.is_set():
+        report = read_run_report(run_dir)
+        if report is not None and report.status != 'starting' and \
+                pub.get_subscription_count() >= 2:
+            break
+        time.sleep(0.05)
     try:
         t0 = time.monotonic()
         while not stop.is_set() and (t := time.monotonic() - t0) < 7.0:
