@@ -159,3 +159,17 @@ def test_params_file_with_launch_ros_tuple_tag_reads_as_a_list(tmp_path):
                  '    - commander\n    - recorder\n')
     assert node_parameters([f], '/unicycle/plant')['run.participants'] == ['commander',
                                                                             'recorder']
+
+
+def test_read_yaml_parses_each_text_once_and_returns_fresh_copies(tmp_path):
+    """Issue 13 (speed): the in-process runner reads every params file once per node;
+    a text is parsed once, an edited file again, and a caller's change never leaks."""
+    from unicycle_model.config import read_yaml
+
+    f = tmp_path / 'p.yaml'
+    f.write_text('a: {b: [1, 2]}\n')
+    first = read_yaml(f)
+    first['a']['b'].append(3)
+    assert read_yaml(f) == {'a': {'b': [1, 2]}}
+    f.write_text('a: {b: [1, 9]}\n')              # same size, new text
+    assert read_yaml(f) == {'a': {'b': [1, 9]}}

@@ -7,6 +7,7 @@ name the file, the key and the problem (:class:`ConfigError`).
 
 from __future__ import annotations
 
+import copy
 import re
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -26,25 +27,46 @@ class ConfigError(ValueError):
     """A params or scenario file is malformed; the message names file, key and problem."""
 
 
-class _ParamsLoader(yaml.SafeLoader):
+#: libyaml's parser when PyYAML has it (the same safe constructors; parsing ~10x faster:
+#: params files are read for every node of every in-process run and campaign run)
+_SafeLoader: Any = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
+
+
+class _ParamsLoader(_SafeLoader):  # type: ignore[misc]
     """Safe YAML, plus the ``!!python/tuple`` tag that launch_ros writes for a list given
     in a launch file's parameter dict (read as a list, as rcl reads it)."""
 
 
 _ParamsLoader.add_constructor(
     'tag:yaml.org,2002:python/tuple',
-    lambda loader, node: loader.construct_sequence(node))  # type: ignore[arg-type]  # yaml stubs: Node, not SequenceNode
+    lambda loader, node: loader.construct_sequence(node))
+
+
+#: parsed files by their text: a file is parsed again whenever its text changed
+_PARSED: dict[str, Any] = {}
+_PARSED_MAX = 256
 
 
 def read_yaml(path: str | Path) -> Any:
-    """Parse one YAML file; raise :class:`ConfigError` naming the file on any problem."""
+    """Parse one YAML file; raise :class:`ConfigError` naming the file on any problem.
+
+    The file is read every time; a text already parsed is not parsed again (each call
+    returns its own copy).
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding='utf-8')
     except OSError as err:
         raise ConfigError(f'{path}: cannot read: {err.strerror or err}') from None
+    key = text
+    if key in _PARSED:
+        return copy.deepcopy(_PARSED[key])
     try:
-        return yaml.load(text, Loader=_ParamsLoader)  # noqa: S506 - a SafeLoader subclass
+        doc = yaml.load(text, Loader=_ParamsLoader)  # noqa: S506 - a SafeLoader subclass
+        if len(_PARSED) >= _PARSED_MAX:
+            _PARSED.clear()
+        _PARSED[key] = doc
+        return copy.deepcopy(doc)
     except yaml.YAMLError as err:
         mark = getattr(err, 'problem_mark', None)
         where = f' line {mark.line + 1} column {mark.column + 1}' if mark else ''
