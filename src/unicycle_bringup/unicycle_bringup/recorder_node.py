@@ -39,7 +39,9 @@ from functools import partial
 from typing import Any
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException, ParameterUninitializedException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -51,8 +53,10 @@ from rclpy.signals import SignalHandlerOptions
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
 from unicycle_ros.params import declare_params
+from unicycle_ros.qos import DIAGNOSTICS_QOS
 from unicycle_scenario import topics as T
 from unicycle_scenario.bag_format import RUN_REPORT_KEY, RUN_REPORT_METADATA_NAME
+from unicycle_scenario.graph import DEFAULT_GRAPH
 from unicycle_scenario.run_params import new_run_dir
 
 from .bag_writer import BagWriter, BagWriterError, QosSpec, TopicSpec
@@ -69,6 +73,8 @@ from .recorder_config import (
 
 __all__ = ['RecorderNode', 'main', 'RepeatFilter', 'REPEAT_WINDOW']
 
+#: readiness is reported this often until stepping starts [s wall]
+READY_PERIOD = 0.2
 #: how many recent messages per topic a repeat is looked for in
 REPEAT_WINDOW = 256
 
@@ -177,6 +183,36 @@ class RecorderNode(Node):
         self.writer.add_metadata(RUN_METADATA_NAME, metadata)
         self.received = 0
         self.get_logger().info(f'recording {len(specs)} topics to {self.writer.directory}')
+        # readiness (the time master waits for it, MasterConfig.ready_from): every graph
+        # topic it records has matched its publisher, reported until the first /clock
+        produced = set(DEFAULT_GRAPH.topics()) - {T.DIAGNOSTICS} - set(T.OPERATOR_INPUTS)
+        self._await = {self.resolve_topic_name(t) for t in produced} & \
+            set(self._subscriptions_by_topic)
+        self._clock_topic = self.resolve_topic_name(T.CLOCK)
+        self._stepping = False
+        self._ready_pub = self.create_publisher(DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
+        self._ready_timer = self.create_timer(READY_PERIOD, self._report_ready,
+                                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _report_ready(self) -> None:
+        """``ready`` on ``/diagnostics`` (``unmatched``: topics without a matched publisher)
+        until stepping starts."""
+        if self._stepping:
+            self.destroy_timer(self._ready_timer)
+            return
+        unmatched = sorted(t for t in self._await
+                           if self._subscriptions_by_topic[t].get_publisher_count() < 1)
+        status = DiagnosticStatus(level=DiagnosticStatus.OK if not unmatched
+                                  else DiagnosticStatus.WARN,
+                                  name=self.get_fully_qualified_name(), hardware_id='unicycle',
+                                  message='recording: every topic matched' if not unmatched
+                                  else f'waiting for publishers of {", ".join(unmatched)}')
+        status.values = [KeyValue(key='ready', value='false' if unmatched else 'true'),
+                         KeyValue(key='unmatched', value=','.join(unmatched))]
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        arr.status = [status]
+        self._ready_pub.publish(arr)
 
     # ----------------------------------------------------------------- params
     def _declare_array(self, name: str, doc: str) -> list[str]:
@@ -191,6 +227,8 @@ class RecorderNode(Node):
     # --------------------------------------------------------------- messages
     def _on_message(self, topic: str, data: bytes) -> None:
         data = bytes(data)
+        if topic == self._clock_topic:
+            self._stepping = True
         repeats = self._repeats[topic]
         if repeats is not None and repeats.is_repeat(data):
             self.repeats += 1

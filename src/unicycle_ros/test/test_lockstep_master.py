@@ -100,6 +100,25 @@ def answer(m: LockstepMaster, now: float) -> list:
 
 
 # ------------------------------------------------------------------ start-up
+def test_start_waits_for_the_recorder_to_report_every_topic_matched():
+    """A participant in ``ready_from`` (the recorder) must say ``ready: true`` first: a
+    late DDS match between two other participants would lose the bag's first steps."""
+    rec = f'{NS}/recorder'
+    m = LockstepMaster(config(ready_from=(rec,), startup_timeout=1.0), 0.0)
+    graph = FakeGraph().complete()
+    assert m.tick(0.1, graph) == [] and not m.started                # nothing heard yet
+    m.diagnostic(rec, 'waiting for publishers of /unicycle/imu',
+                 {'ready': 'false', 'unmatched': f'{NS}/imu'})
+    assert m.tick(0.2, graph) == []
+    m.diagnostic(rec, 'recording: every topic matched', {'ready': 'true', 'unmatched': ''})
+    assert m.tick(0.3, graph) == [Start(0)]
+    late = LockstepMaster(config(ready_from=(rec,), startup_timeout=1.0), 0.0)
+    late.diagnostic(rec, 'waiting', {'ready': 'false', 'unmatched': f'{NS}/imu'})
+    fin = late.tick(2.0, graph)
+    assert isinstance(fin[0], Finish) and f'{rec} not ready (unmatched: {NS}/imu)' in \
+        fin[0].report.message
+
+
 def test_start_waits_for_every_participant_command_publisher_and_sensor_subscriber():
     m = LockstepMaster(config(), 0.0)
     graph = FakeGraph().complete()

@@ -133,6 +133,10 @@ class MasterConfig:
         lease ends, 20 s with Fast DDS's default)
     :param graph_check_period: how often the graph is checked for a second graph on the
         domain (duplicate node names) and foreign command publishers [s]
+    :param ready_from: fully qualified names of participants that must report
+        ``ready: true`` on ``/diagnostics`` before stepping starts (the recorder: every
+        topic it records has matched its publisher, so no first step is lost to a late
+        DDS match between two other participants)
     """
 
     mode: str
@@ -150,6 +154,7 @@ class MasterConfig:
     dead_after: float = 1.0
     heartbeats: Mapping[str, str] = field(default_factory=dict)
     graph_check_period: float = 0.25
+    ready_from: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.mode not in ('lockstep', 'realtime'):
@@ -289,6 +294,8 @@ class LockstepMaster:
         self._foreign: dict[str, frozenset[str]] = {}     # topic -> foreign publishers reported
         self._fired: dict[int, Mapping[str, Any]] = {}
         self._waiting: dict[str, list[str]] = {}          # node FQN -> topics it waits for
+        self._ready_heard: set[str] = set()               # MasterConfig.ready_from heard
+        self._unmatched: dict[str, str] = {}              # ... and what they still miss
         self._publishers_seen: dict[str, set[str]] = {}
         self.ticks: list[float] = []                      # realtime: every period [s]
 
@@ -344,7 +351,8 @@ class LockstepMaster:
                                      f'{cfg.mode} refused to start: {other}')]
             missing = self._missing_participants(graph)
             short = self._short_endpoints(graph)
-            if not missing and not short \
+            unready = [n for n in cfg.ready_from if n not in self._ready_heard]
+            if not missing and not short and not unready \
                     and all(graph.subscriber_count(t) >= 1 for t in cfg.watched) \
                     and all(graph.publisher_count(t) >= 1 for t in cfg.inputs.values()):
                 self._t0 = self._progress = self._resent = now
@@ -363,7 +371,10 @@ class LockstepMaster:
                                      f'the graph: {", ".join(missing) or "none"}; command '
                                      f'publishers: {counts}'
                                      + (f'; endpoints missing: {"; ".join(short)}'
-                                        if short else ''))]
+                                        if short else '')
+                                     + ''.join(f'; {n} not ready (unmatched: '
+                                               f'{self._unmatched.get(n, "?")})'
+                                               for n in unready))]
             return []
         out: list[Action] = []
         if now - self._checked >= cfg.graph_check_period:
@@ -541,6 +552,12 @@ class LockstepMaster:
             self._waiting[node] = [t for t in values['waiting_for'].split(',') if t]
         elif message == 'running':
             self._waiting.pop(node, None)
+        if 'ready' in values:               # key ``ready``: see MasterConfig.ready_from
+            if values['ready'] == 'true':
+                self._ready_heard.add(node)
+            else:
+                self._ready_heard.discard(node)
+                self._unmatched[node] = values.get('unmatched', '')
 
     def interrupted(self, now: float) -> RunReport | None:
         """The report of a run stopped from outside (``None`` when it had ended)."""

@@ -24,6 +24,7 @@ from rclpy.duration import Duration
 from rclpy.timer import Timer
 
 from unicycle_scenario.bag_format import RUN_REPORT_KEY
+from unicycle_scenario.graph import RECORDER
 from unicycle_scenario.report import RunReport, write_run_report
 from unicycle_scenario.topics import DIAGNOSTICS
 
@@ -137,7 +138,9 @@ class TimeMaster:
             stall_timeout=g.stall_timeout, startup_timeout=run.startup_timeout,
             end_on_fall=run.end_on_fall, me=node.get_fully_qualified_name(),
             dead_after=g.dead_after,
-            heartbeats={n: self._resolve(t) for n, t in (heartbeats or {}).items()})
+            heartbeats={n: self._resolve(t) for n, t in (heartbeats or {}).items()},
+            ready_from=tuple(f'{node.get_namespace().rstrip("/")}/{p}'
+                             for p in run.participants if p == RECORDER.name))
         self.machine = LockstepMaster(self.config, time.monotonic(),
                                       source.verdicts if verdicts else None)
         self.report: RunReport | None = None
