@@ -100,6 +100,18 @@ def answer(m: LockstepMaster, now: float) -> list:
 
 
 # ------------------------------------------------------------------ start-up
+def test_start_waits_until_the_graph_has_been_complete_for_the_settle_time():
+    m = LockstepMaster(config(settle=0.5), 0.0)
+    graph = FakeGraph().complete()
+    assert m.tick(0.1, graph) == []                  # complete from 0.1 s
+    assert m.tick(0.4, graph) == []
+    graph.nodes.discard('lateral_controller')        # incomplete again: the wait restarts
+    assert m.tick(0.5, graph) == []
+    graph.nodes.add('lateral_controller')
+    assert m.tick(0.7, graph) == [] and m.tick(1.1, graph) == []
+    assert m.tick(1.2, graph) == [Start(0)]
+
+
 def test_start_waits_for_the_recorder_to_report_every_topic_matched():
     """A participant in ``ready_from`` (the recorder) must say ``ready: true`` first: a
     late DDS match between two other participants would lose the bag's first steps."""

@@ -137,6 +137,9 @@ class MasterConfig:
         ``ready: true`` on ``/diagnostics`` before stepping starts (the recorder: every
         topic it records has matched its publisher, so no first step is lost to a late
         DDS match between two other participants)
+    :param settle: once everything above holds, it must keep holding this long before
+        stepping starts [s]: a reader that has matched its writer (what the recorder sees)
+        may still be unknown to the writer for a moment, and the first step would be lost
     """
 
     mode: str
@@ -155,6 +158,7 @@ class MasterConfig:
     heartbeats: Mapping[str, str] = field(default_factory=dict)
     graph_check_period: float = 0.25
     ready_from: tuple[str, ...] = ()
+    settle: float = 0.0
 
     def __post_init__(self) -> None:
         if self.mode not in ('lockstep', 'realtime'):
@@ -295,6 +299,7 @@ class LockstepMaster:
         self._fired: dict[int, Mapping[str, Any]] = {}
         self._waiting: dict[str, list[str]] = {}          # node FQN -> topics it waits for
         self._ready_heard: set[str] = set()               # MasterConfig.ready_from heard
+        self._complete_since: float | None = None         # start-up conditions hold since
         self._unmatched: dict[str, str] = {}              # ... and what they still miss
         self._publishers_seen: dict[str, set[str]] = {}
         self.ticks: list[float] = []                      # realtime: every period [s]
@@ -352,9 +357,14 @@ class LockstepMaster:
             missing = self._missing_participants(graph)
             short = self._short_endpoints(graph)
             unready = [n for n in cfg.ready_from if n not in self._ready_heard]
-            if not missing and not short and not unready \
-                    and all(graph.subscriber_count(t) >= 1 for t in cfg.watched) \
-                    and all(graph.publisher_count(t) >= 1 for t in cfg.inputs.values()):
+            complete = not missing and not short and not unready \
+                and all(graph.subscriber_count(t) >= 1 for t in cfg.watched) \
+                and all(graph.publisher_count(t) >= 1 for t in cfg.inputs.values())
+            if not complete:
+                self._complete_since = None
+            elif self._complete_since is None:
+                self._complete_since = now
+            if complete and now - self._complete_since >= cfg.settle:  # type: ignore[operator]
                 self._t0 = self._progress = self._resent = now
                 for topic in graph.topics():
                     self._publishers_of(topic, graph)

@@ -46,6 +46,9 @@ from .qos import DIAGNOSTICS_QOS
 
 __all__ = ['WATCHDOG_PERIOD', 'RosGraphView', 'RunParams', 'TimeMaster', 'TimeSource']
 
+#: the start-up conditions must hold this long before step 0 [s wall]
+#: (:attr:`~unicycle_ros.lockstep_master.MasterConfig.settle`)
+START_SETTLE = 0.5
 #: Period of the watchdog timer (start-up, resend, stall checks) [s wall].
 WATCHDOG_PERIOD = 0.02
 #: while stepping, the run report is rewritten this often [s wall] (progress: steps so far)
@@ -140,7 +143,8 @@ class TimeMaster:
             dead_after=g.dead_after,
             heartbeats={n: self._resolve(t) for n, t in (heartbeats or {}).items()},
             ready_from=tuple(f'{node.get_namespace().rstrip("/")}/{p}'
-                             for p in run.participants if p == RECORDER.name))
+                             for p in run.participants if p == RECORDER.name),
+            settle=START_SETTLE)
         self.machine = LockstepMaster(self.config, time.monotonic(),
                                       source.verdicts if verdicts else None)
         self.report: RunReport | None = None
