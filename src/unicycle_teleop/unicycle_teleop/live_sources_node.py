@@ -53,7 +53,6 @@ class LiveSources:
         self._radius, self._now, self._stamp_ns = wheel_radius, now, stamp_ns
         self._logged: dict[str, float] = {}
         self.joy_enabled = False
-        self.received = {t: 0 for t in T.OPERATOR_INPUTS}
         node.create_subscription(Joy, T.JOY, self._on_joy, qos_for(T.JOY))
         node.create_subscription(Twist, T.CMD_VEL, self._on_cmd_vel, qos_for(T.CMD_VEL))
         node.create_subscription(SetpointMsg, T.SETPOINT_IN, self._on_setpoint_in,
@@ -76,7 +75,6 @@ class LiveSources:
             self._core.offer(source, self._now(), result)
 
     def _on_joy(self, msg: Joy) -> None:
-        self.received[T.JOY] += 1
         try:
             reading = self._joy.map(list(msg.axes), list(msg.buttons))
         except Exception as err:  # noqa: BLE001 - never crash on a message
@@ -94,12 +92,10 @@ class LiveSources:
         self._core.offer('joy', self._now(), reading.command)
 
     def _on_cmd_vel(self, msg: Twist) -> None:
-        self.received[T.CMD_VEL] += 1
         self._offer('cmd_vel', twist_command(float(msg.linear.x), float(msg.angular.z),
                                              self._radius))
 
     def _on_setpoint_in(self, msg: SetpointMsg) -> None:
-        self.received[T.SETPOINT_IN] += 1
         self._offer('setpoint_in', setpoint_command(
             float(msg.wheel_speed), float(msg.heading),
             self._core.params.shaping.heading_limit))

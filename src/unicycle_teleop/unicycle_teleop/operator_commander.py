@@ -169,7 +169,11 @@ class OperatorCommander:
                 self._mode, self._source = 'timeline', TIMELINE
             if self._catching_up:
                 sp = self.shaper.shape(self._sp, timeline.wheel_speed, timeline.heading, dt)
-                self._catching_up = (abs(sp.wheel_speed - timeline.wheel_speed) > 1e-9
+                # reached: the timeline as the limits let it be (one outside them, e.g.
+                # 0 rad/s, is clamped by the controllers as by the shaper)
+                lim = self.shaper.limits
+                target = min(lim.max_wheel_speed, max(lim.min_wheel_speed, timeline.wheel_speed))
+                self._catching_up = (abs(sp.wheel_speed - target) > 1e-9
                                      or abs(sp.heading - timeline.heading) > 1e-9)
                 self._sp = sp if self._catching_up else timeline
             else:

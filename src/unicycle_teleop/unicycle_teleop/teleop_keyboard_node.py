@@ -45,9 +45,6 @@ from unicycle_scenario import topics as T
 from .keyboard import HELP, KeyboardTeleop, decode_keys, status_line
 from .teleop_params import KeyboardParams
 
-#: where external programs (and this driver) send absolute setpoints
-SETPOINT_IN = 'setpoint_in'
-
 
 class RawTerminal:
     """Context manager: the tty without line buffering, echo or signal keys; restored on
@@ -92,7 +89,7 @@ class TeleopKeyboardNode(Node):
                                    limits.max_wheel_speed)
         self.setpoint: Setpoint | None = None
         self.roll = math.nan
-        self._pub = self.create_publisher(SetpointMsg, SETPOINT_IN, 10)
+        self._pub = self.create_publisher(SetpointMsg, T.SETPOINT_IN, qos_for(T.SETPOINT_IN))
         self.create_subscription(SetpointMsg, T.SETPOINT, self._on_setpoint,
                                  qos_for(T.SETPOINT))
         self.create_subscription(Imu, T.IMU, self._on_imu, qos_for(T.IMU))
