@@ -19,7 +19,7 @@ from unicycle_bringup.inprocess import run_inprocess
 from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
 from unicycle_model.timebase import period_ns
 
-from graph_helpers import bag_truth, graph_env, inprocess_truth
+from graph_helpers import REPO, bag_truth, graph_env, inprocess_truth
 
 pytestmark = pytest.mark.graph
 DOMAIN = 61
@@ -100,6 +100,14 @@ def test_two_runs_with_the_same_seed_are_identical(first, second):
     a, b = _truth(first[1].bag_dir), _truth(second[1].bag_dir)
     assert a.shape == b.shape and a.shape[0] > 700
     assert np.array_equal(a, b)
+    # each run has its own run id (issue 8), which the digests leave out: every simulated
+    # topic digests alike
+    import importlib.util
+    spec = importlib.util.spec_from_file_location('bag_digest', REPO / 'tools' / 'bag_digest.py')
+    digest = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(digest)
+    da, db = digest.digests(first[1].bag_dir), digest.digests(second[1].bag_dir)
+    assert da == db and all(n > 700 for n, _h in da.values())
 
 
 def test_in_process_run_gives_the_graph_trajectory(first):

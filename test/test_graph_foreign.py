@@ -28,7 +28,7 @@ from unicycle_msgs.msg import TorqueCommand
 from unicycle_ros.convert import from_time, setpoint_to_msg, torque_msg
 from unicycle_ros.qos import CLOCK_QOS, SETPOINT_QOS, STREAM_QOS
 
-from graph_helpers import bag_truth, graph_env
+from graph_helpers import REPO, bag_truth, graph_env
 
 pytestmark = pytest.mark.graph
 DOMAIN = 66
@@ -100,3 +100,109 @@ def test_foreign_off_grid_and_future_stamped_messages_neither_stall_nor_steer(
     texts = [s.message for _t, m in diags for s in m.status if s.name.endswith('/plant')]
     assert any('turntable command' in t and 'refused' in t for t in texts), texts
     assert any('foreign' in t and '/unicycle/intruder' in t for t in texts), texts
+
+
+# ------------------------------------------------------------------ run id (items 4-5)
+SCENARIO_S = 6.0
+
+
+class RunIdIntruder(Intruder):
+    """A foreign node answering every /clock *before the controllers can*: a wheel torque
+    stamped for the current step with a wrong run id and one with none (0) -- before
+    the run ids, the first message of a (topic, stamp) was the one kept, so whichever came
+    first won the step --, a setpoint for the next step on the internal topic (no run id),
+    and a wheel torque stamped 1000 s ahead and one stamped 1 ns (1970) / the wall clock
+    (they must not stretch the bag)."""
+
+    def __init__(self) -> None:
+        self.wheel = None
+        super().__init__()
+        self.wheel = self.node.create_publisher(TorqueCommand, 'wheel/torque_cmd', STREAM_QOS)
+
+    def _on_clock(self, msg: Clock) -> None:
+        if self.wheel is None:
+            return
+        stamp = from_time(msg.clock)
+        self.first = stamp if self.first is None else self.first
+        for run_id in (7, 0):
+            self.wheel.publish(torque_msg(30.0, stamp, run_id=run_id))
+        self.sp.publish(setpoint_to_msg(Setpoint(0.6, 1.0), stamp + P, run_id=0))
+        if (stamp - self.first) // P % 10 == 0:
+            self.wheel.publish(torque_msg(30.0, stamp + 1000 * 10**9, run_id=7))
+            self.wheel.publish(torque_msg(30.0, 1, run_id=7))
+            self.wheel.publish(torque_msg(30.0, self.node.get_clock().now().nanoseconds))
+            self.sent += 3
+        self.sent += 3
+
+
+def _ours(bag_dir, topic: str, run_id: int) -> list[tuple[int, float]]:
+    """(stamp, first value) of the messages of ``topic`` carrying ``run_id``."""
+    out = []
+    for _t, m in read_bag(bag_dir).messages.get(f'/unicycle/{topic}', []):
+        if m.run_id == run_id:
+            value = m.torque if hasattr(m, 'torque') else (m.wheel_speed, m.heading)
+            out.append((m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, value))
+    return out
+
+
+def _bag_span(bag_dir) -> tuple[int, int]:
+    from rosbags.rosbag2 import Reader
+    with Reader(bag_dir) as reader:
+        return reader.start_time, reader.end_time
+
+
+def _run(tmp_path, mode, intruder_cls=None):
+    scenario = dataclasses.replace(resolve_scenario('straight'), duration=SCENARIO_S)
+    params = graph_node_params(scenario, tmp_path, mode=mode)
+    intruder = intruder_cls() if intruder_cls else None
+    try:
+        result = run_graph(default_params_files(), tmp_path, params,
+                           env=graph_env(DOMAIN), timeout=120)
+    finally:
+        if intruder:
+            intruder.close()
+    return result, params['_all']['graph']['run_id'], intruder
+
+
+@pytest.mark.parametrize('mode', ['lockstep', 'realtime'])
+def test_a_foreign_wheel_torque_stamped_for_the_current_step_is_refused_by_its_run_id(
+        tmp_path, monkeypatch, mode):
+    """Issue 8, items 4-5: the run's result is the clean run's (lockstep: every
+    simulated topic the intruder does not publish on has the clean run's digest, and the
+    run's own setpoints and torques are the clean run's, bit for bit); the refusals are
+    on /diagnostics naming topic, foreign id and expected id (the setpoint's with the hint
+    to use setpoint_in); far-future and 1970 stamps leave the bag no longer than the run."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location('bag_digest', REPO / 'tools' / 'bag_digest.py')
+    digest = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(digest)
+    for key, value in graph_env(DOMAIN).items():
+        monkeypatch.setenv(key, value)
+    result, run_id, intruder = _run(tmp_path / 'foreign', mode, RunIdIntruder)
+    assert result.plant_exit == 0, (result.message, result.logs)
+    assert intruder.sent >= 30             # it heard the run (a lockstep run is fast)
+    truth = bag_truth(result.bag_dir)
+    assert abs(len(truth) - SCENARIO_S * 18.2) <= 2
+    assert abs(truth[:, 1]).max() < 0.1                     # not steered
+    diags = read_bag(result.bag_dir).messages.get('/diagnostics', [])
+    texts = [(s.name, s.message) for _t, m in diags for s in m.status]
+    plant = [t for n, t in texts if n.endswith('/plant')]
+    assert any(t.startswith('wheel command on /unicycle/wheel/torque_cmd refused: foreign '
+                            f'run id 7, expected {run_id}') for t in plant), plant
+    controllers = [t for n, t in texts if n.endswith('_controller')]
+    assert any('/unicycle/setpoint input refused: foreign run id 0 (none), expected '
+               f'{run_id}' in t and 'publish to /unicycle/setpoint_in' in t
+               for t in controllers), controllers
+    # the bag: as long as the run, not 1000 s (or 57 years) longer
+    start, end = _bag_span(result.bag_dir)
+    clock = [t for t, _m in read_bag(result.bag_dir).messages['/clock']]
+    assert end - max(clock) <= 300_000_000, (end, max(clock))
+    assert end - start <= (SCENARIO_S + (result.wall_time if mode == 'realtime' else 1.0)) * 1e9
+    if mode == 'realtime':
+        return
+    clean, clean_id, _ = _run(tmp_path / 'clean', mode)
+    assert clean.plant_exit == 0 and clean_id != run_id
+    untouched = tuple(t for t in digest.SIMULATED if t not in ('setpoint', 'wheel/torque_cmd'))
+    assert digest.digests(result.bag_dir, untouched) == digest.digests(clean.bag_dir, untouched)
+    for topic in ('setpoint', 'wheel/torque_cmd'):
+        assert _ours(result.bag_dir, topic, run_id) == _ours(clean.bag_dir, topic, clean_id)

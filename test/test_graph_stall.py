@@ -36,7 +36,7 @@ def test_killed_lateral_controller_is_reported_by_name(tmp_path):
     scenario = resolve_scenario('default')
     nodes = [n for n in GRAPH if n.name != 'recorder']
     params = graph_node_params(scenario, tmp_path, record=False)
-    params['_all'] = {'graph': {'stall_timeout': STALL_TIMEOUT, 'resend_after': 0.3}}
+    params['_all']['graph'].update(stall_timeout=STALL_TIMEOUT, resend_after=0.3)
     killed = {}
 
     def kill_mid_run(procs):

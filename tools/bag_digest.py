@@ -7,6 +7,11 @@ Reads the raw CDR payloads with rosbags (independent of our writer), in log-time
 topic, and prints ``topic  count  sha256``.  Lockstep runs with the same seed must give the
 same digests for every simulated topic before and after a refactor (``/diagnostics`` and the
 recorder's bookkeeping carry wall-clock values and differ from run to run).
+
+The ``run_id`` field (issue 8: a fresh random id per run, the last field of our message
+types) is hashed as zeros, so two runs of one scenario and seed digest alike; the field
+itself changed the payloads (8 bytes and padding) of truth, setpoint, the three torque
+topics and friction/state against bags recorded before it existed.
 """
 
 from __future__ import annotations
@@ -22,6 +27,20 @@ SIMULATED = ('truth', 'imu', 'joint_states', 'setpoint', 'wheel/torque_cmd',
              'lateral/torque_gs', 'turntable/torque_cmd', 'friction/state', '/clock')
 
 
+def _msgdef_text(conn) -> str:
+    msgdef = conn.msgdef
+    return getattr(msgdef, 'data', msgdef) or ''
+
+
+def ends_with_run_id(definition: str) -> bool:
+    """Whether a ros2msg definition's own part ends with the field ``uint64 run_id`` (its
+    CDR payload then ends with the 8 bytes of the run id)."""
+    own = definition.split('\n===')[0]
+    fields = [line.split('#')[0].split() for line in own.splitlines()]
+    fields = [f for f in fields if len(f) >= 2 and '=' not in f[1]]
+    return bool(fields) and fields[-1][:2] == ['uint64', 'run_id']
+
+
 def digests(bag: Path, topics: tuple[str, ...] = SIMULATED,
             namespace: str = '/unicycle') -> dict[str, tuple[int, str]]:
     """``{topic: (count, sha256 of the concatenated payloads)}`` (de-duplicated by stamp
@@ -33,8 +52,12 @@ def digests(bag: Path, topics: tuple[str, ...] = SIMULATED,
     counts = dict.fromkeys(wanted, 0)
     with Reader(bag) as reader:
         conns = [c for c in reader.connections if c.topic in wanted]
+        masked = {c.topic: ends_with_run_id(_msgdef_text(c)) for c in conns}
         for conn, _t, raw in reader.messages(connections=conns):
-            hashes[conn.topic].update(bytes(raw))
+            payload = bytes(raw)
+            if masked[conn.topic]:
+                payload = payload[:-8] + bytes(8)
+            hashes[conn.topic].update(payload)
             counts[conn.topic] += 1
     return {t: (counts[t], hashes[t].hexdigest()) for t in sorted(wanted)}
 

@@ -56,7 +56,11 @@ def write_rosbags_bag(path: Path, store, n: int, truth_fn, setpoint_fn=None,
             frame_id='')
 
     truth_fields = [f for f in T['unicycle_msgs/msg/PlantTruth'].__dataclass_fields__
-                    if f not in ('header', '__msgtype__')]
+                    if f not in ('header', '__msgtype__', 'run_id')]
+
+    def run_id(msgtype: str) -> dict:
+        # the run id of our messages (issue 8): a synthetic run has none (0)
+        return {'run_id': 0} if 'run_id' in T[msgtype].__dataclass_fields__ else {}
     with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
         c_truth = w.add_connection(f'{namespace}/truth', 'unicycle_msgs/msg/PlantTruth',
                                    typestore=store)
@@ -76,16 +80,20 @@ def write_rosbags_bag(path: Path, store, n: int, truth_fn, setpoint_fn=None,
                                               'adc_turntable_saturated')})
             values['surface'] = 'tile'
             values.update(truth_fn(t))
-            msg = T['unicycle_msgs/msg/PlantTruth'](header=header(ns), **values)
+            msg = T['unicycle_msgs/msg/PlantTruth'](header=header(ns), **values,
+                                                    **run_id('unicycle_msgs/msg/PlantTruth'))
             w.write(c_truth, ns, store.serialize_cdr(msg, 'unicycle_msgs/msg/PlantTruth'))
             if setpoint_fn is not None and k % setpoint_every == 0:
                 ws, hd = setpoint_fn(t)
                 sp = T['unicycle_msgs/msg/Setpoint'](header=header(ns), wheel_speed=ws,
-                                                     heading=hd)
+                                                     heading=hd,
+                                                     **run_id('unicycle_msgs/msg/Setpoint'))
                 w.write(c_sp, ns, store.serialize_cdr(sp, 'unicycle_msgs/msg/Setpoint'))
             if torque_fn is not None:
                 cmd = T['unicycle_msgs/msg/TorqueCommand'](header=header(ns),
-                                                           torque=torque_fn(t), saturated=False)
+                                                           torque=torque_fn(t), saturated=False,
+                                                           **run_id('unicycle_msgs/msg/'
+                                                                    'TorqueCommand'))
                 w.write(c_wt, ns, store.serialize_cdr(cmd, 'unicycle_msgs/msg/TorqueCommand'))
             js = T['sensor_msgs/msg/JointState'](
                 header=header(ns), name=list(joint_names), position=np.zeros(0),

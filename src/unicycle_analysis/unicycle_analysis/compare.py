@@ -7,7 +7,8 @@
 * for each bag after the first, the first step where it and the first bag differ
   (:func:`first_divergence`): the stamp, the topic and the field (bit-for-bit comparison
   of every field of the deserialized messages of the simulated topics, aligned by
-  stamp) -- meaningful for lockstep runs, whose steps share the stamp grid; for realtime
+  stamp; the ``run_id`` field, a run's identity and not its content, is left out) --
+  meaningful for lockstep runs, whose steps share the stamp grid; for realtime
   runs it reports that their stamps differ.
 
 Bags without our run metadata record compare too (metrics without the scenario's
@@ -101,7 +102,8 @@ def first_divergence(bag_a: str | Path, bag_b: str | Path,
                 best = Divergence(i, stamp, topic, '<ended>' if stamp > end else '<missing>',
                                   stamp in ma, stamp in mb)
                 break
-            fa, fb = list(flatten(ma[stamp])), list(flatten(mb[stamp]))
+            fa = [kv for kv in flatten(ma[stamp]) if kv[0] != 'run_id']
+            fb = [kv for kv in flatten(mb[stamp]) if kv[0] != 'run_id']
             diff = _first_field_difference(fa, fb)
             if diff is not None:
                 best = Divergence(i, stamp, topic, *diff)

@@ -95,7 +95,10 @@ def test_redrive_without_overrides_fails_when_the_recorded_commands_differ(bag, 
             for i, (conn, t, raw) in enumerate(reader.messages()):
                 raw = bytes(raw)
                 if conn.topic.endswith('wheel/torque_cmd') and i > 200 and i < 400:
-                    raw = raw[:-9] + bytes([raw[-9] ^ 1]) + raw[-8:] if len(raw) > 20 \
+                    # ... float64 torque, bool saturated, 7 bytes padding, uint64 run_id:
+                    # flip the torque's least significant bit
+                    pos = len(raw) - 24
+                    raw = raw[:pos] + bytes([raw[pos] ^ 1]) + raw[pos + 1:] if pos > 12 \
                         else raw
                 writer.write(conn.topic, raw, t)
     res = redrive(changed, 'longitudinal_controller')
@@ -363,3 +366,45 @@ def test_a_bag_older_than_the_code_redrives_with_the_missing_parameters_filled_i
     assert res.identical(), res.table()
     assert redrive_mod.main([str(old), '--node', 'friction_compensator',
                              '--fill-missing']) == 0
+
+
+def _with_run_id(bag: Path, out: Path, run_id: int, flip_torque: bool = False) -> Path:
+    """A copy of ``bag`` whose messages of our types carry ``run_id`` (their last field);
+    ``flip_torque``: also one bit of one wheel torque."""
+    import struct
+
+    from rosbags.rosbag2 import Reader
+    with Reader(bag) as reader:
+        specs = {c.topic: TopicSpec(c.topic, c.msgtype) for c in reader.connections}
+        ours = {c.topic for c in reader.connections if c.msgtype.startswith('unicycle_msgs/')}
+        with BagWriter(out, list(specs.values())) as writer:
+            writer.add_metadata('unicycle_run', read_run_metadata(bag))
+            flipped = False
+            for conn, t, raw in reader.messages():
+                raw = bytes(raw)
+                if conn.topic in ours:
+                    raw = raw[:-8] + struct.pack('<Q', run_id)
+                if flip_torque and not flipped and conn.topic.endswith('wheel/torque_cmd'):
+                    pos = len(raw) - 24            # float64 torque, bool, pad, uint64 run_id
+                    raw, flipped = raw[:pos] + bytes([raw[pos] ^ 1]) + raw[pos + 1:], True
+                writer.write(conn.topic, raw, t)
+    return out
+
+
+def test_two_runs_differing_only_in_their_run_id_compare_and_digest_alike(bag, tmp_path):
+    """The run id (issue 8) is a run's identity, not its content: ``compare`` and
+    ``tools/bag_digest.py`` leave it out -- and still see a one-bit torque change."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(
+        'bag_digest', Path(__file__).resolve().parents[3] / 'tools' / 'bag_digest.py')
+    digest = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(digest)
+    a = _with_run_id(bag, tmp_path / 'a', 12345)
+    b = _with_run_id(bag, tmp_path / 'b', 2**62 + 7)
+    c = _with_run_id(bag, tmp_path / 'c', 12345, flip_torque=True)
+    assert first_divergence(a, b) is None
+    assert digest.digests(a) == digest.digests(b)
+    div = first_divergence(a, c)
+    assert div is not None and div.topic.endswith('wheel/torque_cmd') and div.field == 'torque'
+    da, dc = digest.digests(a), digest.digests(c)
+    assert [t for t in da if da[t] != dc[t]] == ['/unicycle/wheel/torque_cmd']

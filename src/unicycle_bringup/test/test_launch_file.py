@@ -135,8 +135,11 @@ def test_launch_gives_every_node_the_runner_s_parameters_for_a_scenario_with_dis
     assert len(runs) == 1 and runs[0].name.startswith('launch-')
     scenario = load_scenario(CONFIG / 'scenarios' / 'push.yaml')
     assert scenario.environment.events, 'push has disturbances'
+    written = yaml.safe_load((runs[0] / 'run_params.yaml').read_text())
+    run_id = written['/**']['ros__parameters']['graph']['run_id']
+    assert run_id > 0, 'the launch gives the run a fresh id'
     want = graph_node_params(scenario, runs[0], mode='lockstep',
-                             files=default_params_files(CONFIG))
+                             files=default_params_files(CONFIG), run_id=run_id)
     expected = write_run_params(share.parent / 'runner_params.yaml', want).read_text()
     assert (runs[0] / 'run_params.yaml').read_text() == expected
     runner_files = [*default_params_files(CONFIG), share.parent / 'runner_params.yaml']

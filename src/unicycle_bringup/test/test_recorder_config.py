@@ -98,3 +98,20 @@ def test_the_run_report_is_found_in_the_status_that_carries_it():
     assert run_report_text([('plant: lockstep', {'steps': '3'})]) is None
     assert run_report_text([('lateral', {}), ('plant', {'run_report': 'status: complete\n'})]) \
         == 'status: complete\n'
+
+
+def test_a_far_future_wall_clock_or_zero_stamp_is_logged_at_the_graph_s_clock():
+    """Issue 8, item 4: a foreign stamp must not stretch the bag (1019 s, 57 years): a
+    message stamped outside the current step's window is logged at the graph's clock; the
+    run's own messages (the setpoint a step ahead, a late one) keep their stamps."""
+    from unicycle_bringup.recorder_node import LOG_WINDOW_AHEAD, LOG_WINDOW_BEHIND, log_time_ns
+    p, now = 54_945_055, 100 * 54_945_055
+    assert log_time_ns(now, now) == now
+    assert log_time_ns(now + p, now) == now + p                 # the setpoint of t_{k+1}
+    assert log_time_ns(now - 3 * p, now) == now - 3 * p         # late
+    assert log_time_ns(now + 20 * p, now) == now                # 20 steps ahead (1.1 s)
+    assert log_time_ns(1_800_000_000 * 10**9, now) == now       # wall clock in lockstep
+    assert log_time_ns(0, 1_800_000_000 * 10**9) == 1_800_000_000 * 10**9   # 0 in realtime
+    assert log_time_ns(None, now) == now
+    assert log_time_ns(now + LOG_WINDOW_AHEAD, now) == now + LOG_WINDOW_AHEAD
+    assert log_time_ns(now - LOG_WINDOW_BEHIND - 1, now) == now

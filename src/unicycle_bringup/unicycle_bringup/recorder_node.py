@@ -6,15 +6,22 @@ others.
 Subscribes with ``raw=True`` (no deserialization) and hands the CDR bytes to
 :class:`~unicycle_bringup.bag_writer.BagWriter` with log time = the message's own stamp
 (simulated time in lockstep), read from the bytes by
-:func:`~unicycle_bringup.cdr_stamp.leading_stamp_ns`; messages without a leading stamp
-get the node clock's receive time.  Every message is recorded as received, except a
-byte-identical repeat of one of the last :data:`REPEAT_WINDOW` messages on a graph topic: a
-lockstep re-delivery (a step re-published, answered from a cache) or the 1 Hz repeat of a
-node's last ``/diagnostics`` status, recorded once -- distinct messages with one stamp (a
-foreign publisher's) are all kept.  The operator inputs (``joy``, ``cmd_vel``,
-``setpoint_in``: :data:`unicycle_scenario.topics.OPERATOR_INPUTS`) are recorded every one,
-repeats included (a joystick repeats its state; each message refreshes its source's
-timeout), with the receive time as log time (their stamps are the sender's clock).
+:func:`~unicycle_bringup.cdr_stamp.leading_stamp_ns`, when that stamp lies in the current
+step's window (:func:`log_time_ns`: from :data:`LOG_WINDOW_BEHIND` before to
+:data:`LOG_WINDOW_AHEAD` after the newest ``/clock`` stamp received); otherwise -- a
+far-future or wall-clock stamp of a foreign publisher, a stamp of 0 -- and for messages
+without a leading stamp, the receive time on the graph's clock (the newest ``/clock`` stamp;
+before the first, the node clock -- in a realtime run, ``recorder.run_info`` saying
+``mode=realtime``, the system clock: ROS time), so that no message can stretch the bag
+(issue 8, item 4).  The message itself is recorded as received, its stamp unchanged.
+Every message is recorded as received, except a byte-identical repeat of one of the last
+:data:`REPEAT_WINDOW` messages on a graph topic: a lockstep re-delivery (a step
+re-published, answered from a cache) or the 1 Hz repeat of a node's last ``/diagnostics``
+status, recorded once -- distinct messages with one stamp (a foreign publisher's) are all
+kept.  The operator inputs (``joy``, ``cmd_vel``, ``setpoint_in``:
+:data:`unicycle_scenario.topics.OPERATOR_INPUTS`) are recorded every one, repeats included
+(a joystick repeats its state; each message refreshes its source's timeout), with the
+receive time as log time (their stamps are the sender's clock).
 The parameters are those of :mod:`unicycle_bringup.recorder_config`; the run metadata record
 (:data:`~unicycle_scenario.bag_format.RUN_METADATA_NAME`) holds the exact text of
 ``recorder.metadata_files``.  The last run report seen on ``/diagnostics`` (the time
@@ -71,12 +78,29 @@ from .recorder_config import (
     topic_entries,
 )
 
-__all__ = ['RecorderNode', 'main', 'RepeatFilter', 'REPEAT_WINDOW']
+__all__ = ['RecorderNode', 'main', 'RepeatFilter', 'REPEAT_WINDOW', 'LOG_WINDOW_AHEAD',
+           'LOG_WINDOW_BEHIND', 'log_time_ns']
 
 #: readiness is reported this often until stepping starts [s wall]
 READY_PERIOD = 0.2
 #: how many recent messages per topic a repeat is looked for in
 REPEAT_WINDOW = 256
+#: a message stamped up to this far after the newest /clock is logged at its stamp [ns]
+#: (the commander's setpoint runs one step, 55 ms, ahead)
+LOG_WINDOW_AHEAD = 250_000_000
+#: ... and up to this far before it [ns] (a late message of a lagging participant; a
+#: status stamped at its event; realtime commands are stale after 3 periods)
+LOG_WINDOW_BEHIND = 2_000_000_000
+
+
+def log_time_ns(stamp_ns: int | None, clock_ns: int) -> int:
+    """The log time of a message stamped ``stamp_ns`` (``None``: no leading stamp)
+    received when the graph's clock reads ``clock_ns`` [ns]: the stamp when it lies in
+    ``[clock_ns - LOG_WINDOW_BEHIND, clock_ns + LOG_WINDOW_AHEAD]``, else ``clock_ns``."""
+    if stamp_ns is None or not (clock_ns - LOG_WINDOW_BEHIND <= stamp_ns
+                                <= clock_ns + LOG_WINDOW_AHEAD):
+        return clock_ns
+    return stamp_ns
 
 
 class RepeatFilter:
@@ -189,6 +213,10 @@ class RecorderNode(Node):
         self._await = {self.resolve_topic_name(t) for t in produced} & \
             set(self._subscriptions_by_topic)
         self._clock_topic = self.resolve_topic_name(T.CLOCK)
+        self._clock_ns: int | None = None      # the newest /clock stamp received
+        # before the first /clock: realtime stamps are ROS time (the recorder may run on
+        # sim time, its clock 0 until then); lockstep ones simulated time from 0
+        self._realtime = run_info.get('mode') == 'realtime'
         self._stepping = False
         self._ready_pub = self.create_publisher(DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
         self._ready_timer = self.create_timer(READY_PERIOD, self._report_ready,
@@ -227,16 +255,23 @@ class RecorderNode(Node):
     # --------------------------------------------------------------- messages
     def _on_message(self, topic: str, data: bytes) -> None:
         data = bytes(data)
+        stamp = leading_stamp_ns(data) if self._stamped[topic] else None
         if topic == self._clock_topic:
             self._stepping = True
+            # the graph's clock moves forward a step at a time: a jump beyond the window is
+            # a foreign /clock (the time master ends the run on a second one)
+            if stamp is not None and (self._clock_ns is None or self._clock_ns < stamp
+                                      <= self._clock_ns + LOG_WINDOW_AHEAD):
+                self._clock_ns = stamp
         repeats = self._repeats[topic]
         if repeats is not None and repeats.is_repeat(data):
             self.repeats += 1
             return
-        stamp = leading_stamp_ns(data) if self._stamped[topic] else None
-        if stamp is None or stamp < 0:
-            stamp = self.get_clock().now().nanoseconds
-        self.writer.write(topic, data, stamp)
+        if self._clock_ns is not None:
+            clock = self._clock_ns
+        else:
+            clock = time.time_ns() if self._realtime else self.get_clock().now().nanoseconds
+        self.writer.write(topic, data, log_time_ns(stamp, clock))
         self.received += 1
         if topic == self._diagnostics_topic and RUN_REPORT_KEY.encode() in data:
             self._take_run_report(data)

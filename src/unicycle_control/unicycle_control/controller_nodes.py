@@ -43,7 +43,7 @@ class _ControllerNode(SensorStepNode):
         self.core: LongitudinalController | LateralController | None = None
 
     def null_outputs(self, stamp_ns):
-        return [(self._pub, torque_msg(0.0, stamp_ns))]
+        return [(self._pub, torque_msg(0.0, stamp_ns, run_id=self.graph.run_id))]
 
     def compute(self, stamp_ns, meas, setpoint, inputs):
         core = self.core
@@ -55,7 +55,8 @@ class _ControllerNode(SensorStepNode):
             self.diagnose(ERROR, f'core returned {torque!r}; holding {self._last:g} N*m', stamp_ns)
             torque = self._last
         self._last = torque
-        return [(self._pub, torque_msg(torque, stamp_ns, core.saturated))]
+        return [(self._pub, torque_msg(torque, stamp_ns, core.saturated,
+                                       self.graph.run_id))]
 
 
 class LongitudinalControllerNode(_ControllerNode):

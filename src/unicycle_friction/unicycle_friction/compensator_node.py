@@ -43,7 +43,9 @@ class FrictionCompensatorNode(SensorStepNode):
     def null_outputs(self, stamp_ns):
         state = FrictionState()
         state.header.stamp = to_time(stamp_ns)
-        return [(self._cmd_pub, torque_msg(0.0, stamp_ns)), (self._state_pub, state)]
+        state.run_id = self.graph.run_id
+        return [(self._cmd_pub, torque_msg(0.0, stamp_ns, run_id=self.graph.run_id)),
+                (self._state_pub, state)]
 
     def compute(self, stamp_ns, meas, setpoint, inputs):
         gamma_gs = float(inputs['gamma_gs'].torque)
@@ -60,6 +62,7 @@ class FrictionCompensatorNode(SensorStepNode):
             self._warned = False
         state = FrictionState()
         state.header.stamp = to_time(stamp_ns)
+        state.run_id = self.graph.run_id
         state.method = self.core.params.method
         state.gamma_gs = gamma_gs
         state.gamma_out = out.gamma
@@ -69,7 +72,7 @@ class FrictionCompensatorNode(SensorStepNode):
         state.parameters = self.core.estimates()
         state.parameter_names = self.core.estimate_names
         state.fixes = list(self.core.fixes)
-        return [(self._cmd_pub, torque_msg(out.gamma, stamp_ns, out.saturated)),
+        return [(self._cmd_pub, torque_msg(out.gamma, stamp_ns, out.saturated, self.graph.run_id)),
                 (self._state_pub, state)]
 
 

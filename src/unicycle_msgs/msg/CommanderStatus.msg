@@ -9,3 +9,6 @@ float64 heading               # the setpoint published [rad]
 uint32 refused_joy            # refused inputs so far, per source (malformed, non-finite, out of range)
 uint32 refused_cmd_vel
 uint32 refused_setpoint_in
+
+uint64 run_id                 # the run this message belongs to (graph.run_id; 0: none): the lockstep
+                              # refuses another run's (a foreign publisher or a second graph)

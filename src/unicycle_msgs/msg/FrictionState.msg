@@ -11,3 +11,6 @@ float64[] parameters          # the law's adapted parameters (law-specific order
 string[] parameter_names      # names (with units) of the entries of parameters
 string[] fixes                # the fixes in effect, e.g. "error_reset(z=1)", "bound", "coulomb",
                               # "dither(a=0,beta=1)", "nominal(5.5/Omega)", "turntable_model"
+
+uint64 run_id                 # the run this message belongs to (graph.run_id; 0: none): the lockstep
+                              # refuses another run's (a foreign publisher or a second graph)

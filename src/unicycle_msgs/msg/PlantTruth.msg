@@ -30,3 +30,6 @@ bool fallen                    # roll or pitch beyond the fall limit (run ends)
 bool turntable_overspeed       # turntable speed beyond its limit
 bool adc_wheel_saturated       # wheel-speed A/D channel at its limit this sample
 bool adc_turntable_saturated   # turntable-speed A/D channel at its limit this sample
+
+uint64 run_id                 # the run this message belongs to (graph.run_id; 0: none): the lockstep
+                              # refuses another run's (a foreign publisher or a second graph)

@@ -4,3 +4,6 @@ std_msgs/Header header
 
 float64 wheel_speed   # wheel speed setpoint Omega_ref [rad/s], positive = rolling forward (+x)
 float64 heading       # heading setpoint psi_ref [rad], REP 103: counter-clockwise (left turn) positive
+
+uint64 run_id                 # the run this message belongs to (graph.run_id; 0: none): the lockstep
+                              # refuses another run's (a foreign publisher or a second graph)

@@ -17,6 +17,9 @@ is refused, reported.  A stale input gets ``graph.command_loss`` for
 ``graph.command_grace_periods``, then is reported uncontrolled; the time master ends the
 run when it stays silent ``graph.dead_after`` (exit status 3).  ``/clock`` is published in
 both modes (the commander follows it; realtime: it carries the ROS time of the step).
+In both modes a command whose ``run_id`` is not ``graph.run_id`` (another run's, a
+foreign publisher's) is refused, reported, before anything else: it can neither win nor
+stall a step (issue 8, items 4-5); ``truth`` carries the run id too.
 
 Plant-side verdicts on ``/diagnostics`` (DESIGN §8): fall, turntable over-speed and motor
 saturation (also on ``truth``), A/D saturation of the wheel-speed and turntable-speed
@@ -104,7 +107,9 @@ class PlantNode(GraphNode):
         self._null_truth = self.core.truth()
         g = self.graph
         self._slots = {name: CommandSlot(name, self.period_ns, g.command_timeout_periods,
-                                         g.command_grace_periods, g.command_loss)
+                                         g.command_grace_periods, g.command_loss,
+                                         run_id=g.run_id,
+                                         topic=self.resolve_topic_name(COMMANDS[name]))
                        for name in COMMANDS}
         self._slot_state: dict[str, str] = {}
         self._overspeed = Sustained(max(1, round(OVERSPEED_SUSTAINED * 1e9 / self.period_ns)))
@@ -116,12 +121,16 @@ class PlantNode(GraphNode):
             verdicts=not self.graph.null,
             heartbeats={} if self.lockstep else {'setpoint': SETPOINT})
         if not self.lockstep:   # realtime: the commander answers every step: its heartbeat
-            self._sp_sub = self.create_subscription(
-                SetpointMsg, SETPOINT, lambda _m: self.master.heard('setpoint'),
-                qos_for(SETPOINT))
+            self._sp_sub = self.create_subscription(SetpointMsg, SETPOINT, self._heartbeat,
+                                                    qos_for(SETPOINT))
         self.get_logger().info(
             f'plant ready: mode={self.graph.mode}, period={self.period_ns} ns, '
             f'duration={self.run.duration} s, participants={list(self.run.participants)}')
+
+    def _heartbeat(self, msg: SetpointMsg) -> None:
+        """Realtime: the commander's setpoint (another run's is no heartbeat of this one)."""
+        if msg.run_id == self.graph.run_id or not self.graph.run_id:
+            self.master.heard('setpoint')
 
     def _on_plant_params(self, params: PlantParams) -> None:
         """A writable ``plant.*`` parameter changed: the surface switches at the next step."""
@@ -144,7 +153,7 @@ class PlantNode(GraphNode):
             machine = self.master.machine
             if not self.lockstep and (machine.started or machine.priming):
                 reason = self._slots[name].offer(stamp, float(msg.torque),
-                                                 self.master.stamp_ns)
+                                                 self.master.stamp_ns, msg.run_id)
                 if reason is not None:
                     self.master.refused(name, stamp, reason)
                     return
@@ -161,7 +170,7 @@ class PlantNode(GraphNode):
         else:
             meas, state = self.core.measure(), self.core.truth()
         imu, js = measurement_to_msgs(meas, stamp, self._rp_var, self._rate_var)
-        truth = truth_to_msg(state, stamp)
+        truth = truth_to_msg(state, stamp, self.graph.run_id)
         out = [(self._truth_pub, truth), (self._imu_pub, imu), (self._js_pub, js)]
         clk = ClockMsg()
         clk.clock = to_time(stamp)

@@ -51,3 +51,21 @@ def test_stale_input_gets_the_policy_for_the_grace_then_is_lost():
 def test_unknown_policy_is_refused():
     with pytest.raises(ValueError, match='loss policy'):
         CommandSlot('wheel', P, 3, 10, policy='brake')
+
+
+@pytest.mark.parametrize('run_id, why', [(7, 'foreign run id 7, expected 42'),
+                                         (0, 'foreign run id 0 (none), expected 42')])
+def test_a_command_of_another_run_is_refused_even_stamped_for_the_current_step(run_id, why):
+    """Issue 8, items 4-5: the newest command by stamp wins -- but only one of this run;
+    a foreign publisher stamping the current step can neither win nor keep the input
+    fresh."""
+    s = CommandSlot('wheel', P, max_age=3, grace=10, run_id=42,
+                    topic='/unicycle/wheel/torque_cmd')
+    assert s.offer(T0 + 4 * P, 1.0, T0 + 5 * P, run_id=42) is None
+    reason = s.offer(T0 + 5 * P, 1e6, T0 + 5 * P, run_id=run_id)
+    assert reason is not None and reason.startswith(
+        f'wheel command on /unicycle/wheel/torque_cmd refused: {why}')
+    assert s.refused == 1
+    out = s.at(T0 + 5 * P)
+    assert out.value == 1.0 and out.state == 'fresh'
+    assert s.at(T0 + 8 * P).state == 'grace'          # the foreign one kept nothing fresh

@@ -159,3 +159,43 @@ def test_a_second_different_message_for_a_step_is_refused_the_first_kept():
     gate.put('js', P, 'b')
     assert fired == [(P, {'imu': 'genuine', 'js': 'b'})]
     assert len(refused) == 1 and 'second, different message' in refused[0][2]
+
+
+# --------------------------------------------------------------- run id (issue 8, items 4-5)
+def test_a_message_of_another_run_is_refused_before_it_can_win_the_step():
+    """A foreign message stamped for the current step, arriving first, must not be the
+    one the step uses (the first message of a (name, stamp) is kept): its run id refuses
+    it; the run's own message then fires the step."""
+    fired, refused = [], []
+    gate = StampGate(['imu', 'cmd'], lambda s, got: fired.append((s, dict(got))),
+                     on_refuse=lambda n, s, why: refused.append((n, s, why)), run_id=42)
+    gate.put('imu', 10, 'imu10')                       # Imu cannot carry a run id
+    gate.put('cmd', 10, 'foreign', run_id=7)
+    gate.put('cmd', 10, 'unstamped', run_id=0)
+    assert fired == [] and gate.refused == 2
+    assert [why for _n, _s, why in refused] == [
+        'foreign run id 7, expected 42: a message of another run or of a foreign publisher',
+        'foreign run id 0 (none), expected 42: a message of another run or of a foreign '
+        'publisher']
+    assert all(r[0] == 'cmd' and r[1] == 10 for r in refused)
+    gate.put('cmd', 10, 'ours', run_id=42)
+    assert fired == [(10, {'imu': 'imu10', 'cmd': 'ours'})]
+
+
+def test_a_foreign_latest_input_never_becomes_the_setpoint():
+    fired = []
+    gate = StampGate(['imu'], lambda s, got: fired.append(dict(got)), latest=['sp'],
+                     run_id=42)
+    gate.put('sp', 0, 'foreign', run_id=1)
+    gate.put('imu', 10, 'a')
+    assert fired == [] and gate.refused == 1        # waits: no setpoint of this run
+    gate.put('sp', 10, 'ours', run_id=42)
+    assert fired == [{'imu': 'a', 'sp': 'ours'}]
+
+
+def test_without_a_run_id_the_gate_checks_none():
+    """``graph.run_id`` 0 (a node started alone, not by a runner): nothing is refused."""
+    fired = []
+    gate = StampGate(['cmd'], lambda s, got: fired.append(got), run_id=0)
+    gate.put('cmd', 10, 'x', run_id=123)
+    assert len(fired) == 1 and gate.refused == 0

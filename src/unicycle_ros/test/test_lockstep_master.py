@@ -191,6 +191,29 @@ def test_a_step_advances_once_both_commands_of_its_stamp_arrived():
     assert m.k == 1 and m.stamp_ns == PERIOD
 
 
+class Cmd:
+    """A command message with a run id (the master reads ``run_id`` when there is one)."""
+
+    def __init__(self, value: str, run_id: int) -> None:
+        self.value, self.run_id = value, run_id
+
+
+def test_a_command_of_another_run_stamped_for_the_current_step_neither_wins_nor_stalls():
+    """Issue 8, items 4-5: a foreign command for the step that is out, arriving before the
+    run's own, is refused naming the topic, its run id and the expected one; the step then
+    advances with the run's own command."""
+    m, _ = started(run_id=42)
+    foreign, ours = Cmd('foreign', 7), Cmd('ours', 42)
+    (refused,) = m.command('wheel', 0, foreign, 0.1)
+    assert isinstance(refused, Refuse) and refused.name == 'wheel'
+    assert refused.reason.startswith(f'wheel command on {WHEEL} refused: foreign run id 7, '
+                                     'expected 42')
+    assert m.command('wheel', 0, ours, 0.1) == []
+    turntable = Cmd('t0', 42)
+    assert m.command('turntable', 0, turntable, 0.1) == [
+        Advance(0, {'wheel': ours, 'turntable': turntable})]
+
+
 def test_resend_cadence_without_progress():
     m, graph = started(0.0, resend_after=0.5)
     times = [0.1 * i for i in range(1, 23)]

@@ -1,8 +1,9 @@
 """Realtime acceptance of one torque command input (issue 8, item 6), free of rclpy.
 
 In realtime the time source applies, at each step, the newest command *by stamp* that is
-on the step grid, finite, not stamped in the future (a command answers sensors already
-published) and not older than ``max_age`` periods.  Everything else is refused with a
+of this run (its ``run_id``: :func:`~unicycle_ros.lockstep.foreign_run`), on the step
+grid, finite, not stamped in the future (a command answers sensors already published)
+and not older than ``max_age`` periods.  Everything else is refused with a
 reason.  When no acceptable command is fresh (the publisher died, hung or its messages
 are lost) the slot applies its loss policy for ``grace`` periods and then reports the
 input *lost*: the robot is uncontrolled on that axis (the time master ends the run).
@@ -24,7 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .lockstep import DEFAULT_TOLERANCE_NS, snap_to_grid
+from .lockstep import DEFAULT_TOLERANCE_NS, foreign_run, snap_to_grid
 
 __all__ = ['LOSS_POLICIES', 'CommandSlot', 'SlotOutput']
 
@@ -56,16 +57,22 @@ class CommandSlot:
     :param grace: periods of the loss policy before the input is reported lost
     :param policy: one of :data:`LOSS_POLICIES`
     :param decay_periods: time constant of ``decay`` [periods]
+    :param run_id: the run's id (``graph.run_id``): a command carrying another is refused
+        (0: not checked)
+    :param topic: the input's topic (for reasons)
     """
 
     def __init__(self, name: str, period_ns: int, max_age: int, grace: int,
-                 policy: str = 'hold', decay_periods: float = 4.0) -> None:
+                 policy: str = 'hold', decay_periods: float = 4.0, run_id: int = 0,
+                 topic: str = '') -> None:
         if policy not in LOSS_POLICIES:
             raise ValueError(f'loss policy {policy!r}: expected one of {", ".join(LOSS_POLICIES)}')
         if max_age < 0 or grace < 0 or period_ns <= 0 or decay_periods <= 0:
             raise ValueError(f'{name}: period_ns, max_age, grace, decay_periods must be '
                              f'positive (got {period_ns}, {max_age}, {grace}, {decay_periods})')
         self.name = name
+        self.run_id = run_id
+        self._what = f'{name} command on {topic}' if topic else f'{name} command'
         self._period = period_ns
         self.max_age = max_age
         self.grace = grace
@@ -75,13 +82,20 @@ class CommandSlot:
         self.value = 0.0
         self.refused = 0
 
-    def offer(self, stamp_ns: int, value: float, now_stamp_ns: int) -> str | None:
+    def offer(self, stamp_ns: int, value: float, now_stamp_ns: int,
+              run_id: int | None = None) -> str | None:
         """A command arrived while the current step is ``now_stamp_ns``: accept it, or
-        return why not (``None``: accepted or merely older than the newest)."""
-        reason = self._check(stamp_ns, value, now_stamp_ns)
+        return why not (``None``: accepted or merely older than the newest).
+
+        :param run_id: the command's ``run_id`` (``None``: not checked)
+        """
+        if run_id != self.run_id and run_id is not None and self.run_id:
+            reason: str | None = foreign_run(self.run_id, run_id)
+        else:
+            reason = self._check(stamp_ns, value, now_stamp_ns)
         if reason is not None:
             self.refused += 1
-            return f'{self.name} command refused: {reason}'
+            return f'{self._what} refused: {reason}'
         snapped = snap_to_grid(stamp_ns, self._period, DEFAULT_TOLERANCE_NS)
         assert snapped is not None
         if self.stamp is None or snapped > self.stamp:

@@ -70,9 +70,10 @@ def measurement_to_msgs(m: Measurement, stamp_ns: int, roll_pitch_variance: floa
     return imu, js
 
 
-def truth_to_msg(s: TruthState, stamp_ns: int) -> PlantTruth:
-    """``PlantTruth`` of a truth state."""
+def truth_to_msg(s: TruthState, stamp_ns: int, run_id: int = 0) -> PlantTruth:
+    """``PlantTruth`` of a truth state (``run_id``: the run's ``graph.run_id``)."""
     msg = PlantTruth()
+    msg.run_id = run_id
     msg.header.stamp = to_time(stamp_ns)
     msg.header.frame_id = 'world'
     for name in _TRUTH_FIELDS:
@@ -85,18 +86,22 @@ def truth_from_msg(msg: PlantTruth) -> TruthState:
     return TruthState(**{name: getattr(msg, name) for name in _TRUTH_FIELDS})
 
 
-def setpoint_to_msg(sp: Setpoint, stamp_ns: int) -> SetpointMsg:
-    """``unicycle_msgs/Setpoint`` of a setpoint."""
+def setpoint_to_msg(sp: Setpoint, stamp_ns: int, run_id: int = 0) -> SetpointMsg:
+    """``unicycle_msgs/Setpoint`` of a setpoint (``run_id``: the run's ``graph.run_id``)."""
     msg = SetpointMsg()
+    msg.run_id = run_id
     msg.header.stamp = to_time(stamp_ns)
     msg.wheel_speed = sp.wheel_speed
     msg.heading = sp.heading
     return msg
 
 
-def torque_msg(torque: float, stamp_ns: int, saturated: bool = False) -> TorqueCommand:
-    """``unicycle_msgs/TorqueCommand`` [N*m, motor shaft]."""
+def torque_msg(torque: float, stamp_ns: int, saturated: bool = False,
+               run_id: int = 0) -> TorqueCommand:
+    """``unicycle_msgs/TorqueCommand`` [N*m, motor shaft] (``run_id``: the run's
+    ``graph.run_id``)."""
     msg = TorqueCommand()
+    msg.run_id = run_id
     msg.header.stamp = to_time(stamp_ns)
     msg.torque = torque
     msg.saturated = saturated

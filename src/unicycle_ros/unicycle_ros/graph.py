@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from unicycle_model.paramset import ParamSet, param
+from unicycle_scenario.run_params import RUN_ID_MAX
 
 __all__ = ['GraphParams']
 
@@ -50,3 +51,9 @@ class GraphParams(ParamSet):
                             '(1.0 = real time, so an operator can drive a deterministic, '
                             'recorded run); 0 = as fast as the graph computes',
                         source='issue 10 (operator pacing)', default=0.0)
+    run_id: int = param('', 0, RUN_ID_MAX,
+                        doc='the run\'s id, stamped into every message of ours the lockstep '
+                            'moves (run_id field); a message of another run is refused, '
+                            'reported. 0: no run (a node started alone): nothing checked',
+                        source='issue 8, items 4-5 (unicycle_scenario.run_params.new_run_id)',
+                        default=0)

@@ -12,6 +12,11 @@ step-k output instead.
 
 Foreign or malformed stamps never stall the gate (issue 8, items 3 and 19):
 
+* the run id (items 4 and 5): a message of ours carries its run's ``run_id``; one with
+  another (a foreign publisher, a second graph on the domain, 0: none) is refused before
+  anything else, so it can neither win a step nor stall one (``run_id`` 0 at the gate: no
+  run, nothing checked; inputs that cannot carry one -- ``Imu``, ``JointState`` -- are put
+  without);
 * the step grid: every stamp of the graph is a multiple of the period (t_k = k·period
   [ns]; in realtime k counts from a grid-aligned origin).  A stamp within
   ``tolerance_ns`` of a grid point is snapped to it (a publisher computing k/18.2 s is
@@ -36,7 +41,8 @@ import bisect
 from collections.abc import Callable, Sequence
 from typing import Any
 
-__all__ = ['DEFAULT_TOLERANCE_NS', 'DEFAULT_MAX_PENDING', 'StampGate', 'snap_to_grid']
+__all__ = ['DEFAULT_TOLERANCE_NS', 'DEFAULT_MAX_PENDING', 'FOREIGN_RUN', 'StampGate',
+           'foreign_run', 'snap_to_grid']
 
 #: a stamp this close to a grid point is snapped to it [ns] (1 ms: the k/18.2 s float
 #: drift stays below it for 18·10⁶ steps, 11 days; a real misalignment is refused)
@@ -45,6 +51,19 @@ DEFAULT_TOLERANCE_NS = 1_000_000
 DEFAULT_MAX_PENDING = 16
 #: "latest" values kept per input (the newest by stamp)
 LATEST_DEPTH = 8
+
+
+#: how the reason for a message of another run begins
+FOREIGN_RUN = 'foreign run id'
+
+
+def foreign_run(expected: int, got: int | None) -> str | None:
+    """Why a message carrying ``got`` is not of the run ``expected`` (``None``: it is, or
+    nothing is checked -- ``expected`` 0 or a message without a run id)."""
+    if not expected or got is None or got == expected:
+        return None
+    return (f'{FOREIGN_RUN} {got}{" (none)" if got == 0 else ""}, expected {expected}: '
+            'a message of another run or of a foreign publisher')
 
 
 def snap_to_grid(stamp_ns: int, period_ns: int, tolerance_ns: int) -> int | None:
@@ -70,7 +89,8 @@ class StampGate:
     :param tolerance_ns: snap stamps within this of the grid [ns]
     :param max_pending: most stamps held at once
     :param on_refuse: ``on_refuse(name, stamp_ns, reason)`` for every input refused or
-        dropped (off the grid, never completed, beyond ``max_pending``)
+        dropped (another run's, off the grid, never completed, beyond ``max_pending``)
+    :param run_id: the run's id (``graph.run_id``); 0: not checked
     """
 
     def __init__(self, exact: Sequence[str], on_step: Callable[[int, dict[str, Any]], None],
@@ -78,7 +98,8 @@ class StampGate:
                  trigger: str | None = None, period_ns: int | None = None,
                  tolerance_ns: int = DEFAULT_TOLERANCE_NS,
                  max_pending: int = DEFAULT_MAX_PENDING,
-                 on_refuse: Callable[[str, int, str], None] | None = None) -> None:
+                 on_refuse: Callable[[str, int, str], None] | None = None,
+                 run_id: int = 0) -> None:
         if not exact:
             raise ValueError('a StampGate needs at least one exact input')
         if max_pending < 2:
@@ -92,6 +113,7 @@ class StampGate:
         self._tolerance = tolerance_ns
         self._max_pending = max_pending
         self._on_refuse = on_refuse
+        self.run_id = run_id
         self._pending: dict[int, dict[str, Any]] = {}
         self._latest: dict[str, list[tuple[int, Any]]] = {n: [] for n in self._latest_names}
         self.last_stamp: int | None = None
@@ -114,8 +136,14 @@ class StampGate:
                                          f'{self._tolerance} ns')
         return snapped
 
-    def put(self, name: str, stamp_ns: int, msg: Any) -> None:
-        """Offer one input message; may call ``on_step``."""
+    def put(self, name: str, stamp_ns: int, msg: Any, run_id: int | None = None) -> None:
+        """Offer one input message; may call ``on_step``.
+
+        :param run_id: the message's ``run_id`` (``None``: its type has none)
+        """
+        if run_id != self.run_id and run_id is not None and self.run_id:
+            self._refuse(name, stamp_ns, str(foreign_run(self.run_id, run_id)))
+            return
         stamp = self.snap(name, stamp_ns)
         if stamp is None:
             return

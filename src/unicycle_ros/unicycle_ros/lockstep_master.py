@@ -140,6 +140,8 @@ class MasterConfig:
     :param settle: once everything above holds, it must keep holding this long before
         stepping starts [s]: a reader that has matched its writer (what the recorder sees)
         may still be unknown to the writer for a moment, and the first step would be lost
+    :param run_id: the run's id (``graph.run_id``): a command carrying another is refused
+        (0: not checked)
     """
 
     mode: str
@@ -159,6 +161,7 @@ class MasterConfig:
     graph_check_period: float = 0.25
     ready_from: tuple[str, ...] = ()
     settle: float = 0.0
+    run_id: int = 0
 
     def __post_init__(self) -> None:
         if self.mode not in ('lockstep', 'realtime'):
@@ -293,7 +296,7 @@ class LockstepMaster:
         self.origin_ns = 0                                # stamp of step 0 [ns]
         self._refusals: list[Refuse] = []
         self._gate = StampGate(list(config.inputs), self._on_gate, period_ns=config.period_ns,
-                               on_refuse=self._on_refuse)
+                               on_refuse=self._on_refuse, run_id=config.run_id)
         self._heard: dict[str, float] = {}                # realtime: input -> last arrival [s]
         self._foreign: dict[str, frozenset[str]] = {}     # topic -> foreign publishers reported
         self._fired: dict[int, Mapping[str, Any]] = {}
@@ -510,7 +513,7 @@ class LockstepMaster:
                 f'{self.k}: a command drives only the step it is stamped for, once that step '
                 'is out'))]
         self._heard[name] = now
-        self._gate.put(name, snapped, msg)
+        self._gate.put(name, snapped, msg, getattr(msg, 'run_id', None))
         if self.lockstep:
             return self._drain() + self._ready(now)
         if self._fired.pop(self.stamp_of(0), None) is None:
@@ -609,7 +612,9 @@ class LockstepMaster:
         return round((stamp_ns - self.origin_ns) / self.config.period_ns)
 
     def _on_refuse(self, name: str, stamp_ns: int, reason: str) -> None:
-        self._refusals.append(Refuse(name, stamp_ns, f'{name} command refused: {reason}'))
+        self._refusals.append(Refuse(name, stamp_ns, f'{name} command on '
+                                                     f'{self.config.inputs[name]} refused: '
+                                                     f'{reason}'))
 
     def _drain(self) -> list[Action]:
         out: list[Action] = list(self._refusals)

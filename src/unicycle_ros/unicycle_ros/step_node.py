@@ -12,6 +12,10 @@ Setpoint: lockstep: the setpoint stamped t_k; realtime: the newest one stamped a
 before the sensors' t_k (a setpoint applies from its stamp on).  Without one the node
 does not step: after ``graph.resend_after`` it warns (log and ``/diagnostics``) naming the
 setpoint topic it waits for.
+
+Run id: a message of ours carrying another run's ``run_id`` than ``graph.run_id`` is
+refused and reported (a foreign setpoint with a hint to publish to ``setpoint_in``, the
+commander's input for operators).
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ from unicycle_msgs.msg import Setpoint as SetpointMsg
 from unicycle_scenario import topics as T
 
 from .convert import from_time, measurement_from_msgs, setpoint_from_msg
-from .lockstep import StampGate
+from .lockstep import FOREIGN_RUN, StampGate
 from .node import ERROR, OK, WARN, GraphNode
 from .params import declare_params
 from .qos import qos_for
@@ -68,7 +72,7 @@ class SensorStepNode(GraphNode):
                 self, SetpointLimits, 'setpoint_limits').value
             (exact if self.lockstep else latest).append(T.SETPOINT)
         self._gate = StampGate(exact, self._on_step, latest=latest, on_repeat=self._on_repeat,
-                               on_refuse=self._on_refuse)
+                               on_refuse=self._on_refuse, run_id=self.graph.run_id)
         self._gridded = False
         self._refusals = 0
         self._cache: list[tuple[Publisher, Any]] = []
@@ -83,11 +87,12 @@ class SensorStepNode(GraphNode):
         ]
         if use_setpoint:
             self._subs.append(self.create_subscription(SetpointMsg, T.SETPOINT,
-                                                       self._taker(T.SETPOINT),
+                                                       self._taker(T.SETPOINT, True),
                                                        qos_for(T.SETPOINT)))
         for key, inp in inputs.items():
-            self._subs.append(self.create_subscription(inp.msg_type, inp.topic, self._taker(key),
-                                                       qos_for(inp.topic)))
+            self._subs.append(self.create_subscription(
+                inp.msg_type, inp.topic, self._taker(key, hasattr(inp.msg_type, 'run_id')),
+                qos_for(inp.topic)))
         names = [T.IMU, T.JOINT_STATES, *([T.SETPOINT] if use_setpoint else []), *inputs]
         self._topic_of = {n: sub.topic_name for n, sub in zip(names, self._subs)}
         self._last_step_wall = time.monotonic()
@@ -102,7 +107,7 @@ class SensorStepNode(GraphNode):
         raise NotImplementedError
 
     # ------------------------------------------------------------------- internals
-    def _taker(self, name: str) -> Callable[[Any], None]:
+    def _taker(self, name: str, carries_run_id: bool = False) -> Callable[[Any], None]:
         def take(msg: Any) -> None:
             try:
                 stamp = from_time(msg.header.stamp)
@@ -113,12 +118,16 @@ class SensorStepNode(GraphNode):
                 self._gridded = True
                 self._gate.set_grid(period_ns(
                     self.get_parameter('robot.sensors.sample_rate').value))
-            self._gate.put(name, stamp, msg)
+            self._gate.put(name, stamp, msg, msg.run_id if carries_run_id else None)
         return take
 
     def _on_refuse(self, name: str, stamp_ns: int, reason: str) -> None:
         self._refusals += 1
         text = f'{self._topic_of.get(name, name)} input refused: {reason}'
+        if name == T.SETPOINT and reason.startswith(FOREIGN_RUN):
+            text += (f' (to command the robot, publish to '
+                     f'{self.resolve_topic_name(T.SETPOINT_IN)}: the '
+                     'commander\'s input)')
         self.get_logger().warning(f'{text} ({self._refusals} refused in all)',
                                   throttle_duration_sec=1.0)
         self.diagnose(WARN, text, stamp_ns, refused=self._refusals)

@@ -144,7 +144,7 @@ class TimeMaster:
             heartbeats={n: self._resolve(t) for n, t in (heartbeats or {}).items()},
             ready_from=tuple(f'{node.get_namespace().rstrip("/")}/{p}'
                              for p in run.participants if p == RECORDER.name),
-            settle=START_SETTLE)
+            settle=START_SETTLE, run_id=g.run_id)
         self.machine = LockstepMaster(self.config, time.monotonic(),
                                       source.verdicts if verdicts else None)
         self.report: RunReport | None = None

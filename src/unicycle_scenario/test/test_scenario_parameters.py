@@ -153,3 +153,25 @@ def test_graph_node_params_give_the_time_source_its_participants_as_a_list_and_i
         assert run['participants'] == graph.participants()
         assert ('recorder' in run['participants']) is record
         assert run['report_file'] == str(tmp_path / REPORT_FILE)
+
+
+def test_each_run_gets_its_own_non_zero_run_id_for_every_node_and_the_bag(tmp_path):
+    """Issue 8, items 4-5: one id per run, made by the one function that makes the run's
+    parameters (runner, launch file): every node gets it as ``graph.run_id`` (the ``/**``
+    section), the bag's run metadata records it; two runs never share one."""
+    from unicycle_scenario.locate import find_scenario
+    from unicycle_scenario.run_params import RUN_ID_MAX, graph_node_params, new_run_id
+    from unicycle_scenario.spec import load_scenario
+
+    scenario = load_scenario(find_scenario('default'))
+    a = graph_node_params(scenario, tmp_path, mode='realtime')
+    b = graph_node_params(scenario, tmp_path)
+    ida, idb = a['_all']['graph']['run_id'], b['_all']['graph']['run_id']
+    assert ida != idb and 1 <= ida <= RUN_ID_MAX and 1 <= idb <= RUN_ID_MAX
+    assert a['_all']['graph']['mode'] == 'realtime' and 'mode' not in b['_all']['graph']
+    assert f'run_id={ida}' in a['recorder']['recorder']['run_info']
+    assert graph_node_params(scenario, tmp_path, run_id=5)['_all']['graph']['run_id'] == 5
+    ids = {new_run_id() for _ in range(1000)}
+    assert len(ids) == 1000 and min(ids) >= 1 and max(ids) <= RUN_ID_MAX == 2**63 - 1
+    with pytest.raises(ValueError, match='run_id'):
+        graph_node_params(scenario, tmp_path, run_id=2**63)

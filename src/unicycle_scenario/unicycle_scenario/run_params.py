@@ -10,6 +10,7 @@ section < the run's mode.  No ROS import.
 from __future__ import annotations
 
 import os
+import secrets
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -26,8 +27,21 @@ from .report import REPORT_FILE
 from .spec import Scenario
 from .topics import NAMESPACE
 
-__all__ = ['new_run_dir', 'graph_node_params', 'scenario_plant_params',
+__all__ = ['RUN_ID_MAX', 'new_run_id', 'new_run_dir', 'graph_node_params', 'scenario_plant_params',
            'scenario_node_overrides', 'write_run_params', 'check_params_files']
+
+#: largest run id (``graph.run_id``): a ROS integer parameter is an int64; the messages'
+#: ``run_id`` field is a uint64
+RUN_ID_MAX = 2**63 - 1
+
+
+def new_run_id() -> int:
+    """A fresh run id: random in ``[1, RUN_ID_MAX]`` (0 means "no run"), from the OS's
+    random source -- two runs (on one domain, or started in the same second) never share
+    one but by a 2⁻⁶³ chance.  Made once per run by :func:`graph_node_params`: every node
+    of the run gets it as ``graph.run_id``, stamps it into the ``run_id`` field of every
+    message of ours the lockstep moves, and refuses a message carrying another."""
+    return 1 + secrets.randbelow(RUN_ID_MAX)
 
 
 def new_run_dir(runs_dir: str | Path, stem: str) -> Path:
@@ -99,7 +113,8 @@ def scenario_node_overrides(scenario: Scenario, files: Sequence[str | Path],
 
 def graph_node_params(scenario: Scenario, run_dir: Path, record: bool = True,
                       mode: str | None = None, graph: Graph | None = None,
-                      files: Sequence[Path] | None = None) -> dict[str, dict[str, Any]]:
+                      files: Sequence[Path] | None = None,
+                      run_id: int | None = None) -> dict[str, dict[str, Any]]:
     """Per-run parameters of every node: the scenario's duration, seed, initial condition,
     environment (surface, ground map, disturbances: :func:`scenario_plant_params`, the same
     values the in-process runner applies), the participants (a list, from
@@ -114,12 +129,17 @@ def graph_node_params(scenario: Scenario, run_dir: Path, record: bool = True,
     :param graph: the graph (default: :data:`~unicycle_scenario.graph.DEFAULT_GRAPH`,
         without the recorder when ``record`` is false)
     :param files: the params files (default: :func:`~unicycle_scenario.locate.default_params_files`)
+    :param run_id: the run's id, given to every node as ``graph.run_id`` (``None``: a new
+        one, :func:`new_run_id`; the recorder's run metadata records it)
     :returns: ``{node: nested parameters}``; node ``_all`` is every node (``/**``)
     """
     if graph is None:
         from .graph import build_graph
         graph = build_graph(record=record)
     files = list(files) if files is not None else default_params_files()
+    run_id = new_run_id() if run_id is None else int(run_id)
+    if not 0 <= run_id <= RUN_ID_MAX:
+        raise ValueError(f'run_id = {run_id}: expected an integer in [0, {RUN_ID_MAX}]')
     params: dict[str, dict[str, Any]] = {
         graph.time_source.name: {
             'run': {'duration': float(scenario.duration), 'seed': int(scenario.seed),
@@ -137,11 +157,13 @@ def graph_node_params(scenario: Scenario, run_dir: Path, record: bool = True,
                                            'metadata_files': meta,
                                            'run_info': [f'scenario={scenario.name}',
                                                         f'seed={scenario.seed}',
-                                                        f'mode={mode or "lockstep"}']}}
+                                                        f'mode={mode or "lockstep"}',
+                                                        f'run_id={run_id}']}}
     for node, flat in scenario_node_overrides(scenario, files, graph).items():
         _merge(params.setdefault(node, {}), unflatten(flat))
+    params['_all'] = {'graph': {'run_id': run_id}}
     if mode is not None:
-        params['_all'] = {'graph': {'mode': mode}}
+        params['_all']['graph']['mode'] = mode
         if mode == 'realtime':
             params['_all']['use_sim_time'] = False
     return params

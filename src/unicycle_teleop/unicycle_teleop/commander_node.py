@@ -106,11 +106,13 @@ class CommanderNode(GraphNode):
         stamp = self._stamp(k)
         if status.event:
             self._report(status, stamp)
-        return setpoint_to_msg(status.setpoint, stamp), self._status_msg(status, stamp)
+        return (setpoint_to_msg(status.setpoint, stamp, self.graph.run_id),
+                self._status_msg(status, stamp))
 
     def _status_msg(self, status: CommanderStatus, stamp: int) -> StatusMsg:
         msg = StatusMsg()
         msg.header.stamp = to_time(stamp)
+        msg.run_id = self.graph.run_id
         msg.mode, msg.source, msg.event = status.mode, status.source, status.event
         msg.wheel_speed, msg.heading = status.setpoint.wheel_speed, status.setpoint.heading
         refused = self.core.refused
