@@ -64,10 +64,22 @@ def test_realtime_default_passes_its_criteria_with_ros_time_stamps(tmp_path):
     assert stamps[0] in sp_stamps                            # the commander's step 0 is the plant's
 
 
-def test_realtime_killed_participant_is_named_within_2_s_exit_3(tmp_path):
+#: what each killed participant's death is heard by: the plant's own silence report key
+KILLED = {'longitudinal_controller': '/unicycle/wheel/torque_cmd',   # its step output
+          'lateral_controller': '/unicycle/turntable/torque_cmd',   # via the compensator
+          'recorder': 'recorder'}                                    # its 0.2 s status
+
+
+@pytest.mark.parametrize('victim', list(KILLED))
+def test_realtime_killed_participant_is_named_within_2_s_exit_3(tmp_path, victim):
+    """Issue 8, item 7: kill -9 of a participant in realtime -- a controller, or the
+    recorder, which publishes no step output and stays in the graph view for Fast DDS's
+    20 s lease -- ends the run with exit 3 naming it; the detection delay the plant
+    reports (how long what it heard the participant by had been silent: a bound on the
+    time since the death) is at most 2 s."""
     marks = {}
 
-    def kill_longitudinal(procs):
+    def kill(procs):
         def killer():
             deadline = time.monotonic() + 60
             while time.monotonic() < deadline:
@@ -76,7 +88,7 @@ def test_realtime_killed_participant_is_named_within_2_s_exit_3(tmp_path):
                     break
                 time.sleep(0.05)
             time.sleep(2.0)
-            procs['longitudinal_controller'].send_signal(signal.SIGKILL)
+            procs[victim].send_signal(signal.SIGKILL)
             marks['kill'] = time.monotonic()
             while time.monotonic() < deadline:
                 report = read_run_report(tmp_path)
@@ -86,10 +98,16 @@ def test_realtime_killed_participant_is_named_within_2_s_exit_3(tmp_path):
                 time.sleep(0.02)
         threading.Thread(target=killer, daemon=True).start()
 
-    _scenario, result = _run(tmp_path, 'straight', 30.0, on_started=kill_longitudinal)
+    _scenario, result = _run(tmp_path, 'straight', 30.0, on_started=kill)
     assert result.plant_exit == 3, result.message
-    assert 'longitudinal_controller' in result.report.stalled, result.report
-    assert marks['named'] - marks['kill'] <= 2.0, marks
+    assert victim in result.report.stalled, result.report
+    delay = result.report.silent_for
+    assert set(delay) == {KILLED[victim]}, result.report
+    assert 1.0 < delay[KILLED[victim]] <= 2.0, result.report       # graph.dead_after: 1 s
+    assert f'{KILLED[victim]} (' in result.report.message
+    assert marks['named'] - marks['kill'] <= 2.5, marks             # the test's own clock
+    if victim == 'recorder':
+        return
     diags = read_bag(result.bag_dir).messages.get('/diagnostics', [])
     texts = [s.message for _t, m in diags for s in m.status]
-    assert any('wheel command stale' in t and 'hold' in t for t in texts), texts
+    assert any('command stale' in t and 'hold' in t for t in texts), texts

@@ -115,3 +115,7 @@ def test_a_far_future_wall_clock_or_zero_stamp_is_logged_at_the_graph_s_clock():
     assert log_time_ns(None, now) == now
     assert log_time_ns(now + LOG_WINDOW_AHEAD, now) == now + LOG_WINDOW_AHEAD
     assert log_time_ns(now - LOG_WINDOW_BEHIND - 1, now) == now
+    # before the first /clock (lockstep): the node's clock, or lockstep's start at 0
+    wall = 1_800_000_000 * 10**9
+    assert log_time_ns(0, wall, (0,)) == 0 and log_time_ns(p, wall, (0,)) == p
+    assert log_time_ns(wall + 10**12, wall, (0,)) == wall

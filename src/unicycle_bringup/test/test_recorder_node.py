@@ -116,9 +116,10 @@ def test_recorder_records_stamped_messages_and_closes_on_sigint(tmp_path, monkey
     sps = got['/unicycle/setpoint']
     assert len(sps) == 11 and sps[0][0] == 0            # the latched one, stamp 0
     assert all(t == leading_stamp_ns(raw) for t, _, raw in sps)
-    # a message without a leading stamp gets the receive time (wall clock here)
+    # a message without a leading stamp gets the receive time on the graph's clock (the
+    # newest /clock: sent at k = 50), not the wall clock, which would stretch the bag
     (t_chat, m_chat, _), = got['/unicycle/chatter']
-    assert m_chat.data == 'no stamp here' and abs(t_chat * 1e-9 - time.time()) < 120
+    assert m_chat.data == 'no stamp here' and 40 * PERIOD_NS <= t_chat <= 60 * PERIOD_NS
 
     from mcap.reader import make_reader
     with open(bag / 'bag_0.mcap', 'rb') as f:

@@ -11,9 +11,10 @@ step's window (:func:`log_time_ns`: from :data:`LOG_WINDOW_BEHIND` before to
 :data:`LOG_WINDOW_AHEAD` after the newest ``/clock`` stamp received); otherwise -- a
 far-future or wall-clock stamp of a foreign publisher, a stamp of 0 -- and for messages
 without a leading stamp, the receive time on the graph's clock (the newest ``/clock`` stamp;
-before the first, the node clock -- in a realtime run, ``recorder.run_info`` saying
-``mode=realtime``, the system clock: ROS time), so that no message can stretch the bag
-(issue 8, item 4).  The message itself is recorded as received, its stamp unchanged.
+before the first, the node clock, a stamp near 0 -- lockstep's start -- kept; in a realtime
+run, ``recorder.run_info`` saying ``mode=realtime``, the system clock: ROS time), so that
+no message can stretch the bag (issue 8, item 4).  The message itself is recorded as
+received, its stamp unchanged.
 Every message is recorded as received, except a byte-identical repeat of one of the last
 :data:`REPEAT_WINDOW` messages on a graph topic: a lockstep re-delivery (a step
 re-published, answered from a cache) or the 1 Hz repeat of a node's last ``/diagnostics``
@@ -81,7 +82,9 @@ from .recorder_config import (
 __all__ = ['RecorderNode', 'main', 'RepeatFilter', 'REPEAT_WINDOW', 'LOG_WINDOW_AHEAD',
            'LOG_WINDOW_BEHIND', 'log_time_ns']
 
-#: readiness is reported this often until stepping starts [s wall]
+#: readiness is reported this often until stepping starts, then the last status is
+#: re-published unchanged this often: the time master's heartbeat of the recorder
+#: (realtime: silent for ``graph.dead_after`` it ends the run naming the recorder) [s wall]
 READY_PERIOD = 0.2
 #: how many recent messages per topic a repeat is looked for in
 REPEAT_WINDOW = 256
@@ -93,14 +96,17 @@ LOG_WINDOW_AHEAD = 250_000_000
 LOG_WINDOW_BEHIND = 2_000_000_000
 
 
-def log_time_ns(stamp_ns: int | None, clock_ns: int) -> int:
+def log_time_ns(stamp_ns: int | None, clock_ns: int, also: Sequence[int] = ()) -> int:
     """The log time of a message stamped ``stamp_ns`` (``None``: no leading stamp)
     received when the graph's clock reads ``clock_ns`` [ns]: the stamp when it lies in
-    ``[clock_ns - LOG_WINDOW_BEHIND, clock_ns + LOG_WINDOW_AHEAD]``, else ``clock_ns``."""
-    if stamp_ns is None or not (clock_ns - LOG_WINDOW_BEHIND <= stamp_ns
-                                <= clock_ns + LOG_WINDOW_AHEAD):
-        return clock_ns
-    return stamp_ns
+    ``[c - LOG_WINDOW_BEHIND, c + LOG_WINDOW_AHEAD]`` for ``c`` = ``clock_ns`` or one of
+    ``also`` (before the first ``/clock``: the other possible time bases), else
+    ``clock_ns``."""
+    if stamp_ns is not None:
+        for c in (clock_ns, *also):
+            if c - LOG_WINDOW_BEHIND <= stamp_ns <= c + LOG_WINDOW_AHEAD:
+                return stamp_ns
+    return clock_ns
 
 
 class RepeatFilter:
@@ -218,15 +224,17 @@ class RecorderNode(Node):
         # sim time, its clock 0 until then); lockstep ones simulated time from 0
         self._realtime = run_info.get('mode') == 'realtime'
         self._stepping = False
+        self._last_status: DiagnosticArray | None = None
         self._ready_pub = self.create_publisher(DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
         self._ready_timer = self.create_timer(READY_PERIOD, self._report_ready,
                                               clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _report_ready(self) -> None:
         """``ready`` on ``/diagnostics`` (``unmatched``: topics without a matched publisher)
-        until stepping starts."""
-        if self._stepping:
-            self.destroy_timer(self._ready_timer)
+        until stepping starts; then the last status again, unchanged (same stamp, same bytes:
+        recorded once), as a heartbeat."""
+        if self._stepping and self._last_status is not None:
+            self._ready_pub.publish(self._last_status)
             return
         unmatched = sorted(t for t in self._await
                            if self._subscriptions_by_topic[t].get_publisher_count() < 1)
@@ -240,6 +248,7 @@ class RecorderNode(Node):
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         arr.status = [status]
+        self._last_status = arr
         self._ready_pub.publish(arr)
 
     # ----------------------------------------------------------------- params
@@ -268,10 +277,12 @@ class RecorderNode(Node):
             self.repeats += 1
             return
         if self._clock_ns is not None:
-            clock = self._clock_ns
-        else:
-            clock = time.time_ns() if self._realtime else self.get_clock().now().nanoseconds
-        self.writer.write(topic, data, log_time_ns(stamp, clock))
+            log = log_time_ns(stamp, self._clock_ns)
+        elif self._realtime:          # before the first /clock: ROS time
+            log = log_time_ns(stamp, time.time_ns())
+        else:                         # lockstep's stamps start at 0; the node's clock
+            log = log_time_ns(stamp, self.get_clock().now().nanoseconds, (0,))
+        self.writer.write(topic, data, log)
         self.received += 1
         if topic == self._diagnostics_topic and RUN_REPORT_KEY.encode() in data:
             self._take_run_report(data)

@@ -543,3 +543,32 @@ def test_realtime_silent_heartbeat_names_the_commander():
             break
     (fin,) = fins
     assert fin.report.stalled == ('commander',) and now <= 0.2 + 1.0 + 0.3
+
+
+def test_realtime_silent_recorder_status_names_the_recorder_with_its_silence():
+    """Issue 8, item 7: the recorder publishes no step output and a SIGKILLed node stays in
+    the graph view for the DDS lease (20 s); it re-publishes its ``/diagnostics`` status
+    every 0.2 s, and its silence names it within ``dead_after`` + the check period, the
+    report saying how long it had been silent (the detection delay's bound)."""
+    rec = f'{NS}/recorder'
+    m = LockstepMaster(config(mode='realtime', dead_after=1.0, alive_from=(rec,)), 0.0)
+    graph = FakeGraph().complete()
+    prime(m, graph)
+    fins, last = [], 0.0
+    for i in range(1, 60):
+        now = 0.05 * i
+        m.command('wheel', m.stamp_ns, 'w', now)
+        m.command('turntable', m.stamp_ns, 't', now)
+        m.alive(f'{NS}/plant', now)             # someone else's status keeps nobody alive
+        if i <= 10 and i % 4 == 0:
+            m.alive(rec, now)
+            last = now
+        fins = [a for a in m.tick(now, graph) if isinstance(a, Finish)]
+        if fins:
+            break
+    (fin,) = fins
+    assert fin.code == EXIT_STALLED and fin.report.stalled == ('recorder',)
+    silent = fin.report.silent_for['recorder']
+    assert silent == pytest.approx(now - last, abs=1e-3) and 1.0 < silent <= 1.0 + 0.3
+    assert 'recorder (' in fin.report.message and fin.values['silent_for'].startswith('recorder=')
+    assert RunReport.from_yaml(fin.report.to_yaml()).silent_for == fin.report.silent_for

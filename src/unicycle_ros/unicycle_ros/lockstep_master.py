@@ -28,7 +28,10 @@ What it owns:
 * one graph per ROS domain: a node name of the graph seen twice, or another ``/clock``
   publisher, refuses the start (exit status 3) or ends a running graph;
 * realtime liveness: a participant gone from the graph, or a step input or heartbeat
-  silent for ``dead_after``, ends the run (exit status 3) naming it;
+  silent for ``dead_after``, ends the run (exit status 3) naming it, with how long each
+  silent one had been silent (``silent_for``: the bound on the detection delay); the
+  participants that publish no step output (the recorder) are heard by their periodic
+  ``/diagnostics`` status (``alive_from``);
 * realtime stamps on the nodes' clock: ``origin_ns + k * period_ns``
   (:meth:`LockstepMaster.set_origin`; lockstep: origin 0);
 * the end of a run: the end step from ``duration`` [s] and the period [ns], or a fall;
@@ -142,6 +145,11 @@ class MasterConfig:
         may still be unknown to the writer for a moment, and the first step would be lost
     :param run_id: the run's id (``graph.run_id``): a command carrying another is refused
         (0: not checked)
+    :param alive_from: realtime: fully qualified names of participants heard by their
+        ``/diagnostics`` statuses (:meth:`LockstepMaster.alive`; the recorder re-publishes
+        its status every 0.2 s): silent for ``dead_after``, they end the run like a silent
+        step input -- within ``dead_after`` + ``graph_check_period``, where the graph API
+        sees a SIGKILLed node only when its DDS lease ends (20 s with Fast DDS's default)
     """
 
     mode: str
@@ -162,6 +170,7 @@ class MasterConfig:
     ready_from: tuple[str, ...] = ()
     settle: float = 0.0
     run_id: int = 0
+    alive_from: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.mode not in ('lockstep', 'realtime'):
@@ -298,6 +307,7 @@ class LockstepMaster:
         self._gate = StampGate(list(config.inputs), self._on_gate, period_ns=config.period_ns,
                                on_refuse=self._on_refuse, run_id=config.run_id)
         self._heard: dict[str, float] = {}                # realtime: input -> last arrival [s]
+        self._alive: dict[str, float] = {}                # realtime: alive_from -> last status
         self._foreign: dict[str, frozenset[str]] = {}     # topic -> foreign publishers reported
         self._fired: dict[int, Mapping[str, Any]] = {}
         self._waiting: dict[str, list[str]] = {}          # node FQN -> topics it waits for
@@ -446,19 +456,23 @@ class LockstepMaster:
         cfg = self.config
         gone = self._missing_participants(graph)
         watched = {**cfg.inputs, **cfg.heartbeats}
-        silent = [watched[n] for n in watched
-                  if now - self._heard.get(n, self._progress) > cfg.dead_after]
-        if not gone and not silent:
+        quiet = {watched[n]: now - self._heard.get(n, self._progress) for n in watched}
+        silent = [t for t, s in quiet.items() if s > cfg.dead_after]
+        mute = {_short(n): now - self._alive.get(n, self._progress) for n in cfg.alive_from}
+        mute = {n: s for n, s in mute.items() if s > cfg.dead_after}
+        if not gone and not silent and not mute:
             return None
         stalled, chain = self.blame(silent, graph) if silent else ([], [])
-        stalled = sorted({*gone, *stalled})
+        stalled = sorted({*gone, *stalled, *mute})
+        silent_for = {**{t: quiet[t] for t in silent}, **mute}
         return self._finish(
             now, EXIT_STALLED, 'stalled',
             f'realtime: participant(s) dead or hung at t = {self.sim_time:.3f} s (step '
             f'{self.k}): {", ".join(stalled) or "unknown"}; gone from the graph: '
             f'{", ".join(gone) or "none"}; silent for more than {cfg.dead_after:g} s: '
-            f'{", ".join(silent) or "none"}' + (f'; {"; ".join(chain)}' if chain else ''),
-            stalled=stalled, waiting_for=silent)
+            + (', '.join(f'{n} ({s:.2f} s)' for n, s in silent_for.items()) or 'none')
+            + (f'; {"; ".join(chain)}' if chain else ''),
+            stalled=stalled, waiting_for=silent, silent_for=silent_for)
 
     def _watch_step(self, now: float, graph: GraphView) -> list[Action]:
         """No progress on the current step: resend it, and after ``stall_timeout`` blame
@@ -522,12 +536,19 @@ class LockstepMaster:
         self.started = True
         self._t0 = self._progress = now
         self._heard = dict.fromkeys([*self.config.inputs, *self.config.heartbeats], now)
+        self._alive = dict.fromkeys(self.config.alive_from, now)
         self.ticks.append(now)
         return self._drain() + [Start(0)]
 
     def heard(self, name: str, now: float) -> None:
         """Realtime: heartbeat ``name`` (of ``config.heartbeats``) arrived."""
         self._heard[name] = now
+
+    def alive(self, node: str, now: float) -> None:
+        """A ``/diagnostics`` status of ``node`` (fully qualified) arrived: a participant
+        of ``config.alive_from`` is alive."""
+        if node in self._alive or node in self.config.alive_from:
+            self._alive[node] = now
 
     def realtime_tick(self, now: float) -> list[Action]:
         """Realtime: the period timer fired; step with the newest inputs."""
@@ -645,7 +666,8 @@ class LockstepMaster:
         return [p for p in self.config.participants if p not in present]
 
     def _finish(self, now: float, code: int, status: str, message: str,
-                stalled: Sequence[str] = (), waiting_for: Sequence[str] = ()) -> Finish:
+                stalled: Sequence[str] = (), waiting_for: Sequence[str] = (),
+                silent_for: Mapping[str, float] | None = None) -> Finish:
         cfg = self.config
         wall = now - self._t0
         sim = self.sim_time
@@ -654,6 +676,9 @@ class LockstepMaster:
                                   'wall_time': f'{wall:.3f}', 'real_time_factor': f'{rtf:.2f}'}
         if status == 'stalled':
             values.update(stalled=','.join(stalled), waiting_for=','.join(waiting_for))
+        silent = {n: round(s, 3) for n, s in (silent_for or {}).items()}
+        if silent:
+            values['silent_for'] = ','.join(f'{n}={s:.3f}' for n, s in silent.items())
         verdicts = dict(self._verdicts()) if self._verdicts is not None else {}
         for key, v in verdicts.items():
             values[key] = 'none' if v is None else f'{v:.3f}'
@@ -667,6 +692,7 @@ class LockstepMaster:
                         f'{values["jitter_max_ms"]} ms, missed periods {values["missed_periods"]}')
         report = replace(self.report(status, now, message), exit_code=code, wall_time=wall,
                          real_time_factor=rtf, stalled=tuple(stalled),
-                         waiting_for=tuple(waiting_for), verdicts=verdicts, jitter=jitter)
+                         waiting_for=tuple(waiting_for), verdicts=verdicts, jitter=jitter,
+                         silent_for=silent)
         self.finished = Finish(code, report, self.stamp_ns, values)
         return self.finished

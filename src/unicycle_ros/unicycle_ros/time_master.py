@@ -144,7 +144,10 @@ class TimeMaster:
             heartbeats={n: self._resolve(t) for n, t in (heartbeats or {}).items()},
             ready_from=tuple(f'{node.get_namespace().rstrip("/")}/{p}'
                              for p in run.participants if p == RECORDER.name),
-            settle=START_SETTLE, run_id=g.run_id)
+            settle=START_SETTLE, run_id=g.run_id,
+            alive_from=() if g.mode == 'lockstep' else tuple(
+                f'{node.get_namespace().rstrip("/")}/{p}'
+                for p in run.participants if p == RECORDER.name))
         self.machine = LockstepMaster(self.config, time.monotonic(),
                                       source.verdicts if verdicts else None)
         self.report: RunReport | None = None
@@ -207,7 +210,9 @@ class TimeMaster:
             self._write(report)
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        now = time.monotonic()
         for status in msg.status:
+            self.machine.alive(status.name, now)
             self.machine.diagnostic(status.name, status.message,
                                     {kv.key: kv.value for kv in status.values})
 

@@ -52,6 +52,9 @@ class RunReport:
         ``wheel_saturation_time``, ...)
     :param jitter: realtime period statistics (``p99_ms``, ``max_ms``, ``missed_periods``);
         empty in lockstep
+    :param silent_for: realtime, a run ended by a dead participant: how long each silent
+        step input (topic) or heartbeat (topic or participant) had been silent [s wall] --
+        the time since it was last heard, so a bound on the detection delay of its death
     """
 
     status: str
@@ -67,6 +70,7 @@ class RunReport:
     waiting_for: tuple[str, ...] = ()
     verdicts: Mapping[str, float | None] = field(default_factory=dict)
     jitter: Mapping[str, float] = field(default_factory=dict)
+    silent_for: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -85,6 +89,7 @@ class RunReport:
             out[key] = list(out[key])
         out['verdicts'] = dict(self.verdicts)
         out['jitter'] = dict(self.jitter)
+        out['silent_for'] = dict(self.silent_for)
         if not math.isfinite(self.real_time_factor):
             out['real_time_factor'] = None
         return out
