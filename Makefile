@@ -21,7 +21,7 @@ setup:
 # "Error N" line; tools/run.sh returns it as its exit status.
 run: setup
 	@$(ENV) && python -m unicycle_bringup.run_cli --scenario $(SCENARIO) --mode $(MODE) \
-	  $(if $(DOMAIN),--domain-id $(DOMAIN))
+	  $(if $(DOMAIN),--domain-id $(DOMAIN)) $(if $(RUNS_DIR),--runs-dir $(RUNS_DIR))
 
 teleop: setup
 	@$(ENV) && python -m unicycle_bringup.teleop_cli --mode $(MODE)

@@ -205,3 +205,64 @@ def test_diagnostics_echo_once_returns_on_a_healthy_node():
         assert serialize_message(first) == serialize_message(node._last_diag_msg)
     finally:
         rclpy.try_shutdown()
+
+
+# ------------------------------------------------------------------ exit status (item 14)
+NO_START = """name: nostart
+description: the plant gives up at once (run.startup_timeout 0.1 s), a quick exit 3
+duration: 5.0
+seed: 1
+initial: {wheel_speed: 3.3, heading_deg: 0.0, roll_deg: 0.0}
+setpoints: []
+parameters:
+  plant:
+    run.startup_timeout: 0.1
+criteria:
+  no_fall: true
+"""
+
+
+def _shell(cmd: list[str], env: dict[str, str], **kw) -> subprocess.Popen:
+    return subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, **kw)
+
+
+def test_exit_status_of_the_runner_tools_run_sh_and_make_run(tmp_path):
+    """Issue 8, item 14 -- README's exit-status table for what users type: the runner and
+    ``tools/run.sh`` return the run's status (3 here: the graph could not start); GNU make
+    exits 2 for any failing recipe, so ``make run`` returns 2 and says the runner's status
+    (``run: exit status 3 …`` and make's ``Error 3``)."""
+    scen = tmp_path / 'nostart.yaml'
+    scen.write_text(NO_START)
+    env = {**os.environ, **graph_env(DOMAIN + 3)}
+    runs = tmp_path / 'runs'
+    cases = {
+        'runner': ([sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', str(scen),
+                    '--runs-dir', str(runs)], 3),
+        'tools/run.sh': (['tools/run.sh', '--scenario', str(scen), '--runs-dir', str(runs)], 3),
+        'make run': (['make', '--no-print-directory', 'run', f'SCENARIO={scen}',
+                      f'RUNS_DIR={runs}'], 2),
+    }
+    for what, (cmd, want) in cases.items():
+        proc = _shell(cmd, env)
+        out, _ = proc.communicate(timeout=180)
+        assert proc.returncode == want, (what, out[-3000:])
+        assert 'run: exit status 3 (graph stalled or a node died)' in out, (what, out[-3000:])
+    assert 'Error 3' in out                                   # make's own line
+
+
+def test_two_make_runs_started_in_the_same_second_get_two_run_directories(tmp_path):
+    """Issue 8, item 14: run directories were ``runs/<scenario>-<seconds>``; two ``make run``
+    started at once now get two (each runner picks its own free domain)."""
+    scen = tmp_path / 'nostart.yaml'
+    scen.write_text(NO_START)
+    env = {k: v for k, v in os.environ.items() if k != 'ROS_DOMAIN_ID'}
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    runs = tmp_path / 'runs'
+    cmd = ['make', '--no-print-directory', 'run', f'SCENARIO={scen}', f'RUNS_DIR={runs}']
+    procs = [_shell(cmd, env) for _ in range(2)]
+    outs = [p.communicate(timeout=180)[0] for p in procs]
+    assert [p.returncode for p in procs] == [2, 2], outs
+    dirs = sorted(d.name for d in runs.iterdir())
+    assert len(dirs) == 2 and all(d.startswith('nostart-') for d in dirs), dirs
+    assert all((runs / d / 'run_params.yaml').is_file() for d in dirs)

@@ -103,6 +103,7 @@ def test_realtime_killed_participant_is_named_within_2_s_exit_3(tmp_path, victim
     assert victim in result.report.stalled, result.report
     delay = result.report.silent_for
     assert set(delay) == {KILLED[victim]}, result.report
+    print(f'{victim}: plant-reported delay {delay} s')
     assert 1.0 < delay[KILLED[victim]] <= 2.0, result.report       # graph.dead_after: 1 s
     assert f'{KILLED[victim]} (' in result.report.message
     assert marks['named'] - marks['kill'] <= 2.5, marks             # the test's own clock
