@@ -266,3 +266,40 @@ def test_two_make_runs_started_in_the_same_second_get_two_run_directories(tmp_pa
     dirs = sorted(d.name for d in runs.iterdir())
     assert len(dirs) == 2 and all(d.startswith('nostart-') for d in dirs), dirs
     assert all((runs / d / 'run_params.yaml').is_file() for d in dirs)
+
+
+def test_ctrl_c_stops_a_lockstep_run_with_130_and_no_traceback_or_spurious_warning(tmp_path):
+    """Issue 8, item 19: Ctrl-C (SIGINT to the whole foreground process group, as a
+    terminal sends it) printed a KeyboardInterrupt traceback; node logs carried shutdown
+    tracebacks; every lockstep start warned "graph.mode is lockstep but use_sim_time is
+    false".  Now: the runner stops the nodes, closes the bag, ends by SIGINT (130), and
+    neither its output nor any node's log holds a traceback or that warning."""
+    runs = tmp_path / 'runs'
+    runner = subprocess.Popen(
+        [sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', 'default',
+         '--runs-dir', str(runs), '--pace', '1.0'],
+        env={**os.environ, **graph_env(DOMAIN + 4)}, cwd=REPO, start_new_session=True,
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not runs.exists() or not any(runs.iterdir()):
+            assert time.monotonic() < deadline and runner.poll() is None, 'no run directory'
+            time.sleep(0.05)
+        (run_dir,) = runs.iterdir()
+        assert _wait_for_steps(run_dir, 30), 'the graph never stepped'
+        os.killpg(runner.pid, signal.SIGINT)                  # Ctrl-C
+        out, _ = runner.communicate(timeout=60)
+    finally:
+        if runner.poll() is None:
+            os.killpg(runner.pid, signal.SIGKILL)
+    assert runner.returncode == -signal.SIGINT, out           # the shell shows 130
+    assert 'exit status 130' in out, out
+    assert 'Traceback' not in out and 'KeyboardInterrupt' not in out, out
+    assert _processes_mentioning(str(run_dir / 'run_params.yaml')) == []
+    info = yaml.safe_load((run_dir / 'bag' / 'metadata.yaml').read_text())
+    assert info['rosbag2_bagfile_information']['custom_data']['unicycle.bag_state'] == 'closed'
+    logs = {p.name: p.read_text(errors='replace') for p in (run_dir / 'logs').iterdir()}
+    assert len(logs) == 6, sorted(logs)
+    for name, text in logs.items():
+        assert 'Traceback' not in text, (name, text[-2000:])
+        assert 'use_sim_time is false' not in text, name
