@@ -191,6 +191,29 @@ def test_a_step_advances_once_both_commands_of_its_stamp_arrived():
     assert m.k == 1 and m.stamp_ns == PERIOD
 
 
+class Cmd:
+    """A command message with a run id (the master reads ``run_id`` when there is one)."""
+
+    def __init__(self, value: str, run_id: int) -> None:
+        self.value, self.run_id = value, run_id
+
+
+def test_a_command_of_another_run_stamped_for_the_current_step_neither_wins_nor_stalls():
+    """Issue 8, items 4-5: a foreign command for the step that is out, arriving before the
+    run's own, is refused naming the topic, its run id and the expected one; the step then
+    advances with the run's own command."""
+    m, _ = started(run_id=42)
+    foreign, ours = Cmd('foreign', 7), Cmd('ours', 42)
+    (refused,) = m.command('wheel', 0, foreign, 0.1)
+    assert isinstance(refused, Refuse) and refused.name == 'wheel'
+    assert refused.reason.startswith(f'wheel command on {WHEEL} refused: foreign run id 7, '
+                                     'expected 42')
+    assert m.command('wheel', 0, ours, 0.1) == []
+    turntable = Cmd('t0', 42)
+    assert m.command('turntable', 0, turntable, 0.1) == [
+        Advance(0, {'wheel': ours, 'turntable': turntable})]
+
+
 def test_resend_cadence_without_progress():
     m, graph = started(0.0, resend_after=0.5)
     times = [0.1 * i for i in range(1, 23)]
@@ -520,3 +543,32 @@ def test_realtime_silent_heartbeat_names_the_commander():
             break
     (fin,) = fins
     assert fin.report.stalled == ('commander',) and now <= 0.2 + 1.0 + 0.3
+
+
+def test_realtime_silent_recorder_status_names_the_recorder_with_its_silence():
+    """Issue 8, item 7: the recorder publishes no step output and a SIGKILLed node stays in
+    the graph view for the DDS lease (20 s); it re-publishes its ``/diagnostics`` status
+    every 0.2 s, and its silence names it within ``dead_after`` + the check period, the
+    report saying how long it had been silent (the detection delay's bound)."""
+    rec = f'{NS}/recorder'
+    m = LockstepMaster(config(mode='realtime', dead_after=1.0, alive_from=(rec,)), 0.0)
+    graph = FakeGraph().complete()
+    prime(m, graph)
+    fins, last = [], 0.0
+    for i in range(1, 60):
+        now = 0.05 * i
+        m.command('wheel', m.stamp_ns, 'w', now)
+        m.command('turntable', m.stamp_ns, 't', now)
+        m.alive(f'{NS}/plant', now)             # someone else's status keeps nobody alive
+        if i <= 10 and i % 4 == 0:
+            m.alive(rec, now)
+            last = now
+        fins = [a for a in m.tick(now, graph) if isinstance(a, Finish)]
+        if fins:
+            break
+    (fin,) = fins
+    assert fin.code == EXIT_STALLED and fin.report.stalled == ('recorder',)
+    silent = fin.report.silent_for['recorder']
+    assert silent == pytest.approx(now - last, abs=1e-3) and 1.0 < silent <= 1.0 + 0.3
+    assert 'recorder (' in fin.report.message and fin.values['silent_for'].startswith('recorder=')
+    assert RunReport.from_yaml(fin.report.to_yaml()).silent_for == fin.report.silent_for
