@@ -114,6 +114,34 @@ class Motor:
         """:attr:`torque` times the gear ratio [N*m, at the joint]."""
         return self.gear_ratio * self.torque
 
+    def advance_many(self, n: int) -> list[tuple[float, float, float]]:
+        """:meth:`advance` ``n`` times (one period of sub-steps with the gain held): the same
+        numbers, one Python call.
+
+        :param n: number of sub-steps.
+        :returns: per sub-step, the shaft torque [N*m] at its start, middle and end.
+        """
+        u = self._u
+        g = self.gain
+        if self._full is None or self._half is None:
+            u *= g
+            return [(u, u, u)] * n
+        half, full = self._half, self._full
+        ha11, ha12, hb1u = half.a11, half.a12, half.b1 * u
+        fa11, fa12, fa21, fa22 = full.a11, full.a12, full.a21, full.a22
+        fb1u, fb2u = full.b1 * u, full.b2 * u
+        x1, x2 = self._x1, self._x2
+        out = []
+        scaled = g != 1.0
+        for _ in range(n):
+            y_mid = ha11 * x1 + ha12 * x2 + hb1u
+            n1 = fa11 * x1 + fa12 * x2 + fb1u
+            n2 = fa21 * x1 + fa22 * x2 + fb2u
+            out.append((g * x1, g * y_mid, g * n1) if scaled else (x1, y_mid, n1))
+            x1, x2 = n1, n2
+        self._x1, self._x2 = x1, x2
+        return out
+
     def advance(self) -> tuple[float, float, float]:
         """Advance the filter by one sub-step.
 

@@ -239,6 +239,10 @@ class LinearizedDynamics:
         self._lon = tuple(float(v) for v in lon_a.ravel())
         self._lon_b = tuple(float(v) for v in lon_b.ravel())
         self._rw = robot.wheel.radius
+        # everything advance() reads, one tuple (``-n_t`` negated once: ``(-n_t) * Gamma``
+        # is the product the yaw row always computed)
+        self._consts = (*self._lon, *self._lon_b, self._k_phi, self._k_r, self._f, self._i2w,
+                        -self._nt, self._ct, self._rw)
         # state
         self.p = self.phi = self.r = self.psi = 0.0
         self.wt = self.beta = 0.0
@@ -336,10 +340,8 @@ class LinearizedDynamics:
         if h <= 0.0:
             return
         cry, crb, cwy, cwb = self._modes[(yaw_locked, turntable_locked)]
-        l00, l01, l02, l10, l11, l12, l20, l21, l22 = self._lon
-        lb0, lb1, lb2 = self._lon_b
-        kphi, kr, fv, iw, nt, ct, rw = (self._k_phi, self._k_r, self._f, self._i2w, self._nt,
-                                        self._ct, self._rw)
+        (l00, l01, l02, l10, l11, l12, l20, l21, l22, lb0, lb1, lb2, kphi, kr, fv, iw, mnt, ct,
+         rw) = self._consts
         fy, ft = yaw_friction, turntable_friction
         tw0, twm, tw1 = wheel_torque
         g0, gm, g1 = turntable_torque
@@ -347,6 +349,9 @@ class LinearizedDynamics:
         p0, phi0, r0, psi0, wt0, be0 = self.p, self.phi, self.r, self.psi, self.wt, self.beta
         W0, q0, th0, al0, x0, y0 = self.omega, self.q, self.theta, self.alpha, self.x, self.y
         hh = 0.5 * h
+        # input terms shared by stages 2 and 3 (the same products, computed once)
+        u0m, u1m, u2m = lb0 * twm, lb1 * twm, lb2 * twm
+        qbm = mnt * gm + ft
 
         # stage 1
         k1W = l00 * W0 + l01 * q0 + l02 * th0 + lb0 * tw0
@@ -354,7 +359,7 @@ class LinearizedDynamics:
         k1th = l20 * W0 + l21 * q0 + l22 * th0 + lb2 * tw0
         k1p = kphi * phi0 + kr * W0 * r0
         qp = fy - fv * r0 - iw * W0 * p0
-        qb = -nt * g0 + ft - ct * wt0
+        qb = mnt * g0 + ft - ct * wt0
         k1r = cry * qp + crb * qb
         k1wt = cwy * qp + cwb * qb
         v = rw * (W0 + q0)
@@ -362,12 +367,12 @@ class LinearizedDynamics:
         # stage 2
         p, phi, r, psi = p0 + hh * k1p, phi0 + hh * p0, r0 + hh * k1r, psi0 + hh * r0
         wt, W, q, th = wt0 + hh * k1wt, W0 + hh * k1W, q0 + hh * k1q, th0 + hh * k1th
-        k2W = l00 * W + l01 * q + l02 * th + lb0 * twm
-        k2q = l10 * W + l11 * q + l12 * th + lb1 * twm
-        k2th = l20 * W + l21 * q + l22 * th + lb2 * twm
+        k2W = l00 * W + l01 * q + l02 * th + u0m
+        k2q = l10 * W + l11 * q + l12 * th + u1m
+        k2th = l20 * W + l21 * q + l22 * th + u2m
         k2p = kphi * phi + kr * W * r
         qp = fy - fv * r - iw * W * p
-        qb = -nt * gm + ft - ct * wt
+        qb = qbm - ct * wt
         k2r = cry * qp + crb * qb
         k2wt = cwy * qp + cwb * qb
         v = rw * (W + q)
@@ -376,12 +381,12 @@ class LinearizedDynamics:
         # stage 3
         p, phi, r, psi = p0 + hh * k2p, phi0 + hh * k2phi, r0 + hh * k2r, psi0 + hh * k2psi
         wt, W, q, th = wt0 + hh * k2wt, W0 + hh * k2W, q0 + hh * k2q, th0 + hh * k2th
-        k3W = l00 * W + l01 * q + l02 * th + lb0 * twm
-        k3q = l10 * W + l11 * q + l12 * th + lb1 * twm
-        k3th = l20 * W + l21 * q + l22 * th + lb2 * twm
+        k3W = l00 * W + l01 * q + l02 * th + u0m
+        k3q = l10 * W + l11 * q + l12 * th + u1m
+        k3th = l20 * W + l21 * q + l22 * th + u2m
         k3p = kphi * phi + kr * W * r
         qp = fy - fv * r - iw * W * p
-        qb = -nt * gm + ft - ct * wt
+        qb = qbm - ct * wt
         k3r = cry * qp + crb * qb
         k3wt = cwy * qp + cwb * qb
         v = rw * (W + q)
@@ -395,7 +400,7 @@ class LinearizedDynamics:
         k4th = l20 * W + l21 * q + l22 * th + lb2 * tw1
         k4p = kphi * phi + kr * W * r
         qp = fy - fv * r - iw * W * p
-        qb = -nt * g1 + ft - ct * wt
+        qb = mnt * g1 + ft - ct * wt
         k4r = cry * qp + crb * qb
         k4wt = cwy * qp + cwb * qb
         v = rw * (W + q)

@@ -296,22 +296,33 @@ class YawAxisFriction:
             locked tire: the dynamics hold it), the turntable friction that of a sliding
             turntable (0 when locked) [N*m, acting on the frame / turntable about +z].
         """
+        # Hot path (every sub-step): the same floating-point operations as the laws'
+        # methods (``breakaway_level`` is ``stiction_ratio * sliding_level``; a drive train
+        # without asymmetric stall or high spot has the factor 1.0, and ``1.0 * level`` is
+        # ``level``; the slip directions are exactly +-1.0, so ``coulomb(level, d)`` is
+        # ``level * d``), with fewer Python calls (``test_friction.py`` pins the equality).
         yaw, tt = self.yaw, self.turntable
         wheel_speed = dynamics.wheel_speed
         ext = external_yaw
-        if yaw.law is not None:
-            sy = yaw.law.sliding_level(wheel_speed)
-            by = yaw.law.breakaway_level(wheel_speed)
-        else:
+        ylaw = yaw.law
+        if ylaw is None:
             sy = by = 0.0
+        elif type(ylaw) is TireYawFriction:
+            sy = capped_inverse_speed_level(ylaw.coefficient, ylaw.maximum, wheel_speed,
+                                            ylaw.scale)
+            by = ylaw.stiction_ratio * sy
+        else:
+            sy = ylaw.sliding_level(wheel_speed)
+            by = ylaw.breakaway_level(wheel_speed)
         ttlaw = tt.law
-        if not yaw.stuck:
+        yaw_stuck, tt_stuck = yaw.stuck, tt.stuck
+        if not yaw_stuck:
             v = dynamics.yaw_rate
             if v > 0.0:
                 yaw.direction = 1.0
             elif v < 0.0:
                 yaw.direction = -1.0
-        if not tt.stuck:
+        if not tt_stuck:
             v = dynamics.turntable_speed
             if v > 0.0:
                 tt.direction = 1.0
@@ -320,49 +331,59 @@ class YawAxisFriction:
         if self.papadopoulos is not None:
             fy = self.papadopoulos.torque(dynamics.yaw_rate, wheel_speed, heading)
         else:
-            fy = 0.0 if yaw.stuck else -coulomb(sy, yaw.direction)
-        if ttlaw is None:
+            fy = 0.0 if yaw_stuck else -(sy * yaw.direction)
+        plain = False           # drive train with constant levels (factor exactly 1.0)
+        plain_breakaway = 0.0
+        if isinstance(ttlaw, TurntableDriveFriction):
+            if not (ttlaw.angle_dependent or (ttlaw.asymmetric and ttlaw.breakaway > 0.0)):
+                plain = True
+                st, plain_breakaway = ttlaw.sliding, ttlaw.breakaway
+            else:
+                st = ttlaw.levels(tt.direction, turntable_motor_torque, turntable_angle)[0]
+        elif ttlaw is None:
             st = 0.0
-        elif isinstance(ttlaw, TurntableDriveFriction):
-            st = ttlaw.levels(tt.direction, turntable_motor_torque, turntable_angle)[0]
         else:  # pragma: no cover - only drive-train laws act on the turntable
             st = ttlaw.sliding_level(wheel_speed)
-        ft = 0.0 if tt.stuck else -coulomb(st, tt.direction)
-        while yaw.stuck or tt.stuck:
-            hy, ht = dynamics.hold_torques(turntable_motor_torque, yaw.stuck, tt.stuck,
+        ft = 0.0 if tt_stuck else -(st * tt.direction)
+        while yaw_stuck or tt_stuck:
+            hy, ht = dynamics.hold_torques(turntable_motor_torque, yaw_stuck, tt_stuck,
                                            fy + ext, ft)
-            if yaw.stuck:
+            if yaw_stuck:
                 hy -= ext
-            over_y = _excess(hy, by) if yaw.stuck else 0.0
-            if tt.stuck:
+            over_y = _excess(hy, by) if yaw_stuck else 0.0
+            if tt_stuck:
                 impending = -1.0 if ht > 0.0 else 1.0
-                bt = (ttlaw.levels(impending, turntable_motor_torque, turntable_angle)[1]
-                      if isinstance(ttlaw, TurntableDriveFriction) else 0.0)
+                if plain:
+                    bt = plain_breakaway
+                elif isinstance(ttlaw, TurntableDriveFriction):
+                    bt = ttlaw.levels(impending, turntable_motor_torque, turntable_angle)[1]
+                else:
+                    bt = 0.0
                 over_t = _excess(ht, bt)
             else:
                 impending = tt.direction
                 over_t = 0.0
             if over_y <= 0.0 and over_t <= 0.0:
-                if yaw.stuck:
+                if yaw_stuck:
                     yaw.torque = hy
-                if tt.stuck:
+                if tt_stuck:
                     tt.torque = ht
                 break
             if over_y >= over_t:      # release the tire; it slides away from its hold torque
-                yaw.stuck = False
+                yaw.stuck = yaw_stuck = False
                 yaw.direction = -1.0 if hy > 0.0 else 1.0
                 fy = -coulomb(sy, yaw.direction)
             else:
-                tt.stuck = False
+                tt.stuck = tt_stuck = False
                 tt.direction = impending
                 st = (ttlaw.levels(impending, turntable_motor_torque, turntable_angle)[0]
                       if isinstance(ttlaw, TurntableDriveFriction) else 0.0)
                 ft = -coulomb(st, tt.direction)
-        if not yaw.stuck:
+        if not yaw_stuck:
             yaw.torque = fy
-        if not tt.stuck:
+        if not tt_stuck:
             tt.torque = ft
-        return yaw.stuck, tt.stuck, (0.0 if yaw.stuck else fy + ext), ft
+        return yaw_stuck, tt_stuck, (0.0 if yaw_stuck else fy + ext), ft
 
     def crossing(self, yaw_rate_start: float, turntable_speed_start: float,
                  yaw_rate_end: float, turntable_speed_end: float) -> tuple[float, int] | None:
@@ -372,18 +393,22 @@ class YawAxisFriction:
             1 = turntable; ``None`` when no sliding contact reached zero slip.
         """
         best: tuple[float, int] | None = None
-        for index, contact, v0, v1 in ((0, self.yaw, yaw_rate_start, yaw_rate_end),
-                                       (1, self.turntable, turntable_speed_start,
-                                        turntable_speed_end)):
-            if contact.stuck or contact.law is None:
-                continue
-            d = contact.direction
-            if v1 * d > 0.0:
-                continue
-            a0 = v0 * d
-            fraction = (0.0 if v1 != 0.0 else 1.0) if a0 <= 0.0 else a0 / (a0 - v1 * d)
-            if best is None or fraction < best[0]:
-                best = (fraction, index)
+        c = self.yaw
+        if not c.stuck and c.law is not None:
+            d = c.direction
+            v1 = yaw_rate_end
+            if not v1 * d > 0.0:
+                a0 = yaw_rate_start * d
+                best = ((0.0 if v1 != 0.0 else 1.0) if a0 <= 0.0 else a0 / (a0 - v1 * d), 0)
+        c = self.turntable
+        if not c.stuck and c.law is not None:
+            d = c.direction
+            v1 = turntable_speed_end
+            if not v1 * d > 0.0:
+                a0 = turntable_speed_start * d
+                fraction = (0.0 if v1 != 0.0 else 1.0) if a0 <= 0.0 else a0 / (a0 - v1 * d)
+                if best is None or fraction < best[0]:
+                    best = (fraction, 1)
         return best
 
     def capture(self, contact: int) -> None:

@@ -407,14 +407,27 @@ class Plant:
         schedule = self._schedule
         t0 = self._k * self.period_ns * 1e-9
         static = self._env_static
-        for i in range(self.substeps):
-            if not static:
+        if static:
+            # no surface, fault or load changes inside the period: both motors' filter
+            # trajectories in one call each (the same numbers as advance() per sub-step)
+            n = self.substeps
+            if frozen:
+                wheel.advance_many(n)
+                yaw.advance_many(n)
+                for _ in range(n):
+                    sensors.substep(dyn.sensor_signals())
+            else:
+                for w, g in zip(wheel.advance_many(n), yaw.advance_many(n)):
+                    substep(w, g)
+                    sensors.substep(dyn.sensor_signals())
+        else:
+            for i in range(self.substeps):
                 self._environment(t0 + i * self.substep, frozen)
-            w = wheel.advance()
-            g = yaw.advance()
-            if not frozen:
-                substep(w, g)
-            sensors.substep(dyn.sensor_signals())
+                w = wheel.advance()
+                g = yaw.advance()
+                if not frozen:
+                    substep(w, g)
+                sensors.substep(dyn.sensor_signals())
         self._k += 1
         if not static:
             self._update_surface(self._k * self.period_ns * 1e-9)   # truth: surface at t_k+1
@@ -489,17 +502,21 @@ class Plant:
         ext = self._external_yaw
         papadopoulos = self._papadopoulos
         angle = heading = 0.0
-        if papadopoulos is not None or self._angle_dependent:
+        track = papadopoulos is not None or self._angle_dependent
+        if track:
             st = dyn.state()
             angle, heading = st.turntable_angle, st.heading
             if papadopoulos is not None:
                 papadopoulos.record(heading)
         while True:
             duration = h - tau
-            if tau > 0.0 and (papadopoulos is not None or self._angle_dependent):
+            if tau > 0.0 and track:
                 st = dyn.state()
                 angle, heading = st.turntable_angle, st.heading
             yaw_locked, tt_locked, fy, ft = friction.select(dyn, g[0], ext, angle, heading)
+            if yaw_locked and tt_locked:     # nothing can cross zero slip: no snapshot
+                dyn.advance(duration, w, g, True, True, fy, ft)
+                return
             snapshot = dyn.save()
             vy0, vt0 = dyn.yaw_rate, dyn.turntable_speed
             dyn.advance(duration, w, g, yaw_locked, tt_locked, fy, ft)

@@ -145,14 +145,20 @@ class SensorSuite:
             for i, v in enumerate(self.offsets):
                 u_new[i] += v
         if flt is not None:
+            # the 7 lines unrolled (same operations, in the same order, as
+            # DiscreteFilter2.step per line)
             a11, a12, a21, a22, b1, b2 = flt.a11, flt.a12, flt.a21, flt.a22, flt.b1, flt.b2
-            x = self._x
-            u = self._u
-            for i in range(7):
-                j = 2 * i
-                x1, x2, ui = x[j], x[j + 1], u[i]
-                x[j] = a11 * x1 + a12 * x2 + b1 * ui
-                x[j + 1] = a21 * x1 + a22 * x2 + b2 * ui
+            (x0, x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, x12, x13) = self._x
+            u0, u1, u2, u3, u4, u5, u6 = self._u
+            self._x = [
+                a11 * x0 + a12 * x1 + b1 * u0, a21 * x0 + a22 * x1 + b2 * u0,
+                a11 * x2 + a12 * x3 + b1 * u1, a21 * x2 + a22 * x3 + b2 * u1,
+                a11 * x4 + a12 * x5 + b1 * u2, a21 * x4 + a22 * x5 + b2 * u2,
+                a11 * x6 + a12 * x7 + b1 * u3, a21 * x6 + a22 * x7 + b2 * u3,
+                a11 * x8 + a12 * x9 + b1 * u4, a21 * x8 + a22 * x9 + b2 * u4,
+                a11 * x10 + a12 * x11 + b1 * u5, a21 * x10 + a22 * x11 + b2 * u5,
+                a11 * x12 + a12 * x13 + b1 * u6, a21 * x12 + a22 * x13 + b2 * u6,
+            ]
         self._u = u_new
 
     def filtered(self) -> tuple[float, ...]:
