@@ -61,10 +61,8 @@ def bench_cores(files, scenario) -> tuple[list[tuple[str, float, float]], float]
     from unicycle_control.params import LongitudinalParams
     from unicycle_friction.compensator import CompensatorParams, FrictionCompensator
     from unicycle_model.params import RobotParams
-    from unicycle_plant.params import PlantParams
-    from unicycle_plant.plant import InitialCondition, Plant
 
-    from .inprocess import node_paramset, run_inprocess, scenario_plant_params
+    from .inprocess import node_paramset, run_inprocess
 
     run = run_inprocess(files, scenario)
     robot = node_paramset(files, 'plant', RobotParams, 'robot')
@@ -95,22 +93,7 @@ def bench_cores(files, scenario) -> tuple[list[tuple[str, float, float]], float]
             samples.append(pc() - t0)
         rows.append((name, *_pct(samples)))
 
-    for fidelity in FIDELITIES:
-        over = {f'plant.{k}': v for k, v in scenario_plant_params(scenario).items()}
-        over['plant.fidelity'] = fidelity
-        params = node_paramset(files, 'plant', PlantParams, 'plant', over)
-        plant = Plant(robot, params, scenario.seed)
-        plant.reset(InitialCondition(params.initial_wheel_speed, params.initial_heading,
-                                     params.initial_roll, params.initial_pitch))
-        samples = []
-        for w, g in zip(run.wheel_torque, run.turntable_torque):
-            t0 = pc()
-            plant.measure()
-            plant.truth()
-            plant.step(w, g)
-            samples.append(pc() - t0)
-        rows.append((f'plant period ({fidelity}, {plant.substeps} sub-steps, '
-                     'measure+truth+step)', *_pct(samples)))
+    # the plant period per fidelity: bench_plant.py (each on its own closed-loop run)
     from unicycle_control.benchmark import bench_lateral_laws
     rows += [(f'lateral law {law} (one step)', med, p99)
              for law, med, p99 in bench_lateral_laws(config_dir=config_dir())]
@@ -323,6 +306,9 @@ def main(argv: list[str] | None = None) -> int:
     lines += ['', f'In-process runner (no DDS), default scenario: real-time factor '
                   f'**{inproc_rtf:.1f}×**', '']
     results['inprocess_rtf'] = inproc_rtf
+    # issue 13 item 3 (bench_plant.py): plant period per fidelity, in-process on one core
+    from .bench_plant import plant_lines
+    lines += plant_lines(files, scenario, args.scenario, results, args.quick)
     from .inprocess import run_inprocess
     friction_rows = bench_friction_laws(files, run_inprocess(files, scenario))
     lines += format_friction_rows(friction_rows)

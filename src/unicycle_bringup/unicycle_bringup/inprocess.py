@@ -16,7 +16,6 @@ integer ns on the lockstep grid (:func:`unicycle_model.timebase.period_ns`).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -210,32 +209,47 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
                                  roll=plant_params.initial_roll, pitch=plant_params.initial_pitch))
     period = period_ns(robot.sensors.sample_rate)
     end_k = math.ceil(scenario.duration * 1e9 / period)
-    step_inputs = graph.step_inputs()
+    step_inputs = tuple(graph.step_inputs())
     run = InProcessRun()
+    # per step: no new containers beyond the cores' outputs (one values dict, refilled;
+    # bound appends; the measurement rebuilt positionally instead of dataclasses.replace)
+    stamps, truths, measurements = run.stamps_ns.append, run.truth.append, \
+        run.measurements.append
+    setpoints, wheel, gamma_gs, turntable = run.setpoints.append, run.wheel_torque.append, \
+        run.gamma_gs.append, run.turntable_torque.append
+    friction, friction_parameters = run.friction.append, run.friction_parameters.append
+    steps = [core.step for core in cores]
+    measure, truth_of, plant_step = plant.measure, plant.truth, plant.step
+    values: dict[str, Any] = {}
+    names: tuple[str, ...] = ()
     start = time.perf_counter()
     for k in range(end_k + 1):
         stamp = k * period
-        m = plant.measure()
+        m = measure()
         roll, pitch = roll_pitch_roundtrip(m.roll, m.pitch)
-        m = dataclasses.replace(m, roll=roll, pitch=pitch)
-        truth = plant.truth()
-        values: dict[str, Any] = {T.CLOCK: stamp, T.IMU: m, T.JOINT_STATES: m, T.TRUTH: truth}
-        for core in cores:
-            values.update(core.step(values))
-        run.stamps_ns.append(stamp)
-        run.truth.append(truth)
-        run.measurements.append(m)
-        run.setpoints.append(values[T.SETPOINT])
-        run.wheel_torque.append(values[T.WHEEL_TORQUE_CMD])
-        run.gamma_gs.append(values[T.LATERAL_TORQUE_GS])
-        run.turntable_torque.append(values[T.TURNTABLE_TORQUE_CMD])
-        run.friction.append(values.get(T.FRICTION_STATE))
+        m = Measurement(m.roll_rate, m.pitch_rate, m.yaw_rate, roll, pitch, m.wheel_speed,
+                        m.turntable_speed)
+        truth = truth_of()
+        values.clear()
+        values[T.CLOCK] = stamp
+        values[T.IMU] = values[T.JOINT_STATES] = m
+        values[T.TRUTH] = truth
+        for core_step in steps:
+            values.update(core_step(values))
+        stamps(stamp)
+        truths(truth)
+        measurements(m)
+        setpoints(values[T.SETPOINT])
+        wheel(values[T.WHEEL_TORQUE_CMD])
+        gamma_gs(values[T.LATERAL_TORQUE_GS])
+        turntable(values[T.TURNTABLE_TORQUE_CMD])
+        friction(values.get(T.FRICTION_STATE))
         names, estimates = values.get(FRICTION_PARAMETERS, ((), ()))
-        run.friction_parameter_names = names
-        run.friction_parameters.append(estimates)
+        friction_parameters(estimates)
         if (truth.fallen and end_on_fall) or k == end_k:
             run.fell = truth.fallen
             break
-        plant.step(*(values[t] for t in step_inputs))
+        plant_step(*[values[t] for t in step_inputs])
     run.wall_time = time.perf_counter() - start
+    run.friction_parameter_names = names
     return run
