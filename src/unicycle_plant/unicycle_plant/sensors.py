@@ -179,13 +179,13 @@ class SensorSuite:
         self.sampled_bias = self.bias
         if self.noise:
             assert self._rng is not None
-            draws = self._rng.standard_normal(8)
+            draws = self._rng.standard_normal(8).tolist()   # Python floats, same values
             sigma = self._sigma
             for i in range(7):
-                y[i] += sigma[i] * float(draws[i])
+                y[i] += sigma[i] * draws[i]
             # new bias enters the yaw line with the next sub-step's signal (a ramp over
             # one sub-step under the first-order hold)
-            self.bias += self._bias_step * float(draws[7])
+            self.bias += self._bias_step * draws[7]
         lim = self._wheel_limit
         sat_w = not -lim <= y[5] <= lim
         y[5] = lim if y[5] > lim else (-lim if y[5] < -lim else y[5])
