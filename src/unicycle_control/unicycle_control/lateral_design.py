@@ -38,8 +38,8 @@ from typing import cast
 
 import numpy as np
 from scipy.linalg import solve_discrete_are
-from scipy.signal import cont2discrete
 
+from unicycle_model.discretize import cont2discrete_zoh
 from unicycle_model.lateral import lateral_matrices
 from unicycle_model.params import RobotParams
 
@@ -91,7 +91,7 @@ def lateral_discrete_model(robot: RobotParams, omega: float) -> tuple[np.ndarray
     a4[3, 2] = 1.0
     b4 = np.zeros((4, 1))
     b4[:3] = b
-    ad4, bd4, *_ = cont2discrete((a4, b4, np.eye(4), np.zeros((4, 1))), period, method='zoh')
+    ad4, bd4 = cont2discrete_zoh(a4, b4, period)     # = scipy.signal.cont2discrete 'zoh'
     ad = np.zeros((5, 5))
     ad[:4, :4] = ad4
     ad[4, 3] = period

@@ -2,7 +2,8 @@
 
 Plant: the linear longitudinal model of :mod:`unicycle_model.longitudinal`,
 ``x_p = [Omega, thetadot, theta]``, discretized with a zero-order hold at the sample rate
-(18.2 Hz, ch 2) by :func:`scipy.signal.cont2discrete`.
+(18.2 Hz, ch 2) by :func:`scipy.signal.cont2discrete` (its 'zoh' arithmetic, from
+:mod:`unicycle_model.discretize`: no ``scipy.signal`` import at start-up).
 
 Augmented as in eq 2.3, ``x = [v, Omega, thetadot, theta, e]``:
 
@@ -40,8 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import solve_discrete_are
-from scipy.signal import cont2discrete
 
+from unicycle_model.discretize import cont2discrete_zoh
 from unicycle_model.longitudinal import longitudinal_model
 from unicycle_model.params import RobotParams
 
@@ -94,8 +95,7 @@ def augmented_model(robot: RobotParams, lead_pole: float, lead_zero: float
     """
     period = robot.sample_period_s
     a_c, b_c = longitudinal_model(robot).state_space()
-    a_d, b_d, *_ = cont2discrete((a_c, b_c, np.eye(3), np.zeros((3, 1))), period,
-                                 method='zoh')
+    a_d, b_d = cont2discrete_zoh(a_c, b_c, period)   # = scipy.signal.cont2discrete 'zoh'
     a = np.zeros((5, 5))
     b = np.zeros((5, 1))
     a[0, 0] = lead_pole

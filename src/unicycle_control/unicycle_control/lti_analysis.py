@@ -31,8 +31,6 @@ from typing import cast
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.linalg import solve_continuous_are
-from scipy.optimize import minimize_scalar
-from scipy.signal import place_poles
 
 from .feedback_lti import A_Z, B_Z, LateralLTIModel
 
@@ -55,6 +53,9 @@ def place_z_gains(eigenvalues: ArrayLike) -> np.ndarray:
     poles = np.asarray(eigenvalues, dtype=complex).reshape(-1)
     if poles.size != 3:
         raise ValueError(f'eigenvalues: need 3, got {poles.size}')
+    # lazy: scipy.signal costs ~1 s of a node's start-up, only this law's path uses it
+    from scipy.signal import place_poles
+
     res = place_poles(A_Z, B_Z, poles)
     return np.asarray(res.gain_matrix, dtype=float).reshape(3)
 
@@ -109,6 +110,9 @@ def enclosing_disk(g: np.ndarray, symmetric: bool = False) -> CircleDisk:
     if symmetric:
         return _disk(0.0, float(np.max(np.abs(g))))
     span = float(np.max(np.abs(g)))
+    # lazy: analysis only, never on a node's path
+    from scipy.optimize import minimize_scalar
+
     res = minimize_scalar(lambda c: float(np.max(np.abs(g - c))), bounds=(-span, span),
                           method='bounded', options={'xatol': 1e-12})
     return _disk(float(res.x), float(res.fun))

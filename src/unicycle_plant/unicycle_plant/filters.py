@@ -4,14 +4,15 @@ The robot low-pass filters every sensor line (anti-aliasing, 8 Hz) and both torq
 command outputs (50 Hz) with second-order Butterworth filters (ch 2, "Experimental
 setup").  The plant runs them at its integration sub-step ``h``:
 
-* :func:`butterworth2` designs the continuous filter with :func:`scipy.signal.butter`
+* :func:`butterworth2` designs the continuous filter as :func:`scipy.signal.butter` does
   and returns it in the realization ``x = [y, dy/dt]`` (output = first state, so a filter
   is initialized or read without a change of coordinates);
 * :class:`DiscreteFilter2` holds its exact discretization by
-  :func:`scipy.signal.cont2discrete`: ``'zoh'`` is exact when the input is constant over
-  the sub-step (the torque command, held over the whole 55 ms period); ``'foh'`` is exact
-  when the input is linear over the sub-step, the natural hold for a continuous signal
-  known at the sub-step instants (the sensor lines).
+  :func:`scipy.signal.cont2discrete` (computed by :mod:`unicycle_model.discretize`,
+  bit-identical, without importing ``scipy.signal``: start-up, issue 13): ``'zoh'`` is
+  exact when the input is constant over the sub-step (the torque command, held over the
+  whole 55 ms period); ``'foh'`` is exact when the input is linear over the sub-step, the
+  natural hold for a continuous signal known at the sub-step instants (the sensor lines).
 
 The per-step update works on Python floats with precomputed coefficients (a handful of
 multiplications; no numpy call in the hot path).
@@ -22,8 +23,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import signal
 from scipy.linalg import expm
+
+from unicycle_model.discretize import butter2_analog, cont2discrete_foh, cont2discrete_zoh
 
 __all__ = ['butterworth2', 'DiscreteFilter2']
 
@@ -38,7 +40,7 @@ def butterworth2(cutoff_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     """
     if not (math.isfinite(cutoff_hz) and cutoff_hz > 0.0):
         raise ValueError(f'cutoff_hz = {cutoff_hz!r} must be a positive frequency [Hz]')
-    num, den = signal.butter(2, 2.0 * math.pi * cutoff_hz, btype='low', analog=True)
+    num, den = butter2_analog(2.0 * math.pi * cutoff_hz)   # = scipy.signal.butter(2, .., analog)
     den = np.asarray(den, dtype=float)
     num = np.atleast_1d(np.asarray(num, dtype=float))
     a1, a2 = den[1] / den[0], den[2] / den[0]
@@ -75,7 +77,12 @@ class DiscreteFilter2:
             raise ValueError(f"method = {method!r}: expected 'zoh' or 'foh'")
         if not (math.isfinite(dt) and dt > 0.0):
             raise ValueError(f'dt = {dt!r} must be a positive time step [s]')
-        ad, bd, cd, dd, _ = signal.cont2discrete(system, dt, method=method)
+        a_c, b_c, c_c, d_c = (np.asarray(m, dtype=float) for m in system)
+        if method == 'zoh':      # = scipy.signal.cont2discrete(system, dt, method)[:4]
+            ad, bd = cont2discrete_zoh(a_c, b_c, dt)
+            cd, dd = c_c, d_c
+        else:
+            ad, bd, cd, dd, _ = cont2discrete_foh(a_c, b_c, c_c, d_c, dt)
         ad, bd, cd, dd = (np.asarray(m, dtype=float) for m in (ad, bd, cd, dd))
         if ad.shape != (2, 2) or bd.shape != (2, 1):
             raise ValueError('DiscreteFilter2 needs a 2-state single-input system')
