@@ -40,6 +40,7 @@ from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from unicycle_ros.readiness import startup_trace
 from unicycle_scenario.graph import DEFAULT_GRAPH, Graph, NodeSpec
 from unicycle_scenario.locate import PARAMS_FILES as DEFAULT_PARAMS_FILES
 from unicycle_scenario.locate import dds_environment
@@ -307,6 +308,7 @@ def run_graph(params_files: Sequence[Path], run_dir: Path,
     report: RunReport | None = None
     interrupted: int | None = None
     start = time.monotonic()
+    startup_trace('runner', '', start)       # make bench's start-up block (no-op unset)
     parent = os.getpid()
     with _signals_interrupt() as caught:
         try:
@@ -318,6 +320,7 @@ def run_graph(params_files: Sequence[Path], run_dir: Path,
                     args += ['--params-file', f]
                 log = open(logs / f'{spec.name}.log', 'wb')  # noqa: SIM115 - closed below
                 handles.append(log)
+                startup_trace('spawn', spec.name)
                 procs[spec.name] = subprocess.Popen(
                     args, stdout=log, stderr=subprocess.STDOUT, env=penv,
                     start_new_session=True, preexec_fn=_die_with_parent(parent))

@@ -54,6 +54,7 @@ from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import DIAGNOSTICS_QOS
+from unicycle_ros.readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trace
 from unicycle_scenario import topics as T
 from unicycle_scenario.bag_format import RUN_REPORT_KEY, RUN_REPORT_METADATA_NAME
 from unicycle_scenario.graph import DEFAULT_GRAPH
@@ -73,8 +74,11 @@ from .recorder_config import (
 
 __all__ = ['RecorderNode', 'main', 'RepeatFilter', 'REPEAT_WINDOW']
 
-#: readiness is reported this often until stepping starts [s wall]
-READY_PERIOD = 0.2
+#: readiness is checked this often until stepping starts, and reported when it changed
+#: [s wall] (``unicycle_ros.node.READY_PERIOD``)
+READY_PERIOD = 0.02
+#: ... and reported again, unchanged, this often [s wall]
+READY_REPEAT = 0.25
 #: how many recent messages per topic a repeat is looked for in
 REPEAT_WINDOW = 256
 
@@ -190,6 +194,7 @@ class RecorderNode(Node):
             set(self._subscriptions_by_topic)
         self._clock_topic = self.resolve_topic_name(T.CLOCK)
         self._stepping = False
+        self._ready_last: tuple[str, float] | None = None
         self._ready_pub = self.create_publisher(DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
         self._ready_timer = self.create_timer(READY_PERIOD, self._report_ready,
                                               clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -200,15 +205,23 @@ class RecorderNode(Node):
         if self._stepping:
             self.destroy_timer(self._ready_timer)
             return
-        unmatched = sorted(t for t in self._await
-                           if self._subscriptions_by_topic[t].get_publisher_count() < 1)
+        counts = {t: sub.get_publisher_count()
+                  for t, sub in self._subscriptions_by_topic.items() if t not in IGNORED_TOPICS}
+        unmatched = sorted(t for t in self._await if counts[t] < 1)
+        matched = format_matched(('sub', t, n) for t, n in counts.items())
+        now = time.monotonic()
+        last = self._ready_last
+        if last is not None and last[0] == matched and now - last[1] < READY_REPEAT:
+            return
+        self._ready_last = (matched, now)
         status = DiagnosticStatus(level=DiagnosticStatus.OK if not unmatched
                                   else DiagnosticStatus.WARN,
                                   name=self.get_fully_qualified_name(), hardware_id='unicycle',
                                   message='recording: every topic matched' if not unmatched
                                   else f'waiting for publishers of {", ".join(unmatched)}')
         status.values = [KeyValue(key='ready', value='false' if unmatched else 'true'),
-                         KeyValue(key='unmatched', value=','.join(unmatched))]
+                         KeyValue(key='unmatched', value=','.join(unmatched)),
+                         KeyValue(key=MATCHED_KEY, value=matched)]
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         arr.status = [status]
@@ -266,6 +279,7 @@ class RecorderNode(Node):
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Console script ``recorder`` (``ros2 run unicycle_bringup recorder --ros-args ...``)."""
+    startup_trace('imported', 'recorder')
     rclpy.init(args=list(argv) if argv is not None else sys.argv,
                signal_handler_options=SignalHandlerOptions.NO)
     stop = {'requested': False}
@@ -279,6 +293,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     status = 0
     try:
         node = RecorderNode()
+        startup_trace('constructed', node.get_fully_qualified_name())
         executor = EventsExecutor()
         executor.add_node(node)
         while not stop['requested'] and rclpy.ok():

@@ -114,7 +114,9 @@ class PlantNode(GraphNode):
                 (*self.run.participants, DEFAULT_GRAPH.time_source.name), self.graph.mode),
             flush=(self._truth_pub, self._imu_pub, self._js_pub, self._diag_pub),
             verdicts=not self.graph.null,
-            heartbeats={} if self.lockstep else {'setpoint': SETPOINT})
+            heartbeats={} if self.lockstep else {'setpoint': SETPOINT},
+            matches=DEFAULT_GRAPH.expected_matches(
+                (*self.run.participants, DEFAULT_GRAPH.time_source.name), self.graph.mode))
         if not self.lockstep:   # realtime: the commander answers every step: its heartbeat
             self._sp_sub = self.create_subscription(
                 SetpointMsg, SETPOINT, lambda _m: self.master.heard('setpoint'),

@@ -131,6 +131,32 @@ def test_start_waits_for_the_recorder_to_report_every_topic_matched():
         fin[0].report.message
 
 
+def test_start_waits_until_every_edge_is_matched_at_both_ends_then_at_once():
+    """Exact readiness (issue 13): a writer that has not yet matched a reader the graph
+    already shows (the fresh-clone race that lost wheel/torque_cmd's step 0) holds the
+    start; once every node's own counts reach the topology's, step 0 goes out with no
+    settle."""
+    lon, rec = f'{NS}/longitudinal_controller', f'{NS}/recorder'
+    need = {lon: {f'pub {WHEEL}': 2, f'sub {NS}/imu': 1}, rec: {f'sub {WHEEL}': 1}}
+    m = LockstepMaster(config(matches=need, startup_timeout=1.0), 0.0)
+    graph = FakeGraph().complete()
+    assert m.tick(0.1, graph) == []                                 # nothing reported
+    m.diagnostic(rec, 'start-up: endpoints matched so far', {'matched': f'sub {WHEEL}=1'})
+    m.diagnostic(lon, 'start-up: endpoints matched so far',
+                 {'matched': f'pub {WHEEL}=1;sub {NS}/imu=1'})        # the plant only
+    assert m.tick(0.2, graph) == [] and rec in m.matched_at and lon not in m.matched_at
+    m.matched(lon, f'pub {WHEEL}=2;sub {NS}/imu=1;sub /clock=0')    # extra keys: ignored
+    assert m.tick(0.25, graph) == [Start(0)]
+    assert m.matched_at[lon] == 0.25
+    late = LockstepMaster(config(matches=need, startup_timeout=1.0), 0.0)
+    late.diagnostic(lon, 'x', {'matched': f'pub {WHEEL}=1;garbage;sub {NS}/imu=x'})
+    fin = late.tick(2.0, graph)
+    assert isinstance(fin[0], Finish)
+    assert f'{lon} endpoints not matched: pub {WHEEL} 1/2, sub {NS}/imu 0/1' in \
+        fin[0].report.message
+    assert f'{rec} endpoints not matched: sub {WHEEL} 0/1' in fin[0].report.message
+
+
 def test_start_waits_for_every_participant_command_publisher_and_sensor_subscriber():
     m = LockstepMaster(config(), 0.0)
     graph = FakeGraph().complete()

@@ -10,7 +10,9 @@ answers with (:class:`Start`, :class:`Publish`, :class:`Resend`, :class:`Advance
 What it owns:
 
 * start-up: wait until every participant is in the graph, every step input has a
-  publisher and every watched output a subscriber; give up after ``startup_timeout``;
+  publisher and every watched output a subscriber, and -- exactly -- every node reports
+  that DDS has matched each of its endpoints at its own end (``matches``,
+  :mod:`unicycle_ros.readiness`); give up after ``startup_timeout``;
 * lockstep: step k's inputs are gathered by stamp (:class:`~unicycle_ros.lockstep.StampGate`);
   step k is re-published after ``resend_after`` without progress; after
   ``stall_timeout`` the stalled participants are blamed by following the ``waiting_for``
@@ -52,6 +54,7 @@ from unicycle_model.seeds import SEED_MAX, SEED_MIN
 from unicycle_scenario.report import RunReport
 
 from .lockstep import StampGate
+from .readiness import MATCHED_KEY, parse_matched, unmatched
 
 __all__ = ['EXIT_FAILED', 'EXIT_OK', 'EXIT_STALLED', 'Action', 'Advance', 'Finish', 'GraphView',
            'LockstepMaster', 'MasterConfig', 'Prime', 'Publish', 'Refuse', 'Resend', 'RunParams',
@@ -139,7 +142,13 @@ class MasterConfig:
         DDS match between two other participants)
     :param settle: once everything above holds, it must keep holding this long before
         stepping starts [s]: a reader that has matched its writer (what the recorder sees)
-        may still be unknown to the writer for a moment, and the first step would be lost
+        may still be unknown to the writer for a moment, and the first step would be lost.
+        With ``matches`` (exact readiness) 0: no heuristic wait
+    :param matches: ``node FQN -> {'<pub|sub> <fully qualified topic>': minimum}``: what each
+        node's own endpoints must have matched (its ``matched`` reports on
+        ``/diagnostics``, :mod:`unicycle_ros.readiness`; the time master's own counts come
+        through :meth:`LockstepMaster.matched`) -- every edge checked at both ends
+        (:meth:`unicycle_scenario.graph.Graph.expected_matches`)
     """
 
     mode: str
@@ -159,6 +168,7 @@ class MasterConfig:
     graph_check_period: float = 0.25
     ready_from: tuple[str, ...] = ()
     settle: float = 0.0
+    matches: Mapping[str, Mapping[str, int]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.mode not in ('lockstep', 'realtime'):
@@ -300,6 +310,9 @@ class LockstepMaster:
         self._waiting: dict[str, list[str]] = {}          # node FQN -> topics it waits for
         self._ready_heard: set[str] = set()               # MasterConfig.ready_from heard
         self._complete_since: float | None = None         # start-up conditions hold since
+        self._matched: dict[str, dict[str, int]] = {}     # node FQN -> its matched counts
+        #: node FQN -> when its endpoints were first seen all matched [s] (start-up trace)
+        self.matched_at: dict[str, float] = {}
         self._unmatched: dict[str, str] = {}              # ... and what they still miss
         self._publishers_seen: dict[str, set[str]] = {}
         self.ticks: list[float] = []                      # realtime: every period [s]
@@ -357,7 +370,8 @@ class LockstepMaster:
             missing = self._missing_participants(graph)
             short = self._short_endpoints(graph)
             unready = [n for n in cfg.ready_from if n not in self._ready_heard]
-            complete = not missing and not short and not unready \
+            unmatched_ends = self._unmatched_ends(now)
+            complete = not missing and not short and not unready and not unmatched_ends \
                 and all(graph.subscriber_count(t) >= 1 for t in cfg.watched) \
                 and all(graph.publisher_count(t) >= 1 for t in cfg.inputs.values())
             if not complete:
@@ -384,7 +398,9 @@ class LockstepMaster:
                                         if short else '')
                                      + ''.join(f'; {n} not ready (unmatched: '
                                                f'{self._unmatched.get(n, "?")})'
-                                               for n in unready))]
+                                               for n in unready)
+                                     + ''.join(f'; {n} endpoints not matched: {", ".join(u)}'
+                                               for n, u in unmatched_ends.items()))]
             return []
         out: list[Action] = []
         if now - self._checked >= cfg.graph_check_period:
@@ -484,6 +500,23 @@ class LockstepMaster:
             return [Resend(self.k)]
         return []
 
+    def _unmatched_ends(self, now: float) -> dict[str, list[str]]:
+        """``node -> endpoints short of MasterConfig.matches`` (nodes all matched are
+        left out; a node that never reported has every endpoint short)."""
+        out: dict[str, list[str]] = {}
+        for node, need in self.config.matches.items():
+            short = unmatched(self._matched.get(node, {}), need)
+            if short:
+                out[node] = short
+            else:
+                self.matched_at.setdefault(node, now)
+        return out
+
+    def matched(self, node: str, text: str) -> None:
+        """``node``'s endpoint match counts (the value of
+        :data:`~unicycle_ros.readiness.MATCHED_KEY`; the newest report counts)."""
+        self._matched[node] = parse_matched(text)
+
     def _short_endpoints(self, graph: GraphView) -> list[str]:
         """The topics with fewer publishers or subscribers than the topology says."""
         out = []
@@ -562,6 +595,8 @@ class LockstepMaster:
             self._waiting[node] = [t for t in values['waiting_for'].split(',') if t]
         elif message == 'running':
             self._waiting.pop(node, None)
+        if MATCHED_KEY in values and not self.started:     # MasterConfig.matches
+            self.matched(node, values[MATCHED_KEY])
         if 'ready' in values:               # key ``ready``: see MasterConfig.ready_from
             if values['ready'] == 'true':
                 self._ready_heard.add(node)

@@ -18,12 +18,19 @@ nodes exit 0 (being stopped is how their run ends).
 stamp, same bytes -- so ``ros2 topic echo /diagnostics --once`` returns on a healthy graph,
 nothing runs on the per-step path, and the recorder, which records a byte-identical
 re-delivery once, writes the same bag as without it (lockstep bags stay deterministic).
+
+Start-up readiness (:mod:`unicycle_ros.readiness`): every node but the time source reports
+the DDS match counts of its own publishers and subscriptions on ``/diagnostics`` (key
+``matched``) every :data:`READY_PERIOD` while they change and every
+:data:`READY_REPEAT` otherwise, until the first ``/clock`` arrives; the time master starts
+step 0 once every edge of the topology is matched at both ends.
 """
 
 from __future__ import annotations
 
 import signal
 import sys
+import time
 import traceback
 from collections.abc import Callable
 from typing import Any
@@ -35,6 +42,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy_impl
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from rosgraph_msgs.msg import Clock as ClockMsg
 
 from unicycle_model.config import ConfigError, node_parameters
 from unicycle_model.paramset import ParameterError
@@ -43,7 +51,8 @@ from unicycle_scenario.topics import DIAGNOSTICS
 from .convert import to_time
 from .graph import GraphParams
 from .params import declare_params
-from .qos import DIAGNOSTICS_QOS
+from .qos import CLOCK_QOS, DIAGNOSTICS_QOS
+from .readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trace
 
 __all__ = ['GraphNode', 'run_node', 'EXIT_OK', 'EXIT_BAD_CONFIG', 'EXIT_STALLED', 'EXIT_FAILED']
 
@@ -54,6 +63,11 @@ EXIT_STALLED = 3       # lockstep stalled: a participant stopped answering
 
 #: period [s, wall] of the re-published last status on ``/diagnostics`` (diagnostic_updater)
 DIAGNOSTICS_PERIOD = 1.0
+#: start-up: match counts are checked this often, and reported when they changed [s wall]
+READY_PERIOD = 0.02
+#: start-up: unchanged match counts are reported again this often [s wall] (a report lost
+#: to the time master's own late match of ``/diagnostics`` is repeated)
+READY_REPEAT = 0.25
 
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
@@ -86,6 +100,74 @@ class GraphNode(Node):
         # wall clock (steady): fires in lockstep too, whatever /clock does
         self._diag_timer = self.create_timer(DIAGNOSTICS_PERIOD, self._republish_diagnostics,
                                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+        # start-up readiness (module docstring); the time source's master reads its own
+        self._ready_last: tuple[str, float] | None = None
+        self._ready_done = owns_time
+        self._ready_timer = None if owns_time else self.create_timer(
+            READY_PERIOD, self._report_matched, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._ready_clock = None if owns_time else self.create_subscription(
+            ClockMsg, '/clock', self._first_clock, CLOCK_QOS)
+
+    # ------------------------------------------------------------- start-up readiness
+    def create_publisher(self, *args: Any, **kwargs: Any) -> Any:
+        pub = super().create_publisher(*args, **kwargs)
+        self.__dict__.setdefault('_graph_pubs', []).append(pub)
+        return pub
+
+    def create_subscription(self, *args: Any, **kwargs: Any) -> Any:
+        sub = super().create_subscription(*args, **kwargs)
+        self.__dict__.setdefault('_graph_subs', []).append(sub)
+        return sub
+
+    def matched_counts(self) -> str:
+        """This node's endpoints and what DDS has matched to each, as the value of
+        :data:`~unicycle_ros.readiness.MATCHED_KEY` (publishers: matched subscriptions;
+        subscriptions: matched publishers; several on one topic: the smallest)."""
+        counts: dict[tuple[str, str], int] = {}
+        for kind, ends, count in (('pub', self.__dict__.get('_graph_pubs', []),
+                                   'get_subscription_count'),
+                                  ('sub', self.__dict__.get('_graph_subs', []),
+                                   'get_publisher_count')):
+            for end in ends:
+                topic = end.topic_name
+                if topic in IGNORED_TOPICS or end is self.__dict__.get('_ready_clock'):
+                    continue
+                try:
+                    n = getattr(end, count)()
+                except Exception:  # noqa: BLE001 - a destroyed endpoint counts nothing
+                    continue
+                key = (kind, topic)
+                counts[key] = min(n, counts.get(key, n))
+        return format_matched((k, t, n) for (k, t), n in counts.items())
+
+    def _report_matched(self) -> None:
+        if self._ready_done:
+            timer, self._ready_timer = self._ready_timer, None
+            sub, self._ready_clock = self._ready_clock, None
+            if timer is not None:
+                self.destroy_timer(timer)
+            if sub is not None:
+                subs = self.__dict__.get('_graph_subs', [])
+                if sub in subs:
+                    subs.remove(sub)
+                self.destroy_subscription(sub)
+            return
+        text, now = self.matched_counts(), time.monotonic()
+        last = self._ready_last
+        if last is not None and last[0] == text and now - last[1] < READY_REPEAT:
+            return
+        self._ready_last = (text, now)
+        status = DiagnosticStatus(level=OK, name=self.get_fully_qualified_name(),
+                                  message='start-up: endpoints matched so far',
+                                  hardware_id='unicycle',
+                                  values=[KeyValue(key=MATCHED_KEY, value=text)])
+        arr = DiagnosticArray()
+        arr.status = [status]
+        self._diag_pub.publish(arr)
+
+    def _first_clock(self, _msg: Any) -> None:
+        """Stepping has started: the readiness reports end (at the timer's next turn)."""
+        self._ready_done = True
 
     def diagnose(self, level: int, message: str, stamp_ns: int, force: bool = False,
                  **values: object) -> None:
@@ -156,6 +238,7 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
     files = [a for prev, a in zip(args or [], (args or [])[1:]) if prev == '--params-file']
     where = f' (params files: {", ".join(files)})' if files else ''
     name = getattr(factory, 'NODE_NAME', 'node')
+    startup_trace('imported', name)
     stop = StopSignals()
     stop.install()
     try:
@@ -169,6 +252,7 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
     code = EXIT_OK
     try:
         node = factory()
+        startup_trace('constructed', node.get_fully_qualified_name())
         executor = _make_executor(node.graph.executor)
         executor.add_node(node)
         while rclpy.ok() and node.exit_code is None and stop.signum is None:

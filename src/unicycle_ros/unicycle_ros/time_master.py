@@ -43,11 +43,13 @@ from .lockstep_master import (
 )
 from .node import ERROR, EXIT_OK, OK, WARN, GraphNode
 from .qos import DIAGNOSTICS_QOS
+from .readiness import startup_trace
 
 __all__ = ['WATCHDOG_PERIOD', 'RosGraphView', 'RunParams', 'TimeMaster', 'TimeSource']
 
-#: the start-up conditions must hold this long before step 0 [s wall]
-#: (:attr:`~unicycle_ros.lockstep_master.MasterConfig.settle`)
+#: without exact readiness (no ``matches``), the start-up conditions must hold this long
+#: before step 0 [s wall] (:attr:`~unicycle_ros.lockstep_master.MasterConfig.settle`); with
+#: ``matches`` (the plant) no settle: every edge is known matched at both ends
 START_SETTLE = 0.5
 #: Period of the watchdog timer (start-up, resend, stall checks) [s wall].
 WATCHDOG_PERIOD = 0.02
@@ -118,19 +120,28 @@ class TimeMaster:
         ``graph.dead_after`` ends the run (the node calls :meth:`heard`)
     :param flush: publishers to wait on (all acknowledged, 2 s at most) before exiting
     :param verdicts: whether the end report carries ``source.verdicts()``
+    :param matches: ``node name -> {(kind, topic): minimum}`` each participant's own DDS
+        endpoints must have matched before step 0, the time source's included
+        (:meth:`unicycle_scenario.graph.Graph.expected_matches`; relative topics resolve
+        in the node's namespace); given: exact readiness, no settle
     """
 
     def __init__(self, node: GraphNode, source: TimeSource, run: RunParams, period_ns: int,
                  inputs: Mapping[str, str], watched: Sequence[str] = (),
                  endpoints: Mapping[str, tuple[int, int]] | None = None,
                  flush: Sequence[Any] = (), verdicts: bool = True,
-                 heartbeats: Mapping[str, str] | None = None) -> None:
+                 heartbeats: Mapping[str, str] | None = None,
+                 matches: Mapping[str, Mapping[tuple[str, str], int]] | None = None) -> None:
         self._node = node
         self._source = source
         self._run = run
         self._flush = list(flush)
         self.view = RosGraphView(node)
         g = node.graph
+        ns = node.get_namespace().rstrip('/')
+        exact = {f'{ns}/{name}': {f'{kind} {self._resolve(topic)}': n
+                                  for (kind, topic), n in need.items()}
+                 for name, need in (matches or {}).items() if need}
         self.config = MasterConfig(
             mode=g.mode, period_ns=period_ns, duration=run.duration,
             participants=tuple(run.participants),
@@ -144,7 +155,7 @@ class TimeMaster:
             heartbeats={n: self._resolve(t) for n, t in (heartbeats or {}).items()},
             ready_from=tuple(f'{node.get_namespace().rstrip("/")}/{p}'
                              for p in run.participants if p == RECORDER.name),
-            settle=START_SETTLE)
+            settle=0.0 if exact else START_SETTLE, matches=exact)
         self.machine = LockstepMaster(self.config, time.monotonic(),
                                       source.verdicts if verdicts else None)
         self.report: RunReport | None = None
@@ -155,6 +166,7 @@ class TimeMaster:
         self._paced_k: int | None = None
         self._paced_finish: Finish | None = None
         self._progress_written = 0.0
+        self._traced: set[str] = set()           # start-up trace: nodes seen matched
         self._refusal_reported = 0.0
         self._refusals_unreported = 0
         self.refusals = 0
@@ -215,7 +227,14 @@ class TimeMaster:
         if self.finished:
             return
         now = time.monotonic()
+        if not self.machine.started and self.config.matches:
+            self.machine.matched(self._node.get_fully_qualified_name(),
+                                 self._node.matched_counts())
         self._do(self.machine.tick(now, self.view))
+        if len(self._traced) < len(self.machine.matched_at):
+            for name in set(self.machine.matched_at) - self._traced:
+                startup_trace('matched', name, self.machine.matched_at[name])
+                self._traced.add(name)
         if self.machine.started and not self.finished \
                 and now - self._progress_written >= PROGRESS_PERIOD:
             self._progress_written = now
@@ -292,6 +311,7 @@ class TimeMaster:
 
     def _start(self) -> None:
         node, mode = self._node, self.config.mode
+        startup_trace('step0', node.get_fully_qualified_name())
         node.get_logger().info(f'{mode} started')
         node.diagnose(OK, f'{mode} started', 0, participants=','.join(self.config.participants))
         self._progress_written = time.monotonic()

@@ -223,6 +223,37 @@ class Graph:
                 out[topic] = (pubs, subs)
         return out
 
+    def expected_matches(self, names: Iterable[str] | None = None, mode: str = 'lockstep'
+                         ) -> dict[str, dict[tuple[str, str], int]]:
+        """What each node's own DDS endpoints must have matched before step 0:
+        ``node -> {('pub', topic): subscribers, ('sub', topic): publishers}``.
+
+        Every edge of the topology is checked at both ends -- the writer has matched the
+        reader and the reader the writer -- so no first message is lost to a late match
+        (:mod:`unicycle_ros.readiness`).  Counts from :meth:`expected_endpoints`; the
+        recorder subscribes to every topic that has a publisher among ``names``.
+
+        :param names: the nodes that take part (default: all)
+        :param mode: ``lockstep`` or ``realtime``
+        """
+        chosen = set(self.names() if names is None else names)
+        counts = self.expected_endpoints(chosen, mode)
+        out: dict[str, dict[tuple[str, str], int]] = {}
+        for spec in self.all_nodes:
+            if spec.name not in chosen:
+                continue
+            need: dict[tuple[str, str], int] = {}
+            for topic in spec.outputs:
+                if counts.get(topic, (0, 0))[1]:
+                    need[('pub', topic)] = counts[topic][1]
+            ins = [t for t, (pubs, _subs) in counts.items() if pubs] \
+                if spec is RECORDER else spec.inputs
+            for topic in ins:
+                if counts.get(topic, (0, 0))[0]:
+                    need[('sub', topic)] = counts[topic][0]
+            out[spec.name] = need
+        return out
+
     def compute_order(self) -> tuple[NodeSpec, ...]:
         """The computing nodes sorted so that each comes after the publishers of its
         inputs (the time source's outputs are available first): the in-process runner's
