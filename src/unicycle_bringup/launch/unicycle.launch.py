@@ -44,7 +44,12 @@ from launch_ros.actions import Node
 from launch import LaunchDescription
 from unicycle_bringup.param_check import check_graph_params
 from unicycle_scenario.graph import build_graph
-from unicycle_scenario.locate import dds_environment, default_params_files, find_scenario
+from unicycle_scenario.locate import (
+    dds_environment,
+    default_params_files,
+    find_scenario,
+    node_environment,
+)
 from unicycle_scenario.run_params import graph_node_params, new_run_dir, write_run_params
 from unicycle_scenario.spec import load_scenario
 from unicycle_scenario.topics import NAMESPACE
@@ -88,7 +93,7 @@ def _nodes(context):
             OpaqueFunction(function=lambda _c: _exit_with(exit_status(event.returncode))),
             EmitEvent(event=Shutdown(reason=f'{source} ended the run (exit '
                                             f'{event.returncode})'))]))
-    env = [SetEnvironmentVariable(k, v) for k, v in sorted(dds.items())]
+    env = [SetEnvironmentVariable(k, v) for k, v in sorted({**dds, **node_environment()}.items())]
     return [*env, LogInfo(msg=f'run directory {run_dir}; DDS: {dds}'), *nodes.values(), ended]
 
 

@@ -43,7 +43,7 @@ from pathlib import Path
 from unicycle_ros.readiness import startup_trace
 from unicycle_scenario.graph import DEFAULT_GRAPH, Graph, NodeSpec
 from unicycle_scenario.locate import PARAMS_FILES as DEFAULT_PARAMS_FILES
-from unicycle_scenario.locate import dds_environment
+from unicycle_scenario.locate import dds_environment, node_environment
 from unicycle_scenario.report import REPORT_FILE, RunReport, read_run_report
 from unicycle_scenario.run_params import write_run_params
 from unicycle_scenario.topics import NAMESPACE
@@ -294,6 +294,7 @@ def run_graph(params_files: Sequence[Path], run_dir: Path,
         penv.update(env)
     # loopback only unless told otherwise (config/dds/fastdds_localhost.xml)
     penv.update(dds_environment(penv.get('UNICYCLE_DDS_PROFILE')))
+    penv.update(node_environment())      # single-threaded BLAS (start-up, issue 13)
     if env and 'ROS_AUTOMATIC_DISCOVERY_RANGE' in env:
         penv['ROS_AUTOMATIC_DISCOVERY_RANGE'] = env['ROS_AUTOMATIC_DISCOVERY_RANGE']
     procs: dict[str, subprocess.Popen] = {}

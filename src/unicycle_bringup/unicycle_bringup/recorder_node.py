@@ -240,8 +240,9 @@ class RecorderNode(Node):
     # --------------------------------------------------------------- messages
     def _on_message(self, topic: str, data: bytes) -> None:
         data = bytes(data)
-        if topic == self._clock_topic:
+        if topic == self._clock_topic and not self._stepping:
             self._stepping = True
+            startup_trace('first_clock', self.get_fully_qualified_name())
         repeats = self._repeats[topic]
         if repeats is not None and repeats.is_repeat(data):
             self.repeats += 1

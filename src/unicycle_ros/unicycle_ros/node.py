@@ -167,6 +167,8 @@ class GraphNode(Node):
 
     def _first_clock(self, _msg: Any) -> None:
         """Stepping has started: the readiness reports end (at the timer's next turn)."""
+        if not self._ready_done:
+            startup_trace('first_clock', self.get_fully_qualified_name())
         self._ready_done = True
 
     def diagnose(self, level: int, message: str, stamp_ns: int, force: bool = False,

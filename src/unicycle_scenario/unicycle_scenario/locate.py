@@ -109,6 +109,16 @@ def find_scenario(name_or_path: str | Path, directory: str | Path | None = None)
 DDS_PROFILE = Path('dds') / 'fastdds_localhost.xml'
 
 
+def node_environment() -> dict[str, str]:
+    """Process environment of the graph's nodes besides DDS (the runner and the launch
+    file): ``OPENBLAS_NUM_THREADS=1`` unless set -- the nodes' matrices are tiny (2x2 to
+    5x5 Riccati equations at start-up), and BLAS threads only contend on a loaded 2-core
+    machine: the lateral controller's construction took 0.93 s with them, 0.31 s without
+    (issue 13 item 4, measured under load 6).  It must be set before numpy is imported,
+    hence in the environment."""
+    return {'OPENBLAS_NUM_THREADS': os.environ.get('OPENBLAS_NUM_THREADS') or '1'}
+
+
 def dds_environment(profile: str | None = None,
                     directory: str | Path | None = None) -> dict[str, str]:
     """The DDS environment the graph's processes get (the runner and the launch file).
