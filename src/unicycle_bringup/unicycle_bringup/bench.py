@@ -11,6 +11,10 @@
   real-time factor, period jitter p99 / max and missed periods, as the plant measured them
   (:mod:`unicycle_bringup.bench_realtime`; machine-dependent, so no test asserts them);
 * the rclpy round-trip latency between two processes, as the reference.
+* start-up: per node, spawn -> imported -> constructed -> endpoints matched -> first
+  step, alone and in the whole graph, and the runner's start -> step 0
+  (:mod:`unicycle_bringup.bench_startup`; ``python -m unicycle_bringup.bench_startup``
+  for that block alone).
 
 * median and p99 of one friction-compensator step for every method (issue 9; budget
   0.2 ms), ``--friction-only`` for that table alone.
@@ -396,6 +400,13 @@ def main(argv: list[str] | None = None) -> int:
               f'publish → echo process → publish back → callback, EventsExecutor, 2000 '
               f'samples: median **{med:.3f} ms**, p99 {p99:.3f} ms', '']
     results['round_trip_ms'] = {'median': med, 'p99': p99}
+
+    # ---- start-up, per node and the whole graph (issue 13 item 4): bench_startup.py
+    from .bench_startup import bench_startup, format_startup
+    with tempfile.TemporaryDirectory(prefix='unicycle-startup-') as tmp:
+        startup = bench_startup(files, scenario, Path(tmp), env, repeat=1 if args.quick else 3)
+    lines += format_startup(startup)
+    results['startup'] = dataclasses.asdict(startup)
 
     # ---- campaign throughput, 1 vs 2 workers (issue 12): bench_campaign.py
     from .bench_campaign import campaign_lines

@@ -22,8 +22,9 @@ re-delivery once, writes the same bag as without it (lockstep bags stay determin
 Start-up readiness (:mod:`unicycle_ros.readiness`): every node but the time source reports
 the DDS match counts of its own publishers and subscriptions on ``/diagnostics`` (key
 ``matched``) every :data:`READY_PERIOD` while they change and every
-:data:`READY_REPEAT` otherwise, until the first ``/clock`` arrives; the time master starts
-step 0 once every edge of the topology is matched at both ends.
+:data:`READY_REPEAT` otherwise, from the moment a time master's ``/clock`` writer is matched
+(nobody else listens) until the first ``/clock`` arrives; the time master starts step 0
+once every edge of the topology is matched at both ends.
 """
 
 from __future__ import annotations
@@ -152,6 +153,9 @@ class GraphNode(Node):
                     subs.remove(sub)
                 self.destroy_subscription(sub)
             return
+        clock = self._ready_clock
+        if clock is not None and clock.get_publisher_count() < 1:
+            return                # no time master to hear it yet (or a node run alone)
         text, now = self.matched_counts(), time.monotonic()
         last = self._ready_last
         if last is not None and last[0] == text and now - last[1] < READY_REPEAT:
