@@ -40,9 +40,10 @@ from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from unicycle_ros.readiness import startup_trace
 from unicycle_scenario.graph import DEFAULT_GRAPH, Graph, NodeSpec
 from unicycle_scenario.locate import PARAMS_FILES as DEFAULT_PARAMS_FILES
-from unicycle_scenario.locate import dds_environment
+from unicycle_scenario.locate import dds_environment, node_environment
 from unicycle_scenario.report import REPORT_FILE, RunReport, read_run_report
 from unicycle_scenario.run_params import write_run_params
 from unicycle_scenario.topics import NAMESPACE
@@ -293,6 +294,7 @@ def run_graph(params_files: Sequence[Path], run_dir: Path,
         penv.update(env)
     # loopback only unless told otherwise (config/dds/fastdds_localhost.xml)
     penv.update(dds_environment(penv.get('UNICYCLE_DDS_PROFILE')))
+    penv.update(node_environment())      # single-threaded BLAS (start-up, issue 13)
     if env and 'ROS_AUTOMATIC_DISCOVERY_RANGE' in env:
         penv['ROS_AUTOMATIC_DISCOVERY_RANGE'] = env['ROS_AUTOMATIC_DISCOVERY_RANGE']
     procs: dict[str, subprocess.Popen] = {}
@@ -307,6 +309,7 @@ def run_graph(params_files: Sequence[Path], run_dir: Path,
     report: RunReport | None = None
     interrupted: int | None = None
     start = time.monotonic()
+    startup_trace('runner', '', start)       # make bench's start-up block (no-op unset)
     parent = os.getpid()
     with _signals_interrupt() as caught:
         try:
@@ -318,6 +321,7 @@ def run_graph(params_files: Sequence[Path], run_dir: Path,
                     args += ['--params-file', f]
                 log = open(logs / f'{spec.name}.log', 'wb')  # noqa: SIM115 - closed below
                 handles.append(log)
+                startup_trace('spawn', spec.name)
                 procs[spec.name] = subprocess.Popen(
                     args, stdout=log, stderr=subprocess.STDOUT, env=penv,
                     start_new_session=True, preexec_fn=_die_with_parent(parent))

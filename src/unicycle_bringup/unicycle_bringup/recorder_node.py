@@ -57,11 +57,13 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
+from rclpy.timer import Timer
 
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import DIAGNOSTICS_QOS
+from unicycle_ros.readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trace
 from unicycle_scenario import topics as T
 from unicycle_scenario.bag_format import RUN_REPORT_KEY, RUN_REPORT_METADATA_NAME
 from unicycle_scenario.graph import DEFAULT_GRAPH
@@ -82,10 +84,15 @@ from .recorder_config import (
 __all__ = ['RecorderNode', 'main', 'RepeatFilter', 'REPEAT_WINDOW', 'LOG_WINDOW_AHEAD',
            'LOG_WINDOW_BEHIND', 'log_time_ns']
 
-#: readiness is reported this often until stepping starts, then the last status is
-#: re-published unchanged this often: the time master's heartbeat of the recorder
-#: (realtime: silent for ``graph.dead_after`` it ends the run naming the recorder) [s wall]
-READY_PERIOD = 0.2
+#: readiness is checked this often until stepping starts, and reported when it changed
+#: [s wall] (``unicycle_ros.node.READY_PERIOD``)
+READY_PERIOD = 0.02
+#: ... and reported again, unchanged, this often [s wall]
+READY_REPEAT = 0.25
+#: once stepping has started, the last status is re-published unchanged this often: the
+#: time master's heartbeat of the recorder (realtime: silent for ``graph.dead_after`` it
+#: ends the run naming the recorder) [s wall]
+HEARTBEAT_PERIOD = 0.2
 #: how many recent messages per topic a repeat is looked for in
 REPEAT_WINDOW = 256
 #: a message stamped up to this far after the newest /clock is logged at its stamp [ns]
@@ -225,31 +232,50 @@ class RecorderNode(Node):
         self._realtime = run_info.get('mode') == 'realtime'
         self._stepping = False
         self._last_status: DiagnosticArray | None = None
+        self._ready_last: tuple[str, float] | None = None
         self._ready_pub = self.create_publisher(DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
-        self._ready_timer = self.create_timer(READY_PERIOD, self._report_ready,
-                                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._ready_timer: Timer | None = self.create_timer(
+            READY_PERIOD, self._report_ready, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _report_ready(self) -> None:
         """``ready`` on ``/diagnostics`` (``unmatched``: topics without a matched publisher)
         until stepping starts; then the last status again, unchanged (same stamp, same bytes:
         recorded once), as a heartbeat."""
         if self._stepping and self._last_status is not None:
-            self._ready_pub.publish(self._last_status)
+            if self._ready_timer is not None:      # from now on the slower heartbeat
+                self.destroy_timer(self._ready_timer)
+                self._ready_timer = None
+                self.create_timer(HEARTBEAT_PERIOD, self._heartbeat,
+                                  clock=Clock(clock_type=ClockType.STEADY_TIME))
+            self._heartbeat()
             return
-        unmatched = sorted(t for t in self._await
-                           if self._subscriptions_by_topic[t].get_publisher_count() < 1)
+        counts = {t: sub.get_publisher_count()
+                  for t, sub in self._subscriptions_by_topic.items() if t not in IGNORED_TOPICS}
+        unmatched = sorted(t for t in self._await if counts[t] < 1)
+        matched = format_matched(('sub', t, n) for t, n in counts.items())
+        now = time.monotonic()
+        last = self._ready_last
+        if last is not None and last[0] == matched and now - last[1] < READY_REPEAT:
+            return
+        self._ready_last = (matched, now)
         status = DiagnosticStatus(level=DiagnosticStatus.OK if not unmatched
                                   else DiagnosticStatus.WARN,
                                   name=self.get_fully_qualified_name(), hardware_id='unicycle',
                                   message='recording: every topic matched' if not unmatched
                                   else f'waiting for publishers of {", ".join(unmatched)}')
         status.values = [KeyValue(key='ready', value='false' if unmatched else 'true'),
-                         KeyValue(key='unmatched', value=','.join(unmatched))]
+                         KeyValue(key='unmatched', value=','.join(unmatched)),
+                         KeyValue(key=MATCHED_KEY, value=matched)]
         arr = DiagnosticArray()
         arr.header.stamp = self.get_clock().now().to_msg()
         arr.status = [status]
         self._last_status = arr
         self._ready_pub.publish(arr)
+
+    def _heartbeat(self) -> None:
+        """The last readiness status again, unchanged (same stamp, same bytes: recorded once)."""
+        if self._last_status is not None:
+            self._ready_pub.publish(self._last_status)
 
     # ----------------------------------------------------------------- params
     def _declare_array(self, name: str, doc: str) -> list[str]:
@@ -266,7 +292,9 @@ class RecorderNode(Node):
         data = bytes(data)
         stamp = leading_stamp_ns(data) if self._stamped[topic] else None
         if topic == self._clock_topic:
-            self._stepping = True
+            if not self._stepping:
+                self._stepping = True
+                startup_trace('first_clock', self.get_fully_qualified_name())
             # the graph's clock moves forward a step at a time: a jump beyond the window is
             # a foreign /clock (the time master ends the run on a second one)
             if stamp is not None and (self._clock_ns is None or self._clock_ns < stamp
@@ -312,6 +340,7 @@ class RecorderNode(Node):
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Console script ``recorder`` (``ros2 run unicycle_bringup recorder --ros-args ...``)."""
+    startup_trace('imported', 'recorder')
     rclpy.init(args=list(argv) if argv is not None else sys.argv,
                signal_handler_options=SignalHandlerOptions.NO)
     stop = {'requested': False}
@@ -325,6 +354,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     status = 0
     try:
         node = RecorderNode()
+        startup_trace('constructed', node.get_fully_qualified_name())
         executor = EventsExecutor()
         executor.add_node(node)
         while not stop['requested'] and rclpy.ok():
