@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from unicycle_model.paramset import ParamSet, param
+from unicycle_model.paramset import ParameterError, ParamSet, param
 
 __all__ = ['GraphParams']
 
@@ -50,3 +50,20 @@ class GraphParams(ParamSet):
                             '(1.0 = real time, so an operator can drive a deterministic, '
                             'recorded run); 0 = as fast as the graph computes',
                         source='issue 10 (operator pacing)', default=0.0)
+    rt_priority: int = param('', 0, 99,
+                             doc='SCHED_FIFO priority of every thread of the node (1-99); 0 = '
+                                 'off, the normal scheduler.  Needs CAP_SYS_NICE or an rtprio '
+                                 'limit; refused: a warning, the node runs on',
+                             source='issue 13 (unicycle_ros.rt_settings, README Realtime)',
+                             default=0)
+    cpu_affinity: str = param('', doc='CPUs the node runs on, a Linux CPU list ("1", "0,2-3"); '
+                                      'empty = off, every CPU.  Refused: a warning, the node '
+                                      'runs on', source='issue 13 (unicycle_ros.rt_settings, '
+                                                        'README Realtime)', default='')
+
+    def validate(self) -> None:
+        from .rt_settings import parse_cpu_list
+        try:
+            parse_cpu_list(self.cpu_affinity)
+        except ValueError as err:
+            raise ParameterError(str(err)) from None

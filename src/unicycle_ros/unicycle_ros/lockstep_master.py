@@ -19,8 +19,10 @@ What it owns:
   until its commands have come back, so that every edge of the graph has carried a
   message before the wall clock starts (a late DDS match would otherwise cost the first
   commands: the robot falls in about a second without them); then one step per tick of
-  the wall-clock timer (:class:`Start`), with period jitter statistics (p99 and max
-  deviation from the period [ms], periods longer than 1.5 periods);
+  the wall-clock deadline loop (:class:`Start`): tick k due at ``t0 + k * period`` on the
+  monotonic clock, missed deadlines skipped and counted (:mod:`unicycle_ros.deadline`),
+  with period statistics (p50/p99/max deviation from the period and lateness after the
+  deadline [ms], periods longer than 1.5 periods, deadlines skipped);
 * foreign input (issue 8): stamps are snapped to the step grid or refused; in lockstep a
   command drives only the step that is out (a future-stamped one is refused at once);
   publishers of a step input beyond the topology's are named (:class:`Refuse`: the glue
@@ -51,6 +53,7 @@ from unicycle_model.paramset import ParamSet, param
 from unicycle_model.seeds import SEED_MAX, SEED_MIN
 from unicycle_scenario.report import RunReport
 
+from .deadline import DeadlineLoop
 from .lockstep import StampGate
 
 __all__ = ['EXIT_FAILED', 'EXIT_OK', 'EXIT_STALLED', 'Action', 'Advance', 'Finish', 'GraphView',
@@ -302,7 +305,8 @@ class LockstepMaster:
         self._complete_since: float | None = None         # start-up conditions hold since
         self._unmatched: dict[str, str] = {}              # ... and what they still miss
         self._publishers_seen: dict[str, set[str]] = {}
-        self.ticks: list[float] = []                      # realtime: every period [s]
+        #: realtime: the deadline grid and tick log (created when the clock starts)
+        self.pacing: DeadlineLoop | None = None
 
     # ------------------------------------------------------------------ state
     @property
@@ -519,7 +523,9 @@ class LockstepMaster:
         self.started = True
         self._t0 = self._progress = now
         self._heard = dict.fromkeys([*self.config.inputs, *self.config.heartbeats], now)
-        self.ticks.append(now)
+        end = self.config.end_step
+        self.pacing = DeadlineLoop(self.config.period_ns, round(now * 1e9),
+                                   0 if end is None else end + 2)
         return self._drain() + [Start(0)]
 
     def heard(self, name: str, now: float) -> None:
@@ -527,10 +533,12 @@ class LockstepMaster:
         self._heard[name] = now
 
     def realtime_tick(self, now: float) -> list[Action]:
-        """Realtime: the period timer fired; step with the newest inputs."""
-        if self.finished or not self.started:
+        """Realtime: the deadline :attr:`pacing` waited for has come (``now`` at or after
+        it); step once with the newest inputs -- deadlines that passed meanwhile are
+        skipped and counted, never stepped back to back (:mod:`unicycle_ros.deadline`)."""
+        if self.finished or not self.started or self.pacing is None:
             return []
-        self.ticks.append(now)
+        self.pacing.fire(round(now * 1e9))
         return [Advance(self.k, None)]
 
     def advanced(self, now: float, fallen: bool = False, fall_detail: str = '') -> list[Action]:
@@ -641,7 +649,6 @@ class LockstepMaster:
 
     def _finish(self, now: float, code: int, status: str, message: str,
                 stalled: Sequence[str] = (), waiting_for: Sequence[str] = ()) -> Finish:
-        cfg = self.config
         wall = now - self._t0
         sim = self.sim_time
         rtf = sim / wall if wall > 0 else float('nan')
@@ -653,13 +660,20 @@ class LockstepMaster:
         for key, v in verdicts.items():
             values[key] = 'none' if v is None else f'{v:.3f}'
         jitter: dict[str, float] = {}
-        if len(self.ticks) > 2:
-            jitter = jitter_stats(self.ticks, cfg.period_ns * 1e-9)
-            values.update(jitter_p99_ms=f'{jitter["p99_ms"]:.3f}',
+        if self.pacing is not None and self.pacing.fired > 2:
+            jitter = self.pacing.stats().as_report()
+            values.update(jitter_p50_ms=f'{jitter["p50_ms"]:.3f}',
+                          jitter_p99_ms=f'{jitter["p99_ms"]:.3f}',
                           jitter_max_ms=f'{jitter["max_ms"]:.3f}',
-                          missed_periods=str(jitter['missed_periods']))
+                          late_p99_ms=f'{jitter["late_p99_ms"]:.3f}',
+                          late_max_ms=f'{jitter["late_max_ms"]:.3f}',
+                          missed_periods=str(jitter['missed_periods']),
+                          missed_deadlines=str(jitter['missed_deadlines']))
             message += (f'; period jitter p99 {values["jitter_p99_ms"]} ms, max '
-                        f'{values["jitter_max_ms"]} ms, missed periods {values["missed_periods"]}')
+                        f'{values["jitter_max_ms"]} ms, missed periods {values["missed_periods"]}'
+                        f'; deadline lateness p99 {values["late_p99_ms"]} ms, max '
+                        f'{values["late_max_ms"]} ms, missed deadlines '
+                        f'{values["missed_deadlines"]}')
         report = replace(self.report(status, now, message), exit_code=code, wall_time=wall,
                          real_time_factor=rtf, stalled=tuple(stalled),
                          waiting_for=tuple(waiting_for), verdicts=verdicts, jitter=jitter)

@@ -44,6 +44,7 @@ from .convert import to_time
 from .graph import GraphParams
 from .params import declare_params
 from .qos import DIAGNOSTICS_QOS
+from .rt_settings import after_startup
 
 __all__ = ['GraphNode', 'run_node', 'EXIT_OK', 'EXIT_BAD_CONFIG', 'EXIT_STALLED', 'EXIT_FAILED']
 
@@ -169,6 +170,7 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
     code = EXIT_OK
     try:
         node = factory()
+        after_startup(node)     # gc.freeze(), graph.rt_priority / cpu_affinity
         executor = _make_executor(node.graph.executor)
         executor.add_node(node)
         while rclpy.ok() and node.exit_code is None and stop.signum is None:

@@ -3,11 +3,11 @@ wired to a :class:`~unicycle_ros.node.GraphNode` that owns time (the plant, a re
 source).
 
 :class:`TimeMaster` answers the machine's graph questions with the node's graph queries
-(:class:`RosGraphView`), drives it from a steady-clock watchdog (and, in realtime, a
-period timer), feeds it ``/diagnostics`` (lockstep) and carries out its actions through
-a :class:`TimeSource` — the node's own publishing and integration.  At the start of
-stepping and at the end it writes the run report (``run.report_file``); the final
-``/diagnostics`` status carries the report's YAML under
+(:class:`RosGraphView`), drives it from a steady-clock watchdog (and, in realtime, an
+absolute-deadline loop: :meth:`TimeMaster._arm`), feeds it ``/diagnostics`` (lockstep) and
+carries out its actions through a :class:`TimeSource` — the node's own publishing and
+integration.  At the start of stepping and at the end it writes the run report
+(``run.report_file``); the final ``/diagnostics`` status carries the report's YAML under
 :data:`unicycle_scenario.bag_format.RUN_REPORT_KEY`.  Wall-clock times are seconds of
 ``time.monotonic``; stamps are integer nanoseconds.
 """
@@ -43,6 +43,7 @@ from .lockstep_master import (
 )
 from .node import ERROR, EXIT_OK, OK, WARN, GraphNode
 from .qos import DIAGNOSTICS_QOS
+from .rt_settings import SlackCollector
 
 __all__ = ['WATCHDOG_PERIOD', 'RosGraphView', 'RunParams', 'TimeMaster', 'TimeSource']
 
@@ -55,6 +56,13 @@ WATCHDOG_PERIOD = 0.02
 PROGRESS_PERIOD = 1.0
 #: refused inputs are reported on /diagnostics at most this often [s wall] (with a count)
 REFUSAL_REPORT_PERIOD = 0.5
+#: realtime: the one-shot timer wakes this long before a deadline, then ``time.sleep``
+#: (clock_nanosleep) waits out the rest [ns]: the executor's timer dispatch is 0.2-0.3 ms
+#: late (median, measured); the sleep lands within 0.05 ms (README Realtime)
+DEADLINE_LEAD_NS = 2_000_000
+#: realtime: the watchdog (graph queries, the progress report) skips a turn that falls
+#: this close before a deadline [ns], so that it does not delay the tick
+WATCHDOG_GUARD_NS = 6_000_000
 
 
 class TimeSource(Protocol):
@@ -149,7 +157,8 @@ class TimeMaster:
                                       source.verdicts if verdicts else None)
         self.report: RunReport | None = None
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._timer: Timer | None = None
+        self._timer: Timer | None = None          # realtime: the deadline timer
+        self._gc = SlackCollector()
         self._pace_t0: float | None = None       # graph.pace: when step 0 went out
         self._pace_timer: Timer | None = None
         self._paced_k: int | None = None
@@ -214,6 +223,10 @@ class TimeMaster:
     def _watchdog(self) -> None:
         if self.finished:
             return
+        pacing = self.machine.pacing
+        if pacing is not None and not self.finished \
+                and pacing.due_ns - time.monotonic_ns() < WATCHDOG_GUARD_NS:
+            return              # realtime: a deadline is near; the next turn is 20 ms away
         now = time.monotonic()
         self._do(self.machine.tick(now, self.view))
         if self.machine.started and not self.finished \
@@ -222,7 +235,30 @@ class TimeMaster:
             self._write(self.machine.report('stepping', now, f'{self.config.mode} running'))
 
     def _realtime_tick(self) -> None:
-        self._do(self.machine.realtime_tick(time.monotonic()))
+        """The deadline timer fired ``DEADLINE_LEAD_NS`` early: sleep to the deadline, step,
+        collect garbage in the slack, re-arm for the next deadline.  Nothing is logged or
+        created here (the machine logs the tick into a preallocated array)."""
+        pacing = self.machine.pacing
+        if pacing is None or self.finished:
+            return
+        rest = pacing.due_ns - time.monotonic_ns()
+        if rest > 0:
+            time.sleep(rest * 1e-9)
+        self._do(self.machine.realtime_tick(time.monotonic_ns() * 1e-9))
+        if self.finished:
+            self._gc.stop()
+            return
+        self._gc.slack()
+        self._arm()
+
+    def _arm(self) -> None:
+        """Arm the one-shot deadline timer ``DEADLINE_LEAD_NS`` before the next deadline
+        (the same timer each period: its period is changed, then it is reset)."""
+        pacing, timer = self.machine.pacing, self._timer
+        if pacing is None or timer is None:
+            return
+        timer.timer_period_ns = max(1, pacing.delay_ns(time.monotonic_ns(), DEADLINE_LEAD_NS))
+        timer.reset()
 
     # ------------------------------------------------------------------ actions
     def _do(self, actions: list[Action]) -> None:
@@ -300,11 +336,16 @@ class TimeMaster:
             self._pace_t0 = time.monotonic()
             self._source.publish_step(0)
         else:   # step 0 went out and came back in the handshake (Prime)
+            self._gc.start()
             self._timer = node.create_timer(self.config.period_ns * 1e-9, self._realtime_tick,
                                             clock=self._steady)
+            self._arm()
 
     def _finish(self, fin: Finish) -> None:
         node, report = self._node, fin.report
+        self._gc.stop()
+        if self._timer is not None:
+            self._timer.cancel()
         level = OK if fin.code == EXIT_OK else ERROR
         node.diagnose(level, report.message, fin.stamp_ns, force=True, **fin.values,
                       **{RUN_REPORT_KEY: report.to_yaml()})
