@@ -9,7 +9,7 @@ MODE ?= lockstep
 DOMAIN ?=
 ENV := . tools/env.sh
 
-.PHONY: all setup run teleop test test-fast lint bench clean
+.PHONY: all setup run teleop test test-fast lint bench bench-realtime clean
 
 all: test
 
@@ -37,6 +37,11 @@ lint: setup
 
 bench: setup
 	@$(ENV) && python -m unicycle_bringup.bench --out bench/results
+
+# the realtime row of make bench alone (REALTIME_S: wall seconds, default 600)
+REALTIME_S ?= 600
+bench-realtime: setup
+	@$(ENV) && python -m unicycle_bringup.bench_realtime --out bench/results --realtime-s $(REALTIME_S)
 
 clean:
 	rm -rf build install log runs bench/results test-output .pytest_cache

@@ -40,13 +40,9 @@ from unicycle_scenario.locate import config_dir, default_params_files
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.topics import NAMESPACE
 
-from .bench_realtime import bench_realtime, format_pacing
+from .bench_realtime import REALTIME_QUICK_S, REALTIME_S, bench_realtime, format_pacing
 from .graph_runner import run_graph
 from .run_cli import resolve_scenario
-
-#: Wall-clock length of the realtime pacing run [s] (``--quick``: the short one).
-REALTIME_S = 20.0
-REALTIME_QUICK_S = 6.0
 
 
 def _pct(samples: list[float]) -> tuple[float, float]:
@@ -284,6 +280,9 @@ def main(argv: list[str] | None = None) -> int:
                     help='only the campaign throughput block (bench_campaign.md)')
     ap.add_argument('--friction-only', action='store_true',
                     help='only the friction-compensator table (no graph runs)')
+    ap.add_argument('--realtime-s', type=float, default=None,
+                    help=f'wall-clock length of the realtime row [s] (default {REALTIME_S:g}, '
+                         f'--quick {REALTIME_QUICK_S:g}; bench_realtime.py)')
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     if args.campaign_only:               # campaign throughput (issue 12): bench_campaign.py
@@ -384,7 +383,8 @@ def main(argv: list[str] | None = None) -> int:
         results['graph_cpu_ms_per_step'] = cpu
 
         pacing = bench_realtime(files, scenario, work / 'realtime',
-                                duration=REALTIME_QUICK_S if args.quick else REALTIME_S, env=env)
+                                duration=args.realtime_s or (REALTIME_QUICK_S if args.quick
+                                                             else REALTIME_S), env=env)
         print(f'[bench] realtime: real-time factor {pacing.real_time_factor:.2f}, jitter p99 '
               f'{pacing.jitter_p99_ms:.2f} ms, missed periods {pacing.missed_periods}',
               flush=True)

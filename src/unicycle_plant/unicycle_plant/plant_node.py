@@ -191,7 +191,8 @@ class PlantNode(GraphNode):
             self.core.step(wheel, turntable)
         truth = self._null_truth if self.graph.null else self.core.truth()
         self._report_flags(truth, self.master.stamp_of(k + 1))
-        return bool(truth.fallen), f'roll {truth.roll:.3f} rad, pitch {truth.pitch:.3f} rad'
+        return bool(truth.fallen), (f'roll {truth.roll:.3f} rad, pitch {truth.pitch:.3f} rad'
+                                    if truth.fallen else '')   # no text on the period path
 
     def verdicts(self) -> Mapping[str, float | None]:
         """The plant-side verdicts for the end report [s] (``fall_time`` ``None``: no fall)."""

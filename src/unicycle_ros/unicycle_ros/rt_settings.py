@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import gc
 import os
+import time
 from collections.abc import Callable, Iterable
 from typing import Any
 
@@ -146,7 +147,8 @@ class SlackCollector:
     :meth:`start` freezes what exists (the run's start-up) and turns the automatic
     collector off; :meth:`slack` -- called after each tick's work, when the next deadline
     is a period away -- collects the young generation, and every ``full_every`` ticks
-    everything; :meth:`stop` turns the automatic collector back on.
+    everything; :meth:`stop` turns the automatic collector back on.  It times its own
+    collections (:attr:`count`, :attr:`total_ns`, :attr:`max_ns`) for the run report.
 
     :param full_every: ticks between full collections (>= 1)
     """
@@ -158,6 +160,9 @@ class SlackCollector:
         self._n = 0
         self._was_enabled = True
         self.running = False
+        self.count = 0                  # collections run
+        self.total_ns = 0               # their time [ns]
+        self.max_ns = 0                 # the longest [ns]
 
     def start(self) -> None:
         self._was_enabled = gc.isenabled()
@@ -169,11 +174,22 @@ class SlackCollector:
         if not self.running:
             return
         self._n += 1
+        t = time.perf_counter_ns()
         if self._n >= self.full_every:
             self._n = 0
             gc.collect(2)
         else:
             gc.collect(0)
+        t = time.perf_counter_ns() - t
+        self.count += 1
+        self.total_ns += t
+        if t > self.max_ns:
+            self.max_ns = t
+
+    def stats(self) -> dict[str, float]:
+        """``gc_count``, ``gc_mean_ms``, ``gc_max_ms`` of the collections so far."""
+        mean = self.total_ns / self.count * 1e-6 if self.count else 0.0
+        return {'gc_count': self.count, 'gc_mean_ms': mean, 'gc_max_ms': self.max_ns * 1e-6}
 
     def stop(self) -> None:
         if self.running and self._was_enabled:

@@ -14,6 +14,7 @@ integration.  At the start of stepping and at the end it writes the run report
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Collection, Iterable, Mapping, Sequence
 from typing import Any, Protocol
@@ -346,6 +347,8 @@ class TimeMaster:
         self._gc.stop()
         if self._timer is not None:
             self._timer.cancel()
+        if report.jitter:               # realtime: the slack collections' cost, measured
+            report = dataclasses.replace(report, jitter={**report.jitter, **self._gc.stats()})
         level = OK if fin.code == EXIT_OK else ERROR
         node.diagnose(level, report.message, fin.stamp_ns, force=True, **fin.values,
                       **{RUN_REPORT_KEY: report.to_yaml()})
