@@ -54,6 +54,7 @@ from .graph import GraphParams
 from .params import declare_params
 from .qos import CLOCK_QOS, DIAGNOSTICS_QOS
 from .readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trace
+from .rt_settings import after_startup
 
 __all__ = ['GraphNode', 'run_node', 'EXIT_OK', 'EXIT_BAD_CONFIG', 'EXIT_STALLED', 'EXIT_FAILED']
 
@@ -259,6 +260,7 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
     try:
         node = factory()
         startup_trace('constructed', node.get_fully_qualified_name())
+        after_startup(node)     # gc.freeze(), graph.rt_priority / cpu_affinity
         executor = _make_executor(node.graph.executor)
         executor.add_node(node)
         while rclpy.ok() and node.exit_code is None and stop.signum is None:
