@@ -160,6 +160,7 @@ class TimeMaster:
         self._progress_written = 0.0
         self._refusal_reported = 0.0
         self._refusals_unreported = 0
+        self._last_refusal: Refuse | None = None
         self.refusals = 0
         # both modes: participants say on /diagnostics what they wait for (stall blame)
         self._diag_sub = node.create_subscription(DiagnosticArray, DIAGNOSTICS,
@@ -220,6 +221,8 @@ class TimeMaster:
         if self.finished:
             return
         now = time.monotonic()
+        if self._refusals_unreported and now - self._refusal_reported >= REFUSAL_REPORT_PERIOD:
+            self._report_refusals(now)
         self._do(self.machine.tick(now, self.view))
         if self.machine.started and not self.finished \
                 and now - self._progress_written >= PROGRESS_PERIOD:
@@ -285,8 +288,17 @@ class TimeMaster:
     def _refuse(self, r: Refuse) -> None:
         self.refusals += 1
         self._refusals_unreported += 1
+        self._last_refusal = r
         now = time.monotonic()
-        if now - self._refusal_reported < REFUSAL_REPORT_PERIOD:
+        if now - self._refusal_reported >= REFUSAL_REPORT_PERIOD:
+            self._report_refusals(now)
+
+    def _report_refusals(self, now: float) -> None:
+        """Report the newest refusal with the count since the last report (the rest of a
+        burst: at the next watchdog tick after :data:`REFUSAL_REPORT_PERIOD`, or before the
+        end report -- none goes unreported)."""
+        r = self._last_refusal
+        if r is None or not self._refusals_unreported:
             return
         self._refusal_reported = now
         count, self._refusals_unreported = self._refusals_unreported, 0
@@ -309,6 +321,7 @@ class TimeMaster:
                                             clock=self._steady)
 
     def _finish(self, fin: Finish) -> None:
+        self._report_refusals(time.monotonic())
         node, report = self._node, fin.report
         level = OK if fin.code == EXIT_OK else ERROR
         node.diagnose(level, report.message, fin.stamp_ns, force=True, **fin.values,
