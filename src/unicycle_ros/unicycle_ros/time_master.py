@@ -182,6 +182,7 @@ class TimeMaster:
         self._traced: set[str] = set()           # start-up trace: nodes seen matched
         self._refusal_reported = 0.0
         self._refusals_unreported = 0
+        self._last_refusal: Refuse | None = None
         self.refusals = 0
         # both modes: participants say on /diagnostics what they wait for (stall blame)
         self._diag_sub = node.create_subscription(DiagnosticArray, DIAGNOSTICS,
@@ -249,6 +250,8 @@ class TimeMaster:
         if not self.machine.started and self.config.matches:
             self.machine.matched(self._node.get_fully_qualified_name(),
                                  self._node.matched_counts())
+        if self._refusals_unreported and now - self._refusal_reported >= REFUSAL_REPORT_PERIOD:
+            self._report_refusals(now)
         self._do(self.machine.tick(now, self.view))
         if len(self._traced) < len(self.machine.matched_at):
             for name in set(self.machine.matched_at) - self._traced:
@@ -341,8 +344,17 @@ class TimeMaster:
     def _refuse(self, r: Refuse) -> None:
         self.refusals += 1
         self._refusals_unreported += 1
+        self._last_refusal = r
         now = time.monotonic()
-        if now - self._refusal_reported < REFUSAL_REPORT_PERIOD:
+        if now - self._refusal_reported >= REFUSAL_REPORT_PERIOD:
+            self._report_refusals(now)
+
+    def _report_refusals(self, now: float) -> None:
+        """Report the newest refusal with the count since the last report (the rest of a
+        burst: at the next watchdog tick after :data:`REFUSAL_REPORT_PERIOD`, or before the
+        end report -- none goes unreported)."""
+        r = self._last_refusal
+        if r is None or not self._refusals_unreported:
             return
         self._refusal_reported = now
         count, self._refusals_unreported = self._refusals_unreported, 0
@@ -368,6 +380,7 @@ class TimeMaster:
             self._arm()
 
     def _finish(self, fin: Finish) -> None:
+        self._report_refusals(time.monotonic())
         node, report = self._node, fin.report
         self._gc.stop()
         if self._timer is not None:
