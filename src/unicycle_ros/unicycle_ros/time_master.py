@@ -15,6 +15,7 @@ integration.  At the start of stepping and at the end it writes the run report
 from __future__ import annotations
 
 import dataclasses
+import os
 import time
 from collections.abc import Collection, Iterable, Mapping, Sequence
 from typing import Any, Protocol
@@ -57,9 +58,11 @@ WATCHDOG_PERIOD = 0.02
 PROGRESS_PERIOD = 1.0
 #: refused inputs are reported on /diagnostics at most this often [s wall] (with a count)
 REFUSAL_REPORT_PERIOD = 0.5
-#: realtime: the one-shot timer wakes this long before a deadline, then ``time.sleep``
-#: (clock_nanosleep) waits out the rest [ns]: the executor's timer dispatch is 0.2-0.3 ms
-#: late (median, measured); the sleep lands within 0.05 ms (README Realtime)
+#: realtime under SCHED_FIFO (``graph.rt_priority``): the one-shot timer wakes this long
+#: before a deadline, then ``time.sleep`` (clock_nanosleep) waits out the rest [ns]: the
+#: executor's timer dispatch is 0.2-0.3 ms late (median, measured), the sleep 0.05 ms.
+#: Under the normal scheduler the timer is armed at the deadline itself: a second wake-up
+#: after a 2 ms sleep waited longer for a loaded CPU (README, Realtime pacing)
 DEADLINE_LEAD_NS = 2_000_000
 #: realtime: the watchdog (graph queries, the progress report) skips a turn that falls
 #: this close before a deadline [ns], so that it does not delay the tick
@@ -111,6 +114,14 @@ class RosGraphView:
         return [name for name, _types in self._node.get_topic_names_and_types()]
 
 
+def _fifo() -> bool:
+    """This thread runs under SCHED_FIFO (``graph.rt_priority`` applied)."""
+    try:
+        return os.sched_getscheduler(0) == os.SCHED_FIFO
+    except (AttributeError, OSError):
+        return False
+
+
 class TimeMaster:
     """The time master of ``node`` (see the module docstring).
 
@@ -160,6 +171,7 @@ class TimeMaster:
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer: Timer | None = None          # realtime: the deadline timer
         self._gc = SlackCollector()
+        self._lead_ns = 0                           # realtime: DEADLINE_LEAD_NS under FIFO
         self._pace_t0: float | None = None       # graph.pace: when step 0 went out
         self._pace_timer: Timer | None = None
         self._paced_k: int | None = None
@@ -236,15 +248,17 @@ class TimeMaster:
             self._write(self.machine.report('stepping', now, f'{self.config.mode} running'))
 
     def _realtime_tick(self) -> None:
-        """The deadline timer fired ``DEADLINE_LEAD_NS`` early: sleep to the deadline, step,
+        """The deadline timer fired (under SCHED_FIFO ``DEADLINE_LEAD_NS`` early: sleep to
+        the deadline); step,
         collect garbage in the slack, re-arm for the next deadline.  Nothing is logged or
         created here (the machine logs the tick into a preallocated array)."""
         pacing = self.machine.pacing
         if pacing is None or self.finished:
             return
-        rest = pacing.due_ns - time.monotonic_ns()
-        if rest > 0:
-            time.sleep(rest * 1e-9)
+        if self._lead_ns:
+            rest = pacing.due_ns - time.monotonic_ns()
+            if rest > 0:
+                time.sleep(rest * 1e-9)
         self._do(self.machine.realtime_tick(time.monotonic_ns() * 1e-9))
         if self.finished:
             self._gc.stop()
@@ -253,12 +267,13 @@ class TimeMaster:
         self._arm()
 
     def _arm(self) -> None:
-        """Arm the one-shot deadline timer ``DEADLINE_LEAD_NS`` before the next deadline
-        (the same timer each period: its period is changed, then it is reset)."""
+        """Arm the one-shot deadline timer for the next deadline, ``DEADLINE_LEAD_NS``
+        before it under SCHED_FIFO (the same timer each period: its period is changed,
+        then it is reset)."""
         pacing, timer = self.machine.pacing, self._timer
         if pacing is None or timer is None:
             return
-        timer.timer_period_ns = max(1, pacing.delay_ns(time.monotonic_ns(), DEADLINE_LEAD_NS))
+        timer.timer_period_ns = max(1, pacing.delay_ns(time.monotonic_ns(), self._lead_ns))
         timer.reset()
 
     # ------------------------------------------------------------------ actions
@@ -338,6 +353,7 @@ class TimeMaster:
             self._source.publish_step(0)
         else:   # step 0 went out and came back in the handshake (Prime)
             self._gc.start()
+            self._lead_ns = DEADLINE_LEAD_NS if _fifo() else 0
             self._timer = node.create_timer(self.config.period_ns * 1e-9, self._realtime_tick,
                                             clock=self._steady)
             self._arm()

@@ -50,8 +50,10 @@ class RunReport:
     :param waiting_for: topics the time master waited for at a stall
     :param verdicts: plant-side times [s] (``fall_time`` or ``None``, ``overspeed_time``,
         ``wheel_saturation_time``, ...)
-    :param jitter: realtime period statistics (``p99_ms``, ``max_ms``, ``missed_periods``);
-        empty in lockstep
+    :param jitter: realtime period statistics (``p50_ms``, ``p99_ms``, ``max_ms``: period
+        error; ``late_p50_ms``, ``late_p99_ms``, ``late_max_ms``: lateness after the deadline;
+        ``missed_periods``, ``missed_deadlines``; ``gc_*``: the slack collections --
+        :mod:`unicycle_ros.deadline`); empty in lockstep
     """
 
     status: str
