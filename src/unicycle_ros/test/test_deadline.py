@@ -99,6 +99,15 @@ def test_an_unlimited_run_keeps_the_newest_ticks_and_counts_all():
     assert s.period_max_ms == pytest.approx(0.0)
 
 
+def test_the_grid_restarts_only_before_its_first_tick():
+    loop = DeadlineLoop(T, T0)
+    loop.restart(T0 + 80_000_000)                # start-up work took 80 ms: not lateness
+    assert loop.due_ns == T0 + 80_000_000 + T
+    assert loop.fire(loop.due_ns + 10) == 0
+    with pytest.raises(RuntimeError, match='before its first tick'):
+        loop.restart(T0)
+
+
 def test_lead_and_bad_arguments():
     loop = DeadlineLoop(T, T0, first=1)
     assert loop.delay_ns(T0, lead_ns=2_000_000) == T - 2_000_000

@@ -139,6 +139,17 @@ class DeadlineLoop:
         self._late[0] = 0
         self.fired = 1
 
+    def restart(self, t0_ns: int) -> None:
+        """Move the start instant to ``t0_ns`` [ns] before the first :meth:`fire` (the time
+        source's start-up work -- run report, logs -- must not count as lateness).
+
+        :raises RuntimeError: after the first :meth:`fire`
+        """
+        if self.fired != 1:
+            raise RuntimeError('the deadline grid is restarted before its first tick only')
+        self.t0_ns = int(t0_ns)
+        self._ticks[0] = self.t0_ns
+
     def due(self, k: int) -> int:
         """Deadline ``k`` [ns]: ``t0 + k * T`` (computed, never accumulated)."""
         return self.t0_ns + k * self.period_ns

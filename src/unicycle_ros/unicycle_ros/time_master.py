@@ -61,8 +61,9 @@ REFUSAL_REPORT_PERIOD = 0.5
 #: realtime under SCHED_FIFO (``graph.rt_priority``): the one-shot timer wakes this long
 #: before a deadline, then ``time.sleep`` (clock_nanosleep) waits out the rest [ns]: the
 #: executor's timer dispatch is 0.2-0.3 ms late (median, measured), the sleep 0.05 ms.
-#: Under the normal scheduler the timer is armed at the deadline itself: a second wake-up
-#: after a 2 ms sleep waited longer for a loaded CPU (README, Realtime pacing)
+#: Under the normal scheduler the waits are rcl's periodic timer on the same grid (rcl
+#: advances a timer's next call by exactly one period, skipping passed ones): on a loaded
+#: machine the re-armed one-shot, early or not, gave no better p99 (README, Realtime pacing)
 DEADLINE_LEAD_NS = 2_000_000
 #: realtime: the watchdog (graph queries, the progress report) skips a turn that falls
 #: this close before a deadline [ns], so that it does not delay the tick
@@ -249,9 +250,8 @@ class TimeMaster:
 
     def _realtime_tick(self) -> None:
         """The deadline timer fired (under SCHED_FIFO ``DEADLINE_LEAD_NS`` early: sleep to
-        the deadline); step,
-        collect garbage in the slack, re-arm for the next deadline.  Nothing is logged or
-        created here (the machine logs the tick into a preallocated array)."""
+        the deadline, then re-arm it); step, collect garbage in the slack.  Nothing is
+        logged or created here (the machine logs the tick into a preallocated array)."""
         pacing = self.machine.pacing
         if pacing is None or self.finished:
             return
@@ -264,7 +264,8 @@ class TimeMaster:
             self._gc.stop()
             return
         self._gc.slack()
-        self._arm()
+        if self._lead_ns:
+            self._arm()
 
     def _arm(self) -> None:
         """Arm the one-shot deadline timer for the next deadline, ``DEADLINE_LEAD_NS``
@@ -356,7 +357,10 @@ class TimeMaster:
             self._lead_ns = DEADLINE_LEAD_NS if _fifo() else 0
             self._timer = node.create_timer(self.config.period_ns * 1e-9, self._realtime_tick,
                                             clock=self._steady)
-            self._arm()
+            if self.machine.pacing is not None:     # the grid starts after this start work
+                self.machine.pacing.restart(time.monotonic_ns())
+            if self._lead_ns:   # SCHED_FIFO: a one-shot, re-armed for each deadline
+                self._arm()     # (else the timer's own period keeps the same grid)
 
     def _finish(self, fin: Finish) -> None:
         node, report = self._node, fin.report
