@@ -9,10 +9,11 @@ the period, optional SCHED_FIFO priority and CPU affinity.
   collection took 150-290 ms before the freeze and 0.002 ms after it -- such a pause is a
   few missed 55 ms periods.  Then the ``graph.rt_priority`` / ``graph.cpu_affinity``
   requests are applied.
-* :class:`SlackCollector` -- the realtime time source turns the automatic collector off
-  while it steps and collects the young generation itself in the slack after each tick
-  (a full collection every :data:`FULL_EVERY` ticks), so no collection starts inside a
-  tick.
+* :class:`SlackCollector` -- the realtime time source under SCHED_FIFO turns the
+  automatic collector off while it steps and collects the young generation itself in the
+  slack after each tick (a full collection every :data:`FULL_EVERY` ticks), so no
+  collection starts inside a tick (under the normal scheduler it made the p99 no better:
+  the frozen start-up leaves the automatic young collections a few microseconds).
 * ``graph.rt_priority`` (1-99; 0, the default: off) puts every thread of the process
   under ``SCHED_FIFO`` at that priority; ``graph.cpu_affinity`` (a Linux CPU list such as
   ``1`` or ``0,2-3``; empty, the default: off) pins them to those CPUs.  Both need the

@@ -353,8 +353,9 @@ class TimeMaster:
             self._pace_t0 = time.monotonic()
             self._source.publish_step(0)
         else:   # step 0 went out and came back in the handshake (Prime)
-            self._gc.start()
             self._lead_ns = DEADLINE_LEAD_NS if _fifo() else 0
+            if self._lead_ns:   # SCHED_FIFO: collections only in the slack (README)
+                self._gc.start()
             self._timer = node.create_timer(self.config.period_ns * 1e-9, self._realtime_tick,
                                             clock=self._steady)
             if self.machine.pacing is not None:     # the grid starts after this start work
