@@ -41,7 +41,7 @@ NODE_PARAM_SETS: dict[tuple[str, str], tuple[tuple[str, str], ...]] = {
         _GRAPH, _ROBOT, ('unicycle_plant.params:PlantParams', 'plant'),
         ('unicycle_ros.lockstep_master:RunParams', 'run')),
     ('unicycle_teleop', 'commander'): (
-        _GRAPH, _ROBOT, ('unicycle_teleop.commander_node:CommanderParams', 'commander'),
+        _GRAPH, _ROBOT, ('unicycle_teleop.teleop_params:CommanderParams', 'commander'),
         ('unicycle_teleop.teleop_params:TeleopParams', 'teleop'), _LIMITS),
     ('unicycle_control', 'longitudinal_controller'): (
         _GRAPH, _LIMITS, _ROBOT, ('unicycle_control.params:LongitudinalParams', 'longitudinal')),

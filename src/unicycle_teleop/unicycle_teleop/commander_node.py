@@ -26,12 +26,9 @@ A malformed scenario stops start-up with the file, the key and the problem (exit
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from unicycle_model.params import RobotParams
-from unicycle_model.paramset import ParamSet, param
 from unicycle_model.setpoints import SetpointLimits
 from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import CommanderStatus as StatusMsg
@@ -48,15 +45,7 @@ from unicycle_scenario.spec import load_scenario
 from .joy_mapping import JoyMapper
 from .live_sources_node import LiveSources
 from .operator_commander import CommanderStatus, OperatorCommander
-from .teleop_params import TeleopParams
-
-
-@dataclass(frozen=True)
-class CommanderParams(ParamSet):
-    """Parameters ``commander.*``."""
-
-    scenario: str = param('', doc='scenario file path, or name in config/scenarios',
-                          source='config/scenarios/*.yaml', default='default')
+from .teleop_params import CommanderParams, TeleopParams
 
 
 class CommanderNode(GraphNode):

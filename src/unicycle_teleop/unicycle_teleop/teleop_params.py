@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from unicycle_model.paramset import ParameterError, ParamSet, param
 
 __all__ = ['JoyParams', 'SourceParams', 'ShapingParams', 'FailsafeParams', 'TeleopParams',
-           'KeyboardParams', 'HEADING_MODES']
+           'KeyboardParams', 'HEADING_MODES', 'CommanderParams']
 
 #: ``teleop.joy.heading_mode``: the heading stick commands a heading rate (integrated into
 #: the heading setpoint, like an R/C rudder) or an absolute heading.
@@ -150,3 +150,12 @@ class KeyboardParams(ParamSet):
                                 source='assumption: 5 deg')
     publish_rate: float = param('Hz', 1.0, 100.0, doc='setpoint_in republished this often',
                                 source='above 1/teleop.sources.setpoint_in_timeout')
+
+
+@dataclass(frozen=True)
+class CommanderParams(ParamSet):
+    """Parameters ``commander.*`` of the scenario commander node (here, not in the node
+    module, so that checking a run's parameters does not import rclpy: start-up, issue 13)."""
+
+    scenario: str = param('', doc='scenario file path, or name in config/scenarios',
+                          source='config/scenarios/*.yaml', default='default')
