@@ -49,9 +49,11 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
+from rclpy.time import Time
 
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
+from unicycle_ros.node import Profiler, lean
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import DIAGNOSTICS_QOS
 from unicycle_scenario import topics as T
@@ -190,9 +192,22 @@ class RecorderNode(Node):
             set(self._subscriptions_by_topic)
         self._clock_topic = self.resolve_topic_name(T.CLOCK)
         self._stepping = False
+        # use_sim_time: the recorder's own /clock subscription sets its ROS clock (the
+        # receive time of unstamped messages); rclpy's second one is dropped (issue 13)
+        self._own_clock = self._follow_own_clock() if self._clock_topic in \
+            self._subscriptions_by_topic else False
         self._ready_pub = self.create_publisher(DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
         self._ready_timer = self.create_timer(READY_PERIOD, self._report_ready,
                                               clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _follow_own_clock(self) -> bool:
+        source = getattr(self, '_time_source', None)      # rclpy 7.1: Node._time_source
+        if not (lean('clock') and source is not None and source.ros_time_is_active
+                and getattr(source, '_clock_sub', None)):
+            return False
+        self.destroy_subscription(source._clock_sub)
+        source._clock_sub = None
+        return True
 
     def _report_ready(self) -> None:
         """``ready`` on ``/diagnostics`` (``unmatched``: topics without a matched publisher)
@@ -229,6 +244,10 @@ class RecorderNode(Node):
         data = bytes(data)
         if topic == self._clock_topic:
             self._stepping = True
+            if self._own_clock:
+                clock = leading_stamp_ns(data)
+                if clock is not None:
+                    self._clock.set_ros_time_override(Time(nanoseconds=clock))
         repeats = self._repeats[topic]
         if repeats is not None and repeats.is_repeat(data):
             self.repeats += 1
@@ -277,10 +296,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     signal.signal(signal.SIGTERM, request_stop)
     node: RecorderNode | None = None
     status = 0
+    profiler = Profiler('recorder')
     try:
         node = RecorderNode()
         executor = EventsExecutor()
         executor.add_node(node)
+        profiler.start()
         while not stop['requested'] and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
         # drain what is still queued (keep_all: a busy recorder lags a fast lockstep run):
@@ -297,6 +318,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'recorder: {err}', file=sys.stderr)
         status = 2
     finally:
+        profiler.stop()
         if node is not None:
             node.close()
             node.destroy_node()

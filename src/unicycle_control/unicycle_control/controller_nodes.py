@@ -21,8 +21,8 @@ import math
 
 from unicycle_model.params import RobotParams
 from unicycle_msgs.msg import TorqueCommand
-from unicycle_ros.convert import torque_msg
-from unicycle_ros.node import ERROR, WARN, main_for
+from unicycle_ros.convert import refill_torque_msg, torque_msg
+from unicycle_ros.node import ERROR, WARN, lean, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import qos_for
 from unicycle_ros.step_node import SensorStepNode
@@ -41,9 +41,16 @@ class _ControllerNode(SensorStepNode):
         self._pub = self.create_publisher(TorqueCommand, topic, qos_for(topic))
         self._last = 0.0
         self.core: LongitudinalController | LateralController | None = None
+        # one message, refilled each step (it is serialized when published)
+        self._msg = torque_msg(0.0, 0) if lean('prealloc') else None
+
+    def _torque_out(self, torque: float, stamp_ns: int, saturated: bool = False):
+        if self._msg is None:
+            return torque_msg(torque, stamp_ns, saturated)
+        return refill_torque_msg(self._msg, torque, stamp_ns, saturated)
 
     def null_outputs(self, stamp_ns):
-        return [(self._pub, torque_msg(0.0, stamp_ns))]
+        return [(self._pub, self._torque_out(0.0, stamp_ns))]
 
     def compute(self, stamp_ns, meas, setpoint, inputs):
         core = self.core
@@ -55,7 +62,7 @@ class _ControllerNode(SensorStepNode):
             self.diagnose(ERROR, f'core returned {torque!r}; holding {self._last:g} N*m', stamp_ns)
             torque = self._last
         self._last = torque
-        return [(self._pub, torque_msg(torque, stamp_ns, core.saturated))]
+        return [(self._pub, self._torque_out(torque, stamp_ns, core.saturated))]
 
 
 class LongitudinalControllerNode(_ControllerNode):

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from unicycle_model.params import RobotParams
 from unicycle_msgs.msg import FrictionState, TorqueCommand
-from unicycle_ros.convert import to_time, torque_msg
-from unicycle_ros.node import OK, WARN, main_for
+from unicycle_ros.convert import refill_torque_msg, set_stamp, to_time, torque_msg
+from unicycle_ros.node import OK, WARN, lean, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import qos_for
 from unicycle_ros.step_node import Input, SensorStepNode
@@ -40,10 +40,26 @@ class FrictionCompensatorNode(SensorStepNode):
         self._state_pub = self.create_publisher(FrictionState, T.FRICTION_STATE,
                                                 qos_for(T.FRICTION_STATE))
 
+        # messages allocated once, refilled each step (serialized when published)
+        self._prealloc = lean('prealloc')
+        self._cmd = torque_msg(0.0, 0)
+        self._state = FrictionState()
+        self._null_state = FrictionState()
+
+    def _out(self, torque: float, stamp_ns: int, saturated: bool = False):
+        """The step's command and (stamped) friction state messages."""
+        if not self._prealloc:
+            state = FrictionState()
+            state.header.stamp = to_time(stamp_ns)
+            return torque_msg(torque, stamp_ns, saturated), state
+        set_stamp(self._state.header.stamp, stamp_ns)
+        return refill_torque_msg(self._cmd, torque, stamp_ns, saturated), self._state
+
     def null_outputs(self, stamp_ns):
-        state = FrictionState()
+        cmd, _ = self._out(0.0, stamp_ns)
+        state = self._null_state if self._prealloc else FrictionState()
         state.header.stamp = to_time(stamp_ns)
-        return [(self._cmd_pub, torque_msg(0.0, stamp_ns)), (self._state_pub, state)]
+        return [(self._cmd_pub, cmd), (self._state_pub, state)]
 
     def compute(self, stamp_ns, meas, setpoint, inputs):
         gamma_gs = float(inputs['gamma_gs'].torque)
@@ -58,8 +74,7 @@ class FrictionCompensatorNode(SensorStepNode):
         elif self._warned:  # back to normal after a warning (no OK traffic otherwise)
             self.diagnose(OK, 'adapting normally', stamp_ns, method=self.core.params.method)
             self._warned = False
-        state = FrictionState()
-        state.header.stamp = to_time(stamp_ns)
+        cmd, state = self._out(out.gamma, stamp_ns, out.saturated)
         state.method = self.core.params.method
         state.gamma_gs = gamma_gs
         state.gamma_out = out.gamma
@@ -69,8 +84,7 @@ class FrictionCompensatorNode(SensorStepNode):
         state.parameters = self.core.estimates()
         state.parameter_names = self.core.estimate_names
         state.fixes = list(self.core.fixes)
-        return [(self._cmd_pub, torque_msg(out.gamma, stamp_ns, out.saturated)),
-                (self._state_pub, state)]
+        return [(self._cmd_pub, cmd), (self._state_pub, state)]
 
 
 main = main_for(FrictionCompensatorNode)

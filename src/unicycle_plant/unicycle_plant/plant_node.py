@@ -42,8 +42,16 @@ from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import PlantTruth, TorqueCommand
 from unicycle_msgs.msg import Setpoint as SetpointMsg
 from unicycle_ros.command_slot import CommandSlot
-from unicycle_ros.convert import from_time, measurement_to_msgs, to_time, truth_to_msg
-from unicycle_ros.node import ERROR, OK, WARN, GraphNode, main_for
+from unicycle_ros.convert import (
+    from_time,
+    measurement_to_msgs,
+    refill_measurement_msgs,
+    refill_truth_msg,
+    set_stamp,
+    to_time,
+    truth_to_msg,
+)
+from unicycle_ros.node import ERROR, OK, WARN, GraphNode, lean, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import CLOCK_QOS, STREAM_QOS, qos_for
 from unicycle_ros.time_master import RunParams, TimeMaster
@@ -102,6 +110,11 @@ class PlantNode(GraphNode):
         self._surface = self.core.surface
         self._null_meas = self.core.measure()
         self._null_truth = self.core.truth()
+        # the step's messages, allocated once and refilled (serialized when published)
+        self._msgs = None
+        if lean('prealloc'):
+            imu, js = measurement_to_msgs(self._null_meas, 0, self._rp_var, self._rate_var)
+            self._msgs = (ClockMsg(), imu, js, truth_to_msg(self._null_truth, 0))
         g = self.graph
         self._slots = {name: CommandSlot(name, self.period_ns, g.command_timeout_periods,
                                          g.command_grace_periods, g.command_loss)
@@ -160,12 +173,18 @@ class PlantNode(GraphNode):
             meas, state = self._null_meas, self._null_truth
         else:
             meas, state = self.core.measure(), self.core.truth()
-        imu, js = measurement_to_msgs(meas, stamp, self._rp_var, self._rate_var)
-        truth = truth_to_msg(state, stamp)
-        out = [(self._truth_pub, truth), (self._imu_pub, imu), (self._js_pub, js)]
-        clk = ClockMsg()
-        clk.clock = to_time(stamp)
-        out.insert(0, (self._clock_pub, clk))
+        if self._msgs is not None:
+            clk, imu, js, truth = self._msgs
+            set_stamp(clk.clock, stamp)
+            refill_measurement_msgs(imu, js, meas, stamp)
+            refill_truth_msg(truth, state, stamp)
+        else:
+            imu, js = measurement_to_msgs(meas, stamp, self._rp_var, self._rate_var)
+            truth = truth_to_msg(state, stamp)
+            clk = ClockMsg()
+            clk.clock = to_time(stamp)
+        out = [(self._clock_pub, clk), (self._truth_pub, truth), (self._imu_pub, imu),
+               (self._js_pub, js)]
         self._outbox = out
         for pub, msg in out:
             pub.publish(msg)

@@ -28,7 +28,8 @@ from .step_inputs import JOINT_NAMES, measurement_from_msgs, setpoint_from_msg
 
 __all__ = ['YAW_UNKNOWN_VARIANCE', 'JOINT_NAMES', 'to_time', 'from_time', 'measurement_to_msgs',
            'measurement_from_msgs', 'truth_to_msg', 'truth_from_msg', 'setpoint_to_msg',
-           'setpoint_from_msg', 'torque_msg']
+           'setpoint_from_msg', 'torque_msg', 'set_stamp', 'refill_measurement_msgs',
+           'refill_torque_msg', 'refill_truth_msg']
 
 YAW_UNKNOWN_VARIANCE = 1e9
 _TRUTH_FIELDS = tuple(TruthState.__dataclass_fields__)
@@ -38,6 +39,11 @@ def to_time(stamp_ns: int) -> Time:
     """``builtin_interfaces/Time`` of a stamp [ns]."""
     sec, nsec = divmod(stamp_ns, 1_000_000_000)
     return Time(sec=sec, nanosec=nsec)
+
+
+def set_stamp(t: Time, stamp_ns: int) -> None:
+    """Set a ``builtin_interfaces/Time`` in place to a stamp [ns]."""
+    t.sec, t.nanosec = divmod(stamp_ns, 1_000_000_000)
 
 
 def from_time(t: Time) -> int:
@@ -70,6 +76,26 @@ def measurement_to_msgs(m: Measurement, stamp_ns: int, roll_pitch_variance: floa
     return imu, js
 
 
+def refill_measurement_msgs(imu: Imu, js: JointState, m: Measurement, stamp_ns: int) -> None:
+    """Refill messages made by :func:`measurement_to_msgs` with another measurement and
+    stamp (the constant fields -- frame, covariances, joint names -- stay): the same
+    messages as :func:`measurement_to_msgs` makes, without allocating them each step."""
+    set_stamp(imu.header.stamp, stamp_ns)
+    set_stamp(js.header.stamp, stamp_ns)
+    q = imu.orientation
+    q.w, q.x, q.y, q.z = roll_pitch_to_quaternion(m.roll, m.pitch)
+    w = imu.angular_velocity
+    w.x, w.y, w.z = m.roll_rate, m.pitch_rate, m.yaw_rate
+    js.velocity = [m.wheel_speed, m.turntable_speed]
+
+
+def refill_truth_msg(msg: PlantTruth, s: TruthState, stamp_ns: int) -> None:
+    """Refill a message made by :func:`truth_to_msg` (every field of the state)."""
+    set_stamp(msg.header.stamp, stamp_ns)
+    for name in _TRUTH_FIELDS:
+        setattr(msg, name, getattr(s, name))
+
+
 def truth_to_msg(s: TruthState, stamp_ns: int) -> PlantTruth:
     """``PlantTruth`` of a truth state."""
     msg = PlantTruth()
@@ -98,6 +124,15 @@ def torque_msg(torque: float, stamp_ns: int, saturated: bool = False) -> TorqueC
     """``unicycle_msgs/TorqueCommand`` [N*m, motor shaft]."""
     msg = TorqueCommand()
     msg.header.stamp = to_time(stamp_ns)
+    msg.torque = torque
+    msg.saturated = saturated
+    return msg
+
+
+def refill_torque_msg(msg: TorqueCommand, torque: float, stamp_ns: int,
+                      saturated: bool = False) -> TorqueCommand:
+    """Refill a message made by :func:`torque_msg` (its other fields stay); returns it."""
+    set_stamp(msg.header.stamp, stamp_ns)
     msg.torque = torque
     msg.saturated = saturated
     return msg

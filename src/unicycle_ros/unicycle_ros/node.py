@@ -22,6 +22,7 @@ re-delivery once, writes the same bag as without it (lockstep bags stay determin
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import traceback
@@ -35,6 +36,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy_impl
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from rclpy.time import Time
 
 from unicycle_model.config import ConfigError, node_parameters
 from unicycle_model.paramset import ParameterError
@@ -45,7 +47,8 @@ from .graph import GraphParams
 from .params import declare_params
 from .qos import DIAGNOSTICS_QOS
 
-__all__ = ['GraphNode', 'run_node', 'EXIT_OK', 'EXIT_BAD_CONFIG', 'EXIT_STALLED', 'EXIT_FAILED']
+__all__ = ['GraphNode', 'run_node', 'EXIT_OK', 'EXIT_BAD_CONFIG', 'EXIT_STALLED', 'EXIT_FAILED',
+           'LEAN_MEASURES', 'LEAN_OFF_ENV', 'lean', 'Profiler', 'PROFILE_ENV']
 
 EXIT_OK = 0
 EXIT_FAILED = 1        # the run ended with a failure verdict (fall, ...)
@@ -54,6 +57,23 @@ EXIT_STALLED = 3       # lockstep stalled: a participant stopped answering
 
 #: period [s, wall] of the re-published last status on ``/diagnostics`` (diagnostic_updater)
 DIAGNOSTICS_PERIOD = 1.0
+
+#: the hot-path measures of issue 13 (README "Performance"), each on by default:
+#: ``raw``: step nodes read their sensors from the serialized bytes; ``clock``: a node
+#: that gets the step's stamp with its inputs sets its ROS clock from it instead of
+#: rclpy's extra ``/clock`` subscription (one delivery per step and node less);
+#: ``prealloc``: output messages allocated once and refilled each step
+LEAN_MEASURES = ('raw', 'clock', 'prealloc')
+#: environment variable: comma-separated measures to turn *off* -- the bench's A/B switch
+#: (``make bench`` measures the graph with and without each); unset in normal runs
+LEAN_OFF_ENV = 'UNICYCLE_LEAN_OFF'
+_LEAN_OFF = frozenset(filter(None, os.environ.get(LEAN_OFF_ENV, '').split(',')))
+
+
+def lean(measure: str) -> bool:
+    """Whether the hot-path measure ``measure`` (one of :data:`LEAN_MEASURES`) is on."""
+    return measure not in _LEAN_OFF
+
 
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
@@ -86,6 +106,27 @@ class GraphNode(Node):
         # wall clock (steady): fires in lockstep too, whatever /clock does
         self._diag_timer = self.create_timer(DIAGNOSTICS_PERIOD, self._republish_diagnostics,
                                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def follow_step_clock(self) -> bool:
+        """Lockstep, ``use_sim_time``: drop rclpy's own ``/clock`` subscription (its time
+        source's); the node then sets its ROS clock from the stamps of the step it
+        computes (:meth:`set_step_time`) -- the same simulated time, one delivery per step
+        less.  A node that never reads its clock needs nothing else.
+
+        :returns: whether the node must call :meth:`set_step_time` (``False``: its clock
+            is rclpy's, as usual)
+        """
+        source = getattr(self, '_time_source', None)      # rclpy 7.1: Node._time_source
+        if not (self.lockstep and lean('clock') and source is not None
+                and source.ros_time_is_active and getattr(source, '_clock_sub', None)):
+            return False
+        self.destroy_subscription(source._clock_sub)
+        source._clock_sub = None
+        return True
+
+    def set_step_time(self, stamp_ns: int) -> None:
+        """Set the node's ROS clock to ``stamp_ns`` [ns] (after :meth:`follow_step_clock`)."""
+        self._clock.set_ros_time_override(Time(nanoseconds=stamp_ns))
 
     def diagnose(self, level: int, message: str, stamp_ns: int, force: bool = False,
                  **values: object) -> None:
@@ -150,6 +191,41 @@ class StopSignals:
             self.signum = signum
 
 
+#: environment variable: a directory; when set, :func:`run_node` profiles the node's spin
+#: (cProfile) and writes ``<dir>/<node>.<pid>.pstats`` at exit (``make bench`` README)
+PROFILE_ENV = 'UNICYCLE_PROFILE'
+
+
+class Profiler:
+    """Opt-in cProfile of a node's spin loop (:data:`PROFILE_ENV`); inert when unset.
+
+    :param name: node name (file name of the stats)
+    """
+
+    def __init__(self, name: str) -> None:
+        self.directory = os.environ.get(PROFILE_ENV, '')
+        self.name = name
+        self._prof: Any = None
+
+    def start(self) -> None:
+        if not self.directory:
+            return
+        import cProfile
+        self._prof = cProfile.Profile()
+        self._prof.enable()
+
+    def stop(self) -> str | None:
+        """Stop and write the stats; their path (``None``: not profiling)."""
+        if self._prof is None:
+            return None
+        self._prof.disable()
+        os.makedirs(self.directory, exist_ok=True)
+        path = os.path.join(self.directory, f'{self.name}.{os.getpid()}.pstats')
+        self._prof.dump_stats(path)
+        self._prof = None
+        return path
+
+
 def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) -> int:
     """Create the node, spin it until it asks to exit or a signal stops it; return the
     exit status (see the module docstring for signals)."""
@@ -167,10 +243,12 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
         return EXIT_BAD_CONFIG
     node: GraphNode | None = None
     code = EXIT_OK
+    profiler = Profiler(name)
     try:
         node = factory()
         executor = _make_executor(node.graph.executor)
         executor.add_node(node)
+        profiler.start()
         while rclpy.ok() and node.exit_code is None and stop.signum is None:
             executor.spin_once(timeout_sec=0.1)
         if node.exit_code is not None:
@@ -186,6 +264,7 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
         traceback.print_exc()
         code = EXIT_FAILED
     finally:
+        profiler.stop()
         try:
             if node is not None:
                 if hasattr(node, 'close'):

@@ -10,6 +10,8 @@ messages and the messages a bag reader (rosbags) deserializes alike.
   (:func:`unicycle_model.attitude.quaternion_to_roll_pitch`), rates from
   ``angular_velocity``, wheel and turntable speeds [rad/s] from the ``JointState``
   velocities (by joint name when not in the usual order).
+* :func:`measurement_from_cdr`: the same from the serialized messages (a step node's raw
+  subscriptions, :mod:`unicycle_ros.cdr`): the same doubles, without building messages.
 * :class:`StepInputs`: the per-node state on top of that -- a non-finite or malformed
   measurement is refused and the last good one (zeros before any) is used; a setpoint is
   validated against ``setpoint_limits`` (:func:`unicycle_model.setpoints.validate_setpoint`)
@@ -25,9 +27,13 @@ from unicycle_model.attitude import quaternion_to_roll_pitch
 from unicycle_model.setpoints import SetpointLimits, validate_setpoint
 from unicycle_model.signals import Measurement, Setpoint, all_finite
 
-__all__ = ['JOINT_NAMES', 'measurement_from_msgs', 'setpoint_from_msg', 'StepInputs']
+from .cdr import imu_fields, joint_velocities
+
+__all__ = ['JOINT_NAMES', 'measurement_from_msgs', 'measurement_from_cdr', 'setpoint_from_msg',
+           'StepInputs']
 
 JOINT_NAMES = ['wheel_joint', 'turntable_joint']
+_JOINT_BYTES = [n.encode() for n in JOINT_NAMES]
 
 
 def measurement_from_msgs(imu: Any, js: Any) -> Measurement:
@@ -52,6 +58,34 @@ def measurement_from_msgs(imu: Any, js: Any) -> Measurement:
     return Measurement(roll_rate=float(w.x), pitch_rate=float(w.y), yaw_rate=float(w.z),
                        roll=roll, pitch=pitch, wheel_speed=float(wheel),
                        turntable_speed=float(turntable))
+
+
+def measurement_from_cdr(imu: bytes, js: bytes) -> Measurement | None:
+    """:func:`measurement_from_msgs` of the serialized ``Imu`` and ``JointState``.
+
+    :returns: ``None`` when the bytes are not plain CDR (deserialize them and use
+        :func:`measurement_from_msgs`)
+    :raises ValueError: when the joint state lacks the two joints' velocities.
+    """
+    q = imu_fields(imu)
+    joints = joint_velocities(js)
+    if q is None or joints is None:
+        return None
+    names, vel = joints
+    if names[:2] == _JOINT_BYTES and len(vel) >= 2:
+        wheel, turntable = vel[0], vel[1]
+    else:
+        try:
+            wheel = vel[names.index(_JOINT_BYTES[0])]
+            turntable = vel[names.index(_JOINT_BYTES[1])]
+        except (ValueError, IndexError):
+            shown = [n.decode(errors='replace') for n in names]
+            raise ValueError(f'joint_states lacks velocities of {JOINT_NAMES}: names={shown}, '
+                             f'{len(vel)} velocities') from None
+    qw, qx, qy, qz, wx, wy, wz = q
+    roll, pitch = quaternion_to_roll_pitch(qw, qx, qy, qz)
+    return Measurement(roll_rate=wx, pitch_rate=wy, yaw_rate=wz, roll=roll, pitch=pitch,
+                       wheel_speed=wheel, turntable_speed=turntable)
 
 
 def setpoint_from_msg(msg: Any) -> Setpoint:

@@ -22,6 +22,7 @@ from typing import Any
 
 from rclpy.clock import Clock, ClockType
 from rclpy.publisher import Publisher
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu, JointState
 
 from unicycle_model.setpoints import SetpointLimits, validate_setpoint
@@ -30,11 +31,13 @@ from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import Setpoint as SetpointMsg
 from unicycle_scenario import topics as T
 
+from .cdr import stamp_ns as cdr_stamp_ns
 from .convert import from_time, measurement_from_msgs, setpoint_from_msg
 from .lockstep import StampGate
-from .node import ERROR, OK, WARN, GraphNode
+from .node import ERROR, OK, WARN, GraphNode, lean
 from .params import declare_params
 from .qos import qos_for
+from .step_inputs import measurement_from_cdr
 
 __all__ = ['SensorStepNode', 'Input']
 
@@ -76,22 +79,26 @@ class SensorStepNode(GraphNode):
         self._setpoint: Setpoint | None = None
         self._setpoint_problem = False
         self.steps = 0
+        # the sensors arrive serialized (raw): the node reads the seven doubles it uses
+        # (unicycle_ros.cdr) instead of rclpy building two messages per step (issue 13)
+        self._raw = lean('raw')
         self._subs = [
-            self.create_subscription(Imu, T.IMU, self._taker(T.IMU), qos_for(T.IMU)),
-            self.create_subscription(JointState, T.JOINT_STATES, self._taker(T.JOINT_STATES),
-                                     qos_for(T.JOINT_STATES)),
-        ]
+            self.create_subscription(cls, topic, (self._raw_taker if self._raw else self._taker)(
+                topic, cls), qos_for(topic), raw=self._raw)
+            for topic, cls in ((T.IMU, Imu), (T.JOINT_STATES, JointState))]
         if use_setpoint:
             self._subs.append(self.create_subscription(SetpointMsg, T.SETPOINT,
-                                                       self._taker(T.SETPOINT),
+                                                       self._taker(T.SETPOINT, SetpointMsg),
                                                        qos_for(T.SETPOINT)))
         for key, inp in inputs.items():
-            self._subs.append(self.create_subscription(inp.msg_type, inp.topic, self._taker(key),
+            self._subs.append(self.create_subscription(inp.msg_type, inp.topic,
+                                                       self._taker(key, inp.msg_type),
                                                        qos_for(inp.topic)))
         names = [T.IMU, T.JOINT_STATES, *([T.SETPOINT] if use_setpoint else []), *inputs]
         self._topic_of = {n: sub.topic_name for n, sub in zip(names, self._subs)}
         self._last_step_wall = time.monotonic()
         self._waiting = False
+        self._own_clock = self.follow_step_clock()
         self._watch = self.create_timer(0.25, self._watch_inputs,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
 
@@ -102,19 +109,36 @@ class SensorStepNode(GraphNode):
         raise NotImplementedError
 
     # ------------------------------------------------------------------- internals
-    def _taker(self, name: str) -> Callable[[Any], None]:
+    def _taker(self, name: str, _cls: type) -> Callable[[Any], None]:
         def take(msg: Any) -> None:
             try:
                 stamp = from_time(msg.header.stamp)
             except Exception as err:  # noqa: BLE001 - malformed header
                 self.get_logger().error(f'{name}: malformed message ignored: {err}')
                 return
-            if not self._gridded:     # robot.* is declared by the subclass constructor
-                self._gridded = True
-                self._gate.set_grid(period_ns(
-                    self.get_parameter('robot.sensors.sample_rate').value))
+            if not self._gridded:
+                self._set_grid()
             self._gate.put(name, stamp, msg)
         return take
+
+    def _raw_taker(self, name: str, cls: type) -> Callable[[bytes], None]:
+        """A serialized input: its stamp read from the bytes; the gate holds the bytes."""
+        def take(data: bytes) -> None:
+            stamp = cdr_stamp_ns(data)
+            if stamp is None:        # not plain CDR (or a negative stamp): the slow way
+                try:
+                    stamp = from_time(deserialize_message(data, cls).header.stamp)
+                except Exception as err:  # noqa: BLE001 - malformed bytes
+                    self.get_logger().error(f'{name}: malformed message ignored: {err}')
+                    return
+            if not self._gridded:
+                self._set_grid()
+            self._gate.put(name, stamp, data)
+        return take
+
+    def _set_grid(self) -> None:
+        self._gridded = True      # robot.* is declared by the subclass constructor
+        self._gate.set_grid(period_ns(self.get_parameter('robot.sensors.sample_rate').value))
 
     def _on_refuse(self, name: str, stamp_ns: int, reason: str) -> None:
         self._refusals += 1
@@ -149,6 +173,8 @@ class SensorStepNode(GraphNode):
 
     def _on_step(self, stamp_ns: int, got: dict[str, Any]) -> None:
         self._last_step_wall = time.monotonic()
+        if self._own_clock:
+            self.set_step_time(stamp_ns)
         if self._waiting:
             self._waiting = False
             self.diagnose(OK, 'running', stamp_ns)
@@ -172,12 +198,20 @@ class SensorStepNode(GraphNode):
             pub.publish(msg)
         self.steps += 1
 
-    def _measurement(self, stamp_ns: int, imu: Imu, js: JointState) -> Measurement:
+    def _measurement(self, stamp_ns: int, imu: Any, js: Any) -> Measurement:
+        """The step's measurement from its ``imu`` and ``joint_states`` (messages, or their
+        serialized bytes); a refused one is replaced by the last good one (zeros before)."""
         try:
-            meas = measurement_from_msgs(imu, js)
+            if isinstance(imu, bytes):
+                meas = measurement_from_cdr(imu, js)
+                if meas is None:     # not plain CDR: deserialize (same values)
+                    meas = measurement_from_msgs(deserialize_message(imu, Imu),
+                                                 deserialize_message(js, JointState))
+            else:
+                meas = measurement_from_msgs(imu, js)
             if not all_finite(meas):
                 raise ValueError(f'non-finite sensor value in {meas}')
-        except ValueError as err:
+        except Exception as err:  # noqa: BLE001 - malformed bytes never crash the node
             self.get_logger().warning(f'sensor input refused: {err}')
             self.diagnose(WARN, f'sensor input refused: {err}', stamp_ns)
             if self._meas is None:

@@ -87,6 +87,8 @@ class CommanderNode(GraphNode):
         self.live = LiveSources(self, self.core, JoyMapper(teleop.joy), robot.wheel.radius,
                                 self._now, lambda: self._stamp(max(self._last_clock_k, 0)))
         self._sub = self.create_subscription(ClockMsg, T.CLOCK, self._on_clock, qos_for(T.CLOCK))
+        # its own /clock subscription sets its ROS clock: rclpy's second one is dropped
+        self._own_clock = self.follow_step_clock()
         self.get_logger().info(f'scenario {self.scenario.name!r} from {path}')
         self.diagnose(OK, f'scenario {self.scenario.name}', 0, file=str(path))
 
@@ -141,6 +143,8 @@ class CommanderNode(GraphNode):
             self.get_logger().warning(f'/clock {from_time(msg.clock)} ns off the step grid: '
                                       'ignored', throttle_duration_sec=1.0)
             return
+        if self._own_clock:
+            self.set_step_time(stamp)
         if self._origin is None:
             self._origin = stamp          # realtime: the first /clock is step 0
         k = (stamp - self._origin) // self.period_ns
