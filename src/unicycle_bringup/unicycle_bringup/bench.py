@@ -237,8 +237,8 @@ def bench_round_trip(n: int, env: dict[str, str]) -> tuple[float, float]:
 
 
 def bench_graph(files, scenario, label: str, null: bool, record: bool, executor: str,
-                domain: int, workdir: Path, fidelity: str | None = None
-                ) -> tuple[float, dict[str, float]]:
+                domain: int, workdir: Path, fidelity: str | None = None,
+                extra_env: dict[str, str] | None = None) -> tuple[float, dict[str, float]]:
     """One lockstep graph run.
 
     :returns: the real-time factor (the time source's own measurement, from its run
@@ -253,7 +253,7 @@ def bench_graph(files, scenario, label: str, null: bool, record: bool, executor:
         node_params.setdefault(graph.time_source.name, {}).setdefault('plant', {})[
             'fidelity'] = fidelity
     result = run_graph(files, run_dir, node_params, graph=graph,
-                       env={'ROS_DOMAIN_ID': str(domain)})
+                       env={'ROS_DOMAIN_ID': str(domain), **(extra_env or {})})
     report = result.report
     if result.plant_exit not in (0, 1) or report is None or not report.finished:
         raise RuntimeError(f'{label}: graph run failed (plant exit {result.plant_exit}; '

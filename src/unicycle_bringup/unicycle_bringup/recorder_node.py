@@ -49,11 +49,12 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 from rclpy.time import Time
 
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
-from unicycle_ros.node import Profiler, lean
+from unicycle_ros.node import Profiler, lean, spin_turn
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import DIAGNOSTICS_QOS
 from unicycle_scenario import topics as T
@@ -302,8 +303,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         executor = EventsExecutor()
         executor.add_node(node)
         profiler.start()
+        never = Future()    # the loop ends on a signal: each turn is at most 0.1 s
         while not stop['requested'] and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+            spin_turn(executor, 'events', never)
         # drain what is still queued (keep_all: a busy recorder lags a fast lockstep run):
         # until quiet for 0.2 s, at most 30 s
         deadline = time.monotonic() + 30.0

@@ -36,6 +36,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy_impl
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 from rclpy.time import Time
 
 from unicycle_model.config import ConfigError, node_parameters
@@ -48,7 +49,7 @@ from .params import declare_params
 from .qos import DIAGNOSTICS_QOS
 
 __all__ = ['GraphNode', 'run_node', 'EXIT_OK', 'EXIT_BAD_CONFIG', 'EXIT_STALLED', 'EXIT_FAILED',
-           'LEAN_MEASURES', 'LEAN_OFF_ENV', 'lean', 'Profiler', 'PROFILE_ENV']
+           'LEAN_MEASURES', 'LEAN_OFF_ENV', 'lean', 'Profiler', 'PROFILE_ENV', 'spin_turn']
 
 EXIT_OK = 0
 EXIT_FAILED = 1        # the run ended with a failure verdict (fall, ...)
@@ -62,8 +63,10 @@ DIAGNOSTICS_PERIOD = 1.0
 #: ``raw``: step nodes read their sensors from the serialized bytes; ``clock``: a node
 #: that gets the step's stamp with its inputs sets its ROS clock from it instead of
 #: rclpy's extra ``/clock`` subscription (one delivery per step and node less);
-#: ``prealloc``: output messages allocated once and refilled each step
-LEAN_MEASURES = ('raw', 'clock', 'prealloc')
+#: ``prealloc``: output messages allocated once and refilled each step;
+#: ``spin``: the EventsExecutor runs until the node asks to exit (or 0.1 s) per call,
+#: instead of one call from Python per event
+LEAN_MEASURES = ('raw', 'clock', 'prealloc', 'spin')
 #: environment variable: comma-separated measures to turn *off* -- the bench's A/B switch
 #: (``make bench`` measures the graph with and without each); unset in normal runs
 LEAN_OFF_ENV = 'UNICYCLE_LEAN_OFF'
@@ -100,6 +103,8 @@ class GraphNode(Node):
                                       'for its own /clock')
         self.owns_time = owns_time
         self.exit_code: int | None = None
+        #: done when the node asked to exit (ends :func:`spin_node`'s executor call early)
+        self.exit_future: Future = Future()
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
         self._last_diag: tuple[int, str] | None = None
         self._last_diag_msg: DiagnosticArray | None = None
@@ -162,6 +167,8 @@ class GraphNode(Node):
         """Ask :func:`run_node` to stop spinning and exit with ``code``."""
         if self.exit_code is None:
             self.exit_code = code
+            if not self.exit_future.done():
+                self.exit_future.set_result(code)
 
 
 def _make_executor(kind: str):
@@ -169,6 +176,20 @@ def _make_executor(kind: str):
         from rclpy.experimental import EventsExecutor
         return EventsExecutor()
     return SingleThreadedExecutor()
+
+
+def spin_turn(executor: Any, kind: str, until: Future | None, timeout: float = 0.1) -> None:
+    """One turn of a node's spin loop: at most ``timeout`` [s wall].
+
+    EventsExecutor with the ``spin`` measure: every event of the turn is handled inside
+    one executor call (``spin_until_future_complete``: it idles, unlike its ``spin()``,
+    which busy-loops in rclpy 7.1.6), ending early when ``until`` completes; otherwise one
+    event per ``spin_once`` call, from Python.
+    """
+    if kind == 'events' and until is not None and lean('spin'):
+        executor.spin_until_future_complete(until, timeout_sec=timeout)
+    else:
+        executor.spin_once(timeout_sec=timeout)
 
 
 class StopSignals:
@@ -211,7 +232,10 @@ class Profiler:
         if not self.directory:
             return
         import cProfile
-        self._prof = cProfile.Profile()
+        import time
+        # CPU time, not wall: on a loaded machine preemption is not the node's cost, and
+        # the executor's idle wait shows as what it costs (next to nothing)
+        self._prof = cProfile.Profile(time.process_time)
         self._prof.enable()
 
     def stop(self) -> str | None:
@@ -249,8 +273,9 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
         executor = _make_executor(node.graph.executor)
         executor.add_node(node)
         profiler.start()
+        kind = node.graph.executor
         while rclpy.ok() and node.exit_code is None and stop.signum is None:
-            executor.spin_once(timeout_sec=0.1)
+            spin_turn(executor, kind, node.exit_future)
         if node.exit_code is not None:
             code = node.exit_code
         elif stop.signum is not None and node.owns_time:
