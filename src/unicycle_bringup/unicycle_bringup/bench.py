@@ -40,6 +40,14 @@ from unicycle_scenario.locate import config_dir, default_params_files
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.topics import NAMESPACE
 
+from .bench_ceiling import (
+    GRAPH_ATTEMPTS,
+    format_attempts,
+    format_round_trips,
+    graph_attempts,
+    load_average,
+    round_trip_variants,
+)
 from .bench_realtime import bench_realtime, format_pacing
 from .graph_runner import run_graph
 from .run_cli import resolve_scenario
@@ -278,7 +286,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or '').splitlines()[0])
     ap.add_argument('--out', default='bench/results', type=Path)
     ap.add_argument('--scenario', default='default')
-    ap.add_argument('--repeat', type=int, default=2, help='graph runs per configuration')
+    ap.add_argument('--repeat', type=int, default=3,
+                    help='graph runs per configuration (the figure is their median)')
     ap.add_argument('--quick', action='store_true', help='shorter graph runs (10 s simulated)')
     ap.add_argument('--campaign-only', action='store_true',
                     help='only the campaign throughput block (bench_campaign.md)')
@@ -351,6 +360,7 @@ def main(argv: list[str] | None = None) -> int:
                                'nonlinear'))
         rtf: dict[str, float] = {}
         cpu: dict[str, dict[str, float]] = {}
+        graph_load = load_average()
         for label, null, record, executor, fidelity in configs:
             runs = [bench_graph(files, scenario, f'{label} {i}', null, record, executor,
                                 domain, work, fidelity) for i in range(args.repeat)]
@@ -360,6 +370,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f'[bench] {label}: {", ".join(f"{r:.2f}" for r, _ in runs)}', flush=True)
         full, null_rtf = rtf['full graph, recorder'], rtf['null graph, recorder']
         lines += ['## Lockstep graph real-time factor (every node a process)', '',
+                  f'Median of {args.repeat} runs each, the same scenario for every row; load '
+                  f'average {graph_load} before, {load_average()} after.', '',
                   '| configuration | real-time factor |', '|---|---:|']
         lines += [f'| {k} | {v:.2f}× |' for k, v in rtf.items()]
         lines += ['', f'Full graph / null graph (recorder on, EventsExecutor): '
@@ -383,6 +395,15 @@ def main(argv: list[str] | None = None) -> int:
         results['graph_rtf'] = rtf
         results['graph_cpu_ms_per_step'] = cpu
 
+        # ---- issue 13 (h13ceil): node glue and messaging ceiling, attempt by attempt
+        attempts = graph_attempts(
+            lambda label, null, extra: bench_graph(files, scenario, label, null, True, 'events',
+                                                   domain, work, None, dict(extra)),
+            1 if args.quick else args.repeat,
+            (GRAPH_ATTEMPTS[0], GRAPH_ATTEMPTS[-1]) if args.quick else GRAPH_ATTEMPTS)
+        lines += format_attempts(attempts, load_average())
+        results['ceiling_attempts'] = [a.row() for a in attempts]
+
         pacing = bench_realtime(files, scenario, work / 'realtime',
                                 duration=REALTIME_QUICK_S if args.quick else REALTIME_S, env=env)
         print(f'[bench] realtime: real-time factor {pacing.real_time_factor:.2f}, jitter p99 '
@@ -394,8 +415,13 @@ def main(argv: list[str] | None = None) -> int:
     med, p99 = bench_round_trip(2000, env)
     lines += ['## rclpy round trip between two processes (reference)', '',
               f'publish → echo process → publish back → callback, EventsExecutor, 2000 '
-              f'samples: median **{med:.3f} ms**, p99 {p99:.3f} ms', '']
+              f'samples: median **{med:.3f} ms**, p99 {p99:.3f} ms; load average '
+              f'{load_average()}', '']
     results['round_trip_ms'] = {'median': med, 'p99': p99}
+    rt_n, rt_rep = (300, 1) if args.quick else (1000, args.repeat)
+    rt_rows = round_trip_variants(rt_n, rt_rep, env)
+    lines += format_round_trips(rt_rows, rt_n, rt_rep, load_average())
+    results['round_trip_variants'] = rt_rows
 
     # ---- campaign throughput, 1 vs 2 workers (issue 12): bench_campaign.py
     from .bench_campaign import campaign_lines
