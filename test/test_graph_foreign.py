@@ -85,10 +85,13 @@ def test_foreign_off_grid_and_future_stamped_messages_neither_stall_nor_steer(
         monkeypatch.setenv(key, value)
     scenario = dataclasses.replace(resolve_scenario('straight'), duration=8.0)
     intruder = Intruder()
+    params = graph_node_params(scenario, tmp_path, mode=mode)
+    if mode == 'lockstep':
+        # no faster than 4x real time: the intruder (one Python thread here) must answer
+        # the run's /clock while it lasts; flat out, the lean graph ends 8 s in < 0.5 s
+        params.setdefault('_all', {}).setdefault('graph', {})['pace'] = 4.0
     try:
-        result = run_graph(default_params_files(), tmp_path,
-                           graph_node_params(scenario, tmp_path, mode=mode), env=env,
-                           timeout=120)
+        result = run_graph(default_params_files(), tmp_path, params, env=env, timeout=120)
     finally:
         intruder.close()
     assert result.plant_exit == 0, (result.message, result.logs)

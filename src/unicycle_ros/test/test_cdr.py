@@ -104,3 +104,18 @@ def test_big_endian_cdr_is_read_too():
     data = b'\x00\x00\x00\x00' + payload
     assert cdr.imu_fields(data) == (0.9, 0.1, 0.2, 0.3, 1.5, -2.5, 3.5)
     assert cdr.stamp_ns(data) == 3 * 10**9 + 5
+
+
+def test_the_step_node_s_finite_check_covers_every_measurement_field():
+    import dataclasses
+
+    from unicycle_model.signals import all_finite
+    from unicycle_ros.step_node import _finite
+
+    names = [f.name for f in dataclasses.fields(Measurement)]
+    ok = Measurement(*([0.5] * len(names)))
+    assert _finite(ok) and all_finite(ok)
+    for name in names:
+        for bad in (math.nan, math.inf, -math.inf):
+            m = dataclasses.replace(ok, **{name: bad})
+            assert _finite(m) is False and all_finite(m) is False, name

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
+from math import isfinite
 from typing import Any
 
 from rclpy.clock import Clock, ClockType
@@ -26,7 +27,7 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu, JointState
 
 from unicycle_model.setpoints import SetpointLimits, validate_setpoint
-from unicycle_model.signals import Measurement, Setpoint, all_finite
+from unicycle_model.signals import Measurement, Setpoint
 from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import Setpoint as SetpointMsg
 from unicycle_scenario import topics as T
@@ -40,6 +41,14 @@ from .qos import qos_for
 from .step_inputs import measurement_from_cdr
 
 __all__ = ['SensorStepNode', 'Input']
+
+
+def _finite(m: Measurement) -> bool:
+    """:func:`unicycle_model.signals.all_finite` of a measurement, field by field (the
+    generic one walks the dataclass fields: ≈ 5 µs a step)."""
+    return (isfinite(m.roll_rate) and isfinite(m.pitch_rate) and isfinite(m.yaw_rate)
+            and isfinite(m.roll) and isfinite(m.pitch) and isfinite(m.wheel_speed)
+            and isfinite(m.turntable_speed))
 
 
 class Input:
@@ -209,7 +218,7 @@ class SensorStepNode(GraphNode):
                                                  deserialize_message(js, JointState))
             else:
                 meas = measurement_from_msgs(imu, js)
-            if not all_finite(meas):
+            if not _finite(meas):
                 raise ValueError(f'non-finite sensor value in {meas}')
         except Exception as err:  # noqa: BLE001 - malformed bytes never crash the node
             self.get_logger().warning(f'sensor input refused: {err}')
