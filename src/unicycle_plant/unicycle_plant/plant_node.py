@@ -74,6 +74,14 @@ __all__ = ['PlantNode', 'RunParams', 'main']
 
 #: The step inputs: name (in messages) -> topic.
 COMMANDS = {'wheel': WHEEL_TORQUE_CMD, 'turntable': TURNTABLE_TORQUE_CMD}
+#: the plant's flags reported on change: truth field (the first four) or A/D channel
+#: (``Plant.adc_saturated``: wheel, turntable), level, text
+_FLAGS = (('fallen', ERROR, 'fall: roll or pitch beyond the limit'),
+          ('turntable_overspeed', ERROR, 'turntable over-speed'),
+          ('wheel_saturated', WARN, 'pitch motor saturated'),
+          ('turntable_saturated', WARN, 'yaw motor saturated'),
+          ('adc_wheel_saturated', WARN, 'wheel-speed A/D channel saturated'),
+          ('adc_turntable_saturated', WARN, 'turntable-speed A/D channel saturated'))
 #: a turntable over-speed lasting this long is "sustained" (reported again) [s simulated]
 OVERSPEED_SUSTAINED = 1.0
 
@@ -262,22 +270,15 @@ class PlantNode(GraphNode):
     def _report_flags(self, truth, stamp_ns: int) -> None:
         self._report_sustained_overspeed(truth, stamp_ns)
         adc = (False, False) if self.graph.null else self.core.adc_saturated
-        extra = {'adc_wheel_saturated': adc[0], 'adc_turntable_saturated': adc[1]}
         surface = truth.surface
         if surface != self._surface and not self.graph.null:
             self._surface = surface
             self.diagnose(OK, f'surface changed to {surface}', stamp_ns, force=True,
                           surface=surface, x=truth.x, y=truth.y)
-        for flag, level, text in (('fallen', ERROR, 'fall: roll or pitch beyond the limit'),
-                                  ('turntable_overspeed', ERROR, 'turntable over-speed'),
-                                  ('wheel_saturated', WARN, 'pitch motor saturated'),
-                                  ('turntable_saturated', WARN, 'yaw motor saturated'),
-                                  ('adc_wheel_saturated', WARN,
-                                   'wheel-speed A/D channel saturated'),
-                                  ('adc_turntable_saturated', WARN,
-                                   'turntable-speed A/D channel saturated')):
-            value = bool(extra[flag] if flag in extra else getattr(truth, flag))
-            if value != self._flags.get(flag, False):
+        flags = self._flags
+        for i, (flag, level, text) in enumerate(_FLAGS):   # truth's flags, then the A/D's
+            value = bool(getattr(truth, flag) if i < 4 else adc[i - 4])
+            if value != flags.get(flag, False):
                 self._flags[flag] = value
                 self.diagnose(level if value else OK, text if value else f'{text}: cleared',
                               stamp_ns, force=True, roll=truth.roll, pitch=truth.pitch,

@@ -8,6 +8,12 @@ message never crashes the node: the last good value is used and the problem is r
 on ``/diagnostics``.  Stamps are snapped to the step grid or refused, reported (see
 :mod:`unicycle_ros.lockstep`).
 
+Hot path (issue 13): ``imu`` and ``joint_states`` are taken serialized and read by
+:func:`~unicycle_ros.step_inputs.measurement_from_cdr` (the same doubles as rclpy's
+messages, without building them); in lockstep with ``use_sim_time`` the node's ROS clock
+is set from the stamp of the step it computes, not by rclpy's own ``/clock`` subscription
+(:meth:`~unicycle_ros.node.GraphNode.follow_step_clock`).
+
 Setpoint: lockstep: the setpoint stamped t_k; realtime: the newest one stamped at or
 before the sensors' t_k (a setpoint applies from its stamp on).  Without one the node
 does not step: after ``graph.resend_after`` it warns (log and ``/diagnostics``) naming the
