@@ -44,6 +44,14 @@ from unicycle_scenario.locate import config_dir, default_params_files
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.topics import NAMESPACE
 
+from .bench_ceiling import (
+    GRAPH_ATTEMPTS,
+    format_attempts,
+    format_round_trips,
+    graph_attempts,
+    load_average,
+    round_trip_variants,
+)
 from .bench_realtime import REALTIME_QUICK_S, REALTIME_S, bench_realtime, format_pacing
 from .graph_runner import run_graph
 from .run_cli import resolve_scenario
@@ -220,8 +228,8 @@ def bench_round_trip(n: int, env: dict[str, str]) -> tuple[float, float]:
 
 
 def bench_graph(files, scenario, label: str, null: bool, record: bool, executor: str,
-                domain: int, workdir: Path, fidelity: str | None = None
-                ) -> tuple[float, dict[str, float]]:
+                domain: int, workdir: Path, fidelity: str | None = None,
+                extra_env: dict[str, str] | None = None) -> tuple[float, dict[str, float]]:
     """One lockstep graph run.
 
     :returns: the real-time factor (the time source's own measurement, from its run
@@ -236,7 +244,7 @@ def bench_graph(files, scenario, label: str, null: bool, record: bool, executor:
         node_params.setdefault(graph.time_source.name, {}).setdefault('plant', {})[
             'fidelity'] = fidelity
     result = run_graph(files, run_dir, node_params, graph=graph,
-                       env={'ROS_DOMAIN_ID': str(domain)})
+                       env={'ROS_DOMAIN_ID': str(domain), **(extra_env or {})})
     report = result.report
     if result.plant_exit not in (0, 1) or report is None or not report.finished:
         raise RuntimeError(f'{label}: graph run failed (plant exit {result.plant_exit}; '
@@ -261,7 +269,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or '').splitlines()[0])
     ap.add_argument('--out', default='bench/results', type=Path)
     ap.add_argument('--scenario', default='default')
-    ap.add_argument('--repeat', type=int, default=2, help='graph runs per configuration')
+    ap.add_argument('--repeat', type=int, default=3,
+                    help='graph runs per configuration (the figure is their median)')
     ap.add_argument('--quick', action='store_true', help='shorter graph runs (10 s simulated)')
     ap.add_argument('--campaign-only', action='store_true',
                     help='only the campaign throughput block (bench_campaign.md)')
@@ -340,6 +349,7 @@ def main(argv: list[str] | None = None) -> int:
                                'nonlinear'))
         rtf: dict[str, float] = {}
         cpu: dict[str, dict[str, float]] = {}
+        graph_load = load_average()
         for label, null, record, executor, fidelity in configs:
             runs = [bench_graph(files, scenario, f'{label} {i}', null, record, executor,
                                 domain, work, fidelity) for i in range(args.repeat)]
@@ -349,6 +359,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f'[bench] {label}: {", ".join(f"{r:.2f}" for r, _ in runs)}', flush=True)
         full, null_rtf = rtf['full graph, recorder'], rtf['null graph, recorder']
         lines += ['## Lockstep graph real-time factor (every node a process)', '',
+                  f'Median of {args.repeat} runs each, the same scenario for every row; load '
+                  f'average {graph_load} before, {load_average()} after.', '',
                   '| configuration | real-time factor |', '|---|---:|']
         lines += [f'| {k} | {v:.2f}× |' for k, v in rtf.items()]
         lines += ['', f'Full graph / null graph (recorder on, EventsExecutor): '
@@ -372,6 +384,15 @@ def main(argv: list[str] | None = None) -> int:
         results['graph_rtf'] = rtf
         results['graph_cpu_ms_per_step'] = cpu
 
+        # ---- issue 13 (h13ceil): node glue and messaging ceiling, attempt by attempt
+        attempts = graph_attempts(
+            lambda label, null, extra: bench_graph(files, scenario, label, null, True, 'events',
+                                                   domain, work, None, dict(extra)),
+            1 if args.quick else args.repeat,
+            (GRAPH_ATTEMPTS[0], GRAPH_ATTEMPTS[-1]) if args.quick else GRAPH_ATTEMPTS)
+        lines += format_attempts(attempts, load_average())
+        results['ceiling_attempts'] = [a.row() for a in attempts]
+
         pacing = bench_realtime(files, scenario, work / 'realtime',
                                 duration=args.realtime_s or (REALTIME_QUICK_S if args.quick
                                                              else REALTIME_S), env=env)
@@ -384,8 +405,13 @@ def main(argv: list[str] | None = None) -> int:
     med, p99 = bench_round_trip(2000, env)
     lines += ['## rclpy round trip between two processes (reference)', '',
               f'publish → echo process → publish back → callback, EventsExecutor, 2000 '
-              f'samples: median **{med:.3f} ms**, p99 {p99:.3f} ms', '']
+              f'samples: median **{med:.3f} ms**, p99 {p99:.3f} ms; load average '
+              f'{load_average()}', '']
     results['round_trip_ms'] = {'median': med, 'p99': p99}
+    rt_n, rt_rep = (300, 1) if args.quick else (1000, args.repeat)
+    rt_rows = round_trip_variants(rt_n, rt_rep, env)
+    lines += format_round_trips(rt_rows, rt_n, rt_rep, load_average())
+    results['round_trip_variants'] = rt_rows
 
     # ---- start-up, per node and the whole graph (issue 13 item 4): bench_startup.py
     from .bench_startup import bench_startup, format_startup

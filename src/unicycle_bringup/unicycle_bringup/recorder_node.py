@@ -58,9 +58,12 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from rclpy.timer import Timer
+from rclpy.task import Future
+from rclpy.time import Time
 
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
+from unicycle_ros.node import Profiler, lean, spin_turn
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import DIAGNOSTICS_QOS
 from unicycle_ros.readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trace
@@ -233,9 +236,22 @@ class RecorderNode(Node):
         self._stepping = False
         self._last_status: DiagnosticArray | None = None
         self._ready_last: tuple[str, float] | None = None
+        # use_sim_time: the recorder's own /clock subscription sets its ROS clock (the
+        # receive time of unstamped messages); rclpy's second one is dropped (issue 13)
+        self._own_clock = self._follow_own_clock() if self._clock_topic in \
+            self._subscriptions_by_topic else False
         self._ready_pub = self.create_publisher(DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
         self._ready_timer: Timer | None = self.create_timer(
             READY_PERIOD, self._report_ready, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _follow_own_clock(self) -> bool:
+        source = getattr(self, '_time_source', None)      # rclpy 7.1: Node._time_source
+        if not (lean('clock') and source is not None and source.ros_time_is_active
+                and getattr(source, '_clock_sub', None)):
+            return False
+        self.destroy_subscription(source._clock_sub)
+        source._clock_sub = None
+        return True
 
     def _report_ready(self) -> None:
         """``ready`` on ``/diagnostics`` (``unmatched``: topics without a matched publisher)
@@ -300,6 +316,8 @@ class RecorderNode(Node):
             if stamp is not None and (self._clock_ns is None or self._clock_ns < stamp
                                       <= self._clock_ns + LOG_WINDOW_AHEAD):
                 self._clock_ns = stamp
+            if self._own_clock and stamp is not None:
+                self._clock.set_ros_time_override(Time(nanoseconds=stamp))
         repeats = self._repeats[topic]
         if repeats is not None and repeats.is_repeat(data):
             self.repeats += 1
@@ -352,13 +370,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     signal.signal(signal.SIGTERM, request_stop)
     node: RecorderNode | None = None
     status = 0
+    profiler = Profiler('recorder')
     try:
         node = RecorderNode()
         startup_trace('constructed', node.get_fully_qualified_name())
         executor = EventsExecutor()
         executor.add_node(node)
+        profiler.start()
+        never = Future()    # the loop ends on a signal: each turn is at most 0.1 s
         while not stop['requested'] and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+            spin_turn(executor, 'events', never)
         # drain what is still queued (keep_all: a busy recorder lags a fast lockstep run):
         # until quiet for 0.2 s, at most 30 s
         deadline = time.monotonic() + 30.0
@@ -373,6 +394,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f'recorder: {err}', file=sys.stderr)
         status = 2
     finally:
+        profiler.stop()
         if node is not None:
             node.close()
             node.destroy_node()

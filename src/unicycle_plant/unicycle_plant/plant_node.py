@@ -45,8 +45,16 @@ from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import PlantTruth, TorqueCommand
 from unicycle_msgs.msg import Setpoint as SetpointMsg
 from unicycle_ros.command_slot import CommandSlot
-from unicycle_ros.convert import from_time, measurement_to_msgs, to_time, truth_to_msg
-from unicycle_ros.node import ERROR, OK, WARN, GraphNode, main_for
+from unicycle_ros.convert import (
+    from_time,
+    measurement_to_msgs,
+    refill_measurement_msgs,
+    refill_truth_msg,
+    set_stamp,
+    to_time,
+    truth_to_msg,
+)
+from unicycle_ros.node import ERROR, OK, WARN, GraphNode, lean, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import CLOCK_QOS, STREAM_QOS, qos_for
 from unicycle_ros.time_master import RunParams, TimeMaster
@@ -69,6 +77,14 @@ __all__ = ['PlantNode', 'RunParams', 'main']
 
 #: The step inputs: name (in messages) -> topic.
 COMMANDS = {'wheel': WHEEL_TORQUE_CMD, 'turntable': TURNTABLE_TORQUE_CMD}
+#: the plant's flags reported on change: truth field (the first four) or A/D channel
+#: (``Plant.adc_saturated``: wheel, turntable), level, text
+_FLAGS = (('fallen', ERROR, 'fall: roll or pitch beyond the limit'),
+          ('turntable_overspeed', ERROR, 'turntable over-speed'),
+          ('wheel_saturated', WARN, 'pitch motor saturated'),
+          ('turntable_saturated', WARN, 'yaw motor saturated'),
+          ('adc_wheel_saturated', WARN, 'wheel-speed A/D channel saturated'),
+          ('adc_turntable_saturated', WARN, 'turntable-speed A/D channel saturated'))
 #: a turntable over-speed lasting this long is "sustained" (reported again) [s simulated]
 OVERSPEED_SUSTAINED = 1.0
 
@@ -105,6 +121,12 @@ class PlantNode(GraphNode):
         self._surface = self.core.surface
         self._null_meas = self.core.measure()
         self._null_truth = self.core.truth()
+        # the step's messages, allocated once and refilled (serialized when published)
+        self._msgs = None
+        if lean('prealloc'):
+            imu, js = measurement_to_msgs(self._null_meas, 0, self._rp_var, self._rate_var)
+            self._msgs = (ClockMsg(), imu, js,
+                          truth_to_msg(self._null_truth, 0, self.graph.run_id))
         g = self.graph
         self._slots = {name: CommandSlot(name, self.period_ns, g.command_timeout_periods,
                                          g.command_grace_periods, g.command_loss,
@@ -171,12 +193,18 @@ class PlantNode(GraphNode):
             meas, state = self._null_meas, self._null_truth
         else:
             meas, state = self.core.measure(), self.core.truth()
-        imu, js = measurement_to_msgs(meas, stamp, self._rp_var, self._rate_var)
-        truth = truth_to_msg(state, stamp, self.graph.run_id)
-        out = [(self._truth_pub, truth), (self._imu_pub, imu), (self._js_pub, js)]
-        clk = ClockMsg()
-        clk.clock = to_time(stamp)
-        out.insert(0, (self._clock_pub, clk))
+        if self._msgs is not None:
+            clk, imu, js, truth = self._msgs
+            set_stamp(clk.clock, stamp)
+            refill_measurement_msgs(imu, js, meas, stamp)
+            refill_truth_msg(truth, state, stamp)
+        else:
+            imu, js = measurement_to_msgs(meas, stamp, self._rp_var, self._rate_var)
+            truth = truth_to_msg(state, stamp, self.graph.run_id)
+            clk = ClockMsg()
+            clk.clock = to_time(stamp)
+        out = [(self._clock_pub, clk), (self._truth_pub, truth), (self._imu_pub, imu),
+               (self._js_pub, js)]
         self._outbox = out
         for pub, msg in out:
             pub.publish(msg)
@@ -255,22 +283,15 @@ class PlantNode(GraphNode):
     def _report_flags(self, truth, stamp_ns: int) -> None:
         self._report_sustained_overspeed(truth, stamp_ns)
         adc = (False, False) if self.graph.null else self.core.adc_saturated
-        extra = {'adc_wheel_saturated': adc[0], 'adc_turntable_saturated': adc[1]}
         surface = truth.surface
         if surface != self._surface and not self.graph.null:
             self._surface = surface
             self.diagnose(OK, f'surface changed to {surface}', stamp_ns, force=True,
                           surface=surface, x=truth.x, y=truth.y)
-        for flag, level, text in (('fallen', ERROR, 'fall: roll or pitch beyond the limit'),
-                                  ('turntable_overspeed', ERROR, 'turntable over-speed'),
-                                  ('wheel_saturated', WARN, 'pitch motor saturated'),
-                                  ('turntable_saturated', WARN, 'yaw motor saturated'),
-                                  ('adc_wheel_saturated', WARN,
-                                   'wheel-speed A/D channel saturated'),
-                                  ('adc_turntable_saturated', WARN,
-                                   'turntable-speed A/D channel saturated')):
-            value = bool(extra[flag] if flag in extra else getattr(truth, flag))
-            if value != self._flags.get(flag, False):
+        flags = self._flags
+        for i, (flag, level, text) in enumerate(_FLAGS):   # truth's flags, then the A/D's
+            value = bool(getattr(truth, flag) if i < 4 else adc[i - 4])
+            if value != flags.get(flag, False):
                 self._flags[flag] = value
                 self.diagnose(level if value else OK, text if value else f'{text}: cleared',
                               stamp_ns, force=True, roll=truth.roll, pitch=truth.pitch,

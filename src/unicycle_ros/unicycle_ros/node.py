@@ -29,6 +29,7 @@ once every edge of the topology is matched at both ends.
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import time
@@ -44,6 +45,8 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy_i
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
+from rclpy.task import Future
+from rclpy.time import Time
 
 from unicycle_model.config import ConfigError, node_parameters
 from unicycle_model.paramset import ParameterError
@@ -56,7 +59,8 @@ from .qos import CLOCK_QOS, DIAGNOSTICS_QOS
 from .readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trace
 from .rt_settings import after_startup
 
-__all__ = ['GraphNode', 'run_node', 'EXIT_OK', 'EXIT_BAD_CONFIG', 'EXIT_STALLED', 'EXIT_FAILED']
+__all__ = ['GraphNode', 'run_node', 'EXIT_OK', 'EXIT_BAD_CONFIG', 'EXIT_STALLED', 'EXIT_FAILED',
+           'LEAN_MEASURES', 'LEAN_OFF_ENV', 'lean', 'Profiler', 'PROFILE_ENV', 'spin_turn']
 
 EXIT_OK = 0
 EXIT_FAILED = 1        # the run ended with a failure verdict (fall, ...)
@@ -70,6 +74,25 @@ READY_PERIOD = 0.02
 #: start-up: unchanged match counts are reported again this often [s wall] (a report lost
 #: to the time master's own late match of ``/diagnostics`` is repeated)
 READY_REPEAT = 0.25
+
+#: the hot-path measures of issue 13 (README "Performance"), each on by default:
+#: ``raw``: step nodes read their sensors from the serialized bytes; ``clock``: a node
+#: that gets the step's stamp with its inputs sets its ROS clock from it instead of
+#: rclpy's extra ``/clock`` subscription (one delivery per step and node less);
+#: ``prealloc``: output messages allocated once and refilled each step;
+#: ``spin``: the EventsExecutor runs until the node asks to exit (or 0.1 s) per call,
+#: instead of one call from Python per event
+LEAN_MEASURES = ('raw', 'clock', 'prealloc', 'spin')
+#: environment variable: comma-separated measures to turn *off* -- the bench's A/B switch
+#: (``make bench`` measures the graph with and without each); unset in normal runs
+LEAN_OFF_ENV = 'UNICYCLE_LEAN_OFF'
+_LEAN_OFF = frozenset(filter(None, os.environ.get(LEAN_OFF_ENV, '').split(',')))
+
+
+def lean(measure: str) -> bool:
+    """Whether the hot-path measure ``measure`` (one of :data:`LEAN_MEASURES`) is on."""
+    return measure not in _LEAN_OFF
+
 
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
@@ -96,6 +119,8 @@ class GraphNode(Node):
                                       'for its own /clock')
         self.owns_time = owns_time
         self.exit_code: int | None = None
+        #: done when the node asked to exit (ends :func:`spin_node`'s executor call early)
+        self.exit_future: Future = Future()
         self._diag_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS, DIAGNOSTICS_QOS)
         self._last_diag: tuple[int, str] | None = None
         self._last_diag_msg: DiagnosticArray | None = None
@@ -176,6 +201,27 @@ class GraphNode(Node):
             startup_trace('first_clock', self.get_fully_qualified_name())
         self._ready_done = True
 
+    def follow_step_clock(self) -> bool:
+        """Lockstep, ``use_sim_time``: drop rclpy's own ``/clock`` subscription (its time
+        source's); the node then sets its ROS clock from the stamps of the step it
+        computes (:meth:`set_step_time`) -- the same simulated time, one delivery per step
+        less.  A node that never reads its clock needs nothing else.
+
+        :returns: whether the node must call :meth:`set_step_time` (``False``: its clock
+            is rclpy's, as usual)
+        """
+        source = getattr(self, '_time_source', None)      # rclpy 7.1: Node._time_source
+        if not (self.lockstep and lean('clock') and source is not None
+                and source.ros_time_is_active and getattr(source, '_clock_sub', None)):
+            return False
+        self.destroy_subscription(source._clock_sub)
+        source._clock_sub = None
+        return True
+
+    def set_step_time(self, stamp_ns: int) -> None:
+        """Set the node's ROS clock to ``stamp_ns`` [ns] (after :meth:`follow_step_clock`)."""
+        self._clock.set_ros_time_override(Time(nanoseconds=stamp_ns))
+
     def diagnose(self, level: int, message: str, stamp_ns: int, force: bool = False,
                  **values: object) -> None:
         """Publish this node's health on ``/diagnostics``.
@@ -210,6 +256,8 @@ class GraphNode(Node):
         """Ask :func:`run_node` to stop spinning and exit with ``code``."""
         if self.exit_code is None:
             self.exit_code = code
+            if not self.exit_future.done():
+                self.exit_future.set_result(code)
 
 
 def _make_executor(kind: str):
@@ -217,6 +265,20 @@ def _make_executor(kind: str):
         from rclpy.experimental import EventsExecutor
         return EventsExecutor()
     return SingleThreadedExecutor()
+
+
+def spin_turn(executor: Any, kind: str, until: Future | None, timeout: float = 0.1) -> None:
+    """One turn of a node's spin loop: at most ``timeout`` [s wall].
+
+    EventsExecutor with the ``spin`` measure: every event of the turn is handled inside
+    one executor call (``spin_until_future_complete``: it idles, unlike its ``spin()``,
+    which busy-loops in rclpy 7.1.6), ending early when ``until`` completes; otherwise one
+    event per ``spin_once`` call, from Python.
+    """
+    if kind == 'events' and until is not None and lean('spin'):
+        executor.spin_until_future_complete(until, timeout_sec=timeout)
+    else:
+        executor.spin_once(timeout_sec=timeout)
 
 
 class StopSignals:
@@ -239,6 +301,44 @@ class StopSignals:
             self.signum = signum
 
 
+#: environment variable: a directory; when set, :func:`run_node` profiles the node's spin
+#: (cProfile) and writes ``<dir>/<node>.<pid>.pstats`` at exit (``make bench`` README)
+PROFILE_ENV = 'UNICYCLE_PROFILE'
+
+
+class Profiler:
+    """Opt-in cProfile of a node's spin loop (:data:`PROFILE_ENV`); inert when unset.
+
+    :param name: node name (file name of the stats)
+    """
+
+    def __init__(self, name: str) -> None:
+        self.directory = os.environ.get(PROFILE_ENV, '')
+        self.name = name
+        self._prof: Any = None
+
+    def start(self) -> None:
+        if not self.directory:
+            return
+        import cProfile
+        import time
+        # CPU time, not wall: on a loaded machine preemption is not the node's cost, and
+        # the executor's idle wait shows as what it costs (next to nothing)
+        self._prof = cProfile.Profile(time.process_time)
+        self._prof.enable()
+
+    def stop(self) -> str | None:
+        """Stop and write the stats; their path (``None``: not profiling)."""
+        if self._prof is None:
+            return None
+        self._prof.disable()
+        os.makedirs(self.directory, exist_ok=True)
+        path = os.path.join(self.directory, f'{self.name}.{os.getpid()}.pstats')
+        self._prof.dump_stats(path)
+        self._prof = None
+        return path
+
+
 def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) -> int:
     """Create the node, spin it until it asks to exit or a signal stops it; return the
     exit status (see the module docstring for signals)."""
@@ -257,14 +357,17 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
         return EXIT_BAD_CONFIG
     node: GraphNode | None = None
     code = EXIT_OK
+    profiler = Profiler(name)
     try:
         node = factory()
         startup_trace('constructed', node.get_fully_qualified_name())
         after_startup(node)     # gc.freeze(), graph.rt_priority / cpu_affinity
         executor = _make_executor(node.graph.executor)
         executor.add_node(node)
+        profiler.start()
+        kind = node.graph.executor
         while rclpy.ok() and node.exit_code is None and stop.signum is None:
-            executor.spin_once(timeout_sec=0.1)
+            spin_turn(executor, kind, node.exit_future)
         if node.exit_code is not None:
             code = node.exit_code
         elif stop.signum is not None and node.owns_time:
@@ -278,6 +381,7 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
         traceback.print_exc()
         code = EXIT_FAILED
     finally:
+        profiler.stop()
         try:
             if node is not None:
                 if hasattr(node, 'close'):
