@@ -57,9 +57,9 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
-from rclpy.timer import Timer
 from rclpy.task import Future
 from rclpy.time import Time
+from rclpy.timer import Timer
 
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError

@@ -44,9 +44,9 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy_impl
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
-from rosgraph_msgs.msg import Clock as ClockMsg
 from rclpy.task import Future
 from rclpy.time import Time
+from rosgraph_msgs.msg import Clock as ClockMsg
 
 from unicycle_model.config import ConfigError, node_parameters
 from unicycle_model.paramset import ParameterError
