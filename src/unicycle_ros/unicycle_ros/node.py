@@ -146,6 +146,18 @@ class GraphNode(Node):
         self.__dict__.setdefault('_graph_subs', []).append(sub)
         return sub
 
+    def destroy_subscription(self, subscription: Any) -> bool:
+        subs = self.__dict__.get('_graph_subs', [])
+        if subscription in subs:        # a destroyed endpoint is no longer reported
+            subs.remove(subscription)
+        return bool(super().destroy_subscription(subscription))
+
+    def destroy_publisher(self, publisher: Any) -> bool:
+        pubs = self.__dict__.get('_graph_pubs', [])
+        if publisher in pubs:
+            pubs.remove(publisher)
+        return bool(super().destroy_publisher(publisher))
+
     def matched_counts(self) -> str:
         """This node's endpoints and what DDS has matched to each, as the value of
         :data:`~unicycle_ros.readiness.MATCHED_KEY` (publishers: matched subscriptions;
@@ -156,12 +168,12 @@ class GraphNode(Node):
                                   ('sub', self.__dict__.get('_graph_subs', []),
                                    'get_publisher_count')):
             for end in ends:
-                topic = end.topic_name
-                if topic in IGNORED_TOPICS or end is self.__dict__.get('_ready_clock'):
-                    continue
                 try:
+                    topic = end.topic_name
                     n = getattr(end, count)()
                 except Exception:  # noqa: BLE001 - a destroyed endpoint counts nothing
+                    continue
+                if topic in IGNORED_TOPICS or end is self.__dict__.get('_ready_clock'):
                     continue
                 key = (kind, topic)
                 counts[key] = min(n, counts.get(key, n))
@@ -174,9 +186,6 @@ class GraphNode(Node):
             if timer is not None:
                 self.destroy_timer(timer)
             if sub is not None:
-                subs = self.__dict__.get('_graph_subs', [])
-                if sub in subs:
-                    subs.remove(sub)
                 self.destroy_subscription(sub)
             return
         clock = self._ready_clock
