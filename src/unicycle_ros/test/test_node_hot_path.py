@@ -32,17 +32,22 @@ def ros():
             rclpy.try_shutdown()
 
 
-def _topics(node):
-    return {sub.topic_name for sub in node.subscriptions}
+def _clock_subs(node):
+    """/clock subscriptions of ``node``: rclpy's time source's, and the start-up readiness
+    one (``unicycle_ros.readiness``: until the first /clock)."""
+    return sum(1 for sub in node.subscriptions if sub.topic_name == '/clock')
 
 
 def test_lockstep_node_drops_rclpy_s_clock_subscription_and_follows_the_step_stamps():
     node = GraphNode('hot_path_clock')
     try:
         assert node.lockstep and node.get_parameter('use_sim_time').value
-        assert '/clock' in _topics(node)          # rclpy's time source subscribed
+        source = node._time_source
+        assert source._clock_sub is not None      # rclpy's time source subscribed
+        before = _clock_subs(node)
         assert node.follow_step_clock()
-        assert '/clock' not in _topics(node)
+        assert source._clock_sub is None and _clock_subs(node) == before - 1
+        assert '/clock' not in node.matched_counts()   # not reported as an endpoint either
         assert not node.follow_step_clock()       # once only
         node.set_step_time(728 * 54_945_055)
         assert node.get_clock().now().nanoseconds == 728 * 54_945_055

@@ -18,8 +18,11 @@ STREAM_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryP
                         depth=100, durability=DurabilityPolicy.VOLATILE)
 
 #: setpoints: reliable, transient-local, so a late joiner gets the current setpoint(s).
+#: The writer's depth is the stream's: with 10 a recorder lagging 10 steps behind a fast
+#: lockstep run lost setpoints from the bag (seen once at load 9, steps 688-689 of 729),
+#: as keep-last drops the oldest unacknowledged sample.
 SETPOINT_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
-                          history=HistoryPolicy.KEEP_LAST, depth=10,
+                          history=HistoryPolicy.KEEP_LAST, depth=100,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 #: /clock in lockstep: reliable (a participant that must not miss a step subscribes so).
