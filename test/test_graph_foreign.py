@@ -77,6 +77,15 @@ class Intruder:
         rclpy.try_shutdown()
 
 
+def _pace_for_the_intruder(params) -> None:
+    """Lockstep paced at real time (graph.pace 1; results unchanged, bit for bit): the
+    intruder (one Python thread here) must hear the run's /clock while it lasts, and with
+    exact start-up readiness step 0 can go out before DDS has matched the intruder (it is
+    no participant the time master waits for); flat out the graph ends 8 s in < 0.5 s,
+    and at 4x a late match cost most of the run (seen: 7 of 35 messages sent)."""
+    params.setdefault('_all', {}).setdefault('graph', {})['pace'] = 1.0
+
+
 @pytest.mark.parametrize('mode', ['lockstep', 'realtime'])
 def test_foreign_off_grid_and_future_stamped_messages_neither_stall_nor_steer(
         tmp_path, monkeypatch, mode):
@@ -87,9 +96,7 @@ def test_foreign_off_grid_and_future_stamped_messages_neither_stall_nor_steer(
     intruder = Intruder()
     params = graph_node_params(scenario, tmp_path, mode=mode)
     if mode == 'lockstep':
-        # no faster than 4x real time: the intruder (one Python thread here) must answer
-        # the run's /clock while it lasts; flat out, the lean graph ends 8 s in < 0.5 s
-        params.setdefault('_all', {}).setdefault('graph', {})['pace'] = 4.0
+        _pace_for_the_intruder(params)
     try:
         result = run_graph(default_params_files(), tmp_path, params, env=env, timeout=120)
     finally:
@@ -157,6 +164,8 @@ def _bag_span(bag_dir) -> tuple[int, int]:
 def _run(tmp_path, mode, intruder_cls=None):
     scenario = dataclasses.replace(resolve_scenario('straight'), duration=SCENARIO_S)
     params = graph_node_params(scenario, tmp_path, mode=mode)
+    if mode == 'lockstep':
+        _pace_for_the_intruder(params)
     intruder = intruder_cls() if intruder_cls else None
     try:
         result = run_graph(default_params_files(), tmp_path, params,

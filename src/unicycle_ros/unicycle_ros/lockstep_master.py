@@ -265,11 +265,15 @@ class Refuse:
     :param name: the step input (``wheel``, ``turntable``) or ``graph``
     :param stamp_ns: its stamp [ns]
     :param reason: why
+    :param at_once: a change of the graph (a foreign publisher named), reported at once
+        and on its own -- not folded into a burst of refused messages, whose newest alone
+        is reported
     """
 
     name: str
     stamp_ns: int
     reason: str
+    at_once: bool = False
 
 
 Action = Start | Prime | Publish | Resend | Advance | Finish | Refuse
@@ -468,7 +472,7 @@ class LockstepMaster:
                 self._foreign[topic] = foreign
                 out.append(Refuse(name, self.stamp_ns,
                                   f'{len(pubs)} publishers of {topic} (expected {expected}): '
-                                  f'foreign {", ".join(sorted(foreign))}'))
+                                  f'foreign {", ".join(sorted(foreign))}', at_once=True))
         return out
 
     def _dead(self, now: float, graph: GraphView) -> Finish | None:

@@ -358,10 +358,16 @@ class TimeMaster:
             self._finish(fin)
 
     def _refuse(self, r: Refuse) -> None:
+        now = time.monotonic()
+        if r.at_once:       # a graph change: reported on its own, the burst's count stays
+            self._report_refusals(now)
+            self._node.get_logger().warning(r.reason)
+            self._node.diagnose(WARN, r.reason, self.machine.stamp_ns, force=True,
+                                input=r.name, stamp=r.stamp_ns, refused=self.refusals)
+            return
         self.refusals += 1
         self._refusals_unreported += 1
         self._last_refusal = r
-        now = time.monotonic()
         if now - self._refusal_reported >= REFUSAL_REPORT_PERIOD:
             self._report_refusals(now)
 
