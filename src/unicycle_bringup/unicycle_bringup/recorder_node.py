@@ -63,7 +63,7 @@ from rclpy.timer import Timer
 
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
-from unicycle_ros.node import Profiler, lean, spin_turn
+from unicycle_ros.node import READY_PERIOD, READY_REPEAT, Profiler, lean, spin_turn
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import DIAGNOSTICS_QOS
 from unicycle_ros.readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trace
@@ -87,11 +87,8 @@ from .recorder_config import (
 __all__ = ['RecorderNode', 'main', 'RepeatFilter', 'REPEAT_WINDOW', 'LOG_WINDOW_AHEAD',
            'LOG_WINDOW_BEHIND', 'log_time_ns']
 
-#: readiness is checked this often until stepping starts, and reported when it changed
-#: [s wall] (``unicycle_ros.node.READY_PERIOD``)
-READY_PERIOD = 0.02
-#: ... and reported again, unchanged, this often [s wall]
-READY_REPEAT = 0.25
+# readiness is checked every READY_PERIOD until stepping starts, reported when it changed
+# and again, unchanged, every READY_REPEAT -- as every graph node does (unicycle_ros.node)
 #: once stepping has started, the last status is re-published unchanged this often: the
 #: time master's heartbeat of the recorder (realtime: silent for ``graph.dead_after`` it
 #: ends the run naming the recorder) [s wall]

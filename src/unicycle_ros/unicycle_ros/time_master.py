@@ -361,9 +361,7 @@ class TimeMaster:
         now = time.monotonic()
         if r.at_once:       # a graph change: reported on its own, the burst's count stays
             self._report_refusals(now)
-            self._node.get_logger().warning(r.reason)
-            self._node.diagnose(WARN, r.reason, self.machine.stamp_ns, force=True,
-                                input=r.name, stamp=r.stamp_ns, refused=self.refusals)
+            self._tell_refusal(r, r.reason)
             return
         self.refusals += 1
         self._refusals_unreported += 1
@@ -380,8 +378,12 @@ class TimeMaster:
             return
         self._refusal_reported = now
         count, self._refusals_unreported = self._refusals_unreported, 0
-        self._node.get_logger().warning(f'{r.reason} ({count} refused since the last report, '
-                                        f'{self.refusals} in all)')
+        self._tell_refusal(r, f'{r.reason} ({count} refused since the last report, '
+                              f'{self.refusals} in all)')
+
+    def _tell_refusal(self, r: Refuse, log_text: str) -> None:
+        """Log ``log_text`` and put ``r`` on ``/diagnostics`` (WARN)."""
+        self._node.get_logger().warning(log_text)
         self._node.diagnose(WARN, r.reason, self.machine.stamp_ns, force=True, input=r.name,
                             stamp=r.stamp_ns, refused=self.refusals)
 
