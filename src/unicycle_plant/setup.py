@@ -1,4 +1,12 @@
-from setuptools import find_packages, setup
+from setuptools import Extension, find_packages, setup
+
+# The compiled hot path of the linear plant (unicycle_plant/_kernels.c, issue 13): no
+# fused multiply-add contraction, no sin/cos -> sincos rewrite, no fast-math, so that its
+# results are bit-identical to the Python reference (test/test_kernels.py).
+KERNELS = Extension(
+    'unicycle_plant._kernels', ['unicycle_plant/_kernels.c'],
+    extra_compile_args=['-O2', '-ffp-contract=off', '-fno-fast-math', '-fno-builtin-sin',
+                        '-fno-builtin-cos', '-fno-builtin-sincos'])
 
 package_name = 'unicycle_plant'
 
@@ -11,8 +19,9 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
+    ext_modules=[KERNELS],
     install_requires=['setuptools'],
-    zip_safe=True,
+    zip_safe=False,
     maintainer='Unicycle developers',
     maintainer_email='dev@unicycle-robot.org',
     description='Plant and sensor emulator of the unicycle robot',

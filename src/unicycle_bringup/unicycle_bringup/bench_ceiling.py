@@ -37,12 +37,13 @@ __all__ = ['GRAPH_ATTEMPTS', 'RT_VARIANTS', 'AttemptResult', 'graph_attempts',
 #: graph attempts: label, measures switched off (``UNICYCLE_LEAN_OFF``), whether kept
 GRAPH_ATTEMPTS: tuple[tuple[str, str, bool], ...] = (
     ('before: messages built by rclpy, rclpy /clock subscription, spin_once per event',
-     'raw,prealloc,clock,spin', False),
-    ('+ raw imu/joint_states read from the bytes (unicycle_ros.cdr)', 'prealloc,clock,spin',
-     True),
-    ('+ output messages allocated once', 'clock,spin', True),
-    ('+ node clock from the step stamps (no rclpy /clock delivery)', 'spin', True),
-    ('+ one executor call per turn, not per event: all on', '', True),
+     'raw,prealloc,clock,spin,kernel', False),
+    ('+ raw imu/joint_states read from the bytes (unicycle_ros.cdr)',
+     'prealloc,clock,spin,kernel', True),
+    ('+ output messages allocated once', 'clock,spin,kernel', True),
+    ('+ node clock from the step stamps (no rclpy /clock delivery)', 'spin,kernel', True),
+    ('+ one executor call per turn, not per event', 'kernel', True),
+    ('+ compiled plant kernels (unicycle_plant/_kernels.c): all on', '', True),
 )
 
 

@@ -64,6 +64,8 @@ from unicycle_model.lateral import lateral_coefficients, lateral_matrices
 from unicycle_model.longitudinal import longitudinal_model
 from unicycle_model.params import RobotParams
 
+from . import kernels
+
 __all__ = ['RigidBodyState', 'RigidBodyDynamics', 'LinearizedDynamics', 'make_dynamics',
            'FIDELITIES']
 
@@ -243,6 +245,8 @@ class LinearizedDynamics:
         # is the product the yaw row always computed)
         self._consts = (*self._lon, *self._lon_b, self._k_phi, self._k_r, self._f, self._i2w,
                         -self._nt, self._ct, self._rw)
+        # the compiled advance (bit-identical), None: the Python code below
+        self._kernel = kernels.KERNELS
         # state
         self.p = self.phi = self.r = self.psi = 0.0
         self.wt = self.beta = 0.0
@@ -338,6 +342,15 @@ class LinearizedDynamics:
                 turntable_friction: float) -> None:
         h = duration
         if h <= 0.0:
+            return
+        if self._kernel is not None:     # the same operations, compiled (kernels.py)
+            (self.p, self.phi, self.r, self.psi, self.wt, self.beta, self.omega, self.q,
+             self.theta, self.alpha, self.x, self.y) = self._kernel.linear_advance(
+                self._consts, self._modes[(yaw_locked, turntable_locked)], h, wheel_torque,
+                turntable_torque, yaw_locked, turntable_locked, yaw_friction,
+                turntable_friction, (self.p, self.phi, self.r, self.psi, self.wt, self.beta,
+                                     self.omega, self.q, self.theta, self.alpha, self.x,
+                                     self.y))
             return
         cry, crb, cwy, cwb = self._modes[(yaw_locked, turntable_locked)]
         (l00, l01, l02, l10, l11, l12, l20, l21, l22, lb0, lb1, lb2, kphi, kr, fv, iw, mnt, ct,

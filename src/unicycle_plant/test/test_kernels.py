@@ -1,0 +1,117 @@
+"""The compiled hot path of the linear plant (``unicycle_plant/_kernels.c``, issue 13).
+
+``linear_advance`` and ``filter_substep`` must give the numbers of the Python code they
+replace bit for bit (signed zeros included), on random states and inputs covering every
+contact mode, and fail as that code fails (an infinite heading: ``math domain error``).
+``test/test_kernels_runs.py`` checks the same on whole closed-loop runs.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+import struct
+
+import pytest
+
+from unicycle_plant import dynamics as dynamics_module
+from unicycle_plant import kernels
+from unicycle_plant import sensors as sensors_module
+from unicycle_plant.dynamics import LinearizedDynamics
+from unicycle_plant.sensors import SensorSuite
+
+
+def bits(values: object) -> bytes:
+    """Exact bit pattern of a tuple/list of floats (-0.0 != 0.0)."""
+    return b''.join(struct.pack('<d', float(v)) for v in values)  # type: ignore[attr-defined]
+
+
+def test_the_extension_is_built_and_used():
+    """The workspace build compiles it (setup.py); a missing build would fall back to the
+    Python code silently, 2.5x slower, so this fails instead."""
+    assert kernels.KERNELS is not None, 'unicycle_plant._kernels was not built'
+    assert kernels.load() is kernels.KERNELS
+
+
+def test_switched_off_by_the_lean_off_variable(monkeypatch):
+    monkeypatch.setenv('UNICYCLE_LEAN_OFF', f'raw,{kernels.LEAN_MEASURE}')
+    assert kernels.load() is None
+
+
+def _random_state(rng: random.Random) -> tuple[float, ...]:
+    scale = (2.0, 0.3, 1.5, 6.0, 20.0, 50.0, 6.0, 2.0, 0.3, 100.0, 30.0, 30.0)
+    return tuple(rng.uniform(-s, s) if rng.random() > 0.1 else 0.0 for s in scale)
+
+
+@pytest.mark.parametrize('seed', range(4))
+def test_linear_advance_is_bit_identical_to_the_python_code(robot, seed):
+    rng = random.Random(seed)
+    compiled = LinearizedDynamics(robot)
+    reference = LinearizedDynamics(robot)
+    reference._kernel = None
+    assert compiled._kernel is not None
+    for _ in range(2500):
+        state = _random_state(rng)
+        args = (rng.choice((rng.uniform(1e-5, 3e-3), 2.5e-3)),
+                tuple(rng.uniform(-5, 5) for _ in range(3)),
+                tuple(rng.uniform(-2, 2) for _ in range(3)),
+                rng.random() < 0.5, rng.random() < 0.5,
+                rng.uniform(-3, 3), rng.uniform(-1, 1))
+        compiled.restore(state)
+        reference.restore(state)
+        compiled.advance(*args)
+        reference.advance(*args)
+        assert bits(compiled.save()) == bits(reference.save()), (state, args)
+
+
+def test_linear_advance_fails_as_the_python_code_does(robot):
+    """An infinite heading: ``math.cos`` raises, so does the kernel (and nothing moves)."""
+    compiled = LinearizedDynamics(robot)
+    reference = LinearizedDynamics(robot)
+    reference._kernel = None
+    state = (0.1, 0.0, 0.0, math.inf, 0.0, 0.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    for dyn in (compiled, reference):
+        dyn.restore(state)
+        with pytest.raises(ValueError, match='math domain error'):
+            dyn.advance(1e-3, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), False, False, 0.0, 0.0)
+    assert compiled.save() == reference.save() == state
+    with pytest.raises(TypeError, match='state'):
+        kernels.KERNELS.linear_advance(compiled._consts, (0.0,) * 4, 1e-3, (0.0,) * 3,
+                                       (0.0,) * 3, False, False, 0.0, 0.0, (0.0,) * 11)
+
+
+def test_a_nan_state_stays_nan_in_both(robot):
+    compiled = LinearizedDynamics(robot)
+    reference = LinearizedDynamics(robot)
+    reference._kernel = None
+    state = (math.nan, 0.0, 0.1, 0.2, 0.0, 0.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    for dyn in (compiled, reference):
+        dyn.restore(state)
+        dyn.advance(1e-3, (0.1, 0.1, 0.1), (0.0, 0.0, 0.0), False, False, 0.0, 0.0)
+    assert bits(compiled.save()) == bits(reference.save())
+
+
+@pytest.mark.parametrize('seed', range(3))
+def test_filter_substep_is_bit_identical_to_the_python_code(robot, seed, monkeypatch):
+    rng = random.Random(100 + seed)
+    compiled = SensorSuite(robot.sensors, 0.0025, noise=False)
+    monkeypatch.setattr(sensors_module.kernels, 'KERNELS', None)
+    reference = SensorSuite(robot.sensors, 0.0025, noise=False)
+    assert compiled._kernel is not None and reference._kernel is None
+    import numpy as np
+    start = tuple(rng.uniform(-1, 1) for _ in range(7))
+    compiled.reset(start, np.random.default_rng(0))
+    reference.reset(start, np.random.default_rng(0))
+    compiled.set_offsets([0.0, 0.0, 0.01, 0.0, 0.0, 0.0, 0.0])
+    reference.set_offsets([0.0, 0.0, 0.01, 0.0, 0.0, 0.0, 0.0])
+    for _ in range(3000):
+        signals = tuple(rng.uniform(-3, 3) for _ in range(7))
+        compiled.substep(signals)
+        reference.substep(signals)
+        assert bits(compiled._x) == bits(reference._x)
+    assert bits(compiled.filtered()) == bits(reference.filtered())
+
+
+def test_objects_built_with_the_kernel_off_use_the_python_code(robot, monkeypatch):
+    monkeypatch.setattr(dynamics_module.kernels, 'KERNELS', None)
+    assert LinearizedDynamics(robot)._kernel is None

@@ -1,0 +1,255 @@
+/*
+ * Compiled hot path of the linear plant (issue 13 item 3): the same floating-point
+ * operations, in the same order, as the Python reference code they replace, so the
+ * results are bit-identical (test/test_kernels.py pins it on random inputs and on whole
+ * closed-loop runs).
+ *
+ *   linear_advance  -- LinearizedDynamics.advance (unicycle_plant/dynamics.py): one RK4
+ *                      segment of the linearized rigid body
+ *   filter_substep  -- SensorSuite.substep's filter update (unicycle_plant/sensors.py):
+ *                      the seven 2nd-order anti-aliasing filters, one sub-step
+ *
+ * Built without contraction into fused multiply-adds and without the sin/cos -> sincos
+ * rewrite (setup.py: -ffp-contract=off, -fno-builtin-*): every product and sum is
+ * rounded as CPython rounds it, and sin/cos are the libm calls that math.sin/math.cos
+ * make.  An infinite sin/cos argument raises ValueError("math domain error"), as
+ * math.cos does.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <math.h>
+
+static int
+get_doubles(PyObject *seq, double *out, Py_ssize_t n, const char *what)
+{
+    if (!PyTuple_Check(seq) || PyTuple_GET_SIZE(seq) != n) {
+        PyErr_Format(PyExc_TypeError, "%s: expected a tuple of %zd floats", what, n);
+        return -1;
+    }
+    for (Py_ssize_t i = 0; i < n; i++) {
+        double v = PyFloat_AsDouble(PyTuple_GET_ITEM(seq, i));
+        if (v == -1.0 && PyErr_Occurred())
+            return -1;
+        out[i] = v;
+    }
+    return 0;
+}
+
+static int
+checked_cos_sin(double x, double *c, double *s)
+{
+    if (isinf(x)) {
+        PyErr_SetString(PyExc_ValueError, "math domain error");
+        return -1;
+    }
+    *c = cos(x);
+    *s = sin(x);
+    return 0;
+}
+
+/* linear_advance(consts[19], modes[4], h, wheel[3], turntable[3], yaw_locked,
+ *                turntable_locked, yaw_friction, turntable_friction, state[12])
+ * -> the state after h, as a 12-tuple (p, phi, r, psi, wt, beta, omega, q, theta,
+ *    alpha, x, y); the caller has checked h > 0. */
+static PyObject *
+linear_advance(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 10) {
+        PyErr_SetString(PyExc_TypeError, "linear_advance expects 10 arguments");
+        return NULL;
+    }
+    double c[19], m[4], w[3], g[3], s[12];
+    if (get_doubles(args[0], c, 19, "consts") || get_doubles(args[1], m, 4, "modes")
+        || get_doubles(args[3], w, 3, "wheel_torque")
+        || get_doubles(args[4], g, 3, "turntable_torque")
+        || get_doubles(args[9], s, 12, "state"))
+        return NULL;
+    double h = PyFloat_AsDouble(args[2]);
+    if (h == -1.0 && PyErr_Occurred())
+        return NULL;
+    int yaw_locked = PyObject_IsTrue(args[5]);
+    int tt_locked = PyObject_IsTrue(args[6]);
+    if (yaw_locked < 0 || tt_locked < 0)
+        return NULL;
+    double fy = PyFloat_AsDouble(args[7]);
+    if (fy == -1.0 && PyErr_Occurred())
+        return NULL;
+    double ft = PyFloat_AsDouble(args[8]);
+    if (ft == -1.0 && PyErr_Occurred())
+        return NULL;
+
+    const double cry = m[0], crb = m[1], cwy = m[2], cwb = m[3];
+    const double l00 = c[0], l01 = c[1], l02 = c[2], l10 = c[3], l11 = c[4], l12 = c[5];
+    const double l20 = c[6], l21 = c[7], l22 = c[8], lb0 = c[9], lb1 = c[10], lb2 = c[11];
+    const double kphi = c[12], kr = c[13], fv = c[14], iw = c[15], mnt = c[16], ct = c[17];
+    const double rw = c[18];
+    const double tw0 = w[0], twm = w[1], tw1 = w[2];
+    const double g0 = g[0], gm = g[1], g1 = g[2];
+    const double p0 = s[0], phi0 = s[1], r0 = s[2], psi0 = s[3], wt0 = s[4], be0 = s[5];
+    const double W0 = s[6], q0 = s[7], th0 = s[8], al0 = s[9], x0 = s[10], y0 = s[11];
+    const double hh = 0.5 * h;
+    const double u0m = lb0 * twm, u1m = lb1 * twm, u2m = lb2 * twm;
+    const double qbm = mnt * gm + ft;
+    double p, phi, r, psi, wt, W, q, th, qp, qb, v, cs, sn;
+
+    /* stage 1 */
+    double k1W = l00 * W0 + l01 * q0 + l02 * th0 + lb0 * tw0;
+    double k1q = l10 * W0 + l11 * q0 + l12 * th0 + lb1 * tw0;
+    double k1th = l20 * W0 + l21 * q0 + l22 * th0 + lb2 * tw0;
+    double k1p = kphi * phi0 + kr * W0 * r0;
+    qp = fy - fv * r0 - iw * W0 * p0;
+    qb = mnt * g0 + ft - ct * wt0;
+    double k1r = cry * qp + crb * qb;
+    double k1wt = cwy * qp + cwb * qb;
+    v = rw * (W0 + q0);
+    if (checked_cos_sin(psi0, &cs, &sn))
+        return NULL;
+    double k1x = v * cs, k1y = v * sn;
+    /* stage 2 */
+    p = p0 + hh * k1p; phi = phi0 + hh * p0; r = r0 + hh * k1r; psi = psi0 + hh * r0;
+    wt = wt0 + hh * k1wt; W = W0 + hh * k1W; q = q0 + hh * k1q; th = th0 + hh * k1th;
+    double k2W = l00 * W + l01 * q + l02 * th + u0m;
+    double k2q = l10 * W + l11 * q + l12 * th + u1m;
+    double k2th = l20 * W + l21 * q + l22 * th + u2m;
+    double k2p = kphi * phi + kr * W * r;
+    qp = fy - fv * r - iw * W * p;
+    qb = qbm - ct * wt;
+    double k2r = cry * qp + crb * qb;
+    double k2wt = cwy * qp + cwb * qb;
+    v = rw * (W + q);
+    if (checked_cos_sin(psi, &cs, &sn))
+        return NULL;
+    double k2x = v * cs, k2y = v * sn;
+    double k2phi = p, k2psi = r, k2be = wt, k2al = W;
+    /* stage 3 */
+    p = p0 + hh * k2p; phi = phi0 + hh * k2phi; r = r0 + hh * k2r; psi = psi0 + hh * k2psi;
+    wt = wt0 + hh * k2wt; W = W0 + hh * k2W; q = q0 + hh * k2q; th = th0 + hh * k2th;
+    double k3W = l00 * W + l01 * q + l02 * th + u0m;
+    double k3q = l10 * W + l11 * q + l12 * th + u1m;
+    double k3th = l20 * W + l21 * q + l22 * th + u2m;
+    double k3p = kphi * phi + kr * W * r;
+    qp = fy - fv * r - iw * W * p;
+    qb = qbm - ct * wt;
+    double k3r = cry * qp + crb * qb;
+    double k3wt = cwy * qp + cwb * qb;
+    v = rw * (W + q);
+    if (checked_cos_sin(psi, &cs, &sn))
+        return NULL;
+    double k3x = v * cs, k3y = v * sn;
+    double k3phi = p, k3psi = r, k3be = wt, k3al = W;
+    /* stage 4 */
+    p = p0 + h * k3p; phi = phi0 + h * k3phi; r = r0 + h * k3r; psi = psi0 + h * k3psi;
+    wt = wt0 + h * k3wt; W = W0 + h * k3W; q = q0 + h * k3q; th = th0 + h * k3th;
+    double k4W = l00 * W + l01 * q + l02 * th + lb0 * tw1;
+    double k4q = l10 * W + l11 * q + l12 * th + lb1 * tw1;
+    double k4th = l20 * W + l21 * q + l22 * th + lb2 * tw1;
+    double k4p = kphi * phi + kr * W * r;
+    qp = fy - fv * r - iw * W * p;
+    qb = mnt * g1 + ft - ct * wt;
+    double k4r = cry * qp + crb * qb;
+    double k4wt = cwy * qp + cwb * qb;
+    v = rw * (W + q);
+    if (checked_cos_sin(psi, &cs, &sn))
+        return NULL;
+    double k4x = v * cs, k4y = v * sn;
+    double k4phi = p, k4psi = r, k4be = wt, k4al = W;
+
+    const double h6 = h / 6.0;
+    double out[12];
+    out[0] = p0 + h6 * (k1p + 2.0 * (k2p + k3p) + k4p);
+    out[1] = phi0 + h6 * (p0 + 2.0 * (k2phi + k3phi) + k4phi);
+    out[2] = yaw_locked ? 0.0 : r0 + h6 * (k1r + 2.0 * (k2r + k3r) + k4r);
+    out[3] = psi0 + h6 * (r0 + 2.0 * (k2psi + k3psi) + k4psi);
+    out[4] = tt_locked ? 0.0 : wt0 + h6 * (k1wt + 2.0 * (k2wt + k3wt) + k4wt);
+    out[5] = be0 + h6 * (wt0 + 2.0 * (k2be + k3be) + k4be);
+    out[6] = W0 + h6 * (k1W + 2.0 * (k2W + k3W) + k4W);
+    out[7] = q0 + h6 * (k1q + 2.0 * (k2q + k3q) + k4q);
+    out[8] = th0 + h6 * (k1th + 2.0 * (k2th + k3th) + k4th);
+    out[9] = al0 + h6 * (W0 + 2.0 * (k2al + k3al) + k4al);
+    out[10] = x0 + h6 * (k1x + 2.0 * (k2x + k3x) + k4x);
+    out[11] = y0 + h6 * (k1y + 2.0 * (k2y + k3y) + k4y);
+
+    PyObject *res = PyTuple_New(12);
+    if (res == NULL)
+        return NULL;
+    for (int i = 0; i < 12; i++) {
+        PyObject *f = PyFloat_FromDouble(out[i]);
+        if (f == NULL) {
+            Py_DECREF(res);
+            return NULL;
+        }
+        PyTuple_SET_ITEM(res, i, f);
+    }
+    return res;
+}
+
+/* filter_substep(coeffs[6] = (a11, a12, a21, a22, b1, b2), x[14] list, u[7] list)
+ * -> the filter states after one sub-step, a new list of 14 floats. */
+static PyObject *
+filter_substep(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 3) {
+        PyErr_SetString(PyExc_TypeError, "filter_substep expects 3 arguments");
+        return NULL;
+    }
+    double k[6], x[14], u[7];
+    if (get_doubles(args[0], k, 6, "coeffs"))
+        return NULL;
+    PyObject *xs = args[1], *us = args[2];
+    if (!PyList_Check(xs) || PyList_GET_SIZE(xs) != 14 || !PyList_Check(us)
+        || PyList_GET_SIZE(us) != 7) {
+        PyErr_SetString(PyExc_TypeError, "filter_substep: x must be a list of 14 floats, "
+                                         "u a list of 7");
+        return NULL;
+    }
+    for (Py_ssize_t i = 0; i < 14; i++) {
+        x[i] = PyFloat_AsDouble(PyList_GET_ITEM(xs, i));
+        if (x[i] == -1.0 && PyErr_Occurred())
+            return NULL;
+    }
+    for (Py_ssize_t i = 0; i < 7; i++) {
+        u[i] = PyFloat_AsDouble(PyList_GET_ITEM(us, i));
+        if (u[i] == -1.0 && PyErr_Occurred())
+            return NULL;
+    }
+    const double a11 = k[0], a12 = k[1], a21 = k[2], a22 = k[3], b1 = k[4], b2 = k[5];
+    PyObject *res = PyList_New(14);
+    if (res == NULL)
+        return NULL;
+    for (int i = 0; i < 7; i++) {
+        double x1 = a11 * x[2 * i] + a12 * x[2 * i + 1] + b1 * u[i];
+        double x2 = a21 * x[2 * i] + a22 * x[2 * i + 1] + b2 * u[i];
+        PyObject *f1 = PyFloat_FromDouble(x1);
+        PyObject *f2 = f1 ? PyFloat_FromDouble(x2) : NULL;
+        if (f2 == NULL) {
+            Py_XDECREF(f1);
+            Py_DECREF(res);
+            return NULL;
+        }
+        PyList_SET_ITEM(res, 2 * i, f1);
+        PyList_SET_ITEM(res, 2 * i + 1, f2);
+    }
+    return res;
+}
+
+static PyMethodDef methods[] = {
+    {"linear_advance", (PyCFunction)(void (*)(void))linear_advance, METH_FASTCALL,
+     "One RK4 segment of the linearized rigid body (LinearizedDynamics.advance)."},
+    {"filter_substep", (PyCFunction)(void (*)(void))filter_substep, METH_FASTCALL,
+     "One sub-step of the seven anti-aliasing filters (SensorSuite.substep)."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module = {
+    PyModuleDef_HEAD_INIT, "_kernels",
+    "Compiled hot path of the linear plant, bit-identical to the Python reference.", -1,
+    methods, NULL, NULL, NULL, NULL,
+};
+
+PyMODINIT_FUNC
+PyInit__kernels(void)
+{
+    return PyModule_Create(&module);
+}

@@ -1,0 +1,37 @@
+"""The compiled hot path of the linear plant, or ``None`` (issue 13 item 3).
+
+:data:`KERNELS` is the extension module ``unicycle_plant._kernels`` (``_kernels.c``, built
+by ``setup.py``): :meth:`~unicycle_plant.dynamics.LinearizedDynamics.advance` and the filter
+update of :meth:`~unicycle_plant.sensors.SensorSuite.substep` call it instead of their
+Python code.  It performs the same floating-point operations in the same order and is
+bit-identical to that code (``test/test_kernels.py``, on random inputs and on whole
+closed-loop runs); the Python code stays the reference and runs where the extension is
+not built, or with ``UNICYCLE_LEAN_OFF`` containing ``kernel`` (the bench's A/B switch,
+:data:`unicycle_ros.node.LEAN_OFF_ENV`).  Read at import: objects built afterwards use
+whatever :data:`KERNELS` is then (tests set it to ``None`` for the reference).
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from types import ModuleType
+
+__all__ = ['KERNELS', 'LEAN_MEASURE', 'load']
+
+#: the name of this measure in ``UNICYCLE_LEAN_OFF``
+LEAN_MEASURE = 'kernel'
+
+
+def load() -> ModuleType | None:
+    """The extension module, ``None`` when switched off or not built."""
+    if LEAN_MEASURE in os.environ.get('UNICYCLE_LEAN_OFF', '').split(','):
+        return None
+    try:
+        module: ModuleType = importlib.import_module('unicycle_plant._kernels')
+    except ImportError:
+        return None
+    return module
+
+
+KERNELS: ModuleType | None = load()
