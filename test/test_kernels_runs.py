@@ -28,14 +28,16 @@ def _bits(run) -> bytes:
     return b''.join(out)
 
 
+@pytest.mark.parametrize('fidelity', ['linear', 'nonlinear'])
 @pytest.mark.parametrize('name', ['default', 'push', 'surface_transition'])
-def test_runs_with_and_without_the_kernels_are_bit_identical(name, monkeypatch):
+def test_runs_with_and_without_the_kernels_are_bit_identical(name, fidelity, monkeypatch):
     assert kernels.KERNELS is not None, 'unicycle_plant._kernels was not built'
     files = default_params_files()
     scenario = resolve_scenario(name)
     scenario = dataclasses.replace(scenario, duration=min(scenario.duration, 20.0))
-    compiled = run_inprocess(files, scenario)
+    over = {'plant.fidelity': fidelity}
+    compiled = run_inprocess(files, scenario, plant_overrides=over)
     monkeypatch.setattr(kernels, 'KERNELS', None)
-    reference = run_inprocess(files, scenario)
+    reference = run_inprocess(files, scenario, plant_overrides=over)
     assert len(compiled.truth) == len(reference.truth) > 300
     assert _bits(compiled) == _bits(reference)

@@ -5,6 +5,7 @@ from setuptools import Extension, find_packages, setup
 # results are bit-identical to the Python reference (test/test_kernels.py).
 KERNELS = Extension(
     'unicycle_plant._kernels', ['unicycle_plant/_kernels.c'],
+    depends=['unicycle_plant/_threebody_rk4.h'],
     extra_compile_args=['-O2', '-ffp-contract=off', '-fno-fast-math', '-fno-builtin-sin',
                         '-fno-builtin-cos', '-fno-builtin-sincos'])
 
@@ -14,7 +15,8 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={package_name: ['py.typed']},
+    # the C sources beside the module: the translation's up-to-date test reads the header
+    package_data={package_name: ['py.typed', '_kernels.c', '_threebody_rk4.h']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),

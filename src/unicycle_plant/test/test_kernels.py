@@ -115,3 +115,80 @@ def test_filter_substep_is_bit_identical_to_the_python_code(robot, seed, monkeyp
 def test_objects_built_with_the_kernel_off_use_the_python_code(robot, monkeypatch):
     monkeypatch.setattr(dynamics_module.kernels, 'KERNELS', None)
     assert LinearizedDynamics(robot)._kernel is None
+
+
+# ---- the nonlinear model's rk4 (translated by kernels_codegen)
+
+def _nonlinear_case(rng: random.Random):
+    state = (rng.uniform(-6, 6), rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6),
+             rng.uniform(-100, 100), rng.uniform(-50, 50), rng.uniform(-30, 30),
+             rng.uniform(-30, 30), *(rng.uniform(-3, 3) if rng.random() > 0.1 else 0.0
+                                     for _ in range(3)),
+             rng.uniform(-8, 8), rng.uniform(-20, 20))
+    flags = (rng.random() < 0.7, rng.random() < 0.8, rng.random() < 0.7)
+    start = tuple(rng.uniform(-5, 5) for _ in range(5)) if rng.random() < 0.3 else None
+    return (state, rng.uniform(1e-5, 6e-3), tuple(rng.uniform(-5, 5) for _ in range(3)),
+            tuple(rng.uniform(-2, 2) for _ in range(3)), rng.uniform(-3, 3),
+            rng.uniform(-1, 1), flags, start)
+
+
+@pytest.mark.parametrize('seed', range(3))
+def test_threebody_rk4_is_bit_identical_to_the_generated_python(robot, seed):
+    from unicycle_model import threebody_generated as gen
+    from unicycle_plant.nonlinear import NonlinearDynamics
+
+    dyn = NonlinearDynamics(robot)
+    rk4 = gen.bind(dyn._k)[3]
+    rng = random.Random(200 + seed)
+    for _ in range(1500):
+        state, h, w, g, fy, ft, flags, start = _nonlinear_case(rng)
+        want = rk4(h, *state, dyn._rw, *w, *g, fy, ft, *flags, start)
+        got = kernels.KERNELS.threebody_rk4(dyn._k, h, state, dyn._rw, w, g, fy, ft, *flags,
+                                            start)
+        assert bits(got) == bits(want), (state, h, w, g, fy, ft, flags, start)
+
+
+def test_threebody_rk4_fails_as_the_python_code_does(robot):
+    from unicycle_model import threebody_generated as gen
+    from unicycle_plant.nonlinear import NonlinearDynamics
+
+    dyn = NonlinearDynamics(robot)
+    rk4 = gen.bind(dyn._k)[3]
+    upright = (0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 3.0, 0.0)
+    tilted_inf = (0.0, math.inf, *upright[2:])
+    for state, error, text in ((tilted_inf, ValueError, 'math domain error'),):
+        with pytest.raises(error, match=text):
+            rk4(1e-3, *state, dyn._rw, 0, 0, 0, 0, 0, 0, 0.0, 0.0, True, True, True, None)
+        with pytest.raises(error, match=text):
+            kernels.KERNELS.threebody_rk4(dyn._k, 1e-3, state, dyn._rw, (0.0,) * 3,
+                                          (0.0,) * 3, 0.0, 0.0, True, True, True, None)
+    zero_mass = tuple(0.0 for _ in dyn._k)   # every mass-matrix entry 0: 1/m44 fails
+    with pytest.raises(ZeroDivisionError):
+        gen.bind(zero_mass)[3](1e-3, *upright, dyn._rw, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                               0.0, True, True, True, None)
+    with pytest.raises(ZeroDivisionError, match='float division by zero'):
+        kernels.KERNELS.threebody_rk4(zero_mass, 1e-3, upright, dyn._rw, (0.0,) * 3,
+                                      (0.0,) * 3, 0.0, 0.0, True, True, True, None)
+
+
+def test_the_committed_c_translation_is_up_to_date():
+    """``_threebody_rk4.h`` is what the translator makes of today's generated module."""
+    from unicycle_plant import kernels_codegen
+
+    fresh = kernels_codegen.generate()
+    committed = kernels_codegen.HEADER_PATH.read_text()
+    assert fresh == committed, ('_threebody_rk4.h is stale: run '
+                                '`PYTHONPATH=src/unicycle_plant python -m '
+                                'unicycle_plant.kernels_codegen`')
+
+
+def test_the_translator_refuses_what_it_does_not_know():
+    import ast
+
+    from unicycle_plant.kernels_codegen import _Translator
+
+    fn = ast.parse('def rk4(h, free0, free23, free4, start):\n    a = h ** 2.0\n'
+                   '    return (a,)\n').body[0]
+    assert isinstance(fn, ast.FunctionDef)
+    with pytest.raises(ValueError, match=r'line 2: operator Pow is not translated'):
+        _Translator(fn, 0).function()

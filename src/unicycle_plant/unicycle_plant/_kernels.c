@@ -8,6 +8,9 @@
  *                      segment of the linearized rigid body
  *   filter_substep  -- SensorSuite.substep's filter update (unicycle_plant/sensors.py):
  *                      the seven 2nd-order anti-aliasing filters, one sub-step
+ *   threebody_rk4   -- the nonlinear model's RK4 step (unicycle_model/threebody_generated
+ *                      rk4), translated from its syntax tree into _threebody_rk4.h by
+ *                      unicycle_plant/kernels_codegen.py
  *
  * Built without contraction into fused multiply-adds and without the sin/cos -> sincos
  * rewrite (setup.py: -ffp-contract=off, -fno-builtin-*): every product and sum is
@@ -35,6 +38,36 @@ get_doubles(PyObject *seq, double *out, Py_ssize_t n, const char *what)
     return 0;
 }
 
+#define KERNEL_ZERO_DIVISION 1
+#define KERNEL_DOMAIN 2
+
+/* CPython's float division and math.sin/math.cos, with their errors as codes */
+static inline double
+pdiv(double a, double b, int *err)
+{
+    if (b == 0.0 && !*err)
+        *err = KERNEL_ZERO_DIVISION;
+    return a / b;
+}
+
+static inline double
+psin(double x, int *err)
+{
+    if (isinf(x) && !*err)
+        *err = KERNEL_DOMAIN;
+    return sin(x);
+}
+
+static inline double
+pcos(double x, int *err)
+{
+    if (isinf(x) && !*err)
+        *err = KERNEL_DOMAIN;
+    return cos(x);
+}
+
+#include "_threebody_rk4.h"
+
 static int
 checked_cos_sin(double x, double *c, double *s)
 {
@@ -45,6 +78,23 @@ checked_cos_sin(double x, double *c, double *s)
     *c = cos(x);
     *s = sin(x);
     return 0;
+}
+
+static PyObject *
+float_tuple(const double *v, int n)
+{
+    PyObject *res = PyTuple_New(n);
+    if (res == NULL)
+        return NULL;
+    for (int i = 0; i < n; i++) {
+        PyObject *f = PyFloat_FromDouble(v[i]);
+        if (f == NULL) {
+            Py_DECREF(res);
+            return NULL;
+        }
+        PyTuple_SET_ITEM(res, i, f);
+    }
+    return res;
 }
 
 /* linear_advance(consts[19], modes[4], h, wheel[3], turntable[3], yaw_locked,
@@ -170,18 +220,7 @@ linear_advance(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     out[10] = x0 + h6 * (k1x + 2.0 * (k2x + k3x) + k4x);
     out[11] = y0 + h6 * (k1y + 2.0 * (k2y + k3y) + k4y);
 
-    PyObject *res = PyTuple_New(12);
-    if (res == NULL)
-        return NULL;
-    for (int i = 0; i < 12; i++) {
-        PyObject *f = PyFloat_FromDouble(out[i]);
-        if (f == NULL) {
-            Py_DECREF(res);
-            return NULL;
-        }
-        PyTuple_SET_ITEM(res, i, f);
-    }
-    return res;
+    return float_tuple(out, 12);
 }
 
 /* filter_substep(coeffs[6] = (a11, a12, a21, a22, b1, b2), x[14] list, u[7] list)
@@ -234,11 +273,59 @@ filter_substep(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     return res;
 }
 
+/* threebody_rk4(k[26], h, state[12] = (psi, phi, theta, alpha, beta, x, y, u1..u5),
+ *               r_w, wheel[3], turntable[3], T_y, T_t, free0, free23, free4, start)
+ * -> the new 12-tuple, as unicycle_model.threebody_generated's rk4 returns it. */
+static PyObject *
+threebody_rk4_py(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 12) {
+        PyErr_SetString(PyExc_TypeError, "threebody_rk4 expects 12 arguments");
+        return NULL;
+    }
+    double k[26], s[12], w[3], g[3], st[5], sc[4], out[12];
+    if (get_doubles(args[0], k, 26, "constants") || get_doubles(args[2], s, 12, "state")
+        || get_doubles(args[4], w, 3, "wheel_torque")
+        || get_doubles(args[5], g, 3, "turntable_torque"))
+        return NULL;
+    sc[0] = PyFloat_AsDouble(args[1]);
+    sc[1] = PyFloat_AsDouble(args[3]);
+    sc[2] = PyFloat_AsDouble(args[6]);
+    sc[3] = PyFloat_AsDouble(args[7]);
+    if (PyErr_Occurred())
+        return NULL;
+    int f0 = PyObject_IsTrue(args[8]), f23 = PyObject_IsTrue(args[9]);
+    int f4 = PyObject_IsTrue(args[10]);
+    if (f0 < 0 || f23 < 0 || f4 < 0)
+        return NULL;
+    const double *start = NULL;
+    if (args[11] != Py_None) {
+        if (get_doubles(args[11], st, 5, "start"))
+            return NULL;
+        start = st;
+    }
+    int err = threebody_rk4(sc[0], s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8],
+                            s[9], s[10], s[11], sc[1], w[0], w[1], w[2], g[0], g[1], g[2],
+                            sc[2], sc[3], f0, f23, f4, start, k, out);
+    if (err == KERNEL_ZERO_DIVISION) {
+        PyErr_SetString(PyExc_ZeroDivisionError, "float division by zero");
+        return NULL;
+    }
+    if (err == KERNEL_DOMAIN) {
+        PyErr_SetString(PyExc_ValueError, "math domain error");
+        return NULL;
+    }
+    return float_tuple(out, 12);
+}
+
 static PyMethodDef methods[] = {
     {"linear_advance", (PyCFunction)(void (*)(void))linear_advance, METH_FASTCALL,
      "One RK4 segment of the linearized rigid body (LinearizedDynamics.advance)."},
     {"filter_substep", (PyCFunction)(void (*)(void))filter_substep, METH_FASTCALL,
      "One sub-step of the seven anti-aliasing filters (SensorSuite.substep)."},
+    {"threebody_rk4", (PyCFunction)(void (*)(void))threebody_rk4_py, METH_FASTCALL,
+     "One RK4 step of the nonlinear three-body model (threebody_generated rk4)."},
     {NULL, NULL, 0, NULL},
 };
 

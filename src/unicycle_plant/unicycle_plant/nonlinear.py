@@ -55,6 +55,7 @@ from unicycle_model import threebody_generated as gen
 from unicycle_model.params import RobotParams
 from unicycle_model.threebody import ThreeBodyParams
 
+from . import kernels
 from .dynamics import RigidBodyState
 
 __all__ = ['NonlinearDynamics']
@@ -86,6 +87,8 @@ class NonlinearDynamics:
         self.params = params
         self._k = gen.constants(*params.values())
         _, _, self._constrained, self._rk4 = gen.bind(self._k)
+        #: the compiled rk4 (:mod:`unicycle_plant.kernels`, bit-identical); None: Python
+        self._kernel = kernels.KERNELS
         self._rw = params.r_w
         self.prescribed_wheel_speed = bool(prescribed_wheel_speed)
         self._free_lon = not self.prescribed_wheel_speed
@@ -210,11 +213,19 @@ class NonlinearDynamics:
                 self.phi, self.theta, self.u1, self.u2, self.u3, self.u4, self.u5, tw0, g0, fy,
                 ft, yaw_locked, turntable_locked):
             start = self._hold_acc
-        (self.psi, self.phi, self.theta, self.alpha, self.beta, self.x, self.y, u1, self.u2,
-         self.u3, self.u4, u5) = self._rk4(
-            h, self.psi, self.phi, self.theta, self.alpha, self.beta, self.x, self.y, self.u1,
-            self.u2, self.u3, self.u4, self.u5, self._rw, tw0, twm, tw1, g0, gm, g1, fy, ft,
-            not yaw_locked, self._free_lon, not turntable_locked, start)
+        if self._kernel is not None:     # the same operations, compiled (kernels.py)
+            (self.psi, self.phi, self.theta, self.alpha, self.beta, self.x, self.y, u1,
+             self.u2, self.u3, self.u4, u5) = self._kernel.threebody_rk4(
+                self._k, h, (self.psi, self.phi, self.theta, self.alpha, self.beta, self.x,
+                             self.y, self.u1, self.u2, self.u3, self.u4, self.u5),
+                self._rw, wheel_torque, turntable_torque, fy, ft, not yaw_locked,
+                self._free_lon, not turntable_locked, start)
+        else:
+            (self.psi, self.phi, self.theta, self.alpha, self.beta, self.x, self.y, u1,
+             self.u2, self.u3, self.u4, u5) = self._rk4(
+                h, self.psi, self.phi, self.theta, self.alpha, self.beta, self.x, self.y,
+                self.u1, self.u2, self.u3, self.u4, self.u5, self._rw, tw0, twm, tw1, g0, gm,
+                g1, fy, ft, not yaw_locked, self._free_lon, not turntable_locked, start)
         self.u1 = 0.0 if yaw_locked else u1
         self.u5 = 0.0 if turntable_locked else u5
         self.wheel_torque = tw1
