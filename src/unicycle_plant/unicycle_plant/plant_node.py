@@ -117,6 +117,9 @@ class PlantNode(GraphNode):
         self._rp_var = s.vertical_gyro_noise ** 2
         self._rate_var = s.rate_gyro_noise ** 2
         self._outbox: list = []
+        #: ``(k, truth at t_k)`` built by integrate for its flags, reused by publish_step
+        self._truth_cache: tuple[int, Any] | None = None
+        self._critical_first = lean('order')
         self._flags: dict[str, bool] = {}
         self._surface = self.core.surface
         self._null_meas = self.core.measure()
@@ -160,6 +163,7 @@ class PlantNode(GraphNode):
         """A writable ``plant.*`` parameter changed: the surface switches at the next step."""
         if params.surface != self.params.surface:
             self.core.switch_surface(params.surface)
+            self._truth_cache = None            # the next truth shows the new surface
         self.params = params
 
     def close(self) -> None:
@@ -187,27 +191,52 @@ class PlantNode(GraphNode):
 
     # ------------------------------------------------------------------ time source
     def publish_step(self, k: int) -> None:
-        """Publish the sensors and truth of step k."""
+        """Publish the sensors and truth of step k.
+
+        The controllers' inputs go out first (``imu``, ``joint_states``), then ``/clock``
+        (the commander answers one step ahead: it is off the step's critical path) and
+        ``truth`` (the recorder only), built after the sensors are out (issue 13); with
+        ``UNICYCLE_LEAN_OFF=order``: ``/clock``, ``truth``, ``imu``, ``joint_states``, all
+        built first, as before.
+        """
         stamp = self.master.stamp_of(k)
-        if self.graph.null:  # null graph: same messages, no plant computation
-            meas, state = self._null_meas, self._null_truth
-        else:
-            meas, state = self.core.measure(), self.core.truth()
+        meas = self._null_meas if self.graph.null else self.core.measure()
         if self._msgs is not None:
             clk, imu, js, truth = self._msgs
-            set_stamp(clk.clock, stamp)
             refill_measurement_msgs(imu, js, meas, stamp)
-            refill_truth_msg(truth, state, stamp)
+            set_stamp(clk.clock, stamp)
         else:
             imu, js = measurement_to_msgs(meas, stamp, self._rp_var, self._rate_var)
-            truth = truth_to_msg(state, stamp, self.graph.run_id)
             clk = ClockMsg()
             clk.clock = to_time(stamp)
-        out = [(self._clock_pub, clk), (self._truth_pub, truth), (self._imu_pub, imu),
-               (self._js_pub, js)]
-        self._outbox = out
-        for pub, msg in out:
+            truth = None
+        critical_first = self._critical_first
+        if critical_first:
+            self._imu_pub.publish(imu)
+            self._js_pub.publish(js)
+            self._clock_pub.publish(clk)
+        state = self._null_truth if self.graph.null else self._truth_at(k)
+        if truth is None:
+            truth = truth_to_msg(state, stamp, self.graph.run_id)
+        else:
+            refill_truth_msg(truth, state, stamp)
+        if critical_first:
+            self._truth_pub.publish(truth)
+            self._outbox = [(self._imu_pub, imu), (self._js_pub, js), (self._clock_pub, clk),
+                            (self._truth_pub, truth)]
+            return
+        self._outbox = [(self._clock_pub, clk), (self._truth_pub, truth),
+                        (self._imu_pub, imu), (self._js_pub, js)]
+        for pub, msg in self._outbox:
             pub.publish(msg)
+
+    def _truth_at(self, k: int):
+        """The core's truth at t_k: the one :meth:`integrate` built for the flags when it
+        integrated up to t_k (nothing changed the core since), else built now."""
+        cached, self._truth_cache = self._truth_cache, None
+        if cached is not None and cached[0] == k:
+            return cached[1]
+        return self.core.truth()
 
     def republish_step(self, k: int) -> None:
         """Publish step k's messages again (participants answer repeats from their cache)."""
@@ -229,6 +258,7 @@ class PlantNode(GraphNode):
         if not self.graph.null:
             self.core.step(wheel, turntable)
         truth = self._null_truth if self.graph.null else self.core.truth()
+        self._truth_cache = (k + 1, truth)     # publish_step(k + 1) sends this one
         self._report_flags(truth, self.master.stamp_of(k + 1))
         return bool(truth.fallen), (f'roll {truth.roll:.3f} rad, pitch {truth.pitch:.3f} rad'
                                     if truth.fallen else '')   # no text on the period path
