@@ -76,16 +76,20 @@ class FrictionCompensatorNode(SensorStepNode):
             self.diagnose(OK, 'adapting normally', stamp_ns, method=self.core.params.method)
             self._warned = False
         cmd, state = self._out(out.gamma, stamp_ns, out.saturated)
-        state.method = self.core.params.method
-        state.gamma_gs = gamma_gs
-        state.gamma_out = out.gamma
-        state.friction_estimate = out.friction_estimate
-        state.reference_yaw_rate = out.reference_yaw_rate
-        state.tracking_error = out.tracking_error
-        state.parameters = self.core.estimates()
-        state.parameter_names = self.core.estimate_names
-        state.fixes = list(self.core.fixes)
-        return [(self._cmd_pub, cmd), (self._state_pub, state)]
+
+        def friction_state() -> FrictionState:
+            """Filled once the command is out (the plant waits for the command only)."""
+            state.method = self.core.params.method
+            state.gamma_gs = gamma_gs
+            state.gamma_out = out.gamma
+            state.friction_estimate = out.friction_estimate
+            state.reference_yaw_rate = out.reference_yaw_rate
+            state.tracking_error = out.tracking_error
+            state.parameters = self.core.estimates()
+            state.parameter_names = self.core.estimate_names
+            state.fixes = list(self.core.fixes)
+            return state
+        return [(self._cmd_pub, cmd), (self._state_pub, friction_state)]
 
 
 main = main_for(FrictionCompensatorNode)

@@ -14,10 +14,23 @@ from dataclasses import dataclass, fields
 __all__ = ['Measurement', 'Setpoint', 'TruthState', 'all_finite']
 
 
+#: field names of each signal dataclass seen by :func:`all_finite` (``dataclasses.fields``
+#: costs a few µs a call, and the compensator checks every step's measurement)
+_FIELD_NAMES: dict[type, tuple[str, ...]] = {}
+
+
 def all_finite(obj: object) -> bool:
     """``True`` when every float field of a signal dataclass is finite."""
-    return all(math.isfinite(getattr(obj, f.name)) for f in fields(obj)  # type: ignore[arg-type]
-               if isinstance(getattr(obj, f.name), float))
+    names = _FIELD_NAMES.get(type(obj))
+    if names is None:
+        names = _FIELD_NAMES[type(obj)] = tuple(
+            f.name for f in fields(obj))  # type: ignore[arg-type]
+    isfinite = math.isfinite
+    for name in names:
+        value = getattr(obj, name)
+        if isinstance(value, float) and not isfinite(value):
+            return False
+    return True
 
 
 @dataclass(frozen=True, slots=True)

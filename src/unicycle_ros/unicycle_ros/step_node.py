@@ -124,7 +124,10 @@ class SensorStepNode(GraphNode):
     # ----------------------------------------------------------------- subclass API
     def compute(self, stamp_ns: int, meas: Measurement, setpoint: Setpoint | None,
                 inputs: dict[str, Any]) -> Sequence[tuple[Publisher, Any]]:
-        """One step: return the ``(publisher, message)`` pairs to publish (stamped)."""
+        """One step: return the ``(publisher, message)`` pairs to publish (stamped), in
+        order.  A message may be given as a zero-argument callable that builds it: it is
+        called once the messages before it are out (an output nobody in the step waits
+        for, built off the step's critical path)."""
         raise NotImplementedError
 
     # ------------------------------------------------------------------- internals
@@ -213,13 +216,19 @@ class SensorStepNode(GraphNode):
             if self._use_setpoint else None
         try:
             out = self.compute(stamp_ns, meas, setpoint, got)
+            cache = []
+            for pub, msg in out:
+                if callable(msg):          # built once the earlier ones are out
+                    msg = msg()
+                pub.publish(msg)
+                cache.append((pub, msg))
         except Exception as err:  # noqa: BLE001 - never die in a step; report and hold
             self.get_logger().error(f'step at {stamp_ns} ns failed: {err!r}')
             self.diagnose(ERROR, f'step failed: {err!r}', stamp_ns)
-            out = self._cache
-        self._cache = list(out)
-        for pub, msg in self._cache:
-            pub.publish(msg)
+            for pub, msg in self._cache:
+                pub.publish(msg)
+            cache = self._cache
+        self._cache = cache
         self.steps += 1
 
     def _measurement(self, stamp_ns: int, imu: Any, js: Any) -> Measurement:
