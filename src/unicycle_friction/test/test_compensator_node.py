@@ -14,6 +14,11 @@ CONFIG = Path(__file__).resolve().parents[3] / 'config'
 DOMAIN = 94
 
 
+def built(outputs):
+    """compute's outputs with the deferred ones built (step_node publishes them so)."""
+    return [(pub, msg() if callable(msg) else msg) for pub, msg in outputs]
+
+
 @pytest.fixture(scope='module')
 def node(tmp_path_factory):
     # start from the pre-chapter-3 compensator (config/friction.yaml's default is the MRAC
@@ -68,14 +73,14 @@ def test_mrac_state_carries_method_fixes_estimates_and_refusals_go_to_diagnostic
     meas = Measurement(0.0, 0.0, 0.05, 0.0, 0.0, 3.3, 0.0)
     gs = {'gamma_gs': SimpleNamespace(torque=0.01)}
     node.compute(0, meas, None, gs)
-    (_, cmd), (_, state) = node.compute(1, meas, None, gs)
+    (_, cmd), (_, state) = built(node.compute(1, meas, None, gs))
     assert state.method == 'mrac_turntable'
     assert 'error_reset(z=1)' in state.fixes and 'turntable_model(adaptive c_t)' in state.fixes
     assert list(state.parameter_names) == node.core.estimate_names
     assert state.parameters[0] > 0.0 and state.tracking_error == state.tracking_error
     bad = Measurement(0.0, 0.0, float('nan'), 0.0, 0.0, 3.3, 0.0)
     before = node.core.estimates()
-    (_, cmd2), (_, state2) = node.compute(2, bad, None, gs)
+    (_, cmd2), (_, state2) = built(node.compute(2, bad, None, gs))
     assert cmd2.torque == cmd.torque and node.core.estimates() == before
     assert published and 'non-finite measurement' in published[-1][1]
     assert node.set_parameters([Parameter('friction.method', value='baseline'),
