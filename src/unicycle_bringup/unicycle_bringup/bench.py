@@ -56,6 +56,9 @@ from .bench_realtime import REALTIME_QUICK_S, REALTIME_S, bench_realtime, format
 from .graph_runner import run_graph
 from .run_cli import resolve_scenario
 
+#: rounds of the lockstep-graph rows (full, nonlinear, null, ... once each per round)
+GRAPH_REPEAT = 5
+
 
 def _pct(samples: list[float]) -> tuple[float, float]:
     arr = np.asarray(samples) * 1e3
@@ -270,7 +273,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--out', default='bench/results', type=Path)
     ap.add_argument('--scenario', default='default')
     ap.add_argument('--repeat', type=int, default=3,
-                    help='graph runs per configuration (the figure is their median)')
+                    help='graph runs per attempt of the ceiling block and per start-up row '
+                         '(the figure is their median)')
+    ap.add_argument('--graph-repeat', type=int, default=None,
+                    help=f'rounds of the interleaved lockstep-graph rows (default '
+                         f'{GRAPH_REPEAT}; --quick: --repeat)')
     ap.add_argument('--quick', action='store_true', help='shorter graph runs (10 s simulated)')
     ap.add_argument('--campaign-only', action='store_true',
                     help='only the campaign throughput block (bench_campaign.md)')
@@ -307,7 +314,7 @@ def main(argv: list[str] | None = None) -> int:
     lines = [f'# make bench — {time.strftime("%Y-%m-%d %H:%M:%S")} — {os.uname().nodename}, '
              f'{os.cpu_count()} cores', '',
              f'scenario {scenario.name!r}, {scenario.duration:g} s simulated; graph figures are '
-             f'the median of {args.repeat} runs', '']
+             'medians of interleaved runs (counts with each block)', '']
     results: dict[str, object] = {}
 
     rows, inproc_rtf = bench_cores(files, scenario)
@@ -350,19 +357,30 @@ def main(argv: list[str] | None = None) -> int:
         rtf: dict[str, float] = {}
         cpu: dict[str, dict[str, float]] = {}
         graph_load = load_average()
-        for label, null, record, executor, fidelity in configs:
-            runs = [bench_graph(files, scenario, f'{label} {i}', null, record, executor,
-                                domain, work, fidelity) for i in range(args.repeat)]
-            rtf[label] = statistics.median(r for r, _ in runs)
-            cpu[label] = {n: statistics.median(c.get(n, 0.0) for _, c in runs)
-                          for n in runs[0][1]}
-            print(f'[bench] {label}: {", ".join(f"{r:.2f}" for r, _ in runs)}', flush=True)
+        # interleaved (every configuration once per round, the order reversed every other
+        # round): a machine whose speed drifts over the minutes of the block -- shared
+        # hosts do, by 2x -- slows every row alike instead of the rows measured last
+        repeat = args.graph_repeat or (args.repeat if args.quick else GRAPH_REPEAT)
+        runs: dict[str, list[tuple[float, dict[str, float]]]] = {c[0]: [] for c in configs}
+        for i in range(repeat):
+            for label, null, record, executor, fidelity in (configs if i % 2 == 0
+                                                            else configs[::-1]):
+                runs[label].append(bench_graph(files, scenario, f'{label} {i}', null, record,
+                                               executor, domain, work, fidelity))
+            print(f'[bench] graph round {i + 1}/{repeat}: '
+                  + '; '.join(f'{k} {v[-1][0]:.2f}' for k, v in runs.items()), flush=True)
+        for label, done in runs.items():
+            rtf[label] = statistics.median(r for r, _ in done)
+            cpu[label] = {n: statistics.median(c.get(n, 0.0) for _, c in done)
+                          for n in done[0][1]}
         full, null_rtf = rtf['full graph, recorder'], rtf['null graph, recorder']
         lines += ['## Lockstep graph real-time factor (every node a process)', '',
-                  f'Median of {args.repeat} runs each, the same scenario for every row; load '
-                  f'average {graph_load} before, {load_average()} after.', '',
-                  '| configuration | real-time factor |', '|---|---:|']
-        lines += [f'| {k} | {v:.2f}× |' for k, v in rtf.items()]
+                  f'Median of {repeat} runs each, the same scenario for every row, the rows '
+                  f'interleaved (one run of each per round); load average {graph_load} '
+                  f'before, {load_average()} after.', '',
+                  '| configuration | real-time factor | runs |', '|---|---:|---|']
+        lines += [f'| {k} | {v:.2f}× | {", ".join(f"{r:.1f}" for r, _ in runs[k])} |'
+                  for k, v in rtf.items()]
         lines += ['', f'Full graph / null graph (recorder on, EventsExecutor): '
                       f'**{100 * full / null_rtf:.0f} %** (target ≥ 75 %); full graph '
                       f'{full:.2f}× (target ≥ 8×)']
