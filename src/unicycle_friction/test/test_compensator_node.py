@@ -110,3 +110,47 @@ def test_diverging_estimate_is_reported_on_diagnostics(node):
     node.compute(1, Measurement(0.0, 0.0, 0.05, 0.0, 0.0, 3.3, 0.0), None, gs)
     assert published[-1][0] == OK
     assert node.set_parameters([Parameter('friction.method', value='baseline')])[0].successful
+
+
+def test_a_failing_step_holds_its_outputs_and_a_failing_late_output_spares_the_command(
+        node, monkeypatch):
+    """``SensorStepNode._on_step``: a core that raises is reported and the last outputs go
+    out again; ``friction/state``, built after the command is out, may fail alone."""
+    from types import SimpleNamespace
+
+    from unicycle_model.signals import Measurement
+    from unicycle_ros.node import ERROR
+    from unicycle_scenario import topics as T
+
+    sent = []
+    for attr, name in (('_cmd_pub', 'cmd'), ('_state_pub', 'state')):
+        monkeypatch.setattr(node, attr, SimpleNamespace(
+            publish=lambda msg, name=name: sent.append((name, msg))))
+    diags = []
+    monkeypatch.setattr(node, 'diagnose',
+                        lambda level, message, stamp_ns, **kw: diags.append((level, message)))
+    meas = Measurement(0.0, 0.0, 0.05, 0.0, 0.0, 3.3, 0.0)
+    monkeypatch.setattr(node, '_measurement', lambda stamp_ns, imu, js: meas)
+    got = {T.IMU: None, T.JOINT_STATES: None, 'gamma_gs': SimpleNamespace(torque=0.01)}
+    node._on_step(0, got)
+    assert [n for n, _ in sent] == ['cmd', 'state'] and not diags
+    first = list(sent)
+
+    def boom(*_args):
+        raise RuntimeError('boom')
+    monkeypatch.setattr(node.core, 'step', boom)
+    node._on_step(54_945_055, got)
+    assert diags[-1][0] == ERROR and 'step failed' in diags[-1][1] and 'boom' in diags[-1][1]
+    assert sent[2:] == first                      # the last outputs, unchanged
+    monkeypatch.undo()
+    for attr, name in (('_cmd_pub', 'cmd'), ('_state_pub', 'state')):
+        monkeypatch.setattr(node, attr, SimpleNamespace(
+            publish=lambda msg, name=name: sent.append((name, msg))))
+    monkeypatch.setattr(node, 'diagnose',
+                        lambda level, message, stamp_ns, **kw: diags.append((level, message)))
+    monkeypatch.setattr(node, '_measurement', lambda stamp_ns, imu, js: meas)
+    monkeypatch.setattr(node.core, 'estimates', boom)
+    del sent[:]
+    node._on_step(2 * 54_945_055, got)
+    assert [n for n, _ in sent] == ['cmd']        # the command went out; the state failed
+    assert diags[-1][0] == ERROR and 'step output failed' in diags[-1][1]

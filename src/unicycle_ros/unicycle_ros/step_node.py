@@ -215,19 +215,22 @@ class SensorStepNode(GraphNode):
         setpoint = self._validated_setpoint(stamp_ns, got[T.SETPOINT]) \
             if self._use_setpoint else None
         try:
-            out = self.compute(stamp_ns, meas, setpoint, got)
-            cache = []
-            for pub, msg in out:
-                if callable(msg):          # built once the earlier ones are out
-                    msg = msg()
-                pub.publish(msg)
-                cache.append((pub, msg))
+            out = list(self.compute(stamp_ns, meas, setpoint, got))
         except Exception as err:  # noqa: BLE001 - never die in a step; report and hold
             self.get_logger().error(f'step at {stamp_ns} ns failed: {err!r}')
             self.diagnose(ERROR, f'step failed: {err!r}', stamp_ns)
-            for pub, msg in self._cache:
-                pub.publish(msg)
-            cache = self._cache
+            out = list(self._cache)
+        cache = []
+        for pub, msg in out:
+            if callable(msg):          # built once the earlier ones are out
+                try:
+                    msg = msg()
+                except Exception as err:  # noqa: BLE001 - the step's other outputs are out
+                    self.get_logger().error(f'step at {stamp_ns} ns: an output failed: {err!r}')
+                    self.diagnose(ERROR, f'step output failed: {err!r}', stamp_ns)
+                    continue
+            pub.publish(msg)
+            cache.append((pub, msg))
         self._cache = cache
         self.steps += 1
 
