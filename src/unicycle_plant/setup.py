@@ -1,6 +1,6 @@
 from setuptools import Extension, find_packages, setup
 
-# The compiled hot path of the linear plant (unicycle_plant/_kernels.c, issue 13): no
+# The compiled hot path of the plant (unicycle_plant/_kernels.c, issue 13): no
 # fused multiply-add contraction, no sin/cos -> sincos rewrite, no fast-math, so that its
 # results are bit-identical to the Python reference (test/test_kernels.py).
 KERNELS = Extension(

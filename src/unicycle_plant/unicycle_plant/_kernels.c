@@ -68,13 +68,16 @@ pcos(double x, int *err)
 
 #include "_threebody_rk4.h"
 
-static int
-checked_cos_sin(double x, double *c, double *s)
+/* the error of CPython's operation behind a kernel's error code, set; NULL */
+static PyObject *
+kernel_error(int err)
 {
-    if (isinf(x)) {
+    if (err == KERNEL_ZERO_DIVISION)
+        PyErr_SetString(PyExc_ZeroDivisionError, "float division by zero");
+    else
         PyErr_SetString(PyExc_ValueError, "math domain error");
-        return -1;
-    }
+    return NULL;
+}
     *c = cos(x);
     *s = sin(x);
     return 0;
@@ -142,6 +145,7 @@ linear_advance(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     const double u0m = lb0 * twm, u1m = lb1 * twm, u2m = lb2 * twm;
     const double qbm = mnt * gm + ft;
     double p, phi, r, psi, wt, W, q, th, qp, qb, v, cs, sn;
+    int err = 0;
 
     /* stage 1 */
     double k1W = l00 * W0 + l01 * q0 + l02 * th0 + lb0 * tw0;
@@ -153,8 +157,8 @@ linear_advance(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     double k1r = cry * qp + crb * qb;
     double k1wt = cwy * qp + cwb * qb;
     v = rw * (W0 + q0);
-    if (checked_cos_sin(psi0, &cs, &sn))
-        return NULL;
+    cs = pcos(psi0, &err);
+    sn = psin(psi0, &err);
     double k1x = v * cs, k1y = v * sn;
     /* stage 2 */
     p = p0 + hh * k1p; phi = phi0 + hh * p0; r = r0 + hh * k1r; psi = psi0 + hh * r0;
@@ -168,8 +172,8 @@ linear_advance(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     double k2r = cry * qp + crb * qb;
     double k2wt = cwy * qp + cwb * qb;
     v = rw * (W + q);
-    if (checked_cos_sin(psi, &cs, &sn))
-        return NULL;
+    cs = pcos(psi, &err);
+    sn = psin(psi, &err);
     double k2x = v * cs, k2y = v * sn;
     double k2phi = p, k2psi = r, k2be = wt, k2al = W;
     /* stage 3 */
@@ -184,8 +188,8 @@ linear_advance(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     double k3r = cry * qp + crb * qb;
     double k3wt = cwy * qp + cwb * qb;
     v = rw * (W + q);
-    if (checked_cos_sin(psi, &cs, &sn))
-        return NULL;
+    cs = pcos(psi, &err);
+    sn = psin(psi, &err);
     double k3x = v * cs, k3y = v * sn;
     double k3phi = p, k3psi = r, k3be = wt, k3al = W;
     /* stage 4 */
@@ -200,8 +204,8 @@ linear_advance(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     double k4r = cry * qp + crb * qb;
     double k4wt = cwy * qp + cwb * qb;
     v = rw * (W + q);
-    if (checked_cos_sin(psi, &cs, &sn))
-        return NULL;
+    cs = pcos(psi, &err);
+    sn = psin(psi, &err);
     double k4x = v * cs, k4y = v * sn;
     double k4phi = p, k4psi = r, k4be = wt, k4al = W;
 
@@ -219,6 +223,8 @@ linear_advance(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     out[9] = al0 + h6 * (W0 + 2.0 * (k2al + k3al) + k4al);
     out[10] = x0 + h6 * (k1x + 2.0 * (k2x + k3x) + k4x);
     out[11] = y0 + h6 * (k1y + 2.0 * (k2y + k3y) + k4y);
+    if (err)
+        return kernel_error(err);
 
     return float_tuple(out, 12);
 }
@@ -308,14 +314,8 @@ threebody_rk4_py(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     int err = threebody_rk4(sc[0], s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8],
                             s[9], s[10], s[11], sc[1], w[0], w[1], w[2], g[0], g[1], g[2],
                             sc[2], sc[3], f0, f23, f4, start, k, out);
-    if (err == KERNEL_ZERO_DIVISION) {
-        PyErr_SetString(PyExc_ZeroDivisionError, "float division by zero");
-        return NULL;
-    }
-    if (err == KERNEL_DOMAIN) {
-        PyErr_SetString(PyExc_ValueError, "math domain error");
-        return NULL;
-    }
+    if (err)
+        return kernel_error(err);
     return float_tuple(out, 12);
 }
 

@@ -1,14 +1,17 @@
-"""The compiled hot path of the linear plant, or ``None`` (issue 13 item 3).
+"""The compiled hot path of the plant, or ``None`` (issue 13 item 3).
 
 :data:`KERNELS` is the extension module ``unicycle_plant._kernels`` (``_kernels.c``, built
-by ``setup.py``): :meth:`~unicycle_plant.dynamics.LinearizedDynamics.advance` and the filter
-update of :meth:`~unicycle_plant.sensors.SensorSuite.substep` call it instead of their
-Python code.  It performs the same floating-point operations in the same order and is
-bit-identical to that code (``test/test_kernels.py``, on random inputs and on whole
-closed-loop runs); the Python code stays the reference and runs where the extension is
-not built, or with ``UNICYCLE_LEAN_OFF`` containing ``kernel`` (the bench's A/B switch,
-:data:`unicycle_ros.node.LEAN_OFF_ENV`).  Read at import: objects built afterwards use
-whatever :data:`KERNELS` is then (tests set it to ``None`` for the reference).
+by ``setup.py``): :meth:`~unicycle_plant.dynamics.LinearizedDynamics.advance`,
+:meth:`~unicycle_plant.nonlinear.NonlinearDynamics.advance` (the generated ``rk4``,
+translated by :mod:`unicycle_plant.kernels_codegen`) and the filter update of
+:meth:`~unicycle_plant.sensors.SensorSuite.substep` call it instead of their Python code.
+It performs the same floating-point operations in the same order and is bit-identical to
+that code (``src/unicycle_plant/test/test_kernels.py`` on random inputs,
+``test/test_kernels_runs.py`` on whole closed-loop runs); the Python code stays the
+reference and runs where the extension is not built, or with ``UNICYCLE_LEAN_OFF``
+containing ``kernel`` (the bench's A/B switch, :data:`unicycle_ros.node.LEAN_OFF_ENV`).
+Read at import: objects built afterwards use whatever :data:`KERNELS` is then (tests set
+it to ``None`` for the reference).
 """
 
 from __future__ import annotations
