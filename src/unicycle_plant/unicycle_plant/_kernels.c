@@ -78,10 +78,6 @@ kernel_error(int err)
         PyErr_SetString(PyExc_ValueError, "math domain error");
     return NULL;
 }
-    *c = cos(x);
-    *s = sin(x);
-    return 0;
-}
 
 static PyObject *
 float_tuple(const double *v, int n)
