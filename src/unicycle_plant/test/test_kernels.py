@@ -18,6 +18,7 @@ from unicycle_plant import dynamics as dynamics_module
 from unicycle_plant import kernels
 from unicycle_plant import sensors as sensors_module
 from unicycle_plant.dynamics import LinearizedDynamics
+from unicycle_plant.plant import Plant
 from unicycle_plant.sensors import SensorSuite
 
 
@@ -62,6 +63,71 @@ def test_linear_advance_is_bit_identical_to_the_python_code(robot, seed):
         compiled.advance(*args)
         reference.advance(*args)
         assert bits(compiled.save()) == bits(reference.save()), (state, args)
+
+
+def _contacts(friction) -> tuple[object, ...]:
+    y, t = friction.yaw, friction.turntable
+    return (y.stuck, y.direction, y.torque, t.stuck, t.direction, t.torque)
+
+
+@pytest.mark.parametrize('seed', range(3))
+def test_linear_substep_is_bit_identical_to_the_python_code(robot, plant_params, seed):
+    """The compiled sub-step (select, segments, zero-slip events) on random states, contact
+    modes, torques, surfaces and pushes: the same state, contact modes and torques."""
+    rng = random.Random(seed)
+    compiled = Plant(robot, plant_params, 0)
+    reference = Plant(robot, plant_params, 0)
+    reference._fast_substep = None
+    assert compiled._fast_substep is not None, 'the default plant takes the compiled sub-step'
+    events = 0
+    for _ in range(1500):
+        state = list(_random_state(rng))
+        for i in (2, 4):                # slip velocities near (or at) zero: events happen
+            state[i] = rng.choice((0.0, rng.uniform(-0.05, 0.05), state[i]))
+        contacts = (rng.random() < 0.5, rng.choice((1.0, -1.0)), rng.uniform(-1, 1),
+                    rng.random() < 0.5, rng.choice((1.0, -1.0)), rng.uniform(-1, 1))
+        scale = rng.choice((1.0, rng.uniform(0.2, 3.0)))
+        ext = rng.choice((0.0, rng.uniform(-2, 2)))
+        torques = (tuple(rng.uniform(-5, 5) for _ in range(3)),
+                   tuple(rng.uniform(-2, 2) for _ in range(3)))
+        for plant in (compiled, reference):
+            plant._dynamics.restore(tuple(state))
+            f = plant._friction
+            (f.yaw.stuck, f.yaw.direction, f.yaw.torque, f.turntable.stuck,
+             f.turntable.direction, f.turntable.torque) = contacts
+            plant._tire_law.scale = scale
+            plant._external_yaw = ext
+            plant._substep(*torques)
+        assert bits(compiled._dynamics.save()) == bits(reference._dynamics.save()), state
+        assert _contacts(compiled._friction) == _contacts(reference._friction), state
+        assert compiled.stick_events == reference.stick_events
+        events = compiled.stick_events
+    assert events > 100, f'only {events} stick events: the event path was hardly taken'
+
+
+@pytest.mark.parametrize('config', ['papadopoulos', 'asymmetric', 'high_spot', 'nonlinear'])
+def test_other_contact_laws_run_the_python_sub_step(robot, plant_params, config):
+    """The compiled sub-step implements the Coulomb tire and a constant-level drive train
+    of the linearized model; every other configuration keeps the Python code."""
+    changes = {'papadopoulos': {'tire_model': 'papadopoulos'},
+               'asymmetric': {'turntable_stall_model': 'asymmetric'},
+               'high_spot': {'turntable_high_spot_depth': 0.2},
+               'nonlinear': {'fidelity': 'nonlinear'}}[config]
+    assert Plant(robot, plant_params.replace(**changes), 0)._fast_substep is None
+
+
+def test_linear_substep_fails_as_the_python_code_does(robot, plant_params):
+    """An infinite heading: ValueError from sin/cos in both (the compiled one leaves the
+    state as it was)."""
+    for fast in (True, False):
+        plant = Plant(robot, plant_params, 0)
+        if not fast:
+            plant._fast_substep = None
+        state = list(_random_state(random.Random(5)))
+        state[3] = math.inf
+        plant._dynamics.restore(tuple(state))
+        with pytest.raises(ValueError, match='math domain error'):
+            plant._substep((0.1, 0.1, 0.1), (0.0, 0.0, 0.0))
 
 
 def test_linear_advance_fails_as_the_python_code_does(robot):

@@ -21,6 +21,7 @@
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 #include <math.h>
+#include <string.h>
 
 static int
 get_doubles(PyObject *seq, double *out, Py_ssize_t n, const char *what)
@@ -96,38 +97,13 @@ float_tuple(const double *v, int n)
     return res;
 }
 
-/* linear_advance(consts[19], modes[4], h, wheel[3], turntable[3], yaw_locked,
- *                turntable_locked, yaw_friction, turntable_friction, state[12])
- * -> the state after h, as a 12-tuple (p, phi, r, psi, wt, beta, omega, q, theta,
- *    alpha, x, y); the caller has checked h > 0. */
-static PyObject *
-linear_advance(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+/* One RK4 segment of the linearized rigid body (LinearizedDynamics.advance): the state
+ * s[12] (p, phi, r, psi, wt, beta, omega, q, theta, alpha, x, y) after h into out[12];
+ * m[4] the mode's coefficients, c[19] the constants.  Returns 0 or a kernel error code. */
+static int
+linear_rk4(const double *c, const double *m, double h, const double *w, const double *g,
+           int yaw_locked, int tt_locked, double fy, double ft, const double *s, double *out)
 {
-    (void)self;
-    if (nargs != 10) {
-        PyErr_SetString(PyExc_TypeError, "linear_advance expects 10 arguments");
-        return NULL;
-    }
-    double c[19], m[4], w[3], g[3], s[12];
-    if (get_doubles(args[0], c, 19, "consts") || get_doubles(args[1], m, 4, "modes")
-        || get_doubles(args[3], w, 3, "wheel_torque")
-        || get_doubles(args[4], g, 3, "turntable_torque")
-        || get_doubles(args[9], s, 12, "state"))
-        return NULL;
-    double h = PyFloat_AsDouble(args[2]);
-    if (h == -1.0 && PyErr_Occurred())
-        return NULL;
-    int yaw_locked = PyObject_IsTrue(args[5]);
-    int tt_locked = PyObject_IsTrue(args[6]);
-    if (yaw_locked < 0 || tt_locked < 0)
-        return NULL;
-    double fy = PyFloat_AsDouble(args[7]);
-    if (fy == -1.0 && PyErr_Occurred())
-        return NULL;
-    double ft = PyFloat_AsDouble(args[8]);
-    if (ft == -1.0 && PyErr_Occurred())
-        return NULL;
-
     const double cry = m[0], crb = m[1], cwy = m[2], cwb = m[3];
     const double l00 = c[0], l01 = c[1], l02 = c[2], l10 = c[3], l11 = c[4], l12 = c[5];
     const double l20 = c[6], l21 = c[7], l22 = c[8], lb0 = c[9], lb1 = c[10], lb2 = c[11];
@@ -206,7 +182,6 @@ linear_advance(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     double k4phi = p, k4psi = r, k4be = wt, k4al = W;
 
     const double h6 = h / 6.0;
-    double out[12];
     out[0] = p0 + h6 * (k1p + 2.0 * (k2p + k3p) + k4p);
     out[1] = phi0 + h6 * (p0 + 2.0 * (k2phi + k3phi) + k4phi);
     out[2] = yaw_locked ? 0.0 : r0 + h6 * (k1r + 2.0 * (k2r + k3r) + k4r);
@@ -219,10 +194,309 @@ linear_advance(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
     out[9] = al0 + h6 * (W0 + 2.0 * (k2al + k3al) + k4al);
     out[10] = x0 + h6 * (k1x + 2.0 * (k2x + k3x) + k4x);
     out[11] = y0 + h6 * (k1y + 2.0 * (k2y + k3y) + k4y);
+    return err;
+}
+
+/* linear_advance(consts[19], modes[4], h, wheel[3], turntable[3], yaw_locked,
+ *                turntable_locked, yaw_friction, turntable_friction, state[12])
+ * -> the state after h, as a 12-tuple (p, phi, r, psi, wt, beta, omega, q, theta,
+ *    alpha, x, y); the caller has checked h > 0. */
+static PyObject *
+linear_advance(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 10) {
+        PyErr_SetString(PyExc_TypeError, "linear_advance expects 10 arguments");
+        return NULL;
+    }
+    double c[19], m[4], w[3], g[3], s[12], out[12];
+    if (get_doubles(args[0], c, 19, "consts") || get_doubles(args[1], m, 4, "modes")
+        || get_doubles(args[3], w, 3, "wheel_torque")
+        || get_doubles(args[4], g, 3, "turntable_torque")
+        || get_doubles(args[9], s, 12, "state"))
+        return NULL;
+    double h = PyFloat_AsDouble(args[2]);
+    if (h == -1.0 && PyErr_Occurred())
+        return NULL;
+    int yaw_locked = PyObject_IsTrue(args[5]);
+    int tt_locked = PyObject_IsTrue(args[6]);
+    if (yaw_locked < 0 || tt_locked < 0)
+        return NULL;
+    double fy = PyFloat_AsDouble(args[7]);
+    if (fy == -1.0 && PyErr_Occurred())
+        return NULL;
+    double ft = PyFloat_AsDouble(args[8]);
+    if (ft == -1.0 && PyErr_Occurred())
+        return NULL;
+    int err = linear_rk4(c, m, h, w, g, yaw_locked, tt_locked, fy, ft, s, out);
     if (err)
         return kernel_error(err);
-
     return float_tuple(out, 12);
+}
+
+/* _quadratic of unicycle_plant/plant.py: the parabola through y at 0, 1/2, 1, at a,
+ * (a + b)/2 and b */
+static inline double
+quad_at(const double *y, double t)
+{
+    return y[0] * (2.0 * t - 1.0) * (t - 1.0) + y[1] * 4.0 * t * (1.0 - t)
+           + y[2] * t * (2.0 * t - 1.0);
+}
+
+static inline void
+quadratic(const double *y, double a, double b, double *out)
+{
+    out[0] = quad_at(y, a);
+    out[1] = quad_at(y, 0.5 * (a + b));
+    out[2] = quad_at(y, b);
+}
+
+/* _excess of unicycle_plant/friction.py */
+static inline double
+excess(double hold, double breakaway)
+{
+    double magnitude = fabs(hold);
+    if (breakaway > 0.0)
+        return magnitude / breakaway - 1.0;
+    return magnitude > 0.0 ? INFINITY : 0.0;
+}
+
+/* The stick-slip state of the two yaw-axis contacts (StickSlipContact: stuck, direction,
+ * torque), tire and turntable */
+typedef struct {
+    int stuck[2];
+    double direction[2];
+    double torque[2];
+} contacts_t;
+
+/* YawAxisFriction.select for a TireYawFriction tire and a drive train of constant levels
+ * (no asymmetric stall, no high spot), with LinearizedDynamics.hold_torques: the modes and
+ * the sliding torques of the next segment.  fr[5] = (tire coefficient, tire maximum, tire
+ * stiction ratio, turntable sliding, turntable break-away), hold[7] = (I2w, n_t, c_t, b, d,
+ * a, f).  Returns 0 or a kernel error code. */
+static int
+select_plain(const double *fr, double scale, const double *hold, const double *st8,
+             double g0, double ext, contacts_t *c, int *yaw_locked, int *tt_locked,
+             double *fy_out, double *ft_out)
+{
+    const double W = st8[6], r = st8[2], wt = st8[4], p = st8[0];
+    const double i2w = hold[0], nt = hold[1], ct = hold[2], b = hold[3], d = hold[4];
+    const double a = hold[5], f = hold[6];
+    int err = 0;
+    /* capped_inverse_speed_level (unicycle_model.friction_laws) */
+    double speed = fabs(W), sy;
+    if (speed * fr[1] > fr[0])
+        sy = pdiv(scale * fr[0], speed, &err);
+    else
+        sy = scale * fr[1];
+    const double by = fr[2] * sy;
+    int ys = c->stuck[0], ts = c->stuck[1];
+    if (!ys) {
+        if (r > 0.0)
+            c->direction[0] = 1.0;
+        else if (r < 0.0)
+            c->direction[0] = -1.0;
+    }
+    if (!ts) {
+        if (wt > 0.0)
+            c->direction[1] = 1.0;
+        else if (wt < 0.0)
+            c->direction[1] = -1.0;
+    }
+    double fy = ys ? 0.0 : -(sy * c->direction[0]);
+    const double tsl = fr[3], tbr = fr[4];
+    double ft = ts ? 0.0 : -(tsl * c->direction[1]);
+    while (ys || ts) {
+        /* LinearizedDynamics.hold_torques(g0, ys, ts, fy + ext, ft) */
+        const double yf = fy + ext, tf = ft;
+        const double gyro = i2w * W * p;
+        double hy, ht;
+        if (ys && ts) {
+            hy = gyro;
+            ht = nt * g0;
+        } else if (ys) {
+            const double q_beta = -nt * g0 + tf - ct * wt;
+            hy = gyro + pdiv(b, d, &err) * q_beta;
+            ht = tf;
+        } else {
+            const double q_psi = yf - f * r - gyro;
+            hy = yf;
+            ht = nt * g0 + pdiv(b, a, &err) * q_psi;
+        }
+        if (ys)
+            hy -= ext;
+        const double over_y = ys ? excess(hy, by) : 0.0;
+        double impending, over_t;
+        if (ts) {
+            impending = ht > 0.0 ? -1.0 : 1.0;
+            over_t = excess(ht, tbr);
+        } else {
+            impending = c->direction[1];
+            over_t = 0.0;
+        }
+        if (over_y <= 0.0 && over_t <= 0.0) {
+            if (ys)
+                c->torque[0] = hy;
+            if (ts)
+                c->torque[1] = ht;
+            break;
+        }
+        if (over_y >= over_t) {
+            c->stuck[0] = ys = 0;
+            c->direction[0] = hy > 0.0 ? -1.0 : 1.0;
+            fy = -(sy * c->direction[0]);
+        } else {
+            c->stuck[1] = ts = 0;
+            c->direction[1] = impending;
+            ft = -(tsl * c->direction[1]);
+        }
+    }
+    if (!ys)
+        c->torque[0] = fy;
+    if (!ts)
+        c->torque[1] = ft;
+    *yaw_locked = ys;
+    *tt_locked = ts;
+    *fy_out = ys ? 0.0 : fy + ext;
+    *ft_out = ft;
+    return err;
+}
+
+/* YawAxisFriction.crossing: the earliest zero crossing of a sliding contact's slip
+ * velocity; 0 for none, else 1 with *fraction and *contact set */
+static int
+crossing(const contacts_t *c, double vy0, double vt0, double vy1, double vt1,
+         double *fraction, int *contact, int *err)
+{
+    int found = 0;
+    if (!c->stuck[0]) {
+        const double d = c->direction[0];
+        if (!(vy1 * d > 0.0)) {
+            const double a0 = vy0 * d;
+            *fraction = a0 <= 0.0 ? (vy1 != 0.0 ? 0.0 : 1.0) : pdiv(a0, a0 - vy1 * d, err);
+            *contact = 0;
+            found = 1;
+        }
+    }
+    if (!c->stuck[1]) {
+        const double d = c->direction[1];
+        if (!(vt1 * d > 0.0)) {
+            const double a0 = vt0 * d;
+            const double fr = a0 <= 0.0 ? (vt1 != 0.0 ? 0.0 : 1.0)
+                                        : pdiv(a0, a0 - vt1 * d, err);
+            if (!found || fr < *fraction) {
+                *fraction = fr;
+                *contact = 1;
+                found = 1;
+            }
+        }
+    }
+    return found;
+}
+
+/* linear_substep(consts[19], modes[4][4], hold[7], friction[5], tire_scale, h, wheel[3],
+ *                turntable[3], external_yaw, state[12], contacts, max_events)
+ * -> (state[12], contacts, events): Plant._substep of the linearized model with a Coulomb
+ * tire and a constant-level drive train (no angle tracking), the stick-slip events inside
+ * the sub-step included.  modes: the mode coefficients of (yaw_locked, turntable_locked)
+ * = (F, F), (F, T), (T, F), (T, T); contacts: (tire stuck, tire direction, tire torque,
+ * turntable stuck, turntable direction, turntable torque).  On an error nothing is
+ * returned (the caller's state is left as it was before the sub-step). */
+static PyObject *
+linear_substep(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 12) {
+        PyErr_SetString(PyExc_TypeError, "linear_substep expects 12 arguments");
+        return NULL;
+    }
+    double c[19], modes[4][4], hold[7], fr[5], w3[3], g3[3], s[12];
+    if (get_doubles(args[0], c, 19, "consts") || get_doubles(args[2], hold, 7, "hold")
+        || get_doubles(args[3], fr, 5, "friction")
+        || get_doubles(args[6], w3, 3, "wheel_torque")
+        || get_doubles(args[7], g3, 3, "turntable_torque")
+        || get_doubles(args[9], s, 12, "state"))
+        return NULL;
+    if (!PyTuple_Check(args[1]) || PyTuple_GET_SIZE(args[1]) != 4) {
+        PyErr_SetString(PyExc_TypeError, "modes: expected a tuple of 4 mode tuples");
+        return NULL;
+    }
+    for (int i = 0; i < 4; i++)
+        if (get_doubles(PyTuple_GET_ITEM(args[1], i), modes[i], 4, "modes"))
+            return NULL;
+    const double scale = PyFloat_AsDouble(args[4]);
+    const double h = PyFloat_AsDouble(args[5]);
+    const double ext = PyFloat_AsDouble(args[8]);
+    const long max_events = PyLong_AsLong(args[11]);
+    if (PyErr_Occurred())
+        return NULL;
+    PyObject *ct = args[10];
+    if (!PyTuple_Check(ct) || PyTuple_GET_SIZE(ct) != 6) {
+        PyErr_SetString(PyExc_TypeError, "contacts: expected a 6-tuple");
+        return NULL;
+    }
+    contacts_t k;
+    for (int i = 0; i < 2; i++) {
+        k.stuck[i] = PyObject_IsTrue(PyTuple_GET_ITEM(ct, 3 * i));
+        k.direction[i] = PyFloat_AsDouble(PyTuple_GET_ITEM(ct, 3 * i + 1));
+        k.torque[i] = PyFloat_AsDouble(PyTuple_GET_ITEM(ct, 3 * i + 2));
+        if (k.stuck[i] < 0 || PyErr_Occurred())
+            return NULL;
+    }
+
+    double tau = 0.0, w[3] = {w3[0], w3[1], w3[2]}, g[3] = {g3[0], g3[1], g3[2]};
+    double snap[12], fy, ft, fraction = 0.0;
+    int events = 0, err = 0, yl, tl, contact = 0;
+    for (;;) {
+        const double duration = h - tau;
+        err = select_plain(fr, scale, hold, s, g[0], ext, &k, &yl, &tl, &fy, &ft);
+        if (err)
+            break;
+        if (yl && tl) {            /* nothing can cross zero slip */
+            if (duration > 0.0)
+                err = linear_rk4(c, modes[3], duration, w, g, 1, 1, fy, ft, s, s);
+            break;
+        }
+        memcpy(snap, s, sizeof snap);
+        const double vy0 = s[2], vt0 = s[4];
+        if (duration > 0.0 && (err = linear_rk4(c, modes[2 * yl + tl], duration, w, g, yl, tl,
+                                                fy, ft, s, s)))
+            break;
+        if (events >= max_events)
+            break;
+        if (!crossing(&k, vy0, vt0, s[2], s[4], &fraction, &contact, &err) || err)
+            break;
+        const double a = pdiv(tau, h, &err), b = pdiv(tau + fraction * duration, h, &err);
+        memcpy(s, snap, sizeof snap);
+        if (fraction > 0.0) {
+            double wq[3], gq[3];
+            quadratic(w3, a, b, wq);
+            quadratic(g3, a, b, gq);
+            const double part = fraction * duration;
+            if (part > 0.0 && (err = linear_rk4(c, modes[2 * yl + tl], part, wq, gq, yl, tl,
+                                                fy, ft, s, s)))
+                break;
+        }
+        s[contact == 0 ? 2 : 4] = 0.0;       /* stop_slip */
+        k.stuck[contact] = 1;                 /* capture */
+        events++;
+        tau += fraction * duration;
+        if (tau >= h * (1.0 - 1e-12))
+            break;
+        const double t0 = pdiv(tau, h, &err);
+        quadratic(w3, t0, 1.0, w);
+        quadratic(g3, t0, 1.0, g);
+        if (err)
+            break;
+    }
+    if (err)
+        return kernel_error(err);
+    PyObject *state = float_tuple(s, 12);
+    if (state == NULL)
+        return NULL;
+    return Py_BuildValue("(N(OddOdd)i)", state, k.stuck[0] ? Py_True : Py_False,
+                         k.direction[0], k.torque[0], k.stuck[1] ? Py_True : Py_False,
+                         k.direction[1], k.torque[1], events);
 }
 
 /* filter_substep(coeffs[6] = (a11, a12, a21, a22, b1, b2), x[14] list, u[7] list)
@@ -318,6 +592,8 @@ threebody_rk4_py(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 static PyMethodDef methods[] = {
     {"linear_advance", (PyCFunction)(void (*)(void))linear_advance, METH_FASTCALL,
      "One RK4 segment of the linearized rigid body (LinearizedDynamics.advance)."},
+    {"linear_substep", (PyCFunction)(void (*)(void))linear_substep, METH_FASTCALL,
+     "Plant._substep of the linearized model, plain contact laws (bit-identical)."},
     {"filter_substep", (PyCFunction)(void (*)(void))filter_substep, METH_FASTCALL,
      "One sub-step of the seven anti-aliasing filters (SensorSuite.substep)."},
     {"threebody_rk4", (PyCFunction)(void (*)(void))threebody_rk4_py, METH_FASTCALL,

@@ -336,6 +336,19 @@ class LinearizedDynamics:
             return yaw_friction, self._nt * turntable_motor_torque + self._b / self._a * q_psi
         return yaw_friction, turntable_friction
 
+    def substep_constants(self) -> tuple[tuple[float, ...], tuple[tuple[float, ...], ...],
+                                         tuple[float, ...]] | None:
+        """What the compiled sub-step (``kernels.KERNELS.linear_substep``) reads:
+        ``(consts, modes, hold)`` -- :meth:`advance`'s constants, the mode coefficients of
+        ``(yaw_locked, turntable_locked)`` = (F, F), (F, T), (T, F), (T, T), and
+        :meth:`hold_torques`' ``(I2w, n_t, c_t, b, d, a, f)``; ``None`` without the
+        compiled kernels."""
+        if self._kernel is None:
+            return None
+        modes = tuple(self._modes[(y, t)] for y in (False, True) for t in (False, True))
+        return self._consts, modes, (self._i2w, self._nt, self._ct, self._b, self._d,
+                                     self._a, self._f)
+
     def advance(self, duration: float, wheel_torque: tuple[float, float, float],
                 turntable_torque: tuple[float, float, float], yaw_locked: bool,
                 turntable_locked: bool, yaw_friction: float,

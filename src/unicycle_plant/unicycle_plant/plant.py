@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 
@@ -57,9 +58,10 @@ from unicycle_model.seeds import check_seed
 from unicycle_model.signals import Measurement, TruthState
 from unicycle_model.timebase import period_ns
 
+from . import kernels
 from .actuators import Motor
 from .disturbances import DisturbanceSchedule, GeneralizedLoads
-from .dynamics import RigidBodyDynamics, RigidBodyState, make_dynamics
+from .dynamics import LinearizedDynamics, RigidBodyDynamics, RigidBodyState, make_dynamics
 from .friction import PapadopoulosTire, TireYawFriction, TurntableDriveFriction, YawAxisFriction
 from .params import PlantParams
 from .sensors import Quantization, SensorSuite
@@ -235,6 +237,10 @@ class Plant:
             prescribed_wheel_speed=opt.prescribed_wheel_speed)
         self._turntable_damping = (robot.drive.turntable_joint_damping
                                    if opt.turntable_friction else 0.0)
+        #: the compiled sub-step (kernels.py) with its constant arguments, or None: the
+        #: linearized model with a Coulomb tire and a constant-level drive train (the
+        #: default); any other configuration runs _substep's Python
+        self._fast_substep = self._compiled_substep(tire, turntable, papadopoulos)
         act = robot.actuators
         self._wheel_motor = Motor('pitch', act.pitch_torque_limit, robot.drive.pitch_gear_ratio,
                                   act.output_filter_hz if opt.output_filter else None,
@@ -492,9 +498,43 @@ class Plant:
             d_wheel_speed = d_pitch_rate = 0.0
         self._dynamics.apply_velocity_increments(d_roll_rate, d_pitch_rate, d_wheel_speed)
 
+    def _compiled_substep(self, tire: TireYawFriction | None,
+                          turntable: TurntableDriveFriction | None,
+                          papadopoulos: PapadopoulosTire | None) -> tuple[Any, ...] | None:
+        """``(kernel, consts, modes, hold, friction)`` of the compiled sub-step, or ``None``
+        when the configuration is not the one it implements (see ``_fast_substep``)."""
+        dyn = self._dynamics
+        if not isinstance(dyn, LinearizedDynamics) or papadopoulos is not None \
+                or type(tire) is not TireYawFriction or turntable is None \
+                or turntable.angle_dependent \
+                or (turntable.asymmetric and turntable.breakaway > 0.0):
+            return None
+        constants = dyn.substep_constants()
+        kernel = kernels.KERNELS
+        if constants is None or kernel is None:
+            return None
+        friction = (tire.coefficient, tire.maximum, tire.stiction_ratio, turntable.sliding,
+                    turntable.breakaway)
+        return (kernel.linear_substep, *constants, friction)
+
     def _substep(self, wheel_torque: tuple[float, float, float],
                  turntable_torque: tuple[float, float, float]) -> None:
         """One sub-step of the rigid body with the stick-slip events inside it."""
+        fast = self._fast_substep
+        if fast is not None:           # the same operations, compiled (kernels.py)
+            run, consts, modes, hold, fr = fast
+            yaw, tt = self._friction.yaw, self._friction.turntable
+            dyn = self._dynamics
+            state, contacts, events = run(
+                consts, modes, hold, fr, self._tire_law.scale, self.substep, wheel_torque,
+                turntable_torque, self._external_yaw, dyn.save(),
+                (yaw.stuck, yaw.direction, yaw.torque, tt.stuck, tt.direction, tt.torque),
+                MAX_EVENTS)
+            dyn.restore(state)
+            (yaw.stuck, yaw.direction, yaw.torque, tt.stuck, tt.direction,
+             tt.torque) = contacts
+            self.stick_events += events
+            return
         dyn, friction, h = self._dynamics, self._friction, self.substep
         tau = 0.0
         events = 0
