@@ -57,7 +57,7 @@ from .graph_runner import run_graph
 from .run_cli import resolve_scenario
 
 #: rounds of the lockstep-graph rows (full, nonlinear, null, ... once each per round)
-GRAPH_REPEAT = 5
+GRAPH_REPEAT = 9
 
 
 def _pct(samples: list[float]) -> tuple[float, float]:
@@ -381,13 +381,23 @@ def main(argv: list[str] | None = None) -> int:
                   '| configuration | real-time factor | runs |', '|---|---:|---|']
         lines += [f'| {k} | {v:.2f}× | {", ".join(f"{r:.1f}" for r, _ in runs[k])} |'
                   for k, v in rtf.items()]
-        lines += ['', f'Full graph / null graph (recorder on, EventsExecutor): '
-                      f'**{100 * full / null_rtf:.0f} %** (target ≥ 75 %); full graph '
+        lines += ['', f'Full graph / null graph (recorder on, EventsExecutor), ratio of the '
+                      f'medians: **{100 * full / null_rtf:.0f} %** (target ≥ 75 %); full graph '
                       f'{full:.2f}× (target ≥ 8×)']
-        if 'full graph, nonlinear plant, recorder' in rtf:
-            nl = rtf['full graph, nonlinear plant, recorder']
-            lines += [f'; nonlinear plant: {nl:.2f}×, **{100 * nl / null_rtf:.0f} %** of the null '
-                      'graph (target ≥ 75 %)']
+        nl_label = 'full graph, nonlinear plant, recorder'
+        if nl_label in rtf:
+            nl = rtf[nl_label]
+            lines += ['', f'Nonlinear plant: {nl:.2f}×, **{100 * nl / null_rtf:.0f} %** of the '
+                          'null graph (target ≥ 75 %)']
+        # the same ratio round by round: the full and the null run of a round are seconds
+        # apart, so a drift of the machine's speed over the block cancels in their ratio
+        paired = {k: [100 * f / n for (f, _), (n, _) in zip(runs[k], runs['null graph, recorder'])]
+                  for k in ('full graph, recorder', nl_label) if k in runs}
+        results['graph_paired_ratio_pct'] = paired
+        lines += ['', 'Round by round (each round\'s full run over its null run, seconds '
+                      'apart): ' + '; '.join(
+                          f'{k.split(", recorder")[0]} median **{statistics.median(v):.0f} %** '
+                          f'({", ".join(f"{x:.0f}" for x in v)})' for k, v in paired.items())]
         lines += ['']
         shown = [k for k in cpu if 'SingleThreaded' not in k]
         names = sorted({n for k in shown for n in cpu[k]})

@@ -37,15 +37,16 @@ __all__ = ['GRAPH_ATTEMPTS', 'RT_VARIANTS', 'AttemptResult', 'graph_attempts',
 #: graph attempts: label, measures switched off (``UNICYCLE_LEAN_OFF``), whether kept
 GRAPH_ATTEMPTS: tuple[tuple[str, str, bool], ...] = (
     ('before: messages built by rclpy, rclpy /clock subscription, spin_once per event',
-     'raw,prealloc,clock,spin,kernel,order', False),
+     'raw,prealloc,clock,spin,kernel,order,substep', False),
     ('+ raw imu/joint_states read from the bytes (unicycle_ros.cdr)',
-     'prealloc,clock,spin,kernel,order', True),
-    ('+ output messages allocated once', 'clock,spin,kernel,order', True),
-    ('+ node clock from the step stamps (no rclpy /clock delivery)', 'spin,kernel,order',
-     True),
-    ('+ one executor call per turn, not per event', 'kernel,order', True),
-    ('+ compiled plant kernels (unicycle_plant/_kernels.c)', 'order', True),
-    ('+ plant sends imu/joint_states first, truth built after: all on', '', True),
+     'prealloc,clock,spin,kernel,order,substep', True),
+    ('+ output messages allocated once', 'clock,spin,kernel,order,substep', True),
+    ('+ node clock from the step stamps (no rclpy /clock delivery)',
+     'spin,kernel,order,substep', True),
+    ('+ one executor call per turn, not per event', 'kernel,order,substep', True),
+    ('+ compiled plant kernels (unicycle_plant/_kernels.c)', 'order,substep', True),
+    ('+ plant sends imu/joint_states first, truth built after', 'substep', True),
+    ('+ compiled sub-step loop of the linear plant (linear_substep): all on', '', True),
 )
 
 

@@ -105,6 +105,15 @@ def test_linear_substep_is_bit_identical_to_the_python_code(robot, plant_params,
     assert events > 100, f'only {events} stick events: the event path was hardly taken'
 
 
+def test_the_compiled_sub_step_is_switched_off_by_its_lean_off_name(robot, plant_params,
+                                                                  monkeypatch):
+    monkeypatch.setattr(kernels, 'SUBSTEP', False)
+    assert Plant(robot, plant_params, 0)._fast_substep is None
+    monkeypatch.setattr(kernels, 'SUBSTEP', True)
+    monkeypatch.setattr(kernels, 'KERNELS', None)
+    assert Plant(robot, plant_params, 0)._fast_substep is None
+
+
 @pytest.mark.parametrize('config', ['papadopoulos', 'asymmetric', 'high_spot', 'nonlinear'])
 def test_other_contact_laws_run_the_python_sub_step(robot, plant_params, config):
     """The compiled sub-step implements the Coulomb tire and a constant-level drive train

@@ -6,6 +6,10 @@
  *
  *   linear_advance  -- LinearizedDynamics.advance (unicycle_plant/dynamics.py): one RK4
  *                      segment of the linearized rigid body
+ *   linear_substep  -- Plant._substep of the linearized model (unicycle_plant/plant.py)
+ *                      with a Coulomb tire and a constant-level drive train: the mode
+ *                      selection of YawAxisFriction.select (unicycle_plant/friction.py),
+ *                      the segments and the zero-slip events of one sub-step
  *   filter_substep  -- SensorSuite.substep's filter update (unicycle_plant/sensors.py):
  *                      the seven 2nd-order anti-aliasing filters, one sub-step
  *   threebody_rk4   -- the nonlinear model's RK4 step (unicycle_model/threebody_generated

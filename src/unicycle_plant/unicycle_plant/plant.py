@@ -511,7 +511,7 @@ class Plant:
             return None
         constants = dyn.substep_constants()
         kernel = kernels.KERNELS
-        if constants is None or kernel is None:
+        if constants is None or kernel is None or not kernels.SUBSTEP:
             return None
         friction = (tire.coefficient, tire.maximum, tire.stiction_ratio, turntable.sliding,
                     turntable.breakaway)

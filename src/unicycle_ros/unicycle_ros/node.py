@@ -83,8 +83,10 @@ READY_REPEAT = 0.25
 #: ``spin``: the EventsExecutor runs until the node asks to exit (or 0.1 s) per call,
 #: instead of one call from Python per event; ``kernel``: the plant's compiled hot path
 #: (:mod:`unicycle_plant.kernels`, bit-identical; read there, not through :func:`lean`);
-#: ``order``: the plant sends the controllers' inputs first and builds ``truth`` after
-LEAN_MEASURES = ('raw', 'clock', 'prealloc', 'spin', 'kernel', 'order')
+#: ``order``: the plant sends the controllers' inputs first and builds ``truth`` after;
+#: ``substep``: the linear plant's whole sub-step compiled (stick-slip selection and events,
+#: ``kernels.SUBSTEP``; needs ``kernel``)
+LEAN_MEASURES = ('raw', 'clock', 'prealloc', 'spin', 'kernel', 'order', 'substep')
 #: environment variable: comma-separated measures to turn *off* -- the bench's A/B switch
 #: (``make bench`` measures the graph with and without each); unset in normal runs
 LEAN_OFF_ENV = 'UNICYCLE_LEAN_OFF'
