@@ -46,7 +46,7 @@ GRAPH_ATTEMPTS: tuple[tuple[str, str, bool], ...] = (
     ('+ one executor call per turn, not per event', 'kernel,order,substep', True),
     ('+ compiled plant kernels (unicycle_plant/_kernels.c)', 'order,substep', True),
     ('+ plant sends imu/joint_states first, truth built after', 'substep', True),
-    ('+ compiled sub-step loop of the linear plant (linear_substep): all on', '', True),
+    ('+ compiled sub-step loop of the plant (linear_substep): all on', '', True),
 )
 
 

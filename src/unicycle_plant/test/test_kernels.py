@@ -70,19 +70,33 @@ def _contacts(friction) -> tuple[object, ...]:
     return (y.stuck, y.direction, y.torque, t.stuck, t.direction, t.torque)
 
 
+def _random_nonlinear_state(rng: random.Random) -> list[float]:
+    """(psi, phi, theta, alpha, beta, x, y, u1, ..., u5, wheel_torque) near upright."""
+    return [rng.uniform(-3, 3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3),
+            rng.uniform(-50, 50), rng.uniform(-3, 3), rng.uniform(-5, 5), rng.uniform(-5, 5),
+            rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-6, 6),
+            rng.uniform(-4, 4), rng.uniform(-3, 3)]
+
+
+@pytest.mark.parametrize('fidelity', ['linear', 'nonlinear'])
 @pytest.mark.parametrize('seed', range(3))
-def test_linear_substep_is_bit_identical_to_the_python_code(robot, plant_params, seed):
-    """The compiled sub-step (select, segments, zero-slip events) on random states, contact
-    modes, torques, surfaces and pushes: the same state, contact modes and torques."""
+def test_compiled_substep_is_bit_identical_to_the_python_code(robot, plant_params, seed,
+                                                              fidelity):
+    """The compiled sub-step (select, hold torques, segments, zero-slip events) on random
+    states, contact modes, torques, surfaces and pushes: the same state, contact modes and
+    torques (and, nonlinear, the same hold-torque cache its first RK4 stage reuses)."""
     rng = random.Random(seed)
-    compiled = Plant(robot, plant_params, 0)
-    reference = Plant(robot, plant_params, 0)
+    params = plant_params.replace(fidelity=fidelity)
+    compiled = Plant(robot, params, 0)
+    reference = Plant(robot, params, 0)
     reference._fast_substep = None
     assert compiled._fast_substep is not None, 'the default plant takes the compiled sub-step'
+    nonlinear = fidelity == 'nonlinear'
+    yaw, tt = (2, 4) if not nonlinear else (7, 11)
     events = 0
-    for _ in range(1500):
-        state = list(_random_state(rng))
-        for i in (2, 4):                # slip velocities near (or at) zero: events happen
+    for _ in range(1500 if not nonlinear else 600):
+        state = _random_nonlinear_state(rng) if nonlinear else list(_random_state(rng))
+        for i in (yaw, tt):             # slip velocities near (or at) zero: events happen
             state[i] = rng.choice((0.0, rng.uniform(-0.05, 0.05), state[i]))
         contacts = (rng.random() < 0.5, rng.choice((1.0, -1.0)), rng.uniform(-1, 1),
                     rng.random() < 0.5, rng.choice((1.0, -1.0)), rng.uniform(-1, 1))
@@ -101,6 +115,12 @@ def test_linear_substep_is_bit_identical_to_the_python_code(robot, plant_params,
         assert bits(compiled._dynamics.save()) == bits(reference._dynamics.save()), state
         assert _contacts(compiled._friction) == _contacts(reference._friction), state
         assert compiled.stick_events == reference.stick_events
+        if nonlinear:
+            for name in ('_hold_key', '_hold_acc'):
+                got, want = getattr(compiled._dynamics, name), getattr(reference._dynamics, name)
+                assert (got is None) == (want is None), name
+                if got is not None:
+                    assert bits(v for v in got) == bits(v for v in want), name
         events = compiled.stick_events
     assert events > 100, f'only {events} stick events: the event path was hardly taken'
 
@@ -114,29 +134,41 @@ def test_the_compiled_sub_step_is_switched_off_by_its_lean_off_name(robot, plant
     assert Plant(robot, plant_params, 0)._fast_substep is None
 
 
-@pytest.mark.parametrize('config', ['papadopoulos', 'asymmetric', 'high_spot', 'nonlinear'])
-def test_other_contact_laws_run_the_python_sub_step(robot, plant_params, config):
-    """The compiled sub-step implements the Coulomb tire and a constant-level drive train
-    of the linearized model; every other configuration keeps the Python code."""
+@pytest.mark.parametrize('fidelity', ['linear', 'nonlinear'])
+@pytest.mark.parametrize('config', ['papadopoulos', 'asymmetric', 'high_spot'])
+def test_other_contact_laws_run_the_python_sub_step(robot, plant_params, config, fidelity):
+    """The compiled sub-step implements the Coulomb tire and a constant-level drive train;
+    every other configuration keeps the Python code."""
     changes = {'papadopoulos': {'tire_model': 'papadopoulos'},
                'asymmetric': {'turntable_stall_model': 'asymmetric'},
-               'high_spot': {'turntable_high_spot_depth': 0.2},
-               'nonlinear': {'fidelity': 'nonlinear'}}[config]
-    assert Plant(robot, plant_params.replace(**changes), 0)._fast_substep is None
+               'high_spot': {'turntable_high_spot_depth': 0.2}}[config]
+    params = plant_params.replace(fidelity=fidelity, **changes)
+    assert Plant(robot, params, 0)._fast_substep is None
+    assert Plant(robot, plant_params.replace(fidelity=fidelity), 0)._fast_substep is not None
 
 
-def test_linear_substep_fails_as_the_python_code_does(robot, plant_params):
-    """An infinite heading: ValueError from sin/cos in both (the compiled one leaves the
+@pytest.mark.parametrize('fidelity', ['linear', 'nonlinear'])
+def test_compiled_substep_fails_as_the_python_code_does(robot, plant_params, fidelity):
+    """An infinite angle: ValueError from sin/cos in both (the compiled one leaves the
     state as it was)."""
+    params = plant_params.replace(fidelity=fidelity)
     for fast in (True, False):
-        plant = Plant(robot, plant_params, 0)
+        plant = Plant(robot, params, 0)
         if not fast:
             plant._fast_substep = None
-        state = list(_random_state(random.Random(5)))
-        state[3] = math.inf
+        if fidelity == 'linear':
+            state = list(_random_state(random.Random(5)))
+            state[3] = math.inf          # heading
+        else:
+            state = _random_nonlinear_state(random.Random(5))
+            state[1] = math.inf          # roll
         plant._dynamics.restore(tuple(state))
-        with pytest.raises(ValueError, match='math domain error'):
-            plant._substep((0.1, 0.1, 0.1), (0.0, 0.0, 0.0))
+        for stuck in (False, True):      # hold torques (stuck tire) or the segment first
+            plant._friction.yaw.stuck = stuck
+            with pytest.raises(ValueError, match='math domain error'):
+                plant._substep((0.1, 0.1, 0.1), (0.0, 0.0, 0.0))
+        if fast:
+            assert plant._dynamics.save() == tuple(state)
 
 
 def test_linear_advance_fails_as_the_python_code_does(robot):

@@ -6,9 +6,11 @@
  *
  *   linear_advance  -- LinearizedDynamics.advance (unicycle_plant/dynamics.py): one RK4
  *                      segment of the linearized rigid body
- *   linear_substep  -- Plant._substep of the linearized model (unicycle_plant/plant.py)
- *                      with a Coulomb tire and a constant-level drive train: the mode
- *                      selection of YawAxisFriction.select (unicycle_plant/friction.py),
+ *   linear_substep, nonlinear_substep
+ *                   -- Plant._substep (unicycle_plant/plant.py) with a Coulomb tire and a
+ *                      constant-level drive train, one loop for both models: the mode
+ *                      selection of YawAxisFriction.select (unicycle_plant/friction.py) with
+ *                      the model's hold_torques (nonlinear: the generated constrained),
  *                      the segments and the zero-slip events of one sub-step
  *   filter_substep  -- SensorSuite.substep's filter update (unicycle_plant/sensors.py):
  *                      the seven 2nd-order anti-aliasing filters, one sub-step
@@ -273,19 +275,166 @@ typedef struct {
     double torque[2];
 } contacts_t;
 
-/* YawAxisFriction.select for a TireYawFriction tire and a drive train of constant levels
- * (no asymmetric stall, no high spot), with LinearizedDynamics.hold_torques: the modes and
- * the sliding torques of the next segment.  fr[5] = (tire coefficient, tire maximum, tire
- * stiction ratio, turntable sliding, turntable break-away), hold[7] = (I2w, n_t, c_t, b, d,
- * a, f).  Returns 0 or a kernel error code. */
+/* The hold torques of the stuck contacts (RigidBodyDynamics.hold_torques) of a model:
+ * (turntable motor torque, yaw_locked, turntable_locked, yaw friction, turntable friction)
+ * -> *hy, *ht; returns 0 or a kernel error code */
+typedef int (*hold_fn)(void *model, double g0, int ys, int ts, double yf, double tf,
+                       double *hy, double *ht);
+
+/* The linearized model (LinearizedDynamics): its advance() constants c[19], the mode
+ * coefficients of (yaw_locked, turntable_locked) = (F, F), (F, T), (T, F), (T, T), the
+ * hold_torques constants hold[7] = (I2w, n_t, c_t, b, d, a, f) and the state s[12] */
+typedef struct {
+    const double *c;
+    const double (*modes)[4];
+    const double *hold;
+    double *s;
+} linear_model_t;
+
+/* LinearizedDynamics.hold_torques */
 static int
-select_plain(const double *fr, double scale, const double *hold, const double *st8,
-             double g0, double ext, contacts_t *c, int *yaw_locked, int *tt_locked,
-             double *fy_out, double *ft_out)
+linear_hold(void *model, double g0, int ys, int ts, double yf, double tf, double *hy,
+            double *ht)
 {
-    const double W = st8[6], r = st8[2], wt = st8[4], p = st8[0];
+    const linear_model_t *m = (const linear_model_t *)model;
+    const double *hold = m->hold, *s = m->s;
     const double i2w = hold[0], nt = hold[1], ct = hold[2], b = hold[3], d = hold[4];
     const double a = hold[5], f = hold[6];
+    const double W = s[6], r = s[2], wt = s[4], p = s[0];
+    int err = 0;
+    const double gyro = i2w * W * p;
+    if (ys && ts) {
+        *hy = gyro;
+        *ht = nt * g0;
+    } else if (ys) {
+        const double q_beta = -nt * g0 + tf - ct * wt;
+        *hy = gyro + pdiv(b, d, &err) * q_beta;
+        *ht = tf;
+    } else if (ts) {
+        const double q_psi = yf - f * r - gyro;
+        *hy = yf;
+        *ht = nt * g0 + pdiv(b, a, &err) * q_psi;
+    } else {
+        *hy = yf;
+        *ht = tf;
+    }
+    return err;
+}
+
+/* LinearizedDynamics.advance, in place */
+static int
+linear_segment(void *model, double h, const double *w, const double *g, int yl, int tl,
+               double fy, double ft)
+{
+    linear_model_t *m = (linear_model_t *)model;
+    if (h <= 0.0)
+        return 0;
+    return linear_rk4(m->c, m->modes[2 * yl + tl], h, w, g, yl, tl, fy, ft, m->s, m->s);
+}
+
+/* The nonlinear three-body model (NonlinearDynamics): the generated functions' constants
+ * k[26], r_w, whether the longitudinal speeds are free, the state s[13] (psi, phi, theta,
+ * alpha, beta, x, y, u1, ..., u5, wheel_torque) and the cache of the last hold_torques
+ * (its key: phi, theta, u1..u5, wheel torque, turntable motor torque, yaw and turntable
+ * friction, and the two locks; its five accelerations) */
+typedef struct {
+    const double *k;
+    double r_w;
+    int free_lon;
+    double *s;
+    int key_valid;
+    double key[11];
+    int key_locks[2];
+    double acc[5];
+} nonlinear_model_t;
+
+/* NonlinearDynamics.hold_torques (the generated constrained accelerations) */
+static int
+nonlinear_hold(void *model, double g0, int ys, int ts, double yf, double tf, double *hy,
+               double *ht)
+{
+    nonlinear_model_t *m = (nonlinear_model_t *)model;
+    double *s = m->s;
+    if (!(ys || ts)) {
+        *hy = yf;
+        *ht = tf;
+        return 0;
+    }
+    const double phi = s[1], theta = s[2];
+    const double fy = ys ? 0.0 : yf, ft = ts ? 0.0 : tf;
+    int err = 0;
+    const double sphi = psin(phi, &err), cphi = pcos(phi, &err);
+    const double sth = psin(theta, &err), cth = pcos(theta, &err);
+    if (err)
+        return err;
+    double out[7];
+    err = threebody_constrained(sphi, cphi, sth, cth, s[7], s[8], s[9], s[10], s[11], s[12],
+                                g0, fy, ft, !ys, m->free_lon, !ts, m->k, out);
+    if (err)
+        return err;
+    const double key[11] = {phi, theta, s[7], s[8], s[9], s[10], s[11], s[12], g0, fy, ft};
+    memcpy(m->key, key, sizeof key);
+    m->key_locks[0] = ys;
+    m->key_locks[1] = ts;
+    m->key_valid = 1;
+    memcpy(m->acc, out, sizeof m->acc);
+    *hy = ys ? out[5] : yf;
+    *ht = ts ? out[6] : tf;
+    return 0;
+}
+
+/* NonlinearDynamics.advance, in place (the first stage from the hold_torques cache when
+ * its key is this segment's start, as there) */
+static int
+nonlinear_segment(void *model, double h, const double *w, const double *g, int yl, int tl,
+                  double yf, double tf)
+{
+    nonlinear_model_t *m = (nonlinear_model_t *)model;
+    double *s = m->s;
+    if (h <= 0.0)
+        return 0;
+    const double fy = yl ? 0.0 : yf, ft = tl ? 0.0 : tf;
+    const double now[11] = {s[1], s[2], s[7], s[8], s[9], s[10], s[11], w[0], g[0], fy, ft};
+    int same = m->key_valid && m->key_locks[0] == yl && m->key_locks[1] == tl;
+    for (int i = 0; same && i < 11; i++)
+        same = m->key[i] == now[i];
+    double out[12];
+    int err = threebody_rk4(h, s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9],
+                            s[10], s[11], m->r_w, w[0], w[1], w[2], g[0], g[1], g[2], fy, ft,
+                            !yl, m->free_lon, !tl, same ? m->acc : NULL, m->k, out);
+    if (err)
+        return err;
+    memcpy(s, out, 7 * sizeof(double));
+    s[7] = yl ? 0.0 : out[7];
+    s[8] = out[8];
+    s[9] = out[9];
+    s[10] = out[10];
+    s[11] = tl ? 0.0 : out[11];
+    s[12] = w[2];
+    return 0;
+}
+
+/* A model as the sub-step loop sees it: state length, where the yaw rate, the turntable
+ * speed and the wheel speed are in it, its hold torques and its segment */
+typedef struct {
+    int n, yaw_rate, turntable_speed, wheel_speed;
+    hold_fn hold;
+    int (*segment)(void *model, double h, const double *w, const double *g, int yl, int tl,
+                   double fy, double ft);
+    void *model;
+    double *s;
+} model_t;
+
+/* YawAxisFriction.select for a TireYawFriction tire and a drive train of constant levels
+ * (no asymmetric stall, no high spot): the modes and the sliding torques of the next
+ * segment.  fr[5] = (tire coefficient, tire maximum, tire stiction ratio, turntable
+ * sliding, turntable break-away); W, r, wt: wheel speed, yaw rate, turntable speed at the
+ * segment start; hold: the model's hold torques.  Returns 0 or a kernel error code. */
+static int
+select_plain(const double *fr, double scale, double W, double r, double wt, double g0,
+             double ext, contacts_t *c, hold_fn hold, void *model, int *yaw_locked,
+             int *tt_locked, double *fy_out, double *ft_out)
+{
     int err = 0;
     /* capped_inverse_speed_level (unicycle_model.friction_laws) */
     double speed = fabs(W), sy;
@@ -311,22 +460,10 @@ select_plain(const double *fr, double scale, const double *hold, const double *s
     const double tsl = fr[3], tbr = fr[4];
     double ft = ts ? 0.0 : -(tsl * c->direction[1]);
     while (ys || ts) {
-        /* LinearizedDynamics.hold_torques(g0, ys, ts, fy + ext, ft) */
-        const double yf = fy + ext, tf = ft;
-        const double gyro = i2w * W * p;
         double hy, ht;
-        if (ys && ts) {
-            hy = gyro;
-            ht = nt * g0;
-        } else if (ys) {
-            const double q_beta = -nt * g0 + tf - ct * wt;
-            hy = gyro + pdiv(b, d, &err) * q_beta;
-            ht = tf;
-        } else {
-            const double q_psi = yf - f * r - gyro;
-            hy = yf;
-            ht = nt * g0 + pdiv(b, a, &err) * q_psi;
-        }
+        int e = hold(model, g0, ys, ts, fy + ext, ft, &hy, &ht);
+        if (e)
+            return e;
         if (ys)
             hy -= ext;
         const double over_y = ys ? excess(hy, by) : 0.0;
@@ -398,14 +535,112 @@ crossing(const contacts_t *c, double vy0, double vt0, double vy1, double vt1,
     return found;
 }
 
-/* linear_substep(consts[19], modes[4][4], hold[7], friction[5], tire_scale, h, wheel[3],
- *                turntable[3], external_yaw, state[12], contacts, max_events)
- * -> (state[12], contacts, events): Plant._substep of the linearized model with a Coulomb
- * tire and a constant-level drive train (no angle tracking), the stick-slip events inside
- * the sub-step included.  modes: the mode coefficients of (yaw_locked, turntable_locked)
- * = (F, F), (F, T), (T, F), (T, T); contacts: (tire stuck, tire direction, tire torque,
- * turntable stuck, turntable direction, turntable torque).  On an error nothing is
- * returned (the caller's state is left as it was before the sub-step). */
+/* Plant._substep with a Coulomb tire and a constant-level drive train (no angle
+ * tracking): the segments of one sub-step of h and the zero-slip events inside it (at most
+ * max_events), the torques w3/g3 at its start, middle and end.  Returns 0 or a kernel
+ * error code (the state is then partly advanced: the caller discards it). */
+static int
+substep_loop(const model_t *md, const double *fr, double scale, double h, const double *w3,
+             const double *g3, double ext, contacts_t *k, long max_events, int *events)
+{
+    double *s = md->s;
+    double tau = 0.0, w[3] = {w3[0], w3[1], w3[2]}, g[3] = {g3[0], g3[1], g3[2]};
+    double snap[13], fy, ft, fraction = 0.0;
+    int err = 0, yl, tl, contact = 0;
+    const size_t bytes = (size_t)md->n * sizeof(double);
+    for (;;) {
+        const double duration = h - tau;
+        err = select_plain(fr, scale, s[md->wheel_speed], s[md->yaw_rate],
+                           s[md->turntable_speed], g[0], ext, k, md->hold, md->model, &yl,
+                           &tl, &fy, &ft);
+        if (err)
+            return err;
+        if (yl && tl)              /* nothing can cross zero slip */
+            return md->segment(md->model, duration, w, g, 1, 1, fy, ft);
+        memcpy(snap, s, bytes);
+        const double vy0 = s[md->yaw_rate], vt0 = s[md->turntable_speed];
+        if ((err = md->segment(md->model, duration, w, g, yl, tl, fy, ft)))
+            return err;
+        if (*events >= max_events)
+            return 0;
+        if (!crossing(k, vy0, vt0, s[md->yaw_rate], s[md->turntable_speed], &fraction,
+                      &contact, &err) || err)
+            return err;
+        const double a = pdiv(tau, h, &err), b = pdiv(tau + fraction * duration, h, &err);
+        memcpy(s, snap, bytes);
+        if (fraction > 0.0) {
+            double wq[3], gq[3];
+            quadratic(w3, a, b, wq);
+            quadratic(g3, a, b, gq);
+            if ((err = md->segment(md->model, fraction * duration, wq, gq, yl, tl, fy, ft)))
+                return err;
+        }
+        s[contact == 0 ? md->yaw_rate : md->turntable_speed] = 0.0;   /* stop_slip */
+        k->stuck[contact] = 1;                                         /* capture */
+        (*events)++;
+        tau += fraction * duration;
+        if (tau >= h * (1.0 - 1e-12))
+            return err;
+        const double t0 = pdiv(tau, h, &err);
+        quadratic(w3, t0, 1.0, w);
+        quadratic(g3, t0, 1.0, g);
+        if (err)
+            return err;
+    }
+}
+
+/* the arguments both sub-step functions share: friction[5], tire_scale, h, wheel[3],
+ * turntable[3], external_yaw, contacts (6-tuple), max_events */
+typedef struct {
+    double fr[5], scale, h, w3[3], g3[3], ext;
+    contacts_t k;
+    long max_events;
+} substep_args_t;
+
+static int
+get_substep_args(PyObject *const *args, substep_args_t *a)
+{
+    if (get_doubles(args[0], a->fr, 5, "friction")
+        || get_doubles(args[3], a->w3, 3, "wheel_torque")
+        || get_doubles(args[4], a->g3, 3, "turntable_torque"))
+        return -1;
+    a->scale = PyFloat_AsDouble(args[1]);
+    a->h = PyFloat_AsDouble(args[2]);
+    a->ext = PyFloat_AsDouble(args[5]);
+    a->max_events = PyLong_AsLong(args[7]);
+    if (PyErr_Occurred())
+        return -1;
+    PyObject *ct = args[6];
+    if (!PyTuple_Check(ct) || PyTuple_GET_SIZE(ct) != 6) {
+        PyErr_SetString(PyExc_TypeError, "contacts: expected a 6-tuple");
+        return -1;
+    }
+    for (int i = 0; i < 2; i++) {
+        a->k.stuck[i] = PyObject_IsTrue(PyTuple_GET_ITEM(ct, 3 * i));
+        a->k.direction[i] = PyFloat_AsDouble(PyTuple_GET_ITEM(ct, 3 * i + 1));
+        a->k.torque[i] = PyFloat_AsDouble(PyTuple_GET_ITEM(ct, 3 * i + 2));
+        if (a->k.stuck[i] < 0 || PyErr_Occurred())
+            return -1;
+    }
+    return 0;
+}
+
+static PyObject *
+contacts_tuple(const contacts_t *k)
+{
+    return Py_BuildValue("(OddOdd)", k->stuck[0] ? Py_True : Py_False, k->direction[0],
+                         k->torque[0], k->stuck[1] ? Py_True : Py_False, k->direction[1],
+                         k->torque[1]);
+}
+
+/* linear_substep(friction[5], tire_scale, h, wheel[3], turntable[3], external_yaw,
+ *                contacts, max_events, consts[19], modes[4][4], hold[7], state[12])
+ * -> (state[12], contacts, events): Plant._substep of the linearized model.  friction:
+ * (tire coefficient, tire maximum, tire stiction ratio, turntable sliding, turntable
+ * break-away); contacts: (tire stuck, tire direction, tire torque, turntable stuck,
+ * turntable direction, turntable torque); modes of (yaw_locked, turntable_locked) =
+ * (F, F), (F, T), (T, F), (T, T).  On an error nothing is returned (the caller's state is
+ * left as it was before the sub-step). */
 static PyObject *
 linear_substep(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
@@ -414,93 +649,97 @@ linear_substep(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
         PyErr_SetString(PyExc_TypeError, "linear_substep expects 12 arguments");
         return NULL;
     }
-    double c[19], modes[4][4], hold[7], fr[5], w3[3], g3[3], s[12];
-    if (get_doubles(args[0], c, 19, "consts") || get_doubles(args[2], hold, 7, "hold")
-        || get_doubles(args[3], fr, 5, "friction")
-        || get_doubles(args[6], w3, 3, "wheel_torque")
-        || get_doubles(args[7], g3, 3, "turntable_torque")
-        || get_doubles(args[9], s, 12, "state"))
+    substep_args_t a;
+    double c[19], modes[4][4], hold[7], s[12];
+    if (get_substep_args(args, &a) || get_doubles(args[8], c, 19, "consts")
+        || get_doubles(args[10], hold, 7, "hold") || get_doubles(args[11], s, 12, "state"))
         return NULL;
-    if (!PyTuple_Check(args[1]) || PyTuple_GET_SIZE(args[1]) != 4) {
+    if (!PyTuple_Check(args[9]) || PyTuple_GET_SIZE(args[9]) != 4) {
         PyErr_SetString(PyExc_TypeError, "modes: expected a tuple of 4 mode tuples");
         return NULL;
     }
     for (int i = 0; i < 4; i++)
-        if (get_doubles(PyTuple_GET_ITEM(args[1], i), modes[i], 4, "modes"))
+        if (get_doubles(PyTuple_GET_ITEM(args[9], i), modes[i], 4, "modes"))
             return NULL;
-    const double scale = PyFloat_AsDouble(args[4]);
-    const double h = PyFloat_AsDouble(args[5]);
-    const double ext = PyFloat_AsDouble(args[8]);
-    const long max_events = PyLong_AsLong(args[11]);
-    if (PyErr_Occurred())
-        return NULL;
-    PyObject *ct = args[10];
-    if (!PyTuple_Check(ct) || PyTuple_GET_SIZE(ct) != 6) {
-        PyErr_SetString(PyExc_TypeError, "contacts: expected a 6-tuple");
-        return NULL;
-    }
-    contacts_t k;
-    for (int i = 0; i < 2; i++) {
-        k.stuck[i] = PyObject_IsTrue(PyTuple_GET_ITEM(ct, 3 * i));
-        k.direction[i] = PyFloat_AsDouble(PyTuple_GET_ITEM(ct, 3 * i + 1));
-        k.torque[i] = PyFloat_AsDouble(PyTuple_GET_ITEM(ct, 3 * i + 2));
-        if (k.stuck[i] < 0 || PyErr_Occurred())
-            return NULL;
-    }
-
-    double tau = 0.0, w[3] = {w3[0], w3[1], w3[2]}, g[3] = {g3[0], g3[1], g3[2]};
-    double snap[12], fy, ft, fraction = 0.0;
-    int events = 0, err = 0, yl, tl, contact = 0;
-    for (;;) {
-        const double duration = h - tau;
-        err = select_plain(fr, scale, hold, s, g[0], ext, &k, &yl, &tl, &fy, &ft);
-        if (err)
-            break;
-        if (yl && tl) {            /* nothing can cross zero slip */
-            if (duration > 0.0)
-                err = linear_rk4(c, modes[3], duration, w, g, 1, 1, fy, ft, s, s);
-            break;
-        }
-        memcpy(snap, s, sizeof snap);
-        const double vy0 = s[2], vt0 = s[4];
-        if (duration > 0.0 && (err = linear_rk4(c, modes[2 * yl + tl], duration, w, g, yl, tl,
-                                                fy, ft, s, s)))
-            break;
-        if (events >= max_events)
-            break;
-        if (!crossing(&k, vy0, vt0, s[2], s[4], &fraction, &contact, &err) || err)
-            break;
-        const double a = pdiv(tau, h, &err), b = pdiv(tau + fraction * duration, h, &err);
-        memcpy(s, snap, sizeof snap);
-        if (fraction > 0.0) {
-            double wq[3], gq[3];
-            quadratic(w3, a, b, wq);
-            quadratic(g3, a, b, gq);
-            const double part = fraction * duration;
-            if (part > 0.0 && (err = linear_rk4(c, modes[2 * yl + tl], part, wq, gq, yl, tl,
-                                                fy, ft, s, s)))
-                break;
-        }
-        s[contact == 0 ? 2 : 4] = 0.0;       /* stop_slip */
-        k.stuck[contact] = 1;                 /* capture */
-        events++;
-        tau += fraction * duration;
-        if (tau >= h * (1.0 - 1e-12))
-            break;
-        const double t0 = pdiv(tau, h, &err);
-        quadratic(w3, t0, 1.0, w);
-        quadratic(g3, t0, 1.0, g);
-        if (err)
-            break;
-    }
+    linear_model_t lm = {c, (const double (*)[4])modes, hold, s};
+    model_t md = {12, 2, 4, 6, linear_hold, linear_segment, &lm, s};
+    int events = 0;
+    int err = substep_loop(&md, a.fr, a.scale, a.h, a.w3, a.g3, a.ext, &a.k, a.max_events,
+                           &events);
     if (err)
         return kernel_error(err);
     PyObject *state = float_tuple(s, 12);
     if (state == NULL)
         return NULL;
-    return Py_BuildValue("(N(OddOdd)i)", state, k.stuck[0] ? Py_True : Py_False,
-                         k.direction[0], k.torque[0], k.stuck[1] ? Py_True : Py_False,
-                         k.direction[1], k.torque[1], events);
+    return Py_BuildValue("(NNi)", state, contacts_tuple(&a.k), events);
+}
+
+/* nonlinear_substep(friction[5], tire_scale, h, wheel[3], turntable[3], external_yaw,
+ *                   contacts, max_events, k[26], r_w, free_lon, state[13], hold_key,
+ *                   hold_acc)
+ * -> (state[13], contacts, events, hold_key, hold_acc): Plant._substep of the nonlinear
+ * model; hold_key / hold_acc: NonlinearDynamics' cache of its last hold_torques (None: no
+ * entry; the key as NonlinearDynamics keeps it, a 13-tuple ending with the two locks). */
+static PyObject *
+nonlinear_substep(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    if (nargs != 14) {
+        PyErr_SetString(PyExc_TypeError, "nonlinear_substep expects 14 arguments");
+        return NULL;
+    }
+    substep_args_t a;
+    double k[26], s[13];
+    nonlinear_model_t nm;
+    memset(&nm, 0, sizeof nm);
+    if (get_substep_args(args, &a) || get_doubles(args[8], k, 26, "constants")
+        || get_doubles(args[11], s, 13, "state"))
+        return NULL;
+    nm.k = k;
+    nm.s = s;
+    nm.r_w = PyFloat_AsDouble(args[9]);
+    if (PyErr_Occurred())
+        return NULL;
+    if ((nm.free_lon = PyObject_IsTrue(args[10])) < 0)
+        return NULL;
+    if (args[12] != Py_None) {
+        PyObject *key = args[12];
+        if (!PyTuple_Check(key) || PyTuple_GET_SIZE(key) != 13) {
+            PyErr_SetString(PyExc_TypeError, "hold_key: expected a 13-tuple or None");
+            return NULL;
+        }
+        for (int i = 0; i < 11; i++)
+            nm.key[i] = PyFloat_AsDouble(PyTuple_GET_ITEM(key, i));
+        nm.key_locks[0] = PyObject_IsTrue(PyTuple_GET_ITEM(key, 11));
+        nm.key_locks[1] = PyObject_IsTrue(PyTuple_GET_ITEM(key, 12));
+        if (PyErr_Occurred() || nm.key_locks[0] < 0 || nm.key_locks[1] < 0
+            || get_doubles(args[13], nm.acc, 5, "hold_acc"))
+            return NULL;
+        nm.key_valid = 1;
+    }
+    model_t md = {13, 7, 11, 10, nonlinear_hold, nonlinear_segment, &nm, s};
+    int events = 0;
+    int err = substep_loop(&md, a.fr, a.scale, a.h, a.w3, a.g3, a.ext, &a.k, a.max_events,
+                           &events);
+    if (err)
+        return kernel_error(err);
+    PyObject *state = float_tuple(s, 13);
+    if (state == NULL)
+        return NULL;
+    if (!nm.key_valid)
+        return Py_BuildValue("(NNiOO)", state, contacts_tuple(&a.k), events, Py_None,
+                             Py_None);
+    PyObject *key = Py_BuildValue("(dddddddddddOO)", nm.key[0], nm.key[1], nm.key[2],
+                                  nm.key[3], nm.key[4], nm.key[5], nm.key[6], nm.key[7],
+                                  nm.key[8], nm.key[9], nm.key[10],
+                                  nm.key_locks[0] ? Py_True : Py_False,
+                                  nm.key_locks[1] ? Py_True : Py_False);
+    if (key == NULL) {
+        Py_DECREF(state);
+        return NULL;
+    }
+    return Py_BuildValue("(NNiNN)", state, contacts_tuple(&a.k), events, key,
+                         float_tuple(nm.acc, 5));
 }
 
 /* filter_substep(coeffs[6] = (a11, a12, a21, a22, b1, b2), x[14] list, u[7] list)
@@ -598,6 +837,8 @@ static PyMethodDef methods[] = {
      "One RK4 segment of the linearized rigid body (LinearizedDynamics.advance)."},
     {"linear_substep", (PyCFunction)(void (*)(void))linear_substep, METH_FASTCALL,
      "Plant._substep of the linearized model, plain contact laws (bit-identical)."},
+    {"nonlinear_substep", (PyCFunction)(void (*)(void))nonlinear_substep, METH_FASTCALL,
+     "Plant._substep of the nonlinear model, plain contact laws (bit-identical)."},
     {"filter_substep", (PyCFunction)(void (*)(void))filter_substep, METH_FASTCALL,
      "One sub-step of the seven anti-aliasing filters (SensorSuite.substep)."},
     {"threebody_rk4", (PyCFunction)(void (*)(void))threebody_rk4_py, METH_FASTCALL,

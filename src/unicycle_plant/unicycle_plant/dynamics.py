@@ -105,6 +105,11 @@ class RigidBodyState:
     y: float = 0.0
 
 
+#: the two stick-slip contacts as the compiled sub-step takes and gives them: (tire stuck,
+#: direction, torque, turntable stuck, direction, torque)
+Contacts = tuple[bool, float, float, bool, float, float]
+
+
 @runtime_checkable
 class RigidBodyDynamics(Protocol):
     """What the plant needs from a rigid-body model (see the module docstring)."""
@@ -172,6 +177,27 @@ class RigidBodyDynamics(Protocol):
         :param turntable_locked: hold the turntable speed relative to the frame at zero.
         :param yaw_friction: tire friction torque on the frame [N*m, +z] (when sliding).
         :param turntable_friction: drive-train friction torque on the turntable [N*m, +z].
+        """
+
+    @property
+    def compiled_substep(self) -> bool:
+        """Whether :meth:`substep` is available (the compiled kernels are built and on)."""
+
+    def substep(self, friction: tuple[float, ...], tire_scale: float, h: float,
+                wheel_torque: tuple[float, float, float],
+                turntable_torque: tuple[float, float, float], external_yaw: float,
+                contacts: Contacts, max_events: int) -> tuple[Contacts, int]:
+        """``Plant._substep`` compiled, for a Coulomb tire and a constant-level drive train.
+
+        :param friction: (tire coefficient, tire maximum, tire stiction ratio, turntable
+            sliding, turntable break-away) [N*m*rad/s, N*m, 1, N*m, N*m].
+        :param tire_scale: the tire law's surface scale [1].
+        :param h: sub-step [s].
+        :param external_yaw: external torque on the frame about +z [N*m].
+        :param contacts: (tire stuck, direction, torque, turntable stuck, direction,
+            torque) before the sub-step.
+        :param max_events: most zero-slip events located inside it.
+        :returns: the contacts after the sub-step and its number of zero-slip events.
         """
 
     def stop_slip(self, contact: int) -> None:
@@ -247,6 +273,11 @@ class LinearizedDynamics:
                         -self._nt, self._ct, self._rw)
         # the compiled advance (bit-identical), None: the Python code below
         self._kernel = kernels.KERNELS
+        # what the compiled sub-step reads besides _consts: the modes in the order (F, F),
+        # (F, T), (T, F), (T, T) and hold_torques' (I2w, n_t, c_t, b, d, a, f)
+        self._mode_list = tuple(self._modes[(y, t)] for y in (False, True)
+                                for t in (False, True))
+        self._hold = (self._i2w, self._nt, self._ct, self._b, self._d, self._a, self._f)
         # state
         self.p = self.phi = self.r = self.psi = 0.0
         self.wt = self.beta = 0.0
@@ -336,18 +367,27 @@ class LinearizedDynamics:
             return yaw_friction, self._nt * turntable_motor_torque + self._b / self._a * q_psi
         return yaw_friction, turntable_friction
 
-    def substep_constants(self) -> tuple[tuple[float, ...], tuple[tuple[float, ...], ...],
-                                         tuple[float, ...]] | None:
-        """What the compiled sub-step (``kernels.KERNELS.linear_substep``) reads:
-        ``(consts, modes, hold)`` -- :meth:`advance`'s constants, the mode coefficients of
-        ``(yaw_locked, turntable_locked)`` = (F, F), (F, T), (T, F), (T, T), and
-        :meth:`hold_torques`' ``(I2w, n_t, c_t, b, d, a, f)``; ``None`` without the
-        compiled kernels."""
-        if self._kernel is None:
-            return None
-        modes = tuple(self._modes[(y, t)] for y in (False, True) for t in (False, True))
-        return self._consts, modes, (self._i2w, self._nt, self._ct, self._b, self._d,
-                                     self._a, self._f)
+    @property
+    def compiled_substep(self) -> bool:
+        """Whether :meth:`substep` is available (the compiled kernels are built and on)."""
+        return self._kernel is not None and hasattr(self._kernel, 'linear_substep')
+
+    def substep(self, friction: tuple[float, ...], tire_scale: float, h: float,
+                wheel_torque: tuple[float, float, float],
+                turntable_torque: tuple[float, float, float], external_yaw: float,
+                contacts: Contacts, max_events: int) -> tuple[Contacts, int]:
+        """One plant sub-step of ``h`` [s] with its stick-slip events, compiled
+        (``kernels.KERNELS.linear_substep``: ``Plant._substep`` with a Coulomb tire and a
+        constant-level drive train, bit-identical); the state advanced.
+
+        :returns: the contacts after it and the number of zero-slip events in it
+        """
+        assert self._kernel is not None, 'compiled_substep is False'
+        state, contacts, events = self._kernel.linear_substep(
+            friction, tire_scale, h, wheel_torque, turntable_torque, external_yaw, contacts,
+            max_events, self._consts, self._mode_list, self._hold, self.save())
+        self.restore(state)
+        return contacts, events
 
     def advance(self, duration: float, wheel_torque: tuple[float, float, float],
                 turntable_torque: tuple[float, float, float], yaw_locked: bool,

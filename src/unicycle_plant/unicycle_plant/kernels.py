@@ -4,11 +4,11 @@
 by ``setup.py``): :meth:`~unicycle_plant.dynamics.LinearizedDynamics.advance`,
 :meth:`~unicycle_plant.nonlinear.NonlinearDynamics.advance` (the generated ``rk4``,
 translated by :mod:`unicycle_plant.kernels_codegen`), the filter update of
-:meth:`~unicycle_plant.sensors.SensorSuite.substep` and, for the linearized model with a
-Coulomb tire and a constant-level drive train (the default),
-:meth:`~unicycle_plant.plant.Plant._substep` -- the stick-slip mode selection, hold torques,
-segments and zero-slip events of a sub-step (``linear_substep``) -- call it instead of
-their Python code.
+:meth:`~unicycle_plant.sensors.SensorSuite.substep` and, for a Coulomb tire and a
+constant-level drive train (the default), :meth:`~unicycle_plant.plant.Plant._substep` --
+the stick-slip mode selection, hold torques, segments and zero-slip events of a sub-step
+(``linear_substep``, ``nonlinear_substep``; the nonlinear hold torques are the generated
+``constrained``, translated like ``rk4``) -- call it instead of their Python code.
 It performs the same floating-point operations in the same order and is bit-identical to
 that code (``src/unicycle_plant/test/test_kernels.py`` on random inputs,
 ``test/test_kernels_runs.py`` on whole closed-loop runs); the Python code stays the
@@ -29,7 +29,7 @@ __all__ = ['KERNELS', 'LEAN_MEASURE', 'SUBSTEP_MEASURE', 'SUBSTEP', 'load']
 #: the name of this measure in ``UNICYCLE_LEAN_OFF``
 LEAN_MEASURE = 'kernel'
 #: the name in ``UNICYCLE_LEAN_OFF`` of the compiled sub-step loop alone
-#: (``linear_substep``: :meth:`unicycle_plant.plant.Plant._substep` of the linearized model),
+#: (``linear_substep`` / ``nonlinear_substep``: :meth:`unicycle_plant.plant.Plant._substep`),
 #: measured separately from the segment kernels it is built on
 SUBSTEP_MEASURE = 'substep'
 

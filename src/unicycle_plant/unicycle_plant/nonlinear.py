@@ -56,7 +56,7 @@ from unicycle_model.params import RobotParams
 from unicycle_model.threebody import ThreeBodyParams
 
 from . import kernels
-from .dynamics import RigidBodyState
+from .dynamics import Contacts, RigidBodyState
 
 __all__ = ['NonlinearDynamics']
 
@@ -196,6 +196,31 @@ class NonlinearDynamics:
         self._hold_acc = out[:5]
         return (out[5] if yaw_locked else yaw_friction,
                 out[6] if turntable_locked else turntable_friction)
+
+    @property
+    def compiled_substep(self) -> bool:
+        """Whether :meth:`substep` is available (the compiled kernels are built and on)."""
+        return self._kernel is not None and hasattr(self._kernel, 'nonlinear_substep')
+
+    def substep(self, friction: tuple[float, ...], tire_scale: float, h: float,
+                wheel_torque: tuple[float, float, float],
+                turntable_torque: tuple[float, float, float], external_yaw: float,
+                contacts: Contacts, max_events: int) -> tuple[Contacts, int]:
+        """One plant sub-step of ``h`` [s] with its stick-slip events, compiled
+        (``kernels.KERNELS.nonlinear_substep``: ``Plant._substep`` with a Coulomb tire and a
+        constant-level drive train, with :meth:`hold_torques` and :meth:`advance`,
+        bit-identical); the state and the hold-torque cache advanced.
+
+        :returns: the contacts after it and the number of zero-slip events in it
+        """
+        assert self._kernel is not None, 'compiled_substep is False'
+        state, contacts, events, key, acc = self._kernel.nonlinear_substep(
+            friction, tire_scale, h, wheel_torque, turntable_torque, external_yaw, contacts,
+            max_events, self._k, self._rw, self._free_lon, self.save(), self._hold_key,
+            self._hold_acc)
+        self.restore(state)
+        self._hold_key, self._hold_acc = key, acc
+        return contacts, events
 
     def advance(self, duration: float, wheel_torque: tuple[float, float, float],
                 turntable_torque: tuple[float, float, float], yaw_locked: bool,

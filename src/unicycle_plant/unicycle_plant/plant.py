@@ -42,7 +42,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
-from typing import Any
 
 import numpy as np
 
@@ -61,7 +60,7 @@ from unicycle_model.timebase import period_ns
 from . import kernels
 from .actuators import Motor
 from .disturbances import DisturbanceSchedule, GeneralizedLoads
-from .dynamics import LinearizedDynamics, RigidBodyDynamics, RigidBodyState, make_dynamics
+from .dynamics import RigidBodyDynamics, RigidBodyState, make_dynamics
 from .friction import PapadopoulosTire, TireYawFriction, TurntableDriveFriction, YawAxisFriction
 from .params import PlantParams
 from .sensors import Quantization, SensorSuite
@@ -500,37 +499,28 @@ class Plant:
 
     def _compiled_substep(self, tire: TireYawFriction | None,
                           turntable: TurntableDriveFriction | None,
-                          papadopoulos: PapadopoulosTire | None) -> tuple[Any, ...] | None:
-        """``(kernel, consts, modes, hold, friction)`` of the compiled sub-step, or ``None``
-        when the configuration is not the one it implements (see ``_fast_substep``)."""
-        dyn = self._dynamics
-        if not isinstance(dyn, LinearizedDynamics) or papadopoulos is not None \
-                or type(tire) is not TireYawFriction or turntable is None \
+                          papadopoulos: PapadopoulosTire | None) -> tuple[float, ...] | None:
+        """The friction constants of the compiled sub-step, or ``None`` when the
+        configuration is not the one it implements (see ``_fast_substep``)."""
+        if papadopoulos is not None or type(tire) is not TireYawFriction or turntable is None \
                 or turntable.angle_dependent \
-                or (turntable.asymmetric and turntable.breakaway > 0.0):
+                or (turntable.asymmetric and turntable.breakaway > 0.0) \
+                or not kernels.SUBSTEP or not self._dynamics.compiled_substep:
             return None
-        constants = dyn.substep_constants()
-        kernel = kernels.KERNELS
-        if constants is None or kernel is None or not kernels.SUBSTEP:
-            return None
-        friction = (tire.coefficient, tire.maximum, tire.stiction_ratio, turntable.sliding,
-                    turntable.breakaway)
-        return (kernel.linear_substep, *constants, friction)
+        return (tire.coefficient, tire.maximum, tire.stiction_ratio, turntable.sliding,
+                turntable.breakaway)
 
     def _substep(self, wheel_torque: tuple[float, float, float],
                  turntable_torque: tuple[float, float, float]) -> None:
         """One sub-step of the rigid body with the stick-slip events inside it."""
         fast = self._fast_substep
         if fast is not None:           # the same operations, compiled (kernels.py)
-            run, consts, modes, hold, fr = fast
             yaw, tt = self._friction.yaw, self._friction.turntable
-            dyn = self._dynamics
-            state, contacts, events = run(
-                consts, modes, hold, fr, self._tire_law.scale, self.substep, wheel_torque,
-                turntable_torque, self._external_yaw, dyn.save(),
+            contacts, events = self._dynamics.substep(
+                fast, self._tire_law.scale, self.substep, wheel_torque, turntable_torque,
+                self._external_yaw,
                 (yaw.stuck, yaw.direction, yaw.torque, tt.stuck, tt.direction, tt.torque),
                 MAX_EVENTS)
-            dyn.restore(state)
             (yaw.stuck, yaw.direction, yaw.torque, tt.stuck, tt.direction,
              tt.torque) = contacts
             self.stick_events += events

@@ -84,8 +84,8 @@ READY_REPEAT = 0.25
 #: instead of one call from Python per event; ``kernel``: the plant's compiled hot path
 #: (:mod:`unicycle_plant.kernels`, bit-identical; read there, not through :func:`lean`);
 #: ``order``: the plant sends the controllers' inputs first and builds ``truth`` after;
-#: ``substep``: the linear plant's whole sub-step compiled (stick-slip selection and events,
-#: ``kernels.SUBSTEP``; needs ``kernel``)
+#: ``substep``: the plant's whole sub-step compiled (stick-slip selection, hold torques and
+#: events, both models; ``kernels.SUBSTEP``; needs ``kernel``)
 LEAN_MEASURES = ('raw', 'clock', 'prealloc', 'spin', 'kernel', 'order', 'substep')
 #: environment variable: comma-separated measures to turn *off* -- the bench's A/B switch
 #: (``make bench`` measures the graph with and without each); unset in normal runs
