@@ -236,9 +236,9 @@ class Plant:
             prescribed_wheel_speed=opt.prescribed_wheel_speed)
         self._turntable_damping = (robot.drive.turntable_joint_damping
                                    if opt.turntable_friction else 0.0)
-        #: the compiled sub-step (kernels.py) with its constant arguments, or None: the
-        #: linearized model with a Coulomb tire and a constant-level drive train (the
-        #: default); any other configuration runs _substep's Python
+        #: the friction constants of the compiled sub-step (the dynamics' substep(), both
+        #: models), for a Coulomb tire and a constant-level drive train (the default); None:
+        #: any other configuration, or the kernels off, runs _substep's Python
         self._fast_substep = self._compiled_substep(tire, turntable, papadopoulos)
         act = robot.actuators
         self._wheel_motor = Motor('pitch', act.pitch_torque_limit, robot.drive.pitch_gear_ratio,
