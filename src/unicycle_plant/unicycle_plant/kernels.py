@@ -34,9 +34,14 @@ LEAN_MEASURE = 'kernel'
 SUBSTEP_MEASURE = 'substep'
 
 
+def _switched_off(measure: str) -> bool:
+    """Whether ``UNICYCLE_LEAN_OFF`` (comma-separated) names ``measure``."""
+    return measure in os.environ.get('UNICYCLE_LEAN_OFF', '').split(',')
+
+
 def load() -> ModuleType | None:
     """The extension module, ``None`` when switched off or not built."""
-    if LEAN_MEASURE in os.environ.get('UNICYCLE_LEAN_OFF', '').split(','):
+    if _switched_off(LEAN_MEASURE):
         return None
     try:
         module: ModuleType = importlib.import_module('unicycle_plant._kernels')
@@ -47,4 +52,4 @@ def load() -> ModuleType | None:
 
 KERNELS: ModuleType | None = load()
 #: whether plants built from now on may take the compiled sub-step (with :data:`KERNELS`)
-SUBSTEP: bool = SUBSTEP_MEASURE not in os.environ.get('UNICYCLE_LEAN_OFF', '').split(',')
+SUBSTEP: bool = not _switched_off(SUBSTEP_MEASURE)

@@ -200,7 +200,7 @@ class NonlinearDynamics:
     @property
     def compiled_substep(self) -> bool:
         """Whether :meth:`substep` is available (the compiled kernels are built and on)."""
-        return self._kernel is not None and hasattr(self._kernel, 'nonlinear_substep')
+        return self._kernel is not None
 
     def substep(self, friction: tuple[float, ...], tire_scale: float, h: float,
                 wheel_torque: tuple[float, float, float],
