@@ -36,7 +36,10 @@ def test_killed_lateral_controller_is_reported_by_name(tmp_path):
     scenario = resolve_scenario('default')
     nodes = [n for n in GRAPH if n.name != 'recorder']
     params = graph_node_params(scenario, tmp_path, record=False)
-    params['_all']['graph'].update(stall_timeout=STALL_TIMEOUT, resend_after=0.3)
+    # paced (40 s simulated in 8 s wall): unpaced, the graph now runs the 729 steps in
+    # 1-2 s, and the run report that _wait_for_progress reads is rewritten about once a
+    # second, so the kill could come after the run had ended (seen once: plant exit 0)
+    params['_all']['graph'].update(stall_timeout=STALL_TIMEOUT, resend_after=0.3, pace=5.0)
     killed = {}
 
     def kill_mid_run(procs):

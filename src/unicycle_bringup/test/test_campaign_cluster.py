@@ -102,9 +102,12 @@ def test_two_worker_cluster_with_a_worker_killed_runs_every_run_exactly_once(tmp
                              stderr=(tmp_path / 'campaign.log').open('w'))
     try:
         wait_for(lambda: len(rows_of(out)) >= 3, 240, 'three finished runs')
-        killed_after = len(rows_of(out))
         procs['w1'].send_signal(signal.SIGKILL)
         procs['w1'].wait()
+        # counted once w1 is dead and what it delivered before is written: counted before
+        # the kill, a run w1 finished in between was taken for one after it (seen once)
+        time.sleep(0.3)
+        killed_after = len(rows_of(out))
         assert child.wait(timeout=300) == 0, (tmp_path / 'campaign.log').read_text()
     finally:
         if child.poll() is None:

@@ -86,7 +86,10 @@ def test_recorder_records_stamped_messages_and_closes_on_sigint(tmp_path, monkey
                 pub_sp.publish(sp)
             if k == 50:
                 pub_chat.publish(String(data='no stamp here'))
-            time.sleep(0.001)
+            # 5 ms per 55 ms step: a truth delivered up to 180 ms (wall) after its /clock
+            # stays inside the recorder's LOG_WINDOW_BEHIND of 2 s simulated (at 1 ms per
+            # step, 36 ms: seen once on a loaded machine, logged 44 steps late)
+            time.sleep(0.005)
         time.sleep(0.3)
     finally:
         rec.send_signal(signal.SIGINT)
