@@ -37,8 +37,43 @@ def start_recorder(bag: Path, topics: list[str] | None, extra: list[str] = ()) -
                             stderr=subprocess.STDOUT, text=True)
 
 
+def wait_recorder_matched(node, topics: list[str], pubs: list, timeout: float = 20.0) -> None:
+    """Until the recorder's readiness status on ``/diagnostics`` reports a matched publisher
+    on each of ``topics`` and each of ``pubs`` has matched a subscription."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.executors import SingleThreadedExecutor
+
+    from unicycle_ros.qos import DIAGNOSTICS_QOS
+    from unicycle_ros.readiness import MATCHED_KEY, parse_matched
+
+    seen: dict[str, int] = {}
+
+    def on_status(msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            if status.name.endswith('recorder'):
+                for kv in status.values:
+                    if kv.key == MATCHED_KEY:
+                        seen.clear()
+                        seen.update(parse_matched(kv.value))
+
+    sub = node.create_subscription(DiagnosticArray, '/diagnostics', on_status, DIAGNOSTICS_QOS)
+    executor = SingleThreadedExecutor(context=node.context)
+    executor.add_node(node)
+    deadline = time.monotonic() + timeout
+    try:
+        while not (all(seen.get(f'sub {t}', 0) >= 1 for t in topics)
+                   and all(p.get_subscription_count() >= 1 for p in pubs)):
+            assert time.monotonic() < deadline, f'recorder did not match: {seen}'
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        executor.remove_node(node)
+        executor.shutdown()
+        node.destroy_subscription(sub)
+
+
 def test_recorder_records_stamped_messages_and_closes_on_sigint(tmp_path, monkeypatch):
     import rclpy
+    from rclpy.duration import Duration
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
     from std_msgs.msg import String
@@ -67,11 +102,15 @@ def test_recorder_records_stamped_messages_and_closes_on_sigint(tmp_path, monkey
         pub_chat = node.create_publisher(String, 'chatter', reliable)
         sp = Setpoint(wheel_speed=3.3)
         pub_sp.publish(sp)                        # before the recorder matched: latched
-        deadline = time.monotonic() + 20
-        while pub_truth.get_subscription_count() == 0 or pub_clock.get_subscription_count() == 0:
-            assert time.monotonic() < deadline, 'recorder did not subscribe'
-            time.sleep(0.05)
-        time.sleep(0.3)
+        # both sides matched: the recorder's readiness status says its subscriptions see
+        # our publishers (a writer that matched a reader the reader has not yet matched
+        # sends samples it only gets by repair, late: 16 truths a second behind, CI a2918b4)
+        wait_recorder_matched(node, ['/unicycle/truth', '/unicycle/setpoint', '/clock',
+                                     '/unicycle/chatter'],
+                              [pub_truth, pub_sp, pub_clock, pub_chat])
+        # ... and the latched setpoint delivered: the next one (k = 10) evicts it from the
+        # depth-1 history, and a reader that matched but has not fetched it yet never will
+        assert pub_sp.wait_for_all_acked(Duration(seconds=10)), 'latched setpoint not acked'
         for k in range(1, 101):
             ns = k * PERIOD_NS
             clock = Clock()
