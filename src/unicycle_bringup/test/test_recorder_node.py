@@ -189,11 +189,7 @@ def test_recorder_keeps_every_distinct_foreign_message_and_a_byte_identical_repe
         node = rclpy.create_node('foreign', namespace='/unicycle', context=ctx)
         pub = node.create_publisher(TorqueCommand, 'wheel/torque_cmd',
                                     QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
-        deadline = time.monotonic() + 20
-        while pub.get_subscription_count() == 0:
-            assert time.monotonic() < deadline, 'recorder did not subscribe'
-            time.sleep(0.05)
-        time.sleep(0.3)
+        wait_recorder_matched(node, ['/unicycle/wheel/torque_cmd'], [pub])
         for i in range(300):                      # distinct, all stamped 0
             pub.publish(TorqueCommand(torque=0.001 * i))
             time.sleep(0.002)                     # a publisher's pace, not a burst
