@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from unicycle_bringup.cdr_stamp import leading_stamp_ns
+from unicycle_ros.cdr import stamp_ns
 
 pytestmark = pytest.mark.graph
 DOMAIN = 77
@@ -157,7 +157,7 @@ def test_recorder_records_stamped_messages_and_closes_on_sigint(tmp_path, monkey
     assert [t for t, _, _ in got['/clock']] == [k * PERIOD_NS for k in range(1, 101)]
     sps = got['/unicycle/setpoint']
     assert len(sps) == 11 and sps[0][0] == 0            # the latched one, stamp 0
-    assert all(t == leading_stamp_ns(raw) for t, _, raw in sps)
+    assert all(t == stamp_ns(raw) for t, _, raw in sps)
     # a message without a leading stamp gets the receive time on the graph's clock (the
     # newest /clock: sent at k = 50), not the wall clock, which would stretch the bag
     (t_chat, m_chat, _), = got['/unicycle/chatter']

@@ -6,7 +6,7 @@ others.
 Subscribes with ``raw=True`` (no deserialization) and hands the CDR bytes to
 :class:`~unicycle_bringup.bag_writer.BagWriter` with log time = the message's own stamp
 (simulated time in lockstep), read from the bytes by
-:func:`~unicycle_bringup.cdr_stamp.leading_stamp_ns`, when that stamp lies in the current
+:func:`~unicycle_ros.cdr.stamp_ns`, when that stamp lies in the current
 step's window (:func:`log_time_ns`: from :data:`LOG_WINDOW_BEHIND` before to
 :data:`LOG_WINDOW_AHEAD` after the newest ``/clock`` stamp received); otherwise -- a
 far-future or wall-clock stamp of a foreign publisher, a stamp of 0 -- and for messages
@@ -63,6 +63,7 @@ from rclpy.timer import Timer
 
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
+from unicycle_ros.cdr import stamp_ns as cdr_stamp_ns
 from unicycle_ros.node import READY_PERIOD, READY_REPEAT, Profiler, lean, spin_turn
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import DIAGNOSTICS_QOS
@@ -73,7 +74,6 @@ from unicycle_scenario.graph import DEFAULT_GRAPH
 from unicycle_scenario.run_params import new_run_dir
 
 from .bag_writer import BagWriter, BagWriterError, QosSpec, TopicSpec
-from .cdr_stamp import leading_stamp_ns
 from .msg_definitions import MessageDefinitionError, starts_with_stamp
 from .recorder_config import (
     RUN_METADATA_NAME,
@@ -303,7 +303,7 @@ class RecorderNode(Node):
     # --------------------------------------------------------------- messages
     def _on_message(self, topic: str, data: bytes) -> None:
         data = bytes(data)
-        stamp = leading_stamp_ns(data) if self._stamped[topic] else None
+        stamp = cdr_stamp_ns(data) if self._stamped[topic] else None
         if topic == self._clock_topic:
             if not self._stepping:
                 self._stepping = True

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -12,13 +14,53 @@ from unicycle_control.feedback_lti import (
     canonical_transform,
     controllability_rank,
     generic_lti_gains,
-    linearizability,
 )
 from unicycle_control.lti_analysis import place_z_gains
 from unicycle_model.lateral import lateral_matrices
 
 EIG_4_104 = [-3.01 + 0.088j, -3.01 - 0.088j, -4.125]
 SPEEDS = [0.1, 0.5, 1.0, 2.5, 5.0, 10.0]
+
+
+def linearizability(model: LateralLTIModel) -> dict[str, Any]:
+    """Symbolic feedback-linearizability test of eq 4.86-4.89 (sympy).
+
+    ``f(x) = A(Omega) x``, ``g = B``; Lie bracket ``[f, g] = (dg/dx) f - (df/dx) g``.
+
+    :returns: mapping with sympy objects ``'ad_f_g'`` (eq 4.86), ``'ad_f2_g'`` (eq 4.87),
+        ``'controllability'`` (eq 4.88, 3x3), ``'det'`` (its determinant, a polynomial in
+        Omega), ``'bracket_g_adfg'`` (eq 4.89), ``'involutive'`` (bool), and
+        ``'rank'``: a function ``Omega -> rank`` of the numeric matrix.
+    """
+    import sympy as sp
+
+    w = sp.Symbol('Omega', real=True)
+    x = sp.Matrix(sp.symbols('phidot phi psidot', real=True))
+    a1, c2, c3, a4, b = (sp.Float(v) for v in (model.a1, model.c2, model.c3, model.a4,
+                                               model.b))
+    a = sp.Matrix([[0, a1, c2 * w], [1, 0, 0], [c3 * w, 0, a4]])
+    f = a * x
+    g = sp.Matrix([0, 0, b])
+
+    def bracket(v1: Any, v2: Any) -> Any:
+        return v2.jacobian(x) * v1 - v1.jacobian(x) * v2
+
+    ad1 = sp.expand(bracket(f, g))
+    ad2 = sp.expand(bracket(f, ad1))
+    ctrb = sp.Matrix.hstack(g, ad1, ad2)
+    det = sp.factor(sp.expand(ctrb.det()))
+    br = sp.expand(bracket(g, ad1))
+    dist = sp.Matrix.hstack(g, ad1)
+    involutive = sp.Matrix.hstack(dist, br).rank() == dist.rank()
+    num = sp.lambdify(w, ctrb, 'numpy')
+
+    def rank(omega: float) -> int:
+        return int(np.linalg.matrix_rank(np.asarray(num(float(omega)), dtype=float),
+                                         tol=1e-9))
+
+    return {'ad_f_g': ad1, 'ad_f2_g': ad2, 'controllability': ctrb, 'det': det,
+            'bracket_g_adfg': br, 'involutive': bool(involutive), 'rank': rank,
+            'symbol': w}
 
 
 @pytest.fixture(scope='module')

@@ -90,8 +90,8 @@ def analysis_rows(robot: RobotParams, lat: LateralParams, sweep: bool = False
                            ('eq 4.100 -f/m22 [1/s]', -0.12908, a[2, 2]),
                            ('eq 4.100 n_t/m22 [rad/s^2/(N m)]', 131.72, model.b)):
         _row(rows, name, th, float(ours), tol=5e-4)
-    # eq 4.88-4.89 numerically (the sympy version, feedback_lti.linearizability, is
-    # checked by the tests; importing sympy would cost seconds here).  f = A x is linear
+    # eq 4.88-4.89 numerically (the tests check the symbolic version; importing sympy
+    # would cost seconds here).  f = A x is linear
     # and g = B constant, so [g, ad_f g] = d(-AB)/dx g - dg/dx (-AB) = 0 exactly.
     r0, r5 = controllability_rank(model, 0.0), controllability_rank(model, 0.5)
     rows.append(('eq 4.88 rank[g, ad_f g, ad_f^2 g] at Omega=0 / 0.5', '<3 / 3',

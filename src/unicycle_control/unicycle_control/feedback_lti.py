@@ -9,8 +9,10 @@ psidot]``, ``u = Gamma`` [N*m, yaw-motor shaft]::
 
 is an affine system ``f(x) = A x``, ``g = B``.  This module gives
 
-* the feedback-linearizability test (eq 4.86-4.89): ``[g, ad_f g, ad_f^2 g]`` (sympy, and
-  its rank as a function of Omega) and the involutivity bracket ``[g, ad_f g]``;
+* the feedback-linearizability test (eq 4.86-4.89) numerically:
+  :func:`controllability_rank` of ``[g, ad_f g, ad_f^2 g]`` as a function of Omega (the
+  symbolic version, with the involutivity bracket ``[g, ad_f g]``, is in the tests: no sympy
+  at run time);
 * the diffeomorphism ``z = Phi(Omega) x`` (eq 4.95), ``z = [phi, phidot, phiddot]``, which
   maps the model to the controllable canonical form ``zdot = A_z z + B_z nu`` (eq 4.31);
 * the feedback linearizing / LTI'ing law (eq 4.96-4.99) and the system-space gains
@@ -36,14 +38,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, cast
+from typing import cast
 
 import numpy as np
 
 from unicycle_model.lateral import LateralCoefficients, lateral_coefficients
 from unicycle_model.params import RobotParams
 
-__all__ = ['OMEGA_EPS', 'LateralLTIModel', 'A_Z', 'B_Z', 'linearizability',
+__all__ = ['OMEGA_EPS', 'LateralLTIModel', 'A_Z', 'B_Z',
            'controllability_rank', 'canonical_transform', 'generic_lti_gains']
 
 #: Smallest |Omega| [rad/s] at which Phi(Omega) is accepted (it is singular at 0).
@@ -174,47 +176,6 @@ class LateralLTIModel:
         of Omega)."""
         c = self.coefficients
         return np.array([[1.0, 0.0, 0.0], [-c.k1g / c.k2, 0.0, c.m11 / c.k2]])
-
-
-def linearizability(model: LateralLTIModel) -> dict[str, Any]:
-    """Symbolic feedback-linearizability test of eq 4.86-4.89 (sympy).
-
-    ``f(x) = A(Omega) x``, ``g = B``; Lie bracket ``[f, g] = (dg/dx) f - (df/dx) g``.
-
-    :returns: mapping with sympy objects ``'ad_f_g'`` (eq 4.86), ``'ad_f2_g'`` (eq 4.87),
-        ``'controllability'`` (eq 4.88, 3x3), ``'det'`` (its determinant, a polynomial in
-        Omega), ``'bracket_g_adfg'`` (eq 4.89), ``'involutive'`` (bool), and
-        ``'rank'``: a function ``Omega -> rank`` of the numeric matrix.
-    """
-    import sympy as sp
-
-    w = sp.Symbol('Omega', real=True)
-    x = sp.Matrix(sp.symbols('phidot phi psidot', real=True))
-    a1, c2, c3, a4, b = (sp.Float(v) for v in (model.a1, model.c2, model.c3, model.a4,
-                                               model.b))
-    a = sp.Matrix([[0, a1, c2 * w], [1, 0, 0], [c3 * w, 0, a4]])
-    f = a * x
-    g = sp.Matrix([0, 0, b])
-
-    def bracket(v1: Any, v2: Any) -> Any:
-        return v2.jacobian(x) * v1 - v1.jacobian(x) * v2
-
-    ad1 = sp.expand(bracket(f, g))
-    ad2 = sp.expand(bracket(f, ad1))
-    ctrb = sp.Matrix.hstack(g, ad1, ad2)
-    det = sp.factor(sp.expand(ctrb.det()))
-    br = sp.expand(bracket(g, ad1))
-    dist = sp.Matrix.hstack(g, ad1)
-    involutive = sp.Matrix.hstack(dist, br).rank() == dist.rank()
-    num = sp.lambdify(w, ctrb, 'numpy')
-
-    def rank(omega: float) -> int:
-        return int(np.linalg.matrix_rank(np.asarray(num(float(omega)), dtype=float),
-                                         tol=1e-9))
-
-    return {'ad_f_g': ad1, 'ad_f2_g': ad2, 'controllability': ctrb, 'det': det,
-            'bracket_g_adfg': br, 'involutive': bool(involutive), 'rank': rank,
-            'symbol': w}
 
 
 def controllability_rank(model: LateralLTIModel, omega: float, tol: float = 1e-9) -> int:

@@ -53,6 +53,7 @@ from pydantic_core import PydanticCustomError
 
 from .config import ConfigError, read_yaml
 from .paramset import ParameterError
+from .validation_text import Choice, Number, error_text, kind_of
 
 __all__ = ['SurfacePreset', 'SURFACE_PRESETS', 'SURFACES', 'NOMINAL_TIRE_PRESSURE',
            'TIRE_PRESSURE_MIN', 'TIRE_PRESSURE_MAX', 'pressure_factor', 'Region',
@@ -60,8 +61,7 @@ __all__ = ['SurfacePreset', 'SURFACE_PRESETS', 'SURFACES', 'NOMINAL_TIRE_PRESSUR
            'MAX_PUSH_TORQUE', 'MAX_PUSH_FORCE', 'MAX_PUSH_DURATION', 'MAX_TIME',
            'Push', 'BiasStep', 'StuckSensor', 'TorqueLoss', 'Event', 'Environment',
            'parse_yaml_list', 'parse_ground_map', 'parse_surface_switches',
-           'parse_disturbances', 'parse_environment', 'load_environment', 'Number',
-           'Choice', 'error_text']
+           'parse_disturbances', 'parse_environment', 'load_environment']
 
 # ------------------------------------------------------------------------- numbers
 #: Tire pressure of every thesis experiment [psi] (eq 2.14, ch 2).
@@ -132,49 +132,6 @@ def pressure_factor(pressure_psi: float) -> float:
 
 
 # ------------------------------------------------------------- schema annotations
-@dataclasses.dataclass(frozen=True)
-class Number:
-    """Metadata of a number field: its allowed range and unit, for error messages.
-
-    :param low: lowest value (``-inf``: none).
-    :param high: highest value (``inf``: none).
-    :param unit: unit shown after the range.
-    :param low_open: ``low`` itself excluded.
-    """
-
-    low: float = -math.inf
-    high: float = math.inf
-    unit: str = ''
-    low_open: bool = False
-
-    def range_text(self) -> str:
-        lo = '(-inf' if self.low == -math.inf else f'{"(" if self.low_open else "["}{self.low!r}'
-        hi = 'inf)' if self.high == math.inf else f'{self.high!r}]'
-        return f'{lo}, {hi} {self.unit}'.rstrip()
-
-    def metadata(self) -> tuple[Any, Number]:
-        """The metadata of ``Annotated[float, ...]``: strict (no strings, no bools), finite,
-        in range (a pydantic ``Field``), then this marker."""
-        bounds: dict[str, Any] = {}     # Any: Field's overloads take each bound by name
-        if self.low != -math.inf:
-            bounds['gt' if self.low_open else 'ge'] = self.low
-        if self.high != math.inf:
-            bounds['le'] = self.high
-        return Field(strict=True, allow_inf_nan=False, **bounds), self
-
-
-@dataclasses.dataclass(frozen=True)
-class Choice:
-    """Metadata of a name field: the allowed names and what they are (``'surface'``)."""
-
-    names: tuple[str, ...]
-    what: str = ''
-
-    def annotated(self) -> Any:
-        """``Annotated[Literal[*names], self]``: one of the names."""
-        return Annotated[Literal[self.names], self]
-
-
 def _num(low: float = -math.inf, high: float = math.inf, unit: str = '',
          low_open: bool = False) -> tuple[Any, Number]:
     """The metadata of a number field (``Annotated[float, *_num(...)]``)."""
@@ -340,102 +297,6 @@ _SWITCHES = TypeAdapter(list[SurfaceSwitch])
 _EVENTS = TypeAdapter(list[Annotated[Event, Field(discriminator='kind')]])
 
 
-# ------------------------------------------------------------------ error phrasing
-def _field_info(cls: Any, name: str) -> Any:
-    fields = getattr(cls, '__pydantic_fields__', None) or getattr(cls, 'model_fields', {})
-    return fields.get(name)
-
-
-def _marker(cls: Any, name: str, kind: type) -> Any:
-    info = _field_info(cls, name)
-    for m in getattr(info, 'metadata', ()) if info is not None else ():
-        if isinstance(m, kind):
-            return m
-    return None
-
-
-def _keys(cls: Any) -> list[str]:
-    fields = getattr(cls, '__pydantic_fields__', None) or getattr(cls, 'model_fields', {})
-    out = list(fields)
-    if 'kind' in out:       # t, kind first, as the files write them
-        out.remove('kind')
-        out.insert(1, 'kind')
-    return out
-
-
-_ORDER = {'union_tag_not_found': 0, 'union_tag_invalid': 0, 'model_attributes_type': 0,
-          'dataclass_type': 0, 'model_type': 0, 'dict_type': 0,
-          'unexpected_keyword_argument': 1, 'extra_forbidden': 1, 'missing': 2,
-          'missing_argument': 2}
-
-
-def error_text(err: ValidationError, root: str, types: Mapping[str, Any] | Any,
-               mapping_hint: str = '', unknown_hint: str = '') -> str:
-    """Our phrasing of a pydantic error: ``<key path>: <problem>`` or
-    ``<key path> = <value> is out of range [lo, hi] unit`` (the first problem found).
-
-    :param err: pydantic's error.
-    :param root: name of the validated value (``disturbances``, ``plant.ground_map``).
-    :param types: the model class of a list's items, or ``{tag: class}`` for a
-        discriminated union.
-    :param mapping_hint: what an item must be, after "expected a mapping".
-    :param unknown_hint: text after "unknown key" (``' for kind push'``).
-    """
-    errors = err.errors()
-    first_item = errors[0]['loc'][:1]
-    same = [e for e in errors if e['loc'][:1] == first_item]
-    e = min(same, key=lambda e: _ORDER.get(e['type'], 3))
-    loc = list(e['loc'])
-    where = root
-    cls = types
-    tag = None
-    if loc and isinstance(loc[0], int):
-        where = f'{root}[{loc.pop(0)}]'
-    if isinstance(types, Mapping):
-        cls = None
-        if loc and loc[0] in types:
-            tag = str(loc.pop(0))      # a key of types: a str already
-            cls = types[tag]
-    field = str(loc[0]) if loc else ''
-    value, kind, ctx = e.get('input'), e['type'], e.get('ctx') or {}
-    if kind == 'list_type':
-        return f'{root} = {value!r}: expected a YAML list'
-    if kind == 'union_tag_not_found':
-        return f'{where}.kind: missing key (one of {", ".join(KINDS)})'
-    if kind == 'union_tag_invalid':
-        return (f'{where}.kind = {ctx.get("tag")!r} is not allowed; expected one of '
-                f'{", ".join(KINDS)}')
-    if not field and kind in ('model_attributes_type', 'dataclass_type', 'model_type',
-                              'dict_type'):
-        return f'{where} = {value!r}: expected a mapping{mapping_hint}'
-    if kind == 'environment':
-        key = ctx.get('key') or ''
-        return f'{where}{"." + key if key else ""}: {ctx.get("problem")}'
-    path = f'{where}.{field}' if field else where
-    kind_text = f' for kind {tag}' if tag else unknown_hint
-    if kind in ('unexpected_keyword_argument', 'extra_forbidden'):
-        allowed = ', '.join(_keys(cls)) if cls is not None else ''
-        return f'{path}: unknown key{kind_text}; allowed: {allowed}'
-    if kind in ('missing', 'missing_argument'):
-        return f'{path}: missing key' + (f' (kind {tag})' if tag else '')
-    choice = _marker(cls, field, Choice) if cls is not None else None
-    if choice is not None:
-        if choice.what:
-            return (f'{path} = {value!r} is not a {choice.what}; expected one of '
-                    f'{", ".join(choice.names)}')
-        return f'{path} = {value!r} is not allowed; expected one of {", ".join(choice.names)}'
-    number = _marker(cls, field, Number) if cls is not None else None
-    if number is not None:
-        unbounded = number.low == -math.inf and number.high == math.inf
-        if kind in ('float_type', 'float_parsing') or (kind == 'finite_number' and unbounded):
-            return (f'{path} = {value!r}: expected a finite number' if unbounded else
-                    f'{path} = {value!r}: expected a number in {number.range_text()}')
-        return f'{path} = {float(value)!r} is out of range {number.range_text()}'
-    if kind == 'string_type':
-        return f'{path} = {value!r}: expected a string'
-    return f'{path} = {value!r}: {e["msg"]}'
-
-
 # ------------------------------------------------------------------ the list parsers
 def parse_yaml_list(text: Any, name: str) -> list[Any]:
     """A YAML list from a string ('' or 'null' give an empty list), or a list as it is.
@@ -472,7 +333,8 @@ def _validate(adapter: TypeAdapter[list[_T]], items: list[Any], name: str, types
     try:
         return adapter.validate_python(items)
     except ValidationError as err:
-        raise ParameterError(error_text(err, name, types, mapping_hint, unknown_hint)) from None
+        raise ParameterError(error_text(err, types, name, form='value', mapping_hint=mapping_hint,
+                                         unknown_hint=unknown_hint)) from None
 
 
 def parse_ground_map(text: Any, name: str = 'ground_map') -> tuple[Region, ...]:
@@ -532,18 +394,12 @@ class Environment:
         return bool(self.switches or self.ground_map or self.events)
 
 
-def _kind(value: Any) -> str:
-    if value is None:
-        return 'nothing (null)'
-    return f'{type(value).__name__} {value!r}'
-
-
 def _section_list(doc: Mapping[str, Any], key: str, source: str) -> list[Any]:
     value = doc.get(key)
     if value is None:
         return []
     if not isinstance(value, list):
-        raise ConfigError(f'{source}: {key}: expected a list, got {_kind(value)}')
+        raise ConfigError(f'{source}: {key}: expected a list, got {kind_of(value)}')
     return value
 
 
@@ -560,7 +416,7 @@ def parse_environment(doc: Any, source: str = '<environment>') -> Environment:
     if doc is None:
         doc = {}
     if not isinstance(doc, Mapping):
-        raise ConfigError(f'{source}: expected a mapping, got {_kind(doc)}')
+        raise ConfigError(f'{source}: expected a mapping, got {kind_of(doc)}')
     surface: str | None = None
     pressure: float | None = None
     switches: tuple[SurfaceSwitch, ...] = ()
@@ -572,12 +428,14 @@ def parse_environment(doc: Any, source: str = '<environment>') -> Environment:
             try:
                 s = _SURFACE_SECTION.validate_python(section)
             except ValidationError as err:
-                raise ConfigError(f'{source}: {_section_error(err)}') from None
+                raise ConfigError(f'{source}: ' + error_text(
+                    err, _SurfaceSection, 'surface',
+                    mapping_hint=' (or a surface name)')) from None
             surface, pressure = s.initial, s.tire_pressure_psi
             if s.switches is not None:
                 if not isinstance(s.switches, list):
                     raise ConfigError(f'{source}: surface.switches: expected a list, got '
-                                      f'{_kind(s.switches)}')
+                                      f'{kind_of(s.switches)}')
                 switches = parse_surface_switches(s.switches, 'surface.switches')
         ground_map = parse_ground_map(_section_list(doc, 'ground_map', source), 'ground_map')
         events = parse_disturbances(_section_list(doc, 'disturbances', source), 'disturbances')
@@ -602,22 +460,3 @@ class _SurfaceSection:
 
 
 _SURFACE_SECTION = TypeAdapter(_SurfaceSection)
-
-
-def _section_error(err: ValidationError) -> str:
-    """A ``surface`` section error in the scenario-file phrasing ``key: problem``."""
-    e = err.errors()[0]
-    field = str(e['loc'][0]) if e['loc'] else ''
-    key = f'surface.{field}' if field else 'surface'
-    value = e.get('input')
-    if e['type'] in ('unexpected_keyword_argument', 'extra_forbidden'):
-        return f'{key}: unknown key; allowed: initial, tire_pressure_psi, switches'
-    if not field:
-        return f'{key}: expected a surface name or a mapping, got {_kind(value)}'
-    if field == 'initial':
-        return f'{key}: {value!r} is not a surface; expected one of {", ".join(SURFACES)}'
-    if e['type'] in ('float_type', 'finite_number'):
-        return f'{key}: expected a finite number psi, got {_kind(value)}'
-    if e['type'] == 'greater_than_equal':
-        return f'{key}: {value:g} psi must be >= {TIRE_PRESSURE_MIN:g}'
-    return f'{key}: {value:g} psi must be <= {TIRE_PRESSURE_MAX:g}'

@@ -1,18 +1,24 @@
-"""The fields a step node uses, read from serialized (CDR) ``Imu`` / ``JointState`` bytes.
+"""Fields read from serialized (CDR) messages without deserializing them.
 
-The hot path of the step nodes (issue 13): rclpy turns every received message into a
-Python object -- for ``sensor_msgs/Imu`` a header, a time, a quaternion, three vectors and
-three numpy covariance arrays, ≈ 28 µs; ``JointState`` ≈ 16 µs -- of which a controller
-uses seven doubles.  Subscribing with ``raw=True`` and reading those doubles here costs
-≈ 2 µs.  The values are the same doubles bit for bit (no conversion happens).
+The one reader of stamps on the wire: the header stamp a stamped message (or
+``rosgraph_msgs/Clock``) starts with, for the recorder's log times and the step nodes' fast
+path; and the fields a step node uses from ``Imu`` / ``JointState``.  rclpy turns every
+received message into a Python object -- for ``sensor_msgs/Imu`` a header, a time, a
+quaternion, three vectors and three numpy covariance arrays, ≈ 28 µs; ``JointState`` ≈
+16 µs -- of which a controller uses seven doubles.  Subscribing with ``raw=True`` and
+reading those doubles here costs ≈ 2 µs.  The values are the same doubles bit for bit (no
+conversion happens).
 
 Layout (OMG CDR, XCDR1, as rmw_fastrtps and rmw_cyclonedds serialize ROS 2 messages): a
 4-byte encapsulation header (``0x00 0x01``: little endian, ``0x00 0x00``: big endian),
 then the payload, every primitive aligned to its size relative to the payload's start;
-a string is ``uint32`` length (terminating NUL included) + bytes; a sequence is ``uint32``
-count + elements.  Anything else (XCDR2, truncated bytes) gives ``None``: the caller then
-deserializes with rclpy (same values, slower) -- the fast path never guesses.  Pure
-Python, no ROS import.
+a stamp is ``int32 sec, uint32 nanosec``; a string is ``uint32`` length (terminating NUL
+included) + bytes; a sequence is ``uint32`` count + elements.
+
+One acceptance rule for every reader here: plain CDR only.  Anything else (XCDR2 or an
+unknown encapsulation, truncated bytes, ``nanosec`` ≥ 1e9, a negative time) gives ``None``
+-- never a guess: the caller then deserializes with rclpy (same values, slower) or, in the
+recorder, logs the message at its receive time.  Pure Python, no ROS import.
 """
 
 from __future__ import annotations
@@ -29,9 +35,10 @@ _HEAD = 4            # encapsulation header [bytes]
 _COV = 9 * 8         # a 3x3 covariance [bytes]
 
 
-def _order(data: bytes) -> tuple[struct.Struct, ...] | None:
-    """The structs of the byte order of plain-CDR ``data`` (``None``: not plain CDR)."""
-    if len(data) < _HEAD + 12 or data[0] != 0 or data[1] > 1:
+def _order(data: bytes | bytearray | memoryview) -> tuple[struct.Struct, ...] | None:
+    """The structs of the byte order of plain-CDR ``data`` (``None``: not plain CDR, or too
+    short to hold a stamp)."""
+    if len(data) < _HEAD + 8 or data[0] != 0 or data[1] > 1:
         return None
     return _LE if data[1] == 1 else _BE
 
@@ -43,14 +50,17 @@ def _align(off: int, n: int) -> int:
 
 def _after_header(data: bytes, s: tuple[struct.Struct, ...]) -> int | None:
     """Payload offset just after ``std_msgs/Header`` (stamp, frame_id)."""
+    if len(data) < _HEAD + 12:
+        return None
     (length,) = s[1].unpack_from(data, _HEAD + 8)
     end = 12 + length
     return end if length >= 1 and _HEAD + end <= len(data) else None
 
 
-def stamp_ns(data: bytes) -> int | None:
-    """The header stamp [ns] a serialized stamped message starts with (``None``: not
-    plain CDR, too short, ``nanosec`` ≥ 1e9 or a negative time)."""
+def stamp_ns(data: bytes | bytearray | memoryview) -> int | None:
+    """The stamp [ns] a serialized message starts with: the header stamp of a stamped
+    message, the time of ``rosgraph_msgs/Clock`` (``None``: not plain CDR, too short,
+    ``nanosec`` ≥ 1e9 or a negative time)."""
     s = _order(data)
     if s is None:
         return None

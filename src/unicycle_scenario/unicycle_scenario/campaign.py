@@ -73,8 +73,9 @@ from pydantic import (
 from unicycle_model.config import ConfigError, read_yaml
 from unicycle_model.seeds import SEED_MAX
 from unicycle_model.setpoints import SetpointLimits
+from unicycle_model.validation_text import error_text
 
-from .schema import NAME_RE, _fail, _path, _seed, error_text
+from .schema import NAME_RE, _fail, _seed
 from .spec import Scenario, default_setpoint_limits, parse_scenario
 
 __all__ = ['Campaign', 'Factor', 'RunSpec', 'METRICS', 'OUTCOMES', 'FAILURE_KINDS',
@@ -474,7 +475,7 @@ def parse_campaign(text: str, source: str = '<campaign>', default_name: str = 'c
     try:
         f = CampaignFile.model_validate(doc)
     except ValidationError as err:
-        raise ConfigError(f'{source}: {_error_text(err)}') from None
+        raise ConfigError(f'{source}: {error_text(err, CampaignFile)}') from None
     base_path = _base_path(f.base, source_path, source)
     base_doc = read_yaml(base_path)
     if not isinstance(base_doc, Mapping):
@@ -518,16 +519,6 @@ def _check_levels(campaign: Campaign, limits: SetpointLimits) -> None:
                 raise ConfigError(f'{campaign.source_path or campaign.name}: factors[{i}] '
                                   f'({f.name}): the value {v!r} gives a bad scenario: '
                                   f'{str(err).split(": ", 1)[-1]}') from None
-
-
-def _error_text(err: ValidationError) -> str:
-    """The first problem as ``key path: problem`` (unknown keys name this file's keys)."""
-    e = err.errors()[0]
-    loc = tuple(e['loc'])
-    if e['type'] == 'extra_forbidden':
-        model: Any = FactorSection if 'factors' in loc[:-1] else CampaignFile
-        return f'{_path(loc)}: unknown key; allowed: {", ".join(model.model_fields)}'
-    return error_text(err)
 
 
 def _base_path(base: str, source_path: Path | None, source: str) -> Path:

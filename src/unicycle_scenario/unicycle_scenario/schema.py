@@ -7,9 +7,9 @@ the :class:`unicycle_model.setpoints.SetpointLimits` passed as validation contex
 (``{'limits': ...}``).  Checks that need the run's duration (times before the end,
 increasing times, ramps) are made on the whole document (:class:`ScenarioFile`).
 
-:func:`error_text` turns pydantic's first error (its location and type) into
-``<key path>: <problem>``, naming the value and the allowed range.  The ``surface``,
-``ground_map`` and ``disturbances`` sections are left to
+:func:`unicycle_model.validation_text.error_text` turns pydantic's first error (its
+location and type) into ``<key path>: <problem>``, naming the value and the allowed range.
+The ``surface``, ``ground_map`` and ``disturbances`` sections are left to
 :func:`unicycle_model.environment.parse_environment`.
 """
 
@@ -17,15 +17,13 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
-from typing import Annotated, Any, Literal, TypeAlias, get_args
+from typing import Annotated, Any, Literal, TypeAlias
 
 from pydantic import (
     BaseModel,
     BeforeValidator,
     ConfigDict,
     Field,
-    ValidationError,
     ValidationInfo,
     model_validator,
 )
@@ -34,11 +32,10 @@ from pydantic_core import PydanticCustomError
 from unicycle_model.paramset import ParameterError
 from unicycle_model.seeds import check_seed
 from unicycle_model.setpoints import SetpointLimits
-
-from .timeline import SPEED_PROFILE_KINDS
+from unicycle_model.validation_text import Unit, kind_of
 
 __all__ = ['ScenarioFile', 'InitialSection', 'SetpointSection', 'CriteriaSection',
-           'SinusoidProfile', 'FirstOrderProfile', 'error_text', 'DURATION_MAX', 'NAME_RE',
+           'SinusoidProfile', 'FirstOrderProfile', 'DURATION_MAX', 'NAME_RE',
            'PARAM_RE']
 
 #: Longest scenario accepted [s] (catches durations typed in milliseconds).
@@ -47,13 +44,6 @@ DURATION_MAX = 24 * 3600.0
 NAME_RE = re.compile(r'^[A-Za-z0-9_-]+$')
 #: Flat dotted parameter names.
 PARAM_RE = re.compile(r'^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$')
-
-
-@dataclass(frozen=True)
-class Unit:
-    """Unit of a number field, shown in error messages."""
-
-    unit: str
 
 
 def _num(unit: str, **bounds: Any) -> tuple[Any, Unit]:
@@ -311,118 +301,3 @@ class ScenarioFile(_Section):
                         'speed_profile.t')
         return self
 
-
-# ------------------------------------------------------------------ error phrasing
-def kind_of(value: Any) -> str:
-    """``type value`` for error messages."""
-    if value is None:
-        return 'nothing (null)'
-    return f'{type(value).__name__} {value!r}'
-
-
-def _path(loc: tuple[Any, ...]) -> str:
-    out = ''
-    for part in loc:
-        if isinstance(part, int):
-            out += f'[{part}]'
-        elif part in SPEED_PROFILE_KINDS or part in ('function-before[_seed()]',) or \
-                str(part).startswith(('function-', 'tagged-union')):
-            continue                  # the union's tag, not a key of the file
-        else:
-            out = f'{out}.{part}' if out else str(part)
-    return out
-
-
-def _unit(model: Any, loc: tuple[Any, ...]) -> str:
-    """The :class:`Unit` of the field at ``loc`` (models walked from ``model``)."""
-    cls = model
-    for part in loc:
-        if isinstance(part, int) or part in SPEED_PROFILE_KINDS:
-            continue
-        fields = getattr(cls, 'model_fields', None)
-        if not fields or part not in fields:
-            return ''
-        info = fields[part]
-        found = _find(info.annotation, info.metadata)
-        if isinstance(found, Unit):
-            return found.unit
-        cls = found
-    return ''
-
-
-def _find(annotation: Any, metadata: list[Any]) -> Any:
-    for m in metadata:
-        if isinstance(m, Unit):
-            return m
-    stack = [annotation]
-    while stack:
-        tp = stack.pop()
-        for m in getattr(tp, '__metadata__', ()):
-            if isinstance(m, Unit):
-                return m
-        if isinstance(tp, type) and issubclass(tp, BaseModel):
-            return tp
-        stack.extend(get_args(tp))
-    return None
-
-
-def _allowed(loc: tuple[Any, ...]) -> str:
-    cls: Any = ScenarioFile
-    for part in loc:
-        if isinstance(part, int):
-            continue
-        if part in SPEED_PROFILE_KINDS:
-            cls = SinusoidProfile if part == 'sinusoid' else FirstOrderProfile
-            continue
-        info = getattr(cls, 'model_fields', {}).get(part)
-        if info is None:
-            break
-        found = _find(info.annotation, info.metadata)
-        if not (isinstance(found, type) and issubclass(found, BaseModel)):
-            break
-        cls = found
-    return ', '.join(getattr(cls, 'model_fields', {}))
-
-
-def error_text(err: ValidationError) -> str:
-    """The first problem of a :class:`ScenarioFile` validation as ``key path: problem``."""
-    e = err.errors()[0]
-    loc, kind, value, ctx = tuple(e['loc']), e['type'], e.get('input'), e.get('ctx') or {}
-    key = _path(loc)
-    unit = _unit(ScenarioFile, loc)
-    u = f' {unit}' if unit else ''
-
-    def at(k: str, problem: str) -> str:
-        return f'{k}: {problem}' if k else problem
-
-    if kind == 'scenario':
-        rel = ctx.get('key') or ''
-        full = key + rel if rel.startswith((' ', '[')) or not key else \
-            (f'{key}.{rel}' if rel else key)
-        return at(full, ctx.get('problem', ''))
-    if kind == 'extra_forbidden':
-        return at(key, f'unknown key; allowed: {_allowed(loc[:-1])}')
-    if kind == 'missing':
-        return at(key, 'missing key')
-    if kind in ('model_type', 'model_attributes_type', 'dict_type'):
-        return at(key, f'expected a mapping, got {kind_of(value)}')
-    if kind == 'list_type':
-        return at(key, f'expected a list of changes, got {kind_of(value)}')
-    if kind == 'union_tag_invalid' or kind == 'union_tag_not_found':
-        tag = ctx.get('tag') if kind == 'union_tag_invalid' else None
-        return at(key + '.kind', f'{tag!r}: expected one of {", ".join(SPEED_PROFILE_KINDS)}')
-    if kind in ('float_type', 'float_parsing', 'int_type'):
-        return at(key, f'expected a number{u}, got {kind_of(value)}')
-    if kind == 'finite_number':
-        return at(key, f'{value!r} is not a finite number')
-    if kind == 'greater_than':
-        return at(key, f'{value:g}{u} must be > {ctx["gt"]:g}')
-    if kind == 'greater_than_equal':
-        return at(key, f'{value:g}{u} must be >= {ctx["ge"]:g}')
-    if kind == 'less_than_equal':
-        return at(key, f'{value:g}{u} must be <= {ctx["le"]:g}')
-    if kind == 'string_type':
-        return at(key, f'expected a string, got {kind_of(value)}')
-    if kind == 'bool_type':
-        return at(key, f'expected true or false, got {kind_of(value)}')
-    return at(key, f'{e["msg"]} (got {kind_of(value)})')

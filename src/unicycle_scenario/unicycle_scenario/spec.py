@@ -82,9 +82,10 @@ from unicycle_model.config import ConfigError, load_paramset, read_yaml
 from unicycle_model.environment import Environment, parse_environment
 from unicycle_model.setpoints import SetpointLimits
 from unicycle_model.signals import Setpoint
+from unicycle_model.validation_text import error_text
 
 from .criteria import PassCriteria
-from .schema import ScenarioFile, SetpointSection, SinusoidProfile, error_text
+from .schema import ScenarioFile, SetpointSection, SinusoidProfile
 from .timeline import InitialSetup, SetpointChange, SetpointTimeline, SpeedProfile
 from .topics import resolve
 
@@ -138,7 +139,7 @@ def _scenario(doc: Any, source: str, default_name: str, source_path: Path | None
     try:
         f = ScenarioFile.model_validate(doc, context={'limits': limits})
     except ValidationError as err:
-        raise ConfigError(f'{source}: {error_text(err)}') from None
+        raise ConfigError(f'{source}: {error_text(err, ScenarioFile)}') from None
     ini = f.initial
     initial = InitialSetup(wheel_speed=ini.wheel_speed, heading=ini.radians('heading'),
                            roll=ini.radians('roll'), pitch=ini.radians('pitch'))
