@@ -14,7 +14,6 @@
       pace: 0.0                     # lockstep: 1.0 = no faster than real time; 0 = flat out
       dead_after: 1.0               # s wall, realtime: a dead/silent participant ends the run (3)
       executor: events              # events | single_threaded (make bench compares)
-      null: false                   # true: null graph, messaging only (make bench)
       rt_priority: 0                # 1-99: SCHED_FIFO (needs CAP_SYS_NICE); 0 = off (README Realtime)
       cpu_affinity: ''              # CPU list, e.g. '1' or '0,2-3'; '' = every CPU
     setpoint_limits:

@@ -41,6 +41,11 @@ setup(
             'friction_figures = unicycle_bringup.friction_figures:main',
             'friction_train = unicycle_bringup.friction_train:main_entry',
             'campaign = unicycle_bringup.campaign_cli:main_entry',
+            # the bench's null graph (bench.py): the product nodes, computation taken out
+            'null_plant = unicycle_bringup.null_nodes:plant_main',
+            'null_longitudinal_controller = unicycle_bringup.null_nodes:longitudinal_main',
+            'null_lateral_controller = unicycle_bringup.null_nodes:lateral_main',
+            'null_friction_compensator = unicycle_bringup.null_nodes:compensator_main',
         ],
     },
 )

@@ -58,5 +58,6 @@ def test_node_param_sets_match_what_the_nodes_declare(tmp_path, monkeypatch):
                 node.destroy_node()
             rclpy_own = {'start_type_description_service'}     # not every rclpy has it
             assert declared - rclpy_own == set(declared_names(spec)) - rclpy_own, spec.name
+            assert not any(n.endswith('.null') for n in declared), spec.name   # bench-only
     finally:
         rclpy.try_shutdown()

@@ -242,7 +242,10 @@ def bench_graph(files, scenario, label: str, null: bool, record: bool, executor:
     run_dir = workdir / label.replace(' ', '_').replace(',', '')
     graph = build_graph(record=record)
     node_params = graph_node_params(scenario, run_dir, record=record, graph=graph)
-    node_params.setdefault('_all', {}).setdefault('graph', {}).update(null=null, executor=executor)
+    node_params.setdefault('_all', {}).setdefault('graph', {}).update(executor=executor)
+    if null:
+        from .null_nodes import null_graph  # the product's nodes, computation taken out
+        graph = null_graph(graph)
     if fidelity is not None:
         node_params.setdefault(graph.time_source.name, {}).setdefault('plant', {})[
             'fidelity'] = fidelity

@@ -4,9 +4,12 @@ Two measurements, each A/B in the same bench run, interleaved (A, B, A, B ...) s
 changing load on a shared machine hits every variant alike:
 
 * :func:`graph_attempts` -- the lockstep graph (null and full, recorder on) with the
-  hot-path measures of :data:`unicycle_ros.node.LEAN_MEASURES` switched off one by one
-  (``UNICYCLE_LEAN_OFF``): real-time factor and CPU time per simulated step of every
-  process (user + system from ``/proc``), the median of the repeats;
+  plant's compiled kernels switched off (:data:`LEAN_OFF_ENV`, read by
+  :mod:`unicycle_plant.kernels`): real-time factor and CPU time per simulated step of
+  every process (user + system from ``/proc``), the median of the repeats.  The node
+  glue's measures (serialized sensor reads, preallocated messages, the node clock from
+  the step stamps, one executor call per turn, sensors before truth) have no switch: what
+  each bought is in the bench history (docs/bench);
 * :func:`round_trip_variants` -- what rclpy itself allows: the round trip between two
   processes (publish → echo → publish back → callback) with the EventsExecutor, the
   SingleThreadedExecutor, a hand-written loop on rclpy's wait-set API, keep-last depth
@@ -31,21 +34,16 @@ from pathlib import Path
 
 from .graph_runner import process_cpu_time
 
-__all__ = ['GRAPH_ATTEMPTS', 'RT_VARIANTS', 'AttemptResult', 'graph_attempts',
+__all__ = ['LEAN_OFF_ENV', 'GRAPH_ATTEMPTS', 'RT_VARIANTS', 'AttemptResult', 'graph_attempts',
            'round_trip_variants', 'format_attempts', 'format_round_trips', 'load_average']
 
-#: graph attempts: label, measures switched off (``UNICYCLE_LEAN_OFF``), whether kept
+#: environment variable: the plant's compiled kernels to switch off (comma-separated;
+#: :mod:`unicycle_plant.kernels` reads it)
+LEAN_OFF_ENV = 'UNICYCLE_LEAN_OFF'
+#: graph attempts: label, kernels switched off (:data:`LEAN_OFF_ENV`), whether kept
 GRAPH_ATTEMPTS: tuple[tuple[str, str, bool], ...] = (
-    ('before: messages built by rclpy, rclpy /clock subscription, spin_once per event',
-     'raw,prealloc,clock,spin,kernel,order,substep', False),
-    ('+ raw imu/joint_states read from the bytes (unicycle_ros.cdr)',
-     'prealloc,clock,spin,kernel,order,substep', True),
-    ('+ output messages allocated once', 'clock,spin,kernel,order,substep', True),
-    ('+ node clock from the step stamps (no rclpy /clock delivery)',
-     'spin,kernel,order,substep', True),
-    ('+ one executor call per turn, not per event', 'kernel,order,substep', True),
-    ('+ compiled plant kernels (unicycle_plant/_kernels.c)', 'order,substep', True),
-    ('+ plant sends imu/joint_states first, truth built after', 'substep', True),
+    ('plant in Python (no compiled kernels)', 'kernel,substep', False),
+    ('+ compiled plant kernels (unicycle_plant/_kernels.c)', 'substep', True),
     ('+ compiled sub-step loop of the plant (linear_substep): all on', '', True),
 )
 
@@ -93,8 +91,6 @@ def graph_attempts(run: Callable[[str, bool, Mapping[str, str]], tuple[float, di
     :param run: ``run(label, null, env) -> (real-time factor, cpu ms per step by process)``
         -- one lockstep graph run with the recorder (``bench.bench_graph``)
     """
-    from unicycle_ros.node import LEAN_OFF_ENV
-
     results = [AttemptResult(label, off, kept) for label, off, kept in attempts]
     for i in range(repeat):
         order = results if i % 2 == 0 else results[::-1]
@@ -117,7 +113,7 @@ def format_attempts(results: list[AttemptResult], load: str) -> list[str]:
     lines = ['## Node glue and messaging ceiling, attempt by attempt (issue 13)', '',
              f'Lockstep graph with recorder, the same scenario for null and full; median of '
              f'{len(results[0].null_rtf)} interleaved runs; load average {load}.  '
-             'Each attempt adds one measure (`UNICYCLE_LEAN_OFF` switches it off).', '',
+             f'Each attempt adds one measure (`{LEAN_OFF_ENV}` switches it off).', '',
              '| attempt | null RTF | full RTF | full/null | null CPU/step [ms] | '
              'full CPU/step [ms] | kept |', '|---|---:|---:|---:|---:|---:|:---:|']
     for r in rows:

@@ -64,7 +64,7 @@ _EVERY_NODE = frozenset({'use_sim_time', 'start_type_description_service'})
 
 def _rcl_names(flat: dict[str, Any]) -> dict[str, Any]:
     """Keys as rcl reads them: YAML's ``null``/``true``/``false`` keys are names to rcl
-    (``graph.null``), not ``None``/``True``/``False``."""
+    (a key ``null:`` names the parameter ``null``), not ``None``/``True``/``False``."""
     words = {'None': 'null', 'True': 'true', 'False': 'false'}
     return {'.'.join(words.get(w, w) for w in k.split('.')): v for k, v in flat.items()}
 

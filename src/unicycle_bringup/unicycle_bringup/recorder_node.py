@@ -64,7 +64,7 @@ from rclpy.timer import Timer
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
 from unicycle_ros.cdr import stamp_ns as cdr_stamp_ns
-from unicycle_ros.node import READY_PERIOD, READY_REPEAT, Profiler, lean, spin_turn
+from unicycle_ros.node import READY_PERIOD, READY_REPEAT, Profiler, spin_turn
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import DIAGNOSTICS_QOS
 from unicycle_ros.readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trace
@@ -243,7 +243,7 @@ class RecorderNode(Node):
 
     def _follow_own_clock(self) -> bool:
         source = getattr(self, '_time_source', None)      # rclpy 7.1: Node._time_source
-        if not (lean('clock') and source is not None and source.ros_time_is_active
+        if not (source is not None and source.ros_time_is_active
                 and getattr(source, '_clock_sub', None)):
             return False
         self.destroy_subscription(source._clock_sub)

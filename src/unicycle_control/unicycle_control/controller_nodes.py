@@ -22,7 +22,7 @@ import math
 from unicycle_model.params import RobotParams
 from unicycle_msgs.msg import TorqueCommand
 from unicycle_ros.convert import refill_torque_msg, torque_msg
-from unicycle_ros.node import ERROR, WARN, lean, main_for
+from unicycle_ros.node import ERROR, WARN, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import qos_for
 from unicycle_ros.step_node import SensorStepNode
@@ -42,15 +42,10 @@ class _ControllerNode(SensorStepNode):
         self._last = 0.0
         self.core: LongitudinalController | LateralController | None = None
         # one message, refilled each step (it is serialized when published)
-        self._msg = torque_msg(0.0, 0, run_id=self.graph.run_id) if lean('prealloc') else None
+        self._msg = torque_msg(0.0, 0, run_id=self.graph.run_id)
 
     def _torque_out(self, torque: float, stamp_ns: int, saturated: bool = False):
-        if self._msg is None:
-            return torque_msg(torque, stamp_ns, saturated, self.graph.run_id)
         return refill_torque_msg(self._msg, torque, stamp_ns, saturated)
-
-    def null_outputs(self, stamp_ns):
-        return [(self._pub, self._torque_out(0.0, stamp_ns))]
 
     def compute(self, stamp_ns, meas, setpoint, inputs):
         core = self.core

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from unicycle_model.params import RobotParams
 from unicycle_msgs.msg import FrictionState, TorqueCommand
-from unicycle_ros.convert import refill_torque_msg, set_stamp, to_time, torque_msg
-from unicycle_ros.node import OK, WARN, lean, main_for
+from unicycle_ros.convert import refill_torque_msg, set_stamp, torque_msg
+from unicycle_ros.node import OK, WARN, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import qos_for
 from unicycle_ros.step_node import Input, SensorStepNode
@@ -41,26 +41,14 @@ class FrictionCompensatorNode(SensorStepNode):
                                                 qos_for(T.FRICTION_STATE))
 
         # messages allocated once, refilled each step (serialized when published)
-        self._prealloc = lean('prealloc')
         rid = self.graph.run_id
         self._cmd = torque_msg(0.0, 0, run_id=rid)
         self._state = FrictionState(run_id=rid)
-        self._null_state = FrictionState(run_id=rid)
 
     def _out(self, torque: float, stamp_ns: int, saturated: bool = False):
         """The step's command and (stamped) friction state messages."""
-        if not self._prealloc:
-            state = FrictionState(run_id=self.graph.run_id)
-            state.header.stamp = to_time(stamp_ns)
-            return torque_msg(torque, stamp_ns, saturated, self.graph.run_id), state
         set_stamp(self._state.header.stamp, stamp_ns)
         return refill_torque_msg(self._cmd, torque, stamp_ns, saturated), self._state
-
-    def null_outputs(self, stamp_ns):
-        cmd, _ = self._out(0.0, stamp_ns)
-        state = self._null_state if self._prealloc else FrictionState(run_id=self.graph.run_id)
-        state.header.stamp = to_time(stamp_ns)
-        return [(self._cmd_pub, cmd), (self._state_pub, state)]
 
     def compute(self, stamp_ns, meas, setpoint, inputs):
         gamma_gs = float(inputs['gamma_gs'].torque)

@@ -51,10 +51,9 @@ from unicycle_ros.convert import (
     refill_measurement_msgs,
     refill_truth_msg,
     set_stamp,
-    to_time,
     truth_to_msg,
 )
-from unicycle_ros.node import ERROR, OK, WARN, GraphNode, lean, main_for
+from unicycle_ros.node import ERROR, OK, WARN, GraphNode, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import CLOCK_QOS, STREAM_QOS, qos_for
 from unicycle_ros.time_master import RunParams, TimeMaster
@@ -93,6 +92,8 @@ class PlantNode(GraphNode):
     """The plant and sensor emulator node."""
 
     NODE_NAME = 'plant'
+    #: the time master collects the plant-side verdicts for the run report
+    VERDICTS = True
 
     def __init__(self) -> None:
         super().__init__(self.NODE_NAME, owns_time=True)
@@ -119,17 +120,15 @@ class PlantNode(GraphNode):
         self._outbox: list = []
         #: ``(k, truth at t_k)`` built by integrate for its flags, reused by publish_step
         self._truth_cache: tuple[int, Any] | None = None
-        self._critical_first = lean('order')
         self._flags: dict[str, bool] = {}
         self._surface = self.core.surface
-        self._null_meas = self.core.measure()
-        self._null_truth = self.core.truth()
+        #: the measurement and truth at t_0, before any step
+        self.initial_measurement = self.core.measure()
+        self.initial_truth = self.core.truth()
         # the step's messages, allocated once and refilled (serialized when published)
-        self._msgs = None
-        if lean('prealloc'):
-            imu, js = measurement_to_msgs(self._null_meas, 0, self._rp_var, self._rate_var)
-            self._msgs = (ClockMsg(), imu, js,
-                          truth_to_msg(self._null_truth, 0, self.graph.run_id))
+        imu, js = measurement_to_msgs(self.initial_measurement, 0, self._rp_var, self._rate_var)
+        self._msgs = (ClockMsg(), imu, js,
+                      truth_to_msg(self.initial_truth, 0, self.graph.run_id))
         g = self.graph
         self._slots = {name: CommandSlot(name, self.period_ns, g.command_timeout_periods,
                                          g.command_grace_periods, g.command_loss,
@@ -143,7 +142,7 @@ class PlantNode(GraphNode):
             endpoints=DEFAULT_GRAPH.expected_endpoints(
                 (*self.run.participants, DEFAULT_GRAPH.time_source.name), self.graph.mode),
             flush=(self._truth_pub, self._imu_pub, self._js_pub, self._diag_pub),
-            verdicts=not self.graph.null,
+            verdicts=self.VERDICTS,
             heartbeats={} if self.lockstep else {'setpoint': SETPOINT},
             matches=DEFAULT_GRAPH.expected_matches(
                 (*self.run.participants, DEFAULT_GRAPH.time_source.name), self.graph.mode))
@@ -195,40 +194,28 @@ class PlantNode(GraphNode):
 
         The controllers' inputs go out first (``imu``, ``joint_states``), then ``/clock``
         (the commander answers one step ahead: it is off the step's critical path) and
-        ``truth`` (the recorder only), built after the sensors are out (issue 13); with
-        ``UNICYCLE_LEAN_OFF=order``: ``/clock``, ``truth``, ``imu``, ``joint_states``, all
-        built first, as before.
+        ``truth`` (the recorder only), built after the sensors are out.
         """
         stamp = self.master.stamp_of(k)
-        meas = self._null_meas if self.graph.null else self.core.measure()
-        if self._msgs is not None:
-            clk, imu, js, truth = self._msgs
-            refill_measurement_msgs(imu, js, meas, stamp)
-            set_stamp(clk.clock, stamp)
-        else:
-            imu, js = measurement_to_msgs(meas, stamp, self._rp_var, self._rate_var)
-            clk = ClockMsg()
-            clk.clock = to_time(stamp)
-            truth = None
-        critical_first = self._critical_first
-        if critical_first:
-            self._imu_pub.publish(imu)
-            self._js_pub.publish(js)
-            self._clock_pub.publish(clk)
-        state = self._null_truth if self.graph.null else self._truth_at(k)
-        if truth is None:
-            truth = truth_to_msg(state, stamp, self.graph.run_id)
-        else:
-            refill_truth_msg(truth, state, stamp)
-        if critical_first:
-            self._truth_pub.publish(truth)
-            self._outbox = [(self._imu_pub, imu), (self._js_pub, js), (self._clock_pub, clk),
-                            (self._truth_pub, truth)]
-            return
-        self._outbox = [(self._clock_pub, clk), (self._truth_pub, truth),
-                        (self._imu_pub, imu), (self._js_pub, js)]
-        for pub, msg in self._outbox:
-            pub.publish(msg)
+        clk, imu, js, truth = self._msgs
+        refill_measurement_msgs(imu, js, self.measure(), stamp)
+        set_stamp(clk.clock, stamp)
+        self._imu_pub.publish(imu)
+        self._js_pub.publish(js)
+        self._clock_pub.publish(clk)
+        refill_truth_msg(truth, self._truth_at(k), stamp)
+        self._truth_pub.publish(truth)
+        self._outbox = [(self._imu_pub, imu), (self._js_pub, js), (self._clock_pub, clk),
+                        (self._truth_pub, truth)]
+
+    def measure(self):
+        """The sensors' measurement at the current step."""
+        return self.core.measure()
+
+    def advance(self, wheel: float, turntable: float):
+        """Integrate the core one period with the torques held; its truth after."""
+        self.core.step(wheel, turntable)
+        return self.core.truth()
 
     def _truth_at(self, k: int):
         """The core's truth at t_k: the one :meth:`integrate` built for the flags when it
@@ -255,9 +242,7 @@ class PlantNode(GraphNode):
             wheel, turntable = (self._slot_torque(name, stamp) for name in COMMANDS)
         else:
             wheel, turntable = (self._torque(name, inputs[name], stamp) for name in COMMANDS)
-        if not self.graph.null:
-            self.core.step(wheel, turntable)
-        truth = self._null_truth if self.graph.null else self.core.truth()
+        truth = self.advance(wheel, turntable)
         self._truth_cache = (k + 1, truth)     # publish_step(k + 1) sends this one
         self._report_flags(truth, self.master.stamp_of(k + 1))
         return bool(truth.fallen), (f'roll {truth.roll:.3f} rad, pitch {truth.pitch:.3f} rad'
@@ -290,8 +275,7 @@ class PlantNode(GraphNode):
     def _report_sustained_overspeed(self, truth, stamp_ns: int) -> None:
         """A turntable over-speed lasting :data:`OVERSPEED_SUSTAINED` and every further
         :data:`OVERSPEED_SUSTAINED`: ERROR on ``/diagnostics`` with its duration."""
-        periods = self._overspeed.update(bool(truth.turntable_overspeed)
-                                         and not self.graph.null)
+        periods = self._overspeed.update(bool(truth.turntable_overspeed))
         if periods is not None:
             lasted = periods * self.period_ns * 1e-9
             self.diagnose(ERROR, f'turntable over-speed sustained for {lasted:.1f} s', stamp_ns,
@@ -312,9 +296,9 @@ class PlantNode(GraphNode):
 
     def _report_flags(self, truth, stamp_ns: int) -> None:
         self._report_sustained_overspeed(truth, stamp_ns)
-        adc = (False, False) if self.graph.null else self.core.adc_saturated
+        adc = self.core.adc_saturated
         surface = truth.surface
-        if surface != self._surface and not self.graph.null:
+        if surface != self._surface:
             self._surface = surface
             self.diagnose(OK, f'surface changed to {surface}', stamp_ns, force=True,
                           surface=surface, x=truth.x, y=truth.y)

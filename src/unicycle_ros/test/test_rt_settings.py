@@ -11,7 +11,7 @@ from unicycle_ros.graph import GraphParams
 from unicycle_ros.rt_settings import SlackCollector, after_startup, apply_rt, parse_cpu_list
 
 GRAPH = dict(mode='realtime', resend_after=0.5, stall_timeout=5.0, command_timeout_periods=3,
-             command_grace_periods=10, command_loss='hold', dead_after=1.0, null=False,
+             command_grace_periods=10, command_loss='hold', dead_after=1.0,
              executor='events')
 
 

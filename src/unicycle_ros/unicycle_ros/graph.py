@@ -41,9 +41,6 @@ class GraphParams(ParamSet):
                               doc='realtime: a participant gone from the graph, or a command '
                                   'input silent this long, ends the run (exit status 3)',
                               source='issue 8: a dead participant named within 2 s')
-    null: bool = param('', doc='null graph: same processes, topics, messages and waits, but no '
-                                 'computation (benchmark of the messaging ceiling)',
-                       source='make bench')
     executor: str = param('', doc='rclpy executor', source='benchmarked (make bench)',
                           choices=('events', 'single_threaded'))
     pace: float = param('x real time', 0.0, 100.0,

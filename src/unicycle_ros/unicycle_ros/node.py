@@ -60,7 +60,7 @@ from .readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trac
 from .rt_settings import after_startup
 
 __all__ = ['GraphNode', 'run_node', 'EXIT_OK', 'EXIT_BAD_CONFIG', 'EXIT_STALLED', 'EXIT_FAILED',
-           'LEAN_MEASURES', 'LEAN_OFF_ENV', 'lean', 'Profiler', 'PROFILE_ENV', 'spin_turn']
+           'Profiler', 'PROFILE_ENV', 'spin_turn']
 
 EXIT_OK = 0
 EXIT_FAILED = 1        # the run ended with a failure verdict (fall, ...)
@@ -74,29 +74,6 @@ READY_PERIOD = 0.02
 #: start-up: unchanged match counts are reported again this often [s wall] (a report lost
 #: to the time master's own late match of ``/diagnostics`` is repeated)
 READY_REPEAT = 0.25
-
-#: the hot-path measures of issue 13 (README "Performance"), each on by default:
-#: ``raw``: step nodes read their sensors from the serialized bytes; ``clock``: a node
-#: that gets the step's stamp with its inputs sets its ROS clock from it instead of
-#: rclpy's extra ``/clock`` subscription (one delivery per step and node less);
-#: ``prealloc``: output messages allocated once and refilled each step;
-#: ``spin``: the EventsExecutor runs until the node asks to exit (or 0.1 s) per call,
-#: instead of one call from Python per event; ``kernel``: the plant's compiled hot path
-#: (:mod:`unicycle_plant.kernels`, bit-identical; read there, not through :func:`lean`);
-#: ``order``: the plant sends the controllers' inputs first and builds ``truth`` after;
-#: ``substep``: the plant's whole sub-step compiled (stick-slip selection, hold torques and
-#: events, both models; ``kernels.SUBSTEP``; needs ``kernel``)
-LEAN_MEASURES = ('raw', 'clock', 'prealloc', 'spin', 'kernel', 'order', 'substep')
-#: environment variable: comma-separated measures to turn *off* -- the bench's A/B switch
-#: (``make bench`` measures the graph with and without each); unset in normal runs
-LEAN_OFF_ENV = 'UNICYCLE_LEAN_OFF'
-_LEAN_OFF = frozenset(filter(None, os.environ.get(LEAN_OFF_ENV, '').split(',')))
-
-
-def lean(measure: str) -> bool:
-    """Whether the hot-path measure ``measure`` (one of :data:`LEAN_MEASURES`) is on."""
-    return measure not in _LEAN_OFF
-
 
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
@@ -224,7 +201,7 @@ class GraphNode(Node):
             is rclpy's, as usual)
         """
         source = getattr(self, '_time_source', None)      # rclpy 7.1: Node._time_source
-        if not (self.lockstep and lean('clock') and source is not None
+        if not (self.lockstep and source is not None
                 and source.ros_time_is_active and getattr(source, '_clock_sub', None)):
             return False
         self.destroy_subscription(source._clock_sub)
@@ -283,12 +260,12 @@ def _make_executor(kind: str):
 def spin_turn(executor: Any, kind: str, until: Future | None, timeout: float = 0.1) -> None:
     """One turn of a node's spin loop: at most ``timeout`` [s wall].
 
-    EventsExecutor with the ``spin`` measure: every event of the turn is handled inside
-    one executor call (``spin_until_future_complete``: it idles, unlike its ``spin()``,
-    which busy-loops in rclpy 7.1.6), ending early when ``until`` completes; otherwise one
-    event per ``spin_once`` call, from Python.
+    EventsExecutor: every event of the turn is handled inside one executor call
+    (``spin_until_future_complete``: it idles, unlike its ``spin()``, which busy-loops in
+    rclpy 7.1.6), ending early when ``until`` completes; otherwise (SingleThreadedExecutor,
+    or no future to wait for) one event per ``spin_once`` call, from Python.
     """
-    if kind == 'events' and until is not None and lean('spin'):
+    if kind == 'events' and until is not None:
         executor.spin_until_future_complete(until, timeout_sec=timeout)
     else:
         executor.spin_once(timeout_sec=timeout)

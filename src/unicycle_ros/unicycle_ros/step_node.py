@@ -45,7 +45,7 @@ from unicycle_scenario import topics as T
 from .cdr import stamp_ns as cdr_stamp_ns
 from .convert import from_time, measurement_from_msgs, setpoint_from_msg
 from .lockstep import FOREIGN_RUN, StampGate
-from .node import ERROR, OK, WARN, GraphNode, lean
+from .node import ERROR, OK, WARN, GraphNode
 from .params import declare_params
 from .qos import qos_for
 from .step_inputs import measurement_from_cdr
@@ -99,11 +99,10 @@ class SensorStepNode(GraphNode):
         self._setpoint_problem = False
         self.steps = 0
         # the sensors arrive serialized (raw): the node reads the seven doubles it uses
-        # (unicycle_ros.cdr) instead of rclpy building two messages per step (issue 13)
-        self._raw = lean('raw')
+        # (unicycle_ros.cdr) instead of rclpy building two messages per step
         self._subs = [
-            self.create_subscription(cls, topic, (self._raw_taker if self._raw else self._taker)(
-                topic, cls), qos_for(topic), raw=self._raw)
+            self.create_subscription(cls, topic, self._raw_taker(topic, cls), qos_for(topic),
+                                     raw=True)
             for topic, cls in ((T.IMU, Imu), (T.JOINT_STATES, JointState))]
         if use_setpoint:
             self._subs.append(self.create_subscription(SetpointMsg, T.SETPOINT,
@@ -194,10 +193,6 @@ class SensorStepNode(GraphNode):
         for pub, msg in self._cache:
             pub.publish(msg)
 
-    def null_outputs(self, stamp_ns: int) -> Sequence[tuple[Publisher, Any]]:
-        """Null graph (``graph.null``): the step's messages, with no computation."""
-        raise NotImplementedError
-
     def _on_step(self, stamp_ns: int, got: dict[str, Any]) -> None:
         self._last_step_wall = time.monotonic()
         if self._own_clock:
@@ -205,21 +200,7 @@ class SensorStepNode(GraphNode):
         if self._waiting:
             self._waiting = False
             self.diagnose(OK, 'running', stamp_ns)
-        if self.graph.null:
-            self._cache = list(self.null_outputs(stamp_ns))
-            for pub, msg in self._cache:
-                pub.publish(msg)
-            self.steps += 1
-            return
-        meas = self._measurement(stamp_ns, got[T.IMU], got[T.JOINT_STATES])
-        setpoint = self._validated_setpoint(stamp_ns, got[T.SETPOINT]) \
-            if self._use_setpoint else None
-        try:
-            out = list(self.compute(stamp_ns, meas, setpoint, got))
-        except Exception as err:  # noqa: BLE001 - never die in a step; report and hold
-            self.get_logger().error(f'step at {stamp_ns} ns failed: {err!r}')
-            self.diagnose(ERROR, f'step failed: {err!r}', stamp_ns)
-            out = list(self._cache)
+        out = self.step_outputs(stamp_ns, got)
         cache = []
         for pub, msg in out:
             if callable(msg):          # built once the earlier ones are out
@@ -234,17 +215,28 @@ class SensorStepNode(GraphNode):
         self._cache = cache
         self.steps += 1
 
+    def step_outputs(self, stamp_ns: int, got: dict[str, Any]) -> list[tuple[Publisher, Any]]:
+        """The step's ``(publisher, message)`` pairs from its inputs ``got`` (by input
+        name): the measurement and setpoint checked, then :meth:`compute`; a failed step
+        holds the last outputs."""
+        meas = self._measurement(stamp_ns, got[T.IMU], got[T.JOINT_STATES])
+        setpoint = self._validated_setpoint(stamp_ns, got[T.SETPOINT]) \
+            if self._use_setpoint else None
+        try:
+            return list(self.compute(stamp_ns, meas, setpoint, got))
+        except Exception as err:  # noqa: BLE001 - never die in a step; report and hold
+            self.get_logger().error(f'step at {stamp_ns} ns failed: {err!r}')
+            self.diagnose(ERROR, f'step failed: {err!r}', stamp_ns)
+            return list(self._cache)
+
     def _measurement(self, stamp_ns: int, imu: Any, js: Any) -> Measurement:
         """The step's measurement from its ``imu`` and ``joint_states`` (messages, or their
         serialized bytes); a refused one is replaced by the last good one (zeros before)."""
         try:
-            if isinstance(imu, bytes):
-                meas = measurement_from_cdr(imu, js)
-                if meas is None:     # not plain CDR: deserialize (same values)
-                    meas = measurement_from_msgs(deserialize_message(imu, Imu),
-                                                 deserialize_message(js, JointState))
-            else:
-                meas = measurement_from_msgs(imu, js)
+            meas = measurement_from_cdr(imu, js)
+            if meas is None:     # not plain CDR: deserialize (same values)
+                meas = measurement_from_msgs(deserialize_message(imu, Imu),
+                                             deserialize_message(js, JointState))
             if not _finite(meas):
                 raise ValueError(f'non-finite sensor value in {meas}')
         except Exception as err:  # noqa: BLE001 - malformed bytes never crash the node
