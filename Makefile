@@ -36,12 +36,12 @@ lint: setup
 	@$(ENV) && tools/run-tests.sh --lint
 
 bench: setup
-	@$(ENV) && python -m unicycle_bringup.bench --out bench/results
+	@$(ENV) && python -m unicycle_bench.bench --out bench/results
 
 # the realtime row of make bench alone (REALTIME_S: wall seconds, default 600)
 REALTIME_S ?= 600
 bench-realtime: setup
-	@$(ENV) && python -m unicycle_bringup.bench_realtime --out bench/results --realtime-s $(REALTIME_S)
+	@$(ENV) && python -m unicycle_bench.bench_realtime --out bench/results --realtime-s $(REALTIME_S)
 
 clean:
 	rm -rf build install log runs bench/results test-output .pytest_cache

@@ -1,5 +1,5 @@
 """Command loss on the plant core: how long the robot stays up after a torque input goes
-silent, for each loss policy of :class:`unicycle_ros.command_slot.CommandSlot`.
+silent, for each loss policy of :class:`unicycle_lockstep.command_slot.CommandSlot`.
 
 The in-process graph (the same cores as the nodes) runs the ``default`` scenario; from
 ``t_loss`` the chosen inputs are no longer delivered, and the plant applies what a
@@ -11,16 +11,17 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from unicycle_bringup import inprocess as ip
-from unicycle_bringup.run_cli import default_params_files, resolve_scenario
+from unicycle_lockstep.command_slot import CommandSlot
 from unicycle_model.params import RobotParams
 from unicycle_model.timebase import period_ns
 from unicycle_plant.params import PlantParams
 from unicycle_plant.plant import InitialCondition, Plant
-from unicycle_ros.command_slot import CommandSlot
 from unicycle_scenario import topics as T
 from unicycle_scenario.graph import DEFAULT_GRAPH
+from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.run_params import scenario_node_overrides, scenario_plant_params
+from unicycle_scenario.spec import resolve_scenario
+from unicycle_sim import inprocess as ip
 
 
 def time_up_after_loss(policy: str, lost: tuple[str, ...], t_loss: float = 6.0,

@@ -78,6 +78,8 @@ def _one(tmp_path: Path, rel: str, text: str, **extra: str) -> list[str]:
     ('unicycle_analysis/unicycle_analysis/cli.py', 'from unicycle_teleop import x\n'),
     ('unicycle_analysis/unicycle_analysis/cli.py', 'import unicycle_bringup.run_cli\n'),
     ('unicycle_msgs/unicycle_msgs/x.py', 'import unicycle_model\n'),
+    ('unicycle_sim/unicycle_sim/rerun.py', 'import unicycle_bench.bench\n'),
+    ('unicycle_bringup/unicycle_bringup/run_cli.py', 'from unicycle_sim import inprocess\n'),
 ])
 def test_layer_rule_catches_an_upward_or_sideways_import(tmp_path, rel, text):
     violations = _one(tmp_path, rel, text)
@@ -155,7 +157,7 @@ def test_allowed_imports_pass(tmp_path):
             'import rclpy\nfrom sensor_msgs.msg import Imu\nimport unicycle_scenario\n',
         'unicycle_analysis/unicycle_analysis/cli.py':
             'import unicycle_scenario.spec\nimport unicycle_model.signals\n',
-        'unicycle_bringup/unicycle_bringup/inprocess.py':
+        'unicycle_bench/unicycle_bench/bench.py':
             'import rclpy\nimport unicycle_plant.plant\nimport unicycle_analysis.cli\n',
         'unicycle_bringup/launch/x.launch.py': 'import launch_ros\n',
         # test files are not checked

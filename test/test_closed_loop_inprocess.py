@@ -1,6 +1,6 @@
 """The whole control stack against the plant, in process: scenarios pass their criteria.
 
-Runs the cores exactly as the node graph does (:func:`unicycle_bringup.inprocess.run_inprocess`)
+Runs the cores exactly as the node graph does (:func:`unicycle_sim.inprocess.run_inprocess`)
 on the tiled floor with sensor noise on, judges every run by its scenario's pass criteria
 (:mod:`unicycle_analysis`), and checks what chapters 2-3 of the thesis claim: the baseline
 friction compensation of eq 2.14 (C = 1.25 N*m) makes the lateral loop work where no
@@ -20,12 +20,12 @@ import pytest
 from unicycle_analysis.metrics import RunMetrics, compute_metrics
 from unicycle_analysis.run_series import RunSeries
 from unicycle_analysis.verdict import Verdict, evaluate
-from unicycle_bringup.inprocess import InProcessRun, node_paramset, run_inprocess
-from unicycle_bringup.run_cli import default_params_files, resolve_scenario
 from unicycle_model.params import RobotParams
 from unicycle_plant.friction import TireYawFriction, TurntableDriveFriction
 from unicycle_plant.params import PlantParams
-from unicycle_scenario.spec import Scenario
+from unicycle_scenario.locate import default_params_files
+from unicycle_scenario.spec import Scenario, resolve_scenario
+from unicycle_sim.inprocess import InProcessRun, node_paramset, run_inprocess
 
 DEG = math.pi / 180.0
 

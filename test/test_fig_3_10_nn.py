@@ -11,8 +11,9 @@ import math
 import numpy as np
 import pytest
 
-from unicycle_bringup import inprocess as ip
-from unicycle_bringup.run_cli import default_params_files, resolve_scenario
+from unicycle_scenario.locate import default_params_files
+from unicycle_scenario.spec import resolve_scenario
+from unicycle_sim import inprocess as ip
 
 
 class _Recording(ip._Compensator):

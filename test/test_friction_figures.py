@@ -1,10 +1,10 @@
 """Chapter 3's figures as verdicts (issue 9 item 6): one scenario, one judged claim each.
 
 Each test runs its figure's compensator variants on the figure's scenario in process
-(as :func:`unicycle_bringup.friction_figures.run_figure`; ``test_graph_friction_figure.py``
+(as :func:`unicycle_experiments.friction_figures.run_figure`; ``test_graph_friction_figure.py``
 shows the graph runner gives the same numbers) and asserts the figure's verdict: the
 thesis's claim, judged on numbers with bounds that bracket it
-(:mod:`unicycle_bringup.friction_figures` says which and why).  Runs are shared between
+(:mod:`unicycle_experiments.friction_figures` says which and why).  Runs are shared between
 figures that use the same scenario and variant.  A figure whose compensator is not
 registered is reported as skipped with the missing law named.
 """
@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import pytest
 
-from unicycle_bringup.friction_eval import Case, available_variants, run_case
-from unicycle_bringup.friction_figures import FIGURES, FigureVerdict, judge_figure
+from unicycle_experiments.friction_eval import Case, available_variants, run_case
+from unicycle_experiments.friction_figures import FIGURES, FigureVerdict, judge_figure
 
 _runs: dict[tuple[str, str], Case] = {}
 
@@ -91,8 +91,9 @@ def test_default_compensator_is_where_chapter_3_ends_and_passes_the_default_scen
     """config/friction.yaml's default is the table's mrac_turntable_all (MRAC with the
     turntable dynamics, all five fixes, the turntable model): the default scenario (seed 1)
     passes its criteria with it, with less roll than the baseline of eq 2.14."""
-    from unicycle_bringup.inprocess import run_inprocess
-    from unicycle_bringup.run_cli import default_params_files, resolve_scenario
+    from unicycle_scenario.locate import default_params_files
+    from unicycle_scenario.spec import resolve_scenario
+    from unicycle_sim.inprocess import run_inprocess
     scenario = resolve_scenario('default')
     default = run_inprocess(default_params_files(), scenario)
     table = run_case(scenario, 'mrac_turntable_all')

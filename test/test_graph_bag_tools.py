@@ -16,16 +16,16 @@ from pathlib import Path
 import pytest
 from rclpy.serialization import deserialize_message
 
-from unicycle_analysis.bag_reader import read_raw
 from unicycle_analysis.messages import flatten, same_value
+from unicycle_bag.bag_reader import read_raw
+from unicycle_bag.recorder_node import message_class
 from unicycle_bringup.graph_runner import find_executable, run_graph
-from unicycle_bringup.recorder_node import message_class
-from unicycle_bringup.redrive import NODES, redrive
-from unicycle_bringup.rerun import rerun
 from unicycle_model.timebase import period_ns
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.spec import load_scenario
+from unicycle_sim.redrive import NODES, redrive
+from unicycle_sim.rerun import rerun
 
 from graph_helpers import graph_env
 
@@ -103,7 +103,7 @@ def _env():
 
 
 def _replay(bag, *opts, wait=True):
-    args = [str(find_executable('unicycle_bringup', 'replay')), str(bag), '--no-keys',
+    args = [str(find_executable('unicycle_bag', 'replay')), str(bag), '--no-keys',
             '--wait-for-subscribers', '30', *opts]
     proc = subprocess.Popen(args, env=_env(), stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
@@ -182,7 +182,7 @@ def test_replay_steps_while_paused(graph_bag, tmp_path):
 
 def test_rerun_through_the_graph_reproduces_a_graph_bag_and_links_its_parent(graph_bag,
                                                                             tmp_path):
-    from unicycle_analysis.bag_reader import read_run_metadata
+    from unicycle_bag.bag_reader import read_run_metadata
     res = rerun(graph_bag, out=tmp_path / 'graph_rerun', graph=True,
                 domain=int(graph_env(DOMAIN + 1)['ROS_DOMAIN_ID']))
     assert res.steps == STEPS

@@ -4,9 +4,9 @@ and every failure gets a bag.  Two 3 s runs."""
 
 import pytest
 
-from unicycle_analysis.bag_reader import load_run
 from unicycle_analysis.campaign_report import read_rows
-from unicycle_bringup.campaign_cli import main
+from unicycle_analysis.run_loader import load_run
+from unicycle_experiments.campaign_cli import main
 
 from graph_helpers import offset_domain
 

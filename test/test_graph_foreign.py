@@ -19,14 +19,16 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rosgraph_msgs.msg import Clock
 
-from unicycle_analysis.bag_reader import read_bag
+from unicycle_bag.bag_reader import read_bag
 from unicycle_bringup.graph_runner import run_graph
-from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
 from unicycle_model.signals import Setpoint
 from unicycle_msgs.msg import Setpoint as SetpointMsg
 from unicycle_msgs.msg import TorqueCommand
 from unicycle_ros.convert import from_time, setpoint_to_msg, torque_msg
 from unicycle_ros.qos import CLOCK_QOS, SETPOINT_QOS, STREAM_QOS
+from unicycle_scenario.locate import default_params_files
+from unicycle_scenario.run_params import graph_node_params
+from unicycle_scenario.spec import resolve_scenario
 
 from graph_helpers import REPO, bag_truth, graph_env
 

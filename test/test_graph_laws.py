@@ -13,12 +13,14 @@ import math
 import numpy as np
 import pytest
 
-from unicycle_analysis.bag_reader import load_run
 from unicycle_analysis.metrics import compute_metrics
+from unicycle_analysis.run_loader import load_run
 from unicycle_analysis.verdict import evaluate
 from unicycle_bringup.graph_runner import run_graph
-from unicycle_bringup.inprocess import run_inprocess
-from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
+from unicycle_scenario.locate import default_params_files
+from unicycle_scenario.run_params import graph_node_params
+from unicycle_scenario.spec import resolve_scenario
+from unicycle_sim.inprocess import run_inprocess
 
 from graph_helpers import bag_truth, graph_env, inprocess_truth
 

@@ -19,8 +19,10 @@ import pytest
 import yaml
 
 from unicycle_bringup.graph_runner import DOMAIN_GAIN, PORT_BASE, run_graph
-from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
+from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.report import read_run_report
+from unicycle_scenario.run_params import graph_node_params
+from unicycle_scenario.spec import resolve_scenario
 
 from graph_helpers import REPO, graph_env, offset_domain
 

@@ -13,10 +13,12 @@ import subprocess
 import numpy as np
 import pytest
 
-from unicycle_analysis.bag_reader import read_bag
+from unicycle_bag.bag_reader import read_bag
 from unicycle_bringup.graph_runner import find_executable, run_graph
-from unicycle_bringup.inprocess import run_inprocess
-from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
+from unicycle_scenario.locate import default_params_files
+from unicycle_scenario.run_params import graph_node_params
+from unicycle_scenario.spec import resolve_scenario
+from unicycle_sim.inprocess import run_inprocess
 
 from graph_helpers import CONFIG, bag_truth, graph_env, inprocess_truth
 

@@ -6,8 +6,8 @@ import math
 import pytest
 from rosbags.highlevel import AnyReader
 
+from unicycle_bench.null_nodes import null_graph
 from unicycle_bringup.graph_runner import run_graph
-from unicycle_bringup.null_nodes import null_graph
 from unicycle_model.timebase import period_ns
 from unicycle_scenario.graph import build_graph
 from unicycle_scenario.locate import default_params_files, find_scenario

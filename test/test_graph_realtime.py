@@ -15,13 +15,16 @@ import time
 
 import pytest
 
-from unicycle_analysis.bag_reader import load_run, read_bag
 from unicycle_analysis.metrics import compute_metrics
+from unicycle_analysis.run_loader import load_run
 from unicycle_analysis.verdict import evaluate
-from unicycle_bringup.bench_realtime import pacing_from_run
+from unicycle_bag.bag_reader import read_bag
+from unicycle_bench.bench_realtime import pacing_from_run
 from unicycle_bringup.graph_runner import run_graph
-from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
+from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.report import read_run_report
+from unicycle_scenario.run_params import graph_node_params
+from unicycle_scenario.spec import resolve_scenario
 
 from graph_helpers import graph_env
 
@@ -40,7 +43,7 @@ def _run(tmp_path, name, duration, on_started=None):
 
 def test_realtime_default_passes_its_criteria_with_ros_time_stamps(tmp_path):
     # 17 s: the heading step at 10 s and 6 s of settling after it are judged.  How well
-    # the wall clock is held is measured by unicycle_bringup.bench_realtime, not here.
+    # the wall clock is held is measured by unicycle_bench.bench_realtime, not here.
     wall0 = time.time_ns()
     scenario, result = _run(tmp_path, 'default', 17.0)
     assert result.plant_exit == 0, (result.message, result.logs)

@@ -8,8 +8,10 @@ import time
 import pytest
 
 from unicycle_bringup.graph_runner import GRAPH, run_graph
-from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
+from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.report import read_run_report
+from unicycle_scenario.run_params import graph_node_params
+from unicycle_scenario.spec import resolve_scenario
 
 from graph_helpers import graph_env
 

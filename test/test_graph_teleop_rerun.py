@@ -18,11 +18,13 @@ from pathlib import Path
 
 import pytest
 
-from unicycle_analysis.bag_reader import read_bag
+from unicycle_bag.bag_reader import read_bag
 from unicycle_bringup.graph_runner import run_graph
-from unicycle_bringup.rerun import rerun
-from unicycle_bringup.run_cli import default_params_files, graph_node_params, resolve_scenario
+from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.report import read_run_report
+from unicycle_scenario.run_params import graph_node_params
+from unicycle_scenario.spec import resolve_scenario
+from unicycle_sim.rerun import rerun
 
 from graph_helpers import graph_env, offset_domain
 

@@ -10,9 +10,10 @@ import struct
 
 import pytest
 
-from unicycle_bringup.inprocess import run_inprocess
-from unicycle_bringup.run_cli import default_params_files, resolve_scenario
 from unicycle_plant import kernels
+from unicycle_scenario.locate import default_params_files
+from unicycle_scenario.spec import resolve_scenario
+from unicycle_sim.inprocess import run_inprocess
 
 
 def _bits(run) -> bytes:

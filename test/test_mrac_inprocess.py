@@ -15,8 +15,9 @@ import math
 import numpy as np
 import pytest
 
-from unicycle_bringup.inprocess import run_inprocess
-from unicycle_bringup.run_cli import default_params_files, resolve_scenario
+from unicycle_scenario.locate import default_params_files
+from unicycle_scenario.spec import resolve_scenario
+from unicycle_sim.inprocess import run_inprocess
 
 MRAC = {'friction.method': 'mrac_turntable', 'friction.turntable_model': True}
 #: eq 2.14 without the turntable layer (config/friction.yaml's default is the MRAC since

@@ -44,7 +44,8 @@ if built:
         from unicycle_plant.plant import Plant
         Plant(robot, node_paramset(files, 'plant', PlantParams, 'plant'), 1)
     elif built == 'lateral_controller':
-        from unicycle_control.lateral import LateralController, LateralParams
+        from unicycle_control.lateral import LateralController
+        from unicycle_control.params import LateralParams
         LateralController(robot, node_paramset(files, built, LateralParams, 'lateral'))
     elif built == 'longitudinal_controller':
         from unicycle_control.longitudinal import LongitudinalController

@@ -14,25 +14,33 @@ Usage::
     python tools/import_graph.py --external   # package -> third-party top-level modules
     python tools/import_graph.py --check      # apply the rules; exit 1 on any violation
 
-The rules (DESIGN.md section 2, issue 7):
+The rules:
 
 ``layer``
-    a package imports only the packages of its layer (:data:`ALLOWED`): unicycle_model none
-    of ours; unicycle_scenario the model; unicycle_ros model, scenario, msgs (and rclpy);
-    plant, control, friction, teleop model, scenario, ros, msgs -- not each other (so
-    teleop never the plant); analysis model and scenario only; bringup anything.
+    a package imports only the packages of its layer (:data:`ALLOWED`), so the arrows point
+    one way: unicycle_model none of ours; unicycle_scenario the model; unicycle_lockstep
+    (the lockstep protocol without ROS) model and scenario; unicycle_ros (the rclpy glue)
+    those and msgs; plant, control, friction, teleop model, scenario, lockstep, ros, msgs --
+    not each other (so teleop never the plant); unicycle_bag (recorder, writer, reader,
+    replay) the same service layers; analysis model, scenario and the bag reader; bringup
+    (launch, the graph runner and its CLIs) model, scenario, lockstep, bag, analysis;
+    unicycle_sim (the in-process runner and re-run tools) the cores, bag, analysis and the
+    graph runner; experiments all of those but the bench; the bench anything -- and no
+    package may import the bench (nor, but the bench, the experiments).
 ``core-ros``
     a core module (every module that is not a node module, in the packages of
     :data:`CORE_PACKAGES`) imports no ROS module: rclpy, launch, unicycle_msgs, unicycle_ros,
     any ``*_msgs``/``*_srvs``/``*_interfaces`` package ... (:func:`is_ros_module`).
 ``core-node``
-    a core module imports no node module (of its own package or any other).
+    a core module imports no node module (of its own package or any other), except the
+    ROS glue :data:`GLUE_USERS` names for its package (the in-process runner's bags are
+    encoded by :mod:`unicycle_bag.step_messages`, imported only when a bag is written).
 ``unknown-package``
     a package without an entry in :data:`ALLOWED` (a new package: give it a layer here).
 
 Node modules (:func:`is_node_module`): ``*_node.py``, ``*_nodes.py``, ``node.py``,
-``time_master.py``, everything in unicycle_ros, and bringup's launch files and
-``recorder_node.py``.
+``time_master.py``, everything in unicycle_ros, bringup's launch files and the modules of
+:data:`GLUE_MODULES` (ROS message encoding outside a node).
 """
 
 from __future__ import annotations
@@ -46,31 +54,46 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 
-_PURE_SERVICE = frozenset({'unicycle_model', 'unicycle_scenario', 'unicycle_ros', 'unicycle_msgs'})
+_BASE = frozenset({'unicycle_model', 'unicycle_scenario'})
+#: what the nodes' packages build on: the pure protocol, the ROS glue, the messages
+_SERVICE = _BASE | {'unicycle_lockstep', 'unicycle_ros', 'unicycle_msgs'}
+_CORES = frozenset({'unicycle_plant', 'unicycle_control', 'unicycle_friction', 'unicycle_teleop'})
+_SIM = _BASE | _CORES | {'unicycle_lockstep', 'unicycle_bag', 'unicycle_analysis',
+                         'unicycle_bringup'}
 
 #: For each of our packages, the packages of ours it may import (besides itself).
-#: ``None``: anything.
-ALLOWED: dict[str, frozenset[str] | None] = {
+ALLOWED: dict[str, frozenset[str]] = {
     'unicycle_msgs': frozenset(),
     'unicycle_model': frozenset(),
     'unicycle_scenario': frozenset({'unicycle_model'}),
-    'unicycle_ros': frozenset({'unicycle_model', 'unicycle_scenario', 'unicycle_msgs'}),
-    'unicycle_plant': _PURE_SERVICE,
-    'unicycle_control': _PURE_SERVICE,
-    'unicycle_friction': _PURE_SERVICE,
-    'unicycle_teleop': _PURE_SERVICE,
-    'unicycle_analysis': frozenset({'unicycle_model', 'unicycle_scenario'}),
-    'unicycle_bringup': None,
+    'unicycle_lockstep': _BASE,
+    'unicycle_ros': _BASE | {'unicycle_lockstep', 'unicycle_msgs'},
+    'unicycle_plant': _SERVICE,
+    'unicycle_control': _SERVICE,
+    'unicycle_friction': _SERVICE,
+    'unicycle_teleop': _SERVICE,
+    'unicycle_bag': _SERVICE,
+    'unicycle_analysis': _BASE | {'unicycle_bag'},
+    'unicycle_bringup': _BASE | {'unicycle_lockstep', 'unicycle_bag', 'unicycle_analysis'},
+    'unicycle_sim': _SIM,
+    'unicycle_experiments': _SIM | {'unicycle_sim'},
+    'unicycle_bench': _SIM | _SERVICE | {'unicycle_sim', 'unicycle_experiments'},
 }
 
 #: Packages whose non-node modules are cores (no ROS, no node modules).
 CORE_PACKAGES = frozenset({
-    'unicycle_model', 'unicycle_scenario', 'unicycle_plant', 'unicycle_control',
-    'unicycle_friction', 'unicycle_teleop', 'unicycle_analysis',
+    'unicycle_model', 'unicycle_scenario', 'unicycle_lockstep', 'unicycle_plant',
+    'unicycle_control', 'unicycle_friction', 'unicycle_teleop', 'unicycle_bag',
+    'unicycle_analysis', 'unicycle_bringup', 'unicycle_sim', 'unicycle_experiments',
 })
 
 #: Packages whose every module is a node module (ROS glue).
 NODE_PACKAGES = frozenset({'unicycle_ros'})
+
+#: ROS glue outside a node: modules that build and serialize ROS messages.
+GLUE_MODULES = frozenset({'unicycle_bag.step_messages'})
+#: The glue modules a core of each package may import (a core still imports no ROS itself).
+GLUE_USERS: dict[str, frozenset[str]] = {'unicycle_sim': GLUE_MODULES}
 
 #: Top-level modules that belong to ROS (besides ``*_msgs``, ``*_srvs``, ``*_interfaces``).
 ROS_MODULES = frozenset({
@@ -159,7 +182,7 @@ def discover(root: Path = ROOT) -> list[Module]:
 
 def is_node_module(module: Module) -> bool:
     """A node module (ROS glue) rather than a core; see the module docstring."""
-    if module.package in NODE_PACKAGES:
+    if module.package in NODE_PACKAGES or module.name in GLUE_MODULES:
         return True
     if '.launch.' in module.name:
         return True
@@ -257,8 +280,7 @@ def check(modules: Sequence[Module], found: Iterable[Import]) -> list[Violation]
                     f'tools/import_graph.py)'))
             continue
         allowed = ALLOWED[src.package]
-        if imp.top in ours and imp.top != src.package and allowed is not None \
-                and imp.top not in allowed:
+        if imp.top in ours and imp.top != src.package and imp.top not in allowed:
             may = ', '.join(sorted(allowed)) or 'none of ours'
             violations.append(Violation(
                 src.path, imp.line, 'layer',
@@ -271,7 +293,8 @@ def check(modules: Sequence[Module], found: Iterable[Import]) -> list[Violation]
                     f'core module {src.name} imports {imp.target} (cores never import ROS; '
                     f'move it to a node module)'))
             target = by_name.get(imp.target)
-            if target is not None and is_node_module(target) and not is_ros_module(imp.target):
+            if target is not None and is_node_module(target) and not is_ros_module(imp.target) \
+                    and imp.target not in GLUE_USERS.get(src.package, ()):
                 violations.append(Violation(
                     src.path, imp.line, 'core-node',
                     f'core module {src.name} imports node module {imp.target}'))

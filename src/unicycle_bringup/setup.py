@@ -25,27 +25,11 @@ setup(
     zip_safe=True,
     maintainer='Unicycle developers',
     maintainer_email='dev@unicycle-robot.org',
-    description='Recorder, graph runner and launch files of the unicycle robot',
+    description='Launch file, config, the graph runner and its commands of the unicycle robot',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            # bag replay for analysis (issue 11)
-            'redrive = unicycle_bringup.redrive:main',
-            'rerun = unicycle_bringup.rerun:main',
-            'replay = unicycle_bringup.replay:main',
-            'recorder = unicycle_bringup.recorder_node:main',
-            'bag_recover = unicycle_bringup.bag_writer:recover_main',
             'run = unicycle_bringup.run_cli:main_entry',
-            'bench = unicycle_bringup.bench:main',
-            'friction_table = unicycle_bringup.friction_eval:main',
-            'friction_figures = unicycle_bringup.friction_figures:main',
-            'friction_train = unicycle_bringup.friction_train:main_entry',
-            'campaign = unicycle_bringup.campaign_cli:main_entry',
-            # the bench's null graph (bench.py): the product nodes, computation taken out
-            'null_plant = unicycle_bringup.null_nodes:plant_main',
-            'null_longitudinal_controller = unicycle_bringup.null_nodes:longitudinal_main',
-            'null_lateral_controller = unicycle_bringup.null_nodes:lateral_main',
-            'null_friction_compensator = unicycle_bringup.null_nodes:compensator_main',
         ],
     },
 )

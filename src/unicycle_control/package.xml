@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
   <exec_depend>unicycle_model</exec_depend>
   <exec_depend>unicycle_scenario</exec_depend>
+  <exec_depend>unicycle_lockstep</exec_depend>
   <exec_depend>unicycle_ros</exec_depend>
   <exec_depend>unicycle_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>

@@ -9,6 +9,7 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>unicycle_model</exec_depend>
   <exec_depend>unicycle_scenario</exec_depend>
+  <exec_depend>unicycle_lockstep</exec_depend>
   <exec_depend>unicycle_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>

@@ -18,15 +18,16 @@ from pathlib import Path
 
 import numpy as np
 
+from unicycle_bag.bag_reader import BagReadError, read_bag
 from unicycle_model.config import ConfigError
 from unicycle_scenario.locate import find_scenario
 from unicycle_scenario.spec import Scenario, load_scenario
 
-from .bag_reader import BagReadError, load_run, read_bag, scenario_from_bag
 from .csv_export import export_csv
 from .figures import figure_names, friction_parameters, plot_figure
 from .metrics import compute_metrics
 from .plot import plot_run
+from .run_loader import load_run, scenario_from_bag
 from .run_series import RunSeries
 from .summary import format_summary
 from .verdict import evaluate

@@ -16,7 +16,8 @@ import csv
 from pathlib import Path
 from typing import Any
 
-from .bag_reader import read_bag
+from unicycle_bag.bag_reader import read_bag
+
 from .messages import field_unit, flatten
 
 __all__ = ['export_csv', 'csv_name']

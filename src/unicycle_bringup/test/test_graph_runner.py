@@ -8,8 +8,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from unicycle_bringup.graph_runner import GRAPH, find_executable, process_cpu_time, write_run_params
+from unicycle_bringup.graph_runner import GRAPH, find_executable, process_cpu_time
 from unicycle_model.config import node_parameters
+from unicycle_scenario.run_params import write_run_params
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config'
 

@@ -18,11 +18,13 @@ from pathlib import Path
 import pytest
 import yaml
 
-from unicycle_bringup.graph_runner import DEFAULT_PARAMS_FILES, GRAPH, NAMESPACE
+from unicycle_bringup.graph_runner import GRAPH
 from unicycle_model.config import node_parameters
+from unicycle_scenario.locate import PARAMS_FILES as DEFAULT_PARAMS_FILES
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.run_params import graph_node_params, write_run_params
 from unicycle_scenario.spec import load_scenario
+from unicycle_scenario.topics import NAMESPACE
 
 LAUNCH = Path(__file__).resolve().parents[1] / 'launch' / 'unicycle.launch.py'
 CONFIG = Path(__file__).resolve().parents[3] / 'config'

@@ -31,7 +31,7 @@ NODE_CLASSES = {
         'unicycle_control.controller_nodes:LateralControllerNode',
     ('unicycle_friction', 'friction_compensator'):
         'unicycle_friction.compensator_node:FrictionCompensatorNode',
-    ('unicycle_bringup', 'recorder'): 'unicycle_bringup.recorder_node:RecorderNode',
+    ('unicycle_bag', 'recorder'): 'unicycle_bag.recorder_node:RecorderNode',
 }
 
 

@@ -40,17 +40,15 @@ from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from unicycle_ros.readiness import startup_trace
+from unicycle_lockstep.readiness import startup_trace
 from unicycle_scenario.graph import DEFAULT_GRAPH, Graph, NodeSpec
-from unicycle_scenario.locate import PARAMS_FILES as DEFAULT_PARAMS_FILES
 from unicycle_scenario.locate import dds_environment, node_environment
 from unicycle_scenario.report import REPORT_FILE, RunReport, read_run_report
 from unicycle_scenario.run_params import write_run_params
 from unicycle_scenario.topics import NAMESPACE
 
-__all__ = ['NodeSpec', 'GRAPH', 'GraphResult', 'run_graph', 'find_executable',
-           'DEFAULT_PARAMS_FILES', 'NAMESPACE', 'write_run_params', 'pick_domain',
-           'DomainLock', 'RunInterrupted']
+__all__ = ['GRAPH', 'GraphResult', 'run_graph', 'find_executable', 'pick_domain', 'DomainLock',
+           'RunInterrupted']
 
 #: the default graph's processes in start order (``DEFAULT_GRAPH.start_order``: the
 #: recorder first, the time source, which starts the clock, last)

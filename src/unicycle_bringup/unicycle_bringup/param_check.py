@@ -29,7 +29,7 @@ from unicycle_scenario.topics import NAMESPACE
 
 __all__ = ['NODE_PARAM_SETS', 'EXTRA_PARAMETERS', 'declared_names', 'check_graph_params']
 
-_GRAPH = ('unicycle_ros.graph:GraphParams', 'graph')
+_GRAPH = ('unicycle_lockstep.graph_params:GraphParams', 'graph')
 _ROBOT = ('unicycle_model.params:RobotParams', 'robot')
 _LIMITS = ('unicycle_model.setpoints:SetpointLimits', 'setpoint_limits')
 
@@ -39,7 +39,7 @@ _LIMITS = ('unicycle_model.setpoints:SetpointLimits', 'setpoint_limits')
 NODE_PARAM_SETS: dict[tuple[str, str], tuple[tuple[str, str], ...]] = {
     ('unicycle_plant', 'plant'): (
         _GRAPH, _ROBOT, ('unicycle_plant.params:PlantParams', 'plant'),
-        ('unicycle_ros.lockstep_master:RunParams', 'run')),
+        ('unicycle_lockstep.lockstep_master:RunParams', 'run')),
     ('unicycle_teleop', 'commander'): (
         _GRAPH, _ROBOT, ('unicycle_teleop.teleop_params:CommanderParams', 'commander'),
         ('unicycle_teleop.teleop_params:TeleopParams', 'teleop'), _LIMITS),
@@ -49,14 +49,14 @@ NODE_PARAM_SETS: dict[tuple[str, str], tuple[tuple[str, str], ...]] = {
         _GRAPH, _LIMITS, _ROBOT, ('unicycle_control.params:LateralParams', 'lateral')),
     ('unicycle_friction', 'friction_compensator'): (
         _GRAPH, _ROBOT, ('unicycle_friction.compensator:CompensatorParams', 'friction')),
-    ('unicycle_bringup', 'recorder'): (
-        ('unicycle_bringup.recorder_config:RecorderParams', 'recorder'),),
+    ('unicycle_bag', 'recorder'): (
+        ('unicycle_bag.recorder_config:RecorderParams', 'recorder'),),
 }
 
 #: parameters declared outside a parameter set (every rclpy node: ``use_sim_time``; the
 #: recorder's string arrays)
 EXTRA_PARAMETERS: dict[tuple[str, str], frozenset[str]] = {
-    ('unicycle_bringup', 'recorder'): frozenset(
+    ('unicycle_bag', 'recorder'): frozenset(
         {'recorder.topics', 'recorder.metadata_files', 'recorder.run_info'}),
 }
 _EVERY_NODE = frozenset({'use_sim_time', 'start_type_description_service'})

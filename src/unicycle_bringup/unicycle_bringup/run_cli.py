@@ -28,14 +28,14 @@ from pathlib import Path
 
 from unicycle_model.config import ConfigError
 from unicycle_scenario.graph import Graph, build_graph
-from unicycle_scenario.locate import config_dir, default_params_files, find_scenario
+from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.run_params import (
     check_params_files,
     graph_node_params,
     new_run_dir,
     write_run_params,
 )
-from unicycle_scenario.spec import Scenario, load_scenario
+from unicycle_scenario.spec import Scenario, resolve_scenario
 
 from .graph_runner import DomainLock, pick_domain, run_graph
 from .param_check import check_graph_params
@@ -46,14 +46,7 @@ EXIT_MEANING = {0: 'pass', 1: 'fail', 2: 'malformed scenario, params file or arg
                 3: 'graph stalled or a node died', 130: 'interrupted (SIGINT)',
                 143: 'interrupted (SIGTERM)'}
 
-__all__ = ['config_dir', 'default_params_files', 'resolve_scenario', 'graph_node_params',
-           'main']
-
-
-def resolve_scenario(name_or_path: str) -> Scenario:
-    """Load a scenario by name (``<config>/scenarios/<name>.yaml``) or path."""
-    return load_scenario(find_scenario(name_or_path))
-
+__all__ = ['EXIT_MEANING', 'main', 'main_entry', 'describe_exit', 'check_run']
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -115,9 +108,9 @@ def _domain(args: argparse.Namespace) -> tuple[int, str, DomainLock | None]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from unicycle_analysis.bag_reader import load_run
     from unicycle_analysis.metrics import compute_metrics
     from unicycle_analysis.plot import plot_run
+    from unicycle_analysis.run_loader import load_run
     from unicycle_analysis.summary import format_summary
     from unicycle_analysis.verdict import evaluate
 

@@ -15,11 +15,11 @@ import math
 import pytest
 import yaml
 
-from unicycle_bringup.inprocess import run_inprocess
 from unicycle_control.lateral import LateralController
 from unicycle_model.signals import Measurement, Setpoint
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.spec import parse_scenario
+from unicycle_sim.inprocess import run_inprocess
 
 
 def meas(turntable_speed: float, wheel_speed: float = 3.3) -> Measurement:

@@ -100,8 +100,8 @@ from .lti_analysis import lqr_gains, place_z_gains, slowly_varying_design
 from .lti_observer import KalmanDesign, ZSpaceObserver, discrete_kalman
 from .params import LateralParams
 
-__all__ = ['LateralController', 'LateralParams', 'OmegaRateEstimator', 'InnerLaw',
-           'make_inner_law', 'design_z_gains']
+__all__ = ['LateralController', 'OmegaRateEstimator', 'InnerLaw', 'make_inner_law',
+           'design_z_gains']
 
 _TWO_PI = 2.0 * math.pi
 

@@ -17,7 +17,7 @@ from unicycle_model.signals import Measurement, Setpoint
 from .longitudinal_design import LongitudinalDesign, design_longitudinal
 from .params import LongitudinalParams
 
-__all__ = ['LongitudinalController', 'LongitudinalParams']
+__all__ = ['LongitudinalController']
 
 
 class LongitudinalController:

@@ -40,8 +40,8 @@ from .law import CompensationLaw, CompensatorOutput, YawDrive, law_names, make_l
 from .neural import INPUT_NAMES
 from .turntable import TurntableModel
 
-__all__ = ['CompensatorParams', 'CompensatorOutput', 'FrictionCompensator', 'METHODS',
-           'NoCompensation', 'BaselineCompensation', 'MracParams']
+__all__ = ['CompensatorParams', 'FrictionCompensator', 'METHODS', 'NoCompensation',
+           'BaselineCompensation']
 
 
 @register('none')

@@ -11,7 +11,7 @@ exit status 1), realtime period jitter, the run report (``run.report_file``) —
 when it says so.  Lockstep: a command drives only the step it is stamped for, once that
 step is out (a future-stamped one is refused, reported).  Realtime (``graph.mode:
 realtime``): stamps are ROS time on the step grid (``origin + k * period_ns``); each
-input is a :class:`unicycle_ros.command_slot.CommandSlot` -- the newest command by stamp,
+input is a :class:`unicycle_lockstep.command_slot.CommandSlot` -- the newest command by stamp,
 neither future-stamped nor older than ``graph.command_timeout_periods``, finite; the rest
 is refused, reported.  A stale input gets ``graph.command_loss`` for
 ``graph.command_grace_periods``, then is reported uncontrolled; the time master ends the
@@ -40,11 +40,12 @@ from typing import Any
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
 
+from unicycle_lockstep.command_slot import CommandSlot
+from unicycle_lockstep.lockstep_master import RunParams
 from unicycle_model.params import RobotParams
 from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import PlantTruth, TorqueCommand
 from unicycle_msgs.msg import Setpoint as SetpointMsg
-from unicycle_ros.command_slot import CommandSlot
 from unicycle_ros.convert import (
     from_time,
     measurement_to_msgs,
@@ -56,7 +57,7 @@ from unicycle_ros.convert import (
 from unicycle_ros.node import ERROR, OK, WARN, GraphNode, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import CLOCK_QOS, STREAM_QOS, qos_for
-from unicycle_ros.time_master import RunParams, TimeMaster
+from unicycle_ros.time_master import TimeMaster
 from unicycle_scenario.graph import DEFAULT_GRAPH
 from unicycle_scenario.topics import (
     CLOCK,
@@ -72,7 +73,7 @@ from .params import PlantParams
 from .plant import InitialCondition, Plant
 from .sustained import Sustained
 
-__all__ = ['PlantNode', 'RunParams', 'main']
+__all__ = ['PlantNode', 'main']
 
 #: The step inputs: name (in messages) -> topic.
 COMMANDS = {'wheel': WHEEL_TORQUE_CMD, 'turntable': TURNTABLE_TORQUE_CMD}

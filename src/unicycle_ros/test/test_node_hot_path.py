@@ -34,7 +34,7 @@ def ros():
 
 def _clock_subs(node):
     """/clock subscriptions of ``node``: rclpy's time source's, and the start-up readiness
-    one (``unicycle_ros.readiness``: until the first /clock)."""
+    one (``unicycle_lockstep.readiness``: until the first /clock)."""
     return sum(1 for sub in node.subscriptions if sub.topic_name == '/clock')
 
 

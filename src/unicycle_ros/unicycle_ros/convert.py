@@ -18,18 +18,16 @@ from __future__ import annotations
 from builtin_interfaces.msg import Time
 from sensor_msgs.msg import Imu, JointState
 
+# message -> core input: pure, shared with the tools that re-drive cores from bags
+from unicycle_lockstep.step_inputs import JOINT_NAMES
 from unicycle_model.attitude import roll_pitch_to_quaternion
 from unicycle_model.signals import Measurement, Setpoint, TruthState
 from unicycle_msgs.msg import PlantTruth, TorqueCommand
 from unicycle_msgs.msg import Setpoint as SetpointMsg
 
-# message -> core input: pure, shared with the tools that re-drive cores from bags
-from .step_inputs import JOINT_NAMES, measurement_from_msgs, setpoint_from_msg
-
-__all__ = ['YAW_UNKNOWN_VARIANCE', 'JOINT_NAMES', 'to_time', 'from_time', 'measurement_to_msgs',
-           'measurement_from_msgs', 'truth_to_msg', 'truth_from_msg', 'setpoint_to_msg',
-           'setpoint_from_msg', 'torque_msg', 'set_stamp', 'refill_measurement_msgs',
-           'refill_torque_msg', 'refill_truth_msg']
+__all__ = ['YAW_UNKNOWN_VARIANCE', 'to_time', 'from_time', 'measurement_to_msgs', 'truth_to_msg',
+           'truth_from_msg', 'setpoint_to_msg', 'torque_msg', 'set_stamp',
+           'refill_measurement_msgs', 'refill_torque_msg', 'refill_truth_msg']
 
 YAW_UNKNOWN_VARIANCE = 1e9
 _TRUTH_FIELDS = tuple(TruthState.__dataclass_fields__)

@@ -19,7 +19,7 @@ stamp, same bytes -- so ``ros2 topic echo /diagnostics --once`` returns on a hea
 nothing runs on the per-step path, and the recorder, which records a byte-identical
 re-delivery once, writes the same bag as without it (lockstep bags stay deterministic).
 
-Start-up readiness (:mod:`unicycle_ros.readiness`): every node but the time source reports
+Start-up readiness (:mod:`unicycle_lockstep.readiness`): every node but the time source reports
 the DDS match counts of its own publishers and subscriptions on ``/diagnostics`` (key
 ``matched``) every :data:`READY_PERIOD` while they change and every
 :data:`READY_REPEAT` otherwise, from the moment a time master's ``/clock`` writer is matched
@@ -48,16 +48,16 @@ from rclpy.task import Future
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
 
+from unicycle_lockstep.graph_params import GraphParams
+from unicycle_lockstep.readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trace
+from unicycle_lockstep.rt_settings import after_startup
 from unicycle_model.config import ConfigError, node_parameters
 from unicycle_model.paramset import ParameterError
 from unicycle_scenario.topics import DIAGNOSTICS
 
 from .convert import to_time
-from .graph import GraphParams
 from .params import declare_params
 from .qos import CLOCK_QOS, DIAGNOSTICS_QOS
-from .readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trace
-from .rt_settings import after_startup
 
 __all__ = ['GraphNode', 'run_node', 'EXIT_OK', 'EXIT_BAD_CONFIG', 'EXIT_STALLED', 'EXIT_FAILED',
            'Profiler', 'PROFILE_ENV', 'spin_turn']
@@ -141,7 +141,7 @@ class GraphNode(Node):
 
     def matched_counts(self) -> str:
         """This node's endpoints and what DDS has matched to each, as the value of
-        :data:`~unicycle_ros.readiness.MATCHED_KEY` (publishers: matched subscriptions;
+        :data:`~unicycle_lockstep.readiness.MATCHED_KEY` (publishers: matched subscriptions;
         subscriptions: matched publishers; several on one topic: the smallest)."""
         counts: dict[tuple[str, str], int] = {}
         for kind, ends, count in (('pub', self.__dict__.get('_graph_pubs', []),

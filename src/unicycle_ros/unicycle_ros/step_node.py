@@ -1,15 +1,15 @@
 """A node that computes one step per sensor sample (controllers, compensator).
 
 It subscribes to ``imu`` and ``joint_states`` (and optionally ``setpoint`` and further
-stamped inputs), gates them by stamp (:class:`~unicycle_ros.lockstep.StampGate`), calls
+stamped inputs), gates them by stamp (:class:`~unicycle_lockstep.stamp_gate.StampGate`), calls
 :meth:`SensorStepNode.compute` once per stamp and publishes what it returns with the
 same stamp.  A re-delivered step is answered from the cache, not recomputed.  A malformed
 message never crashes the node: the last good value is used and the problem is reported
 on ``/diagnostics``.  Stamps are snapped to the step grid or refused, reported (see
-:mod:`unicycle_ros.lockstep`).
+:mod:`unicycle_lockstep.stamp_gate`).
 
 Hot path (issue 13): ``imu`` and ``joint_states`` are taken serialized and read by
-:func:`~unicycle_ros.step_inputs.measurement_from_cdr` (the same doubles as rclpy's
+:func:`~unicycle_lockstep.step_inputs.measurement_from_cdr` (the same doubles as rclpy's
 messages, without building them); in lockstep with ``use_sim_time`` the node's ROS clock
 is set from the stamp of the step it computes, not by rclpy's own ``/clock`` subscription
 (:meth:`~unicycle_ros.node.GraphNode.follow_step_clock`).
@@ -36,19 +36,23 @@ from rclpy.publisher import Publisher
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu, JointState
 
+from unicycle_lockstep.cdr import stamp_ns as cdr_stamp_ns
+from unicycle_lockstep.stamp_gate import FOREIGN_RUN, StampGate
+from unicycle_lockstep.step_inputs import (
+    measurement_from_cdr,
+    measurement_from_msgs,
+    setpoint_from_msg,
+)
 from unicycle_model.setpoints import SetpointLimits, validate_setpoint
 from unicycle_model.signals import Measurement, Setpoint
 from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import Setpoint as SetpointMsg
 from unicycle_scenario import topics as T
 
-from .cdr import stamp_ns as cdr_stamp_ns
-from .convert import from_time, measurement_from_msgs, setpoint_from_msg
-from .lockstep import FOREIGN_RUN, StampGate
+from .convert import from_time
 from .node import ERROR, OK, WARN, GraphNode
 from .params import declare_params
 from .qos import qos_for
-from .step_inputs import measurement_from_cdr
 
 __all__ = ['SensorStepNode', 'Input']
 
@@ -99,7 +103,7 @@ class SensorStepNode(GraphNode):
         self._setpoint_problem = False
         self.steps = 0
         # the sensors arrive serialized (raw): the node reads the seven doubles it uses
-        # (unicycle_ros.cdr) instead of rclpy building two messages per step
+        # (unicycle_lockstep.cdr) instead of rclpy building two messages per step
         self._subs = [
             self.create_subscription(cls, topic, self._raw_taker(topic, cls), qos_for(topic),
                                      raw=True)

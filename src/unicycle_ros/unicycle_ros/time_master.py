@@ -1,4 +1,4 @@
-"""ROS glue of the time master: a :class:`~unicycle_ros.lockstep_master.LockstepMaster`
+"""ROS glue of the time master: a :class:`~unicycle_lockstep.lockstep_master.LockstepMaster`
 wired to a :class:`~unicycle_ros.node.GraphNode` that owns time (the plant, a replay
 source).
 
@@ -25,12 +25,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.timer import Timer
 
-from unicycle_scenario.bag_format import RUN_REPORT_KEY
-from unicycle_scenario.graph import RECORDER
-from unicycle_scenario.report import RunReport, write_run_report
-from unicycle_scenario.topics import DIAGNOSTICS
-
-from .lockstep_master import (
+from unicycle_lockstep.lockstep_master import (
     Action,
     Advance,
     Finish,
@@ -43,15 +38,20 @@ from .lockstep_master import (
     RunParams,
     Start,
 )
+from unicycle_lockstep.readiness import startup_trace
+from unicycle_lockstep.rt_settings import SlackCollector
+from unicycle_scenario.bag_format import RUN_REPORT_KEY
+from unicycle_scenario.graph import RECORDER
+from unicycle_scenario.report import RunReport, write_run_report
+from unicycle_scenario.topics import DIAGNOSTICS
+
 from .node import ERROR, EXIT_OK, OK, WARN, GraphNode
 from .qos import DIAGNOSTICS_QOS
-from .readiness import startup_trace
-from .rt_settings import SlackCollector
 
-__all__ = ['WATCHDOG_PERIOD', 'RosGraphView', 'RunParams', 'TimeMaster', 'TimeSource']
+__all__ = ['WATCHDOG_PERIOD', 'RosGraphView', 'TimeMaster', 'TimeSource']
 
 #: without exact readiness (no ``matches``), the start-up conditions must hold this long
-#: before step 0 [s wall] (:attr:`~unicycle_ros.lockstep_master.MasterConfig.settle`); with
+#: before step 0 [s wall] (:attr:`~unicycle_lockstep.lockstep_master.MasterConfig.settle`); with
 #: ``matches`` (the plant) no settle: every edge is known matched at both ends
 START_SETTLE = 0.5
 #: Period of the watchdog timer (start-up, resend, stall checks) [s wall].
@@ -93,7 +93,7 @@ class TimeSource(Protocol):
 
 
 class RosGraphView:
-    """:class:`~unicycle_ros.lockstep_master.GraphView` over a node's graph queries."""
+    """:class:`~unicycle_lockstep.lockstep_master.GraphView` over a node's graph queries."""
 
     def __init__(self, node: GraphNode) -> None:
         self._node = node

@@ -100,8 +100,7 @@ def test_errors_name_the_file_and_key(section, match):
 
 def test_both_runners_give_the_plant_the_same_values(tmp_path):
     """In-process (scenario_plant_params) and graph (graph_node_params) paths agree."""
-    from unicycle_bringup.inprocess import scenario_plant_params
-    from unicycle_bringup.run_cli import graph_node_params
+    from unicycle_scenario.run_params import graph_node_params, scenario_plant_params
     sc = load_scenario(SCENARIO_DIR / 'push.yaml')
     inproc = scenario_plant_params(sc)
     graph = graph_node_params(sc, tmp_path, record=False)['plant']['plant']

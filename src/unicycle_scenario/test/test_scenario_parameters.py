@@ -49,8 +49,9 @@ def test_malformed_parameters_name_the_key(section, match):
 
 
 def test_both_runners_apply_the_overrides(tmp_path):
-    from unicycle_bringup.inprocess import run_inprocess
-    from unicycle_bringup.run_cli import default_params_files, graph_node_params
+    from unicycle_scenario.locate import default_params_files
+    from unicycle_scenario.run_params import graph_node_params
+    from unicycle_sim.inprocess import run_inprocess
     sc = parse_scenario(BASE + """
 parameters:
   lateral_controller:
@@ -66,8 +67,9 @@ parameters:
 
 
 def test_parameters_section_wins_in_both_runners(tmp_path):
-    from unicycle_bringup.inprocess import run_inprocess
-    from unicycle_bringup.run_cli import default_params_files, graph_node_params
+    from unicycle_scenario.locate import default_params_files
+    from unicycle_scenario.run_params import graph_node_params
+    from unicycle_sim.inprocess import run_inprocess
     sc = parse_scenario(BASE + 'parameters:\n  plant: {plant.initial_wheel_speed: 2.0}\n')
     graph = graph_node_params(sc, tmp_path, record=False)
     assert graph['plant']['plant']['initial_wheel_speed'] == 2.0     # over initial: 3.0
@@ -76,8 +78,9 @@ def test_parameters_section_wins_in_both_runners(tmp_path):
 
 
 def test_unknown_node_or_value_is_refused_by_the_runner(tmp_path):
-    from unicycle_bringup.inprocess import run_inprocess
-    from unicycle_bringup.run_cli import default_params_files, graph_node_params
+    from unicycle_scenario.locate import default_params_files
+    from unicycle_scenario.run_params import graph_node_params
+    from unicycle_sim.inprocess import run_inprocess
     sc = parse_scenario(BASE + 'parameters:\n  lateral_controler: {lateral.law: x}\n')
     with pytest.raises(ConfigError, match='unknown node.*lateral_controler'):
         graph_node_params(sc, tmp_path, record=False)

@@ -94,7 +94,7 @@ FIXED_NODES: tuple[NodeSpec, ...] = (
 )
 
 #: The recorder: subscribes to every topic of the graph (:meth:`Graph.recorded_topics`).
-RECORDER = NodeSpec('recorder', 'unicycle_bringup', 'recorder')
+RECORDER = NodeSpec('recorder', 'unicycle_bag', 'recorder')
 
 
 @dataclass(frozen=True)
@@ -230,7 +230,7 @@ class Graph:
 
         Every edge of the topology is checked at both ends -- the writer has matched the
         reader and the reader the writer -- so no first message is lost to a late match
-        (:mod:`unicycle_ros.readiness`).  Counts from :meth:`expected_endpoints`; the
+        (:mod:`unicycle_lockstep.readiness`).  Counts from :meth:`expected_endpoints`; the
         recorder subscribes to every topic that has a publisher among ``names``.
 
         :param names: the nodes that take part (default: all)

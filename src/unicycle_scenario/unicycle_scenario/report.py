@@ -1,6 +1,6 @@
 """The structured report of one run, written by the time master, read by the runners.
 
-The time master (the plant node's :class:`unicycle_ros.lockstep_master.LockstepMaster`)
+The time master (the plant node's :class:`unicycle_lockstep.lockstep_master.LockstepMaster`)
 writes :data:`REPORT_FILE` into the run directory (parameter ``run.report_file``) when
 stepping starts (``status: stepping``), about once a second while it steps (the steps so
 far), and again when the run ends; the same YAML text is
@@ -53,7 +53,7 @@ class RunReport:
     :param jitter: realtime period statistics (``p50_ms``, ``p99_ms``, ``max_ms``: period
         error; ``late_p50_ms``, ``late_p99_ms``, ``late_max_ms``: lateness after the deadline;
         ``missed_periods``, ``missed_deadlines``; ``gc_*``: the slack collections --
-        :mod:`unicycle_ros.deadline`); empty in lockstep
+        :mod:`unicycle_lockstep.deadline`); empty in lockstep
     :param silent_for: realtime, a run ended by a dead participant: how long each silent
         step input (topic) or heartbeat (topic or participant) had been silent [s wall] --
         the time since it was last heard, so a bound on the detection delay of its death

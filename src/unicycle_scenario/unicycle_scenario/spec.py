@@ -89,7 +89,8 @@ from .schema import ScenarioFile, SetpointSection, SinusoidProfile
 from .timeline import InitialSetup, SetpointChange, SetpointTimeline, SpeedProfile
 from .topics import resolve
 
-__all__ = ['Scenario', 'load_scenario', 'parse_scenario', 'default_setpoint_limits']
+__all__ = ['Scenario', 'load_scenario', 'resolve_scenario', 'parse_scenario',
+           'default_setpoint_limits']
 
 @dataclass(frozen=True)
 class Scenario:
@@ -232,3 +233,9 @@ def load_scenario(path: str | Path, limits: SetpointLimits | None = None) -> Sce
     raw_text = path.read_text(encoding='utf-8')
     return _scenario(doc, str(path), path.stem, path, raw_text,
                      limits or default_setpoint_limits())
+
+
+def resolve_scenario(name_or_path: str | Path) -> Scenario:
+    """Load a scenario by name (``<config>/scenarios/<name>.yaml``) or path."""
+    from .locate import find_scenario
+    return load_scenario(find_scenario(name_or_path))

@@ -28,13 +28,13 @@ from __future__ import annotations
 
 from rosgraph_msgs.msg import Clock as ClockMsg
 
+from unicycle_lockstep.stamp_gate import DEFAULT_TOLERANCE_NS, snap_to_grid
 from unicycle_model.params import RobotParams
 from unicycle_model.setpoints import SetpointLimits
 from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import CommanderStatus as StatusMsg
 from unicycle_msgs.msg import Setpoint as SetpointMsg
 from unicycle_ros.convert import from_time, setpoint_to_msg, to_time
-from unicycle_ros.lockstep import DEFAULT_TOLERANCE_NS, snap_to_grid
 from unicycle_ros.node import OK, WARN, GraphNode, main_for
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import qos_for

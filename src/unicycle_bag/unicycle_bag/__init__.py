@@ -1,0 +1,1 @@
+"""Recorder, bag writer and reader, recovery and replay of the unicycle robot."""

@@ -1,0 +1,346 @@
+"""Reading a bag of the graph with rosbags: messages, raw records, run metadata and report.
+
+rosbags is a reader independent of our writer: the message types are registered from the
+``ros2msg`` schemas stored in the bag itself (no ROS install needed), so a bag that reads
+here is self-describing.  Topics are those of the graph (DESIGN §4) under a namespace,
+``/unicycle`` by default; ``/clock`` and ``/diagnostics`` are global
+(:mod:`unicycle_scenario.topics`).  The bag's run metadata record (params and scenario
+files used) and its run report record (:mod:`unicycle_scenario.bag_format`) are read with
+the ``mcap`` package (rosbags does not expose MCAP metadata records).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from unicycle_scenario.bag_format import (
+    BAG_STATE_KEY,
+    BAG_STATE_RECORDING,
+    FILE_KEY_PREFIX,
+    RUN_METADATA_NAME,
+    RUN_REPORT_KEY,
+    RUN_REPORT_METADATA_NAME,
+)
+from unicycle_scenario.report import RunReport
+
+__all__ = ['BagReadError', 'BagMessages', 'RawTopic', 'RawBag', 'read_raw', 'read_bag',
+           'read_run_metadata', 'embedded_scenario_text', 'read_run_report', 'listed_counts']
+
+
+class BagReadError(RuntimeError):
+    """The bag cannot be read, or lacks what a run needs (the message says which)."""
+
+
+@dataclass(frozen=True)
+class BagMessages:
+    """Deserialized messages of a bag, by topic: ``topic -> [(log_time_ns, message)]``."""
+
+    path: Path
+    topics: dict[str, str]                        # topic -> type
+    messages: dict[str, list[tuple[int, Any]]]
+    custom_data: dict[str, str]
+    definitions: dict[str, str] = field(default_factory=dict)   # type -> ros2msg text
+
+
+def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> BagMessages:
+    """All messages of the bag (or of ``topics``), deserialized with rosbags.
+
+    :param path: bag directory (with ``metadata.yaml``)
+    :param topics: topics to read; default every topic
+    :raises BagReadError: when rosbags cannot open or read the bag
+    """
+    from rosbags.interfaces import MessageDefinitionFormat
+    from rosbags.rosbag2 import Reader
+    from rosbags.rosbag2.errors import ReaderError
+    from rosbags.serde import SerdeError
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    path = Path(path)
+    wanted = set(topics) if topics is not None else None
+    store = get_typestore(Stores.EMPTY)
+    out: dict[str, list[tuple[int, Any]]] = {}
+    types: dict[str, str] = {}
+    definitions: dict[str, str] = {}
+    try:
+        with Reader(path) as reader:
+            connections = []
+            registered: set[str] = set()
+            for conn in reader.connections:
+                if wanted is not None and conn.topic not in wanted:
+                    continue
+                types[conn.topic] = conn.msgtype
+                out.setdefault(conn.topic, [])
+                if conn.msgdef.format != MessageDefinitionFormat.MSG:
+                    continue      # no schema in the file (recorder killed before any data)
+                definitions[conn.msgtype] = conn.msgdef.data
+                if conn.msgtype not in registered:
+                    store.register(get_types_from_msg(conn.msgdef.data, conn.msgtype))
+                    registered.add(conn.msgtype)
+                connections.append(conn)
+            if connections:
+                for conn, stamp, raw in reader.messages(connections=connections):
+                    out[conn.topic].append((stamp, _deserialize(store, raw, conn.msgtype)))
+    except (ReaderError, FileNotFoundError, SerdeError) as err:
+        # rosbags needs an intact file (or an index); a file cut inside a record, or a
+        # directory without metadata.yaml, still reads linearly up to the cut
+        try:
+            return _read_bag_linear(path, wanted, store)
+        except BagReadError:
+            pass
+        raise BagReadError(f'{path}: cannot read the bag: {err} (a bag whose recorder was '
+                           f'killed can be repaired with: bag_recover {path})') from None
+    return BagMessages(path, types, out, _custom_data(path), definitions)
+
+
+@dataclass(frozen=True)
+class RawTopic:
+    """A topic of a bag as recorded.
+
+    :param name: fully qualified name
+    :param type: ``pkg/msg/Type``
+    :param definition: the ``ros2msg`` schema text ('' when the file has none)
+    :param qos_profiles: the offered QoS profiles as rosbag2 stores them (dicts)
+    """
+
+    name: str
+    type: str
+    definition: str
+    qos_profiles: tuple[dict[str, Any], ...]
+
+
+@dataclass(frozen=True)
+class RawBag:
+    """Every message of a bag as serialized bytes, in log-time order.
+
+    :param path: the bag directory (or MCAP file)
+    :param topics: ``name -> RawTopic``
+    :param messages: ``(topic, log_time_ns, cdr bytes)`` sorted by log time (stable)
+    :param complete: every MCAP file read to its end
+    :param problems: why reading stopped early, per file cut short
+    """
+
+    path: Path
+    topics: dict[str, RawTopic]
+    messages: list[tuple[str, int, bytes]]
+    complete: bool
+    problems: tuple[str, ...]
+
+
+def _profiles(value: Any) -> tuple[dict[str, Any], ...]:
+    if isinstance(value, str):
+        try:
+            value = yaml.safe_load(value) or []
+        except yaml.YAMLError:
+            value = []
+    return tuple(v for v in (value or []) if isinstance(v, dict))
+
+
+def _mcap_files(path: Path) -> list[Path]:
+    if path.is_file():
+        return [path]
+    try:
+        doc = yaml.safe_load((path / 'metadata.yaml').read_text(encoding='utf-8'))
+        rel = doc['rosbag2_bagfile_information']['relative_file_paths']
+        files = [path / Path(r).name for r in rel]
+        if all(f.exists() for f in files):
+            return files
+    except (OSError, KeyError, TypeError, yaml.YAMLError):
+        pass
+    return sorted(path.glob('*.mcap'))
+
+
+def read_raw(path: str | Path, topics: Iterable[str] | None = None) -> RawBag:
+    """The serialized messages of a bag, read linearly with the ``mcap`` stream reader:
+    no index needed, so a bag whose writer was killed -- even one cut inside a record --
+    gives every message before the cut (``complete`` false, ``problems`` say where).
+
+    The QoS profiles come from each channel's ``offered_qos_profiles`` (rosbag2's MCAP
+    channel metadata), else from ``metadata.yaml``; a topic listed in ``metadata.yaml``
+    without a channel in the file (no message written) is listed with no definition.
+
+    :param path: bag directory (rosbag2 layout, or any directory of ``.mcap`` files) or an
+        MCAP file
+    :param topics: topics to keep (default: all)
+    :raises BagReadError: when there is no MCAP file
+    """
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+
+    path = Path(path)
+    files = _mcap_files(path)
+    if not files:
+        raise BagReadError(f'{path}: no MCAP file (not a bag directory?)')
+    wanted = set(topics) if topics is not None else None
+    out_topics: dict[str, RawTopic] = {}
+    messages: list[tuple[str, int, int, bytes]] = []
+    problems: list[str] = []
+    for file in files:
+        schemas: dict[int, Any] = {}
+        channels: dict[int, Any] = {}
+        try:
+            with open(file, 'rb') as f:
+                for record in StreamReader(f, validate_crcs=True).records:
+                    if isinstance(record, Schema):
+                        schemas[record.id] = record
+                    elif isinstance(record, Channel):
+                        channels[record.id] = record
+                        if wanted is None or record.topic in wanted:
+                            schema = schemas.get(record.schema_id)
+                            out_topics.setdefault(record.topic, RawTopic(
+                                record.topic, schema.name if schema else '',
+                                schema.data.decode('utf-8') if schema else '',
+                                _profiles(record.metadata.get('offered_qos_profiles'))))
+                    elif isinstance(record, Message):
+                        channel = channels.get(record.channel_id)
+                        if channel is not None and channel.topic in out_topics:
+                            messages.append((channel.topic, record.log_time,
+                                             len(messages), bytes(record.data)))
+        except Exception as err:  # noqa: BLE001 - a file cut short ends in any parse error
+            problems.append(f'{file.name}: cut short after {len(messages)} messages '
+                            f'({type(err).__name__}: {err})')
+    try:
+        doc = yaml.safe_load((path / 'metadata.yaml').read_text(encoding='utf-8'))
+        listed = doc['rosbag2_bagfile_information'].get('topics_with_message_count', [])
+    except (OSError, KeyError, TypeError, AttributeError, yaml.YAMLError):
+        listed = []
+    for entry in listed:
+        tm = entry.get('topic_metadata', {})
+        name = tm.get('name')
+        if not name or (wanted is not None and name not in wanted):
+            continue
+        known = out_topics.get(name)
+        profiles = _profiles(tm.get('offered_qos_profiles'))
+        if known is None:
+            out_topics[name] = RawTopic(name, tm.get('type', ''), '', profiles)
+        elif not known.qos_profiles and profiles:
+            out_topics[name] = RawTopic(name, known.type, known.definition, profiles)
+    messages.sort(key=lambda m: (m[1], m[2]))
+    return RawBag(path, out_topics, [(t, s, d) for t, s, _, d in messages], not problems,
+                  tuple(problems))
+
+
+def _read_bag_linear(path: Path, wanted: set[str] | None, store: Any) -> BagMessages:
+    """:func:`read_bag` through :func:`read_raw` (the fallback for a damaged file)."""
+    from rosbags.typesys import get_types_from_msg
+
+    raw = read_raw(path, wanted)
+    if not raw.messages:
+        raise BagReadError(f'{path}: no message readable')
+    registered: set[str] = set()
+    out: dict[str, list[tuple[int, Any]]] = {name: [] for name in raw.topics}
+    for topic in raw.topics.values():
+        if topic.definition and topic.type not in registered:
+            store.register(get_types_from_msg(topic.definition, topic.type))
+            registered.add(topic.type)
+    for name, stamp, data in raw.messages:
+        msgtype = raw.topics[name].type
+        if msgtype in registered:
+            out[name].append((stamp, _deserialize(store, data, msgtype)))
+    custom = _custom_data(path)
+    if raw.problems:
+        custom.setdefault(BAG_STATE_KEY, BAG_STATE_RECORDING)
+    return BagMessages(path, {n: t.type for n, t in raw.topics.items()}, out, custom,
+                       {t.type: t.definition for t in raw.topics.values() if t.definition})
+
+
+def _deserialize(store: Any, raw: bytes, msgtype: str) -> Any:
+    """``store.deserialize_cdr``, tolerating trailing bytes after the message.
+
+    ``rclpy.serialization.serialize_message`` (Fast-CDR 2.2, Jazzy wheels) returns buffers
+    longer than the CDR they hold (measured: a ``sensor_msgs/JointState`` of 88 bytes on
+    the wire comes back as 100), and rosbags 0.11.9 refuses more than 3 trailing bytes
+    ("CDR message size mismatch").  Bags recorded from the wire are exact; bags written
+    from ``serialize_message`` output (tests, in-process tools) are not.  Only on that
+    error, decode with the same rosbags routine without the length check.
+    """
+    from rosbags.serde import SerdeError
+
+    try:
+        return store.deserialize_cdr(raw, msgtype)
+    except SerdeError as err:
+        if 'size mismatch' not in str(err):
+            raise
+        msgdef = store.get_msgdef(msgtype)
+        func = msgdef.deserialize_cdr_le if raw[1] else msgdef.deserialize_cdr_be
+        return func(raw[4:], 0, msgdef.cls, store)[0]
+
+
+def _custom_data(path: Path) -> dict[str, str]:
+    try:
+        doc = yaml.safe_load((path / 'metadata.yaml').read_text(encoding='utf-8'))
+        return dict(doc['rosbag2_bagfile_information'].get('custom_data') or {})
+    except (OSError, KeyError, TypeError, yaml.YAMLError):
+        return {}
+
+
+def listed_counts(path: Path) -> dict[str, int]:
+    """``metadata.yaml``'s message count per topic (``{}`` when unreadable)."""
+    try:
+        doc = yaml.safe_load((path / 'metadata.yaml').read_text(encoding='utf-8'))
+        return {e['topic_metadata']['name']: int(e['message_count'])
+                for e in doc['rosbag2_bagfile_information']['topics_with_message_count']}
+    except (OSError, KeyError, TypeError, ValueError, yaml.YAMLError):
+        return {}
+
+
+def read_run_metadata(path: str | Path, name: str = RUN_METADATA_NAME) -> dict[str, str]:
+    """The MCAP metadata record ``name`` of the bag (merged if repeated); ``{}`` if none."""
+    from mcap.reader import make_reader
+
+    path = Path(path)
+    try:
+        doc = yaml.safe_load((path / 'metadata.yaml').read_text(encoding='utf-8'))
+        files = doc['rosbag2_bagfile_information']['relative_file_paths']
+    except (OSError, KeyError, TypeError, yaml.YAMLError) as err:
+        raise BagReadError(f'{path}: no readable metadata.yaml: {err}') from None
+    out: dict[str, str] = {}
+    for rel in files:
+        try:
+            with open(path / Path(rel).name, 'rb') as f:
+                for record in make_reader(f).iter_metadata():
+                    if record.name == name:
+                        out.update(record.metadata)
+        except Exception:  # noqa: BLE001 - a truncated file: keep what was read
+            continue
+    return out
+
+
+def read_run_report(path: str | Path) -> RunReport | None:
+    """The time source's end-of-run report the recorder stored in the bag
+    (:data:`~unicycle_scenario.bag_format.RUN_REPORT_METADATA_NAME`); ``None`` when the bag
+    has none (recorder killed, or it never saw the final status).
+
+    :raises BagReadError: when the bag has no readable ``metadata.yaml`` or the stored
+        report is not one
+    """
+    text = read_run_metadata(path, RUN_REPORT_METADATA_NAME).get(RUN_REPORT_KEY)
+    if text is None:
+        return None
+    try:
+        return RunReport.from_yaml(text)
+    except ValueError as err:
+        raise BagReadError(f'{path}: {RUN_REPORT_METADATA_NAME}.{RUN_REPORT_KEY}: {err}') \
+            from None
+
+
+def embedded_scenario_text(metadata: dict[str, str]) -> tuple[str, str] | None:
+    """``(key, text)`` of the scenario file embedded in the run metadata record.
+
+    The scenario is the embedded file (``file:<path>`` keys) whose YAML is a mapping with
+    ``setpoints`` and ``criteria`` keys; ``None`` when there is none.
+    """
+    for key, text in metadata.items():
+        if not key.startswith(FILE_KEY_PREFIX):
+            continue
+        try:
+            doc = yaml.safe_load(text)
+        except yaml.YAMLError:
+            continue
+        if isinstance(doc, dict) and 'setpoints' in doc and 'criteria' in doc:
+            return key, text
+    return None

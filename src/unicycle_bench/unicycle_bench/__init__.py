@@ -1,0 +1,1 @@
+"""Benchmarks of the unicycle robot (make bench); nothing imports it."""

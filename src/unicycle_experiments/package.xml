@@ -1,0 +1,24 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>unicycle_experiments</name>
+  <version>0.1.0</version>
+  <description>Experiments of the unicycle robot: parameter campaigns and the thesis's friction-compensator table, figures and network training.</description>
+  <maintainer email="dev@unicycle-robot.org">Unicycle developers</maintainer>
+  <license>Apache-2.0</license>
+  <exec_depend>unicycle_model</exec_depend>
+  <exec_depend>unicycle_scenario</exec_depend>
+  <exec_depend>unicycle_friction</exec_depend>
+  <exec_depend>unicycle_bag</exec_depend>
+  <exec_depend>unicycle_analysis</exec_depend>
+  <exec_depend>unicycle_sim</exec_depend>
+  <exec_depend>unicycle_bringup</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <!-- PyPI: dask[distributed] (campaign workers) -->
+  <test_depend>python3-pytest</test_depend>
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,1 @@
+"""Campaigns and friction experiments of the unicycle robot."""

@@ -1,0 +1,1 @@
+"""The lockstep protocol of the unicycle graph without ROS."""

@@ -1,0 +1,752 @@
+"""The time master of the graph (DESIGN §3) as a pure state machine: no ROS, no messages.
+
+The node that owns time (the plant today, a replay source next) feeds
+:class:`LockstepMaster` what it observes — the graph (through a :class:`GraphView`), the
+commands it receives, the ``/diagnostics`` of the participants, timer ticks — each with
+the wall-clock time ``now`` [s, steady clock], and carries out the actions the machine
+answers with (:class:`Start`, :class:`Publish`, :class:`Resend`, :class:`Advance`,
+:class:`Finish`).  :mod:`unicycle_ros.time_master` is the rclpy glue.
+
+What it owns:
+
+* start-up: wait until every participant is in the graph, every step input has a
+  publisher and every watched output a subscriber, and -- exactly -- every node reports
+  that DDS has matched each of its endpoints at its own end (``matches``,
+  :mod:`unicycle_lockstep.readiness`); give up after ``startup_timeout``;
+* lockstep: step k's inputs are gathered by stamp
+  (:class:`~unicycle_lockstep.stamp_gate.StampGate`);
+  step k is re-published after ``resend_after`` without progress; after
+  ``stall_timeout`` the stalled participants are blamed by following the ``waiting_for``
+  diagnostics upstream (``waiting_for``: comma-separated topics a node waits for);
+* realtime: first a handshake -- step 0 is published (:class:`Prime`) and re-published
+  until its commands have come back, so that every edge of the graph has carried a
+  message before the wall clock starts (a late DDS match would otherwise cost the first
+  commands: the robot falls in about a second without them); then one step per tick of
+  the wall-clock deadline loop (:class:`Start`): tick k due at ``t0 + k * period`` on the
+  monotonic clock, missed deadlines skipped and counted (:mod:`unicycle_lockstep.deadline`),
+  with period statistics (p50/p99/max deviation from the period and lateness after the
+  deadline [ms], periods longer than 1.5 periods, deadlines skipped);
+* foreign input (issue 8): stamps are snapped to the step grid or refused; in lockstep a
+  command drives only the step that is out (a future-stamped one is refused at once);
+  publishers of a step input beyond the topology's are named (:class:`Refuse`: the glue
+  reports it on ``/diagnostics``);
+* one graph per ROS domain: a node name of the graph seen twice, or another ``/clock``
+  publisher, refuses the start (exit status 3) or ends a running graph;
+* realtime liveness: a participant gone from the graph, or a step input or heartbeat
+  silent for ``dead_after``, ends the run (exit status 3) naming it, with how long each
+  silent one had been silent (``silent_for``: the bound on the detection delay); the
+  participants that publish no step output (the recorder) are heard by their periodic
+  ``/diagnostics`` status (``alive_from``);
+* realtime stamps on the nodes' clock: ``origin_ns + k * period_ns``
+  (:meth:`LockstepMaster.set_origin`; lockstep: origin 0);
+* the end of a run: the end step from ``duration`` [s] and the period [ns], or a fall;
+  the end report (:class:`unicycle_scenario.report.RunReport`) and the key/values of the
+  final ``/diagnostics`` status.
+
+Times: stamps and the period are integer nanoseconds (t_k = origin + k * period_ns); wall-clock
+times ``now`` are float seconds of a steady clock.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from itertools import pairwise
+from typing import Any, Protocol
+
+from unicycle_model.paramset import ParamSet, param
+from unicycle_model.seeds import SEED_MAX, SEED_MIN
+from unicycle_scenario.report import RunReport
+
+from .deadline import DeadlineLoop
+from .readiness import MATCHED_KEY, parse_matched, unmatched
+from .stamp_gate import StampGate
+
+__all__ = ['EXIT_FAILED', 'EXIT_OK', 'EXIT_STALLED', 'Action', 'Advance', 'Finish', 'GraphView',
+           'LockstepMaster', 'MasterConfig', 'Prime', 'Publish', 'Refuse', 'Resend', 'RunParams',
+           'Start',
+           'jitter_stats']
+
+# Exit statuses (the same numbers as unicycle_ros.node, which imports rclpy).
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_STALLED = 3
+#: realtime: step 0 is re-published this often until its commands are back [s wall]
+PRIME_RESEND = 0.05
+
+
+@dataclass(frozen=True)
+class RunParams(ParamSet):
+    """One run of the time source (``run.*``), set per scenario by the runner."""
+
+    duration: float = param('s', 0.0, 1e6, doc='simulated duration of the run (0: unlimited)',
+                            source='scenario file')
+    seed: int = param('', SEED_MIN, SEED_MAX,
+                      doc='random seed of the plant (sensor noise, bias walk)',
+                      source='scenario file (unicycle_model.seeds)')
+    end_on_fall: bool = param('', doc='end the run when the robot falls', source='DESIGN §8')
+    startup_timeout: float = param('s (wall)', 0.1, 600.0,
+                                   doc='give up when participants do not appear in time',
+                                   source='design choice')
+    participants: tuple[str, ...] = param(
+        '', doc='node names the time master waits for before step 0',
+        source='graph runner (unicycle_scenario.graph.Graph.participants)', default=())
+    report_file: str = param('', doc='where the time master writes the run report '
+                                     '(unicycle_scenario.report; empty: nowhere)',
+                             source='graph runner', default='')
+
+
+class GraphView(Protocol):
+    """What the machine asks of the ROS graph (names fully qualified)."""
+
+    def node_names(self) -> Collection[str]:
+        """Names (without namespace) of the nodes in the graph now."""
+
+    def publishers(self, topic: str) -> Collection[str]:
+        """Fully qualified names of the nodes publishing ``topic`` now."""
+
+    def publisher_count(self, topic: str) -> int:
+        """Number of publishers of ``topic``."""
+
+    def subscriber_count(self, topic: str) -> int:
+        """Number of subscribers of ``topic``."""
+
+    def topics(self) -> Iterable[str]:
+        """Every topic in the graph now."""
+
+
+@dataclass(frozen=True)
+class MasterConfig:
+    """What the time master needs to know about its run.
+
+    :param mode: ``lockstep`` or ``realtime``
+    :param period_ns: sample period [ns]
+    :param duration: simulated duration of the run [s]; 0: unlimited
+    :param participants: node names to wait for at start-up
+    :param inputs: ``name -> fully qualified topic`` of each step input (the commands
+        stamped t_k that step k waits for in lockstep)
+    :param watched: outputs that need a subscriber before stepping starts
+    :param endpoints: ``fully qualified topic -> (publishers, subscribers)`` the graph must
+        show before stepping starts (from the topology:
+        :meth:`unicycle_scenario.graph.Graph.expected_endpoints`)
+    :param resend_after: lockstep: re-publish a step after this long without progress [s]
+    :param stall_timeout: lockstep: give up after this long without progress [s]
+    :param startup_timeout: give up when the graph is not complete after this long [s]
+    :param end_on_fall: end the run at a fall (exit status 1)
+    :param me: the time master's own fully qualified node name (never blamed)
+    :param dead_after: realtime: a participant gone from the graph, or a step input silent
+        this long, ends the run as stalled (exit status 3) naming it [s]
+    :param heartbeats: realtime: ``name -> fully qualified topic`` of further outputs whose
+        silence for ``dead_after`` ends the run like a silent step input (e.g. the
+        commander's ``setpoint``; the graph API sees a SIGKILLed node only when its DDS
+        lease ends, 20 s with Fast DDS's default)
+    :param graph_check_period: how often the graph is checked for a second graph on the
+        domain (duplicate node names) and foreign command publishers [s]
+    :param ready_from: fully qualified names of participants that must report
+        ``ready: true`` on ``/diagnostics`` before stepping starts (the recorder: every
+        topic it records has matched its publisher, so no first step is lost to a late
+        DDS match between two other participants)
+    :param settle: once everything above holds, it must keep holding this long before
+        stepping starts [s]: a reader that has matched its writer (what the recorder sees)
+        may still be unknown to the writer for a moment, and the first step would be lost.
+        With ``matches`` (exact readiness) 0: no heuristic wait
+    :param matches: ``node FQN -> {'<pub|sub> <fully qualified topic>': minimum}``: what each
+        node's own endpoints must have matched (its ``matched`` reports on
+        ``/diagnostics``, :mod:`unicycle_lockstep.readiness`; the time master's own counts come
+        through :meth:`LockstepMaster.matched`) -- every edge checked at both ends
+        (:meth:`unicycle_scenario.graph.Graph.expected_matches`)
+    :param run_id: the run's id (``graph.run_id``): a command carrying another is refused
+        (0: not checked)
+    :param alive_from: realtime: fully qualified names of participants heard by their
+        ``/diagnostics`` statuses (:meth:`LockstepMaster.alive`; the recorder re-publishes
+        its status every 0.2 s): silent for ``dead_after``, they end the run like a silent
+        step input -- within ``dead_after`` + ``graph_check_period``, where the graph API
+        sees a SIGKILLed node only when its DDS lease ends (20 s with Fast DDS's default)
+    """
+
+    mode: str
+    period_ns: int
+    duration: float
+    participants: tuple[str, ...]
+    inputs: Mapping[str, str]
+    watched: tuple[str, ...] = ()
+    endpoints: Mapping[str, tuple[int, int]] = field(default_factory=dict)
+    resend_after: float = 0.5
+    stall_timeout: float = 5.0
+    startup_timeout: float = 30.0
+    end_on_fall: bool = True
+    me: str = ''
+    dead_after: float = 1.0
+    heartbeats: Mapping[str, str] = field(default_factory=dict)
+    graph_check_period: float = 0.25
+    ready_from: tuple[str, ...] = ()
+    settle: float = 0.0
+    matches: Mapping[str, Mapping[str, int]] = field(default_factory=dict)
+    run_id: int = 0
+    alive_from: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.mode not in ('lockstep', 'realtime'):
+            raise ValueError(f'mode = {self.mode!r}: expected lockstep or realtime')
+        if self.period_ns <= 0:
+            raise ValueError(f'period_ns = {self.period_ns!r}: expected > 0 ns')
+        if not self.inputs:
+            raise ValueError('a time master needs at least one step input')
+
+    @property
+    def end_step(self) -> int | None:
+        """The last step k of the run (``ceil(duration / period)``), ``None`` if unlimited."""
+        return math.ceil(self.duration * 1e9 / self.period_ns) if self.duration > 0 else None
+
+
+# ---------------------------------------------------------------------- actions
+@dataclass(frozen=True)
+class Start:
+    """Stepping starts: lockstep: publish step 0; realtime: step 0 is out and answered
+    (:class:`Prime`), start the period timer."""
+
+    k: int = 0
+
+
+@dataclass(frozen=True)
+class Prime:
+    """Realtime: publish step 0 and wait for its commands before the clock starts."""
+
+    k: int = 0
+
+
+@dataclass(frozen=True)
+class Publish:
+    """Publish the outputs of step ``k`` (stamped ``k * period_ns``)."""
+
+    k: int
+
+
+@dataclass(frozen=True)
+class Resend:
+    """Re-publish the outputs of step ``k`` unchanged (no progress for a while)."""
+
+    k: int
+
+
+@dataclass(frozen=True)
+class Advance:
+    """Integrate from t_k to t_{k+1} with ``inputs`` held, then call
+    :meth:`LockstepMaster.advanced`.
+
+    :param inputs: lockstep: ``name -> message`` stamped t_k; realtime: ``None`` (use the
+        newest messages)
+    """
+
+    k: int
+    inputs: Mapping[str, Any] | None = None
+
+
+@dataclass(frozen=True)
+class Finish:
+    """The run is over: report, then exit with ``code``.
+
+    :param code: exit status (0 complete, 1 fell, 3 stalled or could not start)
+    :param report: the end report
+    :param stamp_ns: stamp of the final ``/diagnostics`` status [ns]
+    :param values: key/values of the final ``/diagnostics`` status (strings)
+    """
+
+    code: int
+    report: RunReport
+    stamp_ns: int = 0
+    values: Mapping[str, str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Refuse:
+    """An input was refused or dropped: report it on ``/diagnostics``.
+
+    :param name: the step input (``wheel``, ``turntable``) or ``graph``
+    :param stamp_ns: its stamp [ns]
+    :param reason: why
+    :param at_once: a change of the graph (a foreign publisher named), reported at once
+        and on its own -- not folded into a burst of refused messages, whose newest alone
+        is reported
+    """
+
+    name: str
+    stamp_ns: int
+    reason: str
+    at_once: bool = False
+
+
+Action = Start | Prime | Publish | Resend | Advance | Finish | Refuse
+
+
+def jitter_stats(ticks: Sequence[float], period_s: float) -> dict[str, float]:
+    """Deviation of the tick periods from the nominal period.
+
+    :param ticks: wall-clock time of every tick [s] (at least 3)
+    :param period_s: nominal period [s]
+    :returns: ``p99_ms`` and ``max_ms`` (|period - nominal| [ms]) and ``missed_periods``
+        (periods longer than 1.5 nominal periods)
+    """
+    periods = [b - a for a, b in pairwise(ticks)]
+    dev = sorted(abs(p - period_s) * 1e3 for p in periods)
+    p99 = dev[min(len(dev) - 1, int(0.99 * len(dev)))]
+    missed = sum(1 for p in periods if p > 1.5 * period_s)
+    return {'p99_ms': p99, 'max_ms': dev[-1], 'missed_periods': missed}
+
+
+def _short(node: str) -> str:
+    return node.rsplit('/', 1)[-1]
+
+
+class LockstepMaster:
+    """The time master's state machine (see the module docstring).
+
+    Every event method takes the wall-clock time ``now`` [s] and returns the actions to
+    carry out, in order.  After :class:`Finish` every event returns nothing.
+
+    :param config: the run
+    :param now: wall-clock time of creation [s] (the start-up timeout counts from here)
+    :param verdicts: called once at the end: the time source's verdicts for the report
+        (``name -> seconds`` or ``None``), e.g. :meth:`unicycle_plant.plant.Plant.verdicts`
+    """
+
+    def __init__(self, config: MasterConfig, now: float,
+                 verdicts: Callable[[], Mapping[str, float | None]] | None = None) -> None:
+        self.config = config
+        self._verdicts = verdicts
+        self.k = 0
+        self.started = False
+        self.priming = False                              # realtime: step 0 out, no answer
+        self.finished: Finish | None = None
+        self._t0 = self._progress = self._resent = self._checked = now
+        self.origin_ns = 0                                # stamp of step 0 [ns]
+        self._refusals: list[Refuse] = []
+        self._gate = StampGate(list(config.inputs), self._on_gate, period_ns=config.period_ns,
+                               on_refuse=self._on_refuse, run_id=config.run_id)
+        self._heard: dict[str, float] = {}                # realtime: input -> last arrival [s]
+        self._alive: dict[str, float] = {}                # realtime: alive_from -> last status
+        self._foreign: dict[str, frozenset[str]] = {}     # topic -> foreign publishers reported
+        self._fired: dict[int, Mapping[str, Any]] = {}
+        self._waiting: dict[str, list[str]] = {}          # node FQN -> topics it waits for
+        self._ready_heard: set[str] = set()               # MasterConfig.ready_from heard
+        self._complete_since: float | None = None         # start-up conditions hold since
+        self._matched: dict[str, dict[str, int]] = {}     # node FQN -> its matched counts
+        #: node FQN -> when its endpoints were first seen all matched [s] (start-up trace)
+        self.matched_at: dict[str, float] = {}
+        self._unmatched: dict[str, str] = {}              # ... and what they still miss
+        self._publishers_seen: dict[str, set[str]] = {}
+        #: realtime: the deadline grid and tick log (created when the clock starts)
+        self.pacing: DeadlineLoop | None = None
+
+    # ------------------------------------------------------------------ state
+    @property
+    def lockstep(self) -> bool:
+        return self.config.mode == 'lockstep'
+
+    @property
+    def stamp_ns(self) -> int:
+        """Stamp of the current step [ns]: ``origin_ns + k * period_ns``."""
+        return self.origin_ns + self.k * self.config.period_ns
+
+    def stamp_of(self, k: int) -> int:
+        """Stamp of step ``k`` [ns]."""
+        return self.origin_ns + k * self.config.period_ns
+
+    def set_origin(self, now_ns: int) -> None:
+        """Realtime: stamps follow the nodes' clock (ROS time): step 0 is stamped
+        ``now_ns`` rounded down to the step grid, so every stamp stays a multiple of the
+        period (lockstep: 0, simulated time).  Only before stepping starts.
+
+        :param now_ns: the node's ROS time now [ns]
+        """
+        if self.started:
+            raise RuntimeError('the origin of the stamps is set before step 0')
+        self.origin_ns = now_ns - now_ns % self.config.period_ns
+
+    @property
+    def sim_time(self) -> float:
+        """Simulated time of the current step [s]."""
+        return self.k * self.config.period_ns * 1e-9
+
+    def report(self, status: str, now: float, message: str = '') -> RunReport:
+        """A report of the run so far (``starting``, ``stepping``, ``interrupted``)."""
+        wall = now - self._t0 if self.started else 0.0
+        return RunReport(status=status, exit_code=None, mode=self.config.mode, steps=self.k,
+                         sim_time=self.sim_time, wall_time=wall, message=message,
+                         participants=tuple(self.config.participants))
+
+    # ------------------------------------------------------------------ events
+    def tick(self, now: float, graph: GraphView) -> list[Action]:
+        """The watchdog (every few tens of ms): start-up, resend, stall."""
+        if self.finished:
+            return []
+        cfg = self.config
+        if self.priming:
+            return self._watch_step(now, graph)
+        if not self.started:
+            other = self._other_graph(graph)
+            if other:
+                return [self._finish(now, EXIT_STALLED, 'startup_failed',
+                                     f'{cfg.mode} refused to start: {other}')]
+            missing = self._missing_participants(graph)
+            short = self._short_endpoints(graph)
+            unready = [n for n in cfg.ready_from if n not in self._ready_heard]
+            unmatched_ends = self._unmatched_ends(now)
+            complete = not missing and not short and not unready and not unmatched_ends \
+                and all(graph.subscriber_count(t) >= 1 for t in cfg.watched) \
+                and all(graph.publisher_count(t) >= 1 for t in cfg.inputs.values())
+            if not complete:
+                self._complete_since = None
+            elif self._complete_since is None:
+                self._complete_since = now
+            if complete and now - self._complete_since >= cfg.settle:  # type: ignore[operator]
+                self._t0 = self._progress = self._resent = now
+                for topic in graph.topics():
+                    self._publishers_of(topic, graph)
+                if not self.lockstep:
+                    self.priming = True
+                    return [Prime(0)]
+                self.started = True
+                return [Start(0)]
+            if now - self._t0 > cfg.startup_timeout:
+                counts = ', '.join(f'{name} {graph.publisher_count(topic)}'
+                                   for name, topic in cfg.inputs.items())
+                return [self._finish(now, EXIT_STALLED, 'startup_failed',
+                                     f'{cfg.mode} could not start: participants missing from '
+                                     f'the graph: {", ".join(missing) or "none"}; command '
+                                     f'publishers: {counts}'
+                                     + (f'; endpoints missing: {"; ".join(short)}'
+                                        if short else '')
+                                     + ''.join(f'; {n} not ready (unmatched: '
+                                               f'{self._unmatched.get(n, "?")})'
+                                               for n in unready)
+                                     + ''.join(f'; {n} endpoints not matched: {", ".join(u)}'
+                                               for n, u in unmatched_ends.items()))]
+            return []
+        out: list[Action] = []
+        if now - self._checked >= cfg.graph_check_period:
+            self._checked = now
+            other = self._other_graph(graph)
+            if other:
+                return [self._finish(now, EXIT_STALLED, 'stalled',
+                                     f'{cfg.mode} stopped at t = {self.sim_time:.3f} s: '
+                                     f'{other}')]
+            out += self._foreign_publishers(graph)
+            if not self.lockstep:
+                dead = self._dead(now, graph)
+                if dead is not None:
+                    return out + [dead]
+        if not self.lockstep:
+            return out
+        return out + self._watch_step(now, graph)
+
+    def _other_graph(self, graph: GraphView) -> str:
+        """Text naming a second graph on this ROS domain (duplicate node names, a second
+        publisher of ``/clock``), ``''`` when there is none."""
+        names = list(graph.node_names())
+        mine = {*self.config.participants, _short(self.config.me)} - {''}
+        dup = sorted(n for n in mine if names.count(n) > 1)
+        if dup:
+            return (f'another graph on this ROS domain: node name(s) {", ".join(dup)} '
+                    'appear more than once (two runs share ROS_DOMAIN_ID: give each its own; '
+                    'or a run killed with SIGKILL less than 20 s ago: its DDS lease runs out)')
+        clocks = sorted(set(graph.publishers('/clock')) - {self.config.me})
+        if clocks:
+            return (f'another time master on this ROS domain: {", ".join(clocks)} publishes '
+                    '/clock (two runs share ROS_DOMAIN_ID: give each its own; or a run killed '
+                    'with SIGKILL less than 20 s ago: its DDS lease runs out)')
+        return ''
+
+    def _foreign_publishers(self, graph: GraphView) -> list[Action]:
+        """A step input with more publishers than the topology names: report the extra
+        nodes once (their commands are refused unless stamped for the current step)."""
+        out: list[Action] = []
+        for name, topic in self.config.inputs.items():
+            expected = self.config.endpoints.get(topic, (1, 0))[0]
+            pubs = sorted(graph.publishers(topic))
+            if len(pubs) <= expected:
+                continue
+            seen = self._publishers_seen.get(topic, set())
+            foreign = frozenset(p for p in pubs if p not in seen) or frozenset(pubs)
+            if self._foreign.get(topic) != foreign:
+                self._foreign[topic] = foreign
+                out.append(Refuse(name, self.stamp_ns,
+                                  f'{len(pubs)} publishers of {topic} (expected {expected}): '
+                                  f'foreign {", ".join(sorted(foreign))}', at_once=True))
+        return out
+
+    def _dead(self, now: float, graph: GraphView) -> Finish | None:
+        """Realtime: a participant gone, or a step input silent for ``dead_after``."""
+        cfg = self.config
+        gone = self._missing_participants(graph)
+        watched = {**cfg.inputs, **cfg.heartbeats}
+        quiet = {watched[n]: now - self._heard.get(n, self._progress) for n in watched}
+        silent = [t for t, s in quiet.items() if s > cfg.dead_after]
+        mute = {_short(n): now - self._alive.get(n, self._progress) for n in cfg.alive_from}
+        mute = {n: s for n, s in mute.items() if s > cfg.dead_after}
+        if not gone and not silent and not mute:
+            return None
+        stalled, chain = self.blame(silent, graph) if silent else ([], [])
+        stalled = sorted({*gone, *stalled, *mute})
+        silent_for = {**{t: quiet[t] for t in silent}, **mute}
+        return self._finish(
+            now, EXIT_STALLED, 'stalled',
+            f'realtime: participant(s) dead or hung at t = {self.sim_time:.3f} s (step '
+            f'{self.k}): {", ".join(stalled) or "unknown"}; gone from the graph: '
+            f'{", ".join(gone) or "none"}; silent for more than {cfg.dead_after:g} s: '
+            + (', '.join(f'{n} ({s:.2f} s)' for n, s in silent_for.items()) or 'none')
+            + (f'; {"; ".join(chain)}' if chain else ''),
+            stalled=stalled, waiting_for=silent, silent_for=silent_for)
+
+    def _watch_step(self, now: float, graph: GraphView) -> list[Action]:
+        """No progress on the current step: resend it, and after ``stall_timeout`` blame
+        the stalled participants (lockstep, and realtime's step-0 handshake)."""
+        cfg = self.config
+        idle = now - self._progress
+        if idle > cfg.stall_timeout:
+            waiting = [cfg.inputs[n] for n in self._gate.missing()]
+            stalled, chain = self.blame(waiting, graph)
+            gone = self._missing_participants(graph)
+            return [self._finish(
+                now, EXIT_STALLED, 'stalled',
+                f'lockstep stalled at t = {self.sim_time:.3f} s (step {self.k}): stalled '
+                f'participant(s): {", ".join(stalled) or "unknown"}; '
+                f'{_short(cfg.me) or "the time master"} waits for '
+                f'{", ".join(waiting) or "nothing"}'
+                + (f'; {"; ".join(chain)}' if chain else '')
+                + f' (no progress for {idle:.1f} s; gone from the graph: '
+                f'{", ".join(gone) or "none"})',
+                stalled=stalled, waiting_for=waiting)]
+        # realtime's handshake resends faster: its duration is the lag of the stamps
+        # (origin at step 0) behind the nodes' clock
+        every = min(cfg.resend_after, PRIME_RESEND) if self.priming else cfg.resend_after
+        if now - self._resent > every and idle > every:
+            self._resent = now
+            return [Resend(self.k)]
+        return []
+
+    def _unmatched_ends(self, now: float) -> dict[str, list[str]]:
+        """``node -> endpoints short of MasterConfig.matches`` (nodes all matched are
+        left out; a node that never reported has every endpoint short)."""
+        out: dict[str, list[str]] = {}
+        for node, need in self.config.matches.items():
+            short = unmatched(self._matched.get(node, {}), need)
+            if short:
+                out[node] = short
+            else:
+                self.matched_at.setdefault(node, now)
+        return out
+
+    def matched(self, node: str, text: str) -> None:
+        """``node``'s endpoint match counts (the value of
+        :data:`~unicycle_lockstep.readiness.MATCHED_KEY`; the newest report counts)."""
+        self._matched[node] = parse_matched(text)
+
+    def _short_endpoints(self, graph: GraphView) -> list[str]:
+        """The topics with fewer publishers or subscribers than the topology says."""
+        out = []
+        for topic, (pubs, subs) in self.config.endpoints.items():
+            p, s = graph.publisher_count(topic), graph.subscriber_count(topic)
+            if p < pubs or s < subs:
+                out.append(f'{topic} publishers {p}/{pubs}, subscribers {s}/{subs}')
+        return out
+
+    def command(self, name: str, stamp_ns: int, msg: Any, now: float) -> list[Action]:
+        """Step input ``name`` stamped ``stamp_ns`` arrived (lockstep; realtime while the
+        step-0 handshake runs, ignored after)."""
+        if self.finished:
+            return []
+        if not (self.lockstep or self.priming):
+            self._heard[name] = now
+            return []
+        snapped = self._gate.snap(name, stamp_ns)
+        if snapped is None:
+            return self._drain()
+        if self.lockstep and snapped > self.stamp_ns:
+            return self._drain() + [Refuse(name, stamp_ns, (
+                f'{name} command stamped for step {self._step_of(stamp_ns)} refused at step '
+                f'{self.k}: a command drives only the step it is stamped for, once that step '
+                'is out'))]
+        self._heard[name] = now
+        self._gate.put(name, snapped, msg, getattr(msg, 'run_id', None))
+        if self.lockstep:
+            return self._drain() + self._ready(now)
+        if self._fired.pop(self.stamp_of(0), None) is None:
+            return []
+        self.priming = False
+        self.started = True
+        self._t0 = self._progress = now
+        self._heard = dict.fromkeys([*self.config.inputs, *self.config.heartbeats], now)
+        self._alive = dict.fromkeys(self.config.alive_from, now)
+        end = self.config.end_step
+        self.pacing = DeadlineLoop(self.config.period_ns, round(now * 1e9),
+                                   0 if end is None else end + 2)
+        return self._drain() + [Start(0)]
+
+    def heard(self, name: str, now: float) -> None:
+        """Realtime: heartbeat ``name`` (of ``config.heartbeats``) arrived."""
+        self._heard[name] = now
+
+    def alive(self, node: str, now: float) -> None:
+        """A ``/diagnostics`` status of ``node`` (fully qualified) arrived: a participant
+        of ``config.alive_from`` is alive."""
+        if node in self._alive or node in self.config.alive_from:
+            self._alive[node] = now
+
+    def realtime_tick(self, now: float) -> list[Action]:
+        """Realtime: the deadline :attr:`pacing` waited for has come (``now`` at or after
+        it); step once with the newest inputs -- deadlines that passed meanwhile are
+        skipped and counted, never stepped back to back (:mod:`unicycle_lockstep.deadline`)."""
+        if self.finished or not self.started or self.pacing is None:
+            return []
+        self.pacing.fire(round(now * 1e9))
+        return [Advance(self.k, None)]
+
+    def advanced(self, now: float, fallen: bool = False, fall_detail: str = '') -> list[Action]:
+        """The time source integrated the current step: now at step k + 1.
+
+        :param fallen: the robot has fallen (ends the run when ``end_on_fall``)
+        :param fall_detail: text for the end message, e.g. the roll and pitch
+        """
+        if self.finished:
+            return []
+        self.k += 1
+        out: list[Action] = [Publish(self.k)]
+        end = self.config.end_step
+        if fallen and self.config.end_on_fall:
+            out.append(self._finish(now, EXIT_FAILED, 'fell',
+                                    f'fall at t = {self.sim_time:.3f} s'
+                                    + (f' ({fall_detail})' if fall_detail else '')))
+        elif end is not None and self.k >= end:
+            out.append(self._finish(now, EXIT_OK, 'complete',
+                                    f'run complete: {self.k} steps, {self.sim_time:.3f} s'))
+        elif self.lockstep:
+            out += self._ready(now)
+        return out
+
+    def diagnostic(self, node: str, message: str, values: Mapping[str, str]) -> None:
+        """A ``/diagnostics`` status of ``node`` (fully qualified): track what it waits for
+        (key ``waiting_for``: comma-separated topics; message ``running``: nothing)."""
+        if 'waiting_for' in values:
+            self._waiting[node] = [t for t in values['waiting_for'].split(',') if t]
+        elif message == 'running':
+            self._waiting.pop(node, None)
+        if MATCHED_KEY in values and not self.started:     # MasterConfig.matches
+            self.matched(node, values[MATCHED_KEY])
+        if 'ready' in values:               # key ``ready``: see MasterConfig.ready_from
+            if values['ready'] == 'true':
+                self._ready_heard.add(node)
+            else:
+                self._ready_heard.discard(node)
+                self._unmatched[node] = values.get('unmatched', '')
+
+    def interrupted(self, now: float) -> RunReport | None:
+        """The report of a run stopped from outside (``None`` when it had ended)."""
+        if self.finished:
+            return None
+        return self.report('interrupted', now,
+                           f'interrupted at t = {self.sim_time:.3f} s (step {self.k})'
+                           if self.started else 'interrupted before stepping started')
+
+    # ------------------------------------------------------------------ blame
+    def blame(self, topics: Sequence[str], graph: GraphView) -> tuple[list[str], list[str]]:
+        """The stalled participants behind missing topics, and the chain of waits.
+
+        A participant that publishes a missing topic and itself reports waiting for
+        inputs passes the blame upstream; one that reports nothing is stalled (dead,
+        hung, or its messages lost).  Publishers seen since start-up count (a dead node
+        has left the graph).
+        """
+        stalled: list[str] = []
+        chain: list[str] = []
+        frontier, seen = list(topics), set(topics)
+        while frontier:
+            topic = frontier.pop(0)
+            pubs = sorted(self._publishers_of(topic, graph) - {self.config.me})
+            if not pubs:
+                stalled.append(f'(no publisher of {topic})')
+            for node in pubs:
+                waits = self._waiting.get(node)
+                if waits:
+                    chain.append(f'{_short(node)} waits for {", ".join(waits)}')
+                    frontier += [w for w in waits if w not in seen]
+                    seen.update(waits)
+                elif _short(node) not in stalled:
+                    stalled.append(_short(node))
+        return stalled, chain
+
+    # ------------------------------------------------------------------ internals
+    def _step_of(self, stamp_ns: int) -> int:
+        return round((stamp_ns - self.origin_ns) / self.config.period_ns)
+
+    def _on_refuse(self, name: str, stamp_ns: int, reason: str) -> None:
+        self._refusals.append(Refuse(name, stamp_ns, f'{name} command on '
+                                                     f'{self.config.inputs[name]} refused: '
+                                                     f'{reason}'))
+
+    def _drain(self) -> list[Action]:
+        out: list[Action] = list(self._refusals)
+        self._refusals.clear()
+        return out
+
+    def _on_gate(self, stamp_ns: int, got: dict[str, Any]) -> None:
+        self._fired[stamp_ns] = got
+
+    def _ready(self, now: float) -> list[Action]:
+        """Advance when the inputs of the current step are complete."""
+        stamp = self.stamp_ns
+        for old in [s for s in self._fired if s < stamp]:
+            del self._fired[old]
+        got = self._fired.pop(stamp, None)
+        if got is None:
+            return []
+        self._progress = now
+        return [Advance(self.k, got)]
+
+    def _publishers_of(self, topic: str, graph: GraphView) -> set[str]:
+        seen = self._publishers_seen.setdefault(topic, set())
+        seen |= set(graph.publishers(topic))
+        return set(seen)
+
+    def _missing_participants(self, graph: GraphView) -> list[str]:
+        present = set(graph.node_names())
+        return [p for p in self.config.participants if p not in present]
+
+    def _finish(self, now: float, code: int, status: str, message: str,
+                stalled: Sequence[str] = (), waiting_for: Sequence[str] = (),
+                silent_for: Mapping[str, float] | None = None) -> Finish:
+        wall = now - self._t0
+        sim = self.sim_time
+        rtf = sim / wall if wall > 0 else float('nan')
+        values: dict[str, str] = {'steps': str(self.k), 'sim_time': f'{sim:.3f}',
+                                  'wall_time': f'{wall:.3f}', 'real_time_factor': f'{rtf:.2f}'}
+        if status == 'stalled':
+            values.update(stalled=','.join(stalled), waiting_for=','.join(waiting_for))
+        silent = {n: round(s, 3) for n, s in (silent_for or {}).items()}
+        if silent:
+            values['silent_for'] = ','.join(f'{n}={s:.3f}' for n, s in silent.items())
+        verdicts = dict(self._verdicts()) if self._verdicts is not None else {}
+        for key, v in verdicts.items():
+            values[key] = 'none' if v is None else f'{v:.3f}'
+        jitter: dict[str, float] = {}
+        if self.pacing is not None and self.pacing.fired > 2:
+            jitter = self.pacing.stats().as_report()
+            values.update(jitter_p50_ms=f'{jitter["p50_ms"]:.3f}',
+                          jitter_p99_ms=f'{jitter["p99_ms"]:.3f}',
+                          jitter_max_ms=f'{jitter["max_ms"]:.3f}',
+                          late_p99_ms=f'{jitter["late_p99_ms"]:.3f}',
+                          late_max_ms=f'{jitter["late_max_ms"]:.3f}',
+                          missed_periods=str(jitter['missed_periods']),
+                          missed_deadlines=str(jitter['missed_deadlines']))
+            message += (f'; period jitter p99 {values["jitter_p99_ms"]} ms, max '
+                        f'{values["jitter_max_ms"]} ms, missed periods {values["missed_periods"]}'
+                        f'; deadline lateness p99 {values["late_p99_ms"]} ms, max '
+                        f'{values["late_max_ms"]} ms, missed deadlines '
+                        f'{values["missed_deadlines"]}')
+        report = replace(self.report(status, now, message), exit_code=code, wall_time=wall,
+                         real_time_factor=rtf, stalled=tuple(stalled),
+                         waiting_for=tuple(waiting_for), verdicts=verdicts, jitter=jitter,
+                         silent_for=silent)
+        self.finished = Finish(code, report, self.stamp_ns, values)
+        return self.finished

@@ -1,0 +1,1 @@
+"""In-process runs of the unicycle robot (no DDS): run, redrive, rerun, sweep."""
