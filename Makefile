@@ -1,6 +1,7 @@
 # The two commands: `make run` (the default scenario in lockstep, recorded) and `make test`
 # (lint, then every test); `make test-fast` (lint, then the tests that start no process or DDS
-# participant) and `make lint` (ruff + mypy) beside them.
+# participant), `make lint` (ruff + mypy) and `make sim` (one scenario in process, no DDS)
+# beside them.
 # Each first runs the idempotent set-up (venv, pinned requirements, colcon build).
 SHELL := /bin/bash
 SCENARIO ?= default
@@ -9,7 +10,7 @@ MODE ?= lockstep
 DOMAIN ?=
 ENV := . tools/env.sh
 
-.PHONY: all setup run teleop test test-fast lint bench bench-realtime clean
+.PHONY: all setup run sim teleop test test-fast lint bench bench-realtime clean
 
 all: test
 
@@ -22,6 +23,12 @@ setup:
 run: setup
 	@$(ENV) && python -m unicycle_bringup.run_cli --scenario $(SCENARIO) --mode $(MODE) \
 	  $(if $(DOMAIN),--domain-id $(DOMAIN)) $(if $(RUNS_DIR),--runs-dir $(RUNS_DIR))
+
+# one scenario in process, no DDS (same cores, same verdict block as `make run`);
+# BAG=<dir> records it into a bag (rosbag2, MCAP)
+BAG ?=
+sim: setup
+	@$(ENV) && python -m unicycle_sim.run --scenario $(SCENARIO) $(if $(BAG),--bag $(BAG))
 
 teleop: setup
 	@$(ENV) && python -m unicycle_bringup.teleop_cli --mode $(MODE)

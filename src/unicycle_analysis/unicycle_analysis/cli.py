@@ -29,8 +29,8 @@ from .metrics import compute_metrics
 from .plot import plot_run
 from .run_loader import load_run, scenario_from_bag
 from .run_series import RunSeries
-from .summary import format_summary
-from .verdict import evaluate
+from .summary import format_summary, judge_run
+from .verdict import Verdict
 
 __all__ = ['main', 'analyze', 'draw_figures']
 
@@ -49,11 +49,9 @@ def analyze(bag: str | Path, scenario: Scenario | None = None, png: str | Path |
     run = load_run(bag, namespace)
     if scenario is None:
         scenario = scenario_from_bag(run, str(bag))
+    verdict: Verdict | None
     if scenario is not None:
-        settling = scenario.criteria.settling_time
-        metrics = compute_metrics(run, settling, scenario.timeline.unsettled_intervals(
-            settling, scenario.duration))
-        verdict = evaluate(scenario.criteria, metrics, scenario.duration)
+        metrics, verdict = judge_run(scenario, run)
     else:
         metrics = compute_metrics(run)
         verdict = None

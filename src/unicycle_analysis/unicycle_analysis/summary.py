@@ -1,4 +1,6 @@
-"""The one-screen text summary of a run (what ``make run`` and ``analyze`` print).
+"""The one-screen text summary of a run (what ``make run``, ``make sim`` and ``analyze``
+print): :func:`judge_run` computes a run's figures and verdict, :func:`format_summary`
+writes the block.
 
 No ROS dependency.
 """
@@ -12,10 +14,11 @@ from pathlib import Path
 from unicycle_scenario.criteria import PassCriteria
 from unicycle_scenario.spec import Scenario
 
-from .metrics import RunMetrics
-from .verdict import Verdict
+from .metrics import RunMetrics, compute_metrics
+from .run_series import RunSeries
+from .verdict import Verdict, evaluate
 
-__all__ = ['format_summary']
+__all__ = ['judge_run', 'format_summary']
 
 _DEG = 180.0 / math.pi
 
@@ -26,6 +29,16 @@ def _num(value: float, fmt: str = '.3f') -> str:
 
 def _bound(limit: float | None, scale: float = 1.0, fmt: str = '.2f') -> str:
     return '' if limit is None else f'  (bound {format(limit * scale, fmt)})'
+
+
+def judge_run(scenario: Scenario, run: RunSeries) -> tuple[RunMetrics, Verdict]:
+    """The figures of ``run`` (errors judged outside the settling intervals of the
+    scenario's timeline) and the verdict of the scenario's criteria on them."""
+    crit = scenario.criteria
+    metrics = compute_metrics(run, crit.settling_time,
+                              scenario.timeline.unsettled_intervals(crit.settling_time,
+                                                                    scenario.duration))
+    return metrics, evaluate(crit, metrics, scenario.duration)
 
 
 def format_summary(scenario: Scenario | str | None, metrics: RunMetrics,

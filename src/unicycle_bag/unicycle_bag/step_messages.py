@@ -5,8 +5,10 @@ values -- the plant's raw measurement and truth, the published setpoint, the tor
 commands and the compensator's state -- become the messages the plant, the commander, the
 controllers and the compensator would publish (:mod:`unicycle_ros.convert`), serialized
 with rclpy's serializer (no DDS, no ``rclpy.init``), by topic as the recorder receives them
-(``/clock`` included, ``/diagnostics`` not).  This is the only ROS code an in-process run
-touches, and only when a bag is asked for.
+(``/clock`` included, ``/diagnostics`` not) -- a ``joint_states`` message cut to its end
+(:func:`unicycle_lockstep.cdr.joint_state_size`: the serializer leaves alignment room
+after the empty ``effort``, which the DDS wire does not carry and rosbags refuses).  This is
+the only ROS code an in-process run touches, and only when a bag is asked for.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from typing import Any
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 
+from unicycle_lockstep.cdr import joint_state_size
 from unicycle_model.signals import Measurement, Setpoint, TruthState
 from unicycle_msgs.msg import FrictionState
 from unicycle_ros.convert import (
@@ -91,4 +94,8 @@ class StepEncoder:
             T.TURNTABLE_TORQUE_CMD: torque_msg(turntable[0], stamp_ns, turntable[1]),
             T.FRICTION_STATE: state,
         }
-        return [(self._topic(topic), serialize_message(msg)) for topic, msg in out.items()]
+        encoded = [(self._topic(topic), serialize_message(msg)) for topic, msg in out.items()]
+        topic, data = encoded[2]                 # joint_states: cut to the message's end
+        size = joint_state_size(data)
+        encoded[2] = (topic, data[:size] if size is not None else data)
+        return encoded

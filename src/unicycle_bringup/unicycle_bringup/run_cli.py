@@ -108,11 +108,9 @@ def _domain(args: argparse.Namespace) -> tuple[int, str, DomainLock | None]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from unicycle_analysis.metrics import compute_metrics
     from unicycle_analysis.plot import plot_run
     from unicycle_analysis.run_loader import load_run
-    from unicycle_analysis.summary import format_summary
-    from unicycle_analysis.verdict import evaluate
+    from unicycle_analysis.summary import format_summary, judge_run
 
     graph = build_graph(record=True)
     try:
@@ -159,10 +157,7 @@ def _run(args: argparse.Namespace) -> int:
             print(f'  plant: {line}', file=sys.stderr)
         return 3
     run = load_run(run_dir / 'bag')
-    metrics = compute_metrics(run, scenario.criteria.settling_time,
-                              scenario.timeline.unsettled_intervals(
-                                  scenario.criteria.settling_time, scenario.duration))
-    verdict = evaluate(scenario.criteria, metrics, scenario.duration)
+    metrics, verdict = judge_run(scenario, run)
     png = plot_run(run, run_dir / 'time_histories.png', title=f'{scenario.name} ({args.mode})')
     print(format_summary(scenario, metrics, verdict, rtf, run_dir / 'bag', png))
     return 0 if verdict.passed else 1

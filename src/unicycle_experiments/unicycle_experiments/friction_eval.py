@@ -33,17 +33,17 @@ import numpy as np
 
 from unicycle_analysis.friction_metrics import FrictionMetrics, friction_metrics
 from unicycle_analysis.metrics import compute_metrics
-from unicycle_analysis.run_series import FRICTION_FIELDS, RunSeries
+from unicycle_analysis.run_series import RunSeries
 from unicycle_analysis.verdict import Verdict, evaluate
 from unicycle_friction.law import law_names
 from unicycle_model.config import node_parameters
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.spec import Scenario, resolve_scenario
 from unicycle_scenario.topics import NAMESPACE
-from unicycle_sim.inprocess import InProcessRun, run_inprocess
+from unicycle_sim.inprocess import run_inprocess
 
 __all__ = ['Variant', 'VARIANTS', 'available_variants', 'with_variant', 'Case', 'run_case',
-           'series_of', 'TABLE_SCENARIOS', 'table_rows', 'format_table', 'main']
+           'TABLE_SCENARIOS', 'table_rows', 'format_table', 'main']
 
 DEG = math.pi / 180.0
 
@@ -156,29 +156,6 @@ def with_variant(scenario: Scenario, variant: Variant, seed: int | None = None,
                                seed=scenario.seed if seed is None else int(seed))
 
 
-def series_of(run: InProcessRun) -> RunSeries:
-    """The :class:`RunSeries` of an in-process run, ``friction/state`` included."""
-    t = [s * 1e-9 for s in run.stamps_ns]
-    outs = run.friction
-    friction = {
-        'gamma_gs': run.gamma_gs,
-        'gamma_out': [o.gamma if o is not None else math.nan for o in outs],
-        'friction_estimate': [o.friction_estimate if o is not None else math.nan for o in outs],
-        'reference_yaw_rate': [o.reference_yaw_rate if o is not None else math.nan
-                               for o in outs],
-        'tracking_error': [o.tracking_error if o is not None else math.nan for o in outs],
-    }
-    assert set(friction) == set(FRICTION_FIELDS)
-    ms = run.measurements
-    return RunSeries.from_samples(
-        t, run.truth, run.setpoints, run.wheel_torque, run.turntable_torque,
-        lateral_torque_gs=run.gamma_gs, friction=friction,
-        imu={'roll_rate': [m.roll_rate for m in ms], 'pitch_rate': [m.pitch_rate for m in ms],
-             'yaw_rate': [m.yaw_rate for m in ms]},
-        joints={'wheel_speed': [m.wheel_speed for m in ms],
-                'turntable_speed': [m.turntable_speed for m in ms]})
-
-
 @dataclass(frozen=True)
 class Case:
     """One evaluated run.
@@ -233,7 +210,7 @@ def run_case(scenario: Scenario | str, variant: Variant | str, seed: int | None 
     if duration is not None:
         sc = dataclasses.replace(sc, duration=float(duration))
     run = run_inprocess(list(files) if files is not None else default_params_files(), sc)
-    series = series_of(run)
+    series = run.series()
     crit = sc.criteria
     unsettled = sc.timeline.unsettled_intervals(crit.settling_time, sc.duration)
     verdict = evaluate(crit, compute_metrics(series, crit.settling_time, unsettled),

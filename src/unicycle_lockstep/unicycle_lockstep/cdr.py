@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import struct
 
-__all__ = ['stamp_ns', 'imu_fields', 'joint_velocities']
+__all__ = ['stamp_ns', 'imu_fields', 'joint_velocities', 'joint_state_size']
 
 _LE = (struct.Struct('<iI'), struct.Struct('<I'), struct.Struct('<4d'), struct.Struct('<3d'),
        struct.Struct('<2d'))
@@ -92,6 +92,20 @@ def imu_fields(data: bytes) -> tuple[float, float, float, float, float, float, f
 def joint_velocities(data: bytes) -> tuple[list[bytes], tuple[float, ...]] | None:
     """``(names, velocities)`` of a serialized ``sensor_msgs/JointState`` (names as raw
     bytes without the NUL, velocities [rad/s]); ``None`` when not plain CDR or truncated."""
+    parsed = _joint_state(data)
+    return None if parsed is None else parsed[:2]
+
+
+def joint_state_size(data: bytes) -> int | None:
+    """Where a serialized ``sensor_msgs/JointState`` ends [bytes, the encapsulation header
+    included]: bytes after it are not the message's (rclpy's serializer leaves alignment
+    room after an empty trailing sequence of doubles); ``None`` when not plain CDR or
+    truncated."""
+    parsed = _joint_state(data)
+    return None if parsed is None else parsed[2]
+
+
+def _joint_state(data: bytes) -> tuple[list[bytes], tuple[float, ...], int] | None:
     s = _order(data)
     if s is None:
         return None
@@ -129,8 +143,9 @@ def joint_velocities(data: bytes) -> tuple[list[bytes], tuple[float, ...]] | Non
         off = _align(off + 8 * count, 4)          # effort: the message must end after it
         (count,) = u32.unpack_from(data, _HEAD + off)
         off += 4
-        if (_align(off, 8) if count else off) + 8 * count > n:
+        end = (_align(off, 8) if count else off) + 8 * count
+        if end > n:
             return None
     except struct.error:
         return None
-    return names, vel
+    return names, vel, _HEAD + end

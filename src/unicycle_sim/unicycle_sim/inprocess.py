@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol, TypeVar
 
+from unicycle_analysis.run_series import RunSeries
 from unicycle_control.lateral import LateralController
 from unicycle_control.longitudinal import LongitudinalController
 from unicycle_control.params import LateralParams, LongitudinalParams
@@ -43,7 +44,7 @@ from unicycle_scenario.spec import Scenario
 from unicycle_scenario.topics import NAMESPACE
 
 __all__ = ['InProcessRun', 'run_inprocess', 'node_paramset', 'core_measurement', 'CoreAdapter',
-           'ADAPTERS', 'FRICTION_PARAMETERS']
+           'StepObserver', 'ADAPTERS', 'FRICTION_PARAMETERS']
 
 P = TypeVar('P', bound=ParamSet)
 
@@ -178,10 +179,49 @@ class InProcessRun:
         """Simulated time / wall time."""
         return self.sim_time / self.wall_time if self.wall_time > 0 else math.nan
 
+    def series(self) -> RunSeries:
+        """The run as a :class:`~unicycle_analysis.run_series.RunSeries` (what the bag
+        of a graph run reads back as), ``friction/state`` included."""
+        t = [s * 1e-9 for s in self.stamps_ns]
+        outs = self.friction
+        nan = math.nan
+        friction = {
+            'gamma_gs': self.gamma_gs,
+            'gamma_out': [o.gamma if o is not None else nan for o in outs],
+            'friction_estimate': [o.friction_estimate if o is not None else nan for o in outs],
+            'reference_yaw_rate': [o.reference_yaw_rate if o is not None else nan
+                                   for o in outs],
+            'tracking_error': [o.tracking_error if o is not None else nan for o in outs],
+        }
+        ms = self.measurements
+        return RunSeries.from_samples(
+            t, self.truth, self.setpoints, self.wheel_torque, self.turntable_torque,
+            lateral_torque_gs=self.gamma_gs, friction=friction,
+            imu={'roll_rate': [m.roll_rate for m in ms],
+                 'pitch_rate': [m.pitch_rate for m in ms],
+                 'yaw_rate': [m.yaw_rate for m in ms]},
+            joints={'wheel_speed': [m.wheel_speed for m in ms],
+                    'turntable_speed': [m.turntable_speed for m in ms]})
+
+
+class StepObserver(Protocol):
+    """Sees every step of :func:`run_inprocess` (a bag recorder: :mod:`unicycle_sim.recording`)."""
+
+    def start(self, robot: RobotParams, period_ns: int) -> None:
+        """Before step 0: the time source's robot parameters and the step period [ns]."""
+
+    def step(self, stamp_ns: int, raw: Measurement, truth: TruthState,
+             values: Mapping[str, Any], cores: Mapping[str, CoreAdapter], last: bool) -> None:
+        """Step k computed: the plant's raw measurement (what its ``imu`` carries), its
+        truth, every value of the step by topic, the adapters by node name, and whether
+        the run ends after this step."""
+
 
 def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
                   plant_overrides: Mapping[str, Any] | None = None,
-                  end_on_fall: bool = True, graph: Graph = DEFAULT_GRAPH) -> InProcessRun:
+                  end_on_fall: bool = True, graph: Graph = DEFAULT_GRAPH,
+                  adapters: Mapping[str, Callable[[ParamsOf, Scenario], CoreAdapter]]
+                  | None = None, observer: StepObserver | None = None) -> InProcessRun:
     """Run ``scenario`` with the cores configured by ``files``.
 
     :param files: params files, as given to the nodes.
@@ -190,18 +230,22 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
     :param end_on_fall: stop at a fall, as the plant node does.
     :param graph: the graph whose computing nodes run (each needs an entry in
         :data:`ADAPTERS`); its time source is the plant.
+    :param adapters: adapters by node name used instead of :data:`ADAPTERS`' (a commander
+        that plays recorded setpoints)
+    :param observer: called before the first step and after each one (a bag recorder)
     :raises ValueError: for a computing node without an adapter, naming it.
     """
+    factories = {**ADAPTERS, **(adapters or {})}
     over = scenario_node_overrides(scenario, files, graph)
 
     def params(node: str, cls: type[P], prefix: str) -> P:
         return node_paramset(files, node, cls, prefix, over.get(node, {}))
 
     order = graph.compute_order()
-    missing = [n.name for n in order if n.name not in ADAPTERS]
+    missing = [n.name for n in order if n.name not in factories]
     if missing:
         raise ValueError(f'in-process runner: no core adapter for node(s) '
-                         f'{", ".join(missing)}; adapters: {", ".join(ADAPTERS)}')
+                         f'{", ".join(missing)}; adapters: {", ".join(factories)}')
     source = graph.time_source.name
     # precedence as in the graph (graph_node_params): params files < the scenario's
     # sections (initial, surface, ...) < its ``parameters`` section < ``plant_overrides``
@@ -209,7 +253,8 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
                     **over.get(source, {}), **(plant_overrides or {})}
     robot = params(source, RobotParams, 'robot')
     plant_params = params(source, PlantParams, 'plant')
-    cores = [ADAPTERS[spec.name](params, scenario) for spec in order]
+    cores = [factories[spec.name](params, scenario) for spec in order]
+    by_name = {spec.name: core for spec, core in zip(order, cores)}
 
     plant = Plant(robot, plant_params, scenario.seed)
     plant.reset(InitialCondition(wheel_speed=plant_params.initial_wheel_speed,
@@ -230,10 +275,13 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
     measure, truth_of, plant_step = plant.measure, plant.truth, plant.step
     values: dict[str, Any] = {}
     names: tuple[str, ...] = ()
+    if observer is not None:
+        observer.start(robot, period)
     start = time.perf_counter()
     for k in range(end_k + 1):
         stamp = k * period
-        m = core_measurement(measure())
+        raw = measure()
+        m = core_measurement(raw)
         truth = truth_of()
         values.clear()
         values[T.CLOCK] = stamp
@@ -251,7 +299,10 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
         friction(values.get(T.FRICTION_STATE))
         names, estimates = values.get(FRICTION_PARAMETERS, ((), ()))
         friction_parameters(estimates)
-        if (truth.fallen and end_on_fall) or k == end_k:
+        last = (truth.fallen and end_on_fall) or k == end_k
+        if observer is not None:
+            observer.step(stamp, raw, truth, values, by_name, last)
+        if last:
             run.fell = truth.fallen
             break
         plant_step(*[values[t] for t in step_inputs])

@@ -35,8 +35,6 @@ from typing import Any
 
 from unicycle_analysis.compare import Divergence, first_divergence
 from unicycle_bag.bag_reader import BagReadError
-from unicycle_bag.bag_writer import BagWriter, TopicSpec
-from unicycle_bag.recorder_config import graph_topic_entries, run_metadata
 from unicycle_lockstep.step_inputs import setpoint_from_msg
 from unicycle_model.config import ConfigError
 from unicycle_model.params import RobotParams
@@ -44,24 +42,20 @@ from unicycle_model.paramset import ParameterError
 from unicycle_model.setpoints import SetpointLimits, validate_setpoint
 from unicycle_model.signals import Setpoint
 from unicycle_model.timebase import period_ns
-from unicycle_plant.params import PlantParams
-from unicycle_plant.plant import InitialCondition, Plant
 from unicycle_scenario import topics as T
-from unicycle_scenario.bag_format import RUN_METADATA_NAME
 from unicycle_scenario.graph import DEFAULT_GRAPH
-from unicycle_scenario.run_params import scenario_node_overrides, scenario_plant_params
 
 from .bag_run import (
     NotOurBagError,
     RecordedRun,
     apply_overrides,
-    compensator_estimates,
     fill_files,
     missing_hint,
     parse_overrides,
     recorded_run,
 )
-from .inprocess import ADAPTERS, core_measurement, node_paramset
+from .inprocess import run_inprocess
+from .recording import BagRecorder
 
 __all__ = ['RerunResult', 'rerun', 'record_inprocess', 'record_graph', 'recorded_setpoints',
            'main']
@@ -102,14 +96,11 @@ class _RecordedCommander:
         self.limits = params('lateral_controller', SetpointLimits, 'setpoint_limits')
         self.setpoint = Setpoint(self.limits.min_wheel_speed, 0.0)
 
-    def raw(self, stamp: int) -> Setpoint:
-        """The setpoint the commander publishes at ``stamp``."""
-        got = self.recorded.get(stamp)
-        return got if got is not None else self.timeline.at(stamp * 1e-9)
-
     def step(self, values: Mapping[str, Any]) -> dict[str, Any]:
-        self.setpoint, _ = validate_setpoint(self.raw(values[T.CLOCK]), self.limits,
-                                             self.setpoint)
+        stamp = values[T.CLOCK]
+        got = self.recorded.get(stamp)
+        raw = got if got is not None else self.timeline.at(stamp * 1e-9)
+        self.setpoint, _ = validate_setpoint(raw, self.limits, self.setpoint)
         return {T.SETPOINT: self.setpoint}
 
 
@@ -121,82 +112,28 @@ def record_inprocess(run: RecordedRun, out_bag: str | Path,
     The loop is :func:`unicycle_sim.inprocess.run_inprocess`'s (the plant's raw
     measurement is what goes into the ``imu`` message, as the plant node publishes it; the
     cores get it through the quaternion, as over the graph), ending at the scenario's
-    duration or at a fall, as the plant node does.
+    duration or at a fall, as the plant node does; the bag is
+    :class:`unicycle_sim.recording.BagRecorder`'s.
 
     :param setpoints: setpoints by stamp to play instead of the scenario's timeline (a
         run driven by an operator: :func:`recorded_setpoints`)
     :returns: the number of steps recorded
     """
-    scenario, files, graph = run.scenario, run.files, DEFAULT_GRAPH
-    over = scenario_node_overrides(scenario, files, graph)
-    source = graph.time_source.name
-    over[source] = {**{f'plant.{k}': v for k, v in scenario_plant_params(scenario).items()},
-                    **over.get(source, {})}
+    scenario = run.scenario
+    timeline = scenario.timeline
 
-    def params(node: str, cls: type, prefix: str) -> Any:
-        return node_paramset(files, node, cls, prefix, over.get(node, {}))
+    def published(stamp: int) -> Setpoint:
+        got = setpoints.get(stamp) if setpoints is not None else None
+        return got if got is not None else timeline.at(stamp * 1e-9)
 
-    order = graph.compute_order()
-    adapters: list[Any] = [
-        _RecordedCommander(params, scenario, setpoints)
-        if setpoints is not None and spec.name == graph.commander.name
-        else ADAPTERS[spec.name](params, scenario) for spec in order]
-    cores = {spec.name: a for spec, a in zip(order, adapters)}
-    robot = params(source, RobotParams, 'robot')
-    plant_params = params(source, PlantParams, 'plant')
-    plant = Plant(robot, plant_params, scenario.seed)
-    plant.reset(InitialCondition(wheel_speed=plant_params.initial_wheel_speed,
-                                 heading=plant_params.initial_heading,
-                                 roll=plant_params.initial_roll, pitch=plant_params.initial_pitch))
-    from unicycle_bag.step_messages import StepEncoder  # ROS messages: only for the bag
-    encoder = StepEncoder(robot.sensors.vertical_gyro_noise ** 2,
-                          robot.sensors.rate_gyro_noise ** 2)
-    period = period_ns(robot.sensors.sample_rate)
-    end_k = math.ceil(scenario.duration * 1e9 / period)
-    step_inputs = graph.step_inputs()
-    ns = T.NAMESPACE
-    specs = [TopicSpec(T.resolve(e.name, ns), e.type, e.qos)
-             for e in graph_topic_entries(graph) if e.name != T.DIAGNOSTICS]
-    meta_files = [*files, run.scenario_file]
-    writer = BagWriter(out_bag, specs)
-    writer.add_metadata(RUN_METADATA_NAME, run_metadata(meta_files, {
-        'scenario': scenario.name, 'seed': str(scenario.seed), 'mode': 'lockstep',
-        'runner': 'rerun (in process)', **(run_info or {})}))
-    lat = cores.get('lateral_controller')
-    lon = cores.get('longitudinal_controller')
-    comp = cores.get('friction_compensator')
-    commander = cores.get(graph.commander.name)
-    publish_sp = commander.raw if isinstance(commander, _RecordedCommander) else \
-        (lambda stamp: scenario.timeline.at(stamp * 1e-9))
-    k = 0
-    try:
-        for k in range(end_k + 1):
-            stamp = k * period
-            raw = plant.measure()
-            m = core_measurement(raw)
-            truth = plant.truth()
-            values: dict[str, Any] = {T.CLOCK: stamp, T.IMU: m, T.JOINT_STATES: m,
-                                      T.TRUTH: truth}
-            for core in adapters:
-                values.update(core.step(values))
-            fs_out = values[T.FRICTION_STATE]
-            for topic, data in encoder.step(
-                    stamp, raw, truth, publish_sp(stamp),
-                    (values[T.WHEEL_TORQUE_CMD], bool(lon.core.saturated) if lon else False),
-                    (values[T.LATERAL_TORQUE_GS], bool(lat.core.saturated) if lat else False),
-                    (fs_out.gamma, fs_out.saturated), fs_out,
-                    comp.core.params.method if comp else '',
-                    compensator_estimates(comp.core) if comp else ((), (), ())):
-                writer.write(topic, data, stamp)
-            if truth.fallen or k == end_k:
-                # the commander answers step k with the setpoints of t_k and t_{k+1}
-                nxt = stamp + period
-                writer.write(*encoder.setpoint(publish_sp(nxt), nxt), nxt)
-                break
-            plant.step(*(values[t] for t in step_inputs))
-    finally:
-        writer.close()
-    return k + 1
+    adapters = None if setpoints is None else {
+        DEFAULT_GRAPH.commander.name:
+            lambda params, scen: _RecordedCommander(params, scen, setpoints)}
+    info = {'scenario': scenario.name, 'seed': str(scenario.seed), 'mode': 'lockstep',
+            'runner': 'rerun (in process)', **(run_info or {})}
+    with BagRecorder(out_bag, [*run.files, run.scenario_file], info, published) as rec:
+        run_inprocess(list(run.files), scenario, adapters=adapters, observer=rec)
+    return rec.steps
 
 
 def record_graph(run: RecordedRun, run_dir: str | Path, run_info: Mapping[str, str],
