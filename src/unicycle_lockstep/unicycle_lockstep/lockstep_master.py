@@ -60,7 +60,8 @@ from unicycle_model.seeds import SEED_MAX, SEED_MIN
 from unicycle_scenario.report import RunReport
 
 from .deadline import DeadlineLoop
-from .readiness import MATCHED_KEY, parse_matched, unmatched
+from .master_watch import GraphWatch, Liveness, StartupCheck, StepWatchdog, short_name
+from .readiness import MATCHED_KEY
 from .stamp_gate import StampGate
 
 __all__ = ['EXIT_FAILED', 'EXIT_OK', 'EXIT_STALLED', 'Action', 'Advance', 'Finish', 'GraphView',
@@ -72,8 +73,6 @@ __all__ = ['EXIT_FAILED', 'EXIT_OK', 'EXIT_STALLED', 'Action', 'Advance', 'Finis
 EXIT_OK = 0
 EXIT_FAILED = 1
 EXIT_STALLED = 3
-#: realtime: step 0 is re-published this often until its commands are back [s wall]
-PRIME_RESEND = 0.05
 
 
 @dataclass(frozen=True)
@@ -295,10 +294,6 @@ def jitter_stats(ticks: Sequence[float], period_s: float) -> dict[str, float]:
     return {'p99_ms': p99, 'max_ms': dev[-1], 'missed_periods': missed}
 
 
-def _short(node: str) -> str:
-    return node.rsplit('/', 1)[-1]
-
-
 class LockstepMaster:
     """The time master's state machine (see the module docstring).
 
@@ -319,27 +314,26 @@ class LockstepMaster:
         self.started = False
         self.priming = False                              # realtime: step 0 out, no answer
         self.finished: Finish | None = None
-        self._t0 = self._progress = self._resent = self._checked = now
+        self._t0 = self._checked = now                    # stepping started, graph checked
         self.origin_ns = 0                                # stamp of step 0 [ns]
         self._refusals: list[Refuse] = []
         self._gate = StampGate(list(config.inputs), self._on_gate, period_ns=config.period_ns,
                                on_refuse=self._on_refuse, run_id=config.run_id)
-        self._heard: dict[str, float] = {}                # realtime: input -> last arrival [s]
-        self._alive: dict[str, float] = {}                # realtime: alive_from -> last status
-        self._foreign: dict[str, frozenset[str]] = {}     # topic -> foreign publishers reported
         self._fired: dict[int, Mapping[str, Any]] = {}
-        self._waiting: dict[str, list[str]] = {}          # node FQN -> topics it waits for
-        self._ready_heard: set[str] = set()               # MasterConfig.ready_from heard
-        self._complete_since: float | None = None         # start-up conditions hold since
-        self._matched: dict[str, dict[str, int]] = {}     # node FQN -> its matched counts
-        #: node FQN -> when its endpoints were first seen all matched [s] (start-up trace)
-        self.matched_at: dict[str, float] = {}
-        self._unmatched: dict[str, str] = {}              # ... and what they still miss
-        self._publishers_seen: dict[str, set[str]] = {}
+        self.graph_watch = GraphWatch(config)
+        self.startup = StartupCheck(config, now)
+        self.watchdog = StepWatchdog(config, now)
+        self.liveness = Liveness(config)
         #: realtime: the deadline grid and tick log (created when the clock starts)
         self.pacing: DeadlineLoop | None = None
 
     # ------------------------------------------------------------------ state
+    @property
+    def matched_at(self) -> dict[str, float]:
+        """Node FQN -> when its endpoints were first seen all matched [s] (start-up
+        trace)."""
+        return self.startup.matched_at
+
     @property
     def lockstep(self) -> bool:
         return self.config.mode == 'lockstep'
@@ -385,54 +379,17 @@ class LockstepMaster:
         if self.priming:
             return self._watch_step(now, graph)
         if not self.started:
-            other = self._other_graph(graph)
-            if other:
-                return [self._finish(now, EXIT_STALLED, 'startup_failed',
-                                     f'{cfg.mode} refused to start: {other}')]
-            missing = self._missing_participants(graph)
-            short = self._short_endpoints(graph)
-            unready = [n for n in cfg.ready_from if n not in self._ready_heard]
-            unmatched_ends = self._unmatched_ends(now)
-            complete = not missing and not short and not unready and not unmatched_ends \
-                and all(graph.subscriber_count(t) >= 1 for t in cfg.watched) \
-                and all(graph.publisher_count(t) >= 1 for t in cfg.inputs.values())
-            if not complete:
-                self._complete_since = None
-            elif self._complete_since is None:
-                self._complete_since = now
-            if complete and now - self._complete_since >= cfg.settle:  # type: ignore[operator]
-                self._t0 = self._progress = self._resent = now
-                for topic in graph.topics():
-                    self._publishers_of(topic, graph)
-                if not self.lockstep:
-                    self.priming = True
-                    return [Prime(0)]
-                self.started = True
-                return [Start(0)]
-            if now - self._t0 > cfg.startup_timeout:
-                counts = ', '.join(f'{name} {graph.publisher_count(topic)}'
-                                   for name, topic in cfg.inputs.items())
-                return [self._finish(now, EXIT_STALLED, 'startup_failed',
-                                     f'{cfg.mode} could not start: participants missing from '
-                                     f'the graph: {", ".join(missing) or "none"}; command '
-                                     f'publishers: {counts}'
-                                     + (f'; endpoints missing: {"; ".join(short)}'
-                                        if short else '')
-                                     + ''.join(f'; {n} not ready (unmatched: '
-                                               f'{self._unmatched.get(n, "?")})'
-                                               for n in unready)
-                                     + ''.join(f'; {n} endpoints not matched: {", ".join(u)}'
-                                               for n, u in unmatched_ends.items()))]
-            return []
+            return self._startup(now, graph)
         out: list[Action] = []
         if now - self._checked >= cfg.graph_check_period:
             self._checked = now
-            other = self._other_graph(graph)
+            other = self.graph_watch.other_graph(graph)
             if other:
                 return [self._finish(now, EXIT_STALLED, 'stalled',
                                      f'{cfg.mode} stopped at t = {self.sim_time:.3f} s: '
                                      f'{other}')]
-            out += self._foreign_publishers(graph)
+            out += [Refuse(name, self.stamp_ns, text, at_once=True)
+                    for name, text in self.graph_watch.foreign_publishers(graph)]
             if not self.lockstep:
                 dead = self._dead(now, graph)
                 if dead is not None:
@@ -441,55 +398,39 @@ class LockstepMaster:
             return out
         return out + self._watch_step(now, graph)
 
-    def _other_graph(self, graph: GraphView) -> str:
-        """Text naming a second graph on this ROS domain (duplicate node names, a second
-        publisher of ``/clock``), ``''`` when there is none."""
-        names = list(graph.node_names())
-        mine = {*self.config.participants, _short(self.config.me)} - {''}
-        dup = sorted(n for n in mine if names.count(n) > 1)
-        if dup:
-            return (f'another graph on this ROS domain: node name(s) {", ".join(dup)} '
-                    'appear more than once (two runs share ROS_DOMAIN_ID: give each its own; '
-                    'or a run killed with SIGKILL less than 20 s ago: its DDS lease runs out)')
-        clocks = sorted(set(graph.publishers('/clock')) - {self.config.me})
-        if clocks:
-            return (f'another time master on this ROS domain: {", ".join(clocks)} publishes '
-                    '/clock (two runs share ROS_DOMAIN_ID: give each its own; or a run killed '
-                    'with SIGKILL less than 20 s ago: its DDS lease runs out)')
-        return ''
-
-    def _foreign_publishers(self, graph: GraphView) -> list[Action]:
-        """A step input with more publishers than the topology names: report the extra
-        nodes once (their commands are refused unless stamped for the current step)."""
-        out: list[Action] = []
-        for name, topic in self.config.inputs.items():
-            expected = self.config.endpoints.get(topic, (1, 0))[0]
-            pubs = sorted(graph.publishers(topic))
-            if len(pubs) <= expected:
-                continue
-            seen = self._publishers_seen.get(topic, set())
-            foreign = frozenset(p for p in pubs if p not in seen) or frozenset(pubs)
-            if self._foreign.get(topic) != foreign:
-                self._foreign[topic] = foreign
-                out.append(Refuse(name, self.stamp_ns,
-                                  f'{len(pubs)} publishers of {topic} (expected {expected}): '
-                                  f'foreign {", ".join(sorted(foreign))}', at_once=True))
-        return out
+    def _startup(self, now: float, graph: GraphView) -> list[Action]:
+        """Before stepping: refuse a second graph, start once :class:`StartupCheck` says
+        go (realtime: the step-0 handshake first), give up after ``startup_timeout``."""
+        cfg = self.config
+        other = self.graph_watch.other_graph(graph)
+        if other:
+            return [self._finish(now, EXIT_STALLED, 'startup_failed',
+                                 f'{cfg.mode} refused to start: {other}')]
+        verdict = self.startup.poll(now, graph, self.graph_watch.missing_participants(graph))
+        if verdict is None:
+            return []
+        if verdict != 'go':
+            return [self._finish(now, EXIT_STALLED, 'startup_failed', verdict)]
+        self._t0 = now
+        self.watchdog.restart(now)
+        self.graph_watch.note_publishers(graph)
+        if not self.lockstep:
+            self.priming = True
+            return [Prime(0)]
+        self.started = True
+        return [Start(0)]
 
     def _dead(self, now: float, graph: GraphView) -> Finish | None:
         """Realtime: a participant gone, or a step input silent for ``dead_after``."""
         cfg = self.config
-        gone = self._missing_participants(graph)
-        watched = {**cfg.inputs, **cfg.heartbeats}
-        quiet = {watched[n]: now - self._heard.get(n, self._progress) for n in watched}
-        silent = [t for t, s in quiet.items() if s > cfg.dead_after]
-        mute = {_short(n): now - self._alive.get(n, self._progress) for n in cfg.alive_from}
-        mute = {n: s for n, s in mute.items() if s > cfg.dead_after}
+        gone = self.graph_watch.missing_participants(graph)
+        quiet, mute = self.liveness.silent(now, self.watchdog.progress)
+        silent = list(quiet)
         if not gone and not silent and not mute:
             return None
         stalled, chain = self.blame(silent, graph) if silent else ([], [])
         stalled = sorted({*gone, *stalled, *mute})
-        silent_for = {**{t: quiet[t] for t in silent}, **mute}
+        silent_for = {**quiet, **mute}
         return self._finish(
             now, EXIT_STALLED, 'stalled',
             f'realtime: participant(s) dead or hung at t = {self.sim_time:.3f} s (step '
@@ -503,54 +444,30 @@ class LockstepMaster:
         """No progress on the current step: resend it, and after ``stall_timeout`` blame
         the stalled participants (lockstep, and realtime's step-0 handshake)."""
         cfg = self.config
-        idle = now - self._progress
-        if idle > cfg.stall_timeout:
-            waiting = [cfg.inputs[n] for n in self._gate.missing()]
-            stalled, chain = self.blame(waiting, graph)
-            gone = self._missing_participants(graph)
-            return [self._finish(
-                now, EXIT_STALLED, 'stalled',
-                f'lockstep stalled at t = {self.sim_time:.3f} s (step {self.k}): stalled '
-                f'participant(s): {", ".join(stalled) or "unknown"}; '
-                f'{_short(cfg.me) or "the time master"} waits for '
-                f'{", ".join(waiting) or "nothing"}'
-                + (f'; {"; ".join(chain)}' if chain else '')
-                + f' (no progress for {idle:.1f} s; gone from the graph: '
-                f'{", ".join(gone) or "none"})',
-                stalled=stalled, waiting_for=waiting)]
-        # realtime's handshake resends faster: its duration is the lag of the stamps
-        # (origin at step 0) behind the nodes' clock
-        every = min(cfg.resend_after, PRIME_RESEND) if self.priming else cfg.resend_after
-        if now - self._resent > every and idle > every:
-            self._resent = now
+        what = self.watchdog.check(now, self.priming)
+        if what == 'resend':
             return [Resend(self.k)]
-        return []
-
-    def _unmatched_ends(self, now: float) -> dict[str, list[str]]:
-        """``node -> endpoints short of MasterConfig.matches`` (nodes all matched are
-        left out; a node that never reported has every endpoint short)."""
-        out: dict[str, list[str]] = {}
-        for node, need in self.config.matches.items():
-            short = unmatched(self._matched.get(node, {}), need)
-            if short:
-                out[node] = short
-            else:
-                self.matched_at.setdefault(node, now)
-        return out
+        if what is None:
+            return []
+        idle = now - self.watchdog.progress
+        waiting = [cfg.inputs[n] for n in self._gate.missing()]
+        stalled, chain = self.blame(waiting, graph)
+        gone = self.graph_watch.missing_participants(graph)
+        return [self._finish(
+            now, EXIT_STALLED, 'stalled',
+            f'lockstep stalled at t = {self.sim_time:.3f} s (step {self.k}): stalled '
+            f'participant(s): {", ".join(stalled) or "unknown"}; '
+            f'{short_name(cfg.me) or "the time master"} waits for '
+            f'{", ".join(waiting) or "nothing"}'
+            + (f'; {"; ".join(chain)}' if chain else '')
+            + f' (no progress for {idle:.1f} s; gone from the graph: '
+            f'{", ".join(gone) or "none"})',
+            stalled=stalled, waiting_for=waiting)]
 
     def matched(self, node: str, text: str) -> None:
         """``node``'s endpoint match counts (the value of
         :data:`~unicycle_lockstep.readiness.MATCHED_KEY`; the newest report counts)."""
-        self._matched[node] = parse_matched(text)
-
-    def _short_endpoints(self, graph: GraphView) -> list[str]:
-        """The topics with fewer publishers or subscribers than the topology says."""
-        out = []
-        for topic, (pubs, subs) in self.config.endpoints.items():
-            p, s = graph.publisher_count(topic), graph.subscriber_count(topic)
-            if p < pubs or s < subs:
-                out.append(f'{topic} publishers {p}/{pubs}, subscribers {s}/{subs}')
-        return out
+        self.startup.matched(node, text)
 
     def command(self, name: str, stamp_ns: int, msg: Any, now: float) -> list[Action]:
         """Step input ``name`` stamped ``stamp_ns`` arrived (lockstep; realtime while the
@@ -558,7 +475,7 @@ class LockstepMaster:
         if self.finished:
             return []
         if not (self.lockstep or self.priming):
-            self._heard[name] = now
+            self.liveness.heard(name, now)
             return []
         snapped = self._gate.snap(name, stamp_ns)
         if snapped is None:
@@ -568,7 +485,7 @@ class LockstepMaster:
                 f'{name} command stamped for step {self._step_of(stamp_ns)} refused at step '
                 f'{self.k}: a command drives only the step it is stamped for, once that step '
                 'is out'))]
-        self._heard[name] = now
+        self.liveness.heard(name, now)
         self._gate.put(name, snapped, msg, getattr(msg, 'run_id', None))
         if self.lockstep:
             return self._drain() + self._ready(now)
@@ -576,9 +493,8 @@ class LockstepMaster:
             return []
         self.priming = False
         self.started = True
-        self._t0 = self._progress = now
-        self._heard = dict.fromkeys([*self.config.inputs, *self.config.heartbeats], now)
-        self._alive = dict.fromkeys(self.config.alive_from, now)
+        self._t0 = self.watchdog.progress = now
+        self.liveness.restart(now)
         end = self.config.end_step
         self.pacing = DeadlineLoop(self.config.period_ns, round(now * 1e9),
                                    0 if end is None else end + 2)
@@ -586,13 +502,12 @@ class LockstepMaster:
 
     def heard(self, name: str, now: float) -> None:
         """Realtime: heartbeat ``name`` (of ``config.heartbeats``) arrived."""
-        self._heard[name] = now
+        self.liveness.heard(name, now)
 
     def alive(self, node: str, now: float) -> None:
         """A ``/diagnostics`` status of ``node`` (fully qualified) arrived: a participant
         of ``config.alive_from`` is alive."""
-        if node in self._alive or node in self.config.alive_from:
-            self._alive[node] = now
+        self.liveness.alive(node, now)
 
     def realtime_tick(self, now: float) -> list[Action]:
         """Realtime: the deadline :attr:`pacing` waited for has come (``now`` at or after
@@ -628,18 +543,11 @@ class LockstepMaster:
     def diagnostic(self, node: str, message: str, values: Mapping[str, str]) -> None:
         """A ``/diagnostics`` status of ``node`` (fully qualified): track what it waits for
         (key ``waiting_for``: comma-separated topics; message ``running``: nothing)."""
-        if 'waiting_for' in values:
-            self._waiting[node] = [t for t in values['waiting_for'].split(',') if t]
-        elif message == 'running':
-            self._waiting.pop(node, None)
+        self.watchdog.waiting(node, message, values)
         if MATCHED_KEY in values and not self.started:     # MasterConfig.matches
             self.matched(node, values[MATCHED_KEY])
         if 'ready' in values:               # key ``ready``: see MasterConfig.ready_from
-            if values['ready'] == 'true':
-                self._ready_heard.add(node)
-            else:
-                self._ready_heard.discard(node)
-                self._unmatched[node] = values.get('unmatched', '')
+            self.startup.readiness(node, values)
 
     def interrupted(self, now: float) -> RunReport | None:
         """The report of a run stopped from outside (``None`` when it had ended)."""
@@ -651,30 +559,9 @@ class LockstepMaster:
 
     # ------------------------------------------------------------------ blame
     def blame(self, topics: Sequence[str], graph: GraphView) -> tuple[list[str], list[str]]:
-        """The stalled participants behind missing topics, and the chain of waits.
-
-        A participant that publishes a missing topic and itself reports waiting for
-        inputs passes the blame upstream; one that reports nothing is stalled (dead,
-        hung, or its messages lost).  Publishers seen since start-up count (a dead node
-        has left the graph).
-        """
-        stalled: list[str] = []
-        chain: list[str] = []
-        frontier, seen = list(topics), set(topics)
-        while frontier:
-            topic = frontier.pop(0)
-            pubs = sorted(self._publishers_of(topic, graph) - {self.config.me})
-            if not pubs:
-                stalled.append(f'(no publisher of {topic})')
-            for node in pubs:
-                waits = self._waiting.get(node)
-                if waits:
-                    chain.append(f'{_short(node)} waits for {", ".join(waits)}')
-                    frontier += [w for w in waits if w not in seen]
-                    seen.update(waits)
-                elif _short(node) not in stalled:
-                    stalled.append(_short(node))
-        return stalled, chain
+        """The stalled participants behind missing topics, and the chain of waits
+        (:meth:`StepWatchdog.blame <unicycle_lockstep.master_watch.StepWatchdog.blame>`)."""
+        return self.watchdog.blame(topics, graph, self.graph_watch)
 
     # ------------------------------------------------------------------ internals
     def _step_of(self, stamp_ns: int) -> int:
@@ -701,17 +588,8 @@ class LockstepMaster:
         got = self._fired.pop(stamp, None)
         if got is None:
             return []
-        self._progress = now
+        self.watchdog.progress = now
         return [Advance(self.k, got)]
-
-    def _publishers_of(self, topic: str, graph: GraphView) -> set[str]:
-        seen = self._publishers_seen.setdefault(topic, set())
-        seen |= set(graph.publishers(topic))
-        return set(seen)
-
-    def _missing_participants(self, graph: GraphView) -> list[str]:
-        present = set(graph.node_names())
-        return [p for p in self.config.participants if p not in present]
 
     def _finish(self, now: float, code: int, status: str, message: str,
                 stalled: Sequence[str] = (), waiting_for: Sequence[str] = (),
