@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The test suite: the lint (ruff, mypy; ruff.toml, mypy.ini), then pytest over the unit tests
-# of every package and the cross-package tests in test/.  Run through `make test` /
+# The test suite: the lint (ruff, mypy; ruff.toml, mypy.ini; the package import rules of
+# tools/import_graph.py --check), then pytest over the unit tests of every package and the
+# cross-package tests in test/.  Run through `make test` /
 # `make test-fast` / `make lint` (which set up and source the workspace first).
 #   tools/run-tests.sh [PYTEST_ARGS...]   lint, then every test (graph tests over real DDS too)
 #   tools/run-tests.sh --fast [ARGS...]   lint, then the tests not marked `graph` (no processes)
@@ -15,6 +16,8 @@ lint() {
   ruff check --quiet --output-format concise . || return 1
   echo "run-tests: mypy" >&2
   mypy || return 1
+  echo "run-tests: import rules" >&2
+  python tools/import_graph.py --check || return 1
 }
 
 marker=()
