@@ -12,8 +12,14 @@ import pytest
 
 from unicycle_bag.bag_reader import RawTopic, read_raw
 from unicycle_bag.bag_writer import QosSpec
-from unicycle_bag.replay import PlaybackControl, ReplayOptions, _parse_remap, merged_qos, schedule
-from unicycle_bag.replay_node import main
+from unicycle_bag.replay import main
+from unicycle_bag.replay_schedule import (
+    PlaybackControl,
+    ReplayOptions,
+    _parse_remap,
+    merged_qos,
+    schedule,
+)
 
 
 @pytest.fixture(scope='module')

@@ -39,8 +39,9 @@ The rules:
     a package without an entry in :data:`ALLOWED` (a new package: give it a layer here).
 
 Node modules (:func:`is_node_module`): ``*_node.py``, ``*_nodes.py``, ``node.py``,
-``time_master.py``, everything in unicycle_ros, bringup's launch files and the modules of
-:data:`GLUE_MODULES` (ROS message encoding outside a node).
+``time_master.py``, everything in unicycle_ros, bringup's launch files, the modules of
+:data:`NAMED_NODE_MODULES` and of :data:`GLUE_MODULES` (ROS message encoding outside a
+node).
 """
 
 from __future__ import annotations
@@ -92,6 +93,8 @@ NODE_PACKAGES = frozenset({'unicycle_ros'})
 
 #: ROS glue outside a node: modules that build and serialize ROS messages.
 GLUE_MODULES = frozenset({'unicycle_bag.step_messages'})
+#: Node modules not named ``*_node.py``: the ``replay`` command's node.
+NAMED_NODE_MODULES = frozenset({'unicycle_bag.replay'})
 #: The glue modules a core of each package may import (a core still imports no ROS itself).
 GLUE_USERS: dict[str, frozenset[str]] = {'unicycle_sim': GLUE_MODULES}
 
@@ -182,7 +185,7 @@ def discover(root: Path = ROOT) -> list[Module]:
 
 def is_node_module(module: Module) -> bool:
     """A node module (ROS glue) rather than a core; see the module docstring."""
-    if module.package in NODE_PACKAGES or module.name in GLUE_MODULES:
+    if module.package in NODE_PACKAGES or module.name in GLUE_MODULES | NAMED_NODE_MODULES:
         return True
     if '.launch.' in module.name:
         return True

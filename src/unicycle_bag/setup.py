@@ -20,7 +20,7 @@ setup(
     entry_points={
         'console_scripts': [
             'recorder = unicycle_bag.recorder_node:main',
-            'replay = unicycle_bag.replay_node:main',
+            'replay = unicycle_bag.replay:main',
             'bag_recover = unicycle_bag.recover:recover_main',
         ],
     },

@@ -293,7 +293,7 @@ def _string_bag(path: Path, texts: list[str]) -> Path:
 def test_bags_of_other_graphs_compare_on_their_common_topics_replay_and_export(tmp_path):
     from unicycle_analysis.csv_export import export_csv
     from unicycle_bag.bag_reader import read_raw
-    from unicycle_bag.replay import ReplayOptions, schedule
+    from unicycle_bag.replay_schedule import ReplayOptions, schedule
     a = _string_bag(tmp_path / 'a', ['x', 'y', 'z'])
     b = _string_bag(tmp_path / 'b', ['x', 'y', 'w'])
     text = compare([a, b])
