@@ -3,7 +3,7 @@
 <package format="3">
   <name>unicycle_analysis</name>
   <version>0.1.0</version>
-  <description>Analysis of unicycle robot runs: bag reading (rosbags), time series, metrics, pass/fail verdicts, plots and summaries.</description>
+  <description>Analysis of unicycle robot runs: a run read from its bag (unicycle_bag), time series, metrics, pass/fail verdicts, plots and summaries.</description>
   <maintainer email="dev@unicycle-robot.org">Unicycle developers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>unicycle_model</exec_depend>
@@ -12,7 +12,6 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <!-- PyPI: rosbags (bag reader, independent of our writer) -->
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

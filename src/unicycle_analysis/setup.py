@@ -15,7 +15,7 @@ setup(
     zip_safe=True,
     maintainer='Unicycle developers',
     maintainer_email='dev@unicycle-robot.org',
-    description='Bag reading, metrics, verdicts and plots of unicycle robot runs',
+    description='Runs read from bags, metrics, verdicts and plots of unicycle robot runs',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -3,7 +3,7 @@
 <package format="3">
   <name>unicycle_ros</name>
   <version>0.1.0</version>
-  <description>ROS 2 glue shared by the unicycle node wrappers: parameter declaration from the model's parameter sets, QoS, lockstep input gating, message conversion, diagnostics.</description>
+  <description>ROS 2 glue shared by the unicycle node wrappers: the graph node (diagnostics, readiness, signals), the sensor step node, the time master's rclpy side, parameter declaration from the model's parameter sets, QoS, message conversion. The lockstep logic itself is unicycle_lockstep.</description>
   <maintainer email="dev@unicycle-robot.org">Unicycle developers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>
