@@ -42,7 +42,7 @@ import tempfile
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, TextIO, cast
+from typing import Any, TextIO
 
 import numpy as np
 
@@ -52,28 +52,18 @@ from unicycle_analysis.campaign_report import (
     run_outcome,
     write_report,
 )
-from unicycle_analysis.run_series import RunSeries
 from unicycle_model.config import ConfigError
 from unicycle_scenario.campaign import Campaign, RunSpec, find_campaign, load_campaign, run_spec
 from unicycle_scenario.locate import PARAMS_FILES, default_params_files
 from unicycle_scenario.spec import parse_scenario
-from unicycle_sim.inprocess import InProcessRun, run_inprocess
+from unicycle_sim.inprocess import run_inprocess
 
-__all__ = ['run_task', 'series_of', 'ResultsFile', 'run_campaign', 'graph_rerun', 'main']
+__all__ = ['run_task', 'ResultsFile', 'run_campaign', 'graph_rerun', 'main']
 
 RESULTS = 'results.csv'
 
 
 # --------------------------------------------------------------------- one run
-def series_of(run: InProcessRun) -> RunSeries:
-    """The in-process run as a :class:`RunSeries`, built as the bag reader builds it."""
-    stamps = np.array(run.stamps_ns, dtype=np.int64)
-    t = (stamps - int(stamps[0])) * 1e-9
-    return RunSeries.from_samples(cast(Sequence[float], t), run.truth, run.setpoints,
-                                  run.wheel_torque, run.turntable_torque,
-                                  lateral_torque_gs=run.gamma_gs, start_stamp_ns=int(stamps[0]))
-
-
 def _worker_name() -> str:
     try:
         from distributed import get_worker
@@ -105,7 +95,7 @@ def run_task(spec: RunSpec, settings: Mapping[str, Any],
             path.write_text(spec.scenario_text, encoding='utf-8')
             scenario = parse_scenario(spec.scenario_text, str(path), 'run', path)
             run = run_inprocess(files, scenario)
-            row.update(run_outcome(series_of(run), scenario, bool(settings['stop_on_spinup']),
+            row.update(run_outcome(run.series(), scenario, bool(settings['stop_on_spinup']),
                                    tuple(settings['failure'])))
             row['error'] = ''
     except Exception as err:  # noqa: BLE001 - the row says what went wrong

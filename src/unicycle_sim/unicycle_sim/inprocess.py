@@ -197,6 +197,7 @@ class InProcessRun:
         return RunSeries.from_samples(
             t, self.truth, self.setpoints, self.wheel_torque, self.turntable_torque,
             lateral_torque_gs=self.gamma_gs, friction=friction,
+            start_stamp_ns=self.stamps_ns[0] if self.stamps_ns else 0,
             imu={'roll_rate': [m.roll_rate for m in ms],
                  'pitch_rate': [m.pitch_rate for m in ms],
                  'yaw_rate': [m.yaw_rate for m in ms]},
