@@ -64,6 +64,8 @@ def stamp_ns(data: bytes | bytearray | memoryview) -> int | None:
     s = _order(data)
     if s is None:
         return None
+    sec: int
+    nanosec: int
     sec, nanosec = s[0].unpack_from(data, _HEAD)
     if nanosec >= 1_000_000_000 or sec < 0:
         return None

@@ -97,7 +97,8 @@ class Channel:
         a, b = self.recorded, self.redriven
         if a.dtype == object:
             return np.array([x != y for x, y in zip(a, b)], dtype=bool)
-        return a.astype(np.float64).view(np.int64) != b.astype(np.float64).view(np.int64)
+        out: np.ndarray = a.astype(np.float64).view(np.int64) != b.astype(np.float64).view(np.int64)
+        return out
 
 
 @dataclass
