@@ -4,7 +4,10 @@ and a bag that an independent reader (rosbags) reads like a graph run's."""
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
+import pytest
 from rosbags.highlevel import AnyReader
 
 from unicycle_analysis.run_loader import load_run
@@ -63,3 +66,17 @@ def test_a_malformed_scenario_exits_2(tmp_path, capsys):
     bad.write_text('duration: -1\n', encoding='utf-8')
     assert sim_run.main(['--scenario', str(bad)]) == 2
     assert 'sim: exit status 2' in capsys.readouterr().err
+
+
+@pytest.mark.graph       # a process of its own
+def test_a_run_without_a_bag_loads_no_rclpy_and_with_one_only_its_serializer(tmp_path):
+    code = ('import sys\n'
+            'from unicycle_sim import run\n'
+            'assert run.main(sys.argv[1:]) == 0\n'
+            'print("rclpy" in sys.modules, "rclpy.node" in sys.modules)\n')
+    def loaded(*args: str) -> str:
+        out = subprocess.run([sys.executable, '-c', code, '--scenario', 'default', *args],
+                             capture_output=True, text=True, check=True, timeout=120)
+        return out.stdout.splitlines()[-1]
+    assert loaded() == 'False False'
+    assert loaded('--bag', str(tmp_path / 'bag')) == 'True False'
