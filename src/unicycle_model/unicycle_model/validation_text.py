@@ -190,6 +190,11 @@ _ORDER = {'union_tag_not_found': 0, 'union_tag_invalid': 0, 'model_attributes_ty
 _MAPPING_KINDS = ('model_type', 'model_attributes_type', 'dict_type', 'dataclass_type')
 _UNKNOWN_KINDS = ('extra_forbidden', 'unexpected_keyword_argument')
 _MISSING_KINDS = ('missing', 'missing_argument')
+#: pydantic's bound errors: the comparison and the context key of the bound
+_BOUNDS = {'greater_than': ('>', 'gt'), 'greater_than_equal': ('>=', 'ge'),
+           'less_than_equal': ('<=', 'le')}
+#: pydantic's type errors of a key: what was expected
+_EXPECTED = {'string_type': 'a string', 'bool_type': 'true or false'}
 
 
 def error_text(err: ValidationError, model: Any, root: str = '', *, form: str = 'key',
@@ -247,16 +252,11 @@ def _key_text(err: ValidationError, model: Any, root: str, mapping_hint: str) ->
         return at(key, f'expected a number{u}, got {kind_of(value)}')
     if kind == 'finite_number':
         return at(key, f'{value!r} is not a finite number')
-    if kind == 'greater_than':
-        return at(key, f'{value:g}{u} must be > {ctx["gt"]:g}')
-    if kind == 'greater_than_equal':
-        return at(key, f'{value:g}{u} must be >= {ctx["ge"]:g}')
-    if kind == 'less_than_equal':
-        return at(key, f'{value:g}{u} must be <= {ctx["le"]:g}')
-    if kind == 'string_type':
-        return at(key, f'expected a string, got {kind_of(value)}')
-    if kind == 'bool_type':
-        return at(key, f'expected true or false, got {kind_of(value)}')
+    if kind in _BOUNDS:
+        op, bound = _BOUNDS[kind]
+        return at(key, f'{value:g}{u} must be {op} {ctx[bound]:g}')
+    if kind in _EXPECTED:
+        return at(key, f'expected {_EXPECTED[kind]}, got {kind_of(value)}')
     return at(key, f'{e["msg"]} (got {kind_of(value)})')
 
 
