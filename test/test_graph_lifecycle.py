@@ -84,7 +84,7 @@ def test_sigterm_to_the_runner_stops_every_node_closes_the_bag_and_keeps_dds_on_
     runs = tmp_path / 'runs'
     runner = subprocess.Popen(
         [sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', 'default',
-         '--runs-dir', str(runs), '--domain-id', str(domain)],
+         '--runs-dir', str(runs), '--domain-id', str(domain), '--pace', '1.0'],
         env={**env, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}, cwd=REPO,
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
@@ -119,8 +119,12 @@ def test_sigterm_to_the_runner_stops_every_node_closes_the_bag_and_keeps_dds_on_
 
 
 def _run(tmp_path: Path, mode: str, duration: float, on_started) -> object:
+    """One run of ``straight``; a lockstep one paced at real time, so that ``on_started``'s
+    action lands mid-run on any machine (unpaced, the whole run can end first)."""
     scenario = dataclasses.replace(resolve_scenario('straight'), duration=duration)
     params = graph_node_params(scenario, tmp_path, mode=mode)
+    if mode == 'lockstep':
+        params['_all']['graph']['pace'] = 1.0
     return run_graph(default_params_files(), tmp_path, params, env=graph_env(DOMAIN + 1),
                      timeout=120, on_started=on_started)
 
@@ -208,6 +212,9 @@ def test_diagnostics_echo_once_returns_on_a_healthy_node():
 
 
 # ------------------------------------------------------------------ exit status (item 14)
+#: run with discovery off (:data:`NO_DISCOVERY`), so that no node ever sees another, the
+#: graph cannot start on any machine: the plant gives up after 0.1 s, exit 3 (the timeout
+#: alone was a race -- a fast machine started the whole graph within it)
 NO_START = """name: nostart
 description: the plant gives up at once (run.startup_timeout 0.1 s), a quick exit 3
 duration: 5.0
@@ -222,6 +229,9 @@ criteria:
 """
 
 
+NO_DISCOVERY = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'OFF'}
+
+
 def _shell(cmd: list[str], env: dict[str, str], **kw) -> subprocess.Popen:
     return subprocess.Popen(cmd, cwd=REPO, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True, **kw)
@@ -234,7 +244,7 @@ def test_exit_status_of_the_runner_tools_run_sh_and_make_run(tmp_path):
     (``run: exit status 3 …`` and make's ``Error 3``)."""
     scen = tmp_path / 'nostart.yaml'
     scen.write_text(NO_START)
-    env = {**os.environ, **graph_env(DOMAIN + 3)}
+    env = {**os.environ, **graph_env(DOMAIN + 3), **NO_DISCOVERY}
     runs = tmp_path / 'runs'
     cases = {
         'runner': ([sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', str(scen),
@@ -257,7 +267,7 @@ def test_two_make_runs_started_in_the_same_second_get_two_run_directories(tmp_pa
     scen = tmp_path / 'nostart.yaml'
     scen.write_text(NO_START)
     env = {k: v for k, v in os.environ.items() if k != 'ROS_DOMAIN_ID'}
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env.update(NO_DISCOVERY)
     runs = tmp_path / 'runs'
     cmd = ['make', '--no-print-directory', 'run', f'SCENARIO={scen}', f'RUNS_DIR={runs}']
     procs = [_shell(cmd, env) for _ in range(2)]

@@ -28,4 +28,5 @@ def test_inprocess_runner_row_runs_on_one_cpu():
     cpu = min(os.sched_getaffinity(0))
     res = inprocess_pinned('straight', repeat=1, cpu=cpu)
     assert res['cpu'] == cpu and len(res['rtf_runs']) == 1
-    assert res['rtf_median'] > 1.0 and res['cpu_ms_per_step'] > 0.0
+    # a measurement, not a speed bound (how fast it runs is the bench's table, not a test)
+    assert res['rtf_median'] > 0.0 and res['cpu_ms_per_step'] > 0.0

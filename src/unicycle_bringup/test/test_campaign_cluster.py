@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from unicycle_analysis.campaign_report import read_rows
-from unicycle_bringup.campaign_cli import final_rows, main
+from unicycle_bringup.campaign_cli import final_rows, main, run_inprocess
 
 pytestmark = pytest.mark.graph     # starts processes (a Dask scheduler and workers)
 
@@ -58,11 +58,20 @@ def rows_of(out: Path) -> list[dict]:
     return read_rows(out / 'results.csv')
 
 
+#: runs that start before the gate closes (campaign_gate.py)
+GATE_FREE = 3
+
+
 @pytest.fixture
 def cluster(tmp_path):
-    """A scheduler and two workers (no nanny: a killed worker stays dead)."""
+    """A scheduler and two workers (no nanny: a killed worker stays dead), each run on
+    them behind the gate of ``campaign_gate.py`` in ``tmp_path / 'gate'``."""
     sched_file = tmp_path / 'scheduler.json'
-    env = dict(os.environ, PYTHONUNBUFFERED='1')
+    gate = tmp_path / 'gate'
+    gate.mkdir()
+    env = dict(os.environ, PYTHONUNBUFFERED='1', CAMPAIGN_GATE_DIR=str(gate),
+               CAMPAIGN_GATE_FREE=str(GATE_FREE),
+               CAMPAIGN_GATE_MODULES=f'{run_inprocess.__module__},{main.__module__}')
     procs = {'scheduler': subprocess.Popen(
         [sys.executable, '-m', 'distributed.cli.dask_scheduler', '--host', '127.0.0.1',
          '--port', '0', '--dashboard-address', ':0', '--scheduler-file', str(sched_file)],
@@ -72,7 +81,8 @@ def cluster(tmp_path):
         procs[name] = subprocess.Popen(
             [sys.executable, '-m', 'distributed.cli.dask_worker', '--scheduler-file',
              str(sched_file), '--nthreads', '1', '--no-nanny', '--name', name,
-             '--no-dashboard', '--host', '127.0.0.1'],
+             '--no-dashboard', '--host', '127.0.0.1',
+             '--preload', str(Path(__file__).with_name('campaign_gate.py'))],
             env=env, stdout=subprocess.DEVNULL, stderr=(tmp_path / f'{name}.log').open('w'))
     import json
     address = json.loads(sched_file.read_text())['address']
@@ -100,14 +110,17 @@ def test_two_worker_cluster_with_a_worker_killed_runs_every_run_exactly_once(tmp
                               str(path), '--out', str(out), '--scheduler', address,
                               '--no-plots'], stdout=subprocess.DEVNULL,
                              stderr=(tmp_path / 'campaign.log').open('w'))
+    gate = tmp_path / 'gate'
     try:
-        wait_for(lambda: len(rows_of(out)) >= 3, 240, 'three finished runs')
+        # the first runs are written and both workers hold a run at the closed gate: w1 is
+        # killed mid-run, and nothing can finish between the kill and the count
+        wait_for(lambda: len(rows_of(out)) >= GATE_FREE, 240, 'the runs before the gate')
+        wait_for(lambda: {p.name.split('-')[1] for p in gate.glob('waiting-*')} >= {'w1', 'w2'},
+                 240, 'both workers at the gate')
         procs['w1'].send_signal(signal.SIGKILL)
         procs['w1'].wait()
-        # counted once w1 is dead and what it delivered before is written: counted before
-        # the kill, a run w1 finished in between was taken for one after it (seen once)
-        time.sleep(0.3)
         killed_after = len(rows_of(out))
+        (gate / 'go').touch()
         assert child.wait(timeout=300) == 0, (tmp_path / 'campaign.log').read_text()
     finally:
         if child.poll() is None:

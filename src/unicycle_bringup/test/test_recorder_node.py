@@ -71,6 +71,15 @@ def wait_recorder_matched(node, topics: list[str], pubs: list, timeout: float = 
         node.destroy_subscription(sub)
 
 
+def acked(*pubs, timeout: float = 10.0) -> None:
+    """Until every matched reader has acknowledged everything each of ``pubs`` (reliable)
+    has published: the samples are in the recorder's reader, which drains it on SIGINT."""
+    from rclpy.duration import Duration
+    for pub in pubs:
+        assert pub.wait_for_all_acked(Duration(seconds=timeout)), \
+            f'{pub.topic_name}: not acknowledged within {timeout} s'
+
+
 def test_recorder_records_stamped_messages_and_closes_on_sigint(tmp_path, monkeypatch):
     import rclpy
     from rclpy.duration import Duration
@@ -125,11 +134,13 @@ def test_recorder_records_stamped_messages_and_closes_on_sigint(tmp_path, monkey
                 pub_sp.publish(sp)
             if k == 50:
                 pub_chat.publish(String(data='no stamp here'))
-            # 5 ms per 55 ms step: a truth delivered up to 180 ms (wall) after its /clock
-            # stays inside the recorder's LOG_WINDOW_BEHIND of 2 s simulated (at 1 ms per
-            # step, 36 ms: seen once on a loaded machine, logged 44 steps late)
-            time.sleep(0.005)
-        time.sleep(0.3)
+            # every 20 steps, all of them in the recorder's reader before the next /clock
+            # goes out: a truth then lies inside its log window (2 s simulated, 36 steps)
+            # whatever the machine's speed (a fixed publishing pace let a loaded machine
+            # log a truth 44 steps late).  An acknowledgement waits for the writer's
+            # heartbeat (seconds), so not every step.
+            if k % 20 == 0:
+                acked(pub_clock, pub_truth, pub_sp, pub_chat)
     finally:
         rec.send_signal(signal.SIGINT)
         out, _ = rec.communicate(timeout=20)
@@ -176,28 +187,30 @@ def test_recorder_keeps_every_distinct_foreign_message_and_a_byte_identical_repe
     messages (all stamped 0) about 56 survived.  Now distinct messages are all recorded,
     in the order received; a byte-identical repeat (a lockstep re-delivery) once."""
     import rclpy
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     from unicycle_msgs.msg import TorqueCommand
 
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     bag = tmp_path / 'bag'
-    rec = start_recorder(bag, ['wheel/torque_cmd:unicycle_msgs/msg/TorqueCommand'])
+    # keep_all on both sides (reliable): the burst below is delivered whole, at whatever
+    # pace the recorder takes it (its default keep_last 100 needed a publisher pace)
+    rec = start_recorder(bag, ['wheel/torque_cmd:unicycle_msgs/msg/TorqueCommand:keep_all'])
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain())
     try:
         node = rclpy.create_node('foreign', namespace='/unicycle', context=ctx)
         pub = node.create_publisher(TorqueCommand, 'wheel/torque_cmd',
-                                    QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+                                    QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                                               history=HistoryPolicy.KEEP_ALL))
         wait_recorder_matched(node, ['/unicycle/wheel/torque_cmd'], [pub])
         for i in range(300):                      # distinct, all stamped 0
             pub.publish(TorqueCommand(torque=0.001 * i))
-            time.sleep(0.002)                     # a publisher's pace, not a burst
         repeat = TorqueCommand(torque=-1.0)
         repeat.header.stamp.sec = 7
         for _ in range(3):                        # one message delivered three times
             pub.publish(repeat)
-        time.sleep(1.0)
+        acked(pub)
     finally:
         rec.send_signal(signal.SIGINT)
         out, _ = rec.communicate(timeout=20)
@@ -249,12 +262,11 @@ def test_recorder_records_the_graph_s_topics_and_stores_the_time_source_s_report
         while pub.get_subscription_count() == 0:
             assert time.monotonic() < deadline, 'recorder did not subscribe'
             time.sleep(0.05)
-        time.sleep(0.3)
         for text in (RunReport('stepping').to_yaml(), report.to_yaml()):
             msg = DiagnosticArray(status=[DiagnosticStatus(
                 name='plant: run', values=[KeyValue(key='run_report', value=text)])])
             pub.publish(msg)
-            time.sleep(0.2)
+            acked(pub)      # in the recorder's reader (by repair if it matched us late)
     finally:
         rec.send_signal(signal.SIGINT)
         out, _ = rec.communicate(timeout=20)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 import rclpy
+from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from unicycle_msgs.msg import Setpoint as SetpointMsg
@@ -64,6 +65,14 @@ def spin_until(node, cond, timeout):
     return cond()
 
 
+def wait_raw_mode(slave: int, before: list, timeout: float = 20.0) -> None:
+    """Until the driver has switched the terminal out of its attributes ``before``."""
+    deadline = time.monotonic() + timeout
+    while termios.tcgetattr(slave) == before:
+        assert time.monotonic() < deadline, 'the driver never switched raw mode on'
+        time.sleep(0.02)                                 # polling the terminal's state
+
+
 def test_keys_drive_setpoint_in_and_terminal_is_restored(ros):
     node, pub, got = ros
     pub.publish(SetpointMsg(wheel_speed=3.0, heading=0.1))
@@ -71,7 +80,10 @@ def test_keys_drive_setpoint_in_and_terminal_is_restored(ros):
     before = termios.tcgetattr(slave)
     proc = spawn(slave)
     try:
-        time.sleep(2.0)                                # node up, setpoint latched
+        # node up: raw mode on, its setpoint subscription matched, the latched one delivered
+        wait_raw_mode(slave, before)
+        assert spin_until(node, lambda: pub.get_subscription_count() >= 1, 20.0)
+        assert pub.wait_for_all_acked(Duration(seconds=10)), 'latched setpoint not acked'
         for _ in range(20):                            # until the driver has the setpoint
             os.write(master, b'w')
             if spin_until(node, lambda: bool(got), 1.0):
@@ -101,10 +113,7 @@ def test_sigterm_restores_the_terminal(ros):
     before = termios.tcgetattr(slave)
     proc = spawn(slave)
     try:
-        deadline = time.monotonic() + 20
-        while time.monotonic() < deadline and termios.tcgetattr(slave) == before:
-            time.sleep(0.1)                              # raw mode switched on
-        assert termios.tcgetattr(slave) != before
+        wait_raw_mode(slave, before)
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=10) == 0
         assert termios.tcgetattr(slave) == before
