@@ -1,4 +1,4 @@
-"""Realtime command acceptance (issue 8, item 6): newest by stamp, bounded age both ways,
+"""Realtime command acceptance: newest by stamp, bounded age both ways,
 a loss policy for a short grace, then "lost"."""
 
 import math
@@ -56,7 +56,7 @@ def test_unknown_policy_is_refused():
 @pytest.mark.parametrize('run_id, why', [(7, 'foreign run id 7, expected 42'),
                                          (0, 'foreign run id 0 (none), expected 42')])
 def test_a_command_of_another_run_is_refused_even_stamped_for_the_current_step(run_id, why):
-    """Issue 8, items 4-5: the newest command by stamp wins -- but only one of this run;
+    """Run id: the newest command by stamp wins -- but only one of this run;
     a foreign publisher stamping the current step can neither win nor keep the input
     fresh."""
     s = CommandSlot('wheel', P, max_age=3, grace=10, run_id=42,

@@ -1,4 +1,4 @@
-"""The absolute-deadline loop of the realtime time source (issue 13 item 5), on a fake clock."""
+"""The absolute-deadline loop of the realtime time source, on a fake clock."""
 
 import random
 import tracemalloc

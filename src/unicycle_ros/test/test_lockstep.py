@@ -75,7 +75,7 @@ def test_gate_says_when_a_step_has_begun_to_arrive():
     assert got == [0] and not gate.waiting
 
 
-# ---------------------------------------------------------------- foreign stamps (issue 8)
+# ------------------------------------------------------------------------ foreign stamps
 P = 54_945_055
 
 
@@ -161,7 +161,7 @@ def test_a_second_different_message_for_a_step_is_refused_the_first_kept():
     assert len(refused) == 1 and 'second, different message' in refused[0][2]
 
 
-# --------------------------------------------------------------- run id (issue 8, items 4-5)
+# -------------------------------------------------------------------------------- run id
 def test_a_message_of_another_run_is_refused_before_it_can_win_the_step():
     """A foreign message stamped for the current step, arriving first, must not be the
     one the step uses (the first message of a (name, stamp) is kept): its run id refuses

@@ -132,7 +132,7 @@ def test_start_waits_for_the_recorder_to_report_every_topic_matched():
 
 
 def test_start_waits_until_every_edge_is_matched_at_both_ends_then_at_once():
-    """Exact readiness (issue 13): a writer that has not yet matched a reader the graph
+    """Exact readiness: a writer that has not yet matched a reader the graph
     already shows (the fresh-clone race that lost wheel/torque_cmd's step 0) holds the
     start; once every node's own counts reach the topology's, step 0 goes out with no
     settle."""
@@ -225,7 +225,7 @@ class Cmd:
 
 
 def test_a_command_of_another_run_stamped_for_the_current_step_neither_wins_nor_stalls():
-    """Issue 8, items 4-5: a foreign command for the step that is out, arriving before the
+    """Run id: a foreign command for the step that is out, arriving before the
     run's own, is refused naming the topic, its run id and the expected one; the step then
     advances with the run's own command."""
     m, _ = started(run_id=42)
@@ -444,7 +444,7 @@ def test_the_machine_imports_neither_rclpy_nor_messages():
     assert out.strip() == '[]'
 
 
-# ------------------------------------------------------------------ foreign input (issue 8)
+# --------------------------------------------------------------------------- foreign input
 def test_future_stamped_foreign_command_never_drives_its_step():
     """Six 1e6 N*m commands stamped 20 steps ahead: refused at once, and step 20 runs on
     the genuine commands."""
@@ -572,7 +572,7 @@ def test_realtime_silent_heartbeat_names_the_commander():
 
 
 def test_realtime_silent_recorder_status_names_the_recorder_with_its_silence():
-    """Issue 8, item 7: the recorder publishes no step output and a SIGKILLed node stays in
+    """Liveness: the recorder publishes no step output and a SIGKILLed node stays in
     the graph view for the DDS lease (20 s); it re-publishes its ``/diagnostics`` status
     every 0.2 s, and its silence names it within ``dead_after`` + the check period, the
     report saying how long it had been silent (the detection delay's bound)."""

@@ -1,4 +1,4 @@
-"""GraphNode's hot-path measures on a real rclpy node (issue 13): the node clock set from
+"""GraphNode's hot-path measures on a real rclpy node: the node clock set from
 the step stamps instead of rclpy's own /clock subscription; one executor call per turn
 that ends when the node asks to exit."""
 

@@ -1,4 +1,4 @@
-"""Process real-time settings (issue 13 item 5): refusals are warnings, GC out of the period."""
+"""Process real-time settings: refusals are warnings, GC out of the period."""
 
 import gc
 import os

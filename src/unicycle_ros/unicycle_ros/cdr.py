@@ -1,6 +1,6 @@
 """The fields a step node uses, read from serialized (CDR) ``Imu`` / ``JointState`` bytes.
 
-The hot path of the step nodes (issue 13): rclpy turns every received message into a
+The hot path of the step nodes: rclpy turns every received message into a
 Python object -- for ``sensor_msgs/Imu`` a header, a time, a quaternion, three vectors and
 three numpy covariance arrays, ≈ 28 µs; ``JointState`` ≈ 16 µs -- of which a controller
 uses seven doubles.  Subscribing with ``raw=True`` and reading those doubles here costs

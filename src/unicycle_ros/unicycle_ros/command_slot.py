@@ -1,4 +1,4 @@
-"""Realtime acceptance of one torque command input (issue 8, item 6), free of rclpy.
+"""Realtime acceptance of one torque command input, free of rclpy.
 
 In realtime the time source applies, at each step, the newest command *by stamp* that is
 of this run (its ``run_id``: :func:`~unicycle_ros.lockstep.foreign_run`), on the step

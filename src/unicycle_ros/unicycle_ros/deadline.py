@@ -1,4 +1,4 @@
-"""Absolute-deadline pacing of the realtime time source (issue 13 item 5): a pure core.
+"""Absolute-deadline pacing of the realtime time source: a pure core.
 
 Tick ``k`` is due at ``t0 + k * T`` on the monotonic clock, computed from the integer
 nanoseconds ``t0_ns`` and ``period_ns`` every time (never by adding periods to the last
@@ -46,8 +46,8 @@ class PeriodStats:
     :param late_p50_ms: median lateness of a tick after its deadline [ms]
     :param late_p99_ms: 99th percentile of that lateness [ms]
     :param late_max_ms: largest lateness [ms]
-    :param missed_periods: tick periods longer than 1.5 T (the figure issue 13's table
-        used before the deadline loop) [1]
+    :param missed_periods: tick periods longer than 1.5 T (the jitter figure the bench
+        reported before the deadline loop) [1]
     :param missed_deadlines: deadlines skipped (a tick woke a whole period or more
         late) [1]
     """

@@ -12,10 +12,11 @@ __all__ = ['GraphParams']
 
 @dataclass(frozen=True)
 class GraphParams(ParamSet):
-    """How a node takes part in the graph (DESIGN §3)."""
+    """How a node takes part in the graph (docs/design.md, lockstep time)."""
 
     mode: str = param('', doc='lockstep: plant owns simulated time; realtime: wall-clock 18.2 Hz',
-                      source='DESIGN §3', choices=('lockstep', 'realtime'))
+                      source='deterministic simulated time (docs/design.md)',
+                      choices=('lockstep', 'realtime'))
     resend_after: float = param('s (wall)', 0.01, 60.0,
                                 doc='lockstep: re-publish the current step after this long '
                                     'without progress (covers start-up discovery races)',
@@ -26,7 +27,7 @@ class GraphParams(ParamSet):
     command_timeout_periods: int = param('periods', 1, 1000,
                                          doc='realtime: commands older than this are stale '
                                              '(graph.command_loss applies)',
-                                         source='DESIGN §3, §8')
+                                         source='realtime: stale commands never applied')
     command_grace_periods: int = param('periods', 0, 1000,
                                        doc='realtime: after a command went stale, apply '
                                            'graph.command_loss this long, then report the '
@@ -40,7 +41,7 @@ class GraphParams(ParamSet):
     dead_after: float = param('s (wall)', 0.1, 600.0,
                               doc='realtime: a participant gone from the graph, or a command '
                                   'input silent this long, ends the run (exit status 3)',
-                              source='issue 8: a dead participant named within 2 s')
+                              source='liveness: a dead participant named within 2 s')
     null: bool = param('', doc='null graph: same processes, topics, messages and waits, but no '
                                  'computation (benchmark of the messaging ceiling)',
                        source='make bench')
@@ -50,23 +51,26 @@ class GraphParams(ParamSet):
                         doc='lockstep: step no faster than this multiple of real time '
                             '(1.0 = real time, so an operator can drive a deterministic, '
                             'recorded run); 0 = as fast as the graph computes',
-                        source='issue 10 (operator pacing)', default=0.0)
+                        source='operator driving (a deterministic run at human speed)',
+                        default=0.0)
     run_id: int = param('', 0, RUN_ID_MAX,
                         doc='the run\'s id, stamped into every message of ours the lockstep '
                             'moves (run_id field); a message of another run is refused, '
                             'reported. 0: no run (a node started alone): nothing checked',
-                        source='issue 8, items 4-5 (unicycle_scenario.run_params.new_run_id)',
+                        source='run id: another run\'s messages refused '
+                               '(unicycle_scenario.run_params.new_run_id)',
                         default=0)
     rt_priority: int = param('', 0, 99,
                              doc='SCHED_FIFO priority of every thread of the node (1-99); 0 = '
                                  'off, the normal scheduler.  Needs CAP_SYS_NICE or an rtprio '
                                  'limit; refused: a warning, the node runs on',
-                             source='issue 13 (unicycle_ros.rt_settings, README Realtime)',
+                             source='realtime jitter (unicycle_ros.rt_settings, README Realtime)',
                              default=0)
     cpu_affinity: str = param('', doc='CPUs the node runs on, a Linux CPU list ("1", "0,2-3"); '
                                       'empty = off, every CPU.  Refused: a warning, the node '
-                                      'runs on', source='issue 13 (unicycle_ros.rt_settings, '
-                                                        'README Realtime)', default='')
+                                      'runs on',
+                              source='realtime jitter (unicycle_ros.rt_settings, README Realtime)',
+                              default='')
 
     def validate(self) -> None:
         from .rt_settings import parse_cpu_list

@@ -1,4 +1,4 @@
-"""Lockstep input gating (DESIGN §3), free of rclpy so it is unit-testable.
+"""Lockstep input gating (docs/design.md, lockstep time), free of rclpy so it is unit-testable.
 
 A participant computes step k once it holds every required input stamped t_k.  Its
 step-k output is a function of its step-k inputs and its own state only, so the graph is
@@ -10,9 +10,9 @@ A participant that already computed step k must not compute it again (its state 
 advance twice): the gate reports such a repeat, and the node re-publishes its cached
 step-k output instead.
 
-Foreign or malformed stamps never stall the gate (issue 8, items 3 and 19):
+Foreign or malformed stamps never stall the gate:
 
-* the run id (items 4 and 5): a message of ours carries its run's ``run_id``; one with
+* the run id (docs/design.md, run id): a message of ours carries its run's ``run_id``; one with
   another (a foreign publisher, a second graph on the domain, 0: none) is refused before
   anything else, so it can neither win a step nor stall one (``run_id`` 0 at the gate: no
   run, nothing checked; inputs that cannot carry one -- ``Imu``, ``JointState`` -- are put

@@ -1,4 +1,6 @@
-"""The time master of the graph (DESIGN §3) as a pure state machine: no ROS, no messages.
+"""The time master of the graph as a pure state machine: no ROS, no messages.
+
+Lockstep time: docs/design.md.
 
 The node that owns time (the plant today, a replay source next) feeds
 :class:`LockstepMaster` what it observes — the graph (through a :class:`GraphView`), the
@@ -25,7 +27,7 @@ What it owns:
   monotonic clock, missed deadlines skipped and counted (:mod:`unicycle_ros.deadline`),
   with period statistics (p50/p99/max deviation from the period and lateness after the
   deadline [ms], periods longer than 1.5 periods, deadlines skipped);
-* foreign input (issue 8): stamps are snapped to the step grid or refused; in lockstep a
+* foreign input: stamps are snapped to the step grid or refused; in lockstep a
   command drives only the step that is out (a future-stamped one is refused at once);
   publishers of a step input beyond the topology's are named (:class:`Refuse`: the glue
   reports it on ``/diagnostics``);
@@ -84,7 +86,8 @@ class RunParams(ParamSet):
     seed: int = param('', SEED_MIN, SEED_MAX,
                       doc='random seed of the plant (sensor noise, bias walk)',
                       source='scenario file (unicycle_model.seeds)')
-    end_on_fall: bool = param('', doc='end the run when the robot falls', source='DESIGN §8')
+    end_on_fall: bool = param('', doc='end the run when the robot falls',
+                              source='run verdicts (a fall fails the run)')
     startup_timeout: float = param('s (wall)', 0.1, 600.0,
                                    doc='give up when participants do not appear in time',
                                    source='design choice')

@@ -75,7 +75,7 @@ READY_PERIOD = 0.02
 #: to the time master's own late match of ``/diagnostics`` is repeated)
 READY_REPEAT = 0.25
 
-#: the hot-path measures of issue 13 (README "Performance"), each on by default:
+#: the hot-path measures (README "Performance"), each on by default:
 #: ``raw``: step nodes read their sensors from the serialized bytes; ``clock``: a node
 #: that gets the step's stamp with its inputs sets its ROS clock from it instead of
 #: rclpy's extra ``/clock`` subscription (one delivery per step and node less);

@@ -1,4 +1,4 @@
-"""QoS profiles of the graph (DESIGN §4): lockstep must never drop a message.
+"""QoS profiles of the graph (docs/design.md, DDS): lockstep must never drop a message.
 
 One profile per QoS class of :data:`unicycle_scenario.graph.QOS_CLASS` (:data:`QOS`);
 :func:`qos_for` gives a topic's profile by its name (:mod:`unicycle_scenario.topics`).

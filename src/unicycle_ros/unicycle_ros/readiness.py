@@ -10,7 +10,7 @@ gives on *its own* side of each endpoint -- a publisher's matched subscriptions
 edge of the topology is matched at both ends
 (:meth:`unicycle_scenario.graph.Graph.expected_matches`,
 :attr:`unicycle_ros.lockstep_master.MasterConfig.matches`).  This replaces the 0.5 s
-settle that used to cover the race (issue 13 item 4).
+settle that used to cover the race.
 
 Format of the value: ``pub /unicycle/imu=4;sub /clock=1`` (``;``-separated
 ``<kind> <fully qualified topic>=<count>``).  Pure: no ROS import.

@@ -1,4 +1,4 @@
-"""Process real-time settings of a node (issue 13 item 5): garbage collection kept out of
+"""Process real-time settings of a node: garbage collection kept out of
 the period, optional SCHED_FIFO priority and CPU affinity.
 
 * :func:`after_startup` -- called once by :func:`unicycle_ros.node.run_node` when the node

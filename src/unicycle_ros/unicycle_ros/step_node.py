@@ -8,7 +8,7 @@ message never crashes the node: the last good value is used and the problem is r
 on ``/diagnostics``.  Stamps are snapped to the step grid or refused, reported (see
 :mod:`unicycle_ros.lockstep`).
 
-Hot path (issue 13): ``imu`` and ``joint_states`` are taken serialized and read by
+Hot path: ``imu`` and ``joint_states`` are taken serialized and read by
 :func:`~unicycle_ros.step_inputs.measurement_from_cdr` (the same doubles as rclpy's
 messages, without building them); in lockstep with ``use_sim_time`` the node's ROS clock
 is set from the stamp of the step it computes, not by rclpy's own ``/clock`` subscription
@@ -99,7 +99,7 @@ class SensorStepNode(GraphNode):
         self._setpoint_problem = False
         self.steps = 0
         # the sensors arrive serialized (raw): the node reads the seven doubles it uses
-        # (unicycle_ros.cdr) instead of rclpy building two messages per step (issue 13)
+        # (unicycle_ros.cdr) instead of rclpy building two messages per step
         self._raw = lean('raw')
         self._subs = [
             self.create_subscription(cls, topic, (self._raw_taker if self._raw else self._taker)(
@@ -132,7 +132,7 @@ class SensorStepNode(GraphNode):
 
     # ------------------------------------------------------------------- internals
     def _taker(self, name: str, cls: type) -> Callable[[Any], None]:
-        carries_run_id = hasattr(cls, 'run_id')     # ours (issue 8): the run id is checked
+        carries_run_id = hasattr(cls, 'run_id')     # ours: the run id is checked
         def take(msg: Any) -> None:
             try:
                 stamp = from_time(msg.header.stamp)
