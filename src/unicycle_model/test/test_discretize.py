@@ -1,5 +1,5 @@
 """``unicycle_model.discretize`` equals ``scipy.signal`` bit for bit (the lockstep runs
-stay bit-identical without importing ``scipy.signal`` in the nodes, issue 13 item 4)."""
+stay bit-identical without importing ``scipy.signal`` in the nodes: start-up time)."""
 
 from __future__ import annotations
 

@@ -55,7 +55,7 @@ def test_open_loop_roll_pair_at_zero_speed(robot):
 
 
 def test_roll_poles_become_oscillatory_between_5_and_10(robot):
-    """THESIS_NOTES ch 2 / fig 2.3: the roll pair turns complex between 5 and 10 rad/s."""
+    """docs/thesis.md, ch 2 / fig 2.3: the roll pair turns complex between 5 and 10 rad/s."""
     def complex_pair(omega):
         return np.any(np.abs(np.linalg.eigvals(lateral_matrices(robot, omega)[0]).imag) > 1e-6)
     assert not complex_pair(5.0)

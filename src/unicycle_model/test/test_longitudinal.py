@@ -27,7 +27,7 @@ def test_poles_match_eq_2_3(robot):
 
 
 def test_no_rotor_inertia_gives_faster_pendulum(robot):
-    """THESIS_NOTES: without the reflected rotor the pitch pole would be about 5.5 rad/s."""
+    """docs/thesis.md: without the reflected rotor the pitch pole would be about 5.5 rad/s."""
     no_rotor = robot.replace(drive=robot.drive.replace(pitch_rotor_inertia=0.0,
                                                        wheel_joint_damping=0.0))
     eig = np.linalg.eigvals(longitudinal_model(no_rotor).state_space()[0]).real

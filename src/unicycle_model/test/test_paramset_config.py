@@ -162,7 +162,7 @@ def test_params_file_with_launch_ros_tuple_tag_reads_as_a_list(tmp_path):
 
 
 def test_read_yaml_parses_each_text_once_and_returns_fresh_copies(tmp_path):
-    """Issue 13 (speed): the in-process runner reads every params file once per node;
+    """Start-up speed: the in-process runner reads every params file once per node;
     a text is parsed once, an edited file again, and a caller's change never leaks."""
     from unicycle_model.config import read_yaml
 

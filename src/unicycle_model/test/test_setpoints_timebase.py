@@ -1,4 +1,4 @@
-"""Setpoint validation (DESIGN §8), the lockstep time base, roll/pitch encoding."""
+"""Setpoint validation, the lockstep time base, roll/pitch encoding."""
 
 import math
 

@@ -77,7 +77,7 @@ def test_longitudinal_poles_and_linear_model(model, robot, omega):
     np.testing.assert_allclose(lon, a_ref, rtol=1e-6, atol=1e-9)
     np.testing.assert_allclose(b[LONGITUDINAL, 0], b_ref[:, 0], rtol=1e-6, atol=1e-9)
     poles = np.sort(np.linalg.eigvals(lon).real)
-    # pitch pendulum +3.53 / -3.70 rad/s (eq 2.3) and the rolling mode (THESIS_NOTES: -0.16)
+    # pitch pendulum +3.53 / -3.70 rad/s (eq 2.3) and the rolling mode (docs/thesis.md: -0.16)
     np.testing.assert_allclose(poles, [-3.70, -0.16, 3.53], atol=0.006)
 
 

@@ -1,7 +1,7 @@
 """Exact discretization of continuous LTI systems, without importing ``scipy.signal``.
 
 ``import scipy.signal`` costs 0.7-2 s of a node's start-up (it pulls in ``scipy.stats``,
-``scipy.interpolate``, ``scipy.optimize``, ...; issue 13 item 4) although the nodes use
+``scipy.interpolate``, ``scipy.optimize``, ...) although the nodes use
 three of its functions at start-up only.  This module gives the same results, bit for
 bit, with :func:`scipy.linalg.expm` alone (the same arithmetic, in the same order, as
 scipy 1.17's ``scipy.signal.cont2discrete`` and ``scipy.signal.butter``;

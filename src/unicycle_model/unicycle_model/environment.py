@@ -14,9 +14,10 @@ is described here, with its validation (pydantic v2; events are a discriminated 
 * **Ground map**: axis-aligned regions of the floor in world x/y [m] of the contact point
   (omitted bounds are infinite), first match wins; the default surface applies elsewhere
   and may be switched at scripted times (:class:`SurfaceSwitch`).
-* **Events** (issue 3): ``push`` (external load on the frame for ``duration`` [s]),
-  ``bias_step`` (an offset added to a sensor line from ``t`` on), ``stuck_sensor`` (a line
-  holds its last sample), ``torque_loss`` (a motor delivers ``1 - fraction`` of its torque).
+* **Events** (disturbances scriptable from scenarios): ``push`` (external load on the
+  frame for ``duration`` [s]), ``bias_step`` (an offset added to a sensor line from ``t``
+  on), ``stuck_sensor`` (a line holds its last sample), ``torque_loss`` (a motor delivers
+  ``1 - fraction`` of its torque).
   A lateral force ``F`` at height ``z`` is the roll torque ``-z F`` about the contact
   point; a longitudinal force is ``Q_alpha = F r_w``, ``Q_theta = F z``
   (:mod:`unicycle_model.longitudinal`).

@@ -32,7 +32,7 @@ the exact input gain is 130.60 instead of eq 4.100's ``n_t/m22`` = 131.72 (-0.85
 :func:`lateral_matrices` returns the thesis's ``B = n_t/m22`` by default (eq 4.85, the
 model the thesis's controllers were designed on); pass ``rotor_input_loss=True`` for the
 exact gain.  The model leaves out the fourth lateral state, turntable speed (spin-up and
-its gyroscopic roll-pitch coupling, THESIS_NOTES ch 2), and the turntable joint friction.
+its gyroscopic roll-pitch coupling, docs/thesis.md ch 2), and the turntable joint friction.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 Values are in ``config/robot.yaml`` under the ``robot.`` prefix (ROS 2 params format,
 applied to every node with ``/**``).  Each field names its unit and its source.  The
-rigid-body set is the one of THESIS_NOTES "One consistent parameter set": it reproduces
+rigid-body set is docs/thesis.md's "One consistent parameter set": it reproduces
 the lateral model of eq 4.100 and the pitch poles of eq 2.3 (+3.53, -3.70 rad/s).
 
 Heights are above the ground contact point; the frame and turntable centres of mass lie
@@ -19,7 +19,7 @@ from .paramset import ParameterError, ParamSet, param
 __all__ = ['WheelParams', 'FrameParams', 'TurntableParams', 'DriveParams', 'ActuatorParams',
            'TireFrictionParams', 'TurntableFrictionParams', 'SensorParams', 'RobotParams']
 
-CONSISTENT_SET = 'THESIS_NOTES consistent set (reproduces eq 4.100 and eq 2.3 poles)'
+CONSISTENT_SET = 'consistent set of docs/thesis.md (reproduces eq 4.100 and eq 2.3 poles)'
 
 
 @dataclass(frozen=True)
@@ -76,7 +76,7 @@ class DriveParams(ParamSet):
                                   source='n_t = 25, eq 4.100')
     pitch_rotor_inertia: float = param('kg*m^2', 0.0, 1e-2,
                                        doc='pitch motor rotor inertia (motor side)',
-                                       source='fitted to eq 2.3 pitch poles (THESIS_NOTES)')
+                                       source='fitted to eq 2.3 pitch poles (docs/thesis.md)')
     yaw_rotor_inertia: float = param('kg*m^2', 0.0, 1e-2,
                                      doc='yaw motor rotor inertia (motor side)',
                                      source=CONSISTENT_SET)

@@ -1,4 +1,4 @@
-"""Setpoint validation: what the controllers accept from the commander (DESIGN §8).
+"""Setpoint validation: what the controllers accept from the commander.
 
 A non-finite setpoint is refused (the last valid one is kept); a wheel speed outside the
 controllable range is clamped into it.  Roll is uncontrollable at zero wheel speed and

@@ -65,7 +65,7 @@ Loads:
 
 Motor rotors: the rotor inertias enter reflected to their joints, as kinetic energy
 ``J_p alphadot^2/2`` (``J_p = 72^2 I_rotor,p``) and ``J_y betadot^2/2``
-(``J_y = 25^2 I_rotor,y``), exactly as the parameter set (THESIS_NOTES) and
+(``J_y = 25^2 I_rotor,y``), exactly as the parameter set (docs/thesis.md) and
 :mod:`unicycle_model.longitudinal` / :mod:`unicycle_model.lateral` use them.  Assumption:
 the rotors' own gyroscopic moments (spin axes fixed in the frame, cross terms of order
 ``I_rotor n``) are left out -- they are not in the thesis's model either, and the
@@ -80,7 +80,7 @@ Omega = 0.5, 2.5, 5 rad/s the roll and yaw rows are eq 4.100 (within its printed
 rounding, and equal to :func:`unicycle_model.lateral.lateral_matrices` with the exact
 rotor-loss input gain to 1e-6), the longitudinal block is
 :func:`unicycle_model.longitudinal.longitudinal_model` (poles +3.53, -3.70, -0.16 rad/s,
-eq 2.3 / THESIS_NOTES); frictionless energy is conserved; upright rolling is a straight
+eq 2.3 / docs/thesis.md); frictionless energy is conserved; upright rolling is a straight
 line and a steady turn a circle; the rolling-disk limit gives the textbook critical speed
 ``sqrt(g/(3a))`` and lean-oscillation frequency; mirrored initial conditions give mirrored
 trajectories; the eigenvalues against wheel speed follow fig 2.3.

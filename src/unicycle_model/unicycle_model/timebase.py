@@ -1,4 +1,4 @@
-"""Lockstep time base: the one definition of the sample period (DESIGN §3).
+"""Lockstep time base: the one definition of the sample period (docs/design.md, lockstep time).
 
 Every stamp of the graph is on the grid t_k = k · T in integer nanoseconds, with
 ``T = period_ns(f_s) = round(1e9 / f_s)`` (18.2 Hz: 54 945 055 ns), so stamps never drift

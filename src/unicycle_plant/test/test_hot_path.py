@@ -1,4 +1,4 @@
-"""The plant's hot path (issue 13): the fast forms give the same numbers, bit for bit.
+"""The plant's hot path: the fast forms give the same numbers, bit for bit.
 
 ``YawAxisFriction.select`` / ``crossing``, ``Motor.advance_many`` and the unrolled
 ``SensorSuite.substep`` were rewritten with fewer Python calls per sub-step.  Each is

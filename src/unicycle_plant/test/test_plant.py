@@ -35,7 +35,7 @@ def test_config_file_loads(plant_params):
 def test_time_base(robot, plant_params):
     plant = Plant(robot, plant_params, 0)
     assert plant.k == 0 and plant.t == 0.0
-    assert plant.period_s == 54_945_055e-9               # DESIGN §3 integer-ns grid
+    assert plant.period_s == 54_945_055e-9               # lockstep integer-ns grid
     assert plant.substeps * plant.substep == pytest.approx(plant.period_s, rel=1e-15)
     assert plant.substep <= plant_params.substep
     for _ in range(3):

@@ -2,8 +2,8 @@
 
 Per motor, each 55 ms period (the command is held, zero-order hold):
 
-1. a non-finite command (NaN, inf) is replaced by 0 and flagged (DESIGN §8: a NaN never
-   reaches an actuator);
+1. a non-finite command (NaN, inf) is replaced by 0 and flagged (a NaN never reaches an
+   actuator);
 2. the amplifier saturates it to ``±torque_limit`` [N*m, motor shaft] and flags that;
 3. the 2nd-order Butterworth output filter (50 Hz, ch 2) smooths it.  Its input is
    constant over the whole period, so the zero-order-hold discretization at the plant

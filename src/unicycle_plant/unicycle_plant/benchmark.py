@@ -1,10 +1,10 @@
-"""Wall-clock cost of one plant period (DESIGN §9 budget: <= 1 ms at full fidelity).
+"""Wall-clock cost of one plant period (budget: <= 1 ms at full fidelity).
 
 ``python -m unicycle_plant.benchmark [config_dir] [steps]`` prints the median and 99th
 percentile of :meth:`Plant.step` over a run with every part on (friction, filters,
 noise), torques that cross the turntable dead band and the tire break-away (stick-slip
 events), and a reset whenever the open-loop robot falls (so no cheap frozen steps are
-timed).  Not a test: timings belong to benchmarks (DESIGN §9).
+timed).  Not a test: timings belong to benchmarks, which measure and do not assert.
 """
 
 from __future__ import annotations

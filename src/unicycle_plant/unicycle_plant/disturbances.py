@@ -1,4 +1,4 @@
-"""Scripted disturbances and faults as the plant simulates them (issue 3).
+"""Scripted disturbances and faults as the plant simulates them.
 
 The events (:class:`unicycle_model.environment.Push`, ``BiasStep``, ``StuckSensor``,
 ``TorqueLoss``) and their validation are :mod:`unicycle_model.environment`.  Here:

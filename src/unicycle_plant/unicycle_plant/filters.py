@@ -9,7 +9,7 @@ setup").  The plant runs them at its integration sub-step ``h``:
   is initialized or read without a change of coordinates);
 * :class:`DiscreteFilter2` holds its exact discretization by
   :func:`scipy.signal.cont2discrete` (computed by :mod:`unicycle_model.discretize`,
-  bit-identical, without importing ``scipy.signal``: start-up, issue 13): ``'zoh'`` is
+  bit-identical, without importing ``scipy.signal``: start-up time): ``'zoh'`` is
   exact when the input is constant over the sub-step (the torque command, held over the
   whole 55 ms period); ``'foh'`` is exact when the input is linear over the sub-step, the
   natural hold for a continuous signal known at the sub-step instants (the sensor lines).

@@ -7,7 +7,7 @@ Publishes ``/clock`` (lockstep), ``imu``, ``joint_states`` and ``truth`` stamped
 The time master — start-up wait for ``run.participants``, re-publishing a step without
 progress, stall blame, end of run (``run.duration`` or a fall with ``run.end_on_fall``,
 exit status 1), realtime period jitter, the run report (``run.report_file``) — is
-:class:`unicycle_ros.time_master.TimeMaster` (DESIGN §3); this node integrates a step
+:class:`unicycle_ros.time_master.TimeMaster` (docs/design.md); this node integrates a step
 when it says so.  Lockstep: a command drives only the step it is stamped for, once that
 step is out (a future-stamped one is refused, reported).  Realtime (``graph.mode:
 realtime``): stamps are ROS time on the step grid (``origin + k * period_ns``); each
@@ -19,9 +19,9 @@ run when it stays silent ``graph.dead_after`` (exit status 3).  ``/clock`` is pu
 both modes (the commander follows it; realtime: it carries the ROS time of the step).
 In both modes a command whose ``run_id`` is not ``graph.run_id`` (another run's, a
 foreign publisher's) is refused, reported, before anything else: it can neither win nor
-stall a step (issue 8, items 4-5); ``truth`` carries the run id too.
+stall a step (docs/design.md, run id); ``truth`` carries the run id too.
 
-Plant-side verdicts on ``/diagnostics`` (DESIGN §8): fall, turntable over-speed and motor
+Plant-side verdicts on ``/diagnostics``: fall, turntable over-speed and motor
 saturation (also on ``truth``), A/D saturation of the wheel-speed and turntable-speed
 channels and surface changes (diagnostics only: ``PlantTruth`` has no field for them), each
 reported when it changes; a turntable over-speed that lasts ``OVERSPEED_SUSTAINED`` or
@@ -195,7 +195,7 @@ class PlantNode(GraphNode):
 
         The controllers' inputs go out first (``imu``, ``joint_states``), then ``/clock``
         (the commander answers one step ahead: it is off the step's critical path) and
-        ``truth`` (the recorder only), built after the sensors are out (issue 13); with
+        ``truth`` (the recorder only), built after the sensors are out (off the critical path); with
         ``UNICYCLE_LEAN_OFF=order``: ``/clock``, ``truth``, ``imu``, ``joint_states``, all
         built first, as before.
         """

@@ -1,4 +1,4 @@
-"""A condition that lasts: when to report it again (pure; issue 8, item 20).
+"""A condition that lasts: when to report it again (pure).
 
 The plant reports a turntable over-speed when it starts (a flag change on
 ``/diagnostics``); a run-away turntable stays over the limit for minutes, so the plant
