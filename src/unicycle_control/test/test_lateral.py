@@ -52,7 +52,7 @@ def test_full_loop_stable_over_operating_range(robot, controller):
 
 
 def test_printed_outer_gains_do_not_stabilise(robot):
-    """THESIS_NOTES: eq 2.9-2.10 with eq 2.6-2.8 give an unstable 5-state loop, either sign."""
+    """docs/thesis.md: eq 2.9-2.10 with eq 2.6-2.8 give an unstable 5-state loop, either sign."""
     for omega in (0.5, 2.5, 5.0):
         outer = np.array([np.polyval(HEADING_GAIN_EQ_2_9, omega),
                           np.polyval(INTEGRATOR_GAIN_EQ_2_10, omega)])

@@ -1,4 +1,4 @@
-"""Turntable spin-up management (issue 12, beyond the thesis): the heading reference offset
+"""Turntable spin-up management (beyond the thesis): the heading reference offset
 by ``lateral.turntable_speed_gain`` times the measured turntable speed.
 
 Total yaw momentum ``H = (J_f + J_t) psidot + J_t omega_t`` changes only by the floor's

@@ -1,7 +1,7 @@
 """Micro-benchmark of the lateral laws: one :meth:`LateralController.step` per law.
 
 :func:`bench_lateral_laws` is called by the integrator's ``make bench``; it measures, it
-does not assert (budget: one step <= 1 ms, DESIGN section 9).
+does not assert (budget: one step <= 1 ms).
 """
 
 from __future__ import annotations

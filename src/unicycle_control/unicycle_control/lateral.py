@@ -55,7 +55,7 @@ pulse of Omegadot that the wheel has not yet made).  Only ``feedback_lti`` and
 measurements behind it: package README, "Tuning notes").
 
 Turntable spin-up management (``turntable_speed_gain`` k [rad per rad/s], beyond the
-thesis, issue 12; default 0 = off, the thesis controller bit for bit): the heading reference
+thesis; default 0 = off, the thesis controller bit for bit): the heading reference
 becomes ``psi_ref + k omega_t`` with ``omega_t`` the measured turntable speed relative to the
 frame.  Why: about the yaw axis the only external torque is the floor's on the tire, so the
 total yaw momentum ``H = (J_f + J_t) psidot + J_t omega_t`` (frame + turntable, ch 2) obeys

@@ -6,14 +6,14 @@ Law (eq 2.15 structure, signs of :mod:`unicycle_model.conventions`)::
     iota(k+1) = iota(k) + T (psi(k) - psi_ref)
 
 Inner gains ``K_rr, K_r, K_yr`` (roll rate, roll, yaw rate): the thesis polynomials of
-eq 2.6-2.8, read as THESIS_NOTES explains -- the polynomial labelled K_phi (eq 2.6)
+eq 2.6-2.8, read as docs/thesis.md explains -- the polynomial labelled K_phi (eq 2.6)
 multiplies the roll RATE and the one labelled K_phidot (eq 2.7) the roll ANGLE.  With our
 conventions (B = +131.72, eq 4.100) and ``Gamma = -K x`` they give the inner-loop poles
-``-4.46 +- 5.5j, -2.98`` rad/s (continuous model) over 0.4-5 rad/s, as THESIS_NOTES states;
+``-4.46 +- 5.5j, -2.98`` rad/s (continuous model) over 0.4-5 rad/s, as docs/thesis.md states;
 ``Gamma = +K x`` is unstable (a pole near +17 rad/s).
 
 Outer gains ``K_h, K_i`` (heading, heading-error integral): the printed eq 2.9-2.10 give an
-unstable 5-state loop (THESIS_NOTES; the test suite shows it for both signs), so they are
+unstable 5-state loop (docs/thesis.md; the test suite shows it for both signs), so they are
 designed here by the thesis's method -- discrete LQR (18.2 Hz) at design speeds over
 0.5-10 rad/s with the control penalty decreasing linearly with Omega (ch 4, text of
 fig 4.8), then a polynomial fit in Omega (:func:`numpy.polyfit`, degree 2 as eq 2.9-2.10).

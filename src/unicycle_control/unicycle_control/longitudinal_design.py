@@ -31,7 +31,7 @@ overshoot (q_integrator 0.1: 12 %, 0.3: 17 %); heavier q_wheel_speed/r_torque sp
 step up but lose the tolerance of one extra sample of delay (the sensor and output
 filters of ch 2 add about half a sample).  The chosen set keeps gain margins x0.25..x2.8
 and is stable with one extra sample of delay.
-The printed eq 2.4 gains do not stabilise the printed eq 2.3 model (THESIS_NOTES); only the
+The printed eq 2.4 gains do not stabilise the printed eq 2.3 model (docs/thesis.md); only the
 structure and the open-loop poles (+3.53, -3.70, -0.116, -8.12, 0) are used.
 """
 

@@ -129,8 +129,8 @@ class LateralParams(ParamSet):
         'rad/(rad/s)', -1.0, 1.0,
         doc='turntable spin-up management: the heading reference is offset by this gain '
             'times the measured turntable speed (0: off, the thesis controller)',
-        source='beyond the thesis (issue 12; unicycle_control.lateral, "Turntable spin-up '
-               'management")')
+        source='beyond the thesis: bleeds off the turntable spin-up of table 5.1 '
+               '(unicycle_control.lateral, "Turntable spin-up management")')
     # ---- chapter 4 inner-loop design (laws lqr_schedule, feedback_lti,
     #      feedback_linearized, lti_lqg)
     q_roll_rate: float = param('1/(rad/s)^2', 0.0, 1e6,

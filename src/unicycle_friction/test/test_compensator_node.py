@@ -21,8 +21,8 @@ def built(outputs):
 
 @pytest.fixture(scope='module')
 def node(tmp_path_factory):
-    # start from the pre-chapter-3 compensator (config/friction.yaml's default is the MRAC
-    # since issue 9): a later params file pins baseline without the turntable layer
+    # start from the pre-chapter-3 compensator (config/friction.yaml's default is the
+    # chapter-3 MRAC): a later params file pins baseline without the turntable layer
     pin = tmp_path_factory.mktemp('params') / 'friction_baseline.yaml'
     pin.write_text('/**/friction_compensator:\n  ros__parameters:\n    friction:\n'
                    '      method: baseline\n      turntable_model: false\n')

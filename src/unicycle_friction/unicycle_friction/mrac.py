@@ -140,10 +140,10 @@ class MracParams(ParamSet):
                                'eq 3.87')
     max_estimate: float = _p('N*m', 0.1, 1000.0,
                              'estimates clamped to +-this and reported as diverging',
-                             'bad-input guard (issue 9 item 10)')
+                             'bad-input guard: a diverging adaptation is bounded, reported')
     pin_report_samples: int = _p('samples', 1, 100000,
                                  'report an estimate held at its bound this long',
-                                 'bad-input guard (issue 9 item 10)')
+                                 'bad-input guard: an estimate stuck at its bound is reported')
 
     def validate(self) -> None:
         """Eq 3.116 for the dither; the nominal model is a Coulomb level.
