@@ -59,7 +59,7 @@ def write_rosbags_bag(path: Path, store, n: int, truth_fn, setpoint_fn=None,
                     if f not in ('header', '__msgtype__', 'run_id')]
 
     def run_id(msgtype: str) -> dict:
-        # the run id of our messages (issue 8): a synthetic run has none (0)
+        # the run id of our messages: a synthetic run has none (0)
         return {'run_id': 0} if 'run_id' in T[msgtype].__dataclass_fields__ else {}
     with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
         c_truth = w.add_connection(f'{namespace}/truth', 'unicycle_msgs/msg/PlantTruth',

@@ -1,4 +1,4 @@
-"""Friction-compensator metrics (issue 9) on hand-computable signals."""
+"""Friction-compensator metrics (fig 3.10-3.18) on hand-computable signals."""
 
 from __future__ import annotations
 

@@ -68,7 +68,7 @@ def test_no_bounds_no_checks_but_fall():
 
 
 def test_sustained_turntable_overspeed_fails_the_overspeed_criterion():
-    """Issue 8, item 20: a run whose turntable ran away (over-speed from 10 s on) fails a
+    """Sustained over-speed: a run whose turntable ran away (over-speed from 10 s on) fails a
     scenario with ``max_overspeed_time``; the same run passes without the bound."""
     run = make_run(n=400, turntable_overspeed=lambda t: t > 10.0)
     m = compute_metrics(run)

@@ -2,7 +2,7 @@
 
 rosbags is a reader independent of our writer: the message types are registered from the
 ``ros2msg`` schemas stored in the bag itself (no ROS install needed), so a bag that reads
-here is self-describing.  Topics are those of the graph (DESIGN §4) under a namespace,
+here is self-describing.  Topics are those of the graph (docs/design.md) under a namespace,
 ``/unicycle`` by default; ``/clock`` and ``/diagnostics`` are global
 (:mod:`unicycle_scenario.topics`).  The bag's run metadata record (params and scenario
 files used) and its run report record (:mod:`unicycle_scenario.bag_format`) are read with

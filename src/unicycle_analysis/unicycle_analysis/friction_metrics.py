@@ -1,8 +1,8 @@
 """Figures of merit of the yaw friction compensators (chapter 3): :func:`friction_metrics`.
 
-What the thesis judges its compensators by (fig 3.10-3.18) and what the issue-9 comparison
-table reports, computed from one run's series (:class:`~unicycle_analysis.run_series.RunSeries`)
-or from plain arrays:
+What the thesis judges its compensators by (fig 3.10-3.18) and what the compensator
+comparison table (``friction_table``) reports, computed from one run's series
+(:class:`~unicycle_analysis.run_series.RunSeries`) or from plain arrays:
 
 * falls, roll RMS [rad], heading error max / RMS [rad] once settled (:mod:`.metrics`);
 * yaw-rate limit-cycle amplitude [rad/s] (:func:`limit_cycle_amplitude`): half the
@@ -208,7 +208,7 @@ def fit_inverse_speed(speed: Sequence[float] | np.ndarray,
 
 @dataclass(frozen=True)
 class FrictionMetrics:
-    """The comparison-table figures of one run (issue 9 item 7).
+    """The comparison-table figures of one run (``friction_table``).
 
     :param fell: the robot fell
     :param fall_time: first fallen sample [s] (``None``: no fall)

@@ -1,4 +1,4 @@
-"""``Graph.expected_matches``: every edge of the topology at both ends (issue 13 item 4)."""
+"""``Graph.expected_matches``: every edge of the topology at both ends (exact readiness)."""
 
 from __future__ import annotations
 

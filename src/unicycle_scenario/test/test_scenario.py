@@ -53,7 +53,7 @@ def test_every_shipped_scenario_loads():
         assert sc.raw_text == (SCENARIO_DIR / f'{name}.yaml').read_text()
 
 
-def test_default_scenario_is_the_issue_2_scenario():
+def test_default_scenario_balances_holds_speed_turns_and_changes_speed():
     sc = load_scenario(SCENARIO_DIR / 'default.yaml')
     assert sc.duration == 40.0
     assert sc.initial.wheel_speed == 3.3 and sc.initial.heading == 0.0

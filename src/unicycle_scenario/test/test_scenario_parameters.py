@@ -156,7 +156,7 @@ def test_graph_node_params_give_the_time_source_its_participants_as_a_list_and_i
 
 
 def test_each_run_gets_its_own_non_zero_run_id_for_every_node_and_the_bag(tmp_path):
-    """Issue 8, items 4-5: one id per run, made by the one function that makes the run's
+    """Run id: one id per run, made by the one function that makes the run's
     parameters (runner, launch file): every node gets it as ``graph.run_id`` (the ``/**``
     section), the bag's run metadata records it; two runs never share one."""
     from unicycle_scenario.locate import find_scenario

@@ -26,7 +26,7 @@ class PassCriteria:
     :param max_abs_turntable_speed: bound on max |turntable speed| [rad/s]
     :param max_saturation_time: bound on the time each actuator spends saturated [s]
     :param max_overspeed_time: bound on the time the turntable spends over
-        ``plant.turntable_overspeed_limit`` [s] (sustained over-speed, issue 8: the plant
+        ``plant.turntable_overspeed_limit`` [s] (sustained over-speed: the plant
         reports it on ``/diagnostics`` and ``truth.turntable_overspeed``)
     """
 

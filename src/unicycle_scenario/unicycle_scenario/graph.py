@@ -7,10 +7,10 @@ master waits for (:meth:`Graph.participants`), the topics the time master waits 
 the launch file's entries, and the order in which the in-process runner calls the cores
 (:meth:`Graph.compute_order`) — so adding a participant is one entry here.
 
-Data flow of one step k (DESIGN §3): the time source publishes ``/clock``, ``imu``,
-``joint_states``, ``truth`` stamped t_k; the commander answers with ``setpoint``; the
-controllers and the compensator compute; the time source integrates to t_{k+1} with the
-torque commands stamped t_k.
+Data flow of one step k (docs/design.md, lockstep time): the time source publishes
+``/clock``, ``imu``, ``joint_states``, ``truth`` stamped t_k; the commander answers with
+``setpoint``; the controllers and the compensator compute; the time source integrates to
+t_{k+1} with the torque commands stamped t_k.
 
 Roles that can be swapped: ``commander`` (``scenario``: plays a scenario file) and
 ``time_source`` (``plant``: the emulator).  An implementation of a role is a

@@ -114,7 +114,7 @@ def node_environment() -> dict[str, str]:
     file): ``OPENBLAS_NUM_THREADS=1`` unless set -- the nodes' matrices are tiny (2x2 to
     5x5 Riccati equations at start-up), and BLAS threads only contend on a loaded 2-core
     machine: the lateral controller's construction took 0.93 s with them, 0.31 s without
-    (issue 13 item 4, measured under load 6).  It must be set before numpy is imported,
+    (measured under load 6).  It must be set before numpy is imported,
     hence in the environment."""
     return {'OPENBLAS_NUM_THREADS': os.environ.get('OPENBLAS_NUM_THREADS') or '1'}
 

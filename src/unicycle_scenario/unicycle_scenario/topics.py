@@ -1,4 +1,4 @@
-"""Topic names and types of the graph (DESIGN §4): the one place they are written.
+"""Topic names and types of the graph (docs/design.md): the one place they are written.
 
 Names are relative (resolved in the graph's namespace :data:`NAMESPACE`) except
 ``/clock`` and ``/diagnostics``, which are global by ROS convention.  Types are the

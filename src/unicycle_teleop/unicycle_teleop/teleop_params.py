@@ -155,7 +155,7 @@ class KeyboardParams(ParamSet):
 @dataclass(frozen=True)
 class CommanderParams(ParamSet):
     """Parameters ``commander.*`` of the scenario commander node (here, not in the node
-    module, so that checking a run's parameters does not import rclpy: start-up, issue 13)."""
+    module, so that checking a run's parameters does not import rclpy: start-up time)."""
 
     scenario: str = param('', doc='scenario file path, or name in config/scenarios',
                           source='config/scenarios/*.yaml', default='default')
