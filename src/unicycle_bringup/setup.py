@@ -29,7 +29,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            # bag replay for analysis (issue 11)
+            # bag replay for analysis
             'redrive = unicycle_bringup.redrive:main',
             'rerun = unicycle_bringup.rerun:main',
             'replay = unicycle_bringup.replay:main',

@@ -392,7 +392,7 @@ def _with_run_id(bag: Path, out: Path, run_id: int, flip_torque: bool = False) -
 
 
 def test_two_runs_differing_only_in_their_run_id_compare_and_digest_alike(bag, tmp_path):
-    """The run id (issue 8) is a run's identity, not its content: ``compare`` and
+    """The run id is a run's identity, not its content: ``compare`` and
     ``tools/bag_digest.py`` leave it out -- and still see a one-bit torque change."""
     import importlib.util
     spec = importlib.util.spec_from_file_location(

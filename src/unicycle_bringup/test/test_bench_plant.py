@@ -1,4 +1,4 @@
-"""The plant-period bench block measures what it names (issue 13 item 3): no timing asserted."""
+"""The plant-period bench block measures what it names: no timing asserted."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""The chapter-3 evaluation framework (issue 9 items 6, 7, 9) on the laws that exist."""
+"""The chapter-3 evaluation framework (figure verdicts, comparison table, step cost) on the
+laws that exist."""
 
 from __future__ import annotations
 

@@ -101,7 +101,7 @@ def test_the_run_report_is_found_in_the_status_that_carries_it():
 
 
 def test_a_far_future_wall_clock_or_zero_stamp_is_logged_at_the_graph_s_clock():
-    """Issue 8, item 4: a foreign stamp must not stretch the bag (1019 s, 57 years): a
+    """A foreign stamp must not stretch the bag (1019 s, 57 years): a
     message stamped outside the current step's window is logged at the graph's clock; the
     run's own messages (the setpoint a step ahead, a late one) keep their stamps."""
     from unicycle_bringup.recorder_node import LOG_WINDOW_AHEAD, LOG_WINDOW_BEHIND, log_time_ns

@@ -104,7 +104,7 @@ def test_recorder_records_stamped_messages_and_closes_on_sigint(tmp_path, monkey
         pub_sp.publish(sp)                        # before the recorder matched: latched
         # both sides matched: the recorder's readiness status says its subscriptions see
         # our publishers (a writer that matched a reader the reader has not yet matched
-        # sends samples it only gets by repair, late: 16 truths a second behind, CI a2918b4)
+        # sends samples it only gets by repair, late: 16 truths a second behind)
         wait_recorder_matched(node, ['/unicycle/truth', '/unicycle/setpoint', '/clock',
                                      '/unicycle/chatter'],
                               [pub_truth, pub_sp, pub_clock, pub_chat])

@@ -153,7 +153,7 @@ def compensator_estimates(core: Any) -> tuple[list[str], list[float], list[str]]
     """``(names, values, fixes)`` of a friction compensator core's adapted parameters, as
     the node puts them into ``friction/state`` (``parameter_names``, ``parameters``,
     ``fixes``).  Either API of :class:`unicycle_friction.compensator.FrictionCompensator`:
-    ``estimates()`` / ``estimate_names`` / ``fixes`` (issue 9), or the earlier
+    ``estimates()`` / ``estimate_names`` / ``fixes`` (chapter 3), or the earlier
     ``parameters()`` / ``parameter_names`` (no fixes)."""
     if hasattr(core, 'estimates'):
         return list(core.estimate_names), list(core.estimates()), list(core.fixes)

@@ -16,7 +16,7 @@
   (:mod:`unicycle_bringup.bench_startup`; ``python -m unicycle_bringup.bench_startup``
   for that block alone).
 
-* median and p99 of one friction-compensator step for every method (issue 9; budget
+* median and p99 of one friction-compensator step for every method (budget
   0.2 ms), ``--friction-only`` for that table alone.
 
 Usage: ``python -m unicycle_bringup.bench --out bench/results [--quick] [--friction-only]``.
@@ -111,8 +111,8 @@ def bench_cores(files, scenario) -> tuple[list[tuple[str, float, float]], float]
     return rows, run.real_time_factor
 
 
-# --- issue 9 (h9eval): one row per friction-compensator variant ------------------------
-#: Budget of one compensator step, NN back-propagation included (issue 9 item 9) [ms].
+# --- one row per friction-compensator variant -------------------------------------------
+#: Budget of one compensator step, NN back-propagation included [ms].
 FRICTION_STEP_BUDGET_MS = 0.2
 
 
@@ -145,7 +145,7 @@ def bench_friction_laws(files, run) -> list[tuple[str, float, float]]:
 
 def format_friction_rows(rows: list[tuple[str, float, float]]) -> list[str]:
     """The Markdown table of :func:`bench_friction_laws`."""
-    lines = ['## Friction compensator step per method (issue 9)', '',
+    lines = ['## Friction compensator step per method', '',
              f'One `FrictionCompensator.step` (law + refusal checks), replayed inputs; budget '
              f'≤ {FRICTION_STEP_BUDGET_MS} ms median.', '',
              '| method | median [ms] | p99 [ms] | within budget |', '|---|---:|---:|:---:|']
@@ -288,7 +288,7 @@ def main(argv: list[str] | None = None) -> int:
                          f'--quick {REALTIME_QUICK_S:g}; bench_realtime.py)')
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    if args.campaign_only:               # campaign throughput (issue 12): bench_campaign.py
+    if args.campaign_only:               # campaign throughput: bench_campaign.py
         from .bench_campaign import campaign_lines
         res: dict[str, object] = {}
         text = '\n'.join(campaign_lines(res))
@@ -325,7 +325,7 @@ def main(argv: list[str] | None = None) -> int:
     lines += ['', f'In-process runner (no DDS), default scenario: real-time factor '
                   f'**{inproc_rtf:.1f}×**', '']
     results['inprocess_rtf'] = inproc_rtf
-    # issue 13 item 3 (bench_plant.py): plant period per fidelity, in-process on one core
+    # plant period per fidelity (bench_plant.py), in-process on one core
     from .bench_plant import plant_lines
     lines += plant_lines(files, scenario, args.scenario, results, args.quick)
     from .inprocess import run_inprocess
@@ -412,7 +412,7 @@ def main(argv: list[str] | None = None) -> int:
         results['graph_rtf'] = rtf
         results['graph_cpu_ms_per_step'] = cpu
 
-        # ---- issue 13 (h13ceil): node glue and messaging ceiling, attempt by attempt
+        # ---- node glue and messaging ceiling, attempt by attempt (bench_ceiling.py)
         attempts = graph_attempts(
             lambda label, null, extra: bench_graph(files, scenario, label, null, True, 'events',
                                                    domain, work, None, dict(extra)),
@@ -441,14 +441,14 @@ def main(argv: list[str] | None = None) -> int:
     lines += format_round_trips(rt_rows, rt_n, rt_rep, load_average())
     results['round_trip_variants'] = rt_rows
 
-    # ---- start-up, per node and the whole graph (issue 13 item 4): bench_startup.py
+    # ---- start-up, per node and the whole graph: bench_startup.py
     from .bench_startup import bench_startup, format_startup
     with tempfile.TemporaryDirectory(prefix='unicycle-startup-') as tmp:
         startup = bench_startup(files, scenario, Path(tmp), env, repeat=1 if args.quick else 3)
     lines += format_startup(startup)
     results['startup'] = dataclasses.asdict(startup)
 
-    # ---- campaign throughput, 1 vs 2 workers (issue 12): bench_campaign.py
+    # ---- campaign throughput, 1 vs 2 workers: bench_campaign.py
     from .bench_campaign import campaign_lines
     lines += campaign_lines(results)
 

@@ -5,7 +5,7 @@ A campaign of ``runs`` in-process runs of the ``straight`` scenario shortened to
 task, :func:`unicycle_bringup.campaign_cli.run_task`).  Each worker first runs one warm-up
 task (imports, first core designs), not counted; the clock runs from the first submit to
 the last result.  Figures: runs per minute and scenario-seconds per wall-second, and the
-speed-up of 2 workers over 1 (issue 12: >= 1.8x on a 2-core machine).
+speed-up of 2 workers over 1 (goal: >= 1.8x on a 2-core machine).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""``make bench``: the messaging ceiling and the node glue, attempt by attempt (issue 13).
+"""``make bench``: the messaging ceiling and the node glue, attempt by attempt.
 
 Two measurements, each A/B in the same bench run, interleaved (A, B, A, B ...) so that a
 changing load on a shared machine hits every variant alike:
@@ -114,7 +114,7 @@ def format_attempts(results: list[AttemptResult], load: str) -> list[str]:
     """The Markdown table of :func:`graph_attempts`."""
     rows = [r.row() for r in results]
     procs = sorted({n for r in rows for n in r['full_cpu_ms_per_step']})  # type: ignore[attr-defined]
-    lines = ['## Node glue and messaging ceiling, attempt by attempt (issue 13)', '',
+    lines = ['## Node glue and messaging ceiling, attempt by attempt', '',
              f'Lockstep graph with recorder, the same scenario for null and full; median of '
              f'{len(results[0].null_rtf)} interleaved runs; load average {load}.  '
              'Each attempt adds one measure (`UNICYCLE_LEAN_OFF` switches it off).', '',

@@ -1,4 +1,4 @@
-"""Bench block of issue 13 item 3: the plant period per fidelity and the in-process runner
+"""Bench block: the plant period per fidelity and the in-process runner
 pinned to one core.
 
 * **Plant period** (``measure + truth + step``, the plant node's per-step core work) of each
@@ -141,7 +141,7 @@ def plant_lines(files: Sequence[str | Path], scenario: Any, scenario_name: str,
     pinned = inprocess_pinned(scenario_name, repeat=2 if quick else 3)
     results['plant_period'] = rows
     results['inprocess_pinned'] = pinned
-    lines = ['## Plant period per fidelity, in-process runner on one core (issue 13 item 3)',
+    lines = ['## Plant period per fidelity, in-process runner on one core',
              '', f'`measure + truth + step`, replaying each fidelity\'s own closed-loop run of '
              f'{scenario.name!r}; CPU = user + system time per period (robust to preemption); '
              'frozen = periods after a fall (no integration).', '',

@@ -33,7 +33,7 @@ from pathlib import Path
 __all__ = ['REALTIME_QUICK_S', 'REALTIME_S', 'RealtimePacing', 'bench_realtime', 'format_pacing',
            'main', 'pacing_from_run']
 
-#: length of the bench's realtime row [s wall] (issue 13: 10 minutes) and of ``--quick``'s
+#: length of the bench's realtime row [s wall] (10 minutes) and of ``--quick``'s
 REALTIME_S = 600.0
 REALTIME_QUICK_S = 6.0
 

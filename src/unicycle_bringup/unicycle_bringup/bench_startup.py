@@ -1,4 +1,4 @@
-"""``make bench`` start-up block (issue 13 item 4): from process start to the first step.
+"""``make bench`` start-up block: from process start to the first step.
 
 Every process of the graph appends its milestones to a trace file
 (:func:`unicycle_ros.readiness.startup_trace`, ``$UNICYCLE_STARTUP_TRACE``, times of
@@ -228,7 +228,7 @@ def format_startup(res: StartupResult) -> list[str]:
              f'{res.load[0]:.2f} / {res.load[1]:.2f} / {res.load[2]:.2f}. Times [s] from each '
              "process's spawn. *Alone*: the node's process started by itself; *graph*: "
              'the whole graph started at once, as `make run` does (recorder on). '
-             'Goal ≤ 1.5 s per node (issue 13).', '',
+             'Goal ≤ 1.5 s per node.', '',
              '| node | alone: imported | alone: constructed | graph: imported | '
              'graph: constructed | graph: endpoints matched | graph: first step |',
              '|---|---:|---:|---:|---:|---:|---:|']

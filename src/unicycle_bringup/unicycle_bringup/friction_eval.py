@@ -8,9 +8,9 @@
   scenario's ``parameters`` section, so the graph runner gets the same values from
   :func:`unicycle_scenario.run_params.graph_node_params`), with the series, the
   compensator's adapted parameters, the table's figures and the scenario's verdict.
-* ``friction_table`` (console script, :func:`main`) -- the comparison table of issue 9
-  item 7: methods × scenarios × seeds, at most two worker processes, written as Markdown
-  and CSV.
+* ``friction_table`` (console script, :func:`main`) -- the comparison table of the
+  chapter-3 compensators: methods × scenarios × seeds, at most two worker processes,
+  written as Markdown and CSV.
 
 Units: SI in the data, degrees in the printed table.
 """
@@ -252,7 +252,7 @@ def run_case(scenario: Scenario | str, variant: Variant | str, seed: int | None 
 
 # ------------------------------------------------------------------ the comparison table
 
-#: Scenarios of the comparison table (issue 9 item 7).
+#: Scenarios of the comparison table.
 TABLE_SCENARIOS = ('default', 'straight', 'speed_steps', 'surface_transition', 'push',
                    'high_speed')
 

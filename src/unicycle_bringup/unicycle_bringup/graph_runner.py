@@ -294,7 +294,7 @@ def run_graph(params_files: Sequence[Path], run_dir: Path,
         penv.update(env)
     # loopback only unless told otherwise (config/dds/fastdds_localhost.xml)
     penv.update(dds_environment(penv.get('UNICYCLE_DDS_PROFILE')))
-    penv.update(node_environment())      # single-threaded BLAS (start-up, issue 13)
+    penv.update(node_environment())      # single-threaded BLAS (start-up time)
     if env and 'ROS_AUTOMATIC_DISCOVERY_RANGE' in env:
         penv['ROS_AUTOMATIC_DISCOVERY_RANGE'] = env['ROS_AUTOMATIC_DISCOVERY_RANGE']
     procs: dict[str, subprocess.Popen] = {}

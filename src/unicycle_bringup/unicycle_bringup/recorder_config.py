@@ -85,7 +85,7 @@ class RecorderParams(ParamSet):
     chunk_size: int = param('bytes', 1024, 16 * 2**20, default=32 * 1024,
                             doc='MCAP chunk size: at most this much is lost when the '
                                 'recorder is killed',
-                            source='design: ~1 s of the robot topics (DESIGN §8)')
+                            source='design: ~1 s of the robot topics')
     reorder_window: float = param('s', 0.0, 60.0, default=1.0,
                                   doc='messages are held this long (log time) and written '
                                       'in stamp order',

@@ -13,7 +13,7 @@ far-future or wall-clock stamp of a foreign publisher, a stamp of 0 -- and for m
 without a leading stamp, the receive time on the graph's clock (the newest ``/clock`` stamp;
 before the first, the node clock, a stamp near 0 -- lockstep's start -- kept; in a realtime
 run, ``recorder.run_info`` saying ``mode=realtime``, the system clock: ROS time), so that
-no message can stretch the bag (issue 8, item 4).  The message itself is recorded as
+no message can stretch the bag.  The message itself is recorded as
 received, its stamp unchanged.
 Every message is recorded as received, except a byte-identical repeat of one of the last
 :data:`REPEAT_WINDOW` messages on a graph topic: a lockstep re-delivery (a step
@@ -234,7 +234,8 @@ class RecorderNode(Node):
         self._last_status: DiagnosticArray | None = None
         self._ready_last: tuple[str, float] | None = None
         # use_sim_time: the recorder's own /clock subscription sets its ROS clock (the
-        # receive time of unstamped messages); rclpy's second one is dropped (issue 13)
+        # receive time of unstamped messages); rclpy's second one is dropped (one delivery
+        # per step less)
         self._own_clock = self._follow_own_clock() if self._clock_topic in \
             self._subscriptions_by_topic else False
         self._ready_pub = self.create_publisher(DiagnosticArray, T.DIAGNOSTICS, DIAGNOSTICS_QOS)
