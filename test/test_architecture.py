@@ -1,4 +1,4 @@
-"""The layering of the workspace's packages (DESIGN.md section 2) as a test.
+"""The layering of the workspace's packages (docs/design.md, package rules) as a test.
 
 Runs the rules of ``tools/import_graph.py`` in-process on the real tree and asserts none is
 broken, and proves on small synthetic trees that each rule can fail.

@@ -1,4 +1,4 @@
-"""Bad input: clear errors at start-up, and no NaN past a node (DESIGN §8).
+"""Bad input: clear errors at start-up, and no NaN past a node.
 
 * a malformed scenario or params file stops start-up, naming the file, the key and the
   problem, with exit status 2;
@@ -153,7 +153,7 @@ def _spin_until(ex, cond, timeout):
 
 @pytest.mark.graph
 def test_second_graph_on_the_domain_refused_at_start_up(tmp_path, monkeypatch):
-    """Issue 8, item 5: a node called ``plant`` already in ``/unicycle`` (another run on
+    """A second graph: a node called ``plant`` already in ``/unicycle`` (another run on
     this ROS_DOMAIN_ID): the plant refuses to start, exit 3, and says why."""
     env = graph_env(DOMAIN)
     for key, value in env.items():
@@ -180,7 +180,7 @@ def test_second_graph_on_the_domain_refused_at_start_up(tmp_path, monkeypatch):
 
 @pytest.mark.graph
 def test_setpoint_in_with_ros2_topic_pub_defaults_reaches_the_setpoint_shaped(monkeypatch):
-    """Issue 8, item 9: ``setpoint_in`` takes a default-QoS publisher (what ``ros2 topic
+    """``setpoint_in`` takes a default-QoS publisher (what ``ros2 topic
     pub`` offers); a 1e6 rad heading is refused with a diagnostic; a valid setpoint
     (republished each step, as a program does) comes out on ``setpoint`` with the wheel
     speed and the heading slewed (``teleop.shaping``), not stepped."""
@@ -257,7 +257,7 @@ def test_setpoint_in_with_ros2_topic_pub_defaults_reaches_the_setpoint_shaped(mo
 
 @pytest.mark.graph
 def test_realtime_controller_without_setpoint_does_not_step_and_names_it(monkeypatch):
-    """Issue 8, item 9: sensors but no setpoint: no torque, and a warning naming the
+    """Sensors but no setpoint: no torque, and a warning naming the
     setpoint topic (log and /diagnostics)."""
     from sensor_msgs.msg import Imu, JointState
     env = graph_env(DOMAIN_NO_SETPOINT)

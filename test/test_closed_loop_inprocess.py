@@ -54,7 +54,7 @@ def _method_file(tmp_path_factory, method: str):
     return path
 
 
-#: This module's claims are chapter 2's (the baseline of eq 2.14); since issue 9 the
+#: This module's claims are chapter 2's (the baseline of eq 2.14); the
 #: default compensator is the chapter-3 MRAC (config/friction.yaml), judged by
 #: test_friction_figures.py and the README's comparison table.  Every run here pins it.
 _BASELINE = Path(tempfile.mkdtemp(prefix='closed-loop-')) / 'friction_baseline.yaml'
@@ -218,7 +218,7 @@ def test_other_seed_has_other_noise_and_still_passes(default_baseline):
 
 
 def test_default_passes_on_the_nonlinear_plant_close_to_the_linear_one(default_baseline):
-    """Issue 3's closed loop: the first-version controllers and eq 2.14 on the three-body
+    """Chapter 2's closed loop: the first-version controllers and eq 2.14 on the three-body
     plant, tiled floor.  Small angles: the two plants agree closely, but not exactly."""
     nonlinear = _judge(resolve_scenario('default'), plant_overrides={'plant.fidelity':
                                                                          'nonlinear'})

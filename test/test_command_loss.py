@@ -1,5 +1,5 @@
 """Which loss policy keeps the robot up longest when a torque command goes silent
-(issue 8, item 6): measured on the plant core with the in-process graph (``default``,
+in realtime: measured on the plant core with the in-process graph (``default``,
 loss of the wheel command at 6 s, two seeds).  The graph's default
 (``graph.command_loss`` in config/graph.yaml) must be the measured best.
 

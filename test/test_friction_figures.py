@@ -1,4 +1,4 @@
-"""Chapter 3's figures as verdicts (issue 9 item 6): one scenario, one judged claim each.
+"""Chapter 3's figures as verdicts: one scenario, one judged claim each.
 
 Each test runs its figure's compensator variants on the figure's scenario in process
 (as :func:`unicycle_bringup.friction_figures.run_figure`; ``test_graph_friction_figure.py``

@@ -100,7 +100,7 @@ def test_two_runs_with_the_same_seed_are_identical(first, second):
     a, b = _truth(first[1].bag_dir), _truth(second[1].bag_dir)
     assert a.shape == b.shape and a.shape[0] > 700
     assert np.array_equal(a, b)
-    # each run has its own run id (issue 8), which the digests leave out: every simulated
+    # each run has its own run id, which the digests leave out: every simulated
     # topic digests alike
     import importlib.util
     spec = importlib.util.spec_from_file_location('bag_digest', REPO / 'tools' / 'bag_digest.py')

@@ -1,4 +1,4 @@
-"""Foreign messages must not stall or steer the graph (issue 8, items 3 and 4).
+"""Foreign messages must not stall or steer the graph.
 
 A foreign rclpy publisher in this test process joins a running graph and sends, every
 step it hears on ``/clock``:
@@ -112,7 +112,7 @@ def test_foreign_off_grid_and_future_stamped_messages_neither_stall_nor_steer(
     assert any('foreign' in t and '/unicycle/intruder' in t for t in texts), texts
 
 
-# ------------------------------------------------------------------ run id (items 4-5)
+# ------------------------------------------------------------------------------ run id
 SCENARIO_S = 6.0
 
 
@@ -179,7 +179,7 @@ def _run(tmp_path, mode, intruder_cls=None):
 @pytest.mark.parametrize('mode', ['lockstep', 'realtime'])
 def test_a_foreign_wheel_torque_stamped_for_the_current_step_is_refused_by_its_run_id(
         tmp_path, monkeypatch, mode):
-    """Issue 8, items 4-5: the run's result is the clean run's (lockstep: every
+    """Run id: the run's result is the clean run's (lockstep: every
     simulated topic the intruder does not publish on has the clean run's digest, and the
     run's own setpoints and torques are the clean run's, bit for bit); the refusals are
     on /diagnostics naming topic, foreign id and expected id (the setpoint's with the hint

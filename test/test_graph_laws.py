@@ -1,4 +1,4 @@
-"""Each chapter-4 lateral law through the node graph (issue 4: one graph run per law).
+"""Each chapter-4 lateral law through the node graph (one graph run per law).
 
 The ``speed_changes`` scenario (fast speed ramps across the range) with the law chosen by
 the scenario's ``parameters`` section.  Each run must stay up, and the graph's trajectory

@@ -207,7 +207,7 @@ def test_diagnostics_echo_once_returns_on_a_healthy_node():
         rclpy.try_shutdown()
 
 
-# ------------------------------------------------------------------ exit status (item 14)
+# ---------------------------------------------------------------------------- exit status
 NO_START = """name: nostart
 description: the plant gives up at once (run.startup_timeout 0.1 s), a quick exit 3
 duration: 5.0
@@ -228,7 +228,7 @@ def _shell(cmd: list[str], env: dict[str, str], **kw) -> subprocess.Popen:
 
 
 def test_exit_status_of_the_runner_tools_run_sh_and_make_run(tmp_path):
-    """Issue 8, item 14 -- README's exit-status table for what users type: the runner and
+    """README's exit-status table for what users type: the runner and
     ``tools/run.sh`` return the run's status (3 here: the graph could not start); GNU make
     exits 2 for any failing recipe, so ``make run`` returns 2 and says the runner's status
     (``run: exit status 3 …`` and make's ``Error 3``)."""
@@ -252,8 +252,8 @@ def test_exit_status_of_the_runner_tools_run_sh_and_make_run(tmp_path):
 
 
 def test_two_make_runs_started_in_the_same_second_get_two_run_directories(tmp_path):
-    """Issue 8, item 14: run directories were ``runs/<scenario>-<seconds>``; two ``make run``
-    started at once now get two (each runner picks its own free domain)."""
+    """Two ``make run`` started in the same second get two run directories (a name of
+    ``runs/<scenario>-<seconds>`` alone would clash); each runner picks its own free domain."""
     scen = tmp_path / 'nostart.yaml'
     scen.write_text(NO_START)
     env = {k: v for k, v in os.environ.items() if k != 'ROS_DOMAIN_ID'}
@@ -269,11 +269,10 @@ def test_two_make_runs_started_in_the_same_second_get_two_run_directories(tmp_pa
 
 
 def test_ctrl_c_stops_a_lockstep_run_with_130_and_no_traceback_or_spurious_warning(tmp_path):
-    """Issue 8, item 19: Ctrl-C (SIGINT to the whole foreground process group, as a
-    terminal sends it) printed a KeyboardInterrupt traceback; node logs carried shutdown
-    tracebacks; every lockstep start warned "graph.mode is lockstep but use_sim_time is
-    false".  Now: the runner stops the nodes, closes the bag, ends by SIGINT (130), and
-    neither its output nor any node's log holds a traceback or that warning."""
+    """Ctrl-C (SIGINT to the whole foreground process group, as a terminal sends it): the
+    runner stops the nodes, closes the bag, ends by SIGINT (130), and neither its output
+    nor any node's log holds a traceback (KeyboardInterrupt, node shutdown) or the warning
+    "graph.mode is lockstep but use_sim_time is false"."""
     runs = tmp_path / 'runs'
     runner = subprocess.Popen(
         [sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', 'default',

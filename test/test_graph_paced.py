@@ -1,4 +1,4 @@
-"""``graph.pace``: a lockstep run paced at real time (issue 10: an operator drives a
+"""``graph.pace``: a lockstep run paced at real time (so that an operator can drive a
 deterministic, recorded run).  It steps no faster than the wall clock, and its trajectory
 is still the lockstep one: bit for bit the in-process run's."""
 

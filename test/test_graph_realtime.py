@@ -1,4 +1,4 @@
-"""Realtime mode over real DDS (issue 8): the graph on a steady 18.2 Hz wall clock.
+"""Realtime mode over real DDS: the graph on a steady 18.2 Hz wall clock.
 
 * one start instant: the commander follows the time master's ``/clock``, so ``default``
   passes its own criteria in realtime (the heading step lands at 10 s of the plant's
@@ -72,7 +72,7 @@ KILLED = {'longitudinal_controller': '/unicycle/wheel/torque_cmd',   # its step 
 
 @pytest.mark.parametrize('victim', list(KILLED))
 def test_realtime_killed_participant_is_named_within_2_s_exit_3(tmp_path, victim):
-    """Issue 8, item 7: kill -9 of a participant in realtime -- a controller, or the
+    """Liveness: kill -9 of a participant in realtime -- a controller, or the
     recorder, which publishes no step output and stays in the graph view for Fast DDS's
     20 s lease -- ends the run with exit 3 naming it; the detection delay the plant
     reports (how long what it heard the participant by had been silent: a bound on the

@@ -1,4 +1,4 @@
-"""An operator drives the robot live in a realtime graph over real DDS (issue 10).
+"""An operator drives the robot live in a realtime graph over real DDS.
 
 A foreign rclpy process-side publisher (this test, its own DDS participant) plays an
 operator: absolute setpoints on ``setpoint_in``, then a joystick (``sensor_msgs/Joy``)

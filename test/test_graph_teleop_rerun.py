@@ -1,4 +1,4 @@
-"""A recorded teleop session re-runs bit for bit from its bag (issue 10, item 6).
+"""A recorded teleop session re-runs bit for bit from its bag.
 
 A scripted foreign ``Joy`` publisher (this test's own DDS participant) drives a lockstep
 run paced at real time (``graph.pace: 1.0``): dead-man held, a heading-stick turn, a

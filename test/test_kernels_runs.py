@@ -1,4 +1,4 @@
-"""Whole closed-loop runs with the compiled plant kernels (issue 13) and without them give
+"""Whole closed-loop runs with the compiled plant kernels and without them give
 the same trajectories bit for bit: every sample of the truth and of the measurements, every
 command, on scenarios that take each path of the plant's step (a static floor; surface
 changes and pushes, sub-step by sub-step)."""

@@ -1,4 +1,4 @@
-"""The MRAC friction compensator of ch 3 on the emulated plant, in process (issue 9).
+"""The MRAC friction compensator of ch 3 on the emulated plant, in process.
 
 The thesis's final configuration -- MRAC with all five fixes plus the turntable model
 (``friction.method: mrac_turntable``, ``friction.turntable_model: true``, the defaults of
@@ -19,8 +19,8 @@ from unicycle_bringup.inprocess import run_inprocess
 from unicycle_bringup.run_cli import default_params_files, resolve_scenario
 
 MRAC = {'friction.method': 'mrac_turntable', 'friction.turntable_model': True}
-#: eq 2.14 without the turntable layer (config/friction.yaml's default is the MRAC since
-#: issue 9)
+#: eq 2.14 without the turntable layer (config/friction.yaml's default is the
+#: chapter-3 MRAC)
 BASELINE = {'friction.method': 'baseline', 'friction.turntable_model': False}
 
 

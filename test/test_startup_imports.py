@@ -1,4 +1,4 @@
-"""Start-up of the node processes (issue 13 item 4): no heavy module a node does not use.
+"""Start-up of the node processes: no heavy module a node does not use.
 
 Each node of the graph is imported in a fresh interpreter, through the module its console
 script names (the ``console_scripts`` entry point ``ros2 run`` starts), and then its core is

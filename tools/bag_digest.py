@@ -8,7 +8,7 @@ topic, and prints ``topic  count  sha256``.  Lockstep runs with the same seed mu
 same digests for every simulated topic before and after a refactor (``/diagnostics`` and the
 recorder's bookkeeping carry wall-clock values and differ from run to run).
 
-The ``run_id`` field (issue 8: a fresh random id per run, the last field of our message
+The ``run_id`` field (a fresh random id per run, the last field of our message
 types) is hashed as zeros, so two runs of one scenario and seed digest alike; the field
 itself changed the payloads (8 bytes and padding) of truth, setpoint, the three torque
 topics and friction/state against bags recorded before it existed.

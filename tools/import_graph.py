@@ -14,7 +14,7 @@ Usage::
     python tools/import_graph.py --external   # package -> third-party top-level modules
     python tools/import_graph.py --check      # apply the rules; exit 1 on any violation
 
-The rules (DESIGN.md section 2, issue 7):
+The rules (docs/design.md, package rules):
 
 ``layer``
     a package imports only the packages of its layer (:data:`ALLOWED`): unicycle_model none
