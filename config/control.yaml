@@ -39,7 +39,7 @@
       r_at_design_min: 50.0       # 1/(N m)^2 at 0.5 rad/s ...
       r_at_design_max: 12.5       # ... falling linearly to this at 10 rad/s (ch 4)
       integrator_limit: 30.0      # rad s, |integral(psi - psi_ref)|
-      # turntable spin-up management (beyond the thesis, issue 12): heading reference offset
+      # turntable spin-up management (beyond the thesis): heading reference offset
       # by this gain x the measured turntable speed; 0 = off (see unicycle_control.lateral)
       turntable_speed_gain: 0.0   # rad per rad/s
       # chapter 4 inner loop.  LQR weights on [roll rate, roll, yaw rate].  With torque

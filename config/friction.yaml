@@ -2,7 +2,7 @@
 /**/friction_compensator:
   ros__parameters:
     friction:
-      # Default (issue 9, README "Chapter 3"): MRAC with the turntable dynamics (eq 3.70-3.88),
+      # Default (README "Chapter 3"): MRAC with the turntable dynamics (eq 3.70-3.88),
       # all five fixes below and the turntable model -- where chapter 3 ends.  Over seeds
       # 1-5 of default/straight/speed_steps/surface_transition/push/high_speed it passes 29
       # of 30 runs' criteria (baseline 23), no falls, roll RMS 0.27-0.59 deg (baseline

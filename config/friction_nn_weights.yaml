@@ -30,7 +30,7 @@ mask_hidden:
 mask_output: [1, 1, 0, 1, 1, 1]
 metadata: {made_by: friction_train runs/default-20261216-172734/bag runs/high_speed-20261216-172746/bag
     runs/speed_steps-20261216-172722/bag runs/surface_transition-20261216-172759/bag -o config/friction_nn_weights.yaml
-    --plot /tmp/h9nn_train/default.png --hidden 6 --epochs 30 --prune 0.1 --prune-epochs 10, date: '2026-12-16T17:39:13Z',
+    --plot /tmp/friction_nn_train/default.png --hidden 6 --epochs 30 --prune 0.1 --prune-epochs 10, date: '2026-12-16T17:39:13Z',
   bags: 'default-20261216-172734/bag (728 samples), high_speed-20261216-172746/bag (1092 samples), speed_steps-20261216-172722/bag
     (910 samples), surface_transition-20261216-172759/bag (546 samples)', teacher: eq 3.12 from the applied
     turntable command (yaw_model.friction_teacher), epochs: '40', train_rms_N_m: '0.7722', holdout_rms_N_m: '0.7612',

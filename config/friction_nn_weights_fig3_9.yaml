@@ -31,7 +31,7 @@ mask_hidden:
 mask_output: [1, 1, 1, 1, 1, 1]
 metadata: {made_by: 'friction_train runs/default-20261216-172734/bag runs/high_speed-20261216-172746/bag
     runs/speed_steps-20261216-172722/bag runs/surface_transition-20261216-172759/bag -o config/friction_nn_weights_fig3_9.yaml
-    --plot /tmp/h9nn_train/fig3_9.png --inputs yaw_rate,wheel_speed --hidden 6 --epochs 30 --prune 0.1
+    --plot /tmp/friction_nn_train/fig3_9.png --inputs yaw_rate,wheel_speed --hidden 6 --epochs 30 --prune 0.1
     --prune-epochs 10', date: '2026-12-16T17:39:22Z', bags: 'default-20261216-172734/bag (728 samples),
     high_speed-20261216-172746/bag (1092 samples), speed_steps-20261216-172722/bag (910 samples), surface_transition-20261216-172759/bag
     (546 samples)', teacher: eq 3.12 from the applied turntable command (yaw_model.friction_teacher),

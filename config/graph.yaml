@@ -5,7 +5,7 @@
   ros__parameters:
     use_sim_time: true              # lockstep: the plant publishes /clock
     graph:
-      mode: lockstep                # lockstep | realtime (DESIGN §3)
+      mode: lockstep                # lockstep | realtime (docs/design.md)
       resend_after: 0.5             # s wall: re-publish a step that made no progress
       stall_timeout: 5.0            # s wall: report stalled participants and stop
       command_timeout_periods: 3    # realtime: older commands are stale

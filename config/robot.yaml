@@ -1,5 +1,5 @@
 # Physical parameters of the unicycle robot (ROS 2 params format; every node reads them).
-# Units and sources: unicycle_model/params.py.  The rigid-body set is THESIS_NOTES'
+# Units and sources: unicycle_model/params.py.  The rigid-body set is docs/thesis.md's
 # "one consistent parameter set": it reproduces eq 4.100 and the eq 2.3 pitch poles.
 /**:
   ros__parameters:

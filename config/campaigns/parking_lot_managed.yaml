@@ -1,5 +1,5 @@
-# parking_lot (table 5.1) with the turntable spin-up management on (beyond the thesis,
-# issue 12): lateral.turntable_speed_gain = 0.1 rad per rad/s (unicycle_control.lateral).
+# parking_lot (table 5.1) with the turntable spin-up management on (beyond the thesis):
+# lateral.turntable_speed_gain = 0.1 rad per rad/s (unicycle_control.lateral).
 # Same seed and factors as parking_lot: run i is the same run with the term on (a `value`
 # factor draws nothing).
 # Table 5.1's parking-lot runs (ch 5): straight ahead at Omega_ref = 3.3 rad/s on asphalt;

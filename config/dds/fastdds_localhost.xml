@@ -33,7 +33,7 @@
         <transport_id>unicycle_loopback_udp</transport_id>
       </userTransports>
       <useBuiltinTransports>false</useBuiltinTransports>
-      <!-- start-up (issue 13): a participant created after another's initial announcements
+      <!-- start-up: a participant created after another's initial announcements
            had ended was found only at that one's next periodic announcement (3 s); 30 x
            100 ms covers the whole start of the graph (the last node is constructed within
            about 3 s on a slow 2-core machine) -->

@@ -1,4 +1,4 @@
-# Default scenario of `make run` (issue 2): balance, hold speed, turn, change speed.
+# Default scenario of `make run`: balance, hold speed, turn, change speed.
 # Format: unicycle_teleop/scenario.py.  Bounds: from the in-process closed loop (baseline
 # compensation eq 2.14, C = 1.25, tile, noise on), seeds 1-20; see the criteria comments.
 name: default
@@ -27,7 +27,7 @@ criteria:
   # 25-41 deg -- every seed fails.  A lateral loop that never turns: 20 deg heading error.
   no_fall: true
   settling_time: 6.0           # s after start and after each change
-  max_abs_roll_deg: 5.0        # issue 2's bound (baseline worst 2.5, `none` 4.2-7.3 deg)
+  max_abs_roll_deg: 5.0        # the required bound (baseline worst 2.5, `none` 4.2-7.3 deg)
   max_rms_roll_deg: 1.0        # baseline worst 0.88 deg, `none` median 2.2 deg
   max_wheel_speed_error: 0.25  # rad/s, once settled (measured 0.16: pitch loop + noise)
   # Heading (true, once settled) = control error + heading-estimate drift.  The robot has

@@ -1,4 +1,4 @@
-# A sideways push the controllers recover from (issue 3: disturbances scriptable from
+# A sideways push the controllers recover from (disturbances are scriptable from
 # scenarios).  Format: unicycle_teleop/scenario.py; events: unicycle_plant/disturbances.py.
 name: push
 description: >

@@ -29,7 +29,7 @@ criteria:
   # Heading is not judged here.  With the baseline compensation (eq 2.14, C = 1.25 N m tuned
   # for 4 rad/s) the robot cannot hold heading at 1.5 rad/s, where the yaw friction is
   # ~3.2 N m: measured 40-61 deg of heading error (seeds 2, 3, 5).  That is the thesis's
-  # case for adaptive friction compensation (ch 3), a later issue.  This scenario checks
+  # case for adaptive friction compensation (ch 3).  This scenario checks
   # balance and the wheel-speed servo across the gain schedule.
   max_saturation_time: 1.0     # s per actuator
   max_abs_turntable_speed: 15.0  # rad/s = plant.turntable_overspeed_limit
