@@ -75,7 +75,7 @@ class Motor:
         self.last_command = 0.0
         self.gain = 1.0
 
-    def command(self, value: float) -> float:
+    def command(self, value: object) -> float:
         """Accept the command held over the next period.
 
         :param value: commanded torque [N*m, motor shaft]; may be anything float-like.
@@ -83,7 +83,7 @@ class Motor:
             saturated to ``±torque_limit``) [N*m, motor shaft].
         """
         try:
-            u = float(value)
+            u = float(value)  # type: ignore[arg-type]
         except (TypeError, ValueError):
             u = math.nan
         self.last_command = u

@@ -56,15 +56,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from unicycle_model.lateral import lateral_coefficients, lateral_matrices
 from unicycle_model.longitudinal import longitudinal_model
 from unicycle_model.params import RobotParams
-
-from . import kernels
 
 __all__ = ['RigidBodyState', 'RigidBodyDynamics', 'LinearizedDynamics', 'make_dynamics',
            'FIDELITIES']
@@ -105,14 +102,9 @@ class RigidBodyState:
     y: float = 0.0
 
 
-#: the two stick-slip contacts as the compiled sub-step takes and gives them: (tire stuck,
-#: direction, torque, turntable stuck, direction, torque)
-Contacts = tuple[bool, float, float, bool, float, float]
-
-
-@runtime_checkable
-class RigidBodyDynamics(Protocol):
-    """What the plant needs from a rigid-body model (see the module docstring)."""
+class RigidBodyDynamics:
+    """What the plant needs from a rigid-body model (see the module docstring): the base
+    class of both models, every method to be overridden."""
 
     #: contact point, world frame [m] (read every sub-step for the ground map)
     x: float
@@ -121,33 +113,42 @@ class RigidBodyDynamics(Protocol):
     @property
     def wheel_speed(self) -> float:
         """Wheel speed Omega relative to the frame [rad/s]."""
+        raise NotImplementedError
 
     @property
     def yaw_rate(self) -> float:
         """Slip velocity of the tire contact: frame yaw rate over the floor [rad/s]."""
+        raise NotImplementedError
 
     @property
     def turntable_speed(self) -> float:
         """Slip velocity of the drive train: turntable speed relative to the frame [rad/s]."""
+        raise NotImplementedError
 
     def reset(self, state: RigidBodyState) -> None:
         """Set the whole state."""
+        raise NotImplementedError
 
     def state(self) -> RigidBodyState:
         """Snapshot of the state."""
+        raise NotImplementedError
 
     def save(self) -> tuple[float, ...]:
         """Opaque snapshot for :meth:`restore` (cheap)."""
+        raise NotImplementedError
 
     def restore(self, snapshot: tuple[float, ...]) -> None:
         """Return to a :meth:`save` snapshot."""
+        raise NotImplementedError
 
     def tilt(self) -> tuple[float, float]:
         """``(roll, pitch)`` [rad], for fall detection."""
+        raise NotImplementedError
 
     def sensor_signals(self) -> tuple[float, float, float, float, float, float, float]:
         """What the sensors see: body roll, pitch, yaw rates [rad/s], roll, pitch [rad],
         wheel speed and turntable speed relative to the frame [rad/s]."""
+        raise NotImplementedError
 
     def hold_torques(self, turntable_motor_torque: float, yaw_locked: bool,
                      turntable_locked: bool, yaw_friction: float,
@@ -163,6 +164,7 @@ class RigidBodyDynamics(Protocol):
         :returns: ``(tire hold torque, turntable hold torque)``; for an unlocked contact
             its given friction torque is returned.
         """
+        raise NotImplementedError
 
     def advance(self, duration: float, wheel_torque: tuple[float, float, float],
                 turntable_torque: tuple[float, float, float], yaw_locked: bool,
@@ -178,38 +180,20 @@ class RigidBodyDynamics(Protocol):
         :param yaw_friction: tire friction torque on the frame [N*m, +z] (when sliding).
         :param turntable_friction: drive-train friction torque on the turntable [N*m, +z].
         """
-
-    @property
-    def compiled_substep(self) -> bool:
-        """Whether :meth:`substep` is available (the compiled kernels are built and on)."""
-
-    def substep(self, friction: tuple[float, ...], tire_scale: float, h: float,
-                wheel_torque: tuple[float, float, float],
-                turntable_torque: tuple[float, float, float], external_yaw: float,
-                contacts: Contacts, max_events: int) -> tuple[Contacts, int]:
-        """``Plant._substep`` compiled, for a Coulomb tire and a constant-level drive train.
-
-        :param friction: (tire coefficient, tire maximum, tire stiction ratio, turntable
-            sliding, turntable break-away) [N*m*rad/s, N*m, 1, N*m, N*m].
-        :param tire_scale: the tire law's surface scale [1].
-        :param h: sub-step [s].
-        :param external_yaw: external torque on the frame about +z [N*m].
-        :param contacts: (tire stuck, direction, torque, turntable stuck, direction,
-            torque) before the sub-step.
-        :param max_events: most zero-slip events located inside it.
-        :returns: the contacts after the sub-step and its number of zero-slip events.
-        """
+        raise NotImplementedError
 
     def stop_slip(self, contact: int) -> None:
         """Set a slip velocity to exactly zero (0 = tire yaw rate, 1 = turntable speed)."""
+        raise NotImplementedError
 
     def apply_velocity_increments(self, d_roll_rate: float, d_pitch_rate: float,
                                   d_wheel_speed: float) -> None:
         """Add generalized-speed increments [rad/s] (a push's impulse or rolling resistance
         over a sub-step, computed by the plant from the upright inertias)."""
+        raise NotImplementedError
 
 
-class LinearizedDynamics:
+class LinearizedDynamics(RigidBodyDynamics):
     """Coupled linearized rigid-body dynamics, scheduled on the current wheel speed.
 
     :param robot: physical parameters.
@@ -252,13 +236,18 @@ class LinearizedDynamics:
                           (-self._i2w * self._d / det, a1[2, 0]), (free_gain, b0[2, 0])):
             if abs(got - want) > 1e-9 * max(1.0, abs(want)):  # pragma: no cover
                 raise RuntimeError(f'yaw model reduction {got} != lateral model {want}')
-        # mode coefficients: (psiddot, betaddot) = C @ (Q_psi, Q_beta)
+        # mode coefficients: (psiddot, betaddot) = C @ (Q_psi, Q_beta), per (tire locked,
+        # turntable locked)
         self._modes = {
             (False, False): (self._d / det, -self._b / det, -self._b / det, self._a / det),
             (True, False): (0.0, 0.0, 0.0, 1.0 / self._d),
             (False, True): (1.0 / self._a, 0.0, 0.0, 0.0),
             (True, True): (0.0, 0.0, 0.0, 0.0),
         }
+        self._mode_free = self._modes[(False, False)]
+        self._mode_yaw = self._modes[(True, False)]
+        self._mode_tt = self._modes[(False, True)]
+        self._mode_both = self._modes[(True, True)]
         lon_a, lon_b = longitudinal_model(robot).state_space()
         self.prescribed_wheel_speed = bool(prescribed_wheel_speed)
         if self.prescribed_wheel_speed:
@@ -267,17 +256,12 @@ class LinearizedDynamics:
         self._lon = tuple(float(v) for v in lon_a.ravel())
         self._lon_b = tuple(float(v) for v in lon_b.ravel())
         self._rw = robot.wheel.radius
-        # everything advance() reads, one tuple (``-n_t`` negated once: ``(-n_t) * Gamma``
+        # what advance() reads, one float each (``-n_t`` negated once: ``(-n_t) * Gamma``
         # is the product the yaw row always computed)
-        self._consts = (*self._lon, *self._lon_b, self._k_phi, self._k_r, self._f, self._i2w,
-                        -self._nt, self._ct, self._rw)
-        # the compiled advance (bit-identical), None: the Python code below
-        self._kernel = kernels.KERNELS
-        # what the compiled sub-step reads besides _consts: the modes in the order (F, F),
-        # (F, T), (T, F), (T, T) and hold_torques' (I2w, n_t, c_t, b, d, a, f)
-        self._mode_list = tuple(self._modes[(y, t)] for y in (False, True)
-                                for t in (False, True))
-        self._hold = (self._i2w, self._nt, self._ct, self._b, self._d, self._a, self._f)
+        (self._l00, self._l01, self._l02, self._l10, self._l11, self._l12, self._l20,
+         self._l21, self._l22) = self._lon
+        self._lb0, self._lb1, self._lb2 = self._lon_b
+        self._mnt = -self._nt
         # state
         self.p = self.phi = self.r = self.psi = 0.0
         self.wt = self.beta = 0.0
@@ -367,28 +351,6 @@ class LinearizedDynamics:
             return yaw_friction, self._nt * turntable_motor_torque + self._b / self._a * q_psi
         return yaw_friction, turntable_friction
 
-    @property
-    def compiled_substep(self) -> bool:
-        """Whether :meth:`substep` is available (the compiled kernels are built and on)."""
-        return self._kernel is not None
-
-    def substep(self, friction: tuple[float, ...], tire_scale: float, h: float,
-                wheel_torque: tuple[float, float, float],
-                turntable_torque: tuple[float, float, float], external_yaw: float,
-                contacts: Contacts, max_events: int) -> tuple[Contacts, int]:
-        """One plant sub-step of ``h`` [s] with its stick-slip events, compiled
-        (``kernels.KERNELS.linear_substep``: ``Plant._substep`` with a Coulomb tire and a
-        constant-level drive train, bit-identical); the state advanced.
-
-        :returns: the contacts after it and the number of zero-slip events in it
-        """
-        assert self._kernel is not None, 'compiled_substep is False'
-        state, contacts, events = self._kernel.linear_substep(
-            friction, tire_scale, h, wheel_torque, turntable_torque, external_yaw, contacts,
-            max_events, self._consts, self._mode_list, self._hold, self.save())
-        self.restore(state)
-        return contacts, events
-
     def advance(self, duration: float, wheel_torque: tuple[float, float, float],
                 turntable_torque: tuple[float, float, float], yaw_locked: bool,
                 turntable_locked: bool, yaw_friction: float,
@@ -396,22 +358,19 @@ class LinearizedDynamics:
         h = duration
         if h <= 0.0:
             return
-        if self._kernel is not None:     # the same operations, compiled (kernels.py)
-            (self.p, self.phi, self.r, self.psi, self.wt, self.beta, self.omega, self.q,
-             self.theta, self.alpha, self.x, self.y) = self._kernel.linear_advance(
-                self._consts, self._modes[(yaw_locked, turntable_locked)], h, wheel_torque,
-                turntable_torque, yaw_locked, turntable_locked, yaw_friction,
-                turntable_friction, (self.p, self.phi, self.r, self.psi, self.wt, self.beta,
-                                     self.omega, self.q, self.theta, self.alpha, self.x,
-                                     self.y))
-            return
-        cry, crb, cwy, cwb = self._modes[(yaw_locked, turntable_locked)]
-        (l00, l01, l02, l10, l11, l12, l20, l21, l22, lb0, lb1, lb2, kphi, kr, fv, iw, mnt, ct,
-         rw) = self._consts
+        if yaw_locked:
+            cry, crb, cwy, cwb = self._mode_both if turntable_locked else self._mode_yaw
+        else:
+            cry, crb, cwy, cwb = self._mode_tt if turntable_locked else self._mode_free
+        l00, l01, l02, l10, l11, l12 = (self._l00, self._l01, self._l02, self._l10, self._l11,
+                                        self._l12)
+        l20, l21, l22, lb0, lb1, lb2 = (self._l20, self._l21, self._l22, self._lb0, self._lb1,
+                                        self._lb2)
+        kphi, kr, fv, iw, mnt, ct, rw = (self._k_phi, self._k_r, self._f, self._i2w, self._mnt,
+                                         self._ct, self._rw)
         fy, ft = yaw_friction, turntable_friction
         tw0, twm, tw1 = wheel_torque
         g0, gm, g1 = turntable_torque
-        cos, sin = math.cos, math.sin
         p0, phi0, r0, psi0, wt0, be0 = self.p, self.phi, self.r, self.psi, self.wt, self.beta
         W0, q0, th0, al0, x0, y0 = self.omega, self.q, self.theta, self.alpha, self.x, self.y
         hh = 0.5 * h
@@ -429,7 +388,7 @@ class LinearizedDynamics:
         k1r = cry * qp + crb * qb
         k1wt = cwy * qp + cwb * qb
         v = rw * (W0 + q0)
-        k1x, k1y = v * cos(psi0), v * sin(psi0)
+        k1x, k1y = v * math.cos(psi0), v * math.sin(psi0)
         # stage 2
         p, phi, r, psi = p0 + hh * k1p, phi0 + hh * p0, r0 + hh * k1r, psi0 + hh * r0
         wt, W, q, th = wt0 + hh * k1wt, W0 + hh * k1W, q0 + hh * k1q, th0 + hh * k1th
@@ -442,7 +401,7 @@ class LinearizedDynamics:
         k2r = cry * qp + crb * qb
         k2wt = cwy * qp + cwb * qb
         v = rw * (W + q)
-        k2x, k2y = v * cos(psi), v * sin(psi)
+        k2x, k2y = v * math.cos(psi), v * math.sin(psi)
         k2phi, k2psi, k2be, k2al = p, r, wt, W
         # stage 3
         p, phi, r, psi = p0 + hh * k2p, phi0 + hh * k2phi, r0 + hh * k2r, psi0 + hh * k2psi
@@ -456,7 +415,7 @@ class LinearizedDynamics:
         k3r = cry * qp + crb * qb
         k3wt = cwy * qp + cwb * qb
         v = rw * (W + q)
-        k3x, k3y = v * cos(psi), v * sin(psi)
+        k3x, k3y = v * math.cos(psi), v * math.sin(psi)
         k3phi, k3psi, k3be, k3al = p, r, wt, W
         # stage 4
         p, phi, r, psi = p0 + h * k3p, phi0 + h * k3phi, r0 + h * k3r, psi0 + h * k3psi
@@ -470,7 +429,7 @@ class LinearizedDynamics:
         k4r = cry * qp + crb * qb
         k4wt = cwy * qp + cwb * qb
         v = rw * (W + q)
-        k4x, k4y = v * cos(psi), v * sin(psi)
+        k4x, k4y = v * math.cos(psi), v * math.sin(psi)
         k4phi, k4psi, k4be, k4al = p, r, wt, W
 
         h6 = h / 6.0

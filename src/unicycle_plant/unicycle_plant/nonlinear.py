@@ -56,12 +56,12 @@ from unicycle_model.params import RobotParams
 from unicycle_model.threebody import ThreeBodyParams
 
 from . import kernels
-from .dynamics import Contacts, RigidBodyState
+from .dynamics import RigidBodyDynamics, RigidBodyState
 
 __all__ = ['NonlinearDynamics']
 
 
-class NonlinearDynamics:
+class NonlinearDynamics(RigidBodyDynamics):
     """Nonlinear three-body rigid-body dynamics (implements ``RigidBodyDynamics``).
 
     :param robot: physical parameters.
@@ -87,7 +87,8 @@ class NonlinearDynamics:
         self.params = params
         self._k = gen.constants(*params.values())
         _, _, self._constrained, self._rk4 = gen.bind(self._k)
-        #: the compiled rk4 (:mod:`unicycle_plant.kernels`, bit-identical); None: Python
+        #: the compiled rk4 and constrained (:mod:`unicycle_plant.kernels`, bit-identical);
+        #: None: the generated Python
         self._kernel = kernels.KERNELS
         self._rw = params.r_w
         self.prescribed_wheel_speed = bool(prescribed_wheel_speed)
@@ -186,41 +187,19 @@ class NonlinearDynamics:
         phi, theta = self.phi, self.theta
         fy = 0.0 if yaw_locked else yaw_friction
         ft = 0.0 if turntable_locked else turntable_friction
-        out = self._constrained(math.sin(phi), math.cos(phi), math.sin(theta),
-                                math.cos(theta), self.u1, self.u2, self.u3, self.u4, self.u5,
-                                self.wheel_torque, turntable_motor_torque, fy, ft,
-                                not yaw_locked, self._free_lon, not turntable_locked)
+        args = (math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), self.u1,
+                self.u2, self.u3, self.u4, self.u5, self.wheel_torque, turntable_motor_torque,
+                fy, ft, not yaw_locked, self._free_lon, not turntable_locked)
+        # the compiled closure when built (kernels.py: the same operations)
+        kernel = self._kernel
+        out = (kernel.constrained(self._k, *args) if kernel is not None
+               else self._constrained(*args))
         self._hold_key = (phi, theta, self.u1, self.u2, self.u3, self.u4, self.u5,
                           self.wheel_torque, turntable_motor_torque, fy, ft, yaw_locked,
                           turntable_locked)
         self._hold_acc = out[:5]
         return (out[5] if yaw_locked else yaw_friction,
                 out[6] if turntable_locked else turntable_friction)
-
-    @property
-    def compiled_substep(self) -> bool:
-        """Whether :meth:`substep` is available (the compiled kernels are built and on)."""
-        return self._kernel is not None
-
-    def substep(self, friction: tuple[float, ...], tire_scale: float, h: float,
-                wheel_torque: tuple[float, float, float],
-                turntable_torque: tuple[float, float, float], external_yaw: float,
-                contacts: Contacts, max_events: int) -> tuple[Contacts, int]:
-        """One plant sub-step of ``h`` [s] with its stick-slip events, compiled
-        (``kernels.KERNELS.nonlinear_substep``: ``Plant._substep`` with a Coulomb tire and a
-        constant-level drive train, with :meth:`hold_torques` and :meth:`advance`,
-        bit-identical); the state and the hold-torque cache advanced.
-
-        :returns: the contacts after it and the number of zero-slip events in it
-        """
-        assert self._kernel is not None, 'compiled_substep is False'
-        state, contacts, events, key, acc = self._kernel.nonlinear_substep(
-            friction, tire_scale, h, wheel_torque, turntable_torque, external_yaw, contacts,
-            max_events, self._k, self._rw, self._free_lon, self.save(), self._hold_key,
-            self._hold_acc)
-        self.restore(state)
-        self._hold_key, self._hold_acc = key, acc
-        return contacts, events
 
     def advance(self, duration: float, wheel_torque: tuple[float, float, float],
                 turntable_torque: tuple[float, float, float], yaw_locked: bool,
@@ -238,19 +217,14 @@ class NonlinearDynamics:
                 self.phi, self.theta, self.u1, self.u2, self.u3, self.u4, self.u5, tw0, g0, fy,
                 ft, yaw_locked, turntable_locked):
             start = self._hold_acc
-        if self._kernel is not None:     # the same operations, compiled (kernels.py)
-            (self.psi, self.phi, self.theta, self.alpha, self.beta, self.x, self.y, u1,
-             self.u2, self.u3, self.u4, u5) = self._kernel.threebody_rk4(
-                self._k, h, (self.psi, self.phi, self.theta, self.alpha, self.beta, self.x,
-                             self.y, self.u1, self.u2, self.u3, self.u4, self.u5),
-                self._rw, wheel_torque, turntable_torque, fy, ft, not yaw_locked,
-                self._free_lon, not turntable_locked, start)
-        else:
-            (self.psi, self.phi, self.theta, self.alpha, self.beta, self.x, self.y, u1,
-             self.u2, self.u3, self.u4, u5) = self._rk4(
-                h, self.psi, self.phi, self.theta, self.alpha, self.beta, self.x, self.y,
-                self.u1, self.u2, self.u3, self.u4, self.u5, self._rw, tw0, twm, tw1, g0, gm,
-                g1, fy, ft, not yaw_locked, self._free_lon, not turntable_locked, start)
+        args = (h, self.psi, self.phi, self.theta, self.alpha, self.beta, self.x, self.y,
+                self.u1, self.u2, self.u3, self.u4, self.u5, self._rw, tw0, twm, tw1, g0, gm, g1,
+                fy, ft, not yaw_locked, self._free_lon, not turntable_locked, start)
+        # the compiled closure when built (kernels.py: the same operations)
+        kernel = self._kernel
+        out = kernel.rk4(self._k, *args) if kernel is not None else self._rk4(*args)
+        (self.psi, self.phi, self.theta, self.alpha, self.beta, self.x, self.y, u1, self.u2,
+         self.u3, self.u4, u5) = out
         self.u1 = 0.0 if yaw_locked else u1
         self.u5 = 0.0 if turntable_locked else u5
         self.wheel_torque = tw1

@@ -57,7 +57,6 @@ from unicycle_model.seeds import check_seed
 from unicycle_model.signals import Measurement, TruthState
 from unicycle_model.timebase import period_ns
 
-from . import kernels
 from .actuators import Motor
 from .disturbances import DisturbanceSchedule, GeneralizedLoads
 from .dynamics import RigidBodyDynamics, RigidBodyState, make_dynamics
@@ -141,17 +140,19 @@ class PlantOptions:
     prescribed_wheel_speed: bool = False
 
 
+def _quadratic_at(values: tuple[float, float, float], s: float) -> float:
+    """Value at normalized time ``s`` of the parabola through ``values`` at 0, 1/2, 1."""
+    y0, ym, y1 = values
+    return (y0 * (2.0 * s - 1.0) * (s - 1.0) + ym * 4.0 * s * (1.0 - s)
+            + y1 * s * (2.0 * s - 1.0))
+
+
 def _quadratic(values: tuple[float, float, float], a: float,
                b: float) -> tuple[float, float, float]:
     """Values at normalized times ``a``, ``(a+b)/2``, ``b`` of the parabola through
     ``values`` at 0, 1/2, 1."""
-    y0, ym, y1 = values
-
-    def at(s: float) -> float:
-        return (y0 * (2.0 * s - 1.0) * (s - 1.0) + ym * 4.0 * s * (1.0 - s)
-                + y1 * s * (2.0 * s - 1.0))
-
-    return at(a), at(0.5 * (a + b)), at(b)
+    return (_quadratic_at(values, a), _quadratic_at(values, 0.5 * (a + b)),
+            _quadratic_at(values, b))
 
 
 class Plant:
@@ -236,10 +237,6 @@ class Plant:
             prescribed_wheel_speed=opt.prescribed_wheel_speed)
         self._turntable_damping = (robot.drive.turntable_joint_damping
                                    if opt.turntable_friction else 0.0)
-        #: the friction constants of the compiled sub-step (the dynamics' substep(), both
-        #: models), for a Coulomb tire and a constant-level drive train (the default); None:
-        #: any other configuration, or the kernels off, runs _substep's Python
-        self._fast_substep = self._compiled_substep(tire, turntable, papadopoulos)
         act = robot.actuators
         self._wheel_motor = Motor('pitch', act.pitch_torque_limit, robot.drive.pitch_gear_ratio,
                                   act.output_filter_hz if opt.output_filter else None,
@@ -497,34 +494,9 @@ class Plant:
             d_wheel_speed = d_pitch_rate = 0.0
         self._dynamics.apply_velocity_increments(d_roll_rate, d_pitch_rate, d_wheel_speed)
 
-    def _compiled_substep(self, tire: TireYawFriction | None,
-                          turntable: TurntableDriveFriction | None,
-                          papadopoulos: PapadopoulosTire | None) -> tuple[float, ...] | None:
-        """The friction constants of the compiled sub-step, or ``None`` when the
-        configuration is not the one it implements (see ``_fast_substep``)."""
-        if papadopoulos is not None or type(tire) is not TireYawFriction or turntable is None \
-                or turntable.angle_dependent \
-                or (turntable.asymmetric and turntable.breakaway > 0.0) \
-                or not kernels.SUBSTEP or not self._dynamics.compiled_substep:
-            return None
-        return (tire.coefficient, tire.maximum, tire.stiction_ratio, turntable.sliding,
-                turntable.breakaway)
-
     def _substep(self, wheel_torque: tuple[float, float, float],
                  turntable_torque: tuple[float, float, float]) -> None:
         """One sub-step of the rigid body with the stick-slip events inside it."""
-        fast = self._fast_substep
-        if fast is not None:           # the same operations, compiled (kernels.py)
-            yaw, tt = self._friction.yaw, self._friction.turntable
-            contacts, events = self._dynamics.substep(
-                fast, self._tire_law.scale, self.substep, wheel_torque, turntable_torque,
-                self._external_yaw,
-                (yaw.stuck, yaw.direction, yaw.torque, tt.stuck, tt.direction, tt.torque),
-                MAX_EVENTS)
-            (yaw.stuck, yaw.direction, yaw.torque, tt.stuck, tt.direction,
-             tt.torque) = contacts
-            self.stick_events += events
-            return
         dyn, friction, h = self._dynamics, self._friction, self.substep
         tau = 0.0
         events = 0

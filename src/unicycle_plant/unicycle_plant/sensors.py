@@ -39,7 +39,6 @@ import numpy as np
 from unicycle_model.params import SensorParams
 from unicycle_model.signals import Measurement
 
-from . import kernels
 from .filters import DiscreteFilter2, butterworth2
 
 __all__ = ['SensorSuite', 'Quantization']
@@ -80,11 +79,6 @@ class SensorSuite:
         self.antialias = bool(antialias)
         self._filter = (DiscreteFilter2(butterworth2(sensors.antialias_hz), substep, 'foh')
                         if antialias else None)
-        flt = self._filter
-        #: the compiled filter update (:mod:`unicycle_plant.kernels`; None: Python)
-        self._kernel = kernels.KERNELS
-        self._coeffs = (() if flt is None else
-                        (flt.a11, flt.a12, flt.a21, flt.a22, flt.b1, flt.b2))
         self._sigma = (sensors.rate_gyro_noise,) * 3 + (sensors.vertical_gyro_noise,) * 2 \
             + (sensors.tachometer_noise,) * 2
         self._bias_initial = sensors.yaw_gyro_bias_initial
@@ -150,9 +144,7 @@ class SensorSuite:
         if self._offset:
             for i, v in enumerate(self.offsets):
                 u_new[i] += v
-        if flt is not None and self._kernel is not None:   # compiled, bit-identical
-            self._x = self._kernel.filter_substep(self._coeffs, self._x, self._u)
-        elif flt is not None:
+        if flt is not None:
             # the 7 lines unrolled (same operations, in the same order, as
             # DiscreteFilter2.step per line)
             a11, a12, a21, a22, b1, b2 = flt.a11, flt.a12, flt.a21, flt.a22, flt.b1, flt.b2
