@@ -3,9 +3,10 @@
 <package format="3">
   <name>unicycle_plant</name>
   <version>0.1.0</version>
-  <description>Plant and sensor emulator of the autonomous unicycle robot: rigid-body dynamics, tire and turntable stick-slip friction, actuators, sensors (pure-Python core, no ROS dependency).</description>
+  <description>Plant and sensor emulator of the autonomous unicycle robot: rigid-body dynamics, tire and turntable stick-slip friction, actuators, sensors (Python core, compiled by mypyc; no ROS dependency).</description>
   <maintainer email="dev@unicycle-robot.org">Unicycle developers</maintainer>
   <license>Apache-2.0</license>
+  <build_depend>python3-mypy</build_depend>
   <exec_depend>unicycle_model</exec_depend>
   <exec_depend>unicycle_scenario</exec_depend>
   <exec_depend>unicycle_ros</exec_depend>

@@ -11,8 +11,9 @@ package_name = 'unicycle_plant'
 EXACT_FP = ['-ffp-contract=off', '-fno-fast-math', '-fno-builtin-sin', '-fno-builtin-cos',
             '-fno-builtin-sincos']
 
-# The physics, compiled by mypyc from its Python source (the .py files stay beside the
-# extensions: the interpreted reference of the bit-identity tests).
+# The physics, compiled by mypyc (mypy's compiler; mypy is pinned in requirements.txt) from
+# its Python source; the .py files stay beside the extensions: the interpreted reference of
+# the bit-identity tests.
 COMPILED = ['actuators', 'disturbances', 'dynamics', 'filters', 'friction', 'nonlinear',
             'plant', 'sensors', 'surfaces']
 
