@@ -8,7 +8,7 @@ import importlib.abc
 import importlib.machinery
 import importlib.util
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from types import ModuleType
 
@@ -77,7 +77,7 @@ class _SourceFinder(importlib.abc.MetaPathFinder):
 
 
 @pytest.fixture(scope='session')
-def interpreted() -> Callable[[str], ModuleType]:
+def interpreted() -> Iterator[Callable[[str], ModuleType]]:
     """``interpreted('plant')``: the module ``unicycle_plant.plant`` run by the interpreter
     from its source, with the package's other modules (relative imports) likewise."""
     directory = Path(unicycle_plant.__file__).parent
@@ -89,4 +89,5 @@ def interpreted() -> Callable[[str], ModuleType]:
         assert module.__file__ == str(directory / f'{name}.py'), module.__file__
         return module
 
-    return load
+    yield load
+    sys.meta_path.remove(finder)
