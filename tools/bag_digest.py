@@ -8,10 +8,12 @@ topic, and prints ``topic  count  sha256``.  Lockstep runs with the same seed mu
 same digests for every simulated topic before and after a refactor (``/diagnostics`` and the
 recorder's bookkeeping carry wall-clock values and differ from run to run).
 
-The ``run_id`` field (a fresh random id per run, the last field of our message
-types) is hashed as zeros, so two runs of one scenario and seed digest alike; the field
-itself changed the payloads (8 bytes and padding) of truth, setpoint, the three torque
-topics and friction/state against bags recorded before it existed.
+The ``run_id`` field (a fresh random id per run, the last field of our message types) is
+hashed as zero, so two runs of one scenario and seed digest alike: such a payload is
+deserialized and serialized again with ``run_id = 0``, which also zeroes the CDR padding in
+front of it (the publisher's reused buffer can leave stale bytes there).  The field itself
+changed the payloads (8 bytes and padding) of truth, setpoint, the three torque topics and
+friction/state against bags recorded before it existed.
 """
 
 from __future__ import annotations
@@ -45,18 +47,24 @@ def digests(bag: Path, topics: tuple[str, ...] = SIMULATED,
             namespace: str = '/unicycle') -> dict[str, tuple[int, str]]:
     """``{topic: (count, sha256 of the concatenated payloads)}`` (de-duplicated by stamp
     order as recorded; repeats of a lockstep step are recorded once by the recorder)."""
-    from rosbags.rosbag2 import Reader
+    import dataclasses
+
+    from rosbags.highlevel import AnyReader
 
     wanted = {t if t.startswith('/') else f'{namespace}/{t}' for t in topics}
     hashes = {t: hashlib.sha256() for t in wanted}
     counts = dict.fromkeys(wanted, 0)
-    with Reader(bag) as reader:
+    with AnyReader([bag]) as reader:
         conns = [c for c in reader.connections if c.topic in wanted]
         masked = {c.topic: ends_with_run_id(_msgdef_text(c)) for c in conns}
         for conn, _t, raw in reader.messages(connections=conns):
             payload = bytes(raw)
             if masked[conn.topic]:
-                payload = payload[:-8] + bytes(8)
+                # re-serialized with run_id 0: the CDR padding before it is not content
+                # (a reused serialization buffer leaves stale bytes there, e.g. part of
+                # the previous message's run id when a string field changed length)
+                msg = dataclasses.replace(reader.deserialize(payload, conn.msgtype), run_id=0)
+                payload = bytes(reader.typestore.serialize_cdr(msg, conn.msgtype))
             hashes[conn.topic].update(payload)
             counts[conn.topic] += 1
     return {t: (counts[t], hashes[t].hexdigest()) for t in sorted(wanted)}
