@@ -2,7 +2,8 @@
 
 ``Plant.step(wheel_torque_cmd, turntable_torque_cmd)`` integrates from t_k to t_{k+1}
 (period T = 1/``robot.sensors.sample_rate`` rounded to integer nanoseconds, 54 945 055 ns at
-18.2 Hz, DESIGN §3) with both commands held (zero-order hold).  The period is split into
+18.2 Hz: lockstep time, docs/design.md) with both commands held (zero-order hold).  The
+period is split into
 N = ceil(T/``plant.substep``) equal sub-steps (``plant.substep_nonlinear`` for the nonlinear
 model);
 per sub-step:
@@ -102,7 +103,7 @@ class InitialCondition:
 
 @dataclass(frozen=True)
 class PlantVerdicts:
-    """Plant-side verdicts accumulated since reset (DESIGN §8).
+    """Plant-side verdicts accumulated since reset (the scenario criteria the plant judges).
 
     :param fall_time: time of the fall [s], ``None`` when none
     :param overspeed_time: time the turntable spent over ``plant.turntable_overspeed_limit`` [s]
@@ -184,7 +185,7 @@ class Plant:
         #: the run's ground map, surface switches and events
         self.environment = environment
         opt = self.options
-        #: sample period [ns] and [s]: the integer-nanosecond grid of DESIGN §3
+        #: sample period [ns] and [s]: the integer-nanosecond grid of lockstep time
         #: (54 945 055 ns at 18.2 Hz; 1e-9 relative from 1/18.2 s), so that plant time and
         #: message stamps are the same numbers
         self.period_ns = period_ns(robot.sensors.sample_rate)
@@ -284,7 +285,7 @@ class Plant:
 
     def switch_surface(self, surface: str) -> None:
         """Make ``surface`` the default surface from the current time t_k on (a parameter
-        change while running, DESIGN §5); ground-map regions keep theirs.
+        change while running); ground-map regions keep theirs.
 
         :raises ParameterError: for an unknown surface.
         """
@@ -311,7 +312,7 @@ class Plant:
 
     @property
     def stamp_ns(self) -> int:
-        """Stamp of t_k [ns], ``k * period_ns`` (DESIGN §3)."""
+        """Stamp of t_k [ns], ``k * period_ns`` (the lockstep grid, docs/design.md)."""
         return self._k * self.period_ns
 
     @property
