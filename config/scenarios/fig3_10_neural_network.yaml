@@ -1,7 +1,7 @@
 # Fig 3.10 (ch 3, "Performance of the Neural Network Friction Compensator"): the network
 # (eq 3.23-3.27), trained on line on the eq 3.12 teacher, tracks its teacher (training error
 # falls within seconds) but regulates roll worse than MRAC with dither (eq 3.114).
-# Figures: unicycle_bringup.friction_figures.  Format: unicycle_teleop/scenario.py.
+# Figures: unicycle_experiments.friction_figures.  Format: unicycle_teleop/scenario.py.
 name: fig3_10_neural_network
 description: >
   Straight ahead at 3.3 rad/s with 1 deg of initial roll; heading step +10 deg at 15 s;

@@ -6,7 +6,7 @@
 # Fig 3.12 (ch 3, "The Reference Model in Implementation"): the yaw-rate gyro's slowly
 # drifting bias drives an MRAC whose reference model propagates the tracking error forever
 # unstable within seconds (thesis: 4-5 s); with the error reset every sample (eq 3.97, z = 1)
-# it holds indefinitely.  Run with two compensators (unicycle_bringup.friction_figures,
+# it holds indefinitely.  Run with two compensators (unicycle_experiments.friction_figures,
 # figure 3.12): MRAC Coulomb with bounding, reset off / reset z = 1.  Format:
 # unicycle_teleop/scenario.py.
 name: fig3_12_gyro_bias_drift
@@ -29,7 +29,7 @@ criteria:
   # No turntable-speed bound: spin-up under sustained yaw torque is chapter 5's concern
   # (table 5.1); the chapter-3 figures judge balance.
   # The compensator that holds (error reset) must pass these; the figure's verdict also
-  # needs the one without reset to fail them (unicycle_bringup.friction_figures).
+  # needs the one without reset to fail them (unicycle_experiments.friction_figures).
   no_fall: true
   settling_time: 6.0           # s after start
   max_abs_roll_deg: 5.0

@@ -1,7 +1,7 @@
 # Fig 3.13 / 3.14 (ch 3, "Bounding the Friction Model Parameters"): without excitation the
 # MRAC friction estimate drifts; unbounded it goes negative (friction "assisting" the
 # motion) and balance is lost (thesis: at t ~ 12 s); bounded c-hat >= 0 it holds.  Run
-# with two compensators (unicycle_bringup.friction_figures, figures 3.13 and 3.14): MRAC
+# with two compensators (unicycle_experiments.friction_figures, figures 3.13 and 3.14): MRAC
 # Coulomb with error reset, bounding off / on.  Format: unicycle_teleop/scenario.py.
 name: fig3_13_parameter_drift
 description: >

@@ -4,7 +4,7 @@
 # estimates converge to physically reasonable values (compared with the plant's true
 # friction at 4 rad/s); with the adaptive dither / switching law (eq 3.114, a = 0, beta = 1,
 # fig 3.16) roll is stiffer: lower roll RMS and a faster recovery from the same push.
-# Figures: unicycle_bringup.friction_figures.  Format: unicycle_teleop/scenario.py.
+# Figures: unicycle_experiments.friction_figures.  Format: unicycle_teleop/scenario.py.
 name: fig3_15_16_friction_models
 description: >
   Straight ahead at 4.0 rad/s (the baseline's tuning speed, eq 2.14) with 1 deg of initial

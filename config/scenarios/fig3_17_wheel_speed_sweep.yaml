@@ -2,7 +2,7 @@
 # eq 3.112) operated over the range of wheel speeds; a fit c-hat(Omega) = c/Omega gives the
 # nominal model of eq 3.124 (thesis: c = 5.5 N m).  Here the plant's lumped law is
 # 4.3/Omega + 0.35 N m (config/robot.yaml).  Each speed is held 8 s; the estimate is
-# averaged over the last 4 s of each hold (unicycle_bringup.friction_figures, figure 3.17).
+# averaged over the last 4 s of each hold (unicycle_experiments.friction_figures, figure 3.17).
 # Heading steps of +-5 deg at each speed keep the yaw loop moving (excitation).
 name: fig3_17_wheel_speed_sweep
 description: >

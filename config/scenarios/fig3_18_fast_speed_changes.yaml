@@ -2,7 +2,7 @@
 # wheel speed between 1 and 5.5 rad/s in 2 s ramps -- need the friction level to change
 # from 5.5 to 1 N m (eq 3.124) faster than the original update law (eq 3.112) adapts: it
 # degrades (fig 3.18a); the nominal model 5.5/Omega plus an adapted error (eq 3.120-3.123,
-# fig 3.18b) keeps roll bounded.  Figures: unicycle_bringup.friction_figures.  Format:
+# fig 3.18b) keeps roll bounded.  Figures: unicycle_experiments.friction_figures.  Format:
 # unicycle_teleop/scenario.py.
 name: fig3_18_fast_speed_changes
 description: >

@@ -1,15 +1,14 @@
-"""``make bench``: the messaging ceiling and the node glue, attempt by attempt (issue 13).
+"""``make bench``: the messaging ceiling and the node glue, attempt by attempt.
 
 Two measurements, each A/B in the same bench run, interleaved (A, B, A, B ...) so that a
 changing load on a shared machine hits every variant alike:
 
-* :func:`graph_attempts` -- the lockstep graph (null and full, recorder on) with the
-  plant's compiled kernels switched off (:data:`LEAN_OFF_ENV`, read by
-  :mod:`unicycle_plant.kernels`): real-time factor and CPU time per simulated step of
-  every process (user + system from ``/proc``), the median of the repeats.  The node
-  glue's measures (serialized sensor reads, preallocated messages, the node clock from
-  the step stamps, one executor call per turn, sensors before truth) have no switch: what
-  each bought is in the bench history (docs/bench);
+* :func:`graph_attempts` -- the lockstep graph (null and full, recorder on): real-time
+  factor and CPU time per simulated step of every process (user + system from ``/proc``),
+  the median of the repeats.  The measures of the node glue and the plant (serialized
+  sensor reads, preallocated messages, the node clock from the step stamps, one executor
+  call per turn, sensors before truth, the compiled plant) have no switch: what each bought
+  is in the measurement history (docs/history.md);
 * :func:`round_trip_variants` -- what rclpy itself allows: the round trip between two
   processes (publish → echo → publish back → callback) with the EventsExecutor, the
   SingleThreadedExecutor, a hand-written loop on rclpy's wait-set API, keep-last depth
@@ -34,17 +33,12 @@ from pathlib import Path
 
 from unicycle_bringup.graph_runner import process_cpu_time
 
-__all__ = ['LEAN_OFF_ENV', 'GRAPH_ATTEMPTS', 'RT_VARIANTS', 'AttemptResult', 'graph_attempts',
+__all__ = ['GRAPH_ATTEMPTS', 'RT_VARIANTS', 'AttemptResult', 'graph_attempts',
            'round_trip_variants', 'format_attempts', 'format_round_trips', 'load_average']
 
-#: environment variable: the plant's compiled kernels to switch off (comma-separated;
-#: :mod:`unicycle_plant.kernels` reads it)
-LEAN_OFF_ENV = 'UNICYCLE_LEAN_OFF'
-#: graph attempts: label, kernels switched off (:data:`LEAN_OFF_ENV`), whether kept
+#: graph attempts: label, extra environment (``NAME=value,...``; '' none), whether kept
 GRAPH_ATTEMPTS: tuple[tuple[str, str, bool], ...] = (
-    ('plant in Python (no compiled kernels)', 'kernel,substep', False),
-    ('+ compiled plant kernels (unicycle_plant/_kernels.c)', 'substep', True),
-    ('+ compiled sub-step loop of the plant (linear_substep): all on', '', True),
+    ('the graph as shipped', '', True),
 )
 
 
@@ -75,7 +69,7 @@ class AttemptResult:
         return {n: statistics.median(r.get(n, 0.0) for r in runs) for n in names}
 
     def row(self) -> dict[str, object]:
-        return {'attempt': self.label, 'lean_off': self.off, 'kept': self.kept,
+        return {'attempt': self.label, 'environment': self.off, 'kept': self.kept,
                 'null_rtf': statistics.median(self.null_rtf),
                 'full_rtf': statistics.median(self.full_rtf),
                 'null_rtf_runs': self.null_rtf, 'full_rtf_runs': self.full_rtf,
@@ -96,8 +90,9 @@ def graph_attempts(run: Callable[[str, bool, Mapping[str, str]], tuple[float, di
         order = results if i % 2 == 0 else results[::-1]
         for res in order:
             for null in (True, False):
+                env = dict(kv.split('=', 1) for kv in res.off.split(',') if kv)
                 rtf, cpu = run(f'attempt {results.index(res)} {"null" if null else "full"} {i}',
-                               null, {LEAN_OFF_ENV: res.off})
+                               null, env)
                 (res.null_rtf if null else res.full_rtf).append(rtf)
                 (res.null_cpu if null else res.full_cpu).append(cpu)
         print(f'[bench] ceiling attempts, repeat {i + 1}/{repeat}: '
@@ -110,10 +105,9 @@ def format_attempts(results: list[AttemptResult], load: str) -> list[str]:
     """The Markdown table of :func:`graph_attempts`."""
     rows = [r.row() for r in results]
     procs = sorted({n for r in rows for n in r['full_cpu_ms_per_step']})  # type: ignore[attr-defined]
-    lines = ['## Node glue and messaging ceiling, attempt by attempt (issue 13)', '',
+    lines = ['## Node glue and messaging ceiling, attempt by attempt', '',
              f'Lockstep graph with recorder, the same scenario for null and full; median of '
-             f'{len(results[0].null_rtf)} interleaved runs; load average {load}.  '
-             f'Each attempt adds one measure (`{LEAN_OFF_ENV}` switches it off).', '',
+             f'{len(results[0].null_rtf)} interleaved runs; load average {load}.', '',
              '| attempt | null RTF | full RTF | full/null | null CPU/step [ms] | '
              'full CPU/step [ms] | kept |', '|---|---:|---:|---:|---:|---:|:---:|']
     for r in rows:

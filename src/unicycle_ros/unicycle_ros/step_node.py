@@ -8,7 +8,7 @@ message never crashes the node: the last good value is used and the problem is r
 on ``/diagnostics``.  Stamps are snapped to the step grid or refused, reported (see
 :mod:`unicycle_lockstep.stamp_gate`).
 
-Hot path (issue 13): ``imu`` and ``joint_states`` are taken serialized and read by
+Hot path: ``imu`` and ``joint_states`` are taken serialized and read by
 :func:`~unicycle_lockstep.step_inputs.measurement_from_cdr` (the same doubles as rclpy's
 messages, without building them); in lockstep with ``use_sim_time`` the node's ROS clock
 is set from the stamp of the step it computes, not by rclpy's own ``/clock`` subscription
@@ -135,7 +135,7 @@ class SensorStepNode(GraphNode):
 
     # ------------------------------------------------------------------- internals
     def _taker(self, name: str, cls: type) -> Callable[[Any], None]:
-        carries_run_id = hasattr(cls, 'run_id')     # ours (issue 8): the run id is checked
+        carries_run_id = hasattr(cls, 'run_id')     # ours: the run id is checked
         def take(msg: Any) -> None:
             try:
                 stamp = from_time(msg.header.stamp)
