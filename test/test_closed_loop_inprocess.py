@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 from unicycle_analysis.metrics import RunMetrics, compute_metrics
-from unicycle_analysis.run_series import RunSeries
 from unicycle_analysis.verdict import Verdict, evaluate
+from unicycle_bag.run_series import RunSeries
 from unicycle_model.params import RobotParams
 from unicycle_plant.friction import TireYawFriction, TurntableDriveFriction
 from unicycle_plant.params import PlantParams

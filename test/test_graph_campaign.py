@@ -5,7 +5,7 @@ and every failure gets a bag.  Two 3 s runs."""
 import pytest
 
 from unicycle_analysis.campaign_report import read_rows
-from unicycle_analysis.run_loader import load_run
+from unicycle_bag.bag_reader import load_run
 from unicycle_experiments.campaign_cli import main
 
 from graph_helpers import offset_domain

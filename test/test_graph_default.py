@@ -12,8 +12,8 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 from unicycle_analysis.metrics import compute_metrics
-from unicycle_analysis.run_loader import load_run
 from unicycle_analysis.verdict import evaluate
+from unicycle_bag.bag_reader import load_run
 from unicycle_bringup.graph_runner import run_graph
 from unicycle_model.timebase import period_ns
 from unicycle_scenario.locate import default_params_files

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from unicycle_analysis.friction_metrics import friction_metrics, recovery_time
-from unicycle_analysis.run_loader import load_run
+from unicycle_bag.bag_reader import load_run
 from unicycle_bringup.graph_runner import run_graph
 from unicycle_experiments.friction_eval import VARIANTS, available_variants, run_case, with_variant
 from unicycle_experiments.friction_figures import PUSH_T, RECOVERED_BAND

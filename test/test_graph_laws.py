@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from unicycle_analysis.metrics import compute_metrics
-from unicycle_analysis.run_loader import load_run
 from unicycle_analysis.verdict import evaluate
+from unicycle_bag.bag_reader import load_run
 from unicycle_bringup.graph_runner import run_graph
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.run_params import graph_node_params

@@ -16,9 +16,8 @@ import time
 import pytest
 
 from unicycle_analysis.metrics import compute_metrics
-from unicycle_analysis.run_loader import load_run
 from unicycle_analysis.verdict import evaluate
-from unicycle_bag.bag_reader import read_bag
+from unicycle_bag.bag_reader import load_run, read_bag
 from unicycle_bench.bench_realtime import pacing_from_run
 from unicycle_bringup.graph_runner import run_graph
 from unicycle_scenario.locate import default_params_files

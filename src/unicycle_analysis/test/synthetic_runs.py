@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from unicycle_analysis.run_series import RunSeries
+from unicycle_bag.run_series import RunSeries
 from unicycle_model.signals import Setpoint, TruthState
 
 PERIOD = 1.0 / 18.2

@@ -9,8 +9,7 @@ import pytest
 
 from unicycle_analysis.cli import main as analyze_main
 from unicycle_analysis.plot import plot_run
-from unicycle_analysis.run_loader import load_run
-from unicycle_bag.bag_reader import BagReadError
+from unicycle_bag.bag_reader import BagReadError, load_run
 
 from synthetic_runs import PERIOD_NS, SCENARIOS
 

@@ -13,7 +13,7 @@ from unicycle_analysis.metrics import (
     settled_mask,
     wrap_angle,
 )
-from unicycle_analysis.run_series import RunSeries, hold_on
+from unicycle_bag.run_series import RunSeries, hold_on
 from unicycle_model.signals import Setpoint, TruthState
 
 from synthetic_runs import PERIOD, make_run

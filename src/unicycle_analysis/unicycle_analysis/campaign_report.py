@@ -27,11 +27,11 @@ from typing import Any
 
 import numpy as np
 
+from unicycle_bag.run_series import RunSeries
 from unicycle_scenario.campaign import METRICS, Campaign, Factor
 from unicycle_scenario.spec import Scenario
 
 from .metrics import compute_metrics
-from .run_series import RunSeries
 from .verdict import evaluate
 
 __all__ = ['run_outcome', 'RESULT_COLUMNS', 'result_columns', 'Level', 'failure_table',

@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from unicycle_bag.bag_reader import BagReadError, read_bag
+from unicycle_bag.bag_reader import BagReadError, load_run, read_bag, scenario_from_bag
+from unicycle_bag.run_series import RunSeries
 from unicycle_model.config import ConfigError
 from unicycle_scenario.locate import find_scenario
 from unicycle_scenario.spec import Scenario, load_scenario
@@ -27,8 +28,6 @@ from .csv_export import export_csv
 from .figures import figure_names, friction_parameters, plot_figure
 from .metrics import compute_metrics
 from .plot import plot_run
-from .run_loader import load_run, scenario_from_bag
-from .run_series import RunSeries
 from .summary import format_summary, judge_run
 from .verdict import Verdict
 

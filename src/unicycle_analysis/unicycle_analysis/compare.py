@@ -26,15 +26,14 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from unicycle_bag.bag_reader import BagReadError, read_bag, read_raw
+from unicycle_bag.bag_reader import BagReadError, load_run, read_bag, read_raw, scenario_from_bag
+from unicycle_bag.run_series import RunSeries
 from unicycle_model.config import ConfigError
 from unicycle_scenario import topics as T
 
 from .messages import flatten, same_value
 from .metrics import RunMetrics, compute_metrics
 from .plot import plot_runs
-from .run_loader import load_run, scenario_from_bag
-from .run_series import RunSeries
 
 __all__ = ['SIMULATED_TOPICS', 'Divergence', 'first_divergence', 'metrics_table', 'main']
 

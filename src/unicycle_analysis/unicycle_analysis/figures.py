@@ -34,7 +34,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .run_series import RunSeries
+from unicycle_bag.run_series import RunSeries
 
 __all__ = ['PanelSpec', 'FigureSpec', 'FIGURES', 'SERIES', 'plot_figure', 'figure_names',
            'GAIN_NAMES']

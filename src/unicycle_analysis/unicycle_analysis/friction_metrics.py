@@ -2,7 +2,7 @@
 
 What the thesis judges its compensators by (fig 3.10-3.18) and what the compensator
 comparison table (``friction_table``) reports, computed from one run's series
-(:class:`~unicycle_analysis.run_series.RunSeries`) or from plain arrays:
+(:class:`~unicycle_bag.run_series.RunSeries`) or from plain arrays:
 
 * falls, roll RMS [rad], heading error max / RMS [rad] once settled (:mod:`.metrics`);
 * yaw-rate limit-cycle amplitude [rad/s] (:func:`limit_cycle_amplitude`): half the
@@ -26,8 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from unicycle_bag.run_series import RunSeries
+
 from .metrics import compute_metrics, settled_mask
-from .run_series import RunSeries
 
 __all__ = ['FrictionMetrics', 'EstimateStats', 'InverseSpeedFit', 'friction_metrics',
            'limit_cycle_amplitude', 'sign_changes_per_second', 'recovery_time',

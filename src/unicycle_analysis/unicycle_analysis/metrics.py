@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .run_series import RunSeries
+from unicycle_bag.run_series import RunSeries
 
 __all__ = ['RunMetrics', 'compute_metrics', 'setpoint_change_intervals', 'settled_mask',
            'wrap_angle']

@@ -18,8 +18,9 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from unicycle_bag.run_series import RunSeries
+
 from .metrics import setpoint_change_intervals
-from .run_series import RunSeries
 
 __all__ = ['plot_run', 'plot_runs', 'time_history_panels', 'Panel']
 

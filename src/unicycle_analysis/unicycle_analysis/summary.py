@@ -11,11 +11,11 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
+from unicycle_bag.run_series import RunSeries
 from unicycle_scenario.criteria import PassCriteria
 from unicycle_scenario.spec import Scenario
 
 from .metrics import RunMetrics, compute_metrics
-from .run_series import RunSeries
 from .verdict import Verdict, evaluate
 
 __all__ = ['judge_run', 'format_summary']

@@ -216,7 +216,7 @@ def test_truncated_file_is_recovered(tmp_path):
 
 
 def test_analysis_reads_our_bag(tmp_path):
-    from unicycle_analysis.run_loader import load_run, scenario_from_bag
+    from unicycle_bag.bag_reader import load_run, scenario_from_bag
 
     bag = tmp_path / 'run'
     w = BagWriter(bag, TOPICS)

@@ -109,8 +109,8 @@ def _domain(args: argparse.Namespace) -> tuple[int, str, DomainLock | None]:
 
 def _run(args: argparse.Namespace) -> int:
     from unicycle_analysis.plot import plot_run
-    from unicycle_analysis.run_loader import load_run
     from unicycle_analysis.summary import format_summary, judge_run
+    from unicycle_bag.bag_reader import load_run
 
     graph = build_graph(record=True)
     try:

@@ -280,7 +280,7 @@ def graph_rerun(campaign: Campaign, row: Mapping[str, Any], out: Path, domain: i
 
     :returns: ``(same, message, run_dir)``
     """
-    from unicycle_analysis.run_loader import load_run
+    from unicycle_bag.bag_reader import load_run
     from unicycle_bringup.graph_runner import run_graph
     from unicycle_scenario.graph import build_graph
     from unicycle_scenario.run_params import graph_node_params

@@ -33,8 +33,8 @@ import numpy as np
 
 from unicycle_analysis.friction_metrics import FrictionMetrics, friction_metrics
 from unicycle_analysis.metrics import compute_metrics
-from unicycle_analysis.run_series import RunSeries
 from unicycle_analysis.verdict import Verdict, evaluate
+from unicycle_bag.run_series import RunSeries
 from unicycle_friction.law import law_names
 from unicycle_model.config import node_parameters
 from unicycle_scenario.locate import default_params_files

@@ -2,7 +2,7 @@
 
 Bags of runs (typically of the baseline compensator, eq 2.14, as in the thesis) in; a
 weights file (:func:`unicycle_friction.neural.save_weights`) and a training-curve PNG
-out.  For each bag (:func:`unicycle_analysis.run_loader.load_run`) every pair of
+out.  For each bag (:func:`unicycle_bag.bag_reader.load_run`) every pair of
 consecutive samples k, k+1 before a fall gives one training sample: the network inputs at
 k (yaw rate, wheel speed, Gamma_gs, roll rate as chosen) and the teacher F_k of eq 3.12
 (:func:`unicycle_friction.yaw_model.friction_teacher`, with the command actually applied
@@ -28,9 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-from unicycle_analysis.run_loader import load_run
-from unicycle_analysis.run_series import RunSeries
-from unicycle_bag.bag_reader import BagReadError
+from unicycle_bag.bag_reader import BagReadError, load_run
+from unicycle_bag.run_series import RunSeries
 from unicycle_friction.neural import (
     INPUT_NAMES,
     FrictionNetwork,

@@ -16,8 +16,7 @@ import pytest
 import yaml
 
 from unicycle_analysis.compare import compare, first_divergence
-from unicycle_analysis.run_loader import load_run
-from unicycle_bag.bag_reader import read_run_metadata
+from unicycle_bag.bag_reader import load_run, read_run_metadata
 from unicycle_bag.bag_writer import BagWriter, TopicSpec
 from unicycle_model.config import ConfigError
 from unicycle_model.timebase import period_ns

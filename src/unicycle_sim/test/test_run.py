@@ -10,8 +10,8 @@ import sys
 import pytest
 from rosbags.highlevel import AnyReader
 
-from unicycle_analysis.run_loader import load_run
 from unicycle_analysis.summary import format_summary, judge_run
+from unicycle_bag.bag_reader import load_run
 from unicycle_model.timebase import period_ns
 from unicycle_scenario.graph import DEFAULT_GRAPH
 from unicycle_scenario.spec import resolve_scenario

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol, TypeVar
 
-from unicycle_analysis.run_series import RunSeries
+from unicycle_bag.run_series import RunSeries
 from unicycle_control.lateral import LateralController
 from unicycle_control.longitudinal import LongitudinalController
 from unicycle_control.params import LateralParams, LongitudinalParams
@@ -180,7 +180,7 @@ class InProcessRun:
         return self.sim_time / self.wall_time if self.wall_time > 0 else math.nan
 
     def series(self) -> RunSeries:
-        """The run as a :class:`~unicycle_analysis.run_series.RunSeries` (what the bag
+        """The run as a :class:`~unicycle_bag.run_series.RunSeries` (what the bag
         of a graph run reads back as), ``friction/state`` included."""
         t = [s * 1e-9 for s in self.stamps_ns]
         outs = self.friction

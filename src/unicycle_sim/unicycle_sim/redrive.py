@@ -41,8 +41,7 @@ import numpy as np
 
 from unicycle_analysis.cli import draw_figures
 from unicycle_analysis.figures import GAIN_NAMES, figure_names
-from unicycle_analysis.run_loader import load_run
-from unicycle_bag.bag_reader import BagReadError, read_bag
+from unicycle_bag.bag_reader import BagReadError, load_run, read_bag
 from unicycle_lockstep.step_inputs import StepInputs
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError

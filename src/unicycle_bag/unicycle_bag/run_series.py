@@ -1,6 +1,6 @@
 """The time histories of one run, sampled at the plant's steps: :class:`RunSeries`.
 
-Built either from a bag (:func:`unicycle_analysis.run_loader.load_run`) or, by the
+Built either from a bag (:func:`unicycle_bag.bag_reader.load_run`) or, by the
 in-process runner, from the cores' own signals (:meth:`RunSeries.from_samples`), so the
 metrics, verdicts and plots are the same for both.  Every series is a numpy array of one
 value per plant step (the ``truth`` samples); other topics are aligned to them by stamp
