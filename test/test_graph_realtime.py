@@ -30,9 +30,10 @@ DOMAIN = 64
 PERIOD_NS = 54_945_055
 
 
-def _run(tmp_path, name, duration, on_started=None):
+def _run(tmp_path, name, duration, on_started=None, end_on_fall=True):
     scenario = dataclasses.replace(resolve_scenario(name), duration=duration)
     params = graph_node_params(scenario, tmp_path, mode='realtime')
+    params['plant']['run']['end_on_fall'] = end_on_fall
     result = run_graph(default_params_files(), tmp_path, params, env=graph_env(DOMAIN),
                        timeout=120, on_started=on_started)
     return scenario, result
@@ -83,7 +84,7 @@ def test_realtime_killed_participant_is_named_within_2_s_exit_3(tmp_path, victim
         def killer():
             deadline = time.monotonic() + 60
             while time.monotonic() < deadline:
-                # the plant's own run report: 37 steps (2 s) into the run (the detection
+                # the plant's own run report: stepping for 2 s of the run (the detection
                 # bound below needs the graph past its start-up)
                 report = read_run_report(tmp_path)
                 if report is not None and report.status != 'starting' \
@@ -100,7 +101,10 @@ def test_realtime_killed_participant_is_named_within_2_s_exit_3(tmp_path, victim
                 time.sleep(0.02)
         threading.Thread(target=killer, daemon=True).start()
 
-    _scenario, result = _run(tmp_path, 'straight', 30.0, on_started=kill)
+    # the run goes on after a fall: without its lateral controller the robot falls in
+    # 1.2-1.7 s, a race with the 1-2 s the death takes to be named (a test of liveness,
+    # not of balance)
+    _scenario, result = _run(tmp_path, 'straight', 30.0, on_started=kill, end_on_fall=False)
     assert result.plant_exit == 3, result.message
     assert victim in result.report.stalled, result.report
     delay = result.report.silent_for
