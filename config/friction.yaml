@@ -2,7 +2,7 @@
 /**/friction_compensator:
   ros__parameters:
     friction:
-      # Default (README "Chapter 3"): MRAC with the turntable dynamics (eq 3.70-3.88),
+      # Default (docs/results/chapter3.md): MRAC with the turntable dynamics (eq 3.70-3.88),
       # all five fixes below and the turntable model -- where chapter 3 ends.  Over seeds
       # 1-5 of default/straight/speed_steps/surface_transition/push/high_speed it passes 29
       # of 30 runs' criteria (baseline 23), no falls, roll RMS 0.27-0.59 deg (baseline
@@ -12,11 +12,13 @@
       baseline_c: 1.25              # N m about the yaw axis (eq 2.14, tuned at 4 rad/s, tile, 55 psi)
       # Fixed turntable drive-train cancellation under every law (fig 3.6-3.7, eq 3.70):
       # break-away robot.turntable_friction.deadband while stuck, sliding .coulomb and
-      # robot.drive.turntable_joint_damping while it turns (src/unicycle_friction/README.md).
+      # robot.drive.turntable_joint_damping while it turns
+      # (docs/thesis.md#chapter-3-friction-and-its-compensation).
       turntable_model: true
       turntable_stick_speed: 0.05   # rad/s, 5 x robot.sensors.tachometer_noise
       # MRAC laws mrac_yaw | mrac_lateral | mrac_turntable (eq 3.37-3.124); the five fixes
-      # of ch 3 each a switch.  Gains: tuning evidence in src/unicycle_friction/README.md.
+      # of ch 3 each a switch.  Gains: tuning evidence in
+      # docs/results/chapter3.md#mrac-on-the-plant-tuning.
       mrac:
         gain: 0.5                   # gamma, eq 3.112 (c_hat_dot = -(gamma/I3) e sgn(psidot))
         reset_every: 1              # z, eq 3.97 (0: never reset, fig 3.12)

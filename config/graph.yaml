@@ -10,11 +10,12 @@
       stall_timeout: 5.0            # s wall: report stalled participants and stop
       command_timeout_periods: 3    # realtime: older commands are stale
       command_grace_periods: 10     # realtime: stale -> command_loss this long, then uncontrolled
-      command_loss: hold            # realtime: zero | hold | decay (measured: README Realtime)
+      command_loss: hold            # realtime: zero | hold | decay (measured: docs/design.md#time)
       pace: 0.0                     # lockstep: 1.0 = no faster than real time; 0 = flat out
       dead_after: 1.0               # s wall, realtime: a dead/silent participant ends the run (3)
       executor: events              # events | single_threaded (make bench compares)
-      rt_priority: 0                # 1-99: SCHED_FIFO (needs CAP_SYS_NICE); 0 = off (README Realtime)
+      rt_priority: 0                # 1-99: SCHED_FIFO (needs CAP_SYS_NICE); 0 = off
+                                    # (measured jitter: docs/performance.md#realtime-mode)
       cpu_affinity: ''              # CPU list, e.g. '1' or '0,2-3'; '' = every CPU
     setpoint_limits:
       min_wheel_speed: 0.5          # rad/s, lowest stable speed (ch 5)

@@ -12,7 +12,8 @@
       noise: true                   # sensor white noise + yaw-gyro bias random walk
       # Environment (unicycle_model/environment.py).  Surfaces: tile (robot.tire, the
       # thesis's conditions), rubber_mat, dry_asphalt, wet_asphalt, pebbled_paving (assumed
-      # friction scales 1.6 / 1.35 / 0.9 / 1.25, reasoning in src/unicycle_model/README.md).
+      # friction scales 1.6 / 1.35 / 0.9 / 1.25, reasoning in
+      # docs/thesis.md#chapter-3-friction-and-its-compensation).
       surface: tile                 # default surface (outside ground_map regions)
       tire_pressure: 55.0           # psi (eq 2.14); tire friction scales as (55/p)^0.5
       environment_file: ''          # YAML file with surface/ground_map/disturbances sections

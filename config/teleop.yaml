@@ -24,7 +24,8 @@
       shaping:
         # 1/s: half of chapter 4's circle-criterion sector -4.09 <= Omegadot/Omega <= 5.18
         # (eq 4.116-4.120 for the eq 4.105 design, as `design` computes it from our model;
-        # the printed eq 4.120 -5.67 .. 3.85 is mirrored, see unicycle_control/README.md)
+        # the printed eq 4.120 -5.67 .. 3.85 is mirrored, see
+        # docs/thesis.md#chapter-4-gain-scheduling-by-feedback-ltiing)
         speed_rate_up: 2.59
         speed_rate_down: 2.04
         heading_rate_limit: 0.35    # rad/s (20 deg/s)

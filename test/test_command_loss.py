@@ -3,7 +3,7 @@ in realtime: measured on the plant core with the in-process graph (``default``,
 loss of the wheel command at 6 s, two seeds).  The graph's default
 (``graph.command_loss`` in config/graph.yaml) must be the measured best.
 
-Measured (seeds 1-5, loss at 6 s and 13 s; README "Realtime"): time up after losing the
+Measured (seeds 1-5, loss at 6 s and 13 s; docs/design.md#time): time up after losing the
 wheel command -- zero 1.23 s mean (1.15-1.37), hold 1.45 s (1.26-1.70), decay with
 4 periods 1.43 s (1.15-2.03); losing only the turntable command the robot stayed up the
 whole 10 s horizon with every policy.

@@ -2,7 +2,8 @@
 with the thesis's pruned inputs (fig 3.9: yaw rate and wheel speed) it regulates roll worse
 than MRAC with dither; our pre-trained default, which also sees Gamma_gs, does not.
 
-Numbers measured and the reasons: ``src/unicycle_friction/README.md`` (Neural network).
+Numbers measured: ``docs/results/chapter3.md#neural-network-fig-38310``; the reasons:
+``docs/thesis.md#chapter-3-friction-and-its-compensation`` (Neural network).
 """
 
 import dataclasses

@@ -240,7 +240,7 @@ def _shell(cmd: list[str], env: dict[str, str], **kw) -> subprocess.Popen:
 
 
 def test_exit_status_of_the_runner_tools_run_sh_and_make_run(tmp_path):
-    """README's exit-status table for what users type: the runner and
+    """The README's exit statuses (README.md#the-two-commands) for what users type: the runner and
     ``tools/run.sh`` return the run's status (3 here: the graph could not start); GNU make
     exits 2 for any failing recipe, so ``make run`` returns 2 and says the runner's status
     (``run: exit status 3 …`` and make's ``Error 3``)."""

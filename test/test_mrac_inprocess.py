@@ -4,7 +4,8 @@ The thesis's final configuration -- MRAC with all five fixes plus the turntable 
 (``friction.method: mrac_turntable``, ``friction.turntable_model: true``, the defaults of
 ``friction.mrac.*``) -- keeps balance and does better than the fixed baseline of eq 2.14
 where the baseline's C is wrong for the operating point (wheel-speed steps, a surface
-change).  The numbers the bounds come from (seeds 1-4) are in src/unicycle_friction/README.md.
+change).  The numbers the bounds come from (seeds 1-4) are in
+docs/results/chapter3.md#mrac-on-the-plant-tuning.
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@
 
   Going off-host (nodes on several machines): run with UNICYCLE_DDS_PROFILE=none
   (runner) or dds_profile:='' (launch) and ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET, or point
-  UNICYCLE_DDS_PROFILE / dds_profile:= at a profile of your own.  README, "DDS".
+  UNICYCLE_DDS_PROFILE / dds_profile:= at a profile of your own.  docs/design.md#dds-and-domains.
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>

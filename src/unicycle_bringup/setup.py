@@ -12,7 +12,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        # the Foxglove layout (README, Replay and analysis)
+        # the Foxglove layout (README.md#bags-and-the-replay-tools)
         ('share/' + package_name + '/config', glob('config/*.json')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
         # config/ is a symlink to the workspace's config/ (one source of truth)

@@ -17,7 +17,7 @@ Parameters of node ``recorder`` (all read-only):
     ``keep_last | keep_all``, ``depth=N``.  Defaults: reliable, volatile, keep_last,
     depth 100.  The depth is the recorder's queue: keep it deep even for a latched
     (``transient_local``, publisher depth 1) setpoint, or a busy recorder drops messages
-    (measurement in the package README).  Relative
+    (measurement in ``docs/design.md#bags``).  Relative
     names resolve in the recorder's namespace, e.g. ``"truth:unicycle_msgs/msg/PlantTruth"``
     becomes ``/unicycle/truth``.
 ``recorder.metadata_files`` (string array)
@@ -58,7 +58,7 @@ __all__ = ['RecorderParams', 'TopicEntry', 'parse_topic_entry', 'parse_run_info'
 
 #: The recorder's subscription QoS for each QoS class of :data:`unicycle_scenario.graph.QOS_CLASS`:
 #: the class's reliability and durability, and ``keep_all`` history so that the recorder may
-#: lag behind a fast lockstep run without losing a message (why: the package README); it
+#: lag behind a fast lockstep run without losing a message (why: docs/design.md#bags); it
 #: drains its queue on SIGINT before closing the bag.
 RECORDER_QOS: dict[str, QosSpec] = {
     'stream': QosSpec(reliability='reliable', durability='volatile', history='keep_all',

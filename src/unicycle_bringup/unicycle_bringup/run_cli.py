@@ -41,7 +41,7 @@ from .graph_runner import DomainLock, pick_domain, run_graph
 from .param_check import check_graph_params
 
 EXIT_INTERRUPTED = 128 + signal.SIGINT      # 130 (SIGTERM: 143)
-#: the runner's exit statuses (README's table)
+#: the runner's exit statuses (README.md#the-two-commands, "Exit status")
 EXIT_MEANING = {0: 'pass', 1: 'fail', 2: 'malformed scenario, params file or argument',
                 3: 'graph stalled or a node died', 130: 'interrupted (SIGINT)',
                 143: 'interrupted (SIGTERM)'}

@@ -19,8 +19,8 @@ with ``x = [phidot, phi, psidot]`` and the inner gains G chosen by ``lateral.law
     eigenvalues of a system-space design at ``z_design_speed`` (eq 4.104-4.105; design
     ``z_design_source``: the inner LQR, or the eq 2.6-2.8 loop), mapped by Phi(Omega),
     with the Omegadot term ``(m22/n_t) Omegadot/Omega`` on the yaw rate.
-    Its default eigenvalues (``config/control.yaml``): see the package README, "Tuning
-    notes".
+    Its default eigenvalues (``config/control.yaml``): see
+    ``docs/results/chapter4.md#on-the-plant``.
 ``feedback_linearized``
     the same without the Omegadot term (eq 4.115).
 ``lti_lqg``
@@ -52,7 +52,7 @@ difference + first-order filter, ``tau = omega_rate_filter_tau``), clamped to
 source is noise-free but ignores the speed loop's own lag (a step in the setpoint is a
 pulse of Omegadot that the wheel has not yet made).  Only ``feedback_lti`` and
 ``lti_lqg`` use it.  Default: measured, tau 0 (the
-measurements behind it: package README, "Tuning notes").
+measurements behind it: ``docs/results/chapter4.md#on-the-plant``).
 
 Turntable spin-up management (``turntable_speed_gain`` k [rad per rad/s], beyond the
 thesis; default 0 = off, the thesis controller bit for bit): the heading reference
@@ -69,7 +69,8 @@ momentum.  It acts through the heading loop only (``K_h(Omega)``, the slow outer
 eq 2.15, with ``omega_t`` changing at ``n_t Gamma / J_t``, far below the roll loop's
 bandwidth); the inner gains ``G(Omega)`` -- the roll stiffness -- are unchanged.  Cost: a
 heading offset of ``k omega_t``.  Measured (nonlinear plant, campaigns parking_lot /
-parking_lot_managed, package README): k = 0.1 keeps the turntable under ~7 rad/s.
+parking_lot_managed, ``docs/results/chapter5.md#turntable-spin-up-management``): k = 0.1
+keeps the turntable under ~7 rad/s.
 
 :meth:`LateralController.step` costs a few tens of floating-point operations (plus a
 3x3/3x2 product for lti_lqg) and never returns NaN: on a non-finite input or result it

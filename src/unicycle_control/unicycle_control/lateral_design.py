@@ -27,7 +27,8 @@ the non-minimum-phase countersteer; hence the negative heading gains, as the pri
 2.9-2.10).  The 2-state model ``[psi - psi_ref, iota]`` is discretized exactly and
 ``K_h, K_i`` come from :func:`scipy.linalg.solve_discrete_are`.
 Weights: ``config/control.yaml``.  The alternative designs tried, the checks of the
-resulting loop and what the weights give: package README, "Outer-loop design notes".
+resulting loop and what the weights give:
+``docs/results/chapter4.md#chapter-2-the-baseline-loops``.
 """
 
 from __future__ import annotations

@@ -32,7 +32,7 @@ from unicycle_model.signals import Measurement
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config'
 # The laws' tests start from the pre-chapter-3 configuration (baseline, no turntable
-# layer); config/friction.yaml's default is the chapter-3 MRAC (README, Chapter 3).
+# layer); config/friction.yaml's default is the chapter-3 MRAC (docs/results/chapter3.md).
 BASE = load_paramset([CONFIG / 'friction.yaml'], '/unicycle/friction_compensator',
                      CompensatorParams, 'friction').replace(method='baseline',
                                                            turntable_model=False)

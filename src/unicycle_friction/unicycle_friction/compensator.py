@@ -150,7 +150,8 @@ class CompensatorParams(ParamSet):
     # -- neural network law 'nn' (eq 3.23-3.27; unicycle_friction.neural_law) ---------
     # Defaults keep CompensatorParams(method=..., baseline_c=...) constructible; the
     # values in effect are config/friction.yaml's nn block.
-    nn_weights_file: str = param('', doc='weights file of the network (YAML, see README); '
+    nn_weights_file: str = param('', doc='weights file of the network (YAML, see the '
+                                 'unicycle_friction README, "Weights file"); '
                                  "relative to the config directory; '' = a fresh network "
                                  'made from the nn_* fields below',
                                  source='off-line pre-training on baseline runs (ch 3)',
@@ -160,7 +161,8 @@ class CompensatorParams(ParamSet):
                                      read_only=False, default=True)
     nn_learning_rate: float = param('1 (normalized units)', 0.0, 10.0,
                                     doc='back-propagation learning rate eta',
-                                    source='tuned on the plant (README)', read_only=False,
+                                    source='tuned on the plant (docs/results/chapter3.md'
+                                           '#neural-network-fig-38310)', read_only=False,
                                     default=0.05)
     nn_prune_threshold: float = param('1 (of the largest weight of a layer)', 0.0, 0.99,
                                       doc='prune weights smaller than this fraction at '

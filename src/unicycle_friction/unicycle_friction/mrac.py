@@ -47,15 +47,15 @@ the reference predicted at k-1 drives ``xi_k = xi_{k-1} - g e_k L_k dT`` with th
 regressor at the same sample (eq 3.112 takes e and sgn(psidot) at the same instant; the
 regressor of sample k-1, tried first, lags half a sample, and on the plant the dither then
 grows c_hat into a period-2 yaw oscillation: 480 deg/s peak-to-peak on ``default``,
-README), then the command uses ``L_k`` and ``e_k``, then
-the model predicts ``psidot_ref,k+1`` from Gamma_gs,k (eq 3.38: the model is driven by the
-linear command, the plant by the compensated one).  The first sample has no error and
-does not adapt.  Bumpless start: every law starts from the nominal model (c_hat =
-xi_nom(Omega) at its first sample, delta = 0), never from zero; a live change of
-``nominal`` keeps c_hat continuous; a change of ``structure`` restarts the estimates.
-Estimates beyond ``max_estimate`` are clamped and reported as diverging; an estimate
-held at its bound for ``pin_report_samples`` samples is reported as pinned (both in
-:attr:`CompensatorOutput.status`, which the node puts on ``/diagnostics``).
+``docs/thesis.md#chapter-3-friction-and-its-compensation``), then the command uses ``L_k``
+and ``e_k``, then the model predicts ``psidot_ref,k+1`` from Gamma_gs,k (eq 3.38: the
+model is driven by the linear command, the plant by the compensated one).  The first
+sample has no error and does not adapt.  Bumpless start: every law starts from the
+nominal model (c_hat = xi_nom(Omega) at its first sample, delta = 0), never from zero; a
+live change of ``nominal`` keeps c_hat continuous; a change of ``structure`` restarts
+the estimates.  Estimates beyond ``max_estimate`` are clamped and reported as diverging;
+an estimate held at its bound for ``pin_report_samples`` samples is reported as pinned
+(both in :attr:`CompensatorOutput.status`, which the node puts on ``/diagnostics``).
 """
 
 from __future__ import annotations
@@ -101,7 +101,8 @@ class MracParams(ParamSet):
 
     gain: float = _p('N*m*kg*m^2/rad', 0.0, 1.0e4,
                      'adaptation gain gamma of the Coulomb level (c_hat_dot = '
-                     '-(gamma/I3) e sgn(psidot))', 'eq 3.45, 3.112; tuned (README)')
+                     '-(gamma/I3) e sgn(psidot))',
+                     'eq 3.45, 3.112; tuned (docs/results/chapter3.md#mrac-on-the-plant-tuning)')
     reset_every: int = _p('samples', 0, 100000,
                           'error reset: reference from the measurement every z samples; '
                           '0 = never', 'eq 3.97 (z = 1)')

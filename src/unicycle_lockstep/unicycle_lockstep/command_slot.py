@@ -16,7 +16,7 @@ Loss policies (value applied while the input is stale, after the last fresh comm
 * ``decay``: ``u · exp(-a / decay_periods)``.
 
 Which one keeps the robot up longest was measured on the plant core
-(``test/test_command_loss.py``, README "Realtime"): the default is chosen from it.
+(``test/test_command_loss.py``, ``docs/design.md#time``): the default is chosen from it.
 Stamps and the period are integer nanoseconds.
 """
 

@@ -32,11 +32,11 @@ class GraphParams(ParamSet):
                                        doc='realtime: after a command went stale, apply '
                                            'graph.command_loss this long, then report the '
                                            'robot uncontrolled', source='design choice '
-                                           '(README Realtime: the robot falls about 1.2 s '
+                                           '(docs/design.md#time: the robot falls about 1.2 s '
                                            'after losing the wheel command)')
     command_loss: str = param('', doc='realtime: torque applied while a command is stale: '
                                       'zero, hold (the last command) or decay',
-                              source='measured: test/test_command_loss.py (README Realtime)',
+                              source='measured: test/test_command_loss.py (docs/design.md#time)',
                               choices=('zero', 'hold', 'decay'))
     dead_after: float = param('s (wall)', 0.1, 600.0,
                               doc='realtime: a participant gone from the graph, or a command '
@@ -62,12 +62,12 @@ class GraphParams(ParamSet):
                                  'off, the normal scheduler.  Needs CAP_SYS_NICE or an rtprio '
                                  'limit; refused: a warning, the node runs on',
                              source='realtime jitter (unicycle_lockstep.rt_settings, '
-                                    'README Realtime)', default=0)
+                                    'docs/performance.md#realtime-mode)', default=0)
     cpu_affinity: str = param('', doc='CPUs the node runs on, a Linux CPU list ("1", "0,2-3"); '
                                       'empty = off, every CPU.  Refused: a warning, the node '
                                       'runs on',
                               source='realtime jitter (unicycle_lockstep.rt_settings, '
-                                     'README Realtime)', default='')
+                                     'docs/design.md#time)', default='')
 
     def validate(self) -> None:
         from .rt_settings import parse_cpu_list

@@ -7,7 +7,8 @@ is described here, with its validation (pydantic v2; events are a discriminated 
 * **Surfaces** (ch 5): the five floors the thesis ran on, each a factor on the tiled-floor
   tire yaw friction levels (eq 2.14, eq 3.124 were measured on tile at 55 psi) and a
   rolling-resistance coefficient ``C_rr`` [1].  The factors are assumptions, not thesis
-  numbers; their reasoning is the surface-scale table of ``src/unicycle_model/README.md``.
+  numbers; their reasoning is the surface-scale table of
+  ``docs/thesis.md#chapter-3-friction-and-its-compensation`` (Surfaces).
 * **Tire pressure** [psi]: 55 psi in every thesis experiment (eq 2.14); the contact patch
   radius goes as ``p^-1/2``, so friction and rolling resistance scale with
   ``(55/p)^0.5`` (:func:`pressure_factor`).
@@ -74,7 +75,7 @@ TIRE_PRESSURE_MAX = 120.0
 
 @dataclasses.dataclass(frozen=True)
 class SurfacePreset:
-    """One floor surface (reasoning: the surface-scale table of the package README).
+    """One floor surface (reasoning: the surface-scale table of ``docs/thesis.md``, ch 3).
 
     :param name: preset name.
     :param friction_scale: factor on the tiled-floor tire yaw friction levels [1].
@@ -88,7 +89,8 @@ class SurfacePreset:
     description: str
 
 
-#: The surfaces of ch 5, by name (scales assumed, see README; tile = thesis conditions).
+#: The surfaces of ch 5, by name (tile = thesis conditions; the scales are assumed, see
+#: docs/thesis.md#chapter-3-friction-and-its-compensation).
 SURFACE_PRESETS: dict[str, SurfacePreset] = {p.name: p for p in (
     SurfacePreset('tile', 1.00, 0.004, 'polished tiled laboratory floor (thesis conditions)'),
     SurfacePreset('rubber_mat', 1.60, 0.020, '1/4 inch rubber mat (assumed scale)'),

@@ -16,8 +16,9 @@ stiffness and is dropped.
 The matrices are evaluated by :mod:`unicycle_model.longitudinal_generated` (plain numpy),
 generated from the symbolic derivation in :mod:`unicycle_model.longitudinal_derive`
 (``python -m unicycle_model.longitudinal_derive --write``); sympy is not imported at run
-time.  Derivation notes and the poles with ``config/robot.yaml``: the package README,
-section "Longitudinal model".
+time.  Why the rotor is reflected:
+``docs/thesis.md#the-robot-and-one-consistent-parameter-set``; the poles with
+``config/robot.yaml``: ``docs/thesis.md#chapter-2-the-baseline-controllers``.
 """
 
 from __future__ import annotations

@@ -31,8 +31,9 @@ settings), so the generated function evaluates the same expression trees in the 
 operation order as the former run-time ``lambdify`` -- bit-identical floats.
 :func:`generate` checks that the printed matrices are, character for character, the body
 of ``lambdify``'s own source; the tests compare the values at random parameter points
-with ``==``.  The derivation history and measured numbers are in the package README
-("Longitudinal model").
+with ``==``.  Why the generated code is bit-identical:
+``docs/design.md#packages-and-their-rules``; the start-up time it saved over sympy at run
+time: ``docs/history.md#the-plant-period``.
 """
 
 from __future__ import annotations

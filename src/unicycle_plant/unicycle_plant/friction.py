@@ -34,7 +34,7 @@ hold torque the dynamics compute; it breaks away when that exceeds break-away.  
 contact whose slip velocity reaches zero inside a sub-step is caught there and sticks
 unless its hold torque exceeds break-away.  With break-away >= sliding there is no
 chatter.  Readings of the figures, default values and their derivations:
-``src/unicycle_plant/README.md``.
+``docs/thesis.md#chapter-3-friction-and-its-compensation``.
 """
 
 from __future__ import annotations

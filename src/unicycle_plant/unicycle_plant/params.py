@@ -84,7 +84,8 @@ class PlantParams(ParamSet):
                                  'rolling resistance scale as (55/p)^0.5',
                                  source='55 psi in every thesis experiment (eq 2.14); scaling: '
                                         'contact patch area N/p (assumption, '
-                                        'unicycle_model README)',
+                                        'docs/thesis.md'
+                                        '#chapter-3-friction-and-its-compensation)',
                                  default=55.0)
     environment_file: str = param(
         '', doc="YAML file whose surface, ground_map and disturbances sections (a scenario "
@@ -94,8 +95,10 @@ class PlantParams(ParamSet):
         'always plant.surface and plant.tire_pressure', source='scenario', default='')
     rolling_resistance: bool = param('', doc='rolling resistance C_rr*N*r_w on the wheel '
                                      '(surface preset C_rr)',
-                                     source='assumption (unicycle_model README); the thesis '
-                                            'lumps rolling losses in the viscous wheel term',
+                                     source='assumption (docs/thesis.md'
+                                            '#chapter-3-friction-and-its-compensation); '
+                                            'the thesis lumps rolling losses in the viscous '
+                                            'wheel term',
                                      default=False)
     tire_model: str = param('', doc="tire yaw friction: 'coulomb' (Coulomb + stiction, "
                             "c(Omega) = coulomb_coefficient/|Omega|) or 'papadopoulos' "

@@ -2,9 +2,10 @@
 
 The data (surface presets, tire pressure factor, regions, switches) and its validation are
 :mod:`unicycle_model.environment`; the surface-scale reasoning is in
-``src/unicycle_model/README.md``.  This module answers, per sub-step, which preset applies
-at the contact point ``(x, y)`` [m] at time ``t`` [s]: the first region containing the
-point, else the default surface (``plant.surface``, switched at scripted times).
+``docs/thesis.md#chapter-3-friction-and-its-compensation`` (Surfaces).  This module
+answers, per sub-step, which preset applies at the contact point ``(x, y)`` [m] at time
+``t`` [s]: the first region containing the point, else the default surface
+(``plant.surface``, switched at scripted times).
 """
 
 from __future__ import annotations

@@ -292,7 +292,8 @@ class StopSignals:
 
 
 #: environment variable: a directory; when set, :func:`run_node` profiles the node's spin
-#: (cProfile) and writes ``<dir>/<node>.<pid>.pstats`` at exit (``make bench`` README)
+#: (cProfile) and writes ``<dir>/<node>.<pid>.pstats`` at exit
+#: (``docs/performance.md#profiling-a-node``)
 PROFILE_ENV = 'UNICYCLE_PROFILE'
 
 

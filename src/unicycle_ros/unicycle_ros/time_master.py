@@ -65,7 +65,8 @@ REFUSAL_REPORT_PERIOD = 0.5
 #: executor's timer dispatch is 0.2-0.3 ms late (median, measured), the sleep 0.05 ms.
 #: Under the normal scheduler the waits are rcl's periodic timer on the same grid (rcl
 #: advances a timer's next call by exactly one period, skipping passed ones): on a loaded
-#: machine the re-armed one-shot, early or not, gave no better p99 (README, Realtime pacing)
+#: machine the re-armed one-shot, early or not, gave no better p99
+#: (``docs/history.md#realtime-pacing``)
 DEADLINE_LEAD_NS = 2_000_000
 #: realtime: the watchdog (graph queries, the progress report) skips a turn that falls
 #: this close before a deadline [ns], so that it does not delay the tick
@@ -399,7 +400,8 @@ class TimeMaster:
             self._source.publish_step(0)
         else:   # step 0 went out and came back in the handshake (Prime)
             self._lead_ns = DEADLINE_LEAD_NS if _fifo() else 0
-            if self._lead_ns:   # SCHED_FIFO: collections only in the slack (README)
+            # SCHED_FIFO: collections only in the slack (docs/history.md#realtime-pacing)
+            if self._lead_ns:
                 self._gc.start()
             self._timer = node.create_timer(self.config.period_ns * 1e-9, self._realtime_tick,
                                             clock=self._steady)
