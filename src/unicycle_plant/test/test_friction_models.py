@@ -8,9 +8,8 @@ import math
 import pytest
 
 from unicycle_model.environment import Environment, parse_disturbances
+from unicycle_model.friction_laws import STALL_AGAINST_AT_10, STALL_WITH_AT_10
 from unicycle_plant.friction import (
-    STALL_AGAINST_AT_10,
-    STALL_WITH_AT_10,
     PapadopoulosTire,
     TireYawFriction,
     TurntableDriveFriction,

@@ -43,9 +43,7 @@ import math
 from typing import TYPE_CHECKING
 
 from unicycle_model.friction_laws import (
-    STALL_AGAINST_AT_10,
     STALL_COMMAND,
-    STALL_WITH_AT_10,
     capped_inverse_speed_level,
     coulomb,
     footprint_time,
@@ -62,7 +60,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from .dynamics import RigidBodyDynamics
 
 __all__ = ['TireYawFriction', 'TurntableDriveFriction', 'StickSlipContact', 'YawAxisFriction',
-           'PapadopoulosTire', 'STALL_WITH_AT_10', 'STALL_AGAINST_AT_10']
+           'PapadopoulosTire']
 
 
 class TireYawFriction:
