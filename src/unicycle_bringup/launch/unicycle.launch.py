@@ -26,6 +26,7 @@ import atexit
 import logging
 import os
 import sys
+from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
 from launch.actions import (
@@ -42,7 +43,8 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from launch import LaunchDescription
-from unicycle_bringup.param_check import check_graph_params
+from unicycle_bringup.arguments import check_launch_arguments
+from unicycle_bringup.param_check import check_graph_params, check_run_params
 from unicycle_scenario.graph import build_graph
 from unicycle_scenario.locate import (
     dds_environment,
@@ -56,6 +58,8 @@ from unicycle_scenario.topics import NAMESPACE
 
 
 def _nodes(context):
+    check_launch_arguments({name: LaunchConfiguration(name).perform(context)
+                            for name, _, _ in ARGUMENTS})
     config_dir = LaunchConfiguration('config_dir').perform(context)
     files = default_params_files(config_dir)
     mode = LaunchConfiguration('mode').perform(context)
@@ -65,6 +69,9 @@ def _nodes(context):
                                                                            'scenarios')
     scenario = load_scenario(find_scenario(name, scenario_dir))
     graph = build_graph(record=record)
+    user = LaunchConfiguration('run_params').perform(context)
+    check_run_params(scenario, files, graph, mode, after=[Path(user)] if user else [],
+                     mode_source='mode')
     # absolute: the nodes get run_params.yaml and their output paths from it
     runs_dir = os.path.abspath(LaunchConfiguration('runs_dir').perform(context))
     run_dir = new_run_dir(runs_dir, 'launch')
@@ -74,7 +81,6 @@ def _nodes(context):
     # parameter dict would reach rcl through launch_ros's own YAML dump, which writes
     # lists as !!python/tuple)
     run_params = write_run_params(run_dir / 'run_params.yaml', node_params)
-    user = LaunchConfiguration('run_params').perform(context)
     params = [*(str(f) for f in files), str(run_params), *([user] if user else [])]
     check_graph_params(params, graph)     # before any process starts
     dds = dds_environment(LaunchConfiguration('dds_profile').perform(context) or 'none',

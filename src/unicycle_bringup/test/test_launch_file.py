@@ -210,3 +210,31 @@ def test_a_bad_parameter_stops_the_launch_before_any_node_starts(stubs, tmp_path
     from unicycle_model.config import ConfigError
     with pytest.raises(ConfigError, match=r'bad\.yaml.*plant\.fall_angle = 100\.0.*range'):
         _nodes(module, share, run_params=str(bad))
+
+
+@pytest.mark.parametrize(('args', 'env', 'named'), [
+    ({'record': 'yes'}, {}, "record = 'yes'"),
+    ({'run_params': '/nonexistent/extra.yaml'}, {}, 'run_params'),
+    ({'config_dir': '/nonexistent'}, {}, 'config_dir'),
+    ({'mode': 'fast'}, {}, "mode: node commander: graph.mode = 'fast' is not allowed"),
+    ({}, {'ROS_DOMAIN_ID': '300'}, '$ROS_DOMAIN_ID = 300 is out of range [0, 232]'),
+    ({'scenario': 'SCENARIO_FILE'}, {}, 'node plant: plant.fall_angle = 100.0'),
+])
+def test_launch_refuses_a_bad_argument_before_making_a_run_directory(stubs, monkeypatch,
+                                                                     args, env, named):
+    """The runner's checks (:mod:`unicycle_bringup.arguments`, the node parameters) at the
+    launch, before the run directory exists."""
+    from unicycle_model.config import ConfigError
+    module, share = stubs
+    for k, v in env.items():
+        monkeypatch.setenv(k, v)
+    if args.get('scenario') == 'SCENARIO_FILE':
+        text = (CONFIG / 'scenarios' / 'straight.yaml').read_text()
+        bad = share.parent / 'bad.yaml'
+        bad.write_text(text + '\nparameters:\n  plant:\n    plant.fall_angle: 100.0\n')
+        args = {'scenario': str(bad)}
+        named = f'scenario {bad}: {named}'
+    with pytest.raises(ConfigError) as err:
+        _nodes(module, share, **args)
+    assert named in str(err.value)
+    assert not (share.parent / 'runs').exists() or not any((share.parent / 'runs').iterdir())

@@ -18,16 +18,20 @@ from __future__ import annotations
 
 import importlib
 import re
-from collections.abc import Iterable, Sequence
+import tempfile
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from unicycle_model.config import ConfigError, node_parameters, read_yaml
 from unicycle_model.paramset import ParameterError, ParamSet, flatten
 from unicycle_scenario.graph import DEFAULT_GRAPH, Graph, NodeSpec
+from unicycle_scenario.run_params import graph_node_params, write_run_params
+from unicycle_scenario.spec import Scenario
 from unicycle_scenario.topics import NAMESPACE
 
-__all__ = ['NODE_PARAM_SETS', 'EXTRA_PARAMETERS', 'declared_names', 'check_graph_params']
+__all__ = ['NODE_PARAM_SETS', 'EXTRA_PARAMETERS', 'declared_names', 'check_graph_params',
+           'check_run_params']
 
 _GRAPH = ('unicycle_lockstep.graph_params:GraphParams', 'graph')
 _ROBOT = ('unicycle_model.params:RobotParams', 'robot')
@@ -104,7 +108,7 @@ def _section_regex(pattern: str) -> re.Pattern[str]:
 
 
 def _unknown_keys(files: Sequence[Path], nodes: Sequence[NodeSpec],
-                  names: dict[str, frozenset[str]]) -> None:
+                  names: dict[str, frozenset[str]], labels: Mapping[Path, str]) -> None:
     for path in files:
         doc = read_yaml(path)
         if not isinstance(doc, dict):
@@ -120,32 +124,38 @@ def _unknown_keys(files: Sequence[Path], nodes: Sequence[NodeSpec],
                          if k not in allowed)
             if bad:
                 who = ', '.join(n.name for n in matched)
-                raise ConfigError(f'{path}: {section}: unknown parameter(s) {", ".join(bad)}: '
+                raise ConfigError(f'{labels.get(path, path)}: {section}: unknown parameter(s) '
+                                  f'{", ".join(bad)}: '
                                   f'declared by none of the nodes this section reaches ({who})')
 
 
-def _where(files: Sequence[Path], fqn: str, message: str) -> str:
-    """The last file giving node ``fqn`` a parameter that ``message`` names."""
+def _where(files: Sequence[Path], fqn: str, message: str, labels: Mapping[Path, str]) -> str:
+    """The last file giving node ``fqn`` a parameter that ``message`` names (as
+    ``labels`` names it)."""
     hits = []
     for path in files:
         for key in _params([path], fqn):
             if re.search(rf'(?<![\w.]){re.escape(key)}(?![\w])', message):
-                hits.append(str(path))
-    return hits[-1] if hits else ', '.join(str(f) for f in files)
+                hits.append(labels.get(path, str(path)))
+    return hits[-1] if hits else ', '.join(labels.get(f, str(f)) for f in files)
 
 
-def check_graph_params(files: Iterable[str | Path], graph: Graph = DEFAULT_GRAPH) -> None:
+def check_graph_params(files: Iterable[str | Path], graph: Graph = DEFAULT_GRAPH,
+                       labels: Mapping[Path, str] | None = None) -> None:
     """Build every node's parameter sets from ``files`` as the node would.
 
     :param files: the params files every node gets, in order (``run_params.yaml`` last)
     :param graph: the graph whose nodes are checked
+    :param labels: how an error names a file (a generated one: what the user wrote that
+        it holds); default its path
     :raises ConfigError: naming the file, the node, the key, the value and the allowed
         range; or an unknown key with its file and section
     """
     paths = [Path(f) for f in files]
+    labels = {Path(k): v for k, v in (labels or {}).items()}
     nodes = list(graph.all_nodes)
     names = {n.name: declared_names(n) for n in nodes}
-    _unknown_keys(paths, nodes, names)
+    _unknown_keys(paths, nodes, names, labels)
     for node in nodes:
         flat = _params(paths, _fqn(node))
         extra = EXTRA_PARAMETERS.get((node.package, node.executable), frozenset())
@@ -155,5 +165,38 @@ def check_graph_params(files: Iterable[str | Path], graph: Graph = DEFAULT_GRAPH
             try:
                 cls.from_mapping(mine, prefix)
             except ParameterError as err:
-                raise ConfigError(f'{_where(paths, _fqn(node), str(err))}: node {node.name}: '
-                                  f'{err}') from None
+                raise ConfigError(f'{_where(paths, _fqn(node), str(err), labels)}: node '
+                                  f'{node.name}: {err}') from None
+
+
+def check_run_params(scenario: Scenario, files: Sequence[Path], graph: Graph = DEFAULT_GRAPH,
+                     mode: str | None = None, source: str | None = None,
+                     overrides: Sequence[tuple[str, Mapping[str, Mapping[str, object]]]] = (),
+                     after: Sequence[Path] = (), mode_source: str = '--mode') -> None:
+    """Every node's parameters for a run of ``scenario`` -- the params files, the scenario's
+    sections and its ``parameters``, then ``overrides`` -- checked as the nodes will build
+    them, before anything starts.  The run's parameters are written to a temporary
+    directory; an error names what the user wrote instead: ``source`` (default the
+    scenario's file) for the scenario's values, each override's label for its own.
+
+    :param overrides: ``(label, {node: nested parameters})`` given after the scenario's
+        (e.g. ``('--pace', {'plant': {'graph': {'pace': 2.0}}})``)
+    :param mode: ``lockstep`` or ``realtime`` (``graph.mode``; ``None``: the params files')
+    :param after: params files given last (the launch file's ``run_params``)
+    :param mode_source: how the user gave ``mode``, for the message
+    :raises ConfigError: naming the file or argument, the node, the key, the value and
+        the range
+    """
+    where = source or (f'scenario {scenario.source_path}' if scenario.source_path is not None
+                       else f'scenario {scenario.name!r}')
+    with tempfile.TemporaryDirectory(prefix='unicycle-check-') as tmp:
+        probe = Path(tmp)
+        params = graph_node_params(scenario, probe, graph=graph, files=files)
+        generated = [write_run_params(probe / 'run_params.yaml', params)]
+        labels = {generated[0]: where}
+        if mode is not None:
+            overrides = [(mode_source, {'_all': {'graph': {'mode': mode}}}), *overrides]
+        for i, (label, values) in enumerate(overrides):
+            generated.append(write_run_params(probe / f'override_{i}.yaml', values))
+            labels[generated[-1]] = label
+        check_graph_params([*files, *generated, *after], graph, labels)

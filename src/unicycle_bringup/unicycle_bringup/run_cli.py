@@ -23,22 +23,17 @@ import argparse
 import os
 import signal
 import sys
-import tempfile
 from pathlib import Path
 
 from unicycle_model.config import ConfigError
 from unicycle_scenario.graph import Graph, build_graph
 from unicycle_scenario.locate import default_params_files
-from unicycle_scenario.run_params import (
-    check_params_files,
-    graph_node_params,
-    new_run_dir,
-    write_run_params,
-)
+from unicycle_scenario.run_params import check_params_files, graph_node_params, new_run_dir
 from unicycle_scenario.spec import Scenario, resolve_scenario
 
+from .arguments import domain_id, runs_dir
 from .graph_runner import DomainLock, pick_domain, run_graph
-from .param_check import check_graph_params
+from .param_check import check_run_params
 
 EXIT_INTERRUPTED = 128 + signal.SIGINT      # 130 (SIGTERM: 143)
 #: the runner's exit statuses (README.md#the-two-commands, "Exit status")
@@ -83,26 +78,42 @@ def describe_exit(code: int | None) -> str:
     return f'exit {code}'
 
 
-def check_run(scenario: Scenario, files: list[Path], mode: str, graph: Graph) -> None:
+def check_run(scenario: Scenario, files: list[Path], mode: str, graph: Graph,
+              pace: float | None = None) -> None:
     """Every node's parameters for this run -- the params files, the scenario's sections and
-    its ``parameters`` -- checked as the nodes will build them, before anything starts.
+    its ``parameters``, ``--pace`` -- checked as the nodes will build them, before anything
+    starts (:func:`~unicycle_bringup.param_check.check_run_params`).
 
-    :raises ConfigError: naming the file, the node, the key, the value and the range
+    :raises ConfigError: naming the file (or ``--pace``), the node, the key, the value and
+        the range
     """
-    with tempfile.TemporaryDirectory(prefix='unicycle-check-') as tmp:
-        probe = Path(tmp)
-        params = graph_node_params(scenario, probe, mode=mode, graph=graph, files=files)
-        run_params = write_run_params(probe / 'run_params.yaml', params)
-        check_graph_params([*files, run_params], graph)
+    overrides = [] if pace is None else [('--pace', _pace_params(graph, pace))]
+    check_run_params(scenario, files, graph, mode, overrides=overrides)
+
+
+def _pace_params(graph: Graph, pace: float) -> dict[str, dict[str, object]]:
+    return {graph.time_source.name: {'graph': {'pace': float(pace)}}}
+
+
+def _given_domain(args: argparse.Namespace) -> tuple[int, str] | None:
+    """The domain the user gave (``--domain-id``, ``$ROS_DOMAIN_ID``), checked; ``None``:
+    none given.
+
+    :raises ConfigError: for a value out of range
+    """
+    if args.domain_id is not None:
+        return domain_id(args.domain_id, '--domain-id'), 'given by --domain-id'
+    env = os.environ.get('ROS_DOMAIN_ID', '').strip()
+    if env:
+        return domain_id(env, '$ROS_DOMAIN_ID'), 'from $ROS_DOMAIN_ID'
+    return None
 
 
 def _domain(args: argparse.Namespace) -> tuple[int, str, DomainLock | None]:
     """The run's domain, how it was chosen, and the lock that holds it (picked ones)."""
-    if args.domain_id is not None:
-        return args.domain_id, 'given by --domain-id', None
-    env = os.environ.get('ROS_DOMAIN_ID', '').strip()
-    if env:
-        return int(env), 'from $ROS_DOMAIN_ID', None
+    given = _given_domain(args)
+    if given is not None:
+        return *given, None
     lock = pick_domain()
     return lock.domain, 'free: no DDS participant on this host, no other run', lock
 
@@ -116,17 +127,26 @@ def _run(args: argparse.Namespace) -> int:
     try:
         scenario = resolve_scenario(args.scenario)
         files = default_params_files()
+        runs_dir(args.runs_dir, '--runs-dir')
+        _given_domain(args)
         check_params_files(files, graph)
-        check_run(scenario, files, args.mode, graph)
+        check_run(scenario, files, args.mode, graph, args.pace)
     except (ConfigError, FileNotFoundError, ValueError) as err:
         print(f'run: {err}', file=sys.stderr)
         return 2
     try:
         domain, how, lock = _domain(args)
-    except (ValueError, RuntimeError) as err:
+    except (ConfigError, RuntimeError) as err:
         print(f'run: ROS_DOMAIN_ID: {err}', file=sys.stderr)
         return 2
-    run_dir = new_run_dir(args.runs_dir, scenario.name)
+    try:
+        run_dir = new_run_dir(args.runs_dir, scenario.name)
+    except OSError as err:
+        if lock is not None:
+            lock.release()
+        print(f'run: --runs-dir = {str(args.runs_dir)!r}: cannot create a run directory: '
+              f'{err.strerror or err}', file=sys.stderr)
+        return 2
     print(f'run: scenario {scenario.name!r} ({scenario.duration:g} s, {args.mode}), '
           f'ROS_DOMAIN_ID={domain} ({how}), every node its own process; output {run_dir}',
           flush=True)

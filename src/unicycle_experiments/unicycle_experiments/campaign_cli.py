@@ -53,12 +53,21 @@ from unicycle_analysis.campaign_report import (
     write_report,
 )
 from unicycle_model.config import ConfigError
-from unicycle_scenario.campaign import Campaign, RunSpec, find_campaign, load_campaign, run_spec
+from unicycle_scenario.campaign import (
+    Campaign,
+    RunSpec,
+    find_campaign,
+    level_specs,
+    load_campaign,
+    run_spec,
+    scenario_of,
+)
 from unicycle_scenario.locate import PARAMS_FILES, default_params_files
 from unicycle_scenario.spec import parse_scenario
 from unicycle_sim.inprocess import run_inprocess
 
-__all__ = ['run_task', 'ResultsFile', 'run_campaign', 'graph_rerun', 'main']
+__all__ = ['run_task', 'ResultsFile', 'run_campaign', 'graph_rerun', 'check_factor_params',
+           'main']
 
 RESULTS = 'results.csv'
 
@@ -272,6 +281,49 @@ def run_campaign(campaign: Campaign, out: Path, client: Any, params: Mapping[str
     return results
 
 
+# ------------------------------------------------------------ factor values
+def check_factor_params(campaign: Campaign, files: Sequence[Path]) -> None:
+    """Every value a factor can take (each value of a grid or choice, both bounds of a
+    uniform draw: :func:`~unicycle_scenario.campaign.level_specs`) given to the nodes of a
+    run and checked against each node's parameter ranges as the nodes build them
+    (:func:`unicycle_bringup.param_check.check_run_params`), before any run starts: a
+    value out of range is refused once, not met as an error row by every run.
+
+    :raises ConfigError: naming the campaign file, the factor, the value, the node, the
+        parameter and its range
+    """
+    from unicycle_bringup.param_check import check_run_params
+    from unicycle_scenario.graph import build_graph
+
+    graph = build_graph(record=False)
+    source = campaign.source_path or campaign.name
+    with tempfile.TemporaryDirectory(prefix='unicycle-campaign-check-') as tmp:
+        for i, value, spec in level_specs(campaign):
+            f = campaign.factors[i]
+            where = f'{source}: factors[{i}] ({f.name} = {value!r}, target {f.target})'
+            try:
+                scenario = scenario_of(spec, Path(tmp) / 'scenario.yaml')
+                check_run_params(scenario, files, graph, source=where)
+            except (ConfigError, ValueError) as err:
+                text = str(err).removeprefix(where + ': ')
+                j = _factor_named(campaign, text, i)
+                g = campaign.factors[j]
+                raise ConfigError(f'{source}: factors[{j}] ({g.name} = '
+                                  f'{spec.factors[g.name]!r}, target {g.target}): '
+                                  f'{text}') from None
+
+
+def _factor_named(campaign: Campaign, message: str, default: int) -> int:
+    """The factor whose node parameter ``message`` names (``node N: key ...``): the value
+    refused may be another factor's, of the run the checked value was put in."""
+    for j, f in enumerate(campaign.factors):
+        parts = f.target.split('.')
+        if parts[0] == 'parameters' and \
+                f'node {parts[1]}: {".".join(parts[2:])} ' in message:
+            return j
+    return default
+
+
 # ------------------------------------------------------------- graph re-runs
 def graph_rerun(campaign: Campaign, row: Mapping[str, Any], out: Path, domain: int,
                 files: Sequence[Path]) -> tuple[bool, str, Path]:
@@ -333,6 +385,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         campaign = load_campaign(find_campaign(args.campaign))
         files = default_params_files()
+        check_factor_params(campaign, files)
         params = _params_texts(files)
         out = args.out or Path('runs') / 'campaigns' / campaign.name
         if not args.report_only:

@@ -50,7 +50,7 @@ from __future__ import annotations
 import itertools
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
@@ -80,7 +80,8 @@ from .spec import Scenario, default_setpoint_limits, parse_scenario
 
 __all__ = ['Campaign', 'Factor', 'RunSpec', 'METRICS', 'OUTCOMES', 'FAILURE_KINDS',
            'load_campaign', 'parse_campaign', 'run_spec', 'run_seed_sequence',
-           'campaign_dir', 'find_campaign', 'scenario_of', 'factor_columns', 'MAX_RUNS']
+           'campaign_dir', 'find_campaign', 'scenario_of', 'factor_columns', 'MAX_RUNS',
+           'level_specs']
 
 #: Most runs a campaign may ask for (catches a typo; a cluster takes more in several files).
 MAX_RUNS = 1_000_000
@@ -495,30 +496,40 @@ def parse_campaign(text: str, source: str = '<campaign>', default_name: str = 'c
     return campaign
 
 
-def _check_levels(campaign: Campaign, limits: SetpointLimits) -> None:
+def level_specs(campaign: Campaign, limits: SetpointLimits | None = None
+                ) -> Iterator[tuple[int, Any, RunSpec]]:
     """Every value a factor can take (each choice and grid value, both ends of a uniform
-    range) in run 0's scenario, so that no run fails later on a worker for a bad value
-    (node parameters: the node and the parameter name must exist in the default params
-    files; their values are checked by the runs, which report a bad one as an error row).
-
-    :raises ConfigError: naming the factor, the value and the scenario's problem
+    range, a ``value``), each in run 0's scenario with only that factor changed:
+    ``(factor index, value, run)`` -- what a check of every level runs on.
     """
     base = run_spec(campaign, 0, limits, check=False)
     for i, f in enumerate(campaign.factors):
         for v in f.values:
             values = {**base.factors, f.name: v}
             doc = _apply(campaign, values, f'{campaign.name}-check', base.seed)
-            try:
-                sc = parse_scenario(yaml.safe_dump(doc, sort_keys=False), 'check', 'check',
-                                    limits=limits)
-                if f.target.startswith('parameters.'):    # the node and the name exist
-                    from .locate import default_params_files
-                    from .run_params import scenario_node_overrides
-                    scenario_node_overrides(sc, default_params_files())
-            except ConfigError as err:
-                raise ConfigError(f'{campaign.source_path or campaign.name}: factors[{i}] '
-                                  f'({f.name}): the value {v!r} gives a bad scenario: '
-                                  f'{str(err).split(": ", 1)[-1]}') from None
+            yield i, v, RunSpec(0, base.seed, values, yaml.safe_dump(doc, sort_keys=False))
+
+
+def _check_levels(campaign: Campaign, limits: SetpointLimits) -> None:
+    """Every value a factor can take (:func:`level_specs`) in run 0's scenario, so that no
+    run fails later on a worker for a bad value (node parameters: the node and the
+    parameter name must exist in the default params files; their values are checked
+    against each node's parameter ranges by the campaign runner before any run starts).
+
+    :raises ConfigError: naming the factor, the value and the scenario's problem
+    """
+    for i, v, spec in level_specs(campaign, limits):
+        f = campaign.factors[i]
+        try:
+            sc = parse_scenario(spec.scenario_text, 'check', 'check', limits=limits)
+            if f.target.startswith('parameters.'):    # the node and the name exist
+                from .locate import default_params_files
+                from .run_params import scenario_node_overrides
+                scenario_node_overrides(sc, default_params_files())
+        except ConfigError as err:
+            raise ConfigError(f'{campaign.source_path or campaign.name}: factors[{i}] '
+                              f'({f.name}): the value {v!r} gives a bad scenario: '
+                              f'{str(err).split(": ", 1)[-1]}') from None
 
 
 def _base_path(base: str, source_path: Path | None, source: str) -> Path:

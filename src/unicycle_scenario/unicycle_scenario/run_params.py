@@ -96,18 +96,25 @@ def scenario_node_overrides(scenario: Scenario, files: Sequence[str | Path],
 
     :raises ConfigError: for a node that is not in the graph or a parameter it does not have.
     """
+    where = (f'{scenario.source_path}: scenario {scenario.name!r}' if scenario.source_path
+             is not None else f'scenario {scenario.name!r}')
     nodes = graph.names()
     unknown = sorted(set(scenario.node_params) - set(nodes))
     if unknown:
-        raise ConfigError(f'scenario {scenario.name!r}: parameters for unknown node(s) '
+        raise ConfigError(f'{where}: parameters for unknown node(s) '
                           f'{", ".join(unknown)}; nodes: {", ".join(nodes)}')
+    known = {node: node_parameters(files, f'{NAMESPACE}/{node}') for node in nodes}
     for node, flat in scenario.node_params.items():
-        known = node_parameters(files, f'{NAMESPACE}/{node}')
-        bad = sorted(k for k in flat if k not in known)
+        bad = sorted(k for k in flat if k not in known[node])
         if bad:
-            raise ConfigError(f'scenario {scenario.name!r}: parameters.{node}: unknown '
-                              f'parameter(s) {", ".join(bad)} (not in '
-                              f'{", ".join(Path(f).name for f in files)})')
+            owners = {k: [n for n in nodes if k in known[n]] for k in bad}
+            hints = '; '.join(
+                f'{k} is a parameter of {" and ".join(owners[k])}: parameters.'
+                f'{owners[k][0]}.{k}' for k in bad if owners[k])
+            raise ConfigError(f'{where}: parameters.{node}: unknown parameter(s) '
+                              f'{", ".join(bad)} (node {node} has no such parameter in '
+                              f'{", ".join(Path(f).name for f in files)})'
+                              + (f'; {hints}' if hints else ''))
     return {node: dict(p) for node, p in scenario.node_params.items()}
 
 
