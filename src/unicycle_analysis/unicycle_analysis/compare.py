@@ -78,12 +78,15 @@ def _stamp_of(msg: Any, log_ns: int) -> int:
 
 def first_divergence(bag_a: str | Path, bag_b: str | Path,
                      topics: Sequence[str] = SIMULATED_TOPICS,
-                     namespace: str = T.NAMESPACE) -> Divergence | None:
+                     namespace: str = T.NAMESPACE,
+                     until_ns: int | None = None) -> Divergence | None:
     """The earliest stamp at which a message of ``topics`` differs between the bags
     (``None``: every message identical, bit for bit, field by field).
 
     A stamp present in one bag and not in the other is a difference (field
     ``'<missing>'``; ``'<ended>'`` past the end of the shorter run).
+
+    :param until_ns: compare only stamps up to this one [ns] (``None``: all)
     """
     names = [T.resolve(t, namespace) for t in topics]
     a = read_bag(bag_a, names).messages
@@ -92,6 +95,9 @@ def first_divergence(bag_a: str | Path, bag_b: str | Path,
     for topic in names:
         ma = {_stamp_of(m, s): m for s, m in a.get(topic, [])}
         mb = {_stamp_of(m, s): m for s, m in b.get(topic, [])}
+        if until_ns is not None:
+            ma = {k: v for k, v in ma.items() if k <= until_ns}
+            mb = {k: v for k, v in mb.items() if k <= until_ns}
         if not ma and not mb:
             continue
         end = min(max(ma, default=-1), max(mb, default=-1))

@@ -46,7 +46,9 @@ from .run_series import (
 if TYPE_CHECKING:       # the scenario parser is imported where it is used (pydantic)
     from unicycle_scenario.spec import Scenario
 
-__all__ = ['BagReadError', 'BagMessages', 'RawTopic', 'RawBag', 'read_raw', 'read_bag',
+__all__ = ['BagReadError', 'BagMessages', 'RawTopic', 'RawBag', 'MCAP_MAGIC', 'bag_files',
+           'McapScan', 'scan_mcap',
+           'read_raw', 'read_bag',
            'load_run', 'read_run_metadata', 'embedded_scenario_text', 'scenario_from_bag',
            'read_run_report']
 
@@ -64,14 +66,21 @@ class BagMessages:
     messages: dict[str, list[tuple[int, Any]]]
     custom_data: dict[str, str]
     definitions: dict[str, str] = field(default_factory=dict)   # type -> ros2msg text
+    #: why the bag was read only to its last whole record, per file cut short (empty:
+    #: every file whole)
+    problems: tuple[str, ...] = ()
 
 
 def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> BagMessages:
     """All messages of the bag (or of ``topics``), deserialized with rosbags.
 
-    :param path: bag directory (with ``metadata.yaml``)
+    A bag whose file does not end in the MCAP magic (its writer was killed, or the file
+    was cut), or without ``metadata.yaml``, is read linearly to its last whole record
+    (:func:`read_raw`; :attr:`BagMessages.problems` says where it stopped).
+
+    :param path: bag directory (``metadata.yaml`` optional) or an MCAP file
     :param topics: topics to read; default every topic
-    :raises BagReadError: when rosbags cannot open or read the bag
+    :raises BagReadError: when the path is not a bag (:func:`bag_files`) or holds no message
     """
     from rosbags.interfaces import MessageDefinitionFormat
     from rosbags.rosbag2 import Reader
@@ -82,11 +91,17 @@ def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> BagMessag
     path = Path(path)
     wanted = set(topics) if topics is not None else None
     store = get_typestore(Stores.EMPTY)
+    files = bag_files(path)
+    if path.is_file() or not (path / 'metadata.yaml').is_file() or \
+            not all(_intact(f) for f in files):
+        return _read_bag_linear(path, wanted, store)
     out: dict[str, list[tuple[int, Any]]] = {}
     types: dict[str, str] = {}
     definitions: dict[str, str] = {}
     try:
         with Reader(path) as reader:
+            if reader.message_count == 0:
+                raise BagReadError(f'{path}: the bag holds no message (empty)')
             connections = []
             registered: set[str] = set()
             for conn in reader.connections:
@@ -159,6 +174,10 @@ def _profiles(value: Any) -> tuple[dict[str, Any], ...]:
     return tuple(v for v in (value or []) if isinstance(v, dict))
 
 
+#: the 8 bytes every MCAP file starts (and, when closed, ends) with
+MCAP_MAGIC = b'\x89MCAP0\r\n'
+
+
 def _mcap_files(path: Path) -> list[Path]:
     if path.is_file():
         return [path]
@@ -173,6 +192,152 @@ def _mcap_files(path: Path) -> list[Path]:
     return sorted(path.glob('*.mcap'))
 
 
+def bag_files(path: str | Path) -> list[Path]:
+    """The MCAP files of a bag, each checked to be one: it exists, starts with the MCAP
+    magic and holds a record beyond it.  Every tool opens a bag through this, so that a
+    text file, a file of only the magic bytes or a directory without a bag is refused with
+    the same message.
+
+    :param path: bag directory (``metadata.yaml`` optional) or an MCAP file
+    :raises BagReadError: naming the path and what it is instead
+    """
+    path = Path(path)
+    if not path.exists():
+        raise BagReadError(f'{path}: cannot read the bag: no such file or directory')
+    files = _mcap_files(path)
+    if not files:
+        raise BagReadError(f'{path}: not a bag: no MCAP file in it')
+    for file in files:
+        with open(file, 'rb') as f:
+            head = f.read(len(MCAP_MAGIC) + 9)       # the magic and a record's opcode+length
+        if not head.startswith(MCAP_MAGIC):
+            raise BagReadError(f'{file}: not an MCAP file (it starts with {head[:8]!r}, not '
+                               f'the MCAP magic)')
+        if len(head) < len(MCAP_MAGIC) + 9:
+            raise BagReadError(f'{file}: an MCAP file of {file.stat().st_size} bytes: no '
+                               'record after the magic (empty)')
+    return files
+
+
+def _intact(file: Path) -> bool:
+    """The file ends with the MCAP magic (its writer closed it)."""
+    with open(file, 'rb') as f:
+        f.seek(0, 2)
+        if f.tell() < 2 * len(MCAP_MAGIC):
+            return False
+        f.seek(-len(MCAP_MAGIC), 2)
+        return f.read() == MCAP_MAGIC
+
+
+@dataclass(frozen=True)
+class McapScan:
+    """Every whole record of one MCAP file, in file order, and where reading stopped."""
+
+    records: list[Any]
+    messages: int
+    complete: bool
+    problem: str
+
+
+#: MCAP opcodes (the MCAP specification): a record is opcode (1 byte), length (uint64 LE),
+#: content
+_OPCODES = {0x01: 'Header', 0x02: 'Footer', 0x03: 'Schema', 0x04: 'Channel', 0x05: 'Message',
+            0x06: 'Chunk', 0x07: 'MessageIndex', 0x08: 'ChunkIndex', 0x09: 'Attachment',
+            0x0A: 'AttachmentIndex', 0x0B: 'Statistics', 0x0C: 'Metadata',
+            0x0D: 'MetadataIndex', 0x0E: 'SummaryOffset', 0x0F: 'DataEnd'}
+_CHUNK = 0x06
+_FOOTER = 0x02
+
+
+def _parse_record(body: bytes) -> list[Any]:
+    """The records of one top-level MCAP record (a chunk: the records in it), CRCs checked.
+
+    :raises Exception: any parse, decompression or CRC error of a damaged record
+    """
+    import io
+
+    from mcap.exceptions import EndOfFile
+    from mcap.stream_reader import StreamReader
+
+    stream = io.BytesIO(body)
+    out: list[Any] = []
+    try:
+        for record in StreamReader(stream, skip_magic=True, validate_crcs=True).records:
+            out.append(record)
+    except EndOfFile:
+        if stream.tell() < len(body):
+            raise
+    return out
+
+
+def _resync(data: bytes, start: int) -> int | None:
+    """The offset of the next chunk after ``start`` that parses whole (``None``: none)."""
+    pos = data.find(bytes([_CHUNK]), start)
+    while pos != -1:
+        length = int.from_bytes(data[pos + 1:pos + 9], 'little')
+        if pos + 9 + length <= len(data):
+            try:
+                if _parse_record(data[pos:pos + 9 + length]):
+                    return pos
+            except Exception:  # noqa: BLE001 - not a chunk here: look further
+                pass
+        pos = data.find(bytes([_CHUNK]), pos + 1)
+    return None
+
+
+def scan_mcap(file: Path) -> McapScan:
+    """Every whole record of ``file``, read linearly (no index needed): a record cut by the
+    end of the file ends the reading; a damaged one (a chunk whose CRC or compression
+    fails, a record header that is not one) is skipped and reading goes on at the next
+    record (or the next chunk that parses whole), so that every intact chunk is kept."""
+    data = file.read_bytes()
+    records: list[Any] = []
+    damaged: list[str] = []
+    cut = ''
+    pos, n = len(MCAP_MAGIC), len(data)
+    while pos < n:
+        op = data[pos]
+        length = int.from_bytes(data[pos + 1:pos + 9], 'little')
+        end = pos + 9 + length
+        if op in _OPCODES and end > n:
+            nxt = _resync(data, pos + 1)        # a damaged length, or the end of the file
+            if nxt is None:
+                cut = (f'the file ends inside a {_OPCODES[op]} record at byte {pos} of '
+                       f'{n} (cut short)')
+                break
+            damaged.append(f'a damaged {_OPCODES[op]} at byte {pos} skipped (its length '
+                           'runs past the end of the file)')
+            pos = nxt
+            continue
+        if op == _FOOTER:
+            if data[end:] != MCAP_MAGIC:
+                cut = f'the file ends {n - end} bytes after its footer, not with the MCAP magic'
+            break
+        try:
+            if op not in _OPCODES:
+                raise ValueError(f'opcode {op:#04x} is not an MCAP record')
+            records.extend(_parse_record(data[pos:end]))
+            pos = end
+        except Exception as err:  # noqa: BLE001 - a damaged record: skip it
+            why = f'{type(err).__name__}: {err}' if str(err) else type(err).__name__
+            name = _OPCODES.get(op, 'record')
+            nxt = end if op in _OPCODES and end <= n else _resync(data, pos + 1)
+            if nxt is None:
+                cut = f'a damaged {name} at byte {pos} ({why}), no whole chunk after it'
+                break
+            damaged.append(f'a damaged {name} at byte {pos} skipped ({why})')
+            pos = nxt
+    else:
+        cut = f'the file ends at byte {n} without a footer (cut short)'
+    messages = sum(1 for r in records if type(r).__name__ == 'Message')
+    problems = [*damaged, *([cut] if cut else [])]
+    if not problems:
+        return McapScan(records, messages, True, '')
+    return McapScan(records, messages, False,
+                 f'{file.name} ({n} bytes): {"; ".join(problems)}; read every whole record: '
+                 f'{messages} messages')
+
+
 def read_raw(path: str | Path, topics: Iterable[str] | None = None) -> RawBag:
     """The serialized messages of a bag, read linearly with the ``mcap`` stream reader:
     no index needed, so a bag whose writer was killed -- even one cut inside a record --
@@ -185,43 +350,44 @@ def read_raw(path: str | Path, topics: Iterable[str] | None = None) -> RawBag:
     :param path: bag directory (rosbag2 layout, or any directory of ``.mcap`` files) or an
         MCAP file
     :param topics: topics to keep (default: all)
-    :raises BagReadError: when there is no MCAP file
+    :raises BagReadError: when the path holds no MCAP file (:func:`bag_files`) or no
+        message at all
     """
     from mcap.records import Channel, Message, Schema
-    from mcap.stream_reader import StreamReader
 
     path = Path(path)
-    files = _mcap_files(path)
-    if not files:
-        raise BagReadError(f'{path}: no MCAP file (not a bag directory?)')
+    files = bag_files(path)
     wanted = set(topics) if topics is not None else None
     out_topics: dict[str, RawTopic] = {}
     messages: list[tuple[str, int, int, bytes]] = []
     problems: list[str] = []
+    total = 0
     for file in files:
         schemas: dict[int, Any] = {}
         channels: dict[int, Any] = {}
-        try:
-            with open(file, 'rb') as f:
-                for record in StreamReader(f, validate_crcs=True).records:
-                    if isinstance(record, Schema):
-                        schemas[record.id] = record
-                    elif isinstance(record, Channel):
-                        channels[record.id] = record
-                        if wanted is None or record.topic in wanted:
-                            schema = schemas.get(record.schema_id)
-                            out_topics.setdefault(record.topic, RawTopic(
-                                record.topic, schema.name if schema else '',
-                                schema.data.decode('utf-8') if schema else '',
-                                _profiles(record.metadata.get('offered_qos_profiles'))))
-                    elif isinstance(record, Message):
-                        channel = channels.get(record.channel_id)
-                        if channel is not None and channel.topic in out_topics:
-                            messages.append((channel.topic, record.log_time,
-                                             len(messages), bytes(record.data)))
-        except Exception as err:  # noqa: BLE001 - a file cut short ends in any parse error
-            problems.append(f'{file.name}: cut short after {len(messages)} messages '
-                            f'({type(err).__name__}: {err})')
+        scan = scan_mcap(file)
+        total += scan.messages
+        if not scan.complete:
+            problems.append(scan.problem)
+        for record in scan.records:
+            if isinstance(record, Schema):
+                schemas[record.id] = record
+            elif isinstance(record, Channel):
+                channels[record.id] = record
+                if wanted is None or record.topic in wanted:
+                    schema = schemas.get(record.schema_id)
+                    out_topics.setdefault(record.topic, RawTopic(
+                        record.topic, schema.name if schema else '',
+                        schema.data.decode('utf-8') if schema else '',
+                        _profiles(record.metadata.get('offered_qos_profiles'))))
+            elif isinstance(record, Message):
+                channel = channels.get(record.channel_id)
+                if channel is not None and channel.topic in out_topics:
+                    messages.append((channel.topic, record.log_time,
+                                     len(messages), bytes(record.data)))
+    if total == 0:
+        raise BagReadError(f'{path}: the bag holds no message'
+                           + (f' ({"; ".join(problems)})' if problems else ' (empty)'))
     try:
         doc = yaml.safe_load((path / 'metadata.yaml').read_text(encoding='utf-8'))
         listed = doc['rosbag2_bagfile_information'].get('topics_with_message_count', [])
@@ -248,8 +414,6 @@ def _read_bag_linear(path: Path, wanted: set[str] | None, store: Any) -> BagMess
     from rosbags.typesys import get_types_from_msg
 
     raw = read_raw(path, wanted)
-    if not raw.messages:
-        raise BagReadError(f'{path}: no message readable')
     registered: set[str] = set()
     out: dict[str, list[tuple[int, Any]]] = {name: [] for name in raw.topics}
     for topic in raw.topics.values():
@@ -264,7 +428,8 @@ def _read_bag_linear(path: Path, wanted: set[str] | None, store: Any) -> BagMess
     if raw.problems:
         custom.setdefault(BAG_STATE_KEY, BAG_STATE_RECORDING)
     return BagMessages(path, {n: t.type for n, t in raw.topics.items()}, out, custom,
-                       {t.type: t.definition for t in raw.topics.values() if t.definition})
+                       {t.type: t.definition for t in raw.topics.values() if t.definition},
+                       raw.problems)
 
 
 def _deserialize(store: Any, raw: bytes, msgtype: str) -> Any:
@@ -308,24 +473,31 @@ def _listed_counts(path: Path) -> dict[str, int]:
 
 
 def read_run_metadata(path: str | Path, name: str = RUN_METADATA_NAME) -> dict[str, str]:
-    """The MCAP metadata record ``name`` of the bag (merged if repeated); ``{}`` if none."""
-    from mcap.reader import make_reader
+    """The MCAP metadata record ``name`` of the bag (merged if repeated); ``{}`` if none.
 
-    path = Path(path)
-    try:
-        doc = yaml.safe_load((path / 'metadata.yaml').read_text(encoding='utf-8'))
-        files = doc['rosbag2_bagfile_information']['relative_file_paths']
-    except (OSError, KeyError, TypeError, yaml.YAMLError) as err:
-        raise BagReadError(f'{path}: no readable metadata.yaml: {err}') from None
+    Found wherever it is in the file: through the summary of a closed file, else by
+    reading the file linearly to its last whole record (a file cut short, a writer
+    killed); ``metadata.yaml`` is not needed.
+
+    :raises BagReadError: when the path is not a bag (:func:`bag_files`)
+    """
+    from mcap.reader import make_reader
+    from mcap.records import Metadata
+
     out: dict[str, str] = {}
-    for rel in files:
-        try:
-            with open(path / Path(rel).name, 'rb') as f:
-                for record in make_reader(f).iter_metadata():
-                    if record.name == name:
-                        out.update(record.metadata)
-        except Exception:  # noqa: BLE001 - a truncated file: keep what was read
-            continue
+    for file in bag_files(path):
+        if _intact(file):
+            try:
+                with open(file, 'rb') as f:
+                    for record in make_reader(f).iter_metadata():
+                        if record.name == name:
+                            out.update(record.metadata)
+                continue
+            except Exception:  # noqa: BLE001 - a damaged summary: read the file linearly
+                pass
+        for record in scan_mcap(file).records:
+            if isinstance(record, Metadata) and record.name == name:
+                out.update(record.metadata)
     return out
 
 
@@ -334,8 +506,7 @@ def read_run_report(path: str | Path) -> RunReport | None:
     (:data:`~unicycle_scenario.bag_format.RUN_REPORT_METADATA_NAME`); ``None`` when the bag
     has none (recorder killed, or it never saw the final status).
 
-    :raises BagReadError: when the bag has no readable ``metadata.yaml`` or the stored
-        report is not one
+    :raises BagReadError: when the path is not a bag or the stored report is not one
     """
     text = read_run_metadata(path, RUN_REPORT_METADATA_NAME).get(RUN_REPORT_KEY)
     if text is None:
@@ -424,14 +595,16 @@ def load_run(path: str | Path, namespace: str = T.NAMESPACE) -> RunSeries:
     joints = dict(zip(JOINT_FIELDS, (aligned(name[T.JOINT_STATES], _joint(WHEEL_JOINT)),
                                      aligned(name[T.JOINT_STATES], _joint(TURNTABLE_JOINT)))))
     warnings: list[str] = []
+    for problem in bag.problems:
+        warnings.append(f'{problem}; its last step read is at t = {t[-1]:.2f} s')
     state = bag.custom_data.get(BAG_STATE_KEY)
-    if state == BAG_STATE_RECORDING:
+    if state == BAG_STATE_RECORDING and not bag.problems:
         warnings.append('the recorder did not close this bag (killed?): its last second '
                         'or so is missing')
     listed = _listed_counts(path)
     short = {t: (len(bag.messages.get(t, [])), n) for t, n in listed.items()
              if t in bag.messages and len(bag.messages[t]) < n}
-    if short:
+    if short and not bag.problems:
         topic, (got, n) = next(iter(short.items()))
         warnings.append(f'the file holds fewer messages than metadata.yaml lists (e.g. {topic}: '
                         f'{got} of {n}): cut short?')

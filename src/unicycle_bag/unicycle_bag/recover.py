@@ -15,14 +15,13 @@ import sys
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import yaml
 from mcap.records import Channel, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader
 
 from unicycle_scenario.bag_format import RECOVERED_KEY
 
+from .bag_reader import BagReadError, bag_files, scan_mcap
 from .bag_writer import BagWriter, BagWriterError, QosSpec, TopicSpec
 from .msg_definitions import message_definition
 
@@ -47,34 +46,34 @@ class RecoveryReport:
     original: Path | None
 
 
-def _read_records(path: Path) -> tuple[list[Any], bool, str]:
-    records: list[Any] = []
-    try:
-        with open(path, 'rb') as f:
-            for record in StreamReader(f, validate_crcs=True).records:
-                records.append(record)
-    except Exception as err:  # noqa: BLE001 - a truncated file ends in any parse error
-        return records, False, f'{type(err).__name__}: {err}'
-    return records, True, ''
-
-
 def recover_bag(directory: str | Path, keep_original: bool = True) -> RecoveryReport:
     """Rewrite a bag whose writer was killed as a closed, fully indexed bag.
 
-    Reads every complete record of the MCAP file (stopping at a truncated one), then
-    writes the schemas, channels, metadata records and messages (in log-time order) to a
-    new MCAP file with summary and a new ``metadata.yaml``.  A closed bag is rewritten
+    Reads every whole record of the MCAP file (:func:`~unicycle_bag.bag_reader.scan_mcap`:
+    to a cut at the end, past a damaged chunk to the intact ones after it), then writes
+    the schemas, channels, metadata records and messages (in log-time order) to a new
+    MCAP file with summary and a new ``metadata.yaml``.  A closed bag is rewritten
     unchanged in content.
 
-    :param directory: the bag directory (with ``metadata.yaml``)
+    :param directory: the bag directory (``metadata.yaml`` optional)
     :param keep_original: keep the old MCAP file as ``<name>.orig``
-    :raises FileNotFoundError: when the directory has no ``metadata.yaml`` or MCAP file
+    :raises BagReadError: when the directory holds no MCAP file, or one that is not a bag
     """
     directory = Path(directory)
-    meta = yaml.safe_load((directory / 'metadata.yaml').read_text(encoding='utf-8'))
-    info = meta['rosbag2_bagfile_information']
-    storage = directory / Path(info['relative_file_paths'][0]).name
-    records, complete, problem = _read_records(storage)
+    if not directory.is_dir():
+        raise BagReadError(f'{directory}: not a bag directory')
+    storage = bag_files(directory)[0]
+    try:
+        meta = yaml.safe_load((directory / 'metadata.yaml').read_text(encoding='utf-8'))
+        info = dict(meta['rosbag2_bagfile_information'])
+    except (OSError, KeyError, TypeError, yaml.YAMLError):
+        info = {}                 # the topics and custom data come from the file alone
+    scan = scan_mcap(storage)
+    if not any(isinstance(r, (Schema, Channel, Message, Metadata)) for r in scan.records):
+        raise BagReadError(f'{directory}: the bag holds no topic, message or metadata'
+                           + (f' ({scan.problem})' if scan.problem else ' (empty)')
+                           + ': nothing to recover')
+    records, complete, problem = scan.records, scan.complete, scan.problem
 
     schemas = {r.id: r for r in records if isinstance(r, Schema)}
     channels = {r.id: r for r in records if isinstance(r, Channel)}
@@ -145,11 +144,15 @@ def recover_main(argv: Iterable[str] | None = None) -> int:
     for bag in args.bags:
         try:
             report = recover_bag(bag, keep_original=not args.no_backup)
+        except BagReadError as err:
+            print(f'bag_recover: {err}', file=sys.stderr)
+            status = 2
+            continue
         except (OSError, KeyError, ValueError, BagWriterError) as err:
             print(f'{bag}: cannot recover: {err}', file=sys.stderr)
-            status = 1
+            status = status or 1
             continue
-        state = 'intact' if report.complete else f'truncated ({report.problem})'
+        state = 'intact' if report.complete else f'damaged or cut short ({report.problem})'
         print(f'{bag}: {report.messages} messages recovered, file was {state}')
     return status
 

@@ -12,8 +12,10 @@ from pathlib import Path
 import pytest
 
 from unicycle_bringup import run_cli
-from unicycle_bringup.arguments import DOMAIN_ID_MAX, domain_id
 from unicycle_model.config import ConfigError
+
+#: the largest ROS_DOMAIN_ID (the RTPS port of domain 233 is beyond 65535)
+DOMAIN_ID_MAX = 232
 
 SCENARIO = """
 name: checked
@@ -79,6 +81,10 @@ def test_a_runs_dir_that_cannot_hold_runs_is_refused(tmp_path, capsys):
 
 
 def test_domain_id_accepts_the_whole_range_and_names_its_source():
+    from unicycle_bringup.arguments import DOMAIN_ID_MAX as largest
+    from unicycle_bringup.arguments import domain_id
+
+    assert largest == DOMAIN_ID_MAX
     assert domain_id('0', 'x') == 0 and domain_id(DOMAIN_ID_MAX, 'x') == DOMAIN_ID_MAX == 232
     with pytest.raises(ConfigError, match=r'\$ROS_DOMAIN_ID = 233 is out of range \[0, 232\]'):
         domain_id(' 233 ', '$ROS_DOMAIN_ID')

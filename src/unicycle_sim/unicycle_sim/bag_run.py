@@ -27,7 +27,12 @@ from typing import Any
 
 import yaml
 
-from unicycle_bag.bag_reader import BagReadError, embedded_scenario_text, read_run_metadata
+from unicycle_bag.bag_reader import (
+    BagReadError,
+    embedded_scenario_text,
+    read_raw,
+    read_run_metadata,
+)
 from unicycle_model.config import ConfigError, node_parameters
 from unicycle_model.setpoints import SetpointLimits
 from unicycle_scenario.bag_format import FILE_KEY_PREFIX, RUN_METADATA_NAME
@@ -104,6 +109,7 @@ def recorded_run(bag: str | Path, directory: str | Path | None = None,
     bag = Path(bag)
     meta = read_run_metadata(bag)
     if not meta:
+        read_raw(bag)           # an empty bag is named as one (BagReadError)
         raise NotOurBagError(f'{bag}: {feature} needs the bag\'s {RUN_METADATA_NAME!r} '
                              'metadata record (params files and scenario of the run); this '
                              'bag has none (not recorded by the unicycle recorder)')

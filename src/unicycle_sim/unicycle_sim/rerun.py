@@ -71,6 +71,9 @@ class RerunResult:
     overrides: Mapping[str, Mapping[str, Any]]
     divergence: Divergence | None
     wall_time: float
+    #: why the parent bag was read only to its last whole record (a file cut short: the
+    #: comparison stops at its last truth step); empty when it is whole
+    parent_problems: tuple[str, ...] = ()
 
 
 def recorded_setpoints(bag: str | Path, namespace: str = T.NAMESPACE) -> dict[int, Setpoint]:
@@ -164,15 +167,18 @@ def record_graph(run: RecordedRun, run_dir: str | Path, run_info: Mapping[str, s
     return run_dir / 'bag'
 
 
+def _truth_stamps(bag: Path) -> list[int]:
+    from unicycle_bag.bag_reader import read_raw
+    return [t for _, t, _ in read_raw(bag, [T.resolve(T.TRUTH)]).messages]
+
+
 def _recorded_length(run: RecordedRun, bag: Path) -> RecordedRun:
     """``run`` cut to the parent's recorded length: a run can end before its scenario's
     duration (an operator's Ctrl-C in a teleop session, ``run.duration`` set by the runner
     or a test); the re-run stops at the parent's last step (its last ``truth`` stamp)."""
-    from unicycle_bag.bag_reader import read_raw
-
     robot = run.params('plant', RobotParams, 'robot')
     period = period_ns(robot.sensors.sample_rate)
-    stamps = [t for _, t, _ in read_raw(bag, [T.resolve(T.TRUTH)]).messages]
+    stamps = _truth_stamps(bag)
     if not stamps:
         return run
     last_k = round(max(stamps) / period)
@@ -230,7 +236,13 @@ def rerun(bag: str | Path, overrides: Sequence[str] = (), out: str | Path | None
         steps = record_inprocess(run, out, info, recorded_setpoints(bag)
                                  if setpoints == 'recorded' else None)
     wall = time.perf_counter() - start
-    return RerunResult(new_bag, bag, steps, over, first_divergence(bag, new_bag), wall)
+    from unicycle_bag.bag_reader import read_raw
+    problems = read_raw(bag, [T.resolve(T.TRUTH)]).problems
+    # a parent cut short lost the tail of its last step: compare up to its last truth step
+    until = max(_truth_stamps(bag)) if problems else None
+    return RerunResult(new_bag, bag, steps, over, first_divergence(bag, new_bag,
+                                                                   until_ns=until),
+                       wall, problems)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -259,6 +271,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     over = ', '.join(f'{n}:{k}={v}' for n, p in res.overrides.items() for k, v in p.items())
     print(f'rerun of {res.parent}: {res.steps} steps in {res.wall_time:.1f} s, overrides: '
           f'{over or "none"}\nbag   {res.bag}')
+    for problem in res.parent_problems:
+        print(f'note  the parent bag: {problem}; compared up to its last truth step')
     if res.divergence is None:
         print('trajectory bit-identical to the parent bag (every simulated topic)')
         return 0
