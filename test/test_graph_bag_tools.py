@@ -190,3 +190,22 @@ def test_rerun_through_the_graph_reproduces_a_graph_bag_and_links_its_parent(gra
     meta = read_run_metadata(res.bag)
     assert meta['parent_bag'] == str(graph_bag.resolve())
     assert meta['runner'] == 'rerun (graph)'
+
+
+def test_every_status_the_graph_publishes_carries_a_stamp(graph_bag):
+    """No ``/diagnostics`` message of the graph (the recorder's own included, start-up
+    statuses before the first step too) has header stamp 0, which ROS tools read as "no
+    stamp": read back with rosbags."""
+    from rosbags.highlevel import AnyReader
+
+    unstamped, seen = [], set()
+    with AnyReader([graph_bag]) as reader:
+        conns = [c for c in reader.connections if c.topic == '/diagnostics']
+        for conn, _log, raw in reader.messages(connections=conns):
+            msg = reader.deserialize(raw, conn.msgtype)
+            names = tuple(s.name for s in msg.status)
+            seen.update(names)
+            if msg.header.stamp.sec == 0 and msg.header.stamp.nanosec == 0:
+                unstamped.append((names, [s.message for s in msg.status]))
+    assert '/unicycle/recorder' in seen and '/unicycle/plant' in seen, seen
+    assert unstamped == []

@@ -65,7 +65,8 @@ from unicycle_lockstep.cdr import stamp_ns as cdr_stamp_ns
 from unicycle_lockstep.readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trace
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
-from unicycle_ros.node import READY_PERIOD, READY_REPEAT, Profiler, spin_turn
+from unicycle_ros.convert import to_time
+from unicycle_ros.node import READY_PERIOD, READY_REPEAT, Profiler, spin_turn, status_stamp_ns
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import DIAGNOSTICS_QOS
 from unicycle_scenario import topics as T
@@ -280,7 +281,8 @@ class RecorderNode(Node):
                          KeyValue(key='unmatched', value=','.join(unmatched)),
                          KeyValue(key=MATCHED_KEY, value=matched)]
         arr = DiagnosticArray()
-        arr.header.stamp = self.get_clock().now().to_msg()
+        arr.header.stamp = to_time(status_stamp_ns(self._clock_ns or
+                                                   self.get_clock().now().nanoseconds))
         arr.status = [status]
         self._last_status = arr
         self._ready_pub.publish(arr)

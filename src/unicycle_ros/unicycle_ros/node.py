@@ -60,7 +60,7 @@ from .params import declare_params
 from .qos import CLOCK_QOS, DIAGNOSTICS_QOS
 
 __all__ = ['GraphNode', 'run_node', 'EXIT_OK', 'EXIT_BAD_CONFIG', 'EXIT_STALLED', 'EXIT_FAILED',
-           'Profiler', 'PROFILE_ENV', 'spin_turn']
+           'Profiler', 'PROFILE_ENV', 'spin_turn', 'status_stamp_ns']
 
 EXIT_OK = 0
 EXIT_FAILED = 1        # the run ended with a failure verdict (fall, ...)
@@ -78,6 +78,22 @@ READY_REPEAT = 0.25
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
 ERROR = DiagnosticStatus.ERROR
+
+
+def status_stamp_ns(clock_ns: int, event_ns: int = 0) -> int:
+    """The header stamp [ns] of a status on ``/diagnostics``: never 0, which a ROS tool
+    reads as "no stamp".
+
+    :param clock_ns: the node's clock now (ROS time; in lockstep simulated time, 0 until the
+        first step)
+    :param event_ns: the time of the event the status reports (simulated time in lockstep);
+        0: none (a start-up status)
+    :returns: ``event_ns`` when given, else ``clock_ns``, else -- a lockstep graph that has
+        not stepped yet -- the system clock (ROS time, as a realtime graph stamps)
+    """
+    if event_ns > 0:
+        return event_ns
+    return clock_ns if clock_ns > 0 else time.time_ns()
 
 
 class GraphNode(Node):
@@ -182,6 +198,7 @@ class GraphNode(Node):
                                   hardware_id='unicycle',
                                   values=[KeyValue(key=MATCHED_KEY, value=text)])
         arr = DiagnosticArray()
+        arr.header.stamp = to_time(status_stamp_ns(self.get_clock().now().nanoseconds))
         arr.status = [status]
         self._diag_pub.publish(arr)
 
@@ -220,7 +237,8 @@ class GraphNode(Node):
 
         :param level: ``DiagnosticStatus.OK``, ``WARN`` or ``ERROR``.
         :param message: one-line summary.
-        :param stamp_ns: time of the event [ns] (simulated time in lockstep).
+        :param stamp_ns: time of the event [ns] (simulated time in lockstep); 0: none, the
+            status is stamped with the node's clock (:func:`status_stamp_ns`).
         :param values: key/value details.
         """
         key = (level, message)
@@ -232,7 +250,7 @@ class GraphNode(Node):
                                   hardware_id='unicycle')
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         arr = DiagnosticArray()
-        arr.header.stamp = to_time(stamp_ns)
+        arr.header.stamp = to_time(status_stamp_ns(self.get_clock().now().nanoseconds, stamp_ns))
         arr.status = [status]
         self._last_diag_msg = arr
         self._diag_pub.publish(arr)
