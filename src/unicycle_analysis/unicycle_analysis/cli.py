@@ -6,7 +6,10 @@ Summary and plot of a run; ``--figure`` draws thesis-style figure sets by name
 topic (:mod:`unicycle_analysis.csv_export`).
 The scenario (for the pass criteria and settling windows) is, in order: ``--scenario``,
 the scenario file embedded in the bag's run metadata record, none (figures only).
-Exit status: 0 pass (or no criteria), 1 fail, 2 the bag or scenario cannot be read.
+A bag cut short is judged on the part read, and the summary says where it stopped (a run
+cut before its scenario's end fails: "run ended early").
+Exit status: 0 pass (or no criteria), 1 fail, 2 the bag or scenario cannot be read (no
+bag, not an MCAP file, no message).
 """
 
 from __future__ import annotations

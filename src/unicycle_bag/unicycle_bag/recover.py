@@ -133,7 +133,10 @@ def recover_bag(directory: str | Path, keep_original: bool = True) -> RecoveryRe
 
 
 def recover_main(argv: Iterable[str] | None = None) -> int:
-    """Console script ``bag_recover <bag_dir>...``: repair bags of killed recorders."""
+    """Console script ``bag_recover <bag_dir>...``: repair bags of killed recorders.
+
+    Exit status: 0 every bag rewritten, 2 one is no bag (not an MCAP file, nothing in it),
+    1 one could not be rewritten."""
     parser = argparse.ArgumentParser(prog='bag_recover',
                                      description=(recover_bag.__doc__ or '').split('\n')[0])
     parser.add_argument('bags', nargs='+', type=Path, help='bag directories')

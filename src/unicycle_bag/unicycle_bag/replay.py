@@ -23,7 +23,8 @@ terminal, keys ``space`` (pause/resume), ``s`` (step), ``q`` (quit).
 Bags cut short by a kill play up to the cut (read linearly with
 :func:`unicycle_bag.bag_reader.read_raw`; a warning says so).  Foreign bags play too:
 only the message types must be importable here (others are skipped with a warning).
-Exit status: 0 done, 2 the bag cannot be read or the options are bad.
+Exit status: 0 done, 2 the bag cannot be read (no bag, not an MCAP file, no message) or
+the options are bad.
 """
 
 from __future__ import annotations

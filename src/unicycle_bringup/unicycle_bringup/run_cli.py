@@ -119,10 +119,6 @@ def _domain(args: argparse.Namespace) -> tuple[int, str, DomainLock | None]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from unicycle_analysis.plot import plot_run
-    from unicycle_analysis.summary import format_summary, judge_run
-    from unicycle_bag.bag_reader import load_run
-
     graph = build_graph(record=True)
     try:
         scenario = resolve_scenario(args.scenario)
@@ -176,6 +172,10 @@ def _run(args: argparse.Namespace) -> int:
         for line in (run_dir / 'logs' / 'plant.log').read_text(errors='replace').splitlines()[-5:]:
             print(f'  plant: {line}', file=sys.stderr)
         return 3
+    from unicycle_analysis.plot import plot_run      # after the checks: matplotlib is slow
+    from unicycle_analysis.summary import format_summary, judge_run
+    from unicycle_bag.bag_reader import load_run
+
     run = load_run(run_dir / 'bag')
     metrics, verdict = judge_run(scenario, run)
     png = plot_run(run, run_dir / 'time_histories.png', title=f'{scenario.name} ({args.mode})')

@@ -24,9 +24,11 @@ import sys
 import time
 from pathlib import Path
 
+from unicycle_model.config import ConfigError
 from unicycle_scenario.locate import config_dir, dds_environment
 from unicycle_scenario.report import read_run_report
 
+from .arguments import domain_id
 from .graph_runner import pick_domain
 
 __all__ = ['main']
@@ -51,11 +53,16 @@ def main(argv: list[str] | None = None) -> int:
     if not os.isatty(sys.stdin.fileno()):
         print('teleop: needs a terminal (stdin is not a tty)', file=sys.stderr)
         return 2
+    env_domain = os.environ.get('ROS_DOMAIN_ID', '').strip()
+    try:
+        given = domain_id(env_domain, '$ROS_DOMAIN_ID') if env_domain else None
+    except ConfigError as err:
+        print(f'teleop: {err}', file=sys.stderr)
+        return 2
     args.runs_dir.mkdir(parents=True, exist_ok=True)
     log_path = args.runs_dir / f'teleop-runner-{os.getpid()}.log'
-    env_domain = os.environ.get('ROS_DOMAIN_ID', '').strip()
-    lock = None if env_domain else pick_domain()
-    domain = int(env_domain) if env_domain else lock.domain  # type: ignore[union-attr]
+    lock = None if given is not None else pick_domain()
+    domain = given if given is not None else lock.domain  # type: ignore[union-attr]
     env = {**os.environ, **dds_environment(), 'ROS_DOMAIN_ID': str(domain)}
     started = time.time() - 1.0
     cmd = [sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', args.scenario,
