@@ -172,7 +172,7 @@ def _run(args: argparse.Namespace) -> int:
         for line in (run_dir / 'logs' / 'plant.log').read_text(errors='replace').splitlines()[-5:]:
             print(f'  plant: {line}', file=sys.stderr)
         return 3
-    from unicycle_analysis.plot import plot_run      # after the checks: matplotlib is slow
+    from unicycle_analysis.plot import plot_run  # after the checks: matplotlib is slow
     from unicycle_analysis.summary import format_summary, judge_run
     from unicycle_bag.bag_reader import load_run
 
