@@ -77,10 +77,8 @@ def existing_file(path: str | Path, source: str) -> Path:
     :raises ConfigError: naming ``source`` and the path
     """
     p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f'{source} = {str(path)!r}: no such file')
-    if not os.access(p, os.R_OK):
-        raise ConfigError(f'{source} = {str(path)!r}: not readable')
+    if not (p.is_file() and os.access(p, os.R_OK)):
+        raise ConfigError(f'{source} = {str(path)!r}: no such readable file')
     return p
 
 
@@ -89,10 +87,9 @@ def existing_dir(path: str | Path, source: str) -> Path:
 
     :raises ConfigError: naming ``source`` and the path
     """
-    p = Path(path)
-    if not p.is_dir():
+    if not Path(path).is_dir():
         raise ConfigError(f'{source} = {str(path)!r}: no such directory')
-    return p
+    return Path(path)
 
 
 def check_launch_arguments(values: Mapping[str, str],

@@ -31,19 +31,16 @@ from unicycle_sim import run as sim_run
 
 SCENARIO = """
 name: damaged
-description: short run with a heading step and a sideways push
+description: a speed step and a push, 6 s
 duration: 6.0
-seed: 3
-initial: {wheel_speed: 3.3, heading_deg: 0.0, roll_deg: 0.0, pitch_deg: 0.0}
+seed: 11
+initial: {wheel_speed: 3.0, heading_deg: 0.0, roll_deg: 0.5, pitch_deg: 0.0}
 setpoints:
-  - {t: 1.0, heading_deg: 15.0}
+  - {t: 1.5, wheel_speed: 3.5}
 disturbances:
-  - {t: 2.5, kind: push, lateral_force: 60.0, height: 0.9, duration: 0.15}
-criteria:
-  no_fall: true
-  settling_time: 1.0
+  - {t: 3.0, kind: push, lateral_force: 40.0, height: 0.9, duration: 0.15}
+criteria: {no_fall: true, settling_time: 1.0}
 """
-
 
 @pytest.fixture(scope='module')
 def bag(tmp_path_factory) -> Path:
