@@ -10,7 +10,7 @@ MODE ?= lockstep
 DOMAIN ?=
 ENV := . tools/env.sh
 
-.PHONY: all setup run sim teleop test test-fast lint bench bench-realtime clean
+.PHONY: all setup run sim teleop test test-fast lint results results-check bench bench-realtime clean
 
 all: test
 
@@ -41,6 +41,14 @@ test-fast: setup
 
 lint: setup
 	@$(ENV) && tools/run-tests.sh --lint
+
+# every documented number (README.md, docs/**/*.md): regenerate all generated blocks and
+# check them fully; results-check is the fast check that `make test` runs as a test
+results: setup
+	@$(ENV) && python -m unicycle_experiments.results --write
+
+results-check: setup
+	@$(ENV) && python -m unicycle_experiments.results --check --fast
 
 bench: setup
 	@$(ENV) && python -m unicycle_bench.bench --out bench/results

@@ -35,7 +35,8 @@ from .messages import flatten, same_value
 from .metrics import RunMetrics, compute_metrics
 from .plot import plot_runs
 
-__all__ = ['SIMULATED_TOPICS', 'Divergence', 'first_divergence', 'metrics_table', 'main']
+__all__ = ['SIMULATED_TOPICS', 'Divergence', 'first_divergence', 'run_metrics', 'metrics_table',
+           'main']
 
 #: Topics whose payloads are a function of the scenario and seed alone (data-flow order:
 #: a divergence at one stamp is reported on the first of these that differs).
@@ -141,6 +142,22 @@ _ROWS: tuple[tuple[str, str, float, str], ...] = (
 assert {f for _, f, _, _ in _ROWS} <= {f.name for f in fields(RunMetrics)}
 
 
+def run_metrics(run: RunSeries, source: str = '<run>') -> RunMetrics:
+    """The metrics of a recorded run, judged on its scenario's settling windows when the
+    bag carries its scenario (our run metadata), else on every sample.
+
+    :param source: the bag's name, for the messages
+    """
+    try:
+        scenario = scenario_from_bag(run, source)
+    except ConfigError:
+        scenario = None
+    if scenario is None:
+        return compute_metrics(run)
+    st = scenario.criteria.settling_time
+    return compute_metrics(run, st, scenario.timeline.unsettled_intervals(st, scenario.duration))
+
+
 def _fmt(v: float) -> str:
     return f'{v:12.4g}' if math.isfinite(v) else f'{"n/a":>12s}'
 
@@ -176,18 +193,8 @@ def compare(bags: Sequence[str | Path], png: str | Path | None = None,
             notes.append(f'no metrics or time histories: {err}')
             runs, metrics = [], []
             break
-        try:
-            scenario = scenario_from_bag(run, str(bag))
-        except ConfigError:
-            scenario = None
-        if scenario is not None:
-            st = scenario.criteria.settling_time
-            m = compute_metrics(run, st, scenario.timeline.unsettled_intervals(
-                st, scenario.duration))
-        else:
-            m = compute_metrics(run)
         runs.append(run)
-        metrics.append(m)
+        metrics.append(run_metrics(run, str(bag)))
     labels = [Path(b).parent.name if Path(b).name == 'bag' else Path(b).name for b in bags]
     out = ['runs:'] + [f'  [{i}] {b}' for i, b in enumerate(bags)]
     if metrics:

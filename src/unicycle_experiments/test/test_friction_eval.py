@@ -10,11 +10,18 @@ import pytest
 
 from unicycle_bench.bench import bench_friction_laws, format_friction_rows
 from unicycle_experiments.friction_eval import (
+    QUESTIONS,
+    TABLE_SCENARIOS,
+    TABLE_SEEDS,
     VARIANTS,
     TableRow,
     available_variants,
+    check_block,
+    format_block,
+    format_summary,
     format_table,
     run_case,
+    table_variants,
     with_variant,
 )
 from unicycle_experiments.friction_figures import FIGURES, plant_lumped_level
@@ -80,14 +87,68 @@ def test_available_variants_are_the_registered_ones():
         available_variants(['no_such_law'])
 
 
-def test_table_aggregates_over_seeds():
-    def row(seed, fell, roll, hmax):
-        return TableRow('baseline', 'default', seed, fell, math.nan, not fell, roll, 2 * roll,
-                        hmax, hmax / 2, 10.0, 5.0)
-    text = format_table([row(1, False, 0.4, 6.0), row(2, True, 0.6, 8.0),
-                         row(3, False, 0.5, 30.0)])
-    line = text.splitlines()[2]
-    assert line.startswith('| baseline | default | 1/3 | 2/3 | 0.50 | 8.0 / 30.0 |')
+def _row(seed, fell, roll, hmax, method='baseline', scenario='default'):
+    return TableRow(method, scenario, seed, fell, 3.0 if fell else math.nan, not fell, roll,
+                    2 * roll, hmax, hmax / 2, 10.0, 5.0, 4.0)
+
+
+def test_table_cells_are_medians_with_their_range_and_pass_counts():
+    rows = [_row(1, False, 0.4, 6.0), _row(2, True, math.nan, math.nan),
+            _row(3, False, 0.5, 30.0), _row(4, False, 0.9, 8.0)]
+    text = format_table(rows)
+    head, _, line = text.splitlines()
+    assert head.startswith('| scenario | method | turntable layer | passed | falls | roll RMS')
+    # median of the three judged runs, their min-max; the fallen run counted, not averaged
+    assert line.startswith('| default | baseline | no | 3/4 | 1/4 | 0.50 (0.40–0.90) | '
+                           '1.00 (0.80–1.80) | 8.0 (6.0–30.0) |')
+    fell = format_table([_row(1, True, math.nan, math.nan)])
+    assert fell.splitlines()[2].startswith('| default | baseline | no | 0/1 | 1/1 | – | – |')
+
+
+def test_summary_counts_passes_per_scenario():
+    rows = [_row(1, False, 0.4, 6.0), _row(2, True, math.nan, math.nan),
+            _row(1, False, 0.4, 6.0, scenario='push'),
+            _row(1, False, 0.4, 6.0, method='mrac_all')]
+    lines = format_summary(rows, ['mrac_all', 'baseline']).splitlines()
+    assert lines[0] == ('| method | turntable layer | passed | falls | default passed | '
+                        'push passed |')
+    assert lines[2] == '| mrac_all | yes | 1/1 | 0/1 | 1/1 | 0/0 |'
+    assert lines[3] == '| baseline | no | 2/3 | 1/3 | 1/2 | 1/1 |'
+
+
+def test_every_question_compares_rows_on_the_same_layer():
+    """The fair table: within a question, a law with and without the turntable layer comes
+    as a pair (question 'layer'); everywhere else every row has the layer."""
+    for q in QUESTIONS:
+        layers = [bool(VARIANTS[v].params['friction.turntable_model']) for v in q.variants]
+        if q.key == 'layer':
+            assert layers == [False, True] * (len(layers) // 2), q.variants
+            for plain, tt in zip(q.variants[::2], q.variants[1::2]):
+                a = dict(VARIANTS[plain].params)
+                b = dict(VARIANTS[tt].params)
+                a.pop('friction.turntable_model')
+                b.pop('friction.turntable_model')
+                assert a == b, (plain, tt)               # nothing but the layer differs
+        else:
+            assert all(layers), (q.key, q.variants)
+    fixes = next(q for q in QUESTIONS if q.key == 'fixes')
+    full = dict(VARIANTS['mrac_all'].params)
+    for label in fixes.variants[1:-1]:                   # one fix taken away each
+        diff = {k for k, v in VARIANTS[label].params.items() if full[k] != v}
+        assert 1 <= len(diff) <= 2, (label, diff)        # papadopoulos: nominal off too
+    assert set(table_variants()) == {v for q in QUESTIONS for v in q.variants}
+    assert len(TABLE_SEEDS) == 20
+
+
+def test_the_blocks_read_from_the_rows():
+    rows = [_row(s, False, 0.3 + 0.01 * s, 5.0, method=m, scenario=sc)
+            for m in table_variants() for sc in TABLE_SCENARIOS for s in (1, 2)]
+    for name in ('summary', 'headline', 'readme', *(q.key for q in QUESTIONS)):
+        assert format_block(name, rows)
+    assert '`mrac_all` 12 of 12' in format_block('headline', rows)
+    with pytest.raises(KeyError, match='no block'):
+        format_block('nonsense', rows)
+    assert check_block('nonsense', '', fast=True) != []
 
 
 def test_bench_has_a_row_per_available_method():
@@ -128,10 +189,13 @@ def test_figure_judges_can_fail(baseline_case):
 def test_table_csv_round_trip(tmp_path):
     from unicycle_experiments.friction_eval import read_csv, write_csv
     rows = [TableRow('mrac_all', 'push', 3, False, math.nan, True, 0.5, 1.0, 7.0, 3.0, 9.0,
-                     11.5, ''),
+                     11.5, 2.25, ''),
             TableRow('none', 'default', 1, True, 4.2, False, 2.0, 20.0, math.nan, math.nan,
-                     math.nan, math.nan, 'fell')]
+                     math.nan, math.nan, 1.0 / 3.0, 'fell')]
     write_csv(rows, tmp_path / 't.csv')
     back = read_csv(tmp_path / 't.csv')
+    assert back[0].rms_roll_deg == 0.5 and math.isnan(back[0].fall_time)
+    assert back[1].max_turntable_speed_rad_s == 1.0 / 3.0          # exact: repr round trip
     assert format_table(back) == format_table(rows)
-    assert '| none | default | 1/1 | 0/1 | 2.00 | – / – | – | – | – |' in format_table(rows)
+    assert '| default | none | no | 0/1 | 1/1 | 2.00 (2.00–2.00) | 20.00 (20.00–20.00) | – |' \
+        in format_table(rows)

@@ -15,7 +15,8 @@ two HTML comments that Markdown renders as nothing::
 
 :func:`blocks` finds the blocks of a page, :func:`replace_block` gives the page with one block's
 text replaced (or raises if the block is missing or malformed), :func:`write_block` does that
-to a file.  Pure text functions: no ROS, no numerics.
+to a file, :func:`repo_root` finds the repository whose pages they are.  Pure text
+functions: no ROS, no numerics.
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 __all__ = ['Block', 'BlockError', 'blocks', 'find_block', 'replace_block', 'write_block',
-           'begin_marker', 'end_marker']
+           'begin_marker', 'end_marker', 'repo_root']
 
 _ID = r'[A-Za-z_][\w.]*:[\w.-]+'
 _BEGIN = re.compile(r'^<!-- generated: (?P<id>' + _ID + r')(?: · (?P<command>.*?))? -->$',
@@ -139,3 +140,19 @@ def write_block(path: Path, block_id: str, body: str) -> bool:
     if new != old:
         path.write_text(new, encoding='utf-8')
     return new != old
+
+
+def repo_root(start: Path | None = None) -> Path:
+    """The repository whose pages the blocks are in: the nearest directory at or above
+    ``start`` (default: the current directory), else above this source file, that holds
+    ``README.md``, ``docs/`` and ``config/``.
+
+    :raises FileNotFoundError: when there is none
+    """
+    here = Path(__file__).resolve().parent
+    for origin in ((start or Path.cwd()).resolve(), here):
+        for d in (origin, *origin.parents):
+            if (d / 'README.md').is_file() and (d / 'docs').is_dir() and (d / 'config').is_dir():
+                return d
+    raise FileNotFoundError(f'no repository (README.md, docs/, config/) at or above '
+                            f'{start or Path.cwd()} or {here}')
