@@ -2,12 +2,10 @@
 /**/friction_compensator:
   ros__parameters:
     friction:
-      # Default (docs/results/chapter3.md): MRAC with the turntable dynamics (eq 3.70-3.88),
-      # all five fixes below and the turntable model -- where chapter 3 ends.  Over seeds
-      # 1-5 of default/straight/speed_steps/surface_transition/push/high_speed it passes 29
-      # of 30 runs' criteria (baseline 23), no falls, roll RMS 0.27-0.59 deg (baseline
-      # 0.45-0.94); surface_transition seeds 1-20: no falls either way, roll RMS 0.40 vs
-      # 0.90 deg.
+      # Default: MRAC with the turntable dynamics (eq 3.70-3.88), all five fixes below and
+      # the fixed turntable model -- the project's extension (the thesis's final design is
+      # mrac_yaw with the same switches), chosen by the comparison table, its numbers and
+      # the reason: docs/results/chapter3.md#the-default-compensator.
       method: mrac_turntable        # none | baseline (eq 2.14) | nn | mrac_yaw | mrac_lateral | mrac_turntable
       baseline_c: 1.25              # N m about the yaw axis (eq 2.14, tuned at 4 rad/s, tile, 55 psi)
       # Fixed turntable drive-train cancellation under every law (fig 3.6-3.7, eq 3.70):

@@ -57,7 +57,7 @@ def _method_file(tmp_path_factory, method: str):
 #: This module's claims are chapter 2's (the baseline of eq 2.14); the
 #: default compensator is the chapter-3 MRAC (config/friction.yaml), judged by
 #: test_friction_figures.py and the comparison table
-#: (docs/results/chapter3.md#comparison-table-seeds-15).  Every run here pins it.
+#: (docs/results/chapter3.md#the-comparison-seeds-120).  Every run here pins it.
 _BASELINE = Path(tempfile.mkdtemp(prefix='closed-loop-')) / 'friction_baseline.yaml'
 _BASELINE.write_text(_method_text('baseline'))
 

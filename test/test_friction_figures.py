@@ -87,10 +87,13 @@ def test_fig_3_18_nominal_plus_error_law_keeps_roll_bounded_under_fast_speed_cha
     _check('3.18')
 
 
-def test_default_compensator_is_where_chapter_3_ends_and_passes_the_default_scenario():
+def test_default_compensator_is_the_tables_choice_and_passes_the_default_scenario():
     """config/friction.yaml's default is the table's mrac_turntable_all (MRAC with the
-    turntable dynamics, all five fixes, the turntable model): the default scenario (seed 1)
+    turntable dynamics, all five fixes, the turntable model: the project's extension, chosen
+    in docs/results/chapter3.md#the-default-compensator): the default scenario (seed 1)
     passes its criteria with it, with less roll than the baseline of eq 2.14."""
+    from unicycle_experiments.friction_eval import default_variant
+    assert default_variant() == 'mrac_turntable_all'
     from unicycle_scenario.locate import default_params_files
     from unicycle_scenario.spec import resolve_scenario
     from unicycle_sim.inprocess import run_inprocess

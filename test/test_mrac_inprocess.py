@@ -1,11 +1,12 @@
 """The MRAC friction compensator of ch 3 on the emulated plant, in process.
 
-The thesis's final configuration -- MRAC with all five fixes plus the turntable model
-(``friction.method: mrac_turntable``, ``friction.turntable_model: true``, the defaults of
-``friction.mrac.*``) -- keeps balance and does better than the fixed baseline of eq 2.14
-where the baseline's C is wrong for the operating point (wheel-speed steps, a surface
-change).  The numbers the bounds come from (seeds 1-4) are in
-docs/results/chapter3.md#mrac-on-the-plant-tuning.
+The default configuration -- MRAC with the turntable dynamics, all five fixes plus the
+turntable model (``friction.method: mrac_turntable``, ``friction.turntable_model: true``,
+the defaults of ``friction.mrac.*``; the project's extension of the thesis's final design)
+-- keeps balance and does better than the fixed baseline of eq 2.14 where the baseline's C
+is wrong for the operating point (wheel-speed steps, a surface change).  The numbers the
+bounds come from (seeds 1-4) are in docs/results/chapter3.md#mrac-on-the-plant-tuning; the
+like-for-like comparison (20 seeds) in docs/results/chapter3.md#the-comparison-seeds-120.
 """
 
 from __future__ import annotations

@@ -99,12 +99,11 @@ def _format_readme(rows: Sequence[design_cli.Row]) -> str:
     lo, hi = (_num(rows, f'eq 4.120 {b} bound on Omegadot/Omega', '.2f')
               for b in ('lower', 'upper'))
     return textwrap.fill(
-            f'* **Chapter 4, gain scheduling.** Fig 4.14a holds: the feedback-linearized law '
-            f'without the Ω̇ term loses stability at {fl} Hz (thesis: 0.8 Hz), and the '
-            f'feedback-LTI\'d law {_stable_to(rows, "feedback_lti")}. The printed sectors of '
-            f'eq 4.120 are mirrored (ours {lo} … {hi}). '
-            f'→ [docs/results/chapter4.md](docs/results/chapter4.md)', width=92,
-                         subsequent_indent='  ', break_on_hyphens=False)
+            f'* **Chapter 4, gain scheduling.** Fig 4.14a holds: without the Ω̇ term the '
+            f'feedback-linearized law loses stability at {fl} Hz (thesis: 0.8 Hz); the '
+            f'feedback-LTI\'d law is {_stable_to(rows, "feedback_lti")}; the printed eq 4.120 '
+            f'sector is mirrored ({lo} … {hi}). → [chapter4.md](docs/results/chapter4.md)',
+            width=100, subsequent_indent='  ', break_on_hyphens=False)
 
 
 def format_block(name: str, rows: Sequence[design_cli.Row]) -> str:

@@ -587,26 +587,37 @@ def format_headline(rows: Sequence[TableRow]) -> str:
                                    break_on_hyphens=False) for x in lines)
 
 
+def default_variant() -> str | None:
+    """The table variant that ``config/friction.yaml``'s defaults select (every one of its
+    ``friction.*`` values equal), or ``None``."""
+    config = node_parameters(default_params_files(), f'{NAMESPACE}/friction_compensator')
+    for label in table_variants():
+        if all(config.get(k) == v for k, v in VARIANTS[label].params.items()):
+            return label
+    return None
+
+
 def format_readme(rows: Sequence[TableRow]) -> str:
     """README's chapter-3 bullet."""
     raw = _falls(rows, 'mrac_raw_tt')
-    seeds = len({r.seed for r in rows})
-    cands = ('baseline_tt', 'nn_tt', 'mrac_all', 'mrac_turntable_all')
+    cands = ('mrac_all', 'mrac_turntable_all', 'baseline_tt')
     falls = sum(_falls(rows, x)[0] for x in cands)
+
+    def hd(label: str) -> str:
+        return _f(_cell(rows, label, 'speed_steps', 'heading_error_max_deg'), '.1f')
+    label = default_variant()
+    default = (f'`{label}`' + (', our extension' if label == 'mrac_turntable_all' else '')
+               if label else 'none of these rows')
     return textwrap.fill(
-        f'* **Chapter 3, friction.** On the same turntable layer, over six scenarios × {seeds} '
-        f'seeds, the thesis\'s final design (`mrac_all`) passes {_passes(rows, "mrac_all")} '
-        f'runs\' criteria, our turntable-dynamics MRAC (`mrac_turntable_all`) '
-        f'{_passes(rows, "mrac_turntable_all")}, the fixed eq 2.14 (`baseline_tt`) '
-        f'{_passes(rows, "baseline_tt")} and the network (`nn_tt`) {_passes(rows, "nn_tt")}, '
-        f'with {falls} falls among them. The MRAC wins where the operating point moves (max '
-        'heading error on `speed_steps` '
-        f'{_f(_cell(rows, "mrac_all", "speed_steps", "heading_error_max_deg"), ".1f")}° and '
-        f'{_f(_cell(rows, "mrac_turntable_all", "speed_steps", "heading_error_max_deg"), ".1f")}'
-        '° against '
-        f'{_f(_cell(rows, "baseline_tt", "speed_steps", "heading_error_max_deg"), ".1f")}°, '
-        f'medians); with none of its five fixes it falls on {raw[0]} of {raw[1]} runs. '
-        '→ [docs/results/chapter3.md](docs/results/chapter3.md)', width=92,
+        f'* **Chapter 3, friction.** {len(TABLE_SCENARIOS)} scenarios × '
+        f'{len({r.seed for r in rows})} seeds on the turntable layer: criteria passed by the '
+        f'thesis\'s final design `mrac_all` {_passes(rows, "mrac_all")}, our '
+        f'`mrac_turntable_all` {_passes(rows, "mrac_turntable_all")}, eq 2.14 (`baseline_tt`) '
+        f'{_passes(rows, "baseline_tt")}; {falls} falls. The MRAC wins where the operating '
+        f'point moves (`speed_steps` max heading error {hd("mrac_all")}° and '
+        f'{hd("mrac_turntable_all")}° against {hd("baseline_tt")}°); with no fix it falls on '
+        f'{raw[0]} of {raw[1]} runs. The default is {default} '
+        '(→ [why](docs/results/chapter3.md#the-default-compensator)).', width=92,
         subsequent_indent='  ', break_on_hyphens=False)
 
 
@@ -670,11 +681,20 @@ def _rerun_problems(csv_path: Path, rows: Sequence[TableRow], fast: bool) -> lis
     key = (csv_path.resolve(), fast)
     if key not in _RERUN_PROBLEMS:
         index = {(r.scenario, r.method, r.seed): r for r in rows}
-        work = (fast_subset(rows) if fast else
-                [(r.scenario, r.method, r.seed) for r in rows])
+        if fast:
+            fresh = [_table_job(job) for job in fast_subset(rows)]
+        else:                       # every run, on two worker processes
+            fresh = table_rows(list(dict.fromkeys(r.method for r in rows)),
+                               list(dict.fromkeys(r.scenario for r in rows)),
+                               sorted({r.seed for r in rows}), jobs=2)
         problems = []
-        for job in work:
-            diff = _same(index[job], _table_job(job))
+        for new in fresh:
+            job = (new.scenario, new.method, new.seed)
+            if job not in index:
+                problems.append(f'{csv_path}: run {job[1]} / {job[0]} / seed {job[2]} is '
+                                f'missing (regenerate: {COMMAND})')
+                continue
+            diff = _same(index[job], new)
             if diff:
                 problems.append(f'{csv_path}: run {job[1]} / {job[0]} / seed {job[2]} differs '
                                 f'from the code: {"; ".join(diff[:3])} (regenerate: {COMMAND})')
@@ -713,9 +733,11 @@ def check_block(name: str, body: str, *, fast: bool, root: Path | None = None) -
     """Re-derive block ``name`` and compare it with its documented ``body``.
 
     The block is re-formatted from the committed per-run rows (:data:`TABLE_CSV`) and must
-    equal the documented text exactly; the runs behind it are re-run and must equal the
+    equal the documented text exactly; the runs behind the rows are re-run and must equal the
     committed rows exactly (lockstep runs are deterministic): all of them (``fast=False``,
-    about 2 400 runs) or :func:`fast_subset` (every variant once). Tolerance: none.
+    every row of the CSV on two worker processes) or :func:`fast_subset` (every variant
+    once, seed 1). Tolerance: none. The runs are checked once per process, and their
+    problems are reported with the first block checked.
 
     :param root: the repository (default: :func:`doc_blocks.repo_root`)
     :returns: the problems, each naming the cell, the documented and the derived value
@@ -727,7 +749,10 @@ def check_block(name: str, body: str, *, fast: bool, root: Path | None = None) -
         return [f'{csv_path}: missing, the rows behind the table (regenerate: {COMMAND})']
     rows = read_csv(csv_path)
     problems = [f'{p} (regenerate: {COMMAND})' for p in _diff_text(body, format_block(name, rows))]
-    return problems + _rerun_problems(csv_path, rows, fast)
+    key = (csv_path.resolve(), fast)
+    first = key not in _RERUN_PROBLEMS
+    reruns = _rerun_problems(csv_path, rows, fast)
+    return problems + (reruns if first else [])
 
 
 def write_docs(rows: Sequence[TableRow], root: Path | None = None) -> list[Path]:
