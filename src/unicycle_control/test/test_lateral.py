@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 import pytest
-from scipy.signal import cont2discrete
 
 from unicycle_control.lateral import LateralController
 from unicycle_control.lateral_design import (
@@ -16,6 +15,7 @@ from unicycle_control.lateral_design import (
     lateral_discrete_model,
     thesis_inner_gains,
 )
+from unicycle_control.lateral_response import heading_step_response
 from unicycle_model.lateral import lateral_matrices
 from unicycle_model.signals import Measurement, Setpoint
 
@@ -108,32 +108,10 @@ def test_gains_at_clamps_to_schedule(controller, lat_params):
     assert controller.gains_at(2.5).shape == (5,)
 
 
-def simulate_heading_step(robot, ctrl, omega, ref, seconds=15.0):
-    """The core's step() against the ZOH model [phidot, phi, psidot, psi] at speed omega."""
-    a, b = lateral_matrices(robot, omega)
-    a4 = np.zeros((4, 4))
-    a4[:3, :3] = a
-    a4[3, 2] = 1.0
-    b4 = np.zeros((4, 1))
-    b4[:3] = b
-    ad, bd, *_ = cont2discrete((a4, b4, np.eye(4), np.zeros((4, 1))), robot.sample_period_s)
-    ctrl.reset()
-    x = np.zeros(4)
-    n = int(round(seconds * 18.2))
-    out = np.empty((n, 3))
-    for k in range(n):
-        m = Measurement(roll_rate=x[0], pitch_rate=0.0, yaw_rate=x[2], roll=x[1], pitch=0.0,
-                        wheel_speed=omega, turntable_speed=0.0)
-        u = ctrl.step(m, Setpoint(wheel_speed=omega, heading=ref))
-        x = ad @ x + bd[:, 0] * u
-        out[k] = (x[3], x[1], u)
-    return out
-
-
 @pytest.mark.parametrize('omega', [0.5, 2.5, 5.7])
 def test_heading_step_20_degrees(robot, controller, omega):
     ref = math.radians(20.0)
-    out = simulate_heading_step(robot, controller, omega, ref)
+    out = heading_step_response(robot, controller, omega, ref)
     heading, roll, torque = out.T
     t = np.arange(1, heading.size + 1) / 18.2
     outside = np.nonzero(np.abs(heading - ref) > 0.05 * ref)[0]

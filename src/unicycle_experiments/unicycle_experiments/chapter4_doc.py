@@ -14,14 +14,26 @@ from __future__ import annotations
 
 import argparse
 import functools
+import math
 import sys
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from unicycle_control import design_cli
+from unicycle_control.lateral import LateralController
+from unicycle_control.lateral_design import (
+    closed_loop_matrix,
+    lateral_discrete_model,
+    thesis_inner_gains,
+)
+from unicycle_control.lateral_response import heading_step_response
 from unicycle_control.params import load_lateral_params
 from unicycle_model.config import load_robot_params
+from unicycle_model.lateral import lateral_matrices
+from unicycle_model.longitudinal import longitudinal_model
 from unicycle_scenario.locate import config_dir
 
 from .doc_blocks import repo_root, write_block
@@ -30,7 +42,8 @@ __all__ = ['BLOCK_PAGES', 'analysis_rows', 'format_block', 'check_block', 'main'
 
 _MODULE = 'unicycle_experiments.chapter4_doc'
 COMMAND = f'python -m {_MODULE} --write-docs'
-BLOCK_PAGES = {'analysis': Path('docs/results/chapter4.md'),
+BLOCK_PAGES = {'chapter2': Path('docs/results/chapter4.md'),
+               'analysis': Path('docs/results/chapter4.md'),
                'verdicts': Path('docs/results/chapter4.md'),
                'readme': Path('README.md')}
 
@@ -44,6 +57,88 @@ def analysis_rows() -> tuple[design_cli.Row, ...]:
                                        load_lateral_params([cfg / 'control.yaml']),
                                        sweep=True)
     return tuple(rows)
+
+
+def _rho(m: np.ndarray) -> float:
+    return float(np.max(np.abs(np.linalg.eigvals(m))))
+
+
+def _margin(a: np.ndarray, b: np.ndarray, k: np.ndarray, lo: float, hi: float) -> float:
+    """The loop-gain scale at the edge of stability between a stable ``lo`` and an unstable
+    ``hi`` (bisection, 30 halvings)."""
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        if _rho(a - mid * b @ k[None, :]) < 1.0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def _range(xs: Sequence[float], fmt: str) -> str:
+    a, b = format(min(xs), fmt), format(max(xs), fmt)
+    return a if a == b else (f'{a} … {b}' if min(xs) < 0 else f'{a}–{b}')
+
+
+def _format_chapter2() -> str:
+    """Chapter 2's loops on the configured robot: the pitch model's poles (eq 2.3), the eq
+    2.6-2.8 inner loop, the five-state loop with our outer gains, a 20° heading step."""
+    cfg = config_dir()
+    robot = load_robot_params([cfg / 'robot.yaml'])
+    lat = load_lateral_params([cfg / 'control.yaml'])
+    a_c, _ = longitudinal_model(robot).state_space()
+    pitch = sorted(np.linalg.eigvals(a_c).real, reverse=True)
+    inner = []
+    for w in np.linspace(0.4, 5.0, 24):
+        a, b = lateral_matrices(robot, float(w))
+        inner.append(np.linalg.eigvals(a - b @ thesis_inner_gains(float(w))[None, :]))
+    pair = [e[np.abs(e.imag) > 1e-6][0] for e in inner]
+    real = [float(e[np.abs(e.imag) <= 1e-6][0].real) for e in inner]
+    ctrl = LateralController(robot, lat)
+    speeds = np.linspace(0.5, 5.7, 27)
+    rho, low, high, late = [], [], [], []
+    for w in speeds:
+        a, b = lateral_discrete_model(robot, float(w))
+        k = ctrl.gains_at(float(w))
+        rho.append(_rho(closed_loop_matrix(robot, float(w), k)))
+        low.append(_margin(a, b, k, 1.0, 0.0))
+        high.append(_margin(a, b, k, 1.0, 20.0))
+        d = np.zeros((6, 6))
+        d[:5, :5] = a
+        d[:5, 5] = b[:, 0]
+        d[5, :5] = -k
+        late.append(_rho(d))
+    ref = math.radians(20.0)
+    settle, over, counter, roll = [], [], [], []
+    for w in (0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 5.7):
+        out = heading_step_response(robot, ctrl, w, ref)
+        heading = out[:, 0]
+        t = np.arange(1, heading.size + 1) * robot.sample_period_s
+        outside = np.nonzero(np.abs(heading - ref) > 0.05 * ref)[0]
+        settle.append(float(t[outside[-1]]) if outside.size else 0.0)
+        over.append(100.0 * (heading.max() - ref) / ref)
+        counter.append(-100.0 * heading.min() / ref)
+        roll.append(math.degrees(float(np.max(np.abs(out[:, 1])))))
+    stable = max(rho) < 1.0
+    return '\n'.join(textwrap.fill(x, width=92, subsequent_indent='  ',
+                                   break_on_hyphens=False) for x in [
+        '* **Longitudinal:** the poles of our pitch model are '
+        + ', '.join(f'{p:+.3f}' for p in pitch) + ' rad/s; eq 2.3 implies +3.53, −3.70 and '
+        '−0.116.',
+        f'* **Lateral inner loop** (eq 2.6–2.8, with the two labels swapped back): '
+        f'{"stable" if max(float(e.real.max()) for e in inner) < 0 else "NOT stable"} from '
+        f'0.4 to 5 rad/s, with poles {_range([p.real for p in pair], ".2f")} '
+        f'± {_range([abs(p.imag) for p in pair], ".2f")}j and {_range(real, ".2f")} rad/s.',
+        f'* **Five-state loop with our outer gains:** {"stable" if stable else "NOT stable"} '
+        f'over 0.5–5.7 rad/s (largest |z| {max(rho):.3f}), for a loop gain scaled by '
+        f'×{max(low):.2f} to ×{min(high):.2f} at every speed; with one extra sample of delay '
+        f'{"still stable" if max(late) < 1.0 else "unstable"} (largest |z| {max(late):.3f}).',
+        '* **Heading step** of 20° over 0.5–5.7 rad/s (the core against the linear model): '
+        f'it settles (5 %) in {_range(settle, ".1f")} s and overshoots by '
+        f'{_range(over, ".0f")} %, because the integrator\'s error area must return to '
+        f'zero. It starts with a {_range(counter, ".0f")} % countersteer the wrong way '
+        f'(non-minimum phase) and shows at most {max(roll):.1f}° of roll.',
+    ])
 
 
 def _md(cell: str) -> str:
@@ -113,6 +208,8 @@ def format_block(name: str, rows: Sequence[design_cli.Row]) -> str:
     """
     if name == 'analysis':
         return _format_analysis(rows)
+    if name == 'chapter2':
+        return _format_chapter2()
     if name == 'verdicts':
         return _format_verdicts(rows)
     if name == 'readme':

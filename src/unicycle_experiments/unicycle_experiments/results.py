@@ -29,9 +29,10 @@ import inspect  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
-from collections.abc import Sequence  # noqa: E402
+from collections.abc import Callable, Sequence  # noqa: E402
 from dataclasses import dataclass  # noqa: E402
 from pathlib import Path  # noqa: E402
+from typing import Any  # noqa: E402
 
 from .doc_blocks import BlockError, blocks, repo_root  # noqa: E402
 
@@ -68,7 +69,7 @@ def pages(root: Path) -> list[Path]:
     return [root / 'README.md', *sorted((root / 'docs').rglob('*.md'))]
 
 
-def _checker(module: str):  # type: ignore[no-untyped-def]
+def _checker(module: str) -> Callable[..., Sequence[str]]:
     mod = importlib.import_module(module)
     check = getattr(mod, 'check_block', None)
     if not callable(check):
@@ -97,7 +98,7 @@ def check_page(page: Path, *, fast: bool, root: Path | None = None) -> list[Bloc
         start = time.perf_counter()
         try:
             check = _checker(b.module)
-            kwargs = {'fast': fast}
+            kwargs: dict[str, Any] = {'fast': fast}
             if 'root' in inspect.signature(check).parameters:
                 kwargs['root'] = root
             problems = tuple(check(b.name, b.body, **kwargs))
