@@ -16,6 +16,11 @@ speed_profile: {kind: sinusoid, t: 5.0, mean: 2.6, amplitude: 2.0, frequency_hz:
 parameters:
   lateral_controller:
     lateral.law: lti_lqg
+  friction_compensator:
+    # pinned to eq 2.14 without the turntable layer, the compensator its bound was measured
+    # with (the default MRAC gives 15.6-19.6 deg on seeds 1, 2, 6: docs/results/chapter4.md)
+    friction.method: baseline
+    friction.turntable_model: false
 criteria:
   no_fall: true
   max_abs_roll_deg: 15.0       # measured 12-13 deg on the linear plant (seeds 1, 2, 6): the

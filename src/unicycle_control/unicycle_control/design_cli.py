@@ -55,7 +55,7 @@ from .lti_analysis import (
 from .lti_observer import continuous_kalman, discrete_kalman
 from .params import LateralParams, load_lateral_params
 
-__all__ = ['main', 'analysis_rows']
+__all__ = ['main', 'analysis_rows', 'fig_4_14_stability_limit']
 
 KZ_4_105 = np.array([37.4233, 33.9111, 10.1465])
 KZ_4_125 = np.array([68.8, 53.8, 13.3])
@@ -190,29 +190,40 @@ def analysis_rows(robot: RobotParams, lat: LateralParams, sweep: bool = False
                  '-13.5, -2.98, -0.26, 0.136+-2.3j', ', '.join(f'{e:.3g}' for e in s), '',
                  '(our heading/integrator design; printed eq 2.9-2.10 unusable)'))
     if sweep:
-        from .lpv_sim import growth_rate, simulate, sinusoid, thesis_robot
-        trobot = thesis_robot(robot)
         for law, th_text in (('feedback_linearized', '0.8'), ('lqr_schedule', 'stable'),
                              ('feedback_lti', 'stable')):
-            c = LateralController(trobot, dataclasses.replace(
-                lat, law=law, schedule_min_speed=0.05, schedule_max_speed=10.0,
-                heading_servo=False, omega_rate_filter_tau=0.0, omega_rate_limit=1e4,
-                z_design_source='lqr', z_design_speed=0.5))
-            lo, hi = 0.3, 3.0
-            if growth_rate(simulate(trobot, c, sinusoid(2.1, 2.0, hi), 20.0)) < 0:
-                rows.append((f'fig 4.14 loss of stability, {law} [Hz]', th_text, f'> {hi}', '',
-                             ''))
-                continue
-            for _ in range(8):
-                mid = 0.5 * (lo + hi)
-                if growth_rate(simulate(trobot, c, sinusoid(2.1, 2.0, mid), 20.0)) > 0:
-                    hi = mid
-                else:
-                    lo = mid
-            rows.append((f'fig 4.14 loss of stability, {law} [Hz]', th_text, f'{lo:.2f}', '',
-                         ''))
+            limit = fig_4_14_stability_limit(robot, lat, law)
+            rows.append((f'fig 4.14 loss of stability, {law} [Hz]', th_text,
+                         f'> {limit[1]}' if limit[0] is None else f'{limit[0]:.2f}', '', ''))
     data = {'model': model, 'svd': svd, 'kl': kl, 'lat': lat, 'robot': robot}
     return rows, data
+
+
+def fig_4_14_stability_limit(robot: RobotParams, lat: LateralParams, law: str,
+                             omega_rate_filter_tau: float = 0.0, hi: float = 3.0
+                             ) -> tuple[float | None, float]:
+    """Fig 4.14a's experiment: the frequency [Hz] of the wheel-speed sinusoid 2.1 + 2 sin(2πft)
+    rad/s at which ``law`` (roll regulator alone, the z-space poles of eq 4.104, on the LPV
+    simulator of :mod:`.lpv_sim`) loses stability, by bisection over 0.3-``hi`` Hz (8 halvings).
+
+    :returns: ``(limit, hi)``; ``limit`` is ``None`` when it is still stable at ``hi``
+    """
+    from .lpv_sim import growth_rate, simulate, sinusoid, thesis_robot
+    trobot = thesis_robot(robot)
+    c = LateralController(trobot, dataclasses.replace(
+        lat, law=law, schedule_min_speed=0.05, schedule_max_speed=10.0,
+        heading_servo=False, omega_rate_filter_tau=omega_rate_filter_tau,
+        omega_rate_limit=1e4, z_design_source='lqr', z_design_speed=0.5))
+    lo = 0.3
+    if growth_rate(simulate(trobot, c, sinusoid(2.1, 2.0, hi), 20.0)) < 0:
+        return None, hi
+    for _ in range(8):
+        mid = 0.5 * (lo + hi)
+        if growth_rate(simulate(trobot, c, sinusoid(2.1, 2.0, mid), 20.0)) > 0:
+            hi = mid
+        else:
+            lo = mid
+    return lo, hi
 
 
 def _table(rows: list[Row]) -> str:

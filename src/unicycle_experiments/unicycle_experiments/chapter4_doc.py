@@ -19,6 +19,7 @@ import sys
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -37,12 +38,14 @@ from unicycle_model.longitudinal import longitudinal_model
 from unicycle_scenario.locate import config_dir
 
 from .doc_blocks import repo_root, write_block
+from .friction_eval import Case, default_variant, run_case
 
 __all__ = ['BLOCK_PAGES', 'analysis_rows', 'format_block', 'check_block', 'main']
 
 _MODULE = 'unicycle_experiments.chapter4_doc'
 COMMAND = f'python -m {_MODULE} --write-docs'
 BLOCK_PAGES = {'chapter2': Path('docs/results/chapter4.md'),
+               'plant': Path('docs/results/chapter4.md'),
                'analysis': Path('docs/results/chapter4.md'),
                'verdicts': Path('docs/results/chapter4.md'),
                'readme': Path('README.md')}
@@ -141,6 +144,77 @@ def _format_chapter2() -> str:
     ])
 
 
+def _on_plant(scenario: str, lateral: dict[str, Any], seed: int | None = None,
+              variant: str | None = None) -> Case:
+    """``scenario`` in process with ``variant`` (default: the default compensator) and
+    ``lateral`` values."""
+    label = variant or default_variant()
+    if label is None:
+        raise RuntimeError('config/friction.yaml selects no variant of the friction table')
+    return run_case(scenario, label, seed, extra={'lateral_controller': lateral})
+
+
+def _format_plant() -> str:
+    """Chapter 4's laws on the emulated plant (in process) and the Ω̇ filter on the LPV
+    simulator."""
+    cfg = config_dir()
+    robot = load_robot_params([cfg / 'robot.yaml'])
+    lat = load_lateral_params([cfg / 'control.yaml'])
+    fl = {'lateral.law': 'feedback_lti'}
+    soft = {**fl, 'lateral.z_design_source': 'lqr', 'lateral.z_design_speed': 0.5}
+
+    def deg(x: float) -> str:
+        return f'{math.degrees(x):.1f}°'
+
+    def tt(case: Case) -> str:
+        v = np.abs(np.asarray(case.series.truth['turntable_speed'], dtype=float))
+        return f'{float(np.nanmax(v)):.0f} rad/s'
+
+    soft_default, soft_steps = _on_plant('default', soft), _on_plant('speed_steps', soft)
+    eig_default, eig_steps = _on_plant('default', fl), _on_plant('speed_steps', fl)
+    taus = []
+    for tau in (0.0, 0.05, 0.1, 0.2):
+        limit, hi = design_cli.fig_4_14_stability_limit(robot, lat, 'feedback_lti', tau)
+        taus.append(f'none below {hi:g} Hz at τ = {tau:g}' if limit is None
+                    else f'{limit:.2f} Hz at τ = {tau:g} s')
+    lin = _ours(analysis_rows(), 'fig 4.14 loss of stability, feedback_linearized [Hz]')
+    sources = []
+    for source, tau in (('measured', 0.0), ('measured', 0.1), ('setpoint', 0.0),
+                        ('setpoint', 0.6)):
+        c = _on_plant('speed_steps', {**fl, 'lateral.omega_rate_source': source,
+                                      'lateral.omega_rate_filter_tau': tau})
+        sources.append(f'{deg(c.metrics.max_abs_roll)} ({source}, τ = {tau:g} s)')
+    lqg = [_on_plant('fig4_15_lqg', {}, seed, 'baseline') for seed in (1, 2, 6)]
+    lqg_roll = [math.degrees(c.metrics.max_abs_roll) for c in lqg]
+    lqg_mrac = [_on_plant('fig4_15_lqg', {}, seed) for seed in (1, 2, 6)]
+    lqg_mrac_roll = [math.degrees(c.metrics.max_abs_roll) for c in lqg_mrac]
+    lines = [
+        '* **The eq 4.104 poles** (`z_design_source: lqr` at 0.5 rad/s: −3.01 ± 0.09j, −4.13) '
+        f'are too soft on the emulated plant, with its friction, stiction and noise: on '
+        f'`default` the heading error reaches {deg(soft_default.metrics.heading_error_max)} '
+        f'(max |roll| {deg(soft_default.metrics.max_abs_roll)}); on `speed_steps` the '
+        f'turntable reaches {tt(soft_steps)}'
+        + (f' and the robot falls at {soft_steps.metrics.fall_time:.1f} s'
+           if soft_steps.metrics.fell else '') + '.',
+        '* **With the eq 2.6–2.8 eigenvalues** (the default `z_design_source`), '
+        f'`feedback_lti` gives max |roll| of {deg(eig_default.metrics.max_abs_roll)} on '
+        f'`default` and {deg(eig_steps.metrics.max_abs_roll)} on `speed_steps`, heading error '
+        f'max {deg(eig_default.metrics.heading_error_max)} and '
+        f'{deg(eig_steps.metrics.heading_error_max)}.',
+        '* **Ω̇ filter on the LPV simulator** (fig 4.14a\'s sinusoid), the frequency at which '
+        '`feedback_lti` loses stability: ' + ', '.join(taus)
+        + f'; `feedback_linearized` (no Ω̇ term) loses it at {lin} Hz.',
+        '* **Ω̇ source on the plant** (`speed_steps`, slow speed changes), max |roll|: '
+        + ', '.join(sources) + '.',
+        f'* **`fig4_15_lqg`** (seeds 1, 2, 6): max |roll| {_range(lqg_roll, ".1f")}° with its '
+        f'pinned eq 2.14 (`baseline`), {_range(lqg_mrac_roll, ".1f")}° with the default '
+        'compensator' + (', no fall' if not any(c.metrics.fell for c in lqg + lqg_mrac)
+                         else ', with a fall') + ': the LQG is marginal on the plant.',
+    ]
+    return '\n'.join(textwrap.fill(x, width=92, subsequent_indent='  ',
+                                   break_on_hyphens=False) for x in lines)
+
+
 def _md(cell: str) -> str:
     return cell.replace('|', '\\|')
 
@@ -210,6 +284,8 @@ def format_block(name: str, rows: Sequence[design_cli.Row]) -> str:
         return _format_analysis(rows)
     if name == 'chapter2':
         return _format_chapter2()
+    if name == 'plant':
+        return _format_plant()
     if name == 'verdicts':
         return _format_verdicts(rows)
     if name == 'readme':
