@@ -1,6 +1,8 @@
-"""Killing a controller mid-run: the plant names the stalled participant within its timeout."""
+"""Liveness in lockstep: a participant killed mid-run (kill -9) ends the run within 2 s,
+status 3, named -- the recorder, which answers no step (it used to go unnoticed for the
+20 s of Fast DDS's default lease and the run went on unrecorded), and a controller (it
+used to be named by the 5 s stall timeout)."""
 
-import re
 import signal
 import threading
 import time
@@ -17,53 +19,52 @@ from graph_helpers import graph_env
 
 pytestmark = pytest.mark.graph
 DOMAIN = 62
-STALL_TIMEOUT = 5.0   # the default of config/graph.yaml: start-up under load stays below it
 
 
-def _wait_for_progress(run_dir, timeout, steps=20):
-    """Until the time source's run report (rewritten about once a second while stepping)
-    says the graph has made ``steps`` steps: killing a node before the graph is through
-    its start-up (DDS matching can take seconds on a loaded machine) would stall it
-    elsewhere first."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        report = read_run_report(run_dir)
-        if report is not None and (report.finished or report.steps >= steps):
-            return True
-        time.sleep(0.05)
-    return False
-
-
-def test_killed_lateral_controller_is_reported_by_name(tmp_path):
-    scenario = resolve_scenario('default')
-    nodes = [n for n in GRAPH if n.name != 'recorder']
-    params = graph_node_params(scenario, tmp_path, record=False)
-    # paced (40 s simulated in 8 s wall): unpaced, the graph now runs the 729 steps in
-    # 1-2 s, and the run report that _wait_for_progress reads is rewritten about once a
-    # second, so the kill could come after the run had ended (seen once: plant exit 0)
-    params['_all']['graph'].update(stall_timeout=STALL_TIMEOUT, resend_after=0.3, pace=5.0)
-    killed = {}
-
-    def kill_mid_run(procs):
+def _kill_when_stepping(run_dir, victim: str, marks: dict):
+    """``on_started``: once the time source's run report shows 20 steps, kill -9 the
+    victim; note when, and when the report said the run had ended."""
+    def on_started(procs):
         def killer():
-            if _wait_for_progress(tmp_path, 60):
-                procs['lateral_controller'].send_signal(signal.SIGKILL)
-                killed['at'] = time.monotonic()
+            deadline = time.monotonic() + 90
+            while time.monotonic() < deadline:
+                report = read_run_report(run_dir)
+                if report is not None and (report.finished or report.steps >= 20):
+                    break
+                time.sleep(0.02)
+            procs[victim].send_signal(signal.SIGKILL)
+            marks['kill'] = time.monotonic()
+            while time.monotonic() < deadline:
+                report = read_run_report(run_dir)
+                if report is not None and report.exit_code is not None:
+                    marks['named'] = time.monotonic()
+                    return
+                time.sleep(0.01)
         threading.Thread(target=killer, daemon=True).start()
+    return on_started
 
-    result = run_graph(default_params_files(), tmp_path, params, nodes=nodes,
-                       env=graph_env(DOMAIN), timeout=120, on_started=kill_mid_run)
-    assert 'at' in killed, 'the graph never started'
-    assert result.plant_exit == 3, result.message
-    assert 'lateral_controller' in result.died
-    # the structured end report (run_report.yaml), not the log
+
+@pytest.mark.parametrize('victim', ['recorder', 'lateral_controller'])
+def test_a_killed_participant_ends_a_lockstep_run_within_2_s_named(tmp_path, victim):
+    scenario = resolve_scenario('default')
+    # paced (40 s simulated in 10 s wall): unpaced, the graph runs the 729 steps in 1-2 s,
+    # and the kill could come after the run had ended
+    params = graph_node_params(scenario, tmp_path, record=True)
+    params['_all']['graph'].update(pace=4.0, end_on_fall=False)
+    marks: dict = {}
+    result = run_graph(default_params_files(), tmp_path, params, nodes=list(GRAPH),
+                       env=graph_env(DOMAIN), timeout=120,
+                       on_started=_kill_when_stepping(tmp_path, victim, marks))
+    assert 'kill' in marks, 'the graph never started'
     report = result.report
+    delay = marks.get('named', float('inf')) - marks['kill']
+    print(f'{victim}: killed at step >= 20; run ended {delay:.3f} s after the kill '
+          f'(plant exit {result.plant_exit}, status {report.status if report else None})')
+    assert result.plant_exit == 3, result.message
+    assert victim in result.died
     assert report is not None and report.status == 'stalled', report
-    assert 'lateral_controller' in report.stalled
-    assert 'stalled participant(s): lateral_controller' in report.message
-    assert 'friction_compensator waits for /unicycle/lateral/torque_gs' in report.message
-    # the plant gave up on its own stall clock (no upper wall-clock bound here: how late
-    # depends on the machine's load), not on the runner's 120 s limit
-    idle = float(re.search(r'no progress for ([0-9.]+) s', report.message).group(1))
-    assert idle >= STALL_TIMEOUT, report.message
+    assert report.stalled == (victim,), report
+    assert report.message.startswith('lockstep: participant(s) dead or hung'), report.message
+    assert victim in report.message
+    assert delay <= 2.0, marks
     assert 'wall-clock limit' not in result.message

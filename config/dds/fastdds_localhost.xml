@@ -39,6 +39,17 @@
            about 3 s on a slow 2-core machine) -->
       <builtin>
         <discovery_config>
+          <!-- liveness: a participant killed with SIGKILL leaves the others' graph view
+               when its lease ends: 1.5 s here (announced every 0.25 s; Fast DDS's default
+               20 s kept a dead node in the graph that long) -->
+          <leaseDuration>
+            <sec>1</sec>
+            <nanosec>500000000</nanosec>
+          </leaseDuration>
+          <leaseAnnouncement>
+            <sec>0</sec>
+            <nanosec>250000000</nanosec>
+          </leaseAnnouncement>
           <initialAnnouncements>
             <count>30</count>
             <period>

@@ -23,7 +23,11 @@ killed (SIGKILL): each child asks the kernel for SIGTERM when its parent dies
 (``prctl(PR_SET_PDEATHSIG)``, Linux) and runs in its own session (a terminal's Ctrl-C
 reaches only the runner, which stops the nodes in order).
 
-:func:`pick_domain` chooses a free ``ROS_DOMAIN_ID`` for a run that was given none.
+:func:`pick_domain` chooses a free ``ROS_DOMAIN_ID`` for a run that was given none.  Runs
+never destroy each other: a run holds its domain's lock (:class:`DomainLock`) while its
+nodes live, and a second run on this host given the same domain refuses before any of its
+nodes joins (:func:`hold_domain`, :class:`DomainBusy`) -- the graph already stepping there
+goes on undisturbed, and neither bag holds a message of the other run.
 """
 
 from __future__ import annotations
@@ -48,7 +52,7 @@ from unicycle_scenario.run_params import write_run_params
 from unicycle_scenario.topics import NAMESPACE
 
 __all__ = ['GRAPH', 'GraphResult', 'run_graph', 'find_executable', 'pick_domain', 'DomainLock',
-           'RunInterrupted']
+           'DomainBusy', 'hold_domain', 'DOMAIN_HANDED_DOWN_ENV', 'RunInterrupted']
 
 #: the default graph's processes in start order (``DEFAULT_GRAPH.start_order``: the
 #: recorder first, the time source, which starts the clock, last)
@@ -205,24 +209,86 @@ def domain_in_use(domain: int, ports: set[int] | None = None) -> bool:
     return any(low <= p < low + DOMAIN_GAIN for p in ports)
 
 
+#: the domain locks this process holds (a run given a domain its caller picked reuses it)
+_HELD: dict[int, DomainLock] = {}
+#: the domains a run of this process is on now
+_RUNNING: set[int] = set()
+
+
 class DomainLock:
     """An exclusive ``flock`` on ``$TMPDIR/unicycle-ros-domain-<d>.lock`` held for a run:
-    two runners starting at once never pick the same domain.  Released on :meth:`release`
-    or when the process ends (the kernel drops the lock)."""
+    two runners starting at once never pick the same domain, and a run given a domain that
+    another run holds refuses (:func:`hold_domain`).  The file holds the holder's PID.
+    Released on :meth:`release` or when the process ends (the kernel drops the lock).
+
+    :raises OSError: when another process holds it
+    """
 
     def __init__(self, domain: int) -> None:
         self.domain = domain
         self.path = _LOCK_DIR / f'unicycle-ros-domain-{domain}.lock'
-        self._file = open(self.path, 'a')  # noqa: SIM115 - held until release()
+        self._file = open(self.path, 'a+')  # noqa: SIM115 - held until release()
         try:
             fcntl.flock(self._file, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             self._file.close()
             raise
+        self._file.truncate(0)
+        self._file.write(f'{os.getpid()}\n')
+        self._file.flush()
+        _HELD[domain] = self
 
     def release(self) -> None:
         if not self._file.closed:
             self._file.close()
+        if _HELD.get(self.domain) is self:
+            del _HELD[self.domain]
+
+
+class DomainBusy(RuntimeError):
+    """Another run on this host holds the ``ROS_DOMAIN_ID`` this run was given."""
+
+
+def _holder(domain: int) -> int | None:
+    """PID written in the domain's lock file (``None``: unreadable)."""
+    try:
+        return int((_LOCK_DIR / f'unicycle-ros-domain-{domain}.lock').read_text().split()[0])
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+#: environment variable: the domain whose lock the parent process holds for this one (a
+#: session that picked the domain and starts the runner in it, ``make teleop``)
+DOMAIN_HANDED_DOWN_ENV = 'UNICYCLE_DOMAIN_HANDED_DOWN'
+
+
+def hold_domain(domain: int) -> DomainLock | None:
+    """Lock ``domain`` for a run before any node starts.
+
+    :returns: the new lock (the caller releases it), ``None`` when this process holds it
+        already, or its parent does and handed it down (:data:`DOMAIN_HANDED_DOWN_ENV`)
+    :raises DomainBusy: when another run holds it, naming its PID
+    """
+    if domain in _RUNNING:
+        raise _busy(domain, os.getpid())
+    if domain in _HELD:
+        return None
+    try:
+        return DomainLock(domain)
+    except OSError:
+        holder = _holder(domain)
+        if holder is not None and holder == os.getppid() \
+                and os.environ.get(DOMAIN_HANDED_DOWN_ENV) == str(domain):
+            return None
+        raise _busy(domain, holder) from None
+
+
+def _busy(domain: int, holder: int | None) -> DomainBusy:
+    return DomainBusy(
+        f'ROS_DOMAIN_ID {domain} is in use by another run on this host (runner PID '
+        f'{holder if holder is not None else "unknown"}): this run refuses before any of '
+        'its nodes joins, so that the graph there goes on undisturbed; give another '
+        'domain, or none to take a free one')
 
 
 def pick_domain(candidates: Iterable[int] = DOMAIN_CANDIDATES) -> DomainLock:
@@ -279,7 +345,32 @@ def run_graph(params_files: Sequence[Path], run_dir: Path,
     :param on_started: called with ``{name: Popen}`` once every process started (tests
         use it to kill a participant mid-run).
     :param graph: the graph whose time source ends the run.
+    :raises DomainBusy: when another run on this host holds the domain (``env``'s, else the
+        environment's ``ROS_DOMAIN_ID``, else 0): nothing is started
     """
+    domain_text = ((env or {}).get('ROS_DOMAIN_ID') or os.environ.get('ROS_DOMAIN_ID')
+                   or '0').strip()
+    try:
+        domain = int(domain_text)
+    except ValueError:
+        raise ValueError(f'ROS_DOMAIN_ID = {domain_text!r}: expected an integer in '
+                         '0..232') from None
+    lock = hold_domain(domain)
+    _RUNNING.add(domain)
+    try:
+        return _run_graph(params_files, run_dir, node_params, nodes, timeout, env,
+                          on_started, graph)
+    finally:
+        _RUNNING.discard(domain)
+        if lock is not None:
+            lock.release()
+
+
+def _run_graph(params_files: Sequence[Path], run_dir: Path,
+               node_params: Mapping[str, Mapping[str, object]],
+               nodes: Iterable[NodeSpec] | None, timeout: float,
+               env: Mapping[str, str] | None,
+               on_started, graph: Graph) -> GraphResult:
     run_dir.mkdir(parents=True, exist_ok=True)
     logs = run_dir / 'logs'
     logs.mkdir(exist_ok=True)

@@ -37,7 +37,7 @@ from unicycle_scenario.run_params import (
 )
 from unicycle_scenario.spec import Scenario, resolve_scenario
 
-from .graph_runner import DomainLock, pick_domain, run_graph
+from .graph_runner import DomainLock, hold_domain, pick_domain, run_graph
 from .param_check import check_graph_params
 
 EXIT_INTERRUPTED = 128 + signal.SIGINT      # 130 (SIGTERM: 143)
@@ -97,12 +97,13 @@ def check_run(scenario: Scenario, files: list[Path], mode: str, graph: Graph) ->
 
 
 def _domain(args: argparse.Namespace) -> tuple[int, str, DomainLock | None]:
-    """The run's domain, how it was chosen, and the lock that holds it (picked ones)."""
+    """The run's domain, how it was chosen, and the lock that holds it (a domain another
+    run holds: :class:`~unicycle_bringup.graph_runner.DomainBusy`, before anything starts)."""
     if args.domain_id is not None:
-        return args.domain_id, 'given by --domain-id', None
+        return args.domain_id, 'given by --domain-id', hold_domain(args.domain_id)
     env = os.environ.get('ROS_DOMAIN_ID', '').strip()
     if env:
-        return int(env), 'from $ROS_DOMAIN_ID', None
+        return int(env), 'from $ROS_DOMAIN_ID', hold_domain(int(env))
     lock = pick_domain()
     return lock.domain, 'free: no DDS participant on this host, no other run', lock
 

@@ -27,7 +27,7 @@ from pathlib import Path
 from unicycle_scenario.locate import config_dir, dds_environment
 from unicycle_scenario.report import read_run_report
 
-from .graph_runner import pick_domain
+from .graph_runner import DOMAIN_HANDED_DOWN_ENV, pick_domain
 
 __all__ = ['main']
 
@@ -56,7 +56,9 @@ def main(argv: list[str] | None = None) -> int:
     env_domain = os.environ.get('ROS_DOMAIN_ID', '').strip()
     lock = None if env_domain else pick_domain()
     domain = int(env_domain) if env_domain else lock.domain  # type: ignore[union-attr]
-    env = {**os.environ, **dds_environment(), 'ROS_DOMAIN_ID': str(domain)}
+    env = {**os.environ, **dds_environment(), 'ROS_DOMAIN_ID': str(domain),
+           # the runner runs in the domain this session picked and holds
+           **({DOMAIN_HANDED_DOWN_ENV: str(domain)} if lock is not None else {})}
     started = time.time() - 1.0
     cmd = [sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', args.scenario,
            '--mode', args.mode, '--runs-dir', str(args.runs_dir), '--domain-id', str(domain)]

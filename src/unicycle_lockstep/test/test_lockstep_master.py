@@ -22,6 +22,7 @@ from unicycle_lockstep.lockstep_master import (
     Start,
     jitter_stats,
 )
+from unicycle_lockstep.master_watch import Endpoint
 from unicycle_model.paramset import ParameterError
 from unicycle_model.seeds import SEED_MAX
 from unicycle_scenario.report import RunReport
@@ -41,6 +42,7 @@ class FakeGraph:
         self.nodes: set[str] = set()
         self.pubs: dict[str, set[str]] = {}
         self.subs: dict[str, int] = {}
+        self.extra: dict[str, list[Endpoint]] = {}    # further endpoints (own GIDs)
 
     def complete(self) -> FakeGraph:
         self.nodes = {'plant', *PARTICIPANTS}
@@ -60,10 +62,15 @@ class FakeGraph:
         return set(self.nodes)
 
     def publishers(self, topic):
-        return set(self.pubs.get(topic, ()))
+        return set(self.pubs.get(topic, ())) | {e.fqn for e in self.extra.get(topic, ())}
+
+    def publisher_endpoints(self, topic):
+        own = [Endpoint(f.rsplit('/', 1)[1], f.rsplit('/', 1)[0] or '/', f'gid{f}')
+               for f in sorted(self.pubs.get(topic, ()))]
+        return own + list(self.extra.get(topic, ()))
 
     def publisher_count(self, topic):
-        return len(self.pubs.get(topic, ()))
+        return len(self.pubs.get(topic, ())) + len(self.extra.get(topic, ()))
 
     def subscriber_count(self, topic):
         return self.subs.get(topic, 0)
@@ -260,7 +267,7 @@ def test_stall_blames_the_participant_at_the_head_of_the_wait_chain():
     # the compensator reports that it waits for the lateral command; lateral dies silently
     m.diagnostic(f'{NS}/friction_compensator', 'waiting', {'waiting_for': LATERAL})
     m.diagnostic(f'{NS}/commander', 'running', {})
-    graph.kill('lateral_controller')
+    # hung, not dead: still in the graph (a dead node is named by its absence: liveness)
     assert m.tick(5.1, graph) == [Resend(1)]      # 5.0 s without progress: not yet
     (fin,) = m.tick(5.3, graph)
     assert fin.code == EXIT_STALLED and fin.report.status == 'stalled'
@@ -268,7 +275,7 @@ def test_stall_blames_the_participant_at_the_head_of_the_wait_chain():
     assert msg.startswith('lockstep stalled at t = 0.055 s (step 1): stalled participant(s): '
                           'lateral_controller; plant waits for ' + TURNTABLE)
     assert f'friction_compensator waits for {LATERAL}' in msg
-    assert 'no progress for 5.2 s; gone from the graph: lateral_controller' in msg
+    assert 'no progress for 5.2 s; gone from the graph: none' in msg
     assert fin.report.stalled == ('lateral_controller',)
     assert fin.report.waiting_for == (TURNTABLE,)
     assert fin.values['stalled'] == 'lateral_controller'
@@ -492,11 +499,125 @@ def test_second_time_master_publishing_clock_refuses_start():
     assert 'another time master' in fin.report.message and '/other/plant' in fin.report.message
 
 
-def test_foreign_command_publisher_is_reported_once():
-    m, graph = started(endpoints={TURNTABLE: (1, 0)})
-    graph.pubs[TURNTABLE] = {f'{NS}/friction_compensator', '/intruder'}
-    first = [a for t in (0.3, 0.6, 0.9) for a in m.tick(t, graph) if isinstance(a, Refuse)]
-    assert len(first) == 1 and 'foreign /intruder' in first[0].reason
+GUARDED = {WHEEL: (f'{NS}/longitudinal_controller',),
+           LATERAL: (f'{NS}/lateral_controller',),
+           TURNTABLE: (f'{NS}/friction_compensator',),
+           f'{NS}/setpoint': (f'{NS}/commander',)}
+HINT = {f'{NS}/setpoint': f'to command the robot, publish to {NS}/setpoint_in'}
+
+
+def intruder(name='intruder', gid='feed', durability='reliable'):
+    return Endpoint(name, NS, gid, durability)
+
+
+def test_a_foreign_publisher_present_at_start_up_refuses_the_start_naming_it():
+    m = LockstepMaster(config(guarded=GUARDED), 0.0)
+    graph = FakeGraph().complete()
+    graph.extra[WHEEL] = [intruder()]
+    (fin,) = m.tick(0.1, graph)
+    assert fin.code == EXIT_STALLED and fin.report.status == 'startup_failed'
+    assert not m.started
+    assert (f'node intruder (namespace {NS}, GID feed) publishes {WHEEL}'
+            in fin.report.message)
+    assert fin.report.foreign == (f'node intruder (namespace {NS}, GID feed) on {WHEEL}',)
+
+
+def test_a_duplicate_name_at_start_up_names_both_endpoints_as_untold_apart():
+    """The intruder took the controller's name and started first: which endpoint is the
+    graph's cannot be told, so both are named and the run does not start."""
+    m = LockstepMaster(config(guarded=GUARDED), 0.0)
+    graph = FakeGraph().complete()
+    graph.extra[WHEEL] = [intruder('longitudinal_controller')]
+    (fin,) = m.tick(0.1, graph)
+    assert fin.report.status == 'startup_failed'
+    assert len(fin.report.foreign) == 2
+    assert f'GID gid{NS}/longitudinal_controller' in fin.report.message
+    assert 'GID feed' in fin.report.message
+
+
+@pytest.mark.parametrize('name', ['intruder', 'longitudinal_controller'])
+def test_a_publisher_joining_mid_run_stops_the_run_before_the_step(name):
+    """Whatever its name (the controller's own included): a new GID on a command topic
+    ends the run before the step it could drive is integrated."""
+    m, graph = started(guarded=GUARDED, duration=10.0)
+    answer(m, 0.1)
+    m.advanced(0.1)
+    assert m.check_publishers(0.15, graph) == []
+    graph.extra[WHEEL] = [intruder(name, 'c0ffee')]
+    m.command('wheel', m.stamp_ns, 'w', 0.2)
+    (fin,) = m.check_publishers(0.2, graph)          # before Advance(1) is carried out
+    assert fin.code == EXIT_STALLED and fin.report.status == 'foreign_publisher'
+    assert fin.report.steps == 1 and '(step 1, not taken)' in fin.report.message
+    assert fin.report.foreign == (f'node {name} (namespace {NS}, GID c0ffee) on {WHEEL}',)
+    assert fin.values['foreign_publishers'] == (f'topic={WHEEL},node={name},namespace={NS},'
+                                                'gid=c0ffee')
+    assert m.check_publishers(0.3, graph) == [] and m.tick(0.6, graph) == []   # once
+
+
+def test_a_replaced_endpoint_is_found_by_the_periodic_gid_check():
+    """Same count (the controller's endpoint gone, a foreign one there): the per-step count
+    test passes, the watchdog's GID check ends the run."""
+    m, graph = started(guarded=GUARDED, duration=10.0)
+    graph.pubs[WHEEL] = set()
+    graph.extra[WHEEL] = [intruder(gid='beef')]
+    assert m.check_publishers(0.1, graph) == []
+    fins = [a for a in m.tick(0.3, graph) if isinstance(a, Finish)]
+    assert fins and fins[0].report.status == 'foreign_publisher'
+
+
+def test_a_default_qos_setpoint_publisher_is_told_about_setpoint_in_and_its_qos():
+    m, graph = started(guarded=GUARDED, guard_hints=HINT, duration=10.0)
+    sp = f'{NS}/setpoint'
+    graph.extra[sp] = [Endpoint('_ros2cli_4242', '/', 'abcd', 'volatile')]
+    (fin,) = [a for a in m.tick(0.3, graph) if isinstance(a, Finish)]
+    msg = fin.report.message
+    assert f'node _ros2cli_4242 (namespace /, GID abcd) publishes {sp}' in msg
+    assert 'volatile durability' in msg and 'QoS-incompatible' in msg
+    assert msg.endswith(f'to command the robot, publish to {NS}/setpoint_in')
+
+
+def test_a_duplicate_node_name_without_publishers_does_not_stop_a_stepping_graph():
+    m, graph = started(guarded=GUARDED, duration=10.0)
+
+    class Twice(FakeGraph):
+        def node_names(self):
+            return [*self.nodes, 'recorder', 'commander']
+
+    twice = Twice().complete()
+    out = m.tick(0.3, twice)
+    assert not [a for a in out if isinstance(a, Finish)]
+    (warn,) = [a for a in out if isinstance(a, Refuse)]
+    assert 'commander' in warn.reason and 'this run goes on' in warn.reason
+    assert not [a for a in m.tick(0.6, twice) if isinstance(a, Refuse)]   # once
+
+
+def test_lockstep_dead_recorder_is_named_by_its_silent_status():
+    """Lockstep too: the recorder answers no step; its 0.2 s status, silent for
+    ``dead_after``, ends the run naming it (it used to go unnoticed until the DDS lease)."""
+    rec = f'{NS}/recorder'
+    m, graph = started(alive_from=(rec,), dead_after=1.0, duration=100.0)
+    fins, now = [], 0.0
+    for i in range(1, 60):
+        now = 0.05 * i
+        answer(m, now)
+        m.advanced(now)
+        if i <= 4:
+            m.alive(rec, now)
+        fins = [a for a in m.tick(now, graph) if isinstance(a, Finish)]
+        if fins:
+            break
+    (fin,) = fins
+    assert fin.code == EXIT_STALLED and fin.report.stalled == ('recorder',)
+    assert 1.0 < fin.report.silent_for['recorder'] <= 1.0 + 0.3
+    assert fin.report.message.startswith('lockstep: participant(s) dead or hung')
+
+
+def test_lockstep_participant_gone_from_the_graph_is_named_at_the_next_check():
+    m, graph = started(duration=100.0)
+    graph.kill('lateral_controller')
+    (fin,) = [a for a in m.tick(0.3, graph) if isinstance(a, Finish)]
+    assert fin.report.stalled == ('lateral_controller',)
+    assert 'gone from the graph: lateral_controller' in fin.report.message
 
 
 def prime(m, graph, now=0.0):
@@ -598,3 +719,23 @@ def test_realtime_silent_recorder_status_names_the_recorder_with_its_silence():
     assert silent == pytest.approx(now - last, abs=1e-3) and 1.0 < silent <= 1.0 + 0.3
     assert 'recorder (' in fin.report.message and fin.values['silent_for'].startswith('recorder=')
     assert RunReport.from_yaml(fin.report.to_yaml()).silent_for == fin.report.silent_for
+
+
+def test_an_unnamed_foreign_endpoint_halts_at_once_and_ends_once_named():
+    """DDS shows a new endpoint before the ROS graph names its node: no step from then
+    on (``halted``), the end once the name is there -- or after ``NAME_WAIT`` unnamed."""
+    from unicycle_lockstep.lockstep_master import NAME_WAIT
+    m, graph = started(guarded=GUARDED, duration=10.0)
+    graph.extra[WHEEL] = [intruder('_NODE_NAME_UNKNOWN_', 'c0ffee')]
+    assert m.check_publishers(0.1, graph) == [] and m.halted
+    assert m.tick(0.12, graph) == []                       # still unnamed: wait
+    graph.extra[WHEEL] = [intruder('rogue', 'c0ffee')]
+    (fin,) = m.tick(0.14, graph)
+    assert fin.report.foreign == (f'node rogue (namespace {NS}, GID c0ffee) on {WHEEL}',)
+    m2, graph2 = started(guarded=GUARDED, duration=10.0)
+    graph2.extra[WHEEL] = [intruder('_NODE_NAME_UNKNOWN_', 'c0ffee')]
+    assert m2.check_publishers(0.1, graph2) == []
+    graph2.extra[WHEEL] = []                               # gone before it was named
+    assert m2.tick(0.1 + NAME_WAIT / 2, graph2) == []
+    (fin,) = m2.tick(0.1 + NAME_WAIT, graph2)
+    assert fin.report.status == 'foreign_publisher' and 'GID c0ffee' in fin.report.message

@@ -30,15 +30,21 @@ What it owns:
   deadline [ms], periods longer than 1.5 periods, deadlines skipped);
 * foreign input: stamps are snapped to the step grid or refused; in lockstep a
   command drives only the step that is out (a future-stamped one is refused at once);
-  publishers of a step input beyond the topology's are named (:class:`Refuse`: the glue
-  reports it on ``/diagnostics``);
+* the topology's publishers only (:class:`~unicycle_lockstep.master_watch.PublisherGuard`):
+  at step 0 every guarded topic (``guarded``: every node input) must have exactly the
+  topology's publishers, else the run does not start; from then on a publisher endpoint
+  of another DDS GID -- whatever its node name, run id or stamps -- ends the run (status
+  ``foreign_publisher``, exit 3) naming it by node, namespace and GID: checked before
+  every step is integrated (:meth:`LockstepMaster.check_publishers`, endpoint counts) and
+  every ``graph_check_period`` (GIDs), so the step it could have driven is not taken;
 * one graph per ROS domain: a node name of the graph seen twice, or another ``/clock``
-  publisher, refuses the start (exit status 3) or ends a running graph;
-* realtime liveness: a participant gone from the graph, or a step input or heartbeat
-  silent for ``dead_after``, ends the run (exit status 3) naming it, with how long each
-  silent one had been silent (``silent_for``: the bound on the detection delay); the
-  participants that publish no step output (the recorder) are heard by their periodic
-  ``/diagnostics`` status (``alive_from``);
+  publisher, refuses the start (exit status 3); a graph already stepping is never stopped
+  by a newcomer's names (it is by a newcomer's publishers on its topics: the guard);
+* liveness, both modes: a participant gone from the graph, or an ``alive_from``
+  participant's status silent for ``dead_after`` (the recorder, which publishes no step
+  output) ends the run (exit status 3) naming it, with how long each silent one had been
+  silent (``silent_for``: the bound on the detection delay); realtime also a step input
+  or heartbeat silent for ``dead_after``;
 * realtime stamps on the nodes' clock: ``origin_ns + k * period_ns``
   (:meth:`LockstepMaster.set_origin`; lockstep: origin 0);
 * the end of a run: the end step from ``duration`` [s] and the period [ns], or a fall;
@@ -62,7 +68,15 @@ from unicycle_model.seeds import SEED_MAX, SEED_MIN
 from unicycle_scenario.report import RunReport
 
 from .deadline import DeadlineLoop
-from .master_watch import GraphWatch, Liveness, StartupCheck, StepWatchdog, short_name
+from .master_watch import (
+    Endpoint,
+    GraphWatch,
+    Liveness,
+    PublisherGuard,
+    StartupCheck,
+    StepWatchdog,
+    short_name,
+)
 from .readiness import MATCHED_KEY
 from .stamp_gate import StampGate
 
@@ -70,6 +84,11 @@ __all__ = ['EXIT_FAILED', 'EXIT_OK', 'EXIT_STALLED', 'Action', 'Advance', 'Finis
            'LockstepMaster', 'MasterConfig', 'Prime', 'Publish', 'Refuse', 'Resend', 'RunParams',
            'Start',
            'jitter_stats']
+
+#: a foreign endpoint is seen by DDS a moment before the ROS graph names its node: the run
+#: is halted at once (no step taken) and ends once the names are known, this long at most
+#: [s wall]; at start-up an unnamed extra endpoint is waited for as long before refusing
+NAME_WAIT = 0.5
 
 # Exit statuses (the same numbers as unicycle_ros.node, which imports rclpy).
 EXIT_OK = 0
@@ -107,6 +126,9 @@ class GraphView(Protocol):
 
     def publishers(self, topic: str) -> Collection[str]:
         """Fully qualified names of the nodes publishing ``topic`` now."""
+
+    def publisher_endpoints(self, topic: str) -> Collection[Endpoint]:
+        """Every publisher endpoint of ``topic`` now, with its DDS GID."""
 
     def publisher_count(self, topic: str) -> int:
         """Number of publishers of ``topic``."""
@@ -160,11 +182,16 @@ class MasterConfig:
         (:meth:`unicycle_scenario.graph.Graph.expected_matches`)
     :param run_id: the run's id (``graph.run_id``): a command carrying another is refused
         (0: not checked)
-    :param alive_from: realtime: fully qualified names of participants heard by their
+    :param alive_from: fully qualified names of participants heard by their
         ``/diagnostics`` statuses (:meth:`LockstepMaster.alive`; the recorder re-publishes
         its status every 0.2 s): silent for ``dead_after``, they end the run like a silent
         step input -- within ``dead_after`` + ``graph_check_period``, where the graph API
-        sees a SIGKILLed node only when its DDS lease ends (20 s with Fast DDS's default)
+        sees a SIGKILLed node only when its DDS lease ends (1.5 s with the graph's DDS
+        profile, ``config/dds/fastdds_localhost.xml``; 20 s with Fast DDS's default)
+    :param guarded: ``fully qualified topic -> node FQNs`` of the topology's publishers of
+        each guarded topic (:meth:`unicycle_scenario.graph.Graph.guarded_topics`); empty:
+        no publisher guard
+    :param guard_hints: ``topic -> text`` told with a foreign publisher of that topic
     """
 
     mode: str
@@ -187,6 +214,8 @@ class MasterConfig:
     matches: Mapping[str, Mapping[str, int]] = field(default_factory=dict)
     run_id: int = 0
     alive_from: tuple[str, ...] = ()
+    guarded: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    guard_hints: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.mode not in ('lockstep', 'realtime'):
@@ -327,6 +356,10 @@ class LockstepMaster:
         self.startup = StartupCheck(config, now)
         self.watchdog = StepWatchdog(config, now)
         self.liveness = Liveness(config)
+        self.guard = PublisherGuard(config.guarded, config.guard_hints)
+        self._halted: float | None = None                 # a foreign publisher seen at
+        self._found: list[tuple[str, Endpoint]] = []      # ... these
+        self._arm_wait: float | None = None               # start-up: unnamed extras since
         #: realtime: the deadline grid and tick log (created when the clock starts)
         self.pacing: DeadlineLoop | None = None
 
@@ -379,6 +412,8 @@ class LockstepMaster:
         if self.finished:
             return []
         cfg = self.config
+        if self._halted is not None:      # no step until the foreign publisher is named
+            return self._intruded(now, self.guard.foreign(graph))
         if self.priming:
             return self._watch_step(now, graph)
         if not self.started:
@@ -386,17 +421,18 @@ class LockstepMaster:
         out: list[Action] = []
         if now - self._checked >= cfg.graph_check_period:
             self._checked = now
-            other = self.graph_watch.other_graph(graph)
-            if other:
-                return [self._finish(now, EXIT_STALLED, 'stalled',
-                                     f'{cfg.mode} stopped at t = {self.sim_time:.3f} s: '
-                                     f'{other}')]
-            out += [Refuse(name, self.stamp_ns, text, at_once=True)
-                    for name, text in self.graph_watch.foreign_publishers(graph)]
-            if not self.lockstep:
-                dead = self._dead(now, graph)
-                if dead is not None:
-                    return out + [dead]
+            intruded = self._intruded(now, self.guard.foreign(graph))
+            if intruded:
+                return intruded
+            dup = self.graph_watch.duplicates(graph)
+            if dup:
+                out.append(Refuse('graph', self.stamp_ns, (
+                    f'node name(s) {", ".join(dup)} appear more than once on this ROS domain '
+                    '(a newcomer: this run goes on; a publisher of it on the graph\'s topics '
+                    'would stop it)'), at_once=True))
+            dead = self._dead(now, graph)
+            if dead is not None:
+                return out + [dead]
         if not self.lockstep:
             return out
         return out + self._watch_step(now, graph)
@@ -414,8 +450,18 @@ class LockstepMaster:
             return []
         if verdict != 'go':
             return [self._finish(now, EXIT_STALLED, 'startup_failed', verdict)]
+        foreign = self.guard.arm(graph)
+        if foreign and not all(e.named for _t, e in foreign):
+            self._arm_wait = now if self._arm_wait is None else self._arm_wait
+            if now - self._arm_wait < NAME_WAIT:
+                return []             # maybe one of ours not yet named: look again
+        if foreign:
+            return [self._finish(now, EXIT_STALLED, 'startup_failed',
+                                 f'{cfg.mode} refused to start: {self.guard.text(foreign)}',
+                                 foreign=foreign)]
         self._t0 = now
         self.watchdog.restart(now)
+        self.liveness.restart(now)
         self.graph_watch.note_publishers(graph)
         if not self.lockstep:
             self.priming = True
@@ -423,11 +469,45 @@ class LockstepMaster:
         self.started = True
         return [Start(0)]
 
+    @property
+    def halted(self) -> bool:
+        """A foreign publisher was seen: no step may be integrated any more."""
+        return self._halted is not None
+
+    def check_publishers(self, now: float, graph: GraphView) -> list[Action]:
+        """Before a step is integrated: a guarded topic with more publishers than at step 0
+        halts the run at once (the step is not taken: see :attr:`halted`) and ends it,
+        naming them, once their names are known (:data:`NAME_WAIT` at most)."""
+        if self.finished or not self.started:
+            return []
+        if self._halted is None and not self.guard.changed(graph):
+            return []
+        return self._intruded(now, self.guard.foreign(graph))
+
+    def _intruded(self, now: float, foreign: Sequence[tuple[str, Endpoint]]) -> list[Action]:
+        """Halt on foreign publishers; the end, naming them, once they are named."""
+        if foreign:
+            self._found = list(foreign)
+        if not self._found:
+            return []
+        if self._halted is None:
+            self._halted = now
+        if not all(e.named for _t, e in self._found) and now - self._halted < NAME_WAIT:
+            return []
+        found = self._found
+        return [self._finish(now, EXIT_STALLED, 'foreign_publisher',
+                             f'{self.config.mode} stopped at t = {self.sim_time:.3f} s '
+                             f'(step {self.k}, not taken): {self.guard.text(found)}',
+                             foreign=found)]
+
     def _dead(self, now: float, graph: GraphView) -> Finish | None:
-        """Realtime: a participant gone, or a step input silent for ``dead_after``."""
+        """A participant gone, an ``alive_from`` one silent for ``dead_after``; realtime
+        also a step input or heartbeat silent for ``dead_after``."""
         cfg = self.config
         gone = self.graph_watch.missing_participants(graph)
         quiet, mute = self.liveness.silent(now, self.watchdog.progress)
+        if self.lockstep:       # a command answers a step: silent while no step is out
+            quiet = {}
         silent = list(quiet)
         if not gone and not silent and not mute:
             return None
@@ -436,7 +516,7 @@ class LockstepMaster:
         silent_for = {**quiet, **mute}
         return self._finish(
             now, EXIT_STALLED, 'stalled',
-            f'realtime: participant(s) dead or hung at t = {self.sim_time:.3f} s (step '
+            f'{cfg.mode}: participant(s) dead or hung at t = {self.sim_time:.3f} s (step '
             f'{self.k}): {", ".join(stalled) or "unknown"}; gone from the graph: '
             f'{", ".join(gone) or "none"}; silent for more than {cfg.dead_after:g} s: '
             + (', '.join(f'{n} ({s:.2f} s)' for n, s in silent_for.items()) or 'none')
@@ -596,7 +676,8 @@ class LockstepMaster:
 
     def _finish(self, now: float, code: int, status: str, message: str,
                 stalled: Sequence[str] = (), waiting_for: Sequence[str] = (),
-                silent_for: Mapping[str, float] | None = None) -> Finish:
+                silent_for: Mapping[str, float] | None = None,
+                foreign: Sequence[tuple[str, Endpoint]] = ()) -> Finish:
         wall = now - self._t0
         sim = self.sim_time
         rtf = sim / wall if wall > 0 else float('nan')
@@ -607,6 +688,8 @@ class LockstepMaster:
         silent = {n: round(s, 3) for n, s in (silent_for or {}).items()}
         if silent:
             values['silent_for'] = ','.join(f'{n}={s:.3f}' for n, s in silent.items())
+        if foreign:
+            values.update(PublisherGuard.values(foreign))
         verdicts = dict(self._verdicts()) if self._verdicts is not None else {}
         for key, v in verdicts.items():
             values[key] = 'none' if v is None else f'{v:.3f}'
@@ -628,6 +711,7 @@ class LockstepMaster:
         report = replace(self.report(status, now, message), exit_code=code, wall_time=wall,
                          real_time_factor=rtf, stalled=tuple(stalled),
                          waiting_for=tuple(waiting_for), verdicts=verdicts, jitter=jitter,
-                         silent_for=silent)
+                         silent_for=silent,
+                         foreign=tuple(f'{e.describe()} on {t}' for t, e in foreign))
         self.finished = Finish(code, report, self.stamp_ns, values)
         return self.finished

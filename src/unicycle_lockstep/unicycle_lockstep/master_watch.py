@@ -1,10 +1,13 @@
 """The time master's concerns, one small class each
 (:class:`~unicycle_lockstep.lockstep_master.LockstepMaster` composes them):
 
-* :class:`GraphWatch` -- one graph per ROS domain and the topology's publishers only: a
-  second graph (a node name twice, another ``/clock`` publisher), foreign publishers of a
-  step input, the publishers seen since start-up (a dead node keeps its blame), the
-  participants missing from the graph;
+* :class:`GraphWatch` -- one graph per ROS domain: a second graph at start-up (a node name
+  twice, another ``/clock`` publisher), the publishers seen since start-up (a dead node
+  keeps its blame), the participants missing from the graph;
+* :class:`PublisherGuard` -- the topology's publishers only: every publisher endpoint of a
+  guarded topic (every input of a node: commands, setpoints, sensors, ``/clock``) is
+  known by its DDS GID from step 0 on; any other (whatever its node name, run id or
+  stamps) is foreign, named by node, namespace and GID;
 * :class:`StartupCheck` -- stepping starts once every participant is in the graph, every
   endpoint count of the topology is reached, the ``ready_from`` participants say so and
   every node has matched each of its endpoints at its own end, held for ``settle``;
@@ -21,6 +24,7 @@ actions.  Wall-clock times ``now`` are float seconds of a steady clock.  No ROS.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from .readiness import parse_matched, unmatched
@@ -29,7 +33,7 @@ if TYPE_CHECKING:
     from .lockstep_master import GraphView, MasterConfig
 
 __all__ = ['GraphWatch', 'StartupCheck', 'StepWatchdog', 'Liveness', 'PRIME_RESEND',
-           'short_name']
+           'short_name', 'Endpoint', 'PublisherGuard']
 
 #: realtime's step-0 handshake re-publishes step 0 at least this often [s wall]
 PRIME_RESEND = 0.05
@@ -43,12 +47,123 @@ def short_name(node: str) -> str:
     return node.rsplit('/', 1)[-1]
 
 
+@dataclass(frozen=True)
+class Endpoint:
+    """One publisher endpoint of a topic, as DDS discovery reports it.
+
+    :param node: node name (without namespace; ``_NODE_NAME_UNKNOWN_`` for a participant
+        that announced none)
+    :param namespace: node namespace
+    :param gid: the endpoint's DDS GID (hex): unique even when two nodes share a name
+    :param durability: its offered durability (``volatile``, ``transient_local``, ...)
+    """
+
+    node: str
+    namespace: str
+    gid: str
+    durability: str = ''
+
+    @property
+    def named(self) -> bool:
+        """Its node's name is known (DDS discovers an endpoint a moment before the ROS
+        graph learns which node it belongs to)."""
+        return bool(self.node) and not self.node.startswith('_NODE_NAME_UNKNOWN')
+
+    @property
+    def fqn(self) -> str:
+        """The node's fully qualified name."""
+        return f'{self.namespace.rstrip("/")}/{self.node}'
+
+    def describe(self) -> str:
+        """``node <name> (namespace <ns>, GID <gid>)``."""
+        return f'node {self.node} (namespace {self.namespace}, GID {self.gid})'
+
+
+class PublisherGuard:
+    """The topology's publishers only (see the module docstring).
+
+    :param guarded: ``fully qualified topic -> node FQNs`` the topology says publish it
+        (:meth:`unicycle_scenario.graph.Graph.guarded_topics`); empty: nothing guarded
+    :param hints: ``topic -> text`` added to the report of a foreign publisher there
+        (the setpoint's: where an operator publishes instead)
+    """
+
+    def __init__(self, guarded: Mapping[str, Sequence[str]],
+                 hints: Mapping[str, str] | None = None) -> None:
+        self.guarded = {t: tuple(n) for t, n in guarded.items()}
+        self.hints = dict(hints or {})
+        self._known: dict[str, frozenset[str]] = {}      # topic -> GIDs of step 0
+
+    @property
+    def armed(self) -> bool:
+        """The graph's own endpoints are known (stepping started)."""
+        return bool(self._known) or not self.guarded
+
+    def arm(self, graph: GraphView) -> list[tuple[str, Endpoint]]:
+        """Stepping starts: the endpoints of each guarded topic must be the topology's --
+        each of its nodes once, no other.  Returns the ``(topic, endpoint)`` pairs that are
+        not (a node of another name; every endpoint of a name seen more than once: which
+        one is the graph's cannot be told); when there are none, their GIDs are the
+        graph's from now on."""
+        bad: list[tuple[str, Endpoint]] = []
+        known: dict[str, frozenset[str]] = {}
+        for topic, nodes in self.guarded.items():
+            ends = list(graph.publisher_endpoints(topic))
+            names = [e.fqn for e in ends]
+            bad += [(topic, e) for e in ends if e.fqn not in nodes or names.count(e.fqn) > 1]
+            known[topic] = frozenset(e.gid for e in ends)
+        if not bad:
+            self._known = known
+        return bad
+
+    def changed(self, graph: GraphView) -> bool:
+        """Cheap test (endpoint counts only) that a guarded topic has a publisher more than
+        at step 0 -- run before each step is integrated; :meth:`foreign` tells who."""
+        return any(graph.publisher_count(t) > len(self._known.get(t, ()))
+                   for t in self.guarded)
+
+    def foreign(self, graph: GraphView) -> list[tuple[str, Endpoint]]:
+        """``(topic, endpoint)`` of every publisher of a guarded topic whose GID was not the
+        graph's at step 0 (empty before :meth:`arm`)."""
+        if not self._known:
+            return []
+        return [(topic, e) for topic in self.guarded
+                for e in graph.publisher_endpoints(topic)
+                if e.gid not in self._known.get(topic, frozenset())]
+
+    def text(self, found: Sequence[tuple[str, Endpoint]]) -> str:
+        """One line naming every foreign publisher, its topic, and the hint of its topic;
+        a volatile publisher on a transient-local topic is told that its messages never
+        arrive."""
+        parts = []
+        for topic, e in found:
+            part = f'{e.describe()} publishes {topic}'
+            if e.durability == 'volatile' and topic in self.hints:
+                part += (' with volatile durability (the ros2 topic pub default), '
+                         'QoS-incompatible with the graph\'s transient_local subscriptions: '
+                         'none of its messages reach the graph')
+            parts.append(part)
+        allowed = '; '.join(f'{t} by {", ".join(short_name(n) for n in self.guarded[t])}'
+                            for t in dict.fromkeys(t for t, _e in found))
+        hints = ''.join(f'; {self.hints[t]}' for t in dict.fromkeys(t for t, _e in found)
+                        if t in self.hints)
+        return (f'foreign publisher(s) on the graph\'s own topics: {"; ".join(parts)} (the '
+                f'topology has {allowed} only; without DDS security a peer on the domain can '
+                f'be detected, not excluded: docs/design.md#security){hints}')
+
+    @staticmethod
+    def values(found: Sequence[tuple[str, Endpoint]]) -> dict[str, str]:
+        """``/diagnostics`` key/values of the foreign publishers."""
+        return {'foreign_publishers': ';'.join(
+            f'topic={t},node={e.node},namespace={e.namespace},gid={e.gid}' for t, e in found)}
+
+
 class GraphWatch:
     """What the graph holds beyond the topology (see the module docstring)."""
 
     def __init__(self, config: MasterConfig) -> None:
         self.config = config
-        self._foreign: dict[str, frozenset[str]] = {}     # topic -> foreign publishers reported
+        self._dup: list[str] = []                         # duplicate names reported
         self._seen: dict[str, set[str]] = {}              # topic -> publishers seen
 
     def other_graph(self, graph: GraphView) -> str:
@@ -66,22 +181,16 @@ class GraphWatch:
                     f'/clock {_SHARED_DOMAIN}')
         return ''
 
-    def foreign_publishers(self, graph: GraphView) -> list[tuple[str, str]]:
-        """``(step input, text)`` for each step input with more publishers than the
-        topology names, when the extra nodes changed (each reported once)."""
-        out: list[tuple[str, str]] = []
-        for name, topic in self.config.inputs.items():
-            expected = self.config.endpoints.get(topic, (1, 0))[0]
-            pubs = sorted(graph.publishers(topic))
-            if len(pubs) <= expected:
-                continue
-            seen = self._seen.get(topic, set())
-            foreign = frozenset(p for p in pubs if p not in seen) or frozenset(pubs)
-            if self._foreign.get(topic) != foreign:
-                self._foreign[topic] = foreign
-                out.append((name, f'{len(pubs)} publishers of {topic} (expected {expected}): '
-                                  f'foreign {", ".join(sorted(foreign))}'))
-        return out
+    def duplicates(self, graph: GraphView) -> list[str]:
+        """The graph's node names seen more than once now (each change reported once;
+        while stepping a duplicate name alone stops nothing: the publisher guard decides)."""
+        names = list(graph.node_names())
+        mine = {*self.config.participants, short_name(self.config.me)} - {''}
+        dup = sorted(n for n in mine if names.count(n) > 1)
+        if dup == self._dup:
+            return []
+        self._dup = dup
+        return dup
 
     def publishers_of(self, topic: str, graph: GraphView) -> set[str]:
         """The publishers of ``topic`` now and any seen before."""

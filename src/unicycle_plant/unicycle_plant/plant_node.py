@@ -19,7 +19,10 @@ run when it stays silent ``graph.dead_after`` (exit status 3).  ``/clock`` is pu
 both modes (the commander follows it; realtime: it carries the ROS time of the step).
 In both modes a command whose ``run_id`` is not ``graph.run_id`` (another run's, a
 foreign publisher's) is refused, reported, before anything else: it can neither win nor
-stall a step (docs/design.md, run id); ``truth`` carries the run id too.
+stall a step (docs/design.md, run id); ``truth`` carries the run id too.  Any publisher
+outside the topology on the graph's topics -- whatever its run id -- ends the run before
+the step it could drive is integrated (the time master's publisher guard,
+docs/design.md#security).
 
 Plant-side verdicts on ``/diagnostics``: fall, turntable over-speed and motor
 saturation (also on ``truth``), A/D saturation of the wheel-speed and turntable-speed
@@ -146,7 +149,8 @@ class PlantNode(GraphNode):
             verdicts=self.VERDICTS,
             heartbeats={} if self.lockstep else {'setpoint': SETPOINT},
             matches=DEFAULT_GRAPH.expected_matches(
-                (*self.run.participants, DEFAULT_GRAPH.time_source.name), self.graph.mode))
+                (*self.run.participants, DEFAULT_GRAPH.time_source.name), self.graph.mode),
+            guarded=DEFAULT_GRAPH.guarded_topics())
         if not self.lockstep:   # realtime: the commander answers every step: its heartbeat
             self._sp_sub = self.create_subscription(SetpointMsg, SETPOINT, self._heartbeat,
                                                     qos_for(SETPOINT))

@@ -38,12 +38,13 @@ from unicycle_lockstep.lockstep_master import (
     RunParams,
     Start,
 )
+from unicycle_lockstep.master_watch import Endpoint
 from unicycle_lockstep.readiness import startup_trace
 from unicycle_lockstep.rt_settings import SlackCollector
 from unicycle_scenario.bag_format import RUN_REPORT_KEY
 from unicycle_scenario.graph import RECORDER
 from unicycle_scenario.report import RunReport, write_run_report
-from unicycle_scenario.topics import DIAGNOSTICS
+from unicycle_scenario.topics import DIAGNOSTICS, SETPOINT, SETPOINT_IN
 
 from .node import ERROR, EXIT_OK, OK, WARN, GraphNode
 from .qos import DIAGNOSTICS_QOS
@@ -108,6 +109,11 @@ class RosGraphView:
         return {f'{i.node_namespace.rstrip("/")}/{i.node_name}'
                 for i in self._node.get_publishers_info_by_topic(topic)}
 
+    def publisher_endpoints(self, topic: str) -> Collection[Endpoint]:
+        return [Endpoint(i.node_name, i.node_namespace, _gid_hex(i.endpoint_gid),
+                         _durability(i.qos_profile))
+                for i in self._node.get_publishers_info_by_topic(topic)]
+
     def publisher_count(self, topic: str) -> int:
         return self._node.count_publishers(topic)
 
@@ -116,6 +122,17 @@ class RosGraphView:
 
     def topics(self) -> Iterable[str]:
         return [name for name, _types in self._node.get_topic_names_and_types()]
+
+
+def _gid_hex(gid: Any) -> str:
+    """A DDS GID (rclpy: a list of 16 bytes) as 32 hex digits."""
+    return bytes(gid).hex()
+
+
+def _durability(qos: Any) -> str:
+    """An endpoint's durability as a lower-case name (``volatile``, ``transient_local``)."""
+    policy = getattr(qos, 'durability', None)
+    return getattr(policy, 'name', str(policy)).lower()
 
 
 def _fifo() -> bool:
@@ -146,6 +163,9 @@ class TimeMaster:
         endpoints must have matched before step 0, the time source's included
         (:meth:`unicycle_scenario.graph.Graph.expected_matches`; relative topics resolve
         in the node's namespace); given: exact readiness, no settle
+    :param guarded: ``topic -> node names`` of the topology's publishers of each guarded
+        topic (:meth:`unicycle_scenario.graph.Graph.guarded_topics`; relative names
+        resolve in the node's namespace): any other publisher ends the run
     """
 
     def __init__(self, node: GraphNode, source: TimeSource, run: RunParams, period_ns: int,
@@ -153,7 +173,8 @@ class TimeMaster:
                  endpoints: Mapping[str, tuple[int, int]] | None = None,
                  flush: Sequence[Any] = (), verdicts: bool = True,
                  heartbeats: Mapping[str, str] | None = None,
-                 matches: Mapping[str, Mapping[tuple[str, str], int]] | None = None) -> None:
+                 matches: Mapping[str, Mapping[tuple[str, str], int]] | None = None,
+                 guarded: Mapping[str, Sequence[str]] | None = None) -> None:
         self._node = node
         self._source = source
         self._run = run
@@ -178,9 +199,13 @@ class TimeMaster:
             ready_from=tuple(f'{node.get_namespace().rstrip("/")}/{p}'
                              for p in run.participants if p == RECORDER.name),
             settle=0.0 if exact else START_SETTLE, matches=exact, run_id=g.run_id,
-            alive_from=() if g.mode == 'lockstep' else tuple(
-                f'{node.get_namespace().rstrip("/")}/{p}'
-                for p in run.participants if p == RECORDER.name))
+            alive_from=tuple(f'{ns}/{p}' for p in run.participants if p == RECORDER.name),
+            guarded={self._resolve(t): tuple(f'{ns}/{n}' for n in names)
+                     for t, names in (guarded or {}).items()},
+            guard_hints={self._resolve(SETPOINT): (
+                f'to command the robot, publish to {self._resolve(SETPOINT_IN)} (the '
+                'commander\'s operator input, any QoS): '
+                f'{self._resolve(SETPOINT)} is the commander\'s output')})
         self.machine = LockstepMaster(self.config, time.monotonic(),
                                       source.verdicts if verdicts else None)
         self.report: RunReport | None = None
@@ -309,6 +334,10 @@ class TimeMaster:
     def _do(self, actions: list[Action]) -> None:
         for action in actions:
             if isinstance(action, Advance):
+                stop = self.machine.check_publishers(time.monotonic(), self.view)
+                if stop or self.machine.halted:    # a foreign publisher: step not taken
+                    self._do(stop)
+                    return
                 fallen, detail = self._source.integrate(action.k, action.inputs)
                 self._do(self.machine.advanced(time.monotonic(), fallen, detail))
             elif isinstance(action, Publish):

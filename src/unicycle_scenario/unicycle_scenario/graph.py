@@ -159,6 +159,17 @@ class Graph:
         """Nodes that publish ``topic``."""
         return [n.name for n in self.all_nodes if topic in n.outputs]
 
+    def guarded_topics(self) -> dict[str, tuple[str, ...]]:
+        """``topic -> the nodes that publish it`` for every topic some node takes as an
+        input (``/clock``, sensors, setpoint, commands): no other publisher may appear on
+        them (:class:`unicycle_lockstep.master_watch.PublisherGuard`).  The operator
+        inputs (``external_inputs``) are open to anyone and not guarded."""
+        out: dict[str, tuple[str, ...]] = {}
+        for spec in self.all_nodes:
+            for topic in spec.inputs:
+                out.setdefault(topic, tuple(self.publishers(topic)))
+        return out
+
     def topics(self) -> list[str]:
         """Every topic of the graph, ``/diagnostics`` included, in a stable order (the
         time source's outputs, then each node's, in data-flow order, then the external

@@ -27,9 +27,11 @@ __all__ = ['RunReport', 'REPORT_FILE', 'STATUSES', 'write_run_report', 'read_run
 REPORT_FILE = 'run_report.yaml'
 #: ``starting``: waiting for participants; ``stepping``: running; ``complete``: ran its
 #: duration; ``fell``: ended by a fall; ``stalled``: a participant stopped answering;
-#: ``startup_failed``: participants never appeared; ``interrupted``: stopped from outside.
+#: ``startup_failed``: participants never appeared (or the graph was not the topology's);
+#: ``foreign_publisher``: a publisher outside the topology on the graph's topics stopped
+#: it; ``interrupted``: stopped from outside.
 STATUSES = ('starting', 'stepping', 'complete', 'fell', 'stalled', 'startup_failed',
-            'interrupted')
+            'foreign_publisher', 'interrupted')
 
 
 @dataclass(frozen=True)
@@ -57,6 +59,8 @@ class RunReport:
     :param silent_for: realtime, a run ended by a dead participant: how long each silent
         step input (topic) or heartbeat (topic or participant) had been silent [s wall] --
         the time since it was last heard, so a bound on the detection delay of its death
+    :param foreign: the publishers outside the topology that stopped the run, each as
+        ``node <name> (namespace <ns>, GID <gid>) on <topic>``
     """
 
     status: str
@@ -73,6 +77,7 @@ class RunReport:
     verdicts: Mapping[str, float | None] = field(default_factory=dict)
     jitter: Mapping[str, float] = field(default_factory=dict)
     silent_for: Mapping[str, float] = field(default_factory=dict)
+    foreign: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -87,7 +92,7 @@ class RunReport:
     def to_dict(self) -> dict[str, Any]:
         """Plain data (lists for tuples, ``None`` for a NaN real-time factor)."""
         out = asdict(self)
-        for key in ('participants', 'stalled', 'waiting_for'):
+        for key in ('participants', 'stalled', 'waiting_for', 'foreign'):
             out[key] = list(out[key])
         out['verdicts'] = dict(self.verdicts)
         out['jitter'] = dict(self.jitter)
@@ -111,7 +116,7 @@ class RunReport:
         if unknown:
             raise ValueError(f'run report: unknown key(s) {", ".join(unknown)}')
         values = dict(doc)
-        for key in ('participants', 'stalled', 'waiting_for'):
+        for key in ('participants', 'stalled', 'waiting_for', 'foreign'):
             if key in values:
                 values[key] = tuple(values[key] or ())
         if values.get('real_time_factor') is None:
