@@ -11,10 +11,10 @@ joins a stepping graph:
   (volatile: QoS-incompatible with the graph, its messages never arrive) or
   transient-local: one clear message names ``setpoint_in``.
 
-Each time the run ends with status 3 (``foreign_publisher``) within 1 s of the intruder's
-publisher existing, the step it could have driven not taken; the intruder is named by
-node name, namespace and GID in the run report, on the console (the plant's log) and on
-``/diagnostics`` (the bag).
+Each time the graph halts within 1 s of the intruder's publisher existing, the step it
+could have driven not taken, and the run ends with status 3 (``foreign_publisher``) once
+DDS has named the intruder's node; the intruder is named by node name, namespace and GID
+in the run report, on the console (the plant's log) and on ``/diagnostics`` (the bag).
 """
 
 import dataclasses
@@ -30,6 +30,7 @@ import pytest
 
 from unicycle_bag.bag_reader import read_bag
 from unicycle_bringup.graph_runner import run_graph
+from unicycle_lockstep.lockstep_master import NAME_WAIT
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.report import read_run_report
 from unicycle_scenario.run_params import graph_node_params
@@ -91,7 +92,10 @@ def _run_with_intruder(tmp_path, mode: str, name: str, attack: str, duration: fl
         proc = marks.get('proc')
         if proc is not None:
             proc.kill()
-            proc.communicate(timeout=10)
+            out = proc.communicate(timeout=10)[0]
+            clocks = [float(line.split()[1]) for line in out.splitlines()
+                      if line.startswith('clock ')]
+            marks['last_clock'] = max(clocks, default=None)
     return result, params['_all']['graph']['run_id'], marks
 
 
@@ -112,11 +116,15 @@ def _plant_final_values(bag_dir) -> dict[str, str]:
 
 def _check_named(result, name: str, topic: str, marks) -> str:
     """Status 3, the intruder named by name, namespace and GID in the report, the
-    plant's log and the bag's /diagnostics, within 1 s of its publisher existing."""
+    plant's log and the bag's /diagnostics; the graph halted (its last step heard by the
+    intruder) within 1 s of the intruder's publisher existing, and the run over once DDS
+    had named the intruder's node (``NAME_WAIT`` at most)."""
     report = result.report
+    ready = marks.get('ready') or 0.0
     print(f'{name}: plant exit {result.plant_exit}, status {report.status}, '
-          f'{report.steps} steps; ended {marks.get("ended", 0) - (marks.get("ready") or 0):.3f}'
-          ' s after the intruder\'s publisher existed')
+          f'{report.steps} steps; last step heard '
+          f'{(marks.get("last_clock") or ready) - ready:.3f} s, run ended '
+          f'{marks.get("ended", 0) - ready:.3f} s after the intruder\'s publisher existed')
     assert result.plant_exit == 3, (result.message, report)
     assert report.status == 'foreign_publisher', report
     (foreign,) = report.foreign
@@ -129,7 +137,8 @@ def _check_named(result, name: str, topic: str, marks) -> str:
     assert values['foreign_publishers'] == (f'topic={topic},node={name},namespace=/unicycle,'
                                             f'gid={gid}')
     assert marks.get('ready') is not None and 'ended' in marks, marks
-    assert marks['ended'] - marks['ready'] <= 1.0, marks
+    assert (marks['last_clock'] or ready) - ready <= 1.0, marks          # halted
+    assert marks['ended'] - ready <= NAME_WAIT + 1.0, marks
     return report.message
 
 
@@ -166,3 +175,11 @@ def test_ros2_topic_pub_on_setpoint_is_met_with_one_message_naming_setpoint_in(
     assert (incompatible in message) == (durability == 'volatile'), message
     log = (result.logs / 'plant.log').read_text(errors='replace')
     assert log.count('publish to /unicycle/setpoint_in') == 1, log[-3000:]
+    for node in ('longitudinal_controller', 'lateral_controller'):
+        # no generic DDS warning: the controllers too say where to publish
+        text = (result.logs / f'{node}.log').read_text(errors='replace')
+        assert 'offering incompatible QoS' not in text, text
+        if 'offers incompatible QoS' in text:   # if it saw the publisher before the end
+            assert durability == 'volatile' and 'offers incompatible QoS (DURABILITY): ' \
+                'none of its messages arrive; to command the robot, publish to ' \
+                '/unicycle/setpoint_in' in text, text

@@ -727,15 +727,18 @@ def test_an_unnamed_foreign_endpoint_halts_at_once_and_ends_once_named():
     from unicycle_lockstep.lockstep_master import NAME_WAIT
     m, graph = started(guarded=GUARDED, duration=10.0)
     graph.extra[WHEEL] = [intruder('_NODE_NAME_UNKNOWN_', 'c0ffee')]
-    assert m.check_publishers(0.1, graph) == [] and m.halted
+    (halt,) = m.check_publishers(0.1, graph)               # said at once
+    assert isinstance(halt, Refuse) and m.halted and not m.finished
+    assert halt.reason.startswith('halted at t = 0.000 s (step 0, not taken): node '
+                                  '_NODE_NAME_UNKNOWN_') and 'GID c0ffee' in halt.reason
     assert m.tick(0.12, graph) == []                       # still unnamed: wait
     graph.extra[WHEEL] = [intruder('rogue', 'c0ffee')]
     (fin,) = m.tick(0.14, graph)
     assert fin.report.foreign == (f'node rogue (namespace {NS}, GID c0ffee) on {WHEEL}',)
     m2, graph2 = started(guarded=GUARDED, duration=10.0)
     graph2.extra[WHEEL] = [intruder('_NODE_NAME_UNKNOWN_', 'c0ffee')]
-    assert m2.check_publishers(0.1, graph2) == []
+    assert len(m2.check_publishers(0.1, graph2)) == 1
     graph2.extra[WHEEL] = []                               # gone before it was named
     assert m2.tick(0.1 + NAME_WAIT / 2, graph2) == []
-    (fin,) = m2.tick(0.1 + NAME_WAIT, graph2)
+    (fin,) = m2.tick(0.1 + NAME_WAIT + 0.01, graph2)
     assert fin.report.status == 'foreign_publisher' and 'GID c0ffee' in fin.report.message

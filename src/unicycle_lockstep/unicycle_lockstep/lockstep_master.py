@@ -85,10 +85,12 @@ __all__ = ['EXIT_FAILED', 'EXIT_OK', 'EXIT_STALLED', 'Action', 'Advance', 'Finis
            'Start',
            'jitter_stats']
 
-#: a foreign endpoint is seen by DDS a moment before the ROS graph names its node: the run
-#: is halted at once (no step taken) and ends once the names are known, this long at most
-#: [s wall]; at start-up an unnamed extra endpoint is waited for as long before refusing
-NAME_WAIT = 0.5
+#: a foreign endpoint is seen by DDS before the ROS graph names its node (the node's name
+#: comes in a separate sample: when its first delivery is lost, one reliable heartbeat
+#: period later, 3 s with Fast DDS's default, measured 3.08 s): the run is halted at once
+#: (no step taken, said on /diagnostics) and ends once the names are known, this long at
+#: most [s wall]; at start-up an unnamed extra endpoint is waited for as long
+NAME_WAIT = 4.0
 
 # Exit statuses (the same numbers as unicycle_ros.node, which imports rclpy).
 EXIT_OK = 0
@@ -490,12 +492,19 @@ class LockstepMaster:
             self._found = list(foreign)
         if not self._found:
             return []
+        out: list[Action] = []
+        named = all(e.named for _t, e in self._found)
         if self._halted is None:
             self._halted = now
-        if not all(e.named for _t, e in self._found) and now - self._halted < NAME_WAIT:
-            return []
+            if not named:
+                out.append(Refuse('graph', self.stamp_ns, (
+                    f'halted at t = {self.sim_time:.3f} s (step {self.k}, not taken): '
+                    + '; '.join(f'{e.describe()} publishes {t}' for t, e in self._found)
+                    + '; the run ends once DDS names its node'), at_once=True))
+        if not named and now - self._halted < NAME_WAIT:
+            return out
         found = self._found
-        return [self._finish(now, EXIT_STALLED, 'foreign_publisher',
+        return out + [self._finish(now, EXIT_STALLED, 'foreign_publisher',
                              f'{self.config.mode} stopped at t = {self.sim_time:.3f} s '
                              f'(step {self.k}, not taken): {self.guard.text(found)}',
                              foreign=found)]

@@ -32,6 +32,7 @@ from math import isfinite
 from typing import Any
 
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.publisher import Publisher
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu, JointState
@@ -109,9 +110,10 @@ class SensorStepNode(GraphNode):
                                      raw=True)
             for topic, cls in ((T.IMU, Imu), (T.JOINT_STATES, JointState))]
         if use_setpoint:
-            self._subs.append(self.create_subscription(SetpointMsg, T.SETPOINT,
-                                                       self._taker(T.SETPOINT, SetpointMsg),
-                                                       qos_for(T.SETPOINT)))
+            self._subs.append(self.create_subscription(
+                SetpointMsg, T.SETPOINT, self._taker(T.SETPOINT, SetpointMsg),
+                qos_for(T.SETPOINT), event_callbacks=SubscriptionEventCallbacks(
+                    incompatible_qos=self._setpoint_qos_mismatch)))
         for key, inp in inputs.items():
             self._subs.append(self.create_subscription(inp.msg_type, inp.topic,
                                                        self._taker(key, inp.msg_type),
@@ -176,6 +178,18 @@ class SensorStepNode(GraphNode):
         self.get_logger().warning(f'{text} ({self._refusals} refused in all)',
                                   throttle_duration_sec=1.0)
         self.diagnose(WARN, text, stamp_ns, refused=self._refusals)
+
+    def _setpoint_qos_mismatch(self, info: Any) -> None:
+        """A publisher on the setpoint topic with QoS this subscription cannot match (what
+        ``ros2 topic pub`` offers by default: volatile): instead of rclpy's generic
+        warning, say where to publish (the time master names the publisher itself)."""
+        policy = getattr(info, 'last_policy_kind', '')
+        policy = str(getattr(policy, 'name', policy)).removeprefix('RMW_QOS_POLICY_')
+        self.get_logger().warning(
+            f'a publisher on {self._topic_of[T.SETPOINT]} offers incompatible QoS '
+            f'({policy}): none of its messages arrive; to command '
+            f'the robot, publish to {self.resolve_topic_name(T.SETPOINT_IN)} (the '
+            'commander\'s input, any QoS)', throttle_duration_sec=5.0)
 
     def _watch_inputs(self) -> None:
         """Lockstep: say on /diagnostics which inputs this node waits for (stall reports)."""
