@@ -108,3 +108,18 @@ def test_run_graph_starts_the_graph_s_processes_and_reads_the_time_source_s_repo
     assert result.real_time_factor == 2.0
     assert list(result.report.participants) == graph.participants()
     assert result.cpu_time_started               # sampled once the report said stepping
+
+
+def test_with_sros2_on_each_node_runs_in_its_own_enclave():
+    """``ROS_SECURITY_ENABLE=true``: ``--enclave /unicycle/<node>`` (the contexts of the
+    generated policy); off: no argument (a run without security is unchanged)."""
+    from unicycle_bringup.graph_runner import security_args
+    from unicycle_scenario.graph import DEFAULT_GRAPH
+    from unicycle_scenario.security import policy_xml
+    policy = policy_xml()
+    for spec in DEFAULT_GRAPH.all_nodes:
+        assert security_args(spec, {}) == []
+        assert security_args(spec, {'ROS_SECURITY_ENABLE': 'false'}) == []
+        args = security_args(spec, {'ROS_SECURITY_ENABLE': 'true'})
+        assert args == ['--enclave', f'/unicycle/{spec.name}']
+        assert f'<context path="{args[1]}">' in policy

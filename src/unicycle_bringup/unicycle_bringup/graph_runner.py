@@ -49,6 +49,7 @@ from unicycle_scenario.graph import DEFAULT_GRAPH, Graph, NodeSpec
 from unicycle_scenario.locate import dds_environment, node_environment
 from unicycle_scenario.report import REPORT_FILE, RunReport, read_run_report
 from unicycle_scenario.run_params import write_run_params
+from unicycle_scenario.security import enclave
 from unicycle_scenario.topics import NAMESPACE
 
 __all__ = ['GRAPH', 'GraphResult', 'run_graph', 'find_executable', 'pick_domain', 'DomainLock',
@@ -314,6 +315,16 @@ def pick_domain(candidates: Iterable[int] = DOMAIN_CANDIDATES) -> DomainLock:
                        f'{min(candidates, default=0)}..{max(candidates, default=0)}')
 
 
+def security_args(spec: NodeSpec, env: Mapping[str, str]) -> list[str]:
+    """``--enclave /unicycle/<node>`` when SROS2 is on (``ROS_SECURITY_ENABLE=true``): each
+    node runs in its own enclave, whose permissions
+    :mod:`unicycle_scenario.security` generates from the topology (docs/design.md#security);
+    nothing otherwise."""
+    if env.get('ROS_SECURITY_ENABLE', '').strip().lower() != 'true':
+        return []
+    return ['--enclave', enclave(spec)]
+
+
 def _stop(procs: Mapping[str, subprocess.Popen], grace: float) -> None:
     for proc in procs.values():
         if proc.poll() is None:
@@ -405,7 +416,7 @@ def _run_graph(params_files: Sequence[Path], run_dir: Path,
             for spec in nodes:
                 exe = find_executable(spec.package, spec.executable)
                 args = [str(exe), '--ros-args', '-r', f'__ns:={NAMESPACE}', '-r',
-                        f'__node:={spec.name}']
+                        f'__node:={spec.name}', *security_args(spec, penv)]
                 for f in files:
                     args += ['--params-file', f]
                 log = open(logs / f'{spec.name}.log', 'wb')  # noqa: SIM115 - closed below
