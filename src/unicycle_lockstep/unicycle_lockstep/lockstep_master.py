@@ -504,10 +504,10 @@ class LockstepMaster:
         if not named and now - self._halted < NAME_WAIT:
             return out
         found = self._found
-        return out + [self._finish(now, EXIT_STALLED, 'foreign_publisher',
-                             f'{self.config.mode} stopped at t = {self.sim_time:.3f} s '
-                             f'(step {self.k}, not taken): {self.guard.text(found)}',
-                             foreign=found)]
+        text = (f'{self.config.mode} stopped at t = {self.sim_time:.3f} s (step {self.k}, '
+                f'not taken): {self.guard.text(found)}')
+        return [*out, self._finish(now, EXIT_STALLED, 'foreign_publisher', text,
+                                   foreign=found)]
 
     def _dead(self, now: float, graph: GraphView) -> Finish | None:
         """A participant gone, an ``alive_from`` one silent for ``dead_after``; realtime
