@@ -49,3 +49,35 @@ def inprocess_truth(run) -> np.ndarray:
     return np.array([(s, t.roll, t.pitch, t.heading, t.roll_rate, t.yaw_rate, t.wheel_speed,
                       t.turntable_speed, t.x, t.y)
                      for s, t in zip(run.stamps_ns, run.truth)], dtype=float)
+
+
+def kill_when_stepping(run_dir, victim: str, marks: dict, steps: int = 20, timeout=60.0):
+    """An ``on_started`` for :func:`unicycle_bringup.graph_runner.run_graph`: once the time
+    source's run report (in ``run_dir``) shows ``steps`` steps, kill -9 ``victim``;
+    ``marks['kill']`` is when, ``marks['named']`` when the report said the run had ended
+    (``time.monotonic`` seconds)."""
+    import signal
+    import threading
+    import time
+
+    from unicycle_scenario.report import read_run_report
+
+    def on_started(procs):
+        def killer():
+            deadline = time.monotonic() + timeout
+            while time.monotonic() < deadline:
+                report = read_run_report(run_dir)
+                if report is not None and report.status != 'starting' \
+                        and (report.finished or report.steps >= steps):
+                    break
+                time.sleep(0.02)
+            procs[victim].send_signal(signal.SIGKILL)
+            marks['kill'] = time.monotonic()
+            while time.monotonic() < deadline:
+                report = read_run_report(run_dir)
+                if report is not None and report.exit_code is not None:
+                    marks['named'] = time.monotonic()
+                    return
+                time.sleep(0.01)
+        threading.Thread(target=killer, daemon=True).start()
+    return on_started

@@ -9,8 +9,6 @@
 
 import dataclasses
 import math
-import signal
-import threading
 import time
 
 import pytest
@@ -21,11 +19,10 @@ from unicycle_bag.bag_reader import load_run, read_bag
 from unicycle_bench.bench_realtime import pacing_from_run
 from unicycle_bringup.graph_runner import run_graph
 from unicycle_scenario.locate import default_params_files
-from unicycle_scenario.report import read_run_report
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.spec import resolve_scenario
 
-from graph_helpers import graph_env
+from graph_helpers import graph_env, kill_when_stepping
 
 pytestmark = pytest.mark.graph
 DOMAIN = 64
@@ -75,33 +72,16 @@ KILLED = {'longitudinal_controller': '/unicycle/wheel/torque_cmd',   # its step 
 
 @pytest.mark.parametrize('victim', list(KILLED))
 def test_realtime_killed_participant_is_named_within_2_s_exit_3(tmp_path, victim):
-    """Liveness: kill -9 of a participant in realtime -- a controller, or the
-    recorder, which publishes no step output and stays in the graph view for Fast DDS's
-    20 s lease -- ends the run with exit 3 naming it; the detection delay the plant
-    reports (how long what it heard the participant by had been silent: a bound on the
-    time since the death) is at most 2 s."""
+    """Liveness: kill -9 of a participant in realtime -- a controller, or the recorder,
+    which publishes no step output and stays in the graph view until its DDS lease ends
+    (1.5 s with the graph's profile) -- ends the run with exit 3 naming it; the detection
+    delay the plant reports (how long what it heard the participant by had been silent: a
+    bound on the time since the death) is at most 2 s."""
     marks = {}
 
-    def kill(procs):
-        def killer():
-            deadline = time.monotonic() + 60
-            while time.monotonic() < deadline:
-                # the plant's own run report: stepping for 2 s of the run (the detection
-                # bound below needs the graph past its start-up)
-                report = read_run_report(tmp_path)
-                if report is not None and report.status != 'starting' \
-                        and report.steps >= 37:
-                    break
-                time.sleep(0.05)
-            procs[victim].send_signal(signal.SIGKILL)
-            marks['kill'] = time.monotonic()
-            while time.monotonic() < deadline:
-                report = read_run_report(tmp_path)
-                if report is not None and report.exit_code is not None:
-                    marks['named'] = time.monotonic()
-                    return
-                time.sleep(0.02)
-        threading.Thread(target=killer, daemon=True).start()
+    # the plant's own run report: stepping for 2 s of the run (the detection bound below
+    # needs the graph past its start-up)
+    kill = kill_when_stepping(tmp_path, victim, marks, steps=37)
 
     # the run goes on after a fall: without its lateral controller the robot falls in
     # 1.2-1.7 s, a race with the 1-2 s the death takes to be named (a test of liveness,

@@ -3,45 +3,17 @@ status 3, named -- the recorder, which answers no step (it used to go unnoticed 
 20 s of Fast DDS's default lease and the run went on unrecorded), and a controller (it
 used to be named by the 5 s stall timeout)."""
 
-import signal
-import threading
-import time
-
 import pytest
 
 from unicycle_bringup.graph_runner import GRAPH, run_graph
 from unicycle_scenario.locate import default_params_files
-from unicycle_scenario.report import read_run_report
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.spec import resolve_scenario
 
-from graph_helpers import graph_env
+from graph_helpers import graph_env, kill_when_stepping
 
 pytestmark = pytest.mark.graph
 DOMAIN = 62
-
-
-def _kill_when_stepping(run_dir, victim: str, marks: dict):
-    """``on_started``: once the time source's run report shows 20 steps, kill -9 the
-    victim; note when, and when the report said the run had ended."""
-    def on_started(procs):
-        def killer():
-            deadline = time.monotonic() + 90
-            while time.monotonic() < deadline:
-                report = read_run_report(run_dir)
-                if report is not None and (report.finished or report.steps >= 20):
-                    break
-                time.sleep(0.02)
-            procs[victim].send_signal(signal.SIGKILL)
-            marks['kill'] = time.monotonic()
-            while time.monotonic() < deadline:
-                report = read_run_report(run_dir)
-                if report is not None and report.exit_code is not None:
-                    marks['named'] = time.monotonic()
-                    return
-                time.sleep(0.01)
-        threading.Thread(target=killer, daemon=True).start()
-    return on_started
 
 
 @pytest.mark.parametrize('victim', ['recorder', 'lateral_controller'])
@@ -54,7 +26,7 @@ def test_a_killed_participant_ends_a_lockstep_run_within_2_s_named(tmp_path, vic
     marks: dict = {}
     result = run_graph(default_params_files(), tmp_path, params, nodes=list(GRAPH),
                        env=graph_env(DOMAIN), timeout=120,
-                       on_started=_kill_when_stepping(tmp_path, victim, marks))
+                       on_started=kill_when_stepping(tmp_path, victim, marks))
     assert 'kill' in marks, 'the graph never started'
     report = result.report
     delay = marks.get('named', float('inf')) - marks['kill']
