@@ -9,9 +9,8 @@
   /unicycle/setpoint ...`` does (the CLI's default QoS: reliable, volatile, depth 10; or
   ``--qos-durability transient_local``), a setpoint every 0.1 s.
 
-Prints ``ready <CLOCK_MONOTONIC s>`` once its publisher exists, ``clock <CLOCK_MONOTONIC
-s>`` for each ``/clock`` it hears (the graph's steps: when the last one came is when the
-graph halted) and ``sent <n>`` at each tenth message; runs until killed.
+Prints ``ready <CLOCK_MONOTONIC s>`` once its publisher exists and ``sent <n>`` at each
+tenth message; runs until killed.
 """
 
 import sys
@@ -43,9 +42,6 @@ def main() -> int:
         if state['sent'] % 10 == 1:
             print(f'sent {state["sent"]}', flush=True)
 
-    def heard() -> None:
-        print(f'clock {time.monotonic():.6f}', flush=True)
-
     if attack == 'torque':
         wheel = node.create_publisher(TorqueCommand, 'wheel/torque_cmd', STREAM_QOS)
 
@@ -53,7 +49,6 @@ def main() -> int:
             state['run_id'] = msg.run_id
 
         def on_clock(msg: Clock) -> None:
-            heard()
             if state['run_id']:
                 wheel.publish(torque_msg(INTRUDER_TORQUE, from_time(msg.clock),
                                          run_id=state['run_id']))
@@ -72,7 +67,6 @@ def main() -> int:
             sent()
 
         node.create_timer(0.1, tick)
-        node.create_subscription(Clock, '/clock', lambda _msg: heard(), CLOCK_QOS)
     print(f'ready {time.monotonic():.6f}', flush=True)
     executor = SingleThreadedExecutor()
     executor.add_node(node)

@@ -27,16 +27,20 @@ import time
 from pathlib import Path
 
 import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rosgraph_msgs.msg import Clock
 
 from unicycle_bag.bag_reader import read_bag
 from unicycle_bringup.graph_runner import run_graph
 from unicycle_lockstep.lockstep_master import NAME_WAIT
+from unicycle_ros.qos import CLOCK_QOS
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.report import read_run_report
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.spec import resolve_scenario
 
-from graph_helpers import bag_truth, graph_env
+from graph_helpers import bag_truth, graph_env, offset_domain
 
 pytestmark = pytest.mark.graph
 DOMAIN = 66
@@ -49,10 +53,40 @@ def _stamp(m) -> int:
     return m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
 
 
+class ClockListener:
+    """The graph's steps as a bystander hears them: when each ``/clock`` arrived
+    (``time.monotonic``; a subscriber only, no publisher on the graph's topics)."""
+
+    def __init__(self, domain: int) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node('clock_listener', context=self.context)
+        self.arrivals: list[float] = []
+        self.node.create_subscription(Clock, '/clock',
+                                      lambda _msg: self.arrivals.append(time.monotonic()),
+                                      CLOCK_QOS)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        executor = SingleThreadedExecutor(context=self.context)
+        executor.add_node(self.node)
+        while not self._stop.is_set():
+            executor.spin_once(timeout_sec=0.05)
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=5)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
 def _run_with_intruder(tmp_path, mode: str, name: str, attack: str, duration: float):
     """Run ``straight`` (lockstep paced at real time, so that the intruder joins a run
     that is stepping); once the run report shows 20 steps, start the intruder; note when
-    its publisher existed (its ``ready``) and when the run report said the run had ended."""
+    its publisher existed (its ``ready``), when the graph's last step went out (a
+    bystander's ``/clock``) and when the run report said the run had ended."""
     scenario = dataclasses.replace(resolve_scenario('straight'), duration=duration)
     params = graph_node_params(scenario, tmp_path, mode=mode)
     if mode == 'lockstep':
@@ -85,17 +119,17 @@ def _run_with_intruder(tmp_path, mode: str, name: str, attack: str, duration: fl
                 time.sleep(0.01)
         threading.Thread(target=watcher, daemon=True).start()
 
+    listener = ClockListener(offset_domain(DOMAIN))
     try:
         result = run_graph(default_params_files(), tmp_path, params, env=env, timeout=150,
                            on_started=start_intruder)
     finally:
+        listener.close()
+        marks['clocks'] = list(listener.arrivals)
         proc = marks.get('proc')
         if proc is not None:
             proc.kill()
-            out = proc.communicate(timeout=10)[0]
-            clocks = [float(line.split()[1]) for line in out.splitlines()
-                      if line.startswith('clock ')]
-            marks['last_clock'] = max(clocks, default=None)
+            proc.communicate(timeout=10)
     return result, params['_all']['graph']['run_id'], marks
 
 
@@ -116,15 +150,17 @@ def _plant_final_values(bag_dir) -> dict[str, str]:
 
 def _check_named(result, name: str, topic: str, marks) -> str:
     """Status 3, the intruder named by name, namespace and GID in the report, the
-    plant's log and the bag's /diagnostics; the graph halted (its last step heard by the
-    intruder) within 1 s of the intruder's publisher existing, and the run over once DDS
+    plant's log and the bag's /diagnostics; the graph halted (its last step heard by a
+    bystander) within 1 s of the intruder's publisher existing, and the run over once DDS
     had named the intruder's node (``NAME_WAIT`` at most)."""
     report = result.report
     ready = marks.get('ready') or 0.0
+    before = [t for t in marks['clocks'] if t < ready]
+    halted = max(marks['clocks'], default=ready) - ready
     print(f'{name}: plant exit {result.plant_exit}, status {report.status}, '
-          f'{report.steps} steps; last step heard '
-          f'{(marks.get("last_clock") or ready) - ready:.3f} s, run ended '
-          f'{marks.get("ended", 0) - ready:.3f} s after the intruder\'s publisher existed')
+          f'{report.steps} steps; last step out {halted:.3f} s, run ended '
+          f'{marks.get("ended", 0) - ready:.3f} s after the intruder\'s publisher existed '
+          f'({len(before)} steps heard before)')
     assert result.plant_exit == 3, (result.message, report)
     assert report.status == 'foreign_publisher', report
     (foreign,) = report.foreign
@@ -137,7 +173,8 @@ def _check_named(result, name: str, topic: str, marks) -> str:
     assert values['foreign_publishers'] == (f'topic={topic},node={name},namespace=/unicycle,'
                                             f'gid={gid}')
     assert marks.get('ready') is not None and 'ended' in marks, marks
-    assert (marks['last_clock'] or ready) - ready <= 1.0, marks          # halted
+    assert len(before) >= 10, marks           # the bystander heard the run stepping
+    assert halted <= 1.0, (halted, marks)     # no step out 1 s after the intruder existed
     assert marks['ended'] - ready <= NAME_WAIT + 1.0, marks
     return report.message
 
