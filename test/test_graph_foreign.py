@@ -220,3 +220,36 @@ def test_ros2_topic_pub_on_setpoint_is_met_with_one_message_naming_setpoint_in(
             assert durability == 'volatile' and 'offers incompatible QoS (DURABILITY): ' \
                 'none of its messages arrive; to command the robot, publish to ' \
                 '/unicycle/setpoint_in' in text, text
+
+
+@pytest.mark.parametrize('name', ['intruder', 'longitudinal_controller'])
+def test_a_foreign_publisher_there_before_the_run_refuses_the_start_naming_it(tmp_path, name):
+    """Started first, the intruder is named (before, the real controller was named as the
+    foreign one); under the controller's own name both endpoints are, as which one is the
+    graph's cannot be told. No step is taken."""
+    env = graph_env(DOMAIN)
+    proc = subprocess.Popen([sys.executable, str(CHILD), name, 'torque'],
+                            env={**os.environ, **env}, stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().startswith('ready')
+        scenario = dataclasses.replace(resolve_scenario('straight'), duration=6.0)
+        params = graph_node_params(scenario, tmp_path, mode='lockstep')
+        result = run_graph(default_params_files(), tmp_path, params, env=env, timeout=150)
+    finally:
+        proc.kill()
+        proc.communicate(timeout=10)
+    report = result.report
+    print(f'{name} first: plant exit {result.plant_exit}, {report.status}: {report.message}')
+    assert result.plant_exit == 3 and report.status == 'startup_failed', report
+    assert report.steps == 0
+    wheel = '/unicycle/wheel/torque_cmd'
+    if name == 'intruder':
+        (foreign,) = report.foreign
+        assert GID.search(foreign) and foreign.startswith('node intruder (namespace '
+                                                          '/unicycle, GID ')
+        assert foreign.endswith(f'on {wheel}')
+    else:
+        assert len(report.foreign) == 2, report.foreign
+        assert all(f.startswith('node longitudinal_controller (namespace /unicycle, GID ')
+                   and f.endswith(f'on {wheel}') for f in report.foreign)
+        assert len({GID.search(f).group(1) for f in report.foreign}) == 2

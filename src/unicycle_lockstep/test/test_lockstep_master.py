@@ -528,8 +528,11 @@ def test_a_duplicate_name_at_start_up_names_both_endpoints_as_untold_apart():
     m = LockstepMaster(config(guarded=GUARDED), 0.0)
     graph = FakeGraph().complete()
     graph.extra[WHEEL] = [intruder('longitudinal_controller')]
+    graph.nodes = [*graph.nodes, 'longitudinal_controller']       # the name twice
+    graph.node_names = lambda: list(graph.nodes)
     (fin,) = m.tick(0.1, graph)
     assert fin.report.status == 'startup_failed'
+    assert 'another graph on this ROS domain' in fin.report.message
     assert len(fin.report.foreign) == 2
     assert f'GID gid{NS}/longitudinal_controller' in fin.report.message
     assert 'GID feed' in fin.report.message

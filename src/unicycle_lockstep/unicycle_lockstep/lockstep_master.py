@@ -444,9 +444,12 @@ class LockstepMaster:
         go (realtime: the step-0 handshake first), give up after ``startup_timeout``."""
         cfg = self.config
         other = self.graph_watch.other_graph(graph)
-        if other:
+        if other:           # with the foreign publishers among them, by GID
+            foreign = self.guard.arm(graph)
             return [self._finish(now, EXIT_STALLED, 'startup_failed',
-                                 f'{cfg.mode} refused to start: {other}')]
+                                 f'{cfg.mode} refused to start: {other}'
+                                 + (f'; {self.guard.text(foreign)}' if foreign else ''),
+                                 foreign=foreign)]
         verdict = self.startup.poll(now, graph, self.graph_watch.missing_participants(graph))
         if verdict is None:
             return []

@@ -39,7 +39,8 @@ __all__ = ['GraphWatch', 'StartupCheck', 'StepWatchdog', 'Liveness', 'PRIME_RESE
 PRIME_RESEND = 0.05
 
 _SHARED_DOMAIN = ('(two runs share ROS_DOMAIN_ID: give each its own; or a run killed with '
-                  'SIGKILL less than 20 s ago: its DDS lease runs out)')
+                  'SIGKILL a moment ago: its DDS lease runs out, 1.5 s with the graph\'s '
+                  'profile, 20 s without)')
 
 
 def short_name(node: str) -> str:
