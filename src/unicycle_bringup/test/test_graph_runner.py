@@ -123,3 +123,42 @@ def test_with_sros2_on_each_node_runs_in_its_own_enclave():
         args = security_args(spec, {'ROS_SECURITY_ENABLE': 'true'})
         assert args == ['--enclave', f'/unicycle/{spec.name}']
         assert f'<context path="{args[1]}">' in policy
+
+
+_HOLDER = '''
+import os, subprocess, sys
+from unicycle_bringup.graph_runner import DOMAIN_HANDED_DOWN_ENV, hold_domain
+lock = hold_domain(230)
+print('held', flush=True)
+probe = ('from unicycle_bringup.graph_runner import DomainBusy, hold_domain\\n'
+         'try:\\n    print(hold_domain(230))\\nexcept DomainBusy:\\n    print("busy")')
+for handed in (False, True):
+    env = dict(os.environ, **({DOMAIN_HANDED_DOWN_ENV: '230'} if handed else {}))
+    out = subprocess.run([sys.executable, '-c', probe], env=env, capture_output=True,
+                         text=True).stdout.strip()
+    print(out, flush=True)
+sys.stdin.readline()
+'''
+
+
+def test_a_domain_another_run_holds_is_refused_unless_its_holder_hands_it_down(
+        tmp_path, monkeypatch):
+    """Runs never share a domain: a run given a domain another run holds refuses
+    (:class:`DomainBusy`, naming the holder's PID); a child of the holder that was handed
+    the domain (``make teleop``'s runner) runs in it; a child not handed it refuses too."""
+    from unicycle_bringup import graph_runner as gr
+    monkeypatch.setattr(gr, '_LOCK_DIR', tmp_path)
+    env = {**os.environ, 'TMPDIR': str(tmp_path)}
+    holder = subprocess.Popen([sys.executable, '-c', _HOLDER], env=env, text=True,
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+    try:
+        lines = [holder.stdout.readline().strip() for _ in range(3)]
+        assert lines == ['held', 'busy', 'None']
+        with pytest.raises(gr.DomainBusy, match=f'ROS_DOMAIN_ID 230 is in use by another '
+                                                f'run on this host \\(runner PID {holder.pid}\\)'):
+            gr.hold_domain(230)
+    finally:
+        holder.communicate('\n', timeout=30)
+    lock = gr.hold_domain(230)                 # free again once its holder is gone
+    assert lock is not None and gr.hold_domain(230) is None   # held here: reused
+    lock.release()
