@@ -32,7 +32,7 @@ from unicycle_scenario.run_params import check_params_files, graph_node_params, 
 from unicycle_scenario.spec import Scenario, resolve_scenario
 
 from .arguments import domain_id, runs_dir
-from .graph_runner import DomainLock, pick_domain, run_graph
+from .graph_runner import DomainLock, hold_domain, pick_domain, run_graph
 from .param_check import check_run_params
 
 EXIT_INTERRUPTED = 128 + signal.SIGINT      # 130 (SIGTERM: 143)
@@ -110,10 +110,14 @@ def _given_domain(args: argparse.Namespace) -> tuple[int, str] | None:
 
 
 def _domain(args: argparse.Namespace) -> tuple[int, str, DomainLock | None]:
-    """The run's domain, how it was chosen, and the lock that holds it (picked ones)."""
+    """The run's domain, how it was chosen, and the lock that holds it (a domain another
+    run holds: :class:`~unicycle_bringup.graph_runner.DomainBusy`, before anything starts).
+
+    :raises ConfigError: for a given domain out of range
+    """
     given = _given_domain(args)
     if given is not None:
-        return *given, None
+        return *given, hold_domain(given[0])
     lock = pick_domain()
     return lock.domain, 'free: no DDS participant on this host, no other run', lock
 

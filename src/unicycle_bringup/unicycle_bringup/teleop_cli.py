@@ -29,7 +29,7 @@ from unicycle_scenario.locate import config_dir, dds_environment
 from unicycle_scenario.report import read_run_report
 
 from .arguments import domain_id
-from .graph_runner import pick_domain
+from .graph_runner import DOMAIN_HANDED_DOWN_ENV, pick_domain
 
 __all__ = ['main']
 
@@ -63,7 +63,9 @@ def main(argv: list[str] | None = None) -> int:
     log_path = args.runs_dir / f'teleop-runner-{os.getpid()}.log'
     lock = None if given is not None else pick_domain()
     domain = given if given is not None else lock.domain  # type: ignore[union-attr]
-    env = {**os.environ, **dds_environment(), 'ROS_DOMAIN_ID': str(domain)}
+    env = {**os.environ, **dds_environment(), 'ROS_DOMAIN_ID': str(domain),
+           # the runner runs in the domain this session picked and holds
+           **({DOMAIN_HANDED_DOWN_ENV: str(domain)} if lock is not None else {})}
     started = time.time() - 1.0
     cmd = [sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', args.scenario,
            '--mode', args.mode, '--runs-dir', str(args.runs_dir), '--domain-id', str(domain)]
