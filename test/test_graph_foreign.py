@@ -111,10 +111,7 @@ def _run_with_intruder(tmp_path, mode: str, name: str, attack: str, duration: fl
             while time.monotonic() < deadline:
                 report = read_run_report(tmp_path)
                 if report is not None and report.exit_code is not None:
-                    marks['ended'] = time.monotonic()
-                    # gone with the run: a publisher still sending keeps the recorder's
-                    # close from its 0.2 s of quiet (the runner kills it after 10 s)
-                    proc.kill()
+                    marks['ended'] = time.monotonic()   # the intruder goes on sending
                     return
                 time.sleep(0.01)
         threading.Thread(target=watcher, daemon=True).start()
@@ -163,6 +160,7 @@ def _check_named(result, name: str, topic: str, marks) -> str:
           f'({len(before)} steps heard before)')
     assert result.plant_exit == 3, (result.message, report)
     assert report.status == 'foreign_publisher', report
+    assert result.exit_codes['recorder'] == 0, result.exit_codes   # the bag closed
     (foreign,) = report.foreign
     assert foreign.startswith(f'node {name} (namespace /unicycle, GID ') and \
         foreign.endswith(f') on {topic}'), foreign

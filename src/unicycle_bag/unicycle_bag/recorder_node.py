@@ -31,7 +31,9 @@ the record :data:`~unicycle_scenario.bag_format.RUN_REPORT_METADATA_NAME` when t
 closes.
 
 On SIGINT or SIGTERM the node stops spinning, takes what is still queued (until the
-topics have been quiet for 0.2 s, at most 2 s), closes the bag and exits 0.  A bad
+topics have been quiet for 0.2 s -- at most :data:`DRAIN_TRICKLE` messages: a publisher
+outside the graph still sending does not hold the close back --, at most 30 s), closes
+the bag and exits 0.  A bad
 parameter stops start-up with a message naming it, exit status 2.
 """
 
@@ -92,6 +94,11 @@ __all__ = ['RecorderNode', 'main', 'RepeatFilter', 'REPEAT_WINDOW', 'LOG_WINDOW_
 #: time master's heartbeat of the recorder (realtime: silent for ``graph.dead_after`` it
 #: ends the run naming the recorder) [s wall]
 HEARTBEAT_PERIOD = 0.2
+#: at the end, 0.2 s with at most this many messages is quiet: a queue being drained
+#: delivers hundreds, a publisher outside the graph still sending (``ros2 topic pub -r
+#: 10`` on a graph topic) a few -- it kept the close from its quiet until the runner's
+#: SIGKILL, and the bag lost its last chunk
+DRAIN_TRICKLE = 5
 #: how many recent messages per topic a repeat is looked for in
 REPEAT_WINDOW = 256
 #: a message stamped up to this far after the newest /clock is logged at its stamp [ns]
@@ -380,13 +387,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         # drain what is still queued (keep_all: a busy recorder lags a fast lockstep run):
         # until quiet for 0.2 s, at most 30 s
         deadline = time.monotonic() + 30.0
-        quiet_since, seen = time.monotonic(), node.received
+        window, seen = time.monotonic(), node.received
         while rclpy.ok() and time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.05)
-            if node.received != seen:
-                quiet_since, seen = time.monotonic(), node.received
-            elif time.monotonic() - quiet_since > 0.2:
-                break
+            if time.monotonic() - window > 0.2:
+                if node.received - seen <= DRAIN_TRICKLE:
+                    break
+                window, seen = time.monotonic(), node.received
     except (ConfigError, ParameterError, ParameterException) as err:
         print(f'recorder: {err}', file=sys.stderr)
         status = 2
