@@ -21,12 +21,14 @@ The rules (docs/design.md, package rules):
     one way: unicycle_model none of ours; unicycle_scenario the model; unicycle_lockstep
     (the lockstep protocol without ROS) model and scenario; unicycle_ros (the rclpy glue)
     those and msgs; plant, control, friction, teleop model, scenario, lockstep, ros, msgs --
-    not each other (so teleop never the plant); unicycle_bag (recorder, writer, reader,
-    replay) the same service layers; analysis model, scenario and the bag reader; bringup
-    (launch, the graph runner and its CLIs) model, scenario, lockstep, bag, analysis;
-    unicycle_sim (the in-process runner and re-run tools) the cores, bag, analysis and the
-    graph runner; experiments all of those but the bench; the bench anything -- and no
-    package may import the bench (nor, but the bench, the experiments).
+    not each other (so teleop never the plant); unicycle_viz (the robot view: URDF,
+    frames, dead reckoning, markers) the same; unicycle_bag (recorder, writer, reader,
+    replay) the same service layers and the view's message builder; analysis model,
+    scenario and the bag reader; bringup (launch, the graph runner and its CLIs) model,
+    scenario, lockstep, bag, analysis; unicycle_sim (the in-process runner and re-run
+    tools) the cores, bag, analysis, the view and the graph runner; experiments all of
+    those but the bench; the bench anything -- and no package may import the bench (nor,
+    but the bench, the experiments).
 ``core-ros``
     a core module (every module that is not a node module, in the packages of
     :data:`CORE_PACKAGES`) imports no ROS module: rclpy, launch, unicycle_msgs, unicycle_ros,
@@ -60,7 +62,7 @@ _BASE = frozenset({'unicycle_model', 'unicycle_scenario'})
 _SERVICE = _BASE | {'unicycle_lockstep', 'unicycle_ros', 'unicycle_msgs'}
 _CORES = frozenset({'unicycle_plant', 'unicycle_control', 'unicycle_friction', 'unicycle_teleop'})
 _SIM = _BASE | _CORES | {'unicycle_lockstep', 'unicycle_bag', 'unicycle_analysis',
-                         'unicycle_bringup'}
+                         'unicycle_bringup', 'unicycle_viz'}
 
 #: For each of our packages, the packages of ours it may import (besides itself).
 ALLOWED: dict[str, frozenset[str]] = {
@@ -73,7 +75,8 @@ ALLOWED: dict[str, frozenset[str]] = {
     'unicycle_control': _SERVICE,
     'unicycle_friction': _SERVICE,
     'unicycle_teleop': _SERVICE,
-    'unicycle_bag': _SERVICE,
+    'unicycle_viz': _SERVICE,
+    'unicycle_bag': _SERVICE | {'unicycle_viz'},
     'unicycle_analysis': _BASE | {'unicycle_bag'},
     'unicycle_bringup': _BASE | {'unicycle_lockstep', 'unicycle_bag', 'unicycle_analysis'},
     'unicycle_sim': _SIM,
@@ -86,13 +89,14 @@ CORE_PACKAGES = frozenset({
     'unicycle_model', 'unicycle_scenario', 'unicycle_lockstep', 'unicycle_plant',
     'unicycle_control', 'unicycle_friction', 'unicycle_teleop', 'unicycle_bag',
     'unicycle_analysis', 'unicycle_bringup', 'unicycle_sim', 'unicycle_experiments',
+    'unicycle_viz',
 })
 
 #: Packages whose every module is a node module (ROS glue).
 NODE_PACKAGES = frozenset({'unicycle_ros'})
 
 #: ROS glue outside a node: modules that build and serialize ROS messages.
-GLUE_MODULES = frozenset({'unicycle_bag.step_messages'})
+GLUE_MODULES = frozenset({'unicycle_bag.step_messages', 'unicycle_viz.view_messages'})
 #: Node modules not named ``*_node.py``: the ``replay`` command's node.
 NAMED_NODE_MODULES = frozenset({'unicycle_bag.replay'})
 #: The glue modules a core of each package may import (a core still imports no ROS itself).

@@ -71,6 +71,8 @@ RECORDER_QOS: dict[str, QosSpec] = {
                         history='keep_all', depth=100),
     'operator': QosSpec(reliability='reliable', durability='volatile', history='keep_all',
                         depth=100),
+    'latched': QosSpec(reliability='reliable', durability='transient_local',
+                       history='keep_all', depth=100),
 }
 
 

@@ -5,7 +5,9 @@ values -- the plant's raw measurement and truth, the published setpoint, the tor
 commands and the compensator's state -- become the messages the plant, the commander, the
 controllers and the compensator would publish (:mod:`unicycle_ros.convert`), serialized
 with rclpy's serializer (no DDS, no ``rclpy.init``), by topic as the recorder receives them
-(``/clock`` included, ``/diagnostics`` not) -- a ``joint_states`` message cut to its end
+(``/clock`` included, ``/diagnostics`` not), and the robot view that ``robot_state``
+publishes (:class:`unicycle_viz.view_messages.ViewMessages`, the same code) -- a
+``joint_states`` message cut to its end
 (:func:`unicycle_lockstep.cdr.joint_state_size`: the serializer leaves alignment room
 after the empty ``effort``, which the DDS wire does not carry and rosbags refuses).  This is
 the only ROS code an in-process run touches, and only when a bag is asked for.
@@ -30,6 +32,7 @@ from unicycle_ros.convert import (
     truth_to_msg,
 )
 from unicycle_scenario import topics as T
+from unicycle_viz.view_messages import ViewMessages
 
 __all__ = ['StepEncoder']
 
@@ -40,13 +43,23 @@ class StepEncoder:
     :param roll_pitch_variance: the ``imu`` orientation covariance diagonal [rad²]
     :param rate_variance: the ``imu`` angular-velocity covariance diagonal [(rad/s)²]
     :param namespace: the graph's namespace (``/clock`` stays global)
+    :param view: the robot view's messages (``None``: no ``robot_state`` in the graph)
     """
 
     def __init__(self, roll_pitch_variance: float, rate_variance: float,
-                 namespace: str = T.NAMESPACE) -> None:
+                 namespace: str = T.NAMESPACE, view: ViewMessages | None = None) -> None:
         self.rp_var = roll_pitch_variance
         self.rate_var = rate_variance
         self.namespace = namespace
+        self.view = view
+
+    def latched(self, stamp_ns: int) -> list[tuple[str, bytes]]:
+        """The view's latched messages (``/robot_description``, ``/tf_static``), as
+        ``robot_state`` publishes them at start-up (none without a view)."""
+        if self.view is None:
+            return []
+        return [(self._topic(topic), serialize_message(msg))
+                for topic, msg in self.view.latched(stamp_ns).items()]
 
     def _topic(self, name: str) -> str:
         return T.resolve(name, self.namespace)
@@ -61,8 +74,9 @@ class StepEncoder:
              estimates: tuple[Sequence[str], Sequence[float], Sequence[str]] = ((), (), ())
              ) -> list[tuple[str, bytes]]:
         """Every message of step k: ``/clock``, ``imu``, ``joint_states``, ``truth``,
-        ``setpoint``, the three torque topics ``(torque [N·m], saturated)`` and
-        ``friction/state``.
+        ``setpoint``, the three torque topics ``(torque [N·m], saturated)``,
+        ``friction/state`` and, with a view, ``/tf``, ``odom`` and ``markers`` (none for a
+        step whose true pose is not finite, as ``robot_state`` publishes none).
 
         :param measurement: the plant's raw measurement (what its ``imu`` carries)
         :param friction: the compensator core's output of the step (``None``: no
@@ -98,4 +112,12 @@ class StepEncoder:
         topic, data = encoded[2]                 # joint_states: cut to the message's end
         size = joint_state_size(data)
         encoded[2] = (topic, data[:size] if size is not None else data)
+        if self.view is not None:
+            try:
+                view = self.view.step(stamp_ns, stamp_ns * 1e-9, measurement, truth,
+                                      setpoint.heading)
+            except ValueError:
+                view = {}
+            encoded += [(self._topic(topic), serialize_message(msg))
+                        for topic, msg in view.items()]
         return encoded

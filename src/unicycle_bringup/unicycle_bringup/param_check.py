@@ -51,6 +51,8 @@ NODE_PARAM_SETS: dict[tuple[str, str], tuple[tuple[str, str], ...]] = {
         _GRAPH, _ROBOT, ('unicycle_friction.compensator:CompensatorParams', 'friction')),
     ('unicycle_bag', 'recorder'): (
         ('unicycle_bag.recorder_config:RecorderParams', 'recorder'),),
+    ('unicycle_viz', 'robot_state'): (
+        _GRAPH, _LIMITS, _ROBOT, ('unicycle_viz.view_params:ViewParams', 'view')),
 }
 
 #: parameters declared outside a parameter set (every rclpy node: ``use_sim_time``; the

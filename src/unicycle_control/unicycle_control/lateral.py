@@ -84,11 +84,11 @@ from typing import cast
 
 import numpy as np
 
+from unicycle_model.heading import HeadingEstimator
 from unicycle_model.params import RobotParams
 from unicycle_model.signals import Measurement, Setpoint
 
 from .feedback_lti import LateralLTIModel
-from .heading import HeadingEstimator
 from .lateral_design import (
     ROLL_GAIN_EQ_2_7,
     ROLL_RATE_GAIN_EQ_2_6,

@@ -359,6 +359,8 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
         kind = node.graph.executor
         while rclpy.ok() and node.exit_code is None and stop.signum is None:
             spin_turn(executor, kind, node.exit_future)
+        if stop.signum is not None and getattr(node, 'DRAIN_ON_STOP', False):
+            drain(executor, node)
         if node.exit_code is not None:
             code = node.exit_code
         elif stop.signum is not None and node.owns_time:
@@ -382,6 +384,28 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
             traceback.print_exc()
         rclpy.try_shutdown()
     return code
+
+
+#: a node that drains on stop handles queued steps until none came for this long [s wall]
+DRAIN_QUIET = 0.2
+#: ... and for at most this long [s wall]
+DRAIN_LIMIT = 2.0
+
+
+def drain(executor: Any, node: Any) -> None:
+    """After a stop signal: handle what is still queued -- spin until ``node.steps`` has
+    not moved for :data:`DRAIN_QUIET`, at most :data:`DRAIN_LIMIT` -- so that a node off
+    the step path that lags a fast lockstep run still publishes the run's last steps (the
+    recorder drains likewise).  For nodes whose class sets ``DRAIN_ON_STOP``."""
+    deadline = time.monotonic() + DRAIN_LIMIT
+    quiet_since, seen = time.monotonic(), getattr(node, 'steps', 0)
+    while rclpy.ok() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.02)
+        steps = getattr(node, 'steps', 0)
+        if steps != seen:
+            quiet_since, seen = time.monotonic(), steps
+        elif time.monotonic() - quiet_since > DRAIN_QUIET:
+            break
 
 
 def main_for(factory: Callable[[], GraphNode]) -> Callable[[], None]:

@@ -9,8 +9,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from unicycle_scenario.graph import QOS_CLASS
 
-__all__ = ['STREAM_QOS', 'SETPOINT_QOS', 'CLOCK_QOS', 'DIAGNOSTICS_QOS', 'OPERATOR_QOS', 'QOS',
-           'qos_for']
+__all__ = ['STREAM_QOS', 'SETPOINT_QOS', 'CLOCK_QOS', 'DIAGNOSTICS_QOS', 'OPERATOR_QOS',
+           'LATCHED_QOS', 'QOS', 'qos_for']
 
 #: sensors, torque commands, truth, friction state: reliable, keep-last.  The depth covers
 #: far more than the one or two samples in flight in lockstep.
@@ -38,10 +38,17 @@ DIAGNOSTICS_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
 OPERATOR_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
                           depth=10, durability=DurabilityPolicy.VOLATILE)
 
+#: ``/robot_description`` and ``/tf_static``: published once, kept for late joiners --
+#: robot_state_publisher's profile (reliable, transient-local, keep-last 1), which RViz and
+#: Foxglove subscribe with.
+LATCHED_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
+                         history=HistoryPolicy.KEEP_LAST, depth=1,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
 #: The profile of each QoS class (the classes of :data:`unicycle_scenario.graph.QOS_CLASS`).
 QOS: dict[str, QoSProfile] = {'stream': STREAM_QOS, 'setpoint': SETPOINT_QOS,
                               'clock': CLOCK_QOS, 'diagnostics': DIAGNOSTICS_QOS,
-                              'operator': OPERATOR_QOS}
+                              'operator': OPERATOR_QOS, 'latched': LATCHED_QOS}
 
 
 def qos_for(topic: str) -> QoSProfile:

@@ -25,19 +25,23 @@ from dataclasses import dataclass
 
 from . import topics as T
 
-__all__ = ['NodeSpec', 'Graph', 'ROLES', 'FIXED_NODES', 'RECORDER', 'build_graph',
+__all__ = ['NodeSpec', 'Graph', 'ROLES', 'FIXED_NODES', 'OBSERVERS', 'RECORDER', 'build_graph',
            'DEFAULT_GRAPH', 'QOS_CLASS']
 
 #: QoS class of each topic (``unicycle_ros.qos`` maps a class to a profile):
 #: ``stream`` reliable keep-last; ``setpoint`` reliable transient-local; ``clock``
 #: reliable; ``diagnostics`` reliable keep-last; ``operator`` the rclpy / ``ros2 topic pub``
-#: defaults (reliable, volatile, depth 10), so any publisher reaches the commander.
+#: defaults (reliable, volatile, depth 10), so any publisher reaches the commander;
+#: ``latched`` reliable transient-local keep-last 1 (``/robot_description``, ``/tf_static``
+#: as robot_state_publisher offers them).
 QOS_CLASS: dict[str, str] = {
     T.CLOCK: 'clock', T.IMU: 'stream', T.JOINT_STATES: 'stream', T.TRUTH: 'stream',
     T.SETPOINT: 'setpoint', T.WHEEL_TORQUE_CMD: 'stream', T.LATERAL_TORQUE_GS: 'stream',
     T.TURNTABLE_TORQUE_CMD: 'stream', T.FRICTION_STATE: 'stream', T.DIAGNOSTICS: 'diagnostics',
     T.COMMANDER_STATUS: 'stream', T.JOY: 'operator', T.CMD_VEL: 'operator',
     T.SETPOINT_IN: 'operator',
+    T.ROBOT_DESCRIPTION: 'latched', T.TF: 'stream', T.TF_STATIC: 'latched', T.ODOM: 'stream',
+    T.MARKERS: 'stream',
 }
 
 
@@ -93,6 +97,15 @@ FIXED_NODES: tuple[NodeSpec, ...] = (
              outputs=(T.TURNTABLE_TORQUE_CMD, T.FRICTION_STATE)),
 )
 
+#: Nodes that watch the step's messages and publish what they derive, off the step path:
+#: nobody in the step waits for their outputs (the in-process runner does not call them;
+#: its bags carry their messages, built by the same code).  ``robot_state``: the robot
+#: seen -- URDF, frames, dead reckoning, markers (``unicycle_viz``, docs/design.md).
+OBSERVERS: tuple[NodeSpec, ...] = (
+    NodeSpec('robot_state', 'unicycle_viz', 'robot_state',
+             inputs=(T.IMU, T.JOINT_STATES, T.SETPOINT, T.TRUTH), outputs=T.VIEW_TOPICS),
+)
+
 #: The recorder: subscribes to every topic of the graph (:meth:`Graph.recorded_topics`).
 RECORDER = NodeSpec('recorder', 'unicycle_bag', 'recorder')
 
@@ -106,12 +119,14 @@ class Graph:
     :param commander: the setpoint source
     :param nodes: the fixed computing nodes, in the order of one step's data flow
     :param record: whether the recorder is part of the graph
+    :param observers: nodes off the step path (:data:`OBSERVERS`)
     """
 
     time_source: NodeSpec
     commander: NodeSpec
     nodes: tuple[NodeSpec, ...] = FIXED_NODES
     record: bool = True
+    observers: tuple[NodeSpec, ...] = OBSERVERS
 
     # ------------------------------------------------------------------ node lists
     @property
@@ -121,8 +136,9 @@ class Graph:
 
     @property
     def all_nodes(self) -> tuple[NodeSpec, ...]:
-        """Every node, the recorder (when recording) included."""
-        return (*((RECORDER,) if self.record else ()), *self.computing, self.time_source)
+        """Every node, the recorder (when recording) and the observers included."""
+        return (*((RECORDER,) if self.record else ()), *self.computing, *self.observers,
+                self.time_source)
 
     @property
     def start_order(self) -> tuple[NodeSpec, ...]:
@@ -161,10 +177,10 @@ class Graph:
 
     def topics(self) -> list[str]:
         """Every topic of the graph, ``/diagnostics`` included, in a stable order (the
-        time source's outputs, then each node's, in data-flow order, then the external
-        inputs)."""
+        time source's outputs, then each node's, in data-flow order, the observers', then
+        the external inputs)."""
         out: list[str] = []
-        for spec in (self.time_source, *self.computing):
+        for spec in (self.time_source, *self.computing, *self.observers):
             for topic in spec.outputs:
                 if topic not in out:
                     out.append(topic)
@@ -274,13 +290,15 @@ class Graph:
 
 
 def build_graph(commander: str = 'scenario', time_source: str = 'plant',
-                record: bool = True, extra: Iterable[NodeSpec] = ()) -> Graph:
+                record: bool = True, extra: Iterable[NodeSpec] = (),
+                observe: bool = True) -> Graph:
     """The graph with the chosen implementation of each role.
 
     :param commander: one of ``ROLES['commander']``
     :param time_source: one of ``ROLES['time_source']``
     :param record: include the recorder
     :param extra: further computing nodes (after the fixed ones)
+    :param observe: include the observers (:data:`OBSERVERS`: the robot view)
     :raises ValueError: for an unknown implementation, naming the known ones
     """
     chosen = {'commander': commander, 'time_source': time_source}
@@ -289,7 +307,8 @@ def build_graph(commander: str = 'scenario', time_source: str = 'plant',
         if impl not in ROLES[role]:
             raise ValueError(f'{role} = {impl!r}: expected one of {", ".join(ROLES[role])}')
         specs[role] = ROLES[role][impl]
-    graph = Graph(specs['time_source'], specs['commander'], (*FIXED_NODES, *extra), record)
+    graph = Graph(specs['time_source'], specs['commander'], (*FIXED_NODES, *extra), record,
+                  OBSERVERS if observe else ())
     graph.check()
     return graph
 

@@ -28,7 +28,8 @@ from .spec import Scenario
 from .topics import NAMESPACE
 
 __all__ = ['RUN_ID_MAX', 'new_run_id', 'new_run_dir', 'graph_node_params', 'scenario_plant_params',
-           'scenario_node_overrides', 'write_run_params', 'check_params_files']
+           'scenario_view_params', 'scenario_node_overrides', 'write_run_params',
+           'check_params_files']
 
 #: largest run id (``graph.run_id``): a ROS integer parameter is an int64; the messages'
 #: ``run_id`` field is a uint64
@@ -85,6 +86,18 @@ def scenario_plant_params(scenario: Scenario) -> dict[str, Any]:
                              'or disturbances but no file to give the plant '
                              '(plant.environment_file); load it from a file')
         out['environment_file'] = str(Path(scenario.source_path).resolve())
+    return out
+
+
+def scenario_view_params(scenario: Scenario) -> dict[str, Any]:
+    """The robot view's ``view.*`` values of a scenario (``robot_state``; names without the
+    prefix): the initial heading (dead reckoning's start) and, when the scenario has
+    environment lists, its file (floor regions and pushes are drawn from it), as the plant
+    gets them (:func:`scenario_plant_params`)."""
+    plant = scenario_plant_params(scenario)
+    out: dict[str, Any] = {'initial_heading': plant['initial_heading']}
+    if 'environment_file' in plant:
+        out['environment_file'] = plant['environment_file']
     return out
 
 
@@ -149,6 +162,9 @@ def graph_node_params(scenario: Scenario, run_dir: Path, record: bool = True,
         },
         graph.commander.name: {'commander': {'scenario': str(scenario.source_path)}},
     }
+    for spec in graph.observers:
+        if spec.name == 'robot_state':
+            params[spec.name] = {'view': scenario_view_params(scenario)}
     if graph.record:
         meta = [str(f) for f in files]
         if scenario.source_path is not None:

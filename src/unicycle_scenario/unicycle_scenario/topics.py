@@ -1,7 +1,8 @@
 """Topic names and types of the graph (docs/design.md): the one place they are written.
 
 Names are relative (resolved in the graph's namespace :data:`NAMESPACE`) except
-``/clock`` and ``/diagnostics``, which are global by ROS convention.  Types are the
+``/clock``, ``/diagnostics``, ``/robot_description``, ``/tf`` and ``/tf_static``, which are
+global by ROS convention.  Types are the
 ``pkg/msg/Type`` names rosbag2 and MCAP use.
 """
 
@@ -10,6 +11,7 @@ from __future__ import annotations
 __all__ = ['NAMESPACE', 'CLOCK', 'IMU', 'JOINT_STATES', 'TRUTH', 'SETPOINT', 'WHEEL_TORQUE_CMD',
            'LATERAL_TORQUE_GS', 'TURNTABLE_TORQUE_CMD', 'FRICTION_STATE', 'DIAGNOSTICS',
            'JOY', 'CMD_VEL', 'SETPOINT_IN', 'COMMANDER_STATUS', 'OPERATOR_INPUTS',
+           'ROBOT_DESCRIPTION', 'TF', 'TF_STATIC', 'ODOM', 'MARKERS', 'VIEW_TOPICS',
            'TOPIC_TYPES', 'resolve']
 
 #: Namespace of the graph (the launch file and the runners put every node in it).
@@ -32,6 +34,15 @@ CMD_VEL = 'cmd_vel'                           #: geometry_msgs/Twist, e.g. teleo
 SETPOINT_IN = 'setpoint_in'                   #: absolute setpoints from programs
 #: the operator inputs, highest default priority first
 OPERATOR_INPUTS = (JOY, CMD_VEL, SETPOINT_IN)
+# The robot seen (robot_state -> RViz, Foxglove, bags); global names as
+# robot_state_publisher and tf2 use them:
+ROBOT_DESCRIPTION = '/robot_description'      #: std_msgs/String, the URDF, latched
+TF = '/tf'                                    #: frames of the step (REP 105)
+TF_STATIC = '/tf_static'                      #: the URDF's fixed joints, latched
+ODOM = 'odom'                                 #: nav_msgs/Odometry, dead reckoning (sensors only)
+MARKERS = 'markers'                           #: floor regions, trails, setpoint, push, fall
+#: the robot view's outputs
+VIEW_TOPICS = (ROBOT_DESCRIPTION, TF, TF_STATIC, ODOM, MARKERS)
 
 #: ``topic -> 'pkg/msg/Type'``
 TOPIC_TYPES: dict[str, str] = {
@@ -49,6 +60,11 @@ TOPIC_TYPES: dict[str, str] = {
     JOY: 'sensor_msgs/msg/Joy',
     CMD_VEL: 'geometry_msgs/msg/Twist',
     SETPOINT_IN: 'unicycle_msgs/msg/Setpoint',
+    ROBOT_DESCRIPTION: 'std_msgs/msg/String',
+    TF: 'tf2_msgs/msg/TFMessage',
+    TF_STATIC: 'tf2_msgs/msg/TFMessage',
+    ODOM: 'nav_msgs/msg/Odometry',
+    MARKERS: 'visualization_msgs/msg/MarkerArray',
 }
 
 

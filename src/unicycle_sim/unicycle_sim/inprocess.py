@@ -208,8 +208,9 @@ class InProcessRun:
 class StepObserver(Protocol):
     """Sees every step of :func:`run_inprocess` (a bag recorder: :mod:`unicycle_sim.recording`)."""
 
-    def start(self, robot: RobotParams, period_ns: int) -> None:
-        """Before step 0: the time source's robot parameters and the step period [ns]."""
+    def start(self, robot: RobotParams, period_ns: int, scenario: Scenario) -> None:
+        """Before step 0: the time source's robot parameters, the step period [ns] and
+        the scenario."""
 
     def step(self, stamp_ns: int, raw: Measurement, truth: TruthState,
              values: Mapping[str, Any], cores: Mapping[str, CoreAdapter], last: bool) -> None:
@@ -277,7 +278,7 @@ def run_inprocess(files: Sequence[str | Path], scenario: Scenario,
     values: dict[str, Any] = {}
     names: tuple[str, ...] = ()
     if observer is not None:
-        observer.start(robot, period)
+        observer.start(robot, period, scenario)
     start = time.perf_counter()
     for k in range(end_k + 1):
         stamp = k * period

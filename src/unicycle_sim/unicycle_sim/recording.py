@@ -1,11 +1,12 @@
 """The bag of an in-process run, written as the graph's recorder writes it.
 
 :class:`BagRecorder` is a :class:`~unicycle_sim.inprocess.StepObserver`: each step's
-messages -- built as the graph's nodes build them (:mod:`unicycle_bag.step_messages`) --
-go through the recorder's bag writer (:class:`unicycle_bag.bag_writer.BagWriter`) with
-the recorder's topics and QoS (:func:`unicycle_bag.recorder_config.graph_topic_entries`,
-``/diagnostics`` left out: no node runs), logged at their stamps, and the run metadata
-record names the files that re-run it.  The commander publishes the scenario's setpoint
+messages -- built as the graph's nodes build them (:mod:`unicycle_bag.step_messages`), the
+robot view that ``robot_state`` publishes included -- go through the recorder's bag writer
+(:class:`unicycle_bag.bag_writer.BagWriter`) with the recorder's topics and QoS
+(:func:`unicycle_bag.recorder_config.graph_topic_entries`, ``/diagnostics`` left out: no
+node runs), logged at their stamps, and the run metadata record names the files that
+re-run it.  The commander publishes the scenario's setpoint
 (before the controllers' validation), and answers the last step with the setpoint of the
 next one too, as the scenario commander does.
 """
@@ -23,6 +24,9 @@ from unicycle_model.signals import Measurement, Setpoint, TruthState
 from unicycle_scenario import topics as T
 from unicycle_scenario.bag_format import RUN_METADATA_NAME
 from unicycle_scenario.graph import DEFAULT_GRAPH, Graph
+from unicycle_scenario.run_params import scenario_view_params
+from unicycle_scenario.spec import Scenario
+from unicycle_viz.view import RobotView
 
 from .bag_run import compensator_estimates
 from .inprocess import CoreAdapter
@@ -63,11 +67,18 @@ class BagRecorder:
         """Close the bag (its summary and final ``metadata.yaml``)."""
         self.writer.close()
 
-    def start(self, robot: RobotParams, period_ns: int) -> None:
+    def start(self, robot: RobotParams, period_ns: int, scenario: Scenario) -> None:
         from unicycle_bag.step_messages import StepEncoder  # ROS messages: only for bags
+        from unicycle_viz.view_messages import ViewMessages
+        view = None
+        if any(spec.name == 'robot_state' for spec in self.graph.observers):
+            view = ViewMessages(RobotView(robot, scenario.environment, period_ns * 1e-9,
+                                          scenario_view_params(scenario)['initial_heading']))
         self.encoder = StepEncoder(robot.sensors.vertical_gyro_noise ** 2,
-                                   robot.sensors.rate_gyro_noise ** 2)
+                                   robot.sensors.rate_gyro_noise ** 2, view=view)
         self.period_ns = period_ns
+        for topic, data in self.encoder.latched(0):
+            self.writer.write(topic, data, 0)
 
     def step(self, stamp_ns: int, raw: Measurement, truth: TruthState,
              values: Mapping[str, Any], cores: Mapping[str, CoreAdapter], last: bool) -> None:

@@ -1,4 +1,5 @@
-"""Heading estimate from the yaw-rate gyro (the robot has no heading sensor, ch 2).
+"""Heading estimate from the yaw-rate gyro (the robot has no heading sensor, ch 2): the
+lateral controller's and the robot view's dead reckoning (one integration, one source).
 
 The estimate integrates the measured yaw rate with the trapezoidal rule, so it drifts with
 the gyro's slowly varying bias exactly as on the real robot (ch 3).

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from unicycle_control.heading import HeadingEstimator
+from unicycle_model.heading import HeadingEstimator
 
 
 def test_integrates_a_ramp_exactly():
