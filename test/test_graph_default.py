@@ -72,8 +72,17 @@ def test_bag_holds_every_topic_with_expected_counts_and_stamps(first):
         topics = {c.topic: c.msgtype for c in reader.connections}
         for conn, _t, raw in reader.messages():
             msg = reader.deserialize(raw, conn.msgtype)
-            head = msg.clock if conn.topic == '/clock' else msg.header.stamp
             counts[conn.topic] = counts.get(conn.topic, 0) + 1
+            if conn.topic == '/robot_description':
+                continue
+            if conn.topic in ('/tf', '/tf_static'):       # each transform is stamped
+                head = msg.transforms[0].header.stamp
+                assert {(t.header.stamp.sec, t.header.stamp.nanosec)
+                        for t in msg.transforms} == {(head.sec, head.nanosec)}
+            elif conn.topic == '/unicycle/markers':
+                head = msg.markers[0].header.stamp
+            else:
+                head = msg.clock if conn.topic == '/clock' else msg.header.stamp
             stamps.setdefault(conn.topic, []).append(head.sec * 10**9 + head.nanosec)
     expected_types = {
         '/clock': 'rosgraph_msgs/msg/Clock', '/unicycle/imu': 'sensor_msgs/msg/Imu',
@@ -84,15 +93,22 @@ def test_bag_holds_every_topic_with_expected_counts_and_stamps(first):
         '/unicycle/lateral/torque_gs': 'unicycle_msgs/msg/TorqueCommand',
         '/unicycle/turntable/torque_cmd': 'unicycle_msgs/msg/TorqueCommand',
         '/unicycle/friction/state': 'unicycle_msgs/msg/FrictionState',
-        '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray'}
+        '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+        '/robot_description': 'std_msgs/msg/String', '/tf': 'tf2_msgs/msg/TFMessage',
+        '/tf_static': 'tf2_msgs/msg/TFMessage', '/unicycle/odom': 'nav_msgs/msg/Odometry',
+        '/unicycle/markers': 'visualization_msgs/msg/MarkerArray'}
     for topic, msgtype in expected_types.items():
         assert topics.get(topic) == msgtype, topic
     grid = [k * PERIOD for k in range(steps)]
     for topic in ('/clock', '/unicycle/imu', '/unicycle/joint_states', '/unicycle/truth',
                   '/unicycle/wheel/torque_cmd', '/unicycle/lateral/torque_gs',
-                  '/unicycle/turntable/torque_cmd', '/unicycle/friction/state'):
+                  '/unicycle/turntable/torque_cmd', '/unicycle/friction/state',
+                  '/tf', '/unicycle/odom', '/unicycle/markers'):
         assert counts[topic] == steps, topic
         assert stamps[topic] == grid, topic
+    # the robot view's latched topics: once (stamped at the start)
+    assert counts['/robot_description'] == counts['/tf_static'] == 1
+    assert stamps['/tf_static'] == [0]
     # the commander answers t_k with the setpoints of t_k and t_{k+1}
     assert stamps['/unicycle/setpoint'] == [k * PERIOD for k in range(steps + 1)]
     assert counts['/diagnostics'] >= 1
@@ -109,7 +125,33 @@ def test_two_runs_with_the_same_seed_are_identical(first, second):
     digest = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(digest)
     da, db = digest.digests(first[1].bag_dir), digest.digests(second[1].bag_dir)
-    assert da == db and all(n > 700 for n, _h in da.values())
+    assert da == db
+    latched = {'/robot_description', '/tf_static'}
+    assert all(n > 700 for t, (n, _h) in da.items() if t not in latched), da
+    assert all(da[t][0] == 1 for t in latched), da
+    for topic in ('/tf', '/unicycle/odom', '/unicycle/markers'):   # the view digests too
+        assert topic in da
+
+
+def test_the_in_process_bag_carries_the_graph_bags_robot_view(first, tmp_path):
+    """One source for the view's messages: ``make sim BAG=`` writes the same bytes on
+    /robot_description, /tf, /tf_static, odom and markers as robot_state published in the
+    graph run."""
+    import importlib.util
+
+    from unicycle_sim.recording import BagRecorder
+    spec = importlib.util.spec_from_file_location('bag_digest', REPO / 'tools' / 'bag_digest.py')
+    digest = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(digest)
+    scenario, result = first
+    timeline = scenario.timeline
+    with BagRecorder(tmp_path / 'bag', default_params_files(), {'runner': 'test'},
+                     lambda stamp: timeline.at(stamp * 1e-9)) as rec:
+        run_inprocess(default_params_files(), scenario, observer=rec)
+    view = ('/robot_description', '/tf', '/tf_static', 'odom', 'markers')
+    inproc = digest.digests(tmp_path / 'bag', view)
+    assert inproc == digest.digests(result.bag_dir, view)
+    assert inproc['/unicycle/markers'][0] > 700
 
 
 def test_in_process_run_gives_the_graph_trajectory(first):

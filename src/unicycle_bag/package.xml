@@ -10,6 +10,7 @@
   <exec_depend>unicycle_scenario</exec_depend>
   <exec_depend>unicycle_lockstep</exec_depend>
   <exec_depend>unicycle_ros</exec_depend>
+  <exec_depend>unicycle_viz</exec_depend>
   <exec_depend>unicycle_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>

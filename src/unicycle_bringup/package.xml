@@ -13,6 +13,7 @@
   <exec_depend>unicycle_scenario</exec_depend>
   <exec_depend>unicycle_lockstep</exec_depend>
   <exec_depend>unicycle_bag</exec_depend>
+  <exec_depend>unicycle_viz</exec_depend>
   <exec_depend>unicycle_analysis</exec_depend>
   <exec_depend>unicycle_msgs</exec_depend>
   <exec_depend>unicycle_plant</exec_depend>

@@ -65,7 +65,8 @@ def test_scalar_parameters_are_validated():
 
 def test_the_recorded_topics_come_from_the_graph_with_the_qos_the_config_listed():
     """The derived list is the one config/graph.yaml used to spell out (every topic,
-    keep_all, the setpoint transient-local), in the same order."""
+    keep_all, the setpoint transient-local) and the robot view's (the latched ones
+transient-local), in the same order."""
     from unicycle_bag.recorder_config import RECORDER_QOS, graph_topic_entries, topic_entries
     from unicycle_scenario.graph import DEFAULT_GRAPH, QOS_CLASS
 
@@ -81,6 +82,11 @@ def test_the_recorded_topics_come_from_the_graph_with_the_qos_the_config_listed(
         'lateral/torque_gs:unicycle_msgs/msg/TorqueCommand:keep_all',
         'turntable/torque_cmd:unicycle_msgs/msg/TorqueCommand:keep_all',
         'friction/state:unicycle_msgs/msg/FrictionState:keep_all',
+        '/robot_description:std_msgs/msg/String:keep_all,transient_local',
+        '/tf:tf2_msgs/msg/TFMessage:keep_all',
+        '/tf_static:tf2_msgs/msg/TFMessage:keep_all,transient_local',
+        'odom:nav_msgs/msg/Odometry:keep_all',
+        'markers:visualization_msgs/msg/MarkerArray:keep_all',
         '/diagnostics:diagnostic_msgs/msg/DiagnosticArray:keep_all',
         'joy:sensor_msgs/msg/Joy:keep_all',
         'cmd_vel:geometry_msgs/msg/Twist:keep_all',

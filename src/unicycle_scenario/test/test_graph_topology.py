@@ -23,8 +23,10 @@ def test_default_graph_is_the_data_flow_of_design_section_3():
 
 def test_expected_endpoints_count_every_subscriber_the_recorder_included():
     ends = DEFAULT_GRAPH.expected_endpoints()
-    assert ends[T.IMU] == (1, 4)              # 2 controllers, compensator, recorder
-    assert ends[T.SETPOINT] == (1, 3)
+    assert ends[T.IMU] == (1, 5)      # 2 controllers, compensator, robot_state, recorder
+    assert ends[T.SETPOINT] == (1, 4)
+    assert ends[T.TRUTH] == (1, 2)            # robot_state and recorder
+    assert ends[T.TF] == ends[T.TF_STATIC] == ends[T.ROBOT_DESCRIPTION] == (1, 1)
     assert ends[T.LATERAL_TORQUE_GS] == (1, 2)
     assert ends[T.WHEEL_TORQUE_CMD] == (1, 2)   # plant and recorder
     assert ends[T.CLOCK] == (1, 2)            # commander and recorder
@@ -34,7 +36,7 @@ def test_expected_endpoints_count_every_subscriber_the_recorder_included():
     # without the recorder and the lateral controller (a test graph)
     some = [n for n in DEFAULT_GRAPH.names() if n not in ('recorder', 'lateral_controller')]
     ends = DEFAULT_GRAPH.expected_endpoints(some)
-    assert ends[T.IMU] == (1, 2) and ends[T.LATERAL_TORQUE_GS] == (0, 1)
+    assert ends[T.IMU] == (1, 3) and ends[T.LATERAL_TORQUE_GS] == (0, 1)
 
 
 def test_unknown_role_implementation_is_refused_naming_the_known_ones():

@@ -19,7 +19,10 @@ def test_every_edge_is_expected_at_both_ends():
     # the recorder's reader of every graph topic, and the writers count the recorder
     assert need['recorder'][('sub', T.WHEEL_TORQUE_CMD)] == 1
     assert need['longitudinal_controller'][('pub', T.WHEEL_TORQUE_CMD)] == 2   # plant + rec
-    assert need['plant'][('pub', T.IMU)] == 4        # 2 controllers, compensator, recorder
+    # 2 controllers, compensator, robot_state, recorder
+    assert need['plant'][('pub', T.IMU)] == 5
+    assert need['robot_state'][('sub', T.TRUTH)] == 1
+    assert need['robot_state'][('pub', T.TF)] == 1                 # the recorder
 
 
 def test_without_the_recorder_no_one_waits_for_it():

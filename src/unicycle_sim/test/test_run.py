@@ -49,16 +49,23 @@ def test_a_default_run_prints_the_verdict_block_of_make_run_and_writes_a_readabl
         topics = {c.topic for c in reader.connections}
         for conn, _t, raw in reader.messages():
             msg = reader.deserialize(raw, conn.msgtype)
-            head = msg.clock if conn.topic == '/clock' else msg.header.stamp
             counts[conn.topic] = counts.get(conn.topic, 0) + 1
+            if conn.topic in ('/robot_description', '/tf', '/tf_static',
+                              '/unicycle/markers'):
+                continue                # no header (tf: in each transform)
+            head = msg.clock if conn.topic == '/clock' else msg.header.stamp
             stamps.setdefault(conn.topic, []).append(head.sec * 10**9 + head.nanosec)
     # the recorder's topics (no node publishes /diagnostics in process)
     assert topics == {resolve(t) for t, _type, _qos in DEFAULT_GRAPH.recorded_topics()
                       if t != DIAGNOSTICS}
-    for topic in ('/clock', '/unicycle/truth', '/unicycle/imu', '/unicycle/wheel/torque_cmd'):
+    for topic in ('/clock', '/unicycle/truth', '/unicycle/imu', '/unicycle/wheel/torque_cmd',
+                  '/unicycle/odom'):
         assert counts[topic] == steps, topic
         assert stamps[topic] == [k * PERIOD for k in range(steps)], topic
     assert counts['/unicycle/setpoint'] == steps + 1       # and the next step's, as the graph
+    # the robot view, as robot_state publishes it
+    assert counts['/tf'] == counts['/unicycle/markers'] == steps
+    assert counts['/robot_description'] == counts['/tf_static'] == 1
 
 
 def test_a_malformed_scenario_exits_2(tmp_path, capsys):

@@ -98,16 +98,10 @@ def _disk(mass: float, i_xy: float, i_z: float) -> tuple[float, float]:
 def robot_geometry(robot: RobotParams) -> RobotGeometry:
     """The geometry of the robot with parameters ``robot``.
 
-    :raises ValueError: when the frame's inertias fit no box, or a centre of mass lies
-        below the axle (the drawing and the URDF need the frame above it)
+    :raises ValueError: when the frame's inertias fit no box
     """
     r = robot.wheel.radius
-    f, t = robot.frame, robot.turntable
-    for name, height in (('robot.frame.com_height', f.com_height),
-                         ('robot.turntable.com_height', t.com_height)):
-        if not height > r:
-            raise ValueError(f'{name} = {height} m must lie above the axle '
-                             f'(robot.wheel.radius = {r} m)')
+    f, t = robot.frame, robot.turntable      # above the axle: RobotParams.validate
     radius, thickness = _disk(t.mass, t.inertia_xy, t.inertia_z)
     return RobotGeometry(
         wheel_radius=r, wheel_mass=robot.wheel.mass,
