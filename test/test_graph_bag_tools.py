@@ -50,7 +50,8 @@ STEPS = math.ceil(6e9 / period_ns(18.2)) + 1
 #: the topics every step publishes (others, e.g. operator inputs, may be empty)
 SIMULATED = {f'/unicycle/{t}' for t in ('imu', 'joint_states', 'truth', 'setpoint',
                                         'wheel/torque_cmd', 'lateral/torque_gs',
-                                        'turntable/torque_cmd', 'friction/state')} | {'/clock'}
+                                        'turntable/torque_cmd', 'friction/state',
+                                        'odom', 'markers')} | {'/clock', '/tf'}
 
 
 @pytest.fixture(scope='module')
@@ -114,7 +115,8 @@ def _replay(bag, *opts, wait=True):
 
 
 def _spec(name, type_name):
-    return f'{name}={type_name}' + (':transient_local' if name.endswith('/setpoint') else '')
+    latched = name.endswith('/setpoint') or name in ('/tf_static', '/robot_description')
+    return f'{name}={type_name}' + (':transient_local' if latched else '')
 
 
 def test_replay_delivers_every_message_byte_for_byte(graph_bag, tmp_path):

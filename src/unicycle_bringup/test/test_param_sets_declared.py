@@ -32,6 +32,7 @@ NODE_CLASSES = {
     ('unicycle_friction', 'friction_compensator'):
         'unicycle_friction.compensator_node:FrictionCompensatorNode',
     ('unicycle_bag', 'recorder'): 'unicycle_bag.recorder_node:RecorderNode',
+    ('unicycle_viz', 'robot_state'): 'unicycle_viz.robot_state_node:RobotStateNode',
 }
 
 

@@ -278,6 +278,13 @@ def test_the_foxglove_layout_plots_fields_that_our_bags_have(bag):
             return [node]
         return leaves(node['first']) + leaves(node['second'])
     assert sorted(leaves(doc['layout'])) == sorted(doc['configById'])
+    # the 3D panel: the robot from /robot_description posed by /tf, the markers and the
+    # odometry, all in the bag; it follows a frame the bag's /tf carries
+    three = doc['configById']['3D!robot']
+    assert set(three['topics']) <= set(data.messages)
+    assert {'/robot_description', '/unicycle/markers'} <= set(three['topics'])
+    frames = {tr.child_frame_id for _t, m in data.messages['/tf'][:1] for tr in m.transforms}
+    assert three['followTf'] in frames and three['layers']['grid']['frameId'] == 'odom'
 
 
 def _string_bag(path: Path, texts: list[str]) -> Path:
