@@ -34,6 +34,7 @@ def test_the_generated_python_type_is_the_installed_one():
     path = Path(msg_file('tf2_msgs/msg/TFMessage'))
     doc = json.loads(path.with_suffix('.json').read_text())
     fields = doc['type_description_msg']['type_description']['fields']
-    assert [f['name'] for f in fields] == ['transforms'] == list(TFMessage.get_fields_and_field_types())
+    assert [f['name'] for f in fields] == ['transforms'] == \
+        list(TFMessage.get_fields_and_field_types())
     assert message_definition('tf2_msgs/msg/TFMessage').startswith(
         'geometry_msgs/TransformStamped[] transforms')
