@@ -11,30 +11,14 @@ find_package(rosidl_default_generators REQUIRED)
 find_package(builtin_interfaces REQUIRED)
 find_package(geometry_msgs REQUIRED)
 
-# Work-around for ROS 2 installed from PyPI wheels (as in unicycle_msgs): the message
-# wheels' exported *__rosidl_generator_py targets carry include paths of the machine that
-# built them, which CMake refuses.  Point them at this machine's Python and NumPy headers.
-# Guarded by if(TARGET ...), so a regular ROS 2 install is left untouched.
-find_package(Python3 REQUIRED COMPONENTS Interpreter Development NumPy)
-foreach(dep builtin_interfaces geometry_msgs std_msgs action_msgs unique_identifier_msgs
-        service_msgs)
-  if(NOT TARGET ${dep}::${dep}__rosidl_generator_py)
-    find_package(${dep} QUIET)
-  endif()
-  if(TARGET ${dep}::${dep}__rosidl_generator_py)
-    get_target_property(_inc ${dep}::${dep}__rosidl_generator_py INTERFACE_INCLUDE_DIRECTORIES)
-    set(_broken FALSE)
-    foreach(_d IN LISTS _inc)
-      if(NOT EXISTS "${_d}")
-        set(_broken TRUE)
-      endif()
-    endforeach()
-    if(_broken)
-      set_target_properties(${dep}::${dep}__rosidl_generator_py PROPERTIES
-        INTERFACE_INCLUDE_DIRECTORIES "${Python3_INCLUDE_DIRS};${Python3_NumPy_INCLUDE_DIRS}")
-    endif()
-  endif()
-endforeach()
+# the PyPI wheels' include-path work-around (cmake/ros_wheels_include_dirs.cmake: it
+# changes only include paths that do not exist, so a regular ROS 2 install is untouched)
+include(${CMAKE_CURRENT_SOURCE_DIR}/../../cmake/ros_wheels_include_dirs.cmake OPTIONAL
+        RESULT_VARIABLE _ros_wheels)
+if(_ros_wheels)
+  ros_wheels_fix_include_dirs(builtin_interfaces geometry_msgs std_msgs action_msgs
+                              unique_identifier_msgs service_msgs)
+endif()
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/TF2Error.msg"
