@@ -11,7 +11,9 @@ valid (the time source writes its "interrupted" report), exit.  rclpy's own hand
 not installed: they shut the context down under a running callback ("publisher's context
 is invalid" tracebacks).  The time source exits ``128 + signal`` (130, 143) when a signal
 cut its run -- a run that did not end by itself is never reported as complete; the other
-nodes exit 0 (being stopped is how their run ends).
+nodes exit 0 (being stopped is how their run ends).  A node whose class sets
+``DRAIN_ON_STOP`` (one off the step path, which may lag a fast lockstep run) first handles
+what is still queued (:func:`drain`).
 
 ``/diagnostics``: :meth:`GraphNode.diagnose` publishes on change; a 1 Hz wall-clock timer
 (as ``diagnostic_updater``) re-publishes the node's last status message unchanged -- same
@@ -60,7 +62,7 @@ from .params import declare_params
 from .qos import CLOCK_QOS, DIAGNOSTICS_QOS
 
 __all__ = ['GraphNode', 'run_node', 'EXIT_OK', 'EXIT_BAD_CONFIG', 'EXIT_STALLED', 'EXIT_FAILED',
-           'Profiler', 'PROFILE_ENV', 'spin_turn']
+           'Profiler', 'PROFILE_ENV', 'spin_turn', 'drain']
 
 EXIT_OK = 0
 EXIT_FAILED = 1        # the run ended with a failure verdict (fall, ...)

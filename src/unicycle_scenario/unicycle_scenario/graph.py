@@ -12,6 +12,10 @@ Data flow of one step k (docs/design.md, lockstep time): the time source publish
 ``setpoint``; the controllers and the compensator compute; the time source integrates to
 t_{k+1} with the torque commands stamped t_k.
 
+Observers (:data:`OBSERVERS`: ``robot_state``) watch the step's messages off its path:
+they start and are waited for at start-up like every participant, but nobody in the step
+waits for what they publish, and the in-process runner does not call them.
+
 Roles that can be swapped: ``commander`` (``scenario``: plays a scenario file) and
 ``time_source`` (``plant``: the emulator).  An implementation of a role is a
 :class:`NodeSpec` registered in :data:`ROLES`; :func:`build_graph` picks one per role.
@@ -298,7 +302,9 @@ def build_graph(commander: str = 'scenario', time_source: str = 'plant',
     :param time_source: one of ``ROLES['time_source']``
     :param record: include the recorder
     :param extra: further computing nodes (after the fixed ones)
-    :param observe: include the observers (:data:`OBSERVERS`: the robot view)
+    :param observe: include the observers (:data:`OBSERVERS`: the robot view); without
+        them, record only with a ``recorder.topics`` list (the recorder's default is
+        :data:`DEFAULT_GRAPH`'s topics, and it waits for a publisher of each)
     :raises ValueError: for an unknown implementation, naming the known ones
     """
     chosen = {'commander': commander, 'time_source': time_source}
