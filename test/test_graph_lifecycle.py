@@ -19,6 +19,7 @@ import pytest
 import yaml
 
 from unicycle_bringup.graph_runner import DOMAIN_GAIN, PORT_BASE, run_graph
+from unicycle_scenario.graph import DEFAULT_GRAPH
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.report import read_run_report
 from unicycle_scenario.run_params import graph_node_params
@@ -78,7 +79,7 @@ def _socket_addresses(pid: int) -> list[tuple[str, int]]:
 
 def test_sigterm_to_the_runner_stops_every_node_closes_the_bag_and_keeps_dds_on_loopback(
         tmp_path):
-    """SIGTERM to the runner exited 143 in 0.05 s and left all six nodes running; the
+    """SIGTERM to the runner exited 143 in 0.05 s and left all the nodes running; the
     graph's DDS sockets were bound to 0.0.0.0."""
     domain = offset_domain(DOMAIN)
     env = {k: v for k, v in os.environ.items()
@@ -97,7 +98,7 @@ def test_sigterm_to_the_runner_stops_every_node_closes_the_bag_and_keeps_dds_on_
         (run_dir,) = runs.iterdir()
         assert _wait_for_steps(run_dir, 20), 'the graph never stepped'
         nodes = _processes_mentioning(str(run_dir / 'run_params.yaml'))
-        assert len(nodes) == 6, nodes
+        assert len(nodes) == len(DEFAULT_GRAPH.all_nodes) == 7, nodes
         # every socket of the domain's RTPS ports is on loopback (config/dds profile)
         low = PORT_BASE + DOMAIN_GAIN * domain
         rtps = [(a, p) for pid in nodes for a, p in _socket_addresses(pid)
@@ -310,7 +311,7 @@ def test_ctrl_c_stops_a_lockstep_run_with_130_and_no_traceback_or_spurious_warni
     info = yaml.safe_load((run_dir / 'bag' / 'metadata.yaml').read_text())
     assert info['rosbag2_bagfile_information']['custom_data']['unicycle.bag_state'] == 'closed'
     logs = {p.name: p.read_text(errors='replace') for p in (run_dir / 'logs').iterdir()}
-    assert len(logs) == 6, sorted(logs)
+    assert len(logs) == len(DEFAULT_GRAPH.all_nodes), sorted(logs)
     for name, text in logs.items():
         assert 'Traceback' not in text, (name, text[-2000:])
         assert 'use_sim_time is false' not in text, name

@@ -65,3 +65,14 @@ def test_stamps_and_names():
         normalize_type('not a type')
     with pytest.raises(MessageDefinitionError, match='no definition'):
         message_definition('nosuch_msgs/msg/Thing')
+
+
+def test_sequences_of_stamped_messages_are_told_apart():
+    """/tf and markers: a sequence whose elements start with a header (their first
+    element's stamp is the log time); a leading header is the other rule."""
+    from unicycle_bag.msg_definitions import starts_with_stamped_sequence
+    for t in ('tf2_msgs/msg/TFMessage', 'visualization_msgs/msg/MarkerArray'):
+        assert starts_with_stamped_sequence(t) and not starts_with_stamp(t), t
+    for t in ('sensor_msgs/msg/Imu', 'std_msgs/msg/String', 'rosgraph_msgs/msg/Clock',
+              'sensor_msgs/msg/Joy'):
+        assert not starts_with_stamped_sequence(t), t

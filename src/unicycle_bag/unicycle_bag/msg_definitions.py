@@ -19,7 +19,8 @@ from functools import cache
 from pathlib import Path
 
 __all__ = ['MessageDefinitionError', 'normalize_type', 'msg_file', 'message_definition',
-           'type_description_hash', 'field_types', 'starts_with_stamp']
+           'type_description_hash', 'field_types', 'starts_with_stamp',
+           'starts_with_stamped_sequence']
 
 #: Separator between the definitions of a ros2msg schema (rosbag2, 80 characters).
 SEPARATOR = '=' * 80
@@ -153,3 +154,21 @@ def starts_with_stamp(type_name: str, prefixes: Sequence[str | Path] | None = No
     text = msg_file(type_name, prefixes).read_text(encoding='utf-8')
     fields = field_types(text, type_name.split('/')[0])
     return bool(fields) and fields[0] in STAMP_TYPES
+
+
+def starts_with_stamped_sequence(type_name: str,
+                                 prefixes: Sequence[str | Path] | None = None) -> bool:
+    """``True`` when the type's first field is an unbounded sequence of a type that
+    :func:`starts_with_stamp` (``tf2_msgs/TFMessage``, ``visualization_msgs/MarkerArray``):
+    its CDR holds ``uint32`` count, then the first element's stamp."""
+    type_name = normalize_type(type_name)
+    if type_name in STAMP_TYPES:
+        return False
+    text = msg_file(type_name, prefixes).read_text(encoding='utf-8')
+    package = type_name.split('/')[0]
+    first = next((line.split('#', 1)[0].split() for line in text.splitlines()
+                  if line.split('#', 1)[0].strip()), [])
+    if len(first) < 2 or not first[0].endswith('[]'):
+        return False
+    (element,) = field_types(f'{first[0][:-2]} x', package)
+    return element not in PRIMITIVES and starts_with_stamp(element, prefixes)

@@ -6,8 +6,9 @@ others.
 Subscribes with ``raw=True`` (no deserialization) and hands the CDR bytes to
 :class:`~unicycle_bag.bag_writer.BagWriter` with log time = the message's own stamp
 (simulated time in lockstep), read from the bytes by
-:func:`~unicycle_lockstep.cdr.stamp_ns`, when that stamp lies in the current
-step's window (:func:`log_time_ns`: from :data:`LOG_WINDOW_BEHIND` before to
+:func:`~unicycle_lockstep.cdr.stamp_ns` (for ``/tf`` and markers, a sequence of stamped
+messages: the first one's, :func:`~unicycle_lockstep.cdr.first_element_stamp_ns`), when
+that stamp lies in the current step's window (:func:`log_time_ns`: from :data:`LOG_WINDOW_BEHIND` before to
 :data:`LOG_WINDOW_AHEAD` after the newest ``/clock`` stamp received); otherwise -- a
 far-future or wall-clock stamp of a foreign publisher, a stamp of 0 -- and for messages
 without a leading stamp, the receive time on the graph's clock (the newest ``/clock`` stamp;
@@ -61,6 +62,7 @@ from rclpy.task import Future
 from rclpy.time import Time
 from rclpy.timer import Timer
 
+from unicycle_lockstep.cdr import first_element_stamp_ns
 from unicycle_lockstep.cdr import stamp_ns as cdr_stamp_ns
 from unicycle_lockstep.readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trace
 from unicycle_model.config import ConfigError
@@ -74,7 +76,11 @@ from unicycle_scenario.graph import DEFAULT_GRAPH
 from unicycle_scenario.run_params import new_run_dir
 
 from .bag_writer import BagWriter, BagWriterError, QosSpec, TopicSpec
-from .msg_definitions import MessageDefinitionError, starts_with_stamp
+from .msg_definitions import (
+    MessageDefinitionError,
+    starts_with_stamp,
+    starts_with_stamped_sequence,
+)
 from .recorder_config import (
     RecorderParams,
     parse_run_info,
@@ -182,7 +188,7 @@ class RecorderNode(Node):
 
         self._subscriptions_by_topic: dict[str, Any] = {}
         specs: list[TopicSpec] = []
-        self._stamped: dict[str, bool] = {}
+        self._stamped: dict[str, Any] = {}          # topic -> its stamp reader, or None
         self._repeats: dict[str, RepeatFilter | None] = {}
         self.repeats = 0
         self.run_report: str | None = None
@@ -204,7 +210,10 @@ class RecorderNode(Node):
             external = entry.name in T.OPERATOR_INPUTS
             self._repeats[topic] = None if external else RepeatFilter()
             try:
-                self._stamped[topic] = not external and starts_with_stamp(entry.type)
+                self._stamped[topic] = None if external else (
+                    cdr_stamp_ns if starts_with_stamp(entry.type) else
+                    first_element_stamp_ns if starts_with_stamped_sequence(entry.type)
+                    else None)
             except MessageDefinitionError as err:
                 raise ConfigError(f'recorder.topics: {err}') from None
         metadata = run_metadata(arrays['recorder.metadata_files'], run_info,
@@ -303,7 +312,8 @@ class RecorderNode(Node):
     # --------------------------------------------------------------- messages
     def _on_message(self, topic: str, data: bytes) -> None:
         data = bytes(data)
-        stamp = cdr_stamp_ns(data) if self._stamped[topic] else None
+        reader = self._stamped[topic]
+        stamp = reader(data) if reader is not None else None
         if topic == self._clock_topic:
             if not self._stepping:
                 self._stepping = True

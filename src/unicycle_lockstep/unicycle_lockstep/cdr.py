@@ -1,7 +1,8 @@
 """Fields read from serialized (CDR) messages without deserializing them.
 
 The one reader of stamps on the wire: the header stamp a stamped message (or
-``rosgraph_msgs/Clock``) starts with, for the recorder's log times and the step nodes' fast
+``rosgraph_msgs/Clock``) starts with, or its first element's when it starts with a sequence
+of stamped messages (``/tf``, markers), for the recorder's log times and the step nodes' fast
 path; and the fields a step node uses from ``Imu`` / ``JointState``.  rclpy turns every
 received message into a Python object -- for ``sensor_msgs/Imu`` a header, a time, a
 quaternion, three vectors and three numpy covariance arrays, ≈ 28 µs; ``JointState`` ≈
@@ -25,7 +26,8 @@ from __future__ import annotations
 
 import struct
 
-__all__ = ['stamp_ns', 'imu_fields', 'joint_velocities', 'joint_state_size']
+__all__ = ['stamp_ns', 'first_element_stamp_ns', 'imu_fields', 'joint_velocities',
+           'joint_state_size']
 
 _LE = (struct.Struct('<iI'), struct.Struct('<I'), struct.Struct('<4d'), struct.Struct('<3d'),
        struct.Struct('<2d'))
@@ -67,6 +69,25 @@ def stamp_ns(data: bytes | bytearray | memoryview) -> int | None:
     sec: int
     nanosec: int
     sec, nanosec = s[0].unpack_from(data, _HEAD)
+    if nanosec >= 1_000_000_000 or sec < 0:
+        return None
+    return sec * 1_000_000_000 + nanosec
+
+
+def first_element_stamp_ns(data: bytes | bytearray | memoryview) -> int | None:
+    """The stamp [ns] of the first element of the sequence a serialized message starts
+    with, when its elements start with a header (``tf2_msgs/TFMessage``,
+    ``visualization_msgs/MarkerArray``); ``None`` for an empty sequence and as
+    :func:`stamp_ns`."""
+    s = _order(data)
+    if s is None or len(data) < _HEAD + 12:
+        return None
+    (count,) = s[1].unpack_from(data, _HEAD)
+    if count < 1:
+        return None
+    sec: int
+    nanosec: int
+    sec, nanosec = s[0].unpack_from(data, _HEAD + 4)
     if nanosec >= 1_000_000_000 or sec < 0:
         return None
     return sec * 1_000_000_000 + nanosec
