@@ -62,7 +62,7 @@ from .params import declare_params
 from .qos import CLOCK_QOS, DIAGNOSTICS_QOS
 
 __all__ = ['GraphNode', 'run_node', 'EXIT_OK', 'EXIT_BAD_CONFIG', 'EXIT_STALLED', 'EXIT_FAILED',
-           'Profiler', 'PROFILE_ENV', 'spin_turn', 'drain']
+           'Profiler', 'PROFILE_ENV', 'spin_turn']
 
 EXIT_OK = 0
 EXIT_FAILED = 1        # the run ended with a failure verdict (fall, ...)

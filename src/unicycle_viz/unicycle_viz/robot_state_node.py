@@ -28,6 +28,7 @@ from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
+from unicycle_model.config import ConfigError
 from unicycle_model.params import RobotParams
 from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import PlantTruth
@@ -62,8 +63,7 @@ class RobotStateNode(SensorStepNode):
         try:
             view = RobotView(robot, params.environment(), self._period_ns * 1e-9,
                              params.initial_heading)
-        except ValueError as err:
-            from unicycle_model.config import ConfigError
+        except ValueError as err:        # robot.* no robot can be drawn with: exit 2
             raise ConfigError(str(err)) from None
         self.messages = ViewMessages(view)
         self._pubs = {topic: self.create_publisher(cls, topic, qos_for(topic))
