@@ -8,8 +8,9 @@ Subscribes with ``raw=True`` (no deserialization) and hands the CDR bytes to
 (simulated time in lockstep), read from the bytes by
 :func:`~unicycle_lockstep.cdr.stamp_ns` (for ``/tf`` and markers, a sequence of stamped
 messages: the first one's, :func:`~unicycle_lockstep.cdr.first_element_stamp_ns`), when
-that stamp lies in the current step's window (:func:`log_time_ns`: from :data:`LOG_WINDOW_BEHIND` before to
-:data:`LOG_WINDOW_AHEAD` after the newest ``/clock`` stamp received); otherwise -- a
+that stamp lies in the current step's window (:func:`log_time_ns`: from
+:data:`LOG_WINDOW_BEHIND` before to :data:`LOG_WINDOW_AHEAD` after the newest ``/clock``
+stamp received); otherwise -- a
 far-future or wall-clock stamp of a foreign publisher, a stamp of 0 -- and for messages
 without a leading stamp, the receive time on the graph's clock (the newest ``/clock`` stamp;
 before the first, the node clock, a stamp near 0 -- lockstep's start -- kept; in a realtime
