@@ -58,6 +58,10 @@ def test_a_push_acts_on_the_steps_its_interval_overlaps():
     steps = [k for k in range(300) if push_active(push, k * T, T)]
     # step 182 starts at 10.0 s; [10.11, 10.165) still overlaps [10.0, 10.15)
     assert steps == [182, 183, 184]
+    # on the integer-ns grid step 181 ends 10 ns after 10 s: not a step the push acts on
+    grid = [k for k in range(300) if push_active(push, k * 54_945_055e-9, 54_945_055e-9)]
+    assert grid == [182, 183, 184]
+    assert (181 + 1) * 54_945_055e-9 > 10.0
 
 
 def test_a_push_is_drawn_at_its_point_of_application_while_it_acts(robot):

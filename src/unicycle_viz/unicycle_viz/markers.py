@@ -37,9 +37,9 @@ from unicycle_model.environment import Push, Region
 from .frames import ODOM, Vector, quat_about_z, rotate
 
 __all__ = ['FLOOR_EXTENT', 'TRAIL_CHUNK', 'SETPOINT_ARROW_LENGTH', 'FORCE_SCALE',
-           'TORQUE_SCALE', 'SURFACE_COLOURS', 'Colour', 'MarkerSpec', 'region_markers',
-           'Trail', 'path_trail', 'estimate_trail', 'setpoint_arrow', 'push_active',
-           'push_arrows', 'push_delete', 'fall_markers']
+           'TORQUE_SCALE', 'PUSH_OVERLAP_MIN', 'SURFACE_COLOURS', 'Colour', 'MarkerSpec',
+           'region_markers', 'Trail', 'path_trail', 'estimate_trail', 'setpoint_arrow',
+           'push_active', 'push_arrows', 'push_delete', 'fall_markers']
 
 #: infinite region bounds are drawn to this distance from the origin [m]
 FLOOR_EXTENT = 50.0
@@ -171,9 +171,16 @@ def setpoint_arrow(x: float, y: float, heading: float) -> MarkerSpec:
                       points=((x, y, 0.03), tip))
 
 
+#: a push is drawn on a step it covers for longer than this [s]: the step grid is integer
+#: nanoseconds (54 945 055 ns, 0.45 ns longer than 1/18.2 s), so step 181 ends 10 ns after
+#: 10 s and would otherwise show a push starting at 10 s
+PUSH_OVERLAP_MIN = 1e-6
+
+
 def push_active(push: Push, t: float, period: float) -> bool:
-    """Whether ``push`` acts during the step ``[t, t + period)`` [s]."""
-    return min(t + period, push.end) - max(t, push.t) > 0.0
+    """Whether ``push`` acts during the step ``[t, t + period)`` [s] (for longer than
+    :data:`PUSH_OVERLAP_MIN`)."""
+    return min(t + period, push.end) - max(t, push.t) > PUSH_OVERLAP_MIN
 
 
 def push_arrows(index: int, push: Push, contact: Vector, heading: float,
