@@ -70,7 +70,7 @@ def test_bag_holds_every_topic_with_expected_counts_and_stamps(first):
     counts, stamps = {}, {}
     with AnyReader([result.bag_dir]) as reader:
         topics = {c.topic: c.msgtype for c in reader.connections}
-        for conn, _t, raw in reader.messages():
+        for conn, log_ns, raw in reader.messages():
             msg = reader.deserialize(raw, conn.msgtype)
             counts[conn.topic] = counts.get(conn.topic, 0) + 1
             if conn.topic == '/robot_description':
@@ -83,7 +83,10 @@ def test_bag_holds_every_topic_with_expected_counts_and_stamps(first):
                 head = msg.markers[0].header.stamp
             else:
                 head = msg.clock if conn.topic == '/clock' else msg.header.stamp
-            stamps.setdefault(conn.topic, []).append(head.sec * 10**9 + head.nanosec)
+            stamp = head.sec * 10**9 + head.nanosec
+            if conn.topic in ('/tf', '/unicycle/markers'):   # logged at their stamps
+                assert log_ns == stamp, conn.topic
+            stamps.setdefault(conn.topic, []).append(stamp)
     expected_types = {
         '/clock': 'rosgraph_msgs/msg/Clock', '/unicycle/imu': 'sensor_msgs/msg/Imu',
         '/unicycle/joint_states': 'sensor_msgs/msg/JointState',

@@ -91,6 +91,8 @@ def test_the_drawn_bodies_have_the_bodies_mass_properties(robot):
     assert mt * R * R / 2 == pytest.approx(robot.turntable.inertia_z, rel=1e-12)
     assert mt * (3 * R * R + h * h) / 12 == pytest.approx(robot.turntable.inertia_xy, rel=1e-9)
     assert pytest.approx(0.30, abs=1e-3) == R       # robot.yaml: "disc R = 0.30 m"
+    assert pytest.approx(0.05, abs=1e-3) == h       # docs/design.md, the robot seen
+    assert pytest.approx((0.20, 0.16, 0.75), abs=5e-3) == (a, b, c)
 
 
 def test_the_urdf_is_well_formed_xml_with_one_parent_per_link(robot):
