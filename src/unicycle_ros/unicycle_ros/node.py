@@ -11,7 +11,9 @@ valid (the time source writes its "interrupted" report), exit.  rclpy's own hand
 not installed: they shut the context down under a running callback ("publisher's context
 is invalid" tracebacks).  The time source exits ``128 + signal`` (130, 143) when a signal
 cut its run -- a run that did not end by itself is never reported as complete; the other
-nodes exit 0 (being stopped is how their run ends).
+nodes exit 0 (being stopped is how their run ends).  A node whose class sets
+``DRAIN_ON_STOP`` (one off the step path, which may lag a fast lockstep run) first handles
+what is still queued (:func:`drain`).
 
 ``/diagnostics``: :meth:`GraphNode.diagnose` publishes on change; a 1 Hz wall-clock timer
 (as ``diagnostic_updater``) re-publishes the node's last status message unchanged -- same
@@ -377,6 +379,8 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
         kind = node.graph.executor
         while rclpy.ok() and node.exit_code is None and stop.signum is None:
             spin_turn(executor, kind, node.exit_future)
+        if stop.signum is not None and getattr(node, 'DRAIN_ON_STOP', False):
+            drain(executor, node)
         if node.exit_code is not None:
             code = node.exit_code
         elif stop.signum is not None and node.owns_time:
@@ -400,6 +404,28 @@ def run_node(factory: Callable[[], GraphNode], args: list[str] | None = None) ->
             traceback.print_exc()
         rclpy.try_shutdown()
     return code
+
+
+#: a node that drains on stop handles queued steps until none came for this long [s wall]
+DRAIN_QUIET = 0.2
+#: ... and for at most this long [s wall]
+DRAIN_LIMIT = 2.0
+
+
+def drain(executor: Any, node: Any) -> None:
+    """After a stop signal: handle what is still queued -- spin until ``node.steps`` has
+    not moved for :data:`DRAIN_QUIET`, at most :data:`DRAIN_LIMIT` -- so that a node off
+    the step path that lags a fast lockstep run still publishes the run's last steps (the
+    recorder drains likewise).  For nodes whose class sets ``DRAIN_ON_STOP``."""
+    deadline = time.monotonic() + DRAIN_LIMIT
+    quiet_since, seen = time.monotonic(), getattr(node, 'steps', 0)
+    while rclpy.ok() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.02)
+        steps = getattr(node, 'steps', 0)
+        if steps != seen:
+            quiet_since, seen = time.monotonic(), steps
+        elif time.monotonic() - quiet_since > DRAIN_QUIET:
+            break
 
 
 def main_for(factory: Callable[[], GraphNode]) -> Callable[[], None]:
