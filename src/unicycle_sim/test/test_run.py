@@ -80,3 +80,15 @@ def test_a_run_without_a_bag_loads_no_rclpy_and_with_one_only_its_serializer(tmp
         return out.stdout.splitlines()[-1]
     assert loaded() == 'False False'
     assert loaded('--bag', str(tmp_path / 'bag')) == 'True False'
+
+
+def test_a_scenario_parameter_out_of_range_is_refused_naming_the_scenario_and_no_bag_made(
+        tmp_path, capsys):
+    bad = tmp_path / 'bad.yaml'
+    text = resolve_scenario('straight').source_path.read_text(encoding='utf-8')
+    bad.write_text(text + '\nparameters:\n  plant:\n    plant.fall_angle: 100.0\n',
+                   encoding='utf-8')
+    assert sim_run.main(['--scenario', str(bad), '--bag', str(tmp_path / 'bag')]) == 2
+    err = capsys.readouterr().err
+    assert f'sim: scenario {bad}: node plant: plant.fall_angle = 100.0 is out of range' in err
+    assert not (tmp_path / 'bag').exists()

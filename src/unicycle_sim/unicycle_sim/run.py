@@ -24,8 +24,10 @@ from pathlib import Path
 
 from unicycle_analysis.summary import format_summary, judge_run
 from unicycle_bag.bag_writer import BagWriterError
+from unicycle_bringup.param_check import check_run_params
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
+from unicycle_scenario.graph import build_graph
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.spec import resolve_scenario
 
@@ -43,6 +45,8 @@ def _run(args: argparse.Namespace) -> int:
     try:
         scenario = resolve_scenario(args.scenario)
         files = default_params_files()
+        # every node's parameters, named by the file that gave them, before a bag is made
+        check_run_params(scenario, files, build_graph(record=False))
     except (ConfigError, FileNotFoundError, ValueError) as err:
         print(f'sim: {err}', file=sys.stderr)
         return 2
