@@ -14,7 +14,9 @@ interrupted by SIGINT / SIGTERM (the nodes are stopped, the bag is closed, no ve
 
 ``ROS_DOMAIN_ID``: ``--domain-id``, else ``$ROS_DOMAIN_ID`` when set, else the first free
 domain (:func:`unicycle_bringup.graph_runner.pick_domain`: no DDS participant on this host
-uses it, no other runner holds it), printed.
+uses it, no other runner holds it), printed.  The arguments (a given domain in 0-232,
+``--pace`` as ``graph.pace``, ``--runs-dir``: :mod:`unicycle_bringup.arguments`) are
+checked with the parameters, before a run directory is made.
 """
 
 from __future__ import annotations
