@@ -247,6 +247,7 @@ _OPCODES = {0x01: 'Header', 0x02: 'Footer', 0x03: 'Schema', 0x04: 'Channel', 0x0
             0x0D: 'MetadataIndex', 0x0E: 'SummaryOffset', 0x0F: 'DataEnd'}
 _CHUNK = 0x06
 _FOOTER = 0x02
+_PRIVATE = 0x80         # opcodes 0x80-0xFF: application records a reader skips
 
 
 def _parse_record(body: bytes) -> list[Any]:
@@ -308,6 +309,9 @@ def scan_mcap(file: Path) -> McapScan:
             damaged.append(f'a damaged {_OPCODES[op]} at byte {pos} skipped (its length '
                            'runs past the end of the file)')
             pos = nxt
+            continue
+        if op >= _PRIVATE and end <= n:          # a private record: skipped, as the spec asks
+            pos = end
             continue
         if op == _FOOTER:
             if data[end:] != MCAP_MAGIC:
