@@ -291,8 +291,18 @@ def scan_mcap(file: Path) -> McapScan:
     end of the file ends the reading; a damaged one (a chunk whose CRC or compression
     fails, a record header that is not one) is skipped and reading goes on at the next
     record (or the next chunk that parses whole), so that every intact chunk is kept."""
+    import io
+
+    from mcap.records import Message
+    from mcap.stream_reader import StreamReader
+
     data = file.read_bytes()
-    records: list[Any] = []
+    try:                       # a whole file: one pass (record by record only after a fault)
+        records = list(StreamReader(io.BytesIO(data), validate_crcs=True).records)
+        return McapScan(records, sum(isinstance(r, Message) for r in records), True, '')
+    except Exception:  # noqa: BLE001 - cut or damaged: find every whole record below
+        pass
+    records = []
     damaged: list[str] = []
     cut = ''
     pos, n = len(MCAP_MAGIC), len(data)
@@ -333,7 +343,7 @@ def scan_mcap(file: Path) -> McapScan:
             pos = nxt
     else:
         cut = f'the file ends at byte {n} without a footer (cut short)'
-    messages = sum(1 for r in records if type(r).__name__ == 'Message')
+    messages = sum(isinstance(r, Message) for r in records)
     problems = [*damaged, *([cut] if cut else [])]
     if not problems:
         return McapScan(records, messages, True, '')
