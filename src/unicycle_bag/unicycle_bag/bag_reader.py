@@ -247,6 +247,7 @@ _OPCODES = {0x01: 'Header', 0x02: 'Footer', 0x03: 'Schema', 0x04: 'Channel', 0x0
             0x0D: 'MetadataIndex', 0x0E: 'SummaryOffset', 0x0F: 'DataEnd'}
 _CHUNK = 0x06
 _FOOTER = 0x02
+_PRIVATE = 0x80         # opcodes 0x80-0xFF: application records a reader skips
 
 
 def _parse_record(body: bytes) -> list[Any]:
@@ -290,8 +291,18 @@ def scan_mcap(file: Path) -> McapScan:
     end of the file ends the reading; a damaged one (a chunk whose CRC or compression
     fails, a record header that is not one) is skipped and reading goes on at the next
     record (or the next chunk that parses whole), so that every intact chunk is kept."""
+    import io
+
+    from mcap.records import Message
+    from mcap.stream_reader import StreamReader
+
     data = file.read_bytes()
-    records: list[Any] = []
+    try:                       # a whole file: one pass (record by record only after a fault)
+        records = list(StreamReader(io.BytesIO(data), validate_crcs=True).records)
+        return McapScan(records, sum(isinstance(r, Message) for r in records), True, '')
+    except Exception:  # noqa: BLE001 - cut or damaged: find every whole record below
+        pass
+    records = []
     damaged: list[str] = []
     cut = ''
     pos, n = len(MCAP_MAGIC), len(data)
@@ -308,6 +319,9 @@ def scan_mcap(file: Path) -> McapScan:
             damaged.append(f'a damaged {_OPCODES[op]} at byte {pos} skipped (its length '
                            'runs past the end of the file)')
             pos = nxt
+            continue
+        if op >= _PRIVATE and end <= n:          # a private record: skipped, as the spec asks
+            pos = end
             continue
         if op == _FOOTER:
             if data[end:] != MCAP_MAGIC:
@@ -329,7 +343,7 @@ def scan_mcap(file: Path) -> McapScan:
             pos = nxt
     else:
         cut = f'the file ends at byte {n} without a footer (cut short)'
-    messages = sum(1 for r in records if type(r).__name__ == 'Message')
+    messages = sum(isinstance(r, Message) for r in records)
     problems = [*damaged, *([cut] if cut else [])]
     if not problems:
         return McapScan(records, messages, True, '')
