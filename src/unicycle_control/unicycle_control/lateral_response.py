@@ -3,20 +3,21 @@
 :func:`heading_step_response` drives a :class:`~unicycle_control.lateral.LateralController`
 (its ``step()``, as the node runs it, at the robot's 18.2 Hz) against the ZOH
 discretization of eq 4.85's lateral model (states roll rate, roll, yaw rate, and the
-heading as the integral of the yaw rate) at a fixed wheel speed -- the chapter-2 heading
-step of the tests and the results page.  Pure numerics, no ROS.
+heading as the integral of the yaw rate: the first four states of
+:func:`~unicycle_control.lateral_design.lateral_discrete_model`) at a fixed wheel
+speed -- the chapter-2 heading step of the tests and the results page.  Pure numerics, no
+ROS.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import cont2discrete
 
-from unicycle_model.lateral import lateral_matrices
 from unicycle_model.params import RobotParams
 from unicycle_model.signals import Measurement, Setpoint
 
 from .lateral import LateralController
+from .lateral_design import lateral_discrete_model
 
 __all__ = ['heading_step_response']
 
@@ -29,13 +30,8 @@ def heading_step_response(robot: RobotParams, ctrl: LateralController, omega: fl
     :returns: one row per sample (after each step): heading [rad], roll [rad], yaw-motor
         command [N*m, motor shaft]; the controller is reset first.
     """
-    a, b = lateral_matrices(robot, omega)
-    a4 = np.zeros((4, 4))
-    a4[:3, :3] = a
-    a4[3, 2] = 1.0
-    b4 = np.zeros((4, 1))
-    b4[:3] = b
-    ad, bd, *_ = cont2discrete((a4, b4, np.eye(4), np.zeros((4, 1))), robot.sample_period_s)
+    ad5, bd5 = lateral_discrete_model(robot, omega)     # the heading states, not iota
+    ad, bd = ad5[:4, :4], bd5[:4]
     ctrl.reset()
     x = np.zeros(4)
     n = int(round(seconds / robot.sample_period_s))
