@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
   <exec_depend>unicycle_model</exec_depend>
   <exec_depend>unicycle_scenario</exec_depend>
+  <exec_depend>unicycle_control</exec_depend>
   <exec_depend>unicycle_friction</exec_depend>
   <exec_depend>unicycle_bag</exec_depend>
   <exec_depend>unicycle_analysis</exec_depend>
