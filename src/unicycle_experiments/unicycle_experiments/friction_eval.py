@@ -794,7 +794,10 @@ def write_csv(rows: Sequence[TableRow], path: Path) -> None:
 
 def format_report(rows: Sequence[TableRow]) -> str:
     """Every block's text, for ``table.md``: summary, headline, then the questions."""
-    parts = ['## Summary', format_block('summary', rows), '', format_block('headline', rows)]
+    parts = ['Each cell: the median over the seeds, the min–max in brackets, of the runs that '
+             'had not fallen before they were judged (–: none had); passed: the runs that met '
+             'every criterion of their scenario.', '', '## Summary', format_block('summary', rows),
+             '', format_block('headline', rows)]
     for q in QUESTIONS:
         parts += ['', f'## {q.title}', format_block(q.key, rows)]
     return '\n'.join(parts)
