@@ -861,9 +861,11 @@ def main(argv: list[str] | None = None) -> int:
     wall = time.perf_counter() - start
     args.out.mkdir(parents=True, exist_ok=True)
     text = format_report(rows)
+    source = (f'the rows of {args.rows}' if args.rows is not None else
+              f'{wall:.0f} s wall with {args.jobs} worker(s)')
     (args.out / 'table.md').write_text(
-        f'Seeds {seeds[0]}–{seeds[-1]}; in process; {len(rows)} runs, {wall:.0f} s wall '
-        f'with {args.jobs} worker(s).\n\n{text}\n', encoding='utf-8')
+        f'Seeds {seeds[0]}–{seeds[-1]}; in process; {len(rows)} runs, {source}.\n\n{text}\n',
+        encoding='utf-8')
     write_csv(rows, args.out / 'table.csv')
     print(text)
     if args.rows is None:
