@@ -794,7 +794,10 @@ def write_csv(rows: Sequence[TableRow], path: Path) -> None:
 
 def format_report(rows: Sequence[TableRow]) -> str:
     """Every block's text, for ``table.md``: summary, headline, then the questions."""
-    parts = ['## Summary', format_block('summary', rows), '', format_block('headline', rows)]
+    parts = ['Each cell: the median over the seeds, the min–max in brackets, of the runs that '
+             'had not fallen before they were judged (–: none had); passed: the runs that met '
+             'every criterion of their scenario.', '', '## Summary', format_block('summary', rows),
+             '', format_block('headline', rows)]
     for q in QUESTIONS:
         parts += ['', f'## {q.title}', format_block(q.key, rows)]
     return '\n'.join(parts)
@@ -858,9 +861,11 @@ def main(argv: list[str] | None = None) -> int:
     wall = time.perf_counter() - start
     args.out.mkdir(parents=True, exist_ok=True)
     text = format_report(rows)
+    source = (f'the rows of {args.rows}' if args.rows is not None else
+              f'{wall:.0f} s wall with {args.jobs} worker(s)')
     (args.out / 'table.md').write_text(
-        f'Seeds {seeds[0]}–{seeds[-1]}; in process; {len(rows)} runs, {wall:.0f} s wall '
-        f'with {args.jobs} worker(s).\n\n{text}\n', encoding='utf-8')
+        f'Seeds {seeds[0]}–{seeds[-1]}; in process; {len(rows)} runs, {source}.\n\n{text}\n',
+        encoding='utf-8')
     write_csv(rows, args.out / 'table.csv')
     print(text)
     if args.rows is None:
