@@ -38,7 +38,6 @@ parameter stops start-up with a message naming it, exit status 2.
 from __future__ import annotations
 
 import importlib
-import signal
 import sys
 import time
 from collections import OrderedDict
@@ -65,7 +64,7 @@ from unicycle_lockstep.cdr import stamp_ns as cdr_stamp_ns
 from unicycle_lockstep.readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trace
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
-from unicycle_ros.node import READY_PERIOD, READY_REPEAT, Profiler, spin_turn
+from unicycle_ros.node import READY_PERIOD, READY_REPEAT, Profiler, StopSignals, spin_turn
 from unicycle_ros.params import declare_params
 from unicycle_ros.qos import DIAGNOSTICS_QOS
 from unicycle_scenario import topics as T
@@ -358,13 +357,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     startup_trace('imported', 'recorder')
     rclpy.init(args=list(argv) if argv is not None else sys.argv,
                signal_handler_options=SignalHandlerOptions.NO)
-    stop = {'requested': False}
-
-    def request_stop(signum: int, _frame: Any) -> None:
-        stop['requested'] = True
-
-    signal.signal(signal.SIGINT, request_stop)
-    signal.signal(signal.SIGTERM, request_stop)
+    stop = StopSignals()        # SIGINT, SIGTERM, the parent's death: stop (then drain)
+    stop.install()
     node: RecorderNode | None = None
     status = 0
     profiler = Profiler('recorder')
@@ -375,7 +369,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         executor.add_node(node)
         profiler.start()
         never = Future()    # the loop ends on a signal: each turn is at most 0.1 s
-        while not stop['requested'] and rclpy.ok():
+        while not stop.requested and rclpy.ok():
             spin_turn(executor, 'events', never)
         # drain what is still queued (keep_all: a busy recorder lags a fast lockstep run):
         # until quiet for 0.2 s, at most 30 s

@@ -29,7 +29,6 @@ reaches only the runner, which stops the nodes in order).
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import fcntl
 import os
 import signal
@@ -40,6 +39,7 @@ from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from unicycle_lockstep.parent_death import die_with_parent
 from unicycle_lockstep.readiness import startup_trace
 from unicycle_scenario.graph import DEFAULT_GRAPH, Graph, NodeSpec
 from unicycle_scenario.locate import dds_environment, node_environment
@@ -158,20 +158,11 @@ def _signals_interrupt() -> Iterator[dict[str, int]]:
             signal.signal(sig, h)
 
 
-_PR_SET_PDEATHSIG = 1
-
-
 def _die_with_parent(parent: int) -> Callable[[], None]:
-    """A ``preexec_fn``: SIGTERM when the parent dies (Linux ``prctl``); exit at once when
-    it died already (between fork and prctl)."""
+    """A ``preexec_fn``: SIGTERM when the parent dies (:func:`die_with_parent`); exit at
+    once when it died already (between fork and the request)."""
     def preexec() -> None:
-        try:
-            libc = ctypes.CDLL(None, use_errno=True)
-            libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
-        except (OSError, AttributeError):   # not Linux: the runner's stop still applies
-            return
-        if os.getppid() != parent:
-            os._exit(1)
+        die_with_parent(parent, orphaned=lambda: os._exit(1))
     return preexec
 
 

@@ -49,6 +49,7 @@ from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from unicycle_lockstep.graph_params import GraphParams
+from unicycle_lockstep.parent_death import PARENT, die_with_parent
 from unicycle_lockstep.readiness import IGNORED_TOPICS, MATCHED_KEY, format_matched, startup_trace
 from unicycle_lockstep.rt_settings import after_startup
 from unicycle_model.config import ConfigError, node_parameters
@@ -60,7 +61,7 @@ from .params import declare_params
 from .qos import CLOCK_QOS, DIAGNOSTICS_QOS
 
 __all__ = ['GraphNode', 'run_node', 'EXIT_OK', 'EXIT_BAD_CONFIG', 'EXIT_STALLED', 'EXIT_FAILED',
-           'Profiler', 'PROFILE_ENV', 'spin_turn']
+           'Profiler', 'PROFILE_ENV', 'StopSignals', 'spin_turn']
 
 EXIT_OK = 0
 EXIT_FAILED = 1        # the run ended with a failure verdict (fall, ...)
@@ -274,7 +275,13 @@ def spin_turn(executor: Any, kind: str, until: Future | None, timeout: float = 0
 class StopSignals:
     """SIGINT and SIGTERM recorded (not raised): the spin loop ends at its next turn.
 
-    :attr:`signum` is the first signal received (``None``: none).
+    :attr:`signum` is the first signal received (``None``: none).  After it, SIGINT is
+    ignored: a terminal's Ctrl-C reaches every process of its group and ``launch`` then
+    sends its own SIGINT, which -- arriving while Python finalizes and has put SIGINT back
+    to its default action -- would kill the node (``exit code -2``) after its clean stop.
+    :meth:`install` also has the kernel stop the node (SIGTERM) when its parent -- launch,
+    the runner -- dies, however it died
+    (:func:`unicycle_lockstep.parent_death.die_with_parent`).
     """
 
     SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -285,10 +292,16 @@ class StopSignals:
     def install(self) -> None:
         for sig in self.SIGNALS:
             signal.signal(sig, self._handle)
+        die_with_parent(PARENT)
+
+    @property
+    def requested(self) -> bool:
+        return self.signum is not None
 
     def _handle(self, signum: int, _frame: Any) -> None:
         if self.signum is None:
             self.signum = signum
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 #: environment variable: a directory; when set, :func:`run_node` profiles the node's spin
