@@ -50,4 +50,16 @@
       </builtin>
     </rtps>
   </participant>
+  <!-- end of a run: the time source waits until its last samples are acknowledged
+       before it exits; a reliable reader acknowledges when a heartbeat asks, and Fast
+       DDS's default heartbeat period (3 s) kept the plant 2 s past the end of a realtime
+       run; at 100 ms it exits within about 0.1 s (a heartbeat is a few dozen bytes) -->
+  <data_writer profile_name="unicycle_writer" is_default_profile="true">
+    <times>
+      <heartbeatPeriod>
+        <sec>0</sec>
+        <nanosec>100000000</nanosec>
+      </heartbeatPeriod>
+    </times>
+  </data_writer>
 </profiles>

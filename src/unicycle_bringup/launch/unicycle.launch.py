@@ -11,12 +11,17 @@ participants, the time source's report file, the recorder's output and metadata.
 the runner, it creates a run directory ``<runs_dir>/launch-<timestamp>/`` and writes the
 per-run parameters to ``run_params.yaml`` there, which every node gets after the params
 files, as with the runner.  Every node's parameters are checked before any process starts
-(:func:`unicycle_bringup.param_check.check_graph_params`: a bad value stops the launch
-naming file, key, value and range).  When the time source exits (end of the run, a fall,
-a stall) the launch shuts the other nodes down and ``ros2 launch`` exits with the time
-source's status (0 pass, 1 fail, 3 stalled or a node died; launch itself only knows 0
-and 1, so a non-zero status is set when the launch process exits).  The nodes get the
-loopback-only DDS profile (``dds_profile``; :func:`unicycle_scenario.locate.dds_environment`).
+(:func:`unicycle_bringup.run_cli.check_run`, as ``make run``: a bad value stops the launch
+naming file, key, value and range, status 2, before a run directory exists).  When the
+time source exits (end of the run, a fall, a stall, Ctrl-C) the launch shuts the other
+nodes down; once they have exited it prints ``make run``'s verdict block for a completed
+run (:func:`unicycle_bringup.run_cli.print_verdict`: the bag read back) and the status
+line, and ``ros2 launch`` exits with the runner's statuses (0 pass, 1 fail, 2 refused,
+3 stalled or a node died, 130 Ctrl-C; launch itself only knows 0 and 1, so the status is
+set when the launch process exits).  Every node stops when the launch process is gone,
+however it ended (SIGTERM, SIGKILL; upstream launch leaves its nodes running then):
+:func:`unicycle_lockstep.parent_death.die_with_parent`.  The nodes get the loopback-only
+DDS profile (``dds_profile``; :func:`unicycle_scenario.locate.dds_environment`).
 
 Arguments: see :data:`ARGUMENTS` (``ros2 launch unicycle_bringup unicycle.launch.py
 --show-args``).
@@ -26,6 +31,8 @@ import atexit
 import logging
 import os
 import sys
+from collections.abc import Callable
+from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
 from launch.actions import (
@@ -42,7 +49,8 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from launch import LaunchDescription
-from unicycle_bringup.param_check import check_graph_params
+from unicycle_bringup.run_cli import EXIT_MEANING, check_run, print_verdict
+from unicycle_model.config import ConfigError
 from unicycle_scenario.graph import build_graph
 from unicycle_scenario.locate import (
     dds_environment,
@@ -50,7 +58,13 @@ from unicycle_scenario.locate import (
     find_scenario,
     node_environment,
 )
-from unicycle_scenario.run_params import graph_node_params, new_run_dir, write_run_params
+from unicycle_scenario.report import read_run_report
+from unicycle_scenario.run_params import (
+    check_params_files,
+    graph_node_params,
+    new_run_dir,
+    write_run_params,
+)
 from unicycle_scenario.spec import load_scenario
 from unicycle_scenario.topics import NAMESPACE
 
@@ -63,8 +77,18 @@ def _nodes(context):
     name = LaunchConfiguration('scenario').perform(context)
     scenario_dir = os.environ.get('UNICYCLE_SCENARIO_DIR') or os.path.join(config_dir,
                                                                            'scenarios')
-    scenario = load_scenario(find_scenario(name, scenario_dir))
+    user = LaunchConfiguration('run_params').perform(context)
     graph = build_graph(record=record)
+    try:    # every node's parameters, before any process starts and any run directory
+        scenario = load_scenario(find_scenario(name, scenario_dir))
+        check_params_files(files, graph)
+        check_run(scenario, files, mode, graph, record=record,
+                  extra=[Path(user)] if user else [])
+    except (ConfigError, FileNotFoundError, ValueError) as err:
+        print(f'run: {err}', file=sys.stderr, flush=True)
+        _at_exit(lambda: _end(2))       # the runner's status for it
+        return [EmitEvent(event=Shutdown(reason='refused: a malformed scenario, params file '
+                                                'or argument'))]
     # absolute: the nodes get run_params.yaml and their output paths from it
     runs_dir = os.path.abspath(LaunchConfiguration('runs_dir').perform(context))
     run_dir = new_run_dir(runs_dir, 'launch')
@@ -74,27 +98,25 @@ def _nodes(context):
     # parameter dict would reach rcl through launch_ros's own YAML dump, which writes
     # lists as !!python/tuple)
     run_params = write_run_params(run_dir / 'run_params.yaml', node_params)
-    user = LaunchConfiguration('run_params').perform(context)
     params = [*(str(f) for f in files), str(run_params), *([user] if user else [])]
-    check_graph_params(params, graph)     # before any process starts
     dds = dds_environment(LaunchConfiguration('dds_profile').perform(context) or 'none',
                           config_dir)
     nodes = {spec.name: Node(package=spec.package, executable=spec.executable, name=spec.name,
                              namespace=NAMESPACE.strip('/'), parameters=params, output='screen')
              for spec in graph.start_order}
     # the run ends when the time source ends it (duration, fall, stall): stop the others,
-    # and exit with its status
+    # and exit with its status, after the verdict block when it completed
     source = graph.time_source.name
-    ended = RegisterEventHandler(OnProcessExit(
-        target_action=nodes[source],
-        on_exit=lambda event, _context: [
-            LogInfo(msg=f'{source} ended the run: exit {event.returncode}; launch exits '
-                        f'{exit_status(event.returncode)}'),
-            OpaqueFunction(function=lambda _c: _exit_with(exit_status(event.returncode))),
-            EmitEvent(event=Shutdown(reason=f'{source} ended the run (exit '
-                                            f'{event.returncode})'))]))
+
+    def ended(event, _context):
+        code = exit_status(event.returncode)
+        _at_exit(lambda: _end(code, scenario, run_dir, mode) if record else _end(code))
+        return [LogInfo(msg=f'{source} ended the run: exit {event.returncode}'),
+                EmitEvent(event=Shutdown(reason=f'{source} ended the run (exit '
+                                                f'{event.returncode})'))]
+    watch = RegisterEventHandler(OnProcessExit(target_action=nodes[source], on_exit=ended))
     env = [SetEnvironmentVariable(k, v) for k, v in sorted({**dds, **node_environment()}.items())]
-    return [*env, LogInfo(msg=f'run directory {run_dir}; DDS: {dds}'), *nodes.values(), ended]
+    return [*env, LogInfo(msg=f'run directory {run_dir}; DDS: {dds}'), *nodes.values(), watch]
 
 
 def exit_status(returncode: int | None) -> int:
@@ -106,17 +128,36 @@ def exit_status(returncode: int | None) -> int:
     return 3
 
 
-_EXIT = {'code': 0}
+def _end(code: int, scenario=None, run_dir: Path | None = None, mode: str = '') -> int:
+    """Once every node has exited: the verdict block of ``make run`` for a completed run
+    (its status: pass 0, fail 1; 3 when the bag cannot be judged), the status line; the
+    launch's exit status."""
+    if code in (0, 1) and scenario is not None and run_dir is not None:
+        try:
+            report = read_run_report(run_dir)
+            code = print_verdict(scenario, run_dir, mode, report.real_time_factor
+                                 if report is not None else float('nan'))
+        except (OSError, ValueError) as err:
+            print(f'run: the run cannot be judged: {err}', file=sys.stderr)
+            code = 3
+    print(f'run: exit status {code} ({EXIT_MEANING.get(code, "?")})',
+          file=sys.stderr if code else sys.stdout)
+    return code
 
 
-def _exit_with(code: int) -> None:
-    """Make the launch process exit ``code`` (``ros2 launch`` returns only 0 or 1): an
-    ``atexit`` hook, run first (last registered), that flushes and ends the process."""
-    if code == 0 or _EXIT['code']:
+_END: list[Callable[[], int]] = []
+
+
+def _at_exit(end: Callable[[], int]) -> None:
+    """Run ``end`` when the launch process exits -- after launch has stopped every node --
+    and exit with its status (``ros2 launch`` returns only 0 or 1): an ``atexit`` hook, run
+    first (last registered), that prints, flushes and ends the process.  Once."""
+    if _END:
         return
-    _EXIT['code'] = code
+    _END.append(end)
 
     def hook() -> None:
+        code = end()
         logging.shutdown()
         sys.stdout.flush()
         sys.stderr.flush()

@@ -10,6 +10,7 @@ run's parameters as a file, like the runner.)
 """
 
 import importlib.util
+import re
 import shutil
 import sys
 import types
@@ -74,6 +75,9 @@ def stubs(monkeypatch, tmp_path):
     spec = importlib.util.spec_from_file_location('unicycle_launch', LAUNCH)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
+    # the launch's exit hook ends the process: recorded here, never registered
+    module.hooks = []
+    monkeypatch.setattr(module, 'atexit', types.SimpleNamespace(register=module.hooks.append))
     return module, share
 
 
@@ -200,13 +204,60 @@ def test_launch_sets_the_loopback_dds_profile_and_exits_with_the_time_source_s_s
     # the time source's status is the launch's: pass, fail, stalled; killed -> 3
     assert [module.exit_status(c) for c in (0, 1, 2, 3, 130, 143, -9, None)] == \
         [0, 1, 2, 3, 130, 3, 3, 3]
-    assert set(module._EXIT) == {'code'}
 
 
-def test_a_bad_parameter_stops_the_launch_before_any_node_starts(stubs, tmp_path):
+def test_a_bad_parameter_stops_the_launch_before_any_node_starts(stubs, tmp_path, capsys):
+    """As the runner: refused with status 2, the file, key, value and range named, and no
+    run directory left behind."""
     module, share = stubs
     bad = tmp_path / 'bad.yaml'
     bad.write_text('/**/plant:\n  ros__parameters:\n    plant:\n      fall_angle: 100.0\n')
-    from unicycle_model.config import ConfigError
-    with pytest.raises(ConfigError, match=r'bad\.yaml.*plant\.fall_angle = 100\.0.*range'):
-        _nodes(module, share, run_params=str(bad))
+    actions = module.generate_launch_description()
+    defaults = {a.args[0]: a.kwargs['default_value'] for a in actions
+                if isinstance(a, _Recorded) and 'default_value' in a.kwargs}
+    runs = share.parent / 'runs'
+    context = {**defaults, 'runs_dir': str(runs), 'run_params': str(bad)}
+    out = [a for a in actions if 'function' in a.kwargs][0].kwargs['function'](context)
+    assert not [a for a in out if 'executable' in a.kwargs]          # no node
+    (shutdown,) = out
+    assert 'refused' in shutdown.kwargs['event'].kwargs['reason']
+    assert re.search(r'bad\.yaml.*plant\.fall_angle = 100\.0.*range', capsys.readouterr().err)
+    assert not runs.exists() or not any(runs.iterdir())               # no run directory
+    assert module._END[0]() == 2 and len(module.hooks) == 1           # the runner's status
+    assert 'exit status 2' in capsys.readouterr().err
+
+
+def _ended(module, share, monkeypatch, returncode, **args):
+    """The time source exited ``returncode``: what the launch then does, and the exit
+    status its exit hook computes once every node has exited (the verdict recorded)."""
+    verdicts = []
+    monkeypatch.setattr(module, 'print_verdict',
+                        lambda scenario, run_dir, mode, rtf: verdicts.append(
+                            (scenario.name, run_dir.name, mode)) or 1)
+    actions = module.generate_launch_description()
+    defaults = {a.args[0]: a.kwargs['default_value'] for a in actions
+                if isinstance(a, _Recorded) and 'default_value' in a.kwargs}
+    context = {**defaults, 'runs_dir': str(share.parent / 'runs'), **args}
+    out = [a for a in actions if 'function' in a.kwargs][0].kwargs['function'](context)
+    (handler,) = [a for a in out if a.args and isinstance(a.args[0], _Recorded)
+                  and 'target_action' in a.args[0].kwargs]
+    then = handler.args[0].kwargs['on_exit'](types.SimpleNamespace(returncode=returncode), None)
+    assert any('event' in a.kwargs for a in then)                    # launch shuts down
+    return module._END[0](), verdicts
+
+
+@pytest.mark.parametrize(('returncode', 'status', 'judged'),
+                         [(0, 1, True), (1, 1, True), (3, 3, False), (130, 130, False),
+                          (-9, 3, False)])
+def test_the_launch_prints_the_verdict_of_a_completed_run_and_exits_with_its_status(
+        stubs, monkeypatch, capsys, returncode, status, judged):
+    """A run that ended by itself (0, 1) gets make run's verdict block (here a recorded
+    stand-in that says "fail": the launch's status is the verdict's); a stall, a kill or
+    Ctrl-C gets none and keeps the time source's status."""
+    module, share = stubs
+    code, verdicts = _ended(module, share, monkeypatch, returncode, scenario='straight')
+    assert code == status
+    assert bool(verdicts) == judged
+    if judged:
+        assert verdicts[0][0] == 'straight' and verdicts[0][1].startswith('launch-')
+    assert f'run: exit status {status} ' in capsys.readouterr().err

@@ -24,6 +24,7 @@ import os
 import signal
 import sys
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 
 from unicycle_model.config import ConfigError
@@ -46,7 +47,7 @@ EXIT_MEANING = {0: 'pass', 1: 'fail', 2: 'malformed scenario, params file or arg
                 3: 'graph stalled or a node died', 130: 'interrupted (SIGINT)',
                 143: 'interrupted (SIGTERM)'}
 
-__all__ = ['EXIT_MEANING', 'main', 'main_entry', 'describe_exit', 'check_run']
+__all__ = ['EXIT_MEANING', 'main', 'main_entry', 'describe_exit', 'check_run', 'print_verdict']
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -83,17 +84,37 @@ def describe_exit(code: int | None) -> str:
     return f'exit {code}'
 
 
-def check_run(scenario: Scenario, files: list[Path], mode: str, graph: Graph) -> None:
+def check_run(scenario: Scenario, files: Sequence[Path], mode: str, graph: Graph,
+              record: bool = True, extra: Sequence[Path] = ()) -> None:
     """Every node's parameters for this run -- the params files, the scenario's sections and
-    its ``parameters`` -- checked as the nodes will build them, before anything starts.
+    its ``parameters``, then ``extra`` files -- checked as the nodes will build them, before
+    anything starts (no run directory yet).
 
     :raises ConfigError: naming the file, the node, the key, the value and the range
     """
     with tempfile.TemporaryDirectory(prefix='unicycle-check-') as tmp:
         probe = Path(tmp)
-        params = graph_node_params(scenario, probe, mode=mode, graph=graph, files=files)
+        params = graph_node_params(scenario, probe, record=record, mode=mode, graph=graph,
+                                   files=files)
         run_params = write_run_params(probe / 'run_params.yaml', params)
-        check_graph_params([*files, run_params], graph)
+        check_graph_params([*files, run_params, *extra], graph)
+
+
+def print_verdict(scenario: Scenario, run_dir: Path, mode: str, real_time_factor: float) -> int:
+    """The verdict block of a completed run: its bag (``run_dir/bag``) read back, judged,
+    plotted (``time_histories.png`` beside it) and summarized on stdout.
+
+    :returns: the exit status, 0 a pass, 1 a fail
+    """
+    from unicycle_analysis.plot import plot_run
+    from unicycle_analysis.summary import format_summary, judge_run
+    from unicycle_bag.bag_reader import load_run
+
+    run = load_run(run_dir / 'bag')
+    metrics, verdict = judge_run(scenario, run)
+    png = plot_run(run, run_dir / 'time_histories.png', title=f'{scenario.name} ({mode})')
+    print(format_summary(scenario, metrics, verdict, real_time_factor, run_dir / 'bag', png))
+    return 0 if verdict.passed else 1
 
 
 def _domain(args: argparse.Namespace) -> tuple[int, str, DomainLock | None]:
@@ -108,10 +129,6 @@ def _domain(args: argparse.Namespace) -> tuple[int, str, DomainLock | None]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from unicycle_analysis.plot import plot_run
-    from unicycle_analysis.summary import format_summary, judge_run
-    from unicycle_bag.bag_reader import load_run
-
     graph = build_graph(record=True)
     try:
         scenario = resolve_scenario(args.scenario)
@@ -156,11 +173,7 @@ def _run(args: argparse.Namespace) -> int:
         for line in (run_dir / 'logs' / 'plant.log').read_text(errors='replace').splitlines()[-5:]:
             print(f'  plant: {line}', file=sys.stderr)
         return 3
-    run = load_run(run_dir / 'bag')
-    metrics, verdict = judge_run(scenario, run)
-    png = plot_run(run, run_dir / 'time_histories.png', title=f'{scenario.name} ({args.mode})')
-    print(format_summary(scenario, metrics, verdict, rtf, run_dir / 'bag', png))
-    return 0 if verdict.passed else 1
+    return print_verdict(scenario, run_dir, args.mode, rtf)
 
 
 def main_entry() -> None:

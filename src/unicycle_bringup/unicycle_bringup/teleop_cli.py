@@ -10,8 +10,10 @@ its bag), on one ROS domain (``$ROS_DOMAIN_ID``, else a free one, held for the s
 with the graph's DDS profile, waits until it steps, then runs the ``teleop_keyboard``
 driver in the foreground on this terminal.  When the driver quits
 (``q``, Ctrl-C) the graph is stopped with SIGINT (the bag is closed) and the bag's path
-and the runner's status are printed.  Exit status: the runner's (0 pass, 1 fail, 3 died,
-130 interrupted), 2 when the scenario or params are bad or stdin is not a terminal.
+and the runner's status are printed.  Exit status: ``q`` is the normal end of a session,
+0 (the runner, stopped by it, says "interrupted"); otherwise the runner's (0 pass, 1 fail
+when the run ended by itself first, 3 died, 130 interrupted by Ctrl-C or a signal), 2
+when the scenario or params are bad or stdin is not a terminal.
 """
 
 from __future__ import annotations
@@ -28,8 +30,9 @@ from unicycle_scenario.locate import config_dir, dds_environment
 from unicycle_scenario.report import read_run_report
 
 from .graph_runner import pick_domain
+from .run_cli import describe_exit
 
-__all__ = ['main']
+__all__ = ['main', 'session_status']
 
 #: how long the graph may take to start stepping [s wall]
 START_TIMEOUT = 120.0
@@ -58,6 +61,7 @@ def main(argv: list[str] | None = None) -> int:
     domain = int(env_domain) if env_domain else lock.domain  # type: ignore[union-attr]
     env = {**os.environ, **dds_environment(), 'ROS_DOMAIN_ID': str(domain)}
     started = time.time() - 1.0
+    quit_by_operator = False
     cmd = [sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', args.scenario,
            '--mode', args.mode, '--runs-dir', str(args.runs_dir), '--domain-id', str(domain)]
     if args.mode == 'lockstep':
@@ -89,6 +93,7 @@ def main(argv: list[str] | None = None) -> int:
              '--params-file', str(cfg / 'teleop.yaml')], check=False, env=env)
         if keyboard.returncode != 0:
             print(f'teleop: keyboard driver exit {keyboard.returncode}', file=sys.stderr)
+        quit_by_operator = keyboard.returncode == 0 and runner.poll() is None
     except KeyboardInterrupt:
         pass
     finally:
@@ -101,10 +106,21 @@ def main(argv: list[str] | None = None) -> int:
             code = runner.wait()
         if lock is not None:
             lock.release()
-    if code < 0:                      # killed by a signal: the shell's convention
-        code = 128 - code
     print(log_path.read_text(errors='replace').rstrip()[-3000:])
-    print(f'teleop: runner exit {code}; bag under {run_dir}', flush=True)
+    status = session_status(code, quit_by_operator)
+    print(f'teleop: runner {describe_exit(code)}; bag under {run_dir}'
+          + ('; session ended by the operator (q)' if quit_by_operator else ''), flush=True)
+    return status
+
+
+def session_status(runner: int, quit_by_operator: bool) -> int:
+    """The session's exit status from the runner's return code (negative: killed by that
+    signal) and how the session ended: the operator's ``q`` is the normal end (0), though
+    the runner, stopped by it with SIGINT, says interrupted (130); otherwise the runner's
+    status, a signal as the shell shows it (``128 + n``)."""
+    code = 128 - runner if runner < 0 else runner
+    if quit_by_operator and code == 128 + signal.SIGINT:
+        return 0
     return code
 
 
