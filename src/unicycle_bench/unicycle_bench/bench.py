@@ -10,6 +10,10 @@
 * realtime pacing of the full graph (``graph.mode: realtime``, 18.2 Hz wall-clock timer):
   real-time factor, period jitter p99 / max and missed periods, as the plant measured them
   (:mod:`unicycle_bench.bench_realtime`; machine-dependent, so no test asserts them);
+* realtime with tools joining: a new DDS participant every 10 s beside a realtime run and
+  a busy loop, every node under SCHED_FIFO and under the normal scheduler -- stale
+  commands refused, operator messages lost, period error p99, missed periods
+  (:mod:`unicycle_bench.bench_joining`);
 * the rclpy round-trip latency between two processes, as the reference.
 * start-up: per node, spawn -> imported -> constructed -> endpoints matched -> first
   step, alone and in the whole graph, and the runner's start -> step 0
@@ -54,6 +58,7 @@ from .bench_ceiling import (
     load_average,
     round_trip_variants,
 )
+from .bench_joining import JOINING_RT_PRIORITY, bench_joining, format_joining
 from .bench_realtime import REALTIME_QUICK_S, REALTIME_S, bench_realtime, format_pacing
 
 #: rounds of the lockstep-graph rows (full, nonlinear, null, ... once each per round)
@@ -430,6 +435,16 @@ def main(argv: list[str] | None = None) -> int:
               flush=True)
         lines += format_pacing(pacing)
         results['realtime'] = dataclasses.asdict(pacing)
+
+        # realtime with DDS participants joining, a busy loop beside (bench_joining.py):
+        # every node under SCHED_FIFO, then the normal scheduler
+        joining = [bench_joining(work / f'joining-{rt}', duration=args.realtime_s or (
+                       REALTIME_QUICK_S * 5 if args.quick else REALTIME_S),
+                       rt_priority=rt, rt_nodes='all', busy=True, env=env)
+                   for rt in (JOINING_RT_PRIORITY, 0)]
+        lines += format_joining(joining)
+        results['joining'] = [{**dataclasses.asdict(j), 'joy_lost': j.joy_lost}
+                              for j in joining]
 
     med, p99 = bench_round_trip(2000, env)
     lines += ['## rclpy round trip between two processes (reference)', '',
