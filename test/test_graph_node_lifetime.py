@@ -21,6 +21,7 @@ from pathlib import Path
 import pytest
 
 from unicycle_bringup.graph_runner import find_executable
+from unicycle_lockstep.parent_death import running
 from unicycle_scenario.locate import default_params_files, node_environment
 from unicycle_scenario.topics import NAMESPACE
 
@@ -44,14 +45,6 @@ def _node_command(package: str, executable: str, name: str, out: Path) -> list[s
     return args
 
 
-def _alive(pid: int) -> bool:
-    try:
-        state = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != 'Z'
-
-
 def _threads(pid: int) -> int:
     try:
         return len(os.listdir(f'/proc/{pid}/task'))
@@ -70,7 +63,7 @@ def _wait_started(pid: int, timeout: float = 60.0) -> None:
     and its parent watch are in place (installed before ``rclpy.init``)."""
     deadline = time.monotonic() + timeout
     while _threads(pid) < 4:
-        assert _alive(pid) and time.monotonic() < deadline, 'the node did not start'
+        assert running(pid) and time.monotonic() < deadline, 'the node did not start'
         time.sleep(0.02)
 
 
@@ -95,13 +88,13 @@ def test_a_node_stops_within_2_s_when_its_parent_is_sigkilled(tmp_path, package,
         parent.kill()                       # nobody is left to stop the node
         parent.wait()
         killed = time.monotonic()
-        while _alive(node) and time.monotonic() - killed < 2.0:
+        while running(node) and time.monotonic() - killed < 2.0:
             time.sleep(0.02)
-        assert not _alive(node), f'{name} still running 2 s after its parent was killed'
+        assert not running(node), f'{name} still running 2 s after its parent was killed'
     finally:
         if parent.poll() is None:
             parent.kill()
-        if _alive(node):
+        if running(node):
             os.kill(node, signal.SIGKILL)
 
 

@@ -12,9 +12,10 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
+
+from unicycle_lockstep.parent_death import running
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith('linux'), reason='Linux prctl')
 
@@ -37,15 +38,6 @@ time.sleep(60)
 '''
 
 
-def _alive(pid: int) -> bool:
-    """Not gone and not a zombie (an orphan's zombie waits for init to reap it)."""
-    try:
-        state = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != 'Z'
-
-
 def _orphan_after_parent_killed(arm: bool, wait: float) -> tuple[int, bool]:
     parent = subprocess.Popen([sys.executable, '-c', _PARENT, _CHILD.format(arm=arm)],
                               stdout=subprocess.PIPE, text=True, env=os.environ.copy())
@@ -54,9 +46,9 @@ def _orphan_after_parent_killed(arm: bool, wait: float) -> tuple[int, bool]:
         parent.kill()
         parent.wait()
         deadline = time.monotonic() + wait
-        while _alive(child) and time.monotonic() < deadline:
+        while running(child) and time.monotonic() < deadline:
             time.sleep(0.02)
-        alive = _alive(child)
+        alive = running(child)
         if alive:
             os.kill(child, signal.SIGKILL)
         return child, alive

@@ -26,8 +26,9 @@ import ctypes
 import os
 import signal
 from collections.abc import Callable
+from pathlib import Path
 
-__all__ = ['PARENT', 'PR_SET_PDEATHSIG', 'die_with_parent']
+__all__ = ['PARENT', 'PR_SET_PDEATHSIG', 'die_with_parent', 'running']
 
 #: this process's parent when this module was first imported (a node imports it before
 #: rclpy: the parent seen as early as the start-up allows)
@@ -64,3 +65,13 @@ def die_with_parent(parent: int | None = None, sig: int = signal.SIGTERM,
         else:
             os.kill(os.getpid(), sig)
     return True
+
+
+def running(pid: int) -> bool:
+    """Process ``pid`` exists and is not a zombie (an orphan's zombie lingers until init
+    reaps it): Linux ``/proc``."""
+    try:
+        state = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()[0]
+    except (OSError, IndexError):
+        return False
+    return state != 'Z'
