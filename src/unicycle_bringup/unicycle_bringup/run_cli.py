@@ -43,7 +43,7 @@ EXIT_MEANING = {0: 'pass', 1: 'fail', 2: 'malformed scenario, params file or arg
                 3: 'graph stalled or a node died', 130: 'interrupted (SIGINT)',
                 143: 'interrupted (SIGTERM)'}
 
-__all__ = ['EXIT_MEANING', 'main', 'main_entry', 'describe_exit', 'check_run']
+__all__ = ['EXIT_MEANING', 'main', 'main_entry', 'describe_exit', 'check_run', 'print_verdict']
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -109,6 +109,23 @@ def _given_domain(args: argparse.Namespace) -> tuple[int, str] | None:
     if env:
         return domain_id(env, '$ROS_DOMAIN_ID'), 'from $ROS_DOMAIN_ID'
     return None
+
+
+def print_verdict(scenario: Scenario, run_dir: Path, mode: str, real_time_factor: float) -> int:
+    """The verdict block of a completed run: its bag (``run_dir/bag``) read back, judged,
+    plotted (``time_histories.png`` beside it) and summarized on stdout.
+
+    :returns: the exit status, 0 a pass, 1 a fail
+    """
+    from unicycle_analysis.plot import plot_run
+    from unicycle_analysis.summary import format_summary, judge_run
+    from unicycle_bag.bag_reader import load_run
+
+    run = load_run(run_dir / 'bag')
+    metrics, verdict = judge_run(scenario, run)
+    png = plot_run(run, run_dir / 'time_histories.png', title=f'{scenario.name} ({mode})')
+    print(format_summary(scenario, metrics, verdict, real_time_factor, run_dir / 'bag', png))
+    return 0 if verdict.passed else 1
 
 
 def _domain(args: argparse.Namespace) -> tuple[int, str, DomainLock | None]:
@@ -178,15 +195,7 @@ def _run(args: argparse.Namespace) -> int:
         for line in (run_dir / 'logs' / 'plant.log').read_text(errors='replace').splitlines()[-5:]:
             print(f'  plant: {line}', file=sys.stderr)
         return 3
-    from unicycle_analysis.plot import plot_run  # after the checks: matplotlib is slow
-    from unicycle_analysis.summary import format_summary, judge_run
-    from unicycle_bag.bag_reader import load_run
-
-    run = load_run(run_dir / 'bag')
-    metrics, verdict = judge_run(scenario, run)
-    png = plot_run(run, run_dir / 'time_histories.png', title=f'{scenario.name} ({args.mode})')
-    print(format_summary(scenario, metrics, verdict, rtf, run_dir / 'bag', png))
-    return 0 if verdict.passed else 1
+    return print_verdict(scenario, run_dir, args.mode, rtf)
 
 
 def main_entry() -> None:
