@@ -21,8 +21,10 @@ seed: 51
 runs: 64
 failure: [fall, spinup]         # did not reach the end
 stop_on_spinup: true
-metrics: [end_time, max_abs_roll_deg, rms_roll_deg, max_abs_turntable_speed,
-          wheel_speed_min, wheel_speed_max, distance]
+metrics: [end_time, peak_roll_deg, rms_roll_deg, max_abs_turntable_speed,
+          heading_error_after_deg, wheel_speed_min, wheel_speed_max, distance]
+criteria: {after: start}        # a pass: reached the end (no roll-over, no spin-up stop)
+envelope: {x: speed_amplitude, y: speed_frequency}
 factors:
   - {name: duration, target: duration, uniform: [20.0, 40.0], bins: 4}
   - {name: speed_mean, target: speed_profile.mean, uniform: [2.5, 3.0], bins: 2}

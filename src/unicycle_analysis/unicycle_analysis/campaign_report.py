@@ -18,6 +18,7 @@ No ROS dependency.
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -28,15 +29,18 @@ from typing import Any
 import numpy as np
 
 from unicycle_bag.run_series import RunSeries
-from unicycle_scenario.campaign import METRICS, Campaign, Factor
+from unicycle_scenario.campaign import METRICS, Campaign, CampaignCriteria, Factor
 from unicycle_scenario.spec import Scenario
 
 from .metrics import compute_metrics
+from .recovery import judge_recovery, recovery
 from .verdict import evaluate
 
 __all__ = ['run_outcome', 'RESULT_COLUMNS', 'result_columns', 'Level', 'failure_table',
            'proportion_interval', 'metric_summary', 'write_report', 'read_rows',
-           'parse_value']
+           'parse_value', 'documented_columns', 'documented_rows', 'rows_csv',
+           'parse_rows_csv', 'Cell', 'cell_table', 'envelope_factors', 'EnvelopeLine',
+           'envelope_lines', 'report_text', 'pass_text', 'OUTCOME_LABELS']
 
 #: Columns of every results file before the factor columns.
 RESULT_COLUMNS = ('index', 'seed', 'outcome', 'failed')
@@ -64,13 +68,17 @@ def _cut(series: RunSeries, n: int) -> RunSeries:
 
 
 def run_outcome(series: RunSeries, scenario: Scenario, stop_on_spinup: bool,
-                failure: Sequence[str]) -> dict[str, Any]:
+                failure: Sequence[str], criteria: CampaignCriteria | None = None,
+                event_time: float = 0.0) -> dict[str, Any]:
     """Outcome, failure flag and metrics of one run (see the module docstring).
 
     :param series: the run (in-process or from a bag)
     :param scenario: its scenario (criteria, timeline, duration)
     :param stop_on_spinup: cut the run at the first turntable over-speed step
     :param failure: outcomes counted as failures
+    :param criteria: the campaign's criteria (:func:`~unicycle_analysis.recovery.judge_recovery`
+        after ``event_time``), or ``None``: the scenario's
+    :param event_time: the event the campaign's criteria judge the recovery from [s]
     :returns: ``{'outcome', 'failed', <metric>: value}``
     """
     truth = series.truth
@@ -88,8 +96,14 @@ def run_outcome(series: RunSeries, scenario: Scenario, stop_on_spinup: bool,
     m = compute_metrics(series, crit.settling_time,
                         scenario.timeline.unsettled_intervals(crit.settling_time,
                                                               scenario.duration))
+    band = None
+    if criteria is not None and criteria.recovered_roll_deg is not None:
+        band = math.radians(criteria.recovered_roll_deg)
+    rec = recovery(series, event_time, band)
     if not outcome:
-        outcome = 'pass' if evaluate(crit, m, scenario.duration).passed else 'criteria'
+        passed = (not judge_recovery(criteria, rec)) if criteria is not None else \
+            evaluate(crit, m, scenario.duration).passed
+        outcome = 'pass' if passed else 'criteria'
     deg = 180.0 / math.pi
     t = series.truth
     late = series.t >= series.t[0] + 2.0 if len(series.t) else series.t
@@ -108,6 +122,8 @@ def run_outcome(series: RunSeries, scenario: Scenario, stop_on_spinup: bool,
         if len(series.t) else 0.0,
         'turntable_saturation_time': m.turntable_saturation_time,
         'turntable_overspeed_time': m.turntable_overspeed_time,
+        'recovery_time': rec.recovery_time, 'peak_roll_deg': rec.peak_roll * deg,
+        'heading_error_after_deg': rec.heading_error_max * deg,
     }
     assert set(row) - {'outcome', 'failed'} == set(METRICS)
     return row
@@ -209,158 +225,386 @@ def metric_summary(rows: Sequence[Mapping[str, Any]], names: Sequence[str]
     return out
 
 
-def _fmt(x: float) -> str:
-    return 'nan' if not math.isfinite(x) else f'{x:.3g}'
+def _fmt(x: float, missing: str = 'nan') -> str:
+    return missing if not math.isfinite(x) else f'{x:.3g}'
 
 
-def write_report(campaign: Campaign, rows: Sequence[Mapping[str, Any]], out_dir: Path,
-                 plots: bool = True) -> dict[str, Any]:
-    """Write ``report.md``, ``report.json`` (and plots) for the completed rows.
+# ---------------------------------------------------------------- documented rows
+#: Decimals the documented rows keep: factor values, metrics.  The report is computed
+#: from the rounded rows, so the page and its rows re-derive each other exactly.
+FACTOR_DIGITS = 4
+METRIC_DIGITS = 3
+#: How the report names each outcome.
+OUTCOME_LABELS = {'pass': 'pass', 'criteria': 'criteria miss', 'fall': 'fall',
+                  'spinup': 'spin-up stop'}
 
-    :returns: the report as a mapping (what ``report.json`` holds)
+
+def documented_columns(campaign: Campaign) -> list[str]:
+    """Columns of a campaign's documented rows: run index, the varied factors, outcome,
+    the campaign's metrics."""
+    return ['index', *(f.name for f in campaign.factors if f.sampling != 'value'),
+            'outcome', *campaign.metrics]
+
+
+def _round(v: Any, digits: int) -> Any:
+    if isinstance(v, float) and not isinstance(v, bool):
+        return round(v, digits) if math.isfinite(v) else v
+    return v
+
+
+def documented_rows(campaign: Campaign, rows: Sequence[Mapping[str, Any]]
+                    ) -> list[dict[str, Any]]:
+    """The rows as documented: :func:`documented_columns` only, floats rounded
+    (:data:`FACTOR_DIGITS`, :data:`METRIC_DIGITS`), value factors filled in, sorted by
+    index.  What every report is computed from."""
+    out = []
+    factors = {f.name: f for f in campaign.factors}
+    for r in sorted(rows, key=lambda r: int(r['index'])):
+        d: dict[str, Any] = {'index': int(r['index'])}
+        for f in campaign.factors:
+            d[f.name] = f.values[0] if f.sampling == 'value' else _round(r[f.name],
+                                                                        FACTOR_DIGITS)
+        d['outcome'] = str(r['outcome'])
+        d['failed'] = d['outcome'] in campaign.failure
+        for m in campaign.metrics:
+            d[m] = _round(float(r[m]), METRIC_DIGITS)
+        out.append(d)
+    assert all(k in factors or k in d for k in documented_columns(campaign) for d in out)
+    return out
+
+
+def rows_csv(campaign: Campaign, rows: Sequence[Mapping[str, Any]]) -> str:
+    """The documented rows as CSV text (floats as ``repr``: they read back exactly)."""
+    import io
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator='\n')
+    cols = documented_columns(campaign)
+    w.writerow(cols)
+    for r in documented_rows(campaign, rows):
+        w.writerow([repr(r[c]) if isinstance(r[c], float) else r[c] for c in cols])
+    return buf.getvalue()
+
+
+def parse_rows_csv(campaign: Campaign, text: str) -> list[dict[str, Any]]:
+    """Documented rows back from :func:`rows_csv` text (value factors filled in).
+
+    :raises ValueError: for columns that are not the campaign's
     """
-    out_dir.mkdir(parents=True, exist_ok=True)
-    # failures from the outcome and the campaign's failure kinds (a report of old rows
-    # follows the file's current definition)
-    rows = [{**r, 'failed': r['outcome'] in campaign.failure} for r in rows]
-    n = len(rows)
-    k = sum(bool(r['failed']) for r in rows)
+    lines = text.splitlines()
+    if not lines or lines[0].split(',') != documented_columns(campaign):
+        raise ValueError(f'columns {lines[0][:80] if lines else "(empty)"!r} are not '
+                         f'{",".join(documented_columns(campaign))!r}')
+    out = []
+    for r in csv.DictReader(lines):
+        d = {k: parse_value(v) for k, v in r.items()}
+        for f in campaign.factors:
+            if f.sampling == 'value':
+                d[f.name] = f.values[0]
+        d['outcome'] = str(d['outcome'])
+        d['failed'] = d['outcome'] in campaign.failure
+        out.append(d)
+    return out
+
+
+# ---------------------------------------------------------------------- cells
+@dataclass(frozen=True)
+class Cell:
+    """The runs of one combination of factor levels.
+
+    :param key: the level labels, one per factor
+    :param values: the level values (a uniform factor's bin centre)
+    :param runs: runs in the cell
+    :param outcomes: runs per outcome
+    :param failures: runs counted as failures
+    :param passed: runs that pass the campaign's criteria
+    :param low: lower end of the 95 % Clopper-Pearson interval of the pass rate
+    :param high: its upper end
+    :param recovery_time: median and max recovery time of the runs that did not fail [s]
+    :param peak_roll: median and max peak roll of the runs that did not fail [deg]
+    """
+
+    key: tuple[str, ...]
+    values: tuple[float | str, ...]
+    runs: int
+    outcomes: Mapping[str, int]
+    failures: int
+    passed: int
+    low: float
+    high: float
+    recovery_time: tuple[float, float]
+    peak_roll: tuple[float, float]
+
+
+def _median_max(x: Sequence[float]) -> tuple[float, float]:
+    a = np.array([v for v in x if math.isfinite(v)], dtype=float)
+    return (float(np.median(a)), float(a.max())) if a.size else (math.nan, math.nan)
+
+
+def cell_table(campaign: Campaign, rows: Sequence[Mapping[str, Any]], names: Sequence[str]
+               ) -> list[Cell]:
+    """One :class:`Cell` per combination of the levels of factors ``names`` (grid and
+    choice values, uniform bins), in level order (the last factor fastest); empty cells
+    left out."""
+    factors = {f.name: f for f in campaign.factors}
+    levels = [_levels(factors[n], [r[n] for r in rows]) for n in names]
+    out = []
+    for combo in itertools.product(*levels):
+        mask = np.ones(len(rows), dtype=bool)
+        for _, _, m in combo:
+            mask &= m
+        sel = [r for r, keep in zip(rows, mask) if keep]
+        if not sel:
+            continue
+        outcomes = {o: sum(r['outcome'] == o for r in sel) for o in OUTCOME_LABELS}
+        passed = outcomes['pass']
+        lo, hi = proportion_interval(passed, len(sel))
+        kept = [r for r in sel if r['outcome'] not in campaign.failure]
+        out.append(Cell(tuple(c[0] for c in combo), tuple(c[1] for c in combo), len(sel),
+                        outcomes, sum(bool(r['failed']) for r in sel), passed, lo, hi,
+                        _median_max([float(r.get('recovery_time', math.nan)) for r in kept]),
+                        _median_max([float(r.get('peak_roll_deg', math.nan)) for r in kept])))
+    return out
+
+
+def envelope_factors(campaign: Campaign) -> tuple[Factor, Factor, Factor | None] | None:
+    """The factors of the envelope figure: the campaign's ``envelope``, else the first two
+    varied factors and a third grid or choice factor as panels; ``None`` with fewer than
+    two varied factors."""
+    factors = {f.name: f for f in campaign.factors}
+    if campaign.envelope is not None:
+        e = campaign.envelope
+        return factors[e.x], factors[e.y], factors[e.panels] if e.panels else None
+    varied = [f for f in campaign.factors if f.sampling != 'value']
+    if len(varied) < 2:
+        return None
+    third = next((f for f in varied[2:] if f.sampling in ('grid', 'choice')), None)
+    return varied[0], varied[1], third
+
+
+def _numeric(f: Factor) -> bool:
+    return f.sampling == 'uniform' or all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) for v in f.values)
+
+
+@dataclass(frozen=True)
+class EnvelopeLine:
+    """Per level of the envelope's panels and x factors: along y (a numeric grid factor),
+    the largest level up to which every run passed, the largest up to which no run
+    failed, and the first with a failure (``None``: none such)."""
+
+    panel: str
+    x: str
+    all_passed: float | None
+    no_failure: float | None
+    first_failure: float | None
+
+
+def envelope_lines(campaign: Campaign, rows: Sequence[Mapping[str, Any]]
+                   ) -> list[EnvelopeLine]:
+    """The recovery envelope along the envelope's y factor (empty unless y is a numeric
+    grid factor)."""
+    ef = envelope_factors(campaign)
+    if ef is None or ef[1].sampling != 'grid' or not _numeric(ef[1]):
+        return []
+    fx, fy, fp = ef
+    names = ([fp.name] if fp else []) + [fx.name, fy.name]
+    cells = cell_table(campaign, rows, names)
+    out = []
+    groups: dict[tuple[str, ...], list[Cell]] = {}
+    for c in cells:
+        groups.setdefault(c.key[:-1], []).append(c)
+    for key, col in groups.items():
+        col = sorted(col, key=lambda c: float(c.values[-1]))
+        all_passed = no_failure = first = None
+        passing = True
+        for c in col:
+            y = float(c.values[-1])
+            passing = passing and c.passed == c.runs
+            if passing:
+                all_passed = y
+            if c.failures:
+                first = y
+                break
+            no_failure = y
+        out.append(EnvelopeLine(key[0] if fp else '', key[-1], all_passed, no_failure, first))
+    return out
+
+
+# ---------------------------------------------------------------------- report text
+def _pct(k: int, n: int) -> str:
     lo, hi = proportion_interval(k, n)
-    outcomes = {o: sum(r['outcome'] == o for r in rows)
-                for o in ('pass', 'criteria', 'fall', 'spinup')}
-    outcome_ci = {o: proportion_interval(c, n) for o, c in outcomes.items()}
-    errors = sum(bool(r.get('error')) for r in rows)
-    table = failure_table(campaign, rows)
-    metrics = metric_summary(rows, campaign.metrics)
-    rep: dict[str, Any] = {
-        'campaign': campaign.name, 'runs_planned': campaign.runs, 'runs_done': n,
-        'errors': errors, 'failure': list(campaign.failure), 'failures': k,
-        'failure_rate': k / n if n else math.nan, 'failure_ci95': [lo, hi],
-        'outcomes': outcomes, 'outcome_ci95': outcome_ci,
-        'factors': {name: [vars(lv) for lv in levels] for name, levels in table.items()},
-        'metrics': metrics,
-    }
-    lines = [f'# Campaign {campaign.name}', '', campaign.description, '',
-             f'{n} of {campaign.runs} runs done; failure = {" or ".join(campaign.failure)}: '
-             f'{k} ({100 * rep["failure_rate"]:.1f} %, 95 % interval {100 * lo:.1f}-'
-             f'{100 * hi:.1f} %)' if n else 'no runs done', '',
-             '| outcome | runs | share | 95 % interval |', '|---|---|---|---|']
+    return f'{k} of {n} ({100 * k / n:.0f} %, {100 * lo:.0f}–{100 * hi:.0f} %)' if n else '—'
+
+
+def _num(v: float | None) -> str:
+    return 'none' if v is None else f'{v:g}'
+
+
+def pass_text(campaign: Campaign) -> str:
+    """What a pass of ``campaign`` is, in words."""
+    if campaign.criteria is None:
+        return "the base scenario's criteria"
+    return campaign.criteria.text() + (', no spin-up stop' if campaign.stop_on_spinup else '')
+
+
+def report_text(campaign: Campaign, rows: Sequence[Mapping[str, Any]],
+                figures: Mapping[str, str] | None = None, notes: Sequence[str] = (),
+                runs_file: str | None = None) -> str:
+    """The report of documented rows (:func:`documented_rows`) as Markdown (no title).
+
+    Deterministic: the same rows give the same text.
+
+    :param figures: figure kind (``envelope``, ``failure_rate``) -> file name to link
+    :param notes: sentences placed after the criteria (e.g. the compensator in force)
+    :param runs_file: the file of every run, linked at the end
+    """
+    figures = figures or {}
+    n = len(rows)
+    fail_kinds = ' or '.join(OUTCOME_LABELS[o] for o in campaign.failure)
+    k = sum(bool(r['failed']) for r in rows)
+    outcomes = {o: sum(r['outcome'] == o for r in rows) for o in OUTCOME_LABELS}
+    lines = [campaign.description, '',
+             f'**A pass:** {pass_text(campaign)} '
+             f'(`{campaign.base_path.name}`). **A failure:** {fail_kinds}. '
+             + ' '.join(notes), '',
+             f'{n} of {campaign.runs} runs: {_pct(k, n)} failures (95 % Clopper–Pearson '
+             'interval).', '',
+              '| outcome | runs | share | 95 % interval |', '|---|---|---|---|']
     for o, c in outcomes.items():
-        a, b = outcome_ci[o]
-        lines.append(f'| {o} | {c} | {100 * c / n if n else math.nan:.1f} % | '
-                     f'{100 * a:.1f}-{100 * b:.1f} % |')
+        lo, hi = proportion_interval(c, n)
+        lines.append(f'| {OUTCOME_LABELS[o]} | {c} | {100 * c / n if n else math.nan:.1f} % '
+                     f'| {100 * lo:.1f}–{100 * hi:.1f} % |')
+    lines += _thesis_lines(campaign, rows)
+    ef = envelope_factors(campaign)
+    if ef is not None:
+        fx, fy, fp = ef
+        lines += ['', '## Recovery envelope', '']
+        if 'envelope' in figures:
+            lines += [f'![{campaign.name}: pass rate per cell of {fx.name} × {fy.name}'
+                      + (f', one panel per {fp.name}' if fp else '') + f']({figures["envelope"]})',
+                      '',
+                      f'*Each square is one cell ({fx.name} × {fy.name}'
+                      + (f', a panel per {fp.name}' if fp else '') + '): its colour the share '
+                      'of runs that pass, its text passes of runs and the 95 % Clopper–Pearson '
+                      'interval of the pass rate; the black line the first level of '
+                      f'{fy.name} with a {fail_kinds}.*', '']
+        env = envelope_lines(campaign, rows)
+        if env:
+            lines += [('| ' + (f'{fp.label} | ' if fp else '') + f'{fx.label} | largest '
+                       f'{fy.label} every run passed | largest {fy.name} without a '
+                       f'{fail_kinds} | first {fy.name} with a {fail_kinds} |'),
+                      '|' + '---|' * (5 if fp else 4)]
+            for e in env:
+                first = 'none in the grid' if e.first_failure is None else _num(e.first_failure)
+                lines.append('| ' + (f'{e.panel} | ' if fp else '') + f'{e.x} | '
+                             f'{_num(e.all_passed)} | {_num(e.no_failure)} | {first} |')
+        names = ([fp.name] if fp else []) + [fx.name, fy.name]
+        labels = ([fp.label] if fp else []) + [fx.label, fy.label]
+        lines += ['', '### Per cell', '',
+                  '| ' + ' | '.join(labels) + ' | runs | pass | criteria miss | fall | '
+                  'pass rate (95 % interval) | recovery time median / max [s] | '
+                  'peak roll median / max [deg] |', '|' + '---|' * (len(names) + 7)]
+        for c in cell_table(campaign, rows, names):
+            lines.append('| ' + ' | '.join(c.key) + f' | {c.runs} | {c.passed} | '
+                         f'{c.outcomes["criteria"]} | {c.outcomes["fall"] + c.outcomes["spinup"]}'
+                         f' | {100 * c.passed / c.runs:.0f} % ({100 * c.low:.0f}–'
+                         f'{100 * c.high:.0f} %) | {_fmt(c.recovery_time[0], "—")} / '
+                         f'{_fmt(c.recovery_time[1], "—")} | {_fmt(c.peak_roll[0], "—")} / '
+                         f'{_fmt(c.peak_roll[1], "—")} |')
+    table = failure_table(campaign, rows)
+    lines += ['', '## Failure rate per factor', '']
+    if 'failure_rate' in figures:
+        lines += [f'![{campaign.name}: failure rate per level of each factor]'
+                  f'({figures["failure_rate"]})', '']
     for name, levels in table.items():
         f = next(x for x in campaign.factors if x.name == name)
         if f.sampling == 'value':
             continue
-        lines += ['', f'## Failure rate vs {name} (`{f.target}`)', '',
+        lines += [f'**{f.label}** (`{f.target}`)', '',
                   '| level | runs | failures | rate | 95 % interval | outcomes |',
                   '|---|---|---|---|---|---|']
         for lv in levels:
             lines.append(f'| {lv.label} | {lv.runs} | {lv.failures} | '
-                         f'{_fmt(100 * lv.rate)} % | {100 * lv.low:.1f}-{100 * lv.high:.1f} % | '
-                         + ', '.join(f'{o} {c}' for o, c in lv.outcomes.items() if c) + ' |')
-    grid = [f for f in campaign.factors if f.sampling == 'grid']
-    if len(grid) >= 2:
-        lines += ['', '## Failure rate per grid cell (' + ' x '.join(f.name for f in grid) + ')',
-                  '', '| ' + ' | '.join(f.name for f in grid)
-                  + ' | runs | failures | rate | 95 % interval |',
-                  '|' + '---|' * (len(grid) + 4)]
-        cells: dict[tuple[Any, ...], list[bool]] = {}
-        for r in rows:
-            cells.setdefault(tuple(r[f.name] for f in grid), []).append(bool(r['failed']))
-        rep['cells'] = []
-        for key in sorted(cells):
-            fl = cells[key]
-            a, b = proportion_interval(sum(fl), len(fl))
-            rep['cells'].append({**{f.name: v for f, v in zip(grid, key)}, 'runs': len(fl),
-                                 'failures': sum(fl), 'low': a, 'high': b})
-            lines.append('| ' + ' | '.join(str(v) for v in key) + f' | {len(fl)} | {sum(fl)} | '
-                         f'{100 * sum(fl) / len(fl):.0f} % | {100 * a:.0f}-{100 * b:.0f} % |')
-        lines += _envelope(grid, rows, rep)
-    lines += ['', '## Metrics', '', '| metric | unit | min | 5 % | median | 95 % | max |',
+                         f'{_fmt(100 * lv.rate)} % | {100 * lv.low:.1f}–{100 * lv.high:.1f} % | '
+                         + ', '.join(f'{OUTCOME_LABELS[o]} {c}' for o, c in lv.outcomes.items()
+                                     if c) + ' |')
+        lines.append('')
+    lines += ['## Metrics', '', '| metric | unit | min | 5 % | median | 95 % | max |',
               '|---|---|---|---|---|---|---|']
-    for name, s in metrics.items():
+    for name, sm in metric_summary(rows, campaign.metrics).items():
         lines.append(f'| {name} | {METRICS[name][0]} | ' + ' | '.join(
-            _fmt(s[q]) for q in ('min', 'p5', 'median', 'p95', 'max')) + ' |')
+            _fmt(sm[q]) for q in ('min', 'p5', 'median', 'p95', 'max')) + ' |')
+    lines += ['', 'Metrics: ' + '; '.join(f'`{m}` {METRICS[m][1]}' for m in campaign.metrics)
+              + '.']
+    if runs_file:
+        lines += ['', f'Every run (index, factors, outcome, metrics): [{runs_file}]({runs_file}).']
+    return '\n'.join(lines) + '\n'
+
+
+def _thesis_lines(campaign: Campaign, rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    th = campaign.thesis
+    lines = ['', '## The thesis beside ours', '']
+    if th is None:
+        return lines + ['The thesis reports no such experiment.']
+    lines.append(f'The thesis ({th.source}): "{th.says}".')
+    if th.outcomes is not None and th.runs is not None:
+        n = len(rows)
+        lines += ['', '| outcome | thesis (real robot) | ours |', '|---|---|---|']
+        for o, c in th.outcomes.items():
+            ours = sum(r['outcome'] == o for r in rows)
+            lines.append(f'| {OUTCOME_LABELS[o]} | {_pct(c, th.runs)} | {_pct(ours, n)} |')
+    if th.band is not None:
+        name, lo, hi = th.band
+        env = envelope_lines(campaign, rows)
+        ef = envelope_factors(campaign)
+        if ef is not None and ef[1].name == name and env:
+            fail = ' or '.join(OUTCOME_LABELS[o] for o in campaign.failure)
+            lines += ['', f'Ours, the largest {name} without a {fail} in any run, against the '
+                      f'thesis\'s {lo:g}–{hi:g}: ' + ', '.join(
+                          (f'{e.panel} / ' if e.panel else '') + f'{_num(e.no_failure)} at '
+                          f'{ef[0].name} {e.x}' + (' (inside)' if e.no_failure is not None
+                                                   and lo <= e.no_failure <= hi else '')
+                          for e in env) + '.']
+    return lines
+
+
+def write_report(campaign: Campaign, rows: Sequence[Mapping[str, Any]], out_dir: Path,
+                 plots: bool = True, prefix: str = '', notes: Sequence[str] = ()
+                 ) -> dict[str, Any]:
+    """Write ``report.md``, ``report.json``, the documented rows ``<prefix>runs.csv`` and
+    the plots (``<prefix>envelope.png``, ``<prefix>failure_rate.png``) for the completed
+    rows.  The report is computed from the documented (rounded) rows.
+
+    :returns: the report as a mapping (what ``report.json`` holds)
+    """
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows = documented_rows(campaign, rows)
+    n = len(rows)
+    k = sum(bool(r['failed']) for r in rows)
+    lo, hi = proportion_interval(k, n)
+    outcomes = {o: sum(r['outcome'] == o for r in rows) for o in OUTCOME_LABELS}
+    table = failure_table(campaign, rows)
+    rep: dict[str, Any] = {
+        'campaign': campaign.name, 'runs_planned': campaign.runs, 'runs_done': n,
+        'failure': list(campaign.failure), 'failures': k,
+        'failure_rate': k / n if n else math.nan, 'failure_ci95': [lo, hi],
+        'outcomes': outcomes,
+        'outcome_ci95': {o: proportion_interval(c, n) for o, c in outcomes.items()},
+        'factors': {name: [vars(lv) for lv in levels] for name, levels in table.items()},
+        'metrics': metric_summary(rows, campaign.metrics),
+        'envelope': [vars(e) for e in envelope_lines(campaign, rows)],
+    }
+    figures: dict[str, str] = {}
     if plots and n:
-        rep['plots'] = _plots(campaign, rows, table, out_dir)
-        lines += ['', 'Plots: ' + ', '.join(rep['plots'])]
-    (out_dir / 'report.md').write_text('\n'.join(lines) + '\n', encoding='utf-8')
+        from .campaign_figures import save_figures
+        figures = save_figures(campaign, rows, out_dir, prefix)
+        rep['plots'] = sorted(figures.values())
+    runs_file = f'{prefix}runs.csv'
+    (out_dir / runs_file).write_text(rows_csv(campaign, rows), encoding='utf-8')
+    text = report_text(campaign, rows, figures, notes, runs_file)
+    (out_dir / 'report.md').write_text(f'# Campaign {campaign.name}\n\n' + text,
+                                       encoding='utf-8')
     (out_dir / 'report.json').write_text(json.dumps(rep, indent=1, default=str) + '\n',
                                          encoding='utf-8')
+    rep['text'] = text
     return rep
-
-
-def _envelope(grid: Sequence[Factor], rows: Sequence[Mapping[str, Any]],
-              rep: dict[str, Any]) -> list[str]:
-    """Per level of the first grid factor, the largest level of the second one up to which
-    no run failed (over every other factor): the recovery envelope, as lines."""
-    fx, fy = grid[0], grid[1]
-    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in fy.values):
-        return []
-    out = ['', f'Recovery envelope: largest {fy.name} up to which no run failed, per '
-           f'{fx.name}:', '', f'| {fx.name} | largest {fy.name} recovered (all runs) | '
-           f'first failing {fy.name} |', '|---|---|---|']
-    rep['envelope'] = {}
-    for x in fx.values:
-        best, first = None, None
-        for y in sorted(fy.values):
-            fl = [bool(r['failed']) for r in rows if r[fx.name] == x and r[fy.name] == y]
-            if not fl:
-                continue
-            if any(fl):
-                first = y
-                break
-            best = y
-        rep['envelope'][str(x)] = {'recovered': best, 'first_failure': first}
-        out.append(f'| {x} | {best if best is not None else "none"} | '
-                   f'{first if first is not None else "none in the grid"} |')
-    return out
-
-
-def _plots(campaign: Campaign, rows: Sequence[Mapping[str, Any]],
-           table: Mapping[str, Sequence[Level]], out_dir: Path) -> list[str]:
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-    varied = [f for f in campaign.factors if f.sampling != 'value']
-    names: list[str] = []
-    if varied:
-        fig, axes = plt.subplots(1, len(varied), figsize=(4.0 * len(varied), 3.2), squeeze=False)
-        for ax, f in zip(axes[0], varied):
-            levels = table[f.name]
-            x = np.arange(len(levels))
-            rate = np.array([lv.rate for lv in levels]) * 100
-            err = np.array([[lv.rate - lv.low, lv.high - lv.rate] for lv in levels]).T * 100
-            ax.errorbar(x, rate, yerr=err, fmt='o', capsize=3)
-            ax.set_xticks(x, [lv.label for lv in levels], rotation=30, ha='right', fontsize=7)
-            ax.set_ylabel('failure rate [%] (95 % CI)')
-            ax.set_title(f.name, fontsize=9)
-            ax.set_ylim(-2, 102)
-        fig.suptitle(f'{campaign.name}: failure = {" or ".join(campaign.failure)}', fontsize=10)
-        fig.tight_layout()
-        fig.savefig(out_dir / 'failure_rate.png', dpi=110)
-        plt.close(fig)
-        names.append('failure_rate.png')
-    numeric = [f for f in varied if all(isinstance(r[f.name], (int, float))
-                                        and not isinstance(r[f.name], bool) for r in rows)]
-    if len(numeric) >= 2:
-        fx, fy = numeric[0], numeric[1]
-        fig, ax = plt.subplots(figsize=(5.5, 4.2))
-        colours = {'pass': 'tab:green', 'criteria': 'tab:olive', 'fall': 'tab:red',
-                   'spinup': 'tab:purple'}
-        for o, c in colours.items():
-            pts = [(r[fx.name], r[fy.name]) for r in rows if r['outcome'] == o]
-            if pts:
-                a = np.array(pts, dtype=float)
-                ax.scatter(a[:, 0], a[:, 1], s=14, c=c, label=o)
-        ax.set_xlabel(f'{fx.name} ({fx.target})')
-        ax.set_ylabel(f'{fy.name} ({fy.target})')
-        ax.legend(fontsize=8)
-        ax.set_title(f'{campaign.name}: recovery envelope', fontsize=10)
-        fig.tight_layout()
-        fig.savefig(out_dir / 'envelope.png', dpi=110)
-        plt.close(fig)
-        names.append('envelope.png')
-    return names

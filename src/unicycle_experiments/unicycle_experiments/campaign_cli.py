@@ -1,7 +1,7 @@
 """``campaign``: many in-process runs of a campaign file on a Dask cluster, and their report.
 
 ``campaign NAME|PATH [--out DIR] [--scheduler tcp://host:8786] [--workers N] [--resume]
-[--record-failures] [--graph-check N] [--report-only]``
+[--record-failures] [--graph-check N] [--report-only] [--write-docs]``
 
 * The campaign (:mod:`unicycle_scenario.campaign`) gives run ``i``'s scenario from the
   campaign seed and ``i`` alone; every run is the in-process runner
@@ -25,7 +25,13 @@
   does the same for ``N`` runs drawn from the campaign seed.  Each graph run must give the
   campaign's row exactly (the same outcome and every metric bit for bit), else exit 1.
 * The report (:func:`unicycle_analysis.campaign_report.write_report`): ``<out>/report.md``,
-  ``report.json``, ``failure_rate.png``, ``envelope.png``.
+  ``report.json``, ``runs.csv`` (every run as documented), ``failure_rate.png``,
+  ``envelope.png``.  A run is judged by the campaign's own ``criteria`` (e.g. recovered
+  from the push within a time), else by the base scenario's.
+* ``--write-docs``: the same report as the campaign's page ``docs/results/campaigns/
+  <name>.md`` (a generated block), its figures and rows there, and the campaign's row of
+  ``docs/results/chapter5.md`` (:mod:`unicycle_experiments.campaign_docs`, whose
+  ``check_block`` re-derives them).
 
 Exit status: 0 done, 1 a graph check differed, 2 a malformed file or a campaign directory
 of another campaign, 3 runs left undone (interrupted, or errors), 130 on Ctrl-C.
@@ -52,13 +58,14 @@ from unicycle_analysis.campaign_report import (
     run_outcome,
     write_report,
 )
+from unicycle_experiments.campaign_docs import compensator_notes, write_docs
 from unicycle_model.config import ConfigError
 from unicycle_scenario.campaign import Campaign, RunSpec, find_campaign, load_campaign, run_spec
 from unicycle_scenario.locate import PARAMS_FILES, default_params_files
 from unicycle_scenario.spec import parse_scenario
 from unicycle_sim.inprocess import run_inprocess
 
-__all__ = ['run_task', 'ResultsFile', 'run_campaign', 'graph_rerun', 'main']
+__all__ = ['run_task', 'run_settings', 'ResultsFile', 'run_campaign', 'graph_rerun', 'main']
 
 RESULTS = 'results.csv'
 
@@ -78,7 +85,7 @@ def run_task(spec: RunSpec, settings: Mapping[str, Any],
     directory, run in-process, judged.  Never raises: a problem is the row's ``error``.
 
     :param spec: the run
-    :param settings: ``stop_on_spinup``, ``failure``
+    :param settings: ``stop_on_spinup``, ``failure``, ``criteria`` (the campaign's, or None)
     :param params: params file name -> text, in order
     :returns: the results row (factor values, outcome, metrics, wall time, worker)
     """
@@ -96,13 +103,20 @@ def run_task(spec: RunSpec, settings: Mapping[str, Any],
             scenario = parse_scenario(spec.scenario_text, str(path), 'run', path)
             run = run_inprocess(files, scenario)
             row.update(run_outcome(run.series(), scenario, bool(settings['stop_on_spinup']),
-                                   tuple(settings['failure'])))
+                                   tuple(settings['failure']), settings.get('criteria'),
+                                   spec.event_time))
             row['error'] = ''
     except Exception as err:  # noqa: BLE001 - the row says what went wrong
         row.update({'outcome': 'error', 'failed': False, 'error': f'{type(err).__name__}: {err}'})
     row['wall_time'] = time.perf_counter() - start
     row['worker'] = _worker_name()
     return row
+
+
+def run_settings(campaign: Campaign) -> dict[str, Any]:
+    """The settings :func:`run_task` judges a run of ``campaign`` with."""
+    return {'stop_on_spinup': campaign.stop_on_spinup, 'failure': campaign.failure,
+            'criteria': campaign.criteria}
 
 
 # ------------------------------------------------------------------ the results file
@@ -249,7 +263,7 @@ def run_campaign(campaign: Campaign, out: Path, client: Any, params: Mapping[str
         todo = [i for i in range(campaign.runs) if i not in results.done()]
         if limit is not None:
             todo = todo[:limit]
-        settings = {'stop_on_spinup': campaign.stop_on_spinup, 'failure': campaign.failure}
+        settings = run_settings(campaign)
         progress = Progress(len(todo) + len(results.done()), len(results.done()), stream)
         progress.failures = sum(bool(r['failed']) for r in final_rows(results.rows))
         token = f'{os.getpid()}-{time.time_ns()}'
@@ -300,7 +314,7 @@ def graph_rerun(campaign: Campaign, row: Mapping[str, Any], out: Path, domain: i
     if result.plant_exit not in (0, 1) or result.died or result.bag_dir is None:
         return False, f'run {index}: the graph did not complete ({result.message})', run_dir
     again = run_outcome(load_run(result.bag_dir), scenario, campaign.stop_on_spinup,
-                        campaign.failure)
+                        campaign.failure, campaign.criteria, spec.event_time)
     diff = [f'{k}: campaign {row[k]!r}, graph {v!r}' for k, v in again.items()
             if not (row[k] == v or (isinstance(v, float) and math.isnan(v)
                                     and isinstance(row[k], float) and math.isnan(row[k])))]
@@ -327,6 +341,9 @@ def main(argv: list[str] | None = None) -> int:
                     help='re-run N sampled runs through the node graph and compare')
     ap.add_argument('--report-only', action='store_true', help='only (re)write the report')
     ap.add_argument('--no-plots', action='store_true')
+    ap.add_argument('--write-docs', action='store_true',
+                    help='also write the campaign\'s page, figures and rows in '
+                         'docs/results/campaigns/ (unicycle_experiments.campaign_docs)')
     ap.add_argument('--domain-id', type=int, default=None,
                     help='ROS_DOMAIN_ID of graph re-runs (default $ROS_DOMAIN_ID, else 0)')
     args = ap.parse_args(argv)
@@ -382,8 +399,16 @@ def main(argv: list[str] | None = None) -> int:
         same, msg, _ = graph_rerun(campaign, check, out / sub, domain, graph_files)
         print(f'campaign: {msg}', file=sys.stderr)
         status = status or (0 if same else 1)
-    rep = write_report(campaign, rows, out, plots=not args.no_plots)
+    rep = write_report(campaign, rows, out, plots=not args.no_plots,
+                       notes=compensator_notes(params))
     print((out / 'report.md').read_text(encoding='utf-8'))
+    if args.write_docs:
+        if rep['runs_done'] < campaign.runs:
+            print(f'campaign: --write-docs needs every run; {campaign.runs - rep["runs_done"]} '
+                  'left', file=sys.stderr)
+            return 3
+        for path in write_docs(campaign, rows, params):
+            print(f'campaign: wrote {path}', file=sys.stderr)
     if status == 0 and rep['runs_done'] < campaign.runs:
         print(f'campaign: {campaign.runs - rep["runs_done"]} runs left; --resume',
               file=sys.stderr)

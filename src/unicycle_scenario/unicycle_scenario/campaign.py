@@ -21,6 +21,21 @@ File format (every key is checked; unknown keys are errors)::
     stop_on_spinup: false       # true: a run ends at the turntable over-speed (the
                                 # operator's stop of table 5.1), outcome ``spinup``
     metrics: [max_abs_roll_deg, max_abs_turntable_speed]   # reported (see METRICS)
+    criteria:                   # optional: what a pass is for this campaign's question
+      after: surface_switch     # the event judged: start | push | surface_switch
+      recovered_roll_deg: 3.0   # recovered: |roll| back within this band for good ...
+      recovered_within_s: 4.0   # ... no later than this after the event
+      max_heading_error_deg: 30 # optional: max |heading error| from the event on
+                                # (without criteria a run is judged by the base
+                                # scenario's criteria)
+    envelope: {x: speed, y: pair}   # optional: the envelope figure's axes and
+                                # ``panels`` (factor names; default the first varied ones)
+    thesis:                     # optional: the thesis's record of the same experiment
+      source: ch 5, robot performance capabilities
+      says: failure rate of approximately one in eleven attempts
+      runs: 11                  # with outcomes: the thesis's counts (an interval is given)
+      outcomes: {fall: 1}
+      band: {factor: roll0_deg, range: [6.0, 8.0]}   # or a range of a factor it names
     factors:                    # in order; each sets one target of the run's scenario
       - name: speed             # column name of the results ([A-Za-z_][A-Za-z0-9_]*)
         target: initial.wheel_speed     # see below
@@ -75,10 +90,11 @@ from unicycle_model.seeds import SEED_MAX
 from unicycle_model.setpoints import SetpointLimits
 from unicycle_model.validation_text import error_text
 
-from .schema import NAME_RE, _fail, _seed
+from .schema import NAME_RE, _fail, _num, _seed
 from .spec import Scenario, default_setpoint_limits, parse_scenario
 
 __all__ = ['Campaign', 'Factor', 'RunSpec', 'METRICS', 'OUTCOMES', 'FAILURE_KINDS',
+           'CampaignCriteria', 'Envelope', 'ThesisRecord', 'EVENTS', 'TARGET_UNITS',
            'load_campaign', 'parse_campaign', 'run_spec', 'run_seed_sequence',
            'campaign_dir', 'find_campaign', 'scenario_of', 'factor_columns', 'MAX_RUNS']
 
@@ -104,7 +120,22 @@ METRICS: dict[str, tuple[str, str]] = {
     'distance': ('m', 'distance of the contact point from its start'),
     'turntable_saturation_time': ('s', 'time the yaw motor was saturated'),
     'turntable_overspeed_time': ('s', 'time over the turntable speed limit'),
+    'recovery_time': ('s', "from the campaign's event until |roll| stays within its "
+                      'recovered band to the end; nan: fell, not back by the end, or no band'),
+    'peak_roll_deg': ('deg', "max |roll| from the campaign's event on"),
+    'heading_error_after_deg': ('deg', "max |heading error| from the campaign's event on"),
 }
+#: Units of the factor targets that have one (for reports and figures).
+TARGET_UNITS: dict[str, str] = {
+    'initial.wheel_speed': 'rad/s', 'initial.roll_deg': 'deg', 'initial.heading_deg': 'deg',
+    'duration': 's', 'push.force': 'N', 'push.height': 'm', 'push.t': 's',
+    'push.duration': 's', 'push.direction_deg': 'deg', 'surface.transition_t': 's',
+    'speed_profile.mean': 'rad/s', 'speed_profile.amplitude': 'rad/s',
+    'speed_profile.frequency_hz': 'Hz', 'speed_profile.t': 's'}
+#: Events a campaign's criteria judge the recovery from: the event -> the factor target
+#: whose value is its time (``start``: t = 0).
+EVENTS: dict[str, str | None] = {'start': None, 'push': 'push.t',
+                                 'surface_switch': 'surface.transition_t'}
 _SPECIAL = ('surface.pair', 'surface.transition_t', 'push.force', 'push.direction_deg',
             'push.t', 'push.height', 'push.duration')
 _FACTOR_RE = re.compile(r'^[A-Za-z_][A-Za-z0-9_]*$')
@@ -181,6 +212,68 @@ def _check_target(target: str) -> None:
         raise _fail(f'{target!r} cannot be a factor (the run names and seeds itself)', 'target')
 
 
+_PosDeg = Annotated[float, *_num('deg', gt=0.0)]
+_PosTime = Annotated[float, *_num('s', gt=0.0)]
+
+
+class CriteriaSection(_Section):
+    """``criteria``: what a pass is (:class:`CampaignCriteria`)."""
+
+    after: Annotated[str, Field(strict=True)] = 'start'
+    recovered_roll_deg: _PosDeg | None = None
+    recovered_within_s: _PosTime | None = None
+    max_heading_error_deg: _PosDeg | None = None
+
+    @model_validator(mode='after')
+    def _check(self) -> CriteriaSection:
+        if self.after not in EVENTS:
+            raise _fail(f'{self.after!r}: expected one of {", ".join(EVENTS)}', 'after')
+        if (self.recovered_roll_deg is None) != (self.recovered_within_s is None):
+            raise _fail('recovered_roll_deg and recovered_within_s go together',
+                        'recovered_within_s' if self.recovered_within_s is None
+                        else 'recovered_roll_deg')
+        return self
+
+
+class EnvelopeSection(_Section):
+    """``envelope``: the factors on the envelope figure's axes and panels."""
+
+    x: Annotated[str, Field(strict=True)]
+    y: Annotated[str, Field(strict=True)]
+    panels: Annotated[str, Field(strict=True)] | None = None
+
+
+class BandSection(_Section):
+    factor: Annotated[str, Field(strict=True)]
+    range: tuple[Annotated[float, Field(strict=True, allow_inf_nan=False)],
+                 Annotated[float, Field(strict=True, allow_inf_nan=False)]]
+
+
+class ThesisSection(_Section):
+    """``thesis``: the thesis's record of the experiment (:class:`ThesisRecord`)."""
+
+    source: Annotated[str, Field(strict=True, min_length=1)]
+    says: Annotated[str, Field(strict=True, min_length=1)]
+    runs: Annotated[int, Field(strict=True, ge=1)] | None = None
+    outcomes: dict[str, Annotated[int, Field(strict=True, ge=0)]] | None = None
+    band: BandSection | None = None
+
+    @model_validator(mode='after')
+    def _check(self) -> ThesisSection:
+        if (self.runs is None) != (self.outcomes is None):
+            raise _fail('runs and outcomes go together', 'outcomes')
+        if self.outcomes is not None:
+            for k in self.outcomes:
+                if k not in OUTCOMES:
+                    raise _fail(f'{k!r}: expected one of {", ".join(OUTCOMES)}', 'outcomes')
+            if sum(self.outcomes.values()) > (self.runs or 0):
+                raise _fail(f'{sum(self.outcomes.values())} outcomes of {self.runs} runs',
+                            'outcomes')
+        if self.band is not None and not self.band.range[0] <= self.band.range[1]:
+            raise _fail(f'{list(self.band.range)}: lo must not be above hi', 'band.range')
+        return self
+
+
 class CampaignFile(_Section):
     """A whole campaign document (see the module docstring)."""
 
@@ -192,6 +285,9 @@ class CampaignFile(_Section):
     failure: list[Annotated[str, Field(strict=True)]] = ['fall']
     stop_on_spinup: Annotated[bool, Field(strict=True)] = False
     metrics: list[Annotated[str, Field(strict=True)]] = ['max_abs_roll_deg']
+    criteria: CriteriaSection | None = None
+    envelope: EnvelopeSection | None = None
+    thesis: ThesisSection | None = None
     factors: list[FactorSection]
 
     @model_validator(mode='after')
@@ -222,6 +318,22 @@ class CampaignFile(_Section):
             raise _fail('a push needs a push.force factor (and push.t)', 'factors')
         if 'push.force' in targets and 'push.t' not in targets:
             raise _fail('a push needs a push.t factor', 'factors')
+        varied = {f.name: f for f in self.factors if f.value is None}
+        if self.criteria is not None:
+            event = EVENTS[self.criteria.after]
+            if event is not None and event not in targets:
+                raise _fail(f'{self.criteria.after!r} needs a factor with target {event}',
+                            'criteria.after')
+        if self.envelope is not None:
+            for key in ('x', 'y', 'panels'):
+                name = getattr(self.envelope, key)
+                if name is not None and name not in varied:
+                    raise _fail(f'{name!r}: expected a varied factor ({", ".join(varied)})',
+                                f'envelope.{key}')
+        if self.thesis is not None and self.thesis.band is not None \
+                and self.thesis.band.factor not in names:
+            raise _fail(f'{self.thesis.band.factor!r}: expected a factor ({", ".join(names)})',
+                        'thesis.band.factor')
         cells = math.prod(len(f.grid) for f in self.factors if f.grid is not None)
         if self.runs % cells:
             raise _fail(f'{self.runs} runs is not a multiple of the {cells} grid cells',
@@ -248,9 +360,75 @@ class Factor:
     bins: int = 5
 
     @property
+    def label(self) -> str:
+        """``name [unit]`` (the target's unit, :data:`TARGET_UNITS`), or the name."""
+        unit = TARGET_UNITS.get(self.target)
+        return f'{self.name} [{unit}]' if unit else self.name
+
+    @property
     def levels(self) -> tuple[Any, ...] | None:
         """The discrete levels of a choice, grid or value factor; ``None`` for uniform."""
         return None if self.sampling == 'uniform' else self.values
+
+
+@dataclass(frozen=True)
+class CampaignCriteria:
+    """What a pass is for a campaign: the question it studies, judged after an event.
+
+    Without a recovered band and time the criteria are only: no fall (and no spin-up stop).
+
+    :param after: the event (:data:`EVENTS`): ``start``, ``push``, ``surface_switch``
+    :param recovered_roll_deg: recovered: |roll| within this band [deg] from some time on
+        to the end of the run
+    :param recovered_within_s: that time no later than this after the event [s]
+    :param max_heading_error_deg: max |heading error| from the event on [deg], or ``None``
+    """
+
+    after: str = 'start'
+    recovered_roll_deg: float | None = None
+    recovered_within_s: float | None = None
+    max_heading_error_deg: float | None = None
+
+    def text(self) -> str:
+        """The criteria in words."""
+        event = {'start': 'the start', 'push': 'the push',
+                 'surface_switch': 'the surface switch'}[self.after]
+        parts = ['no fall']
+        if self.recovered_within_s is not None:
+            parts.append(f'|roll| back within {self.recovered_roll_deg:g}° for good no later '
+                         f'than {self.recovered_within_s:g} s after {event}')
+        if self.max_heading_error_deg is not None:
+            parts.append(f'|heading error| at most {self.max_heading_error_deg:g}° from '
+                         f'{event} on')
+        return ', '.join(parts)
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """The envelope figure: factor names on its x and y axes, one panel per level of
+    ``panels`` (``None``: one panel)."""
+
+    x: str
+    y: str
+    panels: str | None = None
+
+
+@dataclass(frozen=True)
+class ThesisRecord:
+    """The thesis's record of a campaign's experiment.
+
+    :param source: where in the thesis
+    :param says: what it says (quoted or closely paraphrased)
+    :param runs: the thesis's number of runs, or ``None``
+    :param outcomes: its count per outcome (:data:`OUTCOMES`)
+    :param band: ``(factor, lo, hi)``: a range of a factor the thesis names, or ``None``
+    """
+
+    source: str
+    says: str
+    runs: int | None = None
+    outcomes: Mapping[str, int] | None = None
+    band: tuple[str, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -269,6 +447,9 @@ class Campaign:
     :param factors: the factors, in order
     :param source_path: the campaign file (``None`` when parsed from text)
     :param raw_text: the campaign file's exact text
+    :param criteria: what a pass is, or ``None``: the base scenario's criteria
+    :param envelope: the envelope figure's factors, or ``None`` (no figure)
+    :param thesis: the thesis's record of the experiment, or ``None``
     """
 
     name: str
@@ -283,6 +464,9 @@ class Campaign:
     factors: tuple[Factor, ...]
     source_path: Path | None
     raw_text: str
+    criteria: CampaignCriteria | None = None
+    envelope: Envelope | None = None
+    thesis: ThesisRecord | None = None
 
     @property
     def grid_factors(self) -> tuple[Factor, ...]:
@@ -303,12 +487,14 @@ class RunSpec:
     :param seed: the run's scenario seed (plant noise, gyro bias walk)
     :param factors: factor values by factor name
     :param scenario_text: the run's complete scenario file (YAML)
+    :param event_time: time of the event the campaign's criteria judge [s] (0: the start)
     """
 
     index: int
     seed: int
     factors: Mapping[str, Any]
     scenario_text: str
+    event_time: float = 0.0
 
     @property
     def scenario_name(self) -> str:
@@ -365,7 +551,16 @@ def run_spec(campaign: Campaign, index: int, limits: SetpointLimits | None = Non
             raise ConfigError(f'{campaign.source_path or campaign.name}: factors: run {index} '
                               f'({", ".join(f"{k}={v!r}" for k, v in values.items())}) gives '
                               f'a bad scenario: {str(err).split(": ", 1)[-1]}') from None
-    return RunSpec(index, seed, values, text)
+    return RunSpec(index, seed, values, text, event_time(campaign, values))
+
+
+def event_time(campaign: Campaign, values: Mapping[str, Any]) -> float:
+    """Time [s] of the event a run is judged after: the value of the factor with the
+    event's target (:data:`EVENTS`), 0 for ``start`` or a campaign without criteria."""
+    target = EVENTS[campaign.criteria.after] if campaign.criteria is not None else None
+    if target is None:
+        return 0.0
+    return float(next(values[f.name] for f in campaign.factors if f.target == target))
 
 
 def scenario_of(spec: RunSpec, path: Path | None = None,
@@ -485,9 +680,18 @@ def parse_campaign(text: str, source: str = '<campaign>', default_name: str = 'c
                                  s.choice if s.choice is not None else
                                  s.grid if s.grid is not None else [s.value]),
                            s.bins) for s in f.factors)
+    crit = None if f.criteria is None else CampaignCriteria(
+        f.criteria.after, f.criteria.recovered_roll_deg, f.criteria.recovered_within_s,
+        f.criteria.max_heading_error_deg)
+    envelope = None if f.envelope is None else Envelope(f.envelope.x, f.envelope.y,
+                                                        f.envelope.panels)
+    thesis = None if f.thesis is None else ThesisRecord(
+        f.thesis.source, f.thesis.says, f.thesis.runs,
+        None if f.thesis.outcomes is None else dict(f.thesis.outcomes),
+        None if f.thesis.band is None else (f.thesis.band.factor, *f.thesis.band.range))
     campaign = Campaign(f.name, f.description.strip(), base_path, base_doc, f.seed, f.runs,
                         tuple(f.failure), f.stop_on_spinup, tuple(f.metrics), factors,
-                        source_path, text)
+                        source_path, text, crit, envelope, thesis)
     limits = limits or default_setpoint_limits()
     for i in range(min(campaign.runs, campaign.cells)):     # every grid cell's first run
         run_spec(campaign, i, limits)
