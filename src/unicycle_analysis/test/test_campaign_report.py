@@ -85,3 +85,77 @@ factors:
     assert '| 9.0 | 2 | 1 | 50 % |' in text
     assert (tmp_path / 'out' / 'failure_rate.png').stat().st_size > 1000
     assert (tmp_path / 'out' / 'envelope.png').stat().st_size > 1000
+
+
+PUSH_CAMPAIGN = """\
+name: p
+base: b.yaml
+seed: 2
+runs: 24
+criteria: {after: push, recovered_roll_deg: 3.0, recovered_within_s: 4.0}
+envelope: {x: speed, y: force, panels: height}
+metrics: [peak_roll_deg, recovery_time]
+factors:
+  - {name: speed, target: initial.wheel_speed, grid: [1.5, 3.0]}
+  - {name: force, target: push.force, grid: [50.0, 100.0, 150.0]}
+  - {name: height, target: push.height, grid: [0.6, 0.9]}
+  - {name: t_push, target: push.t, value: 5.0}
+"""
+
+
+def push_rows(campaign):
+    """Two runs per cell: every push up to 100 N recovered (the 0.9 m push of 100 N at
+    1.5 rad/s recovers late once), 150 N falls, except once at 3 rad/s, 0.6 m."""
+    from unicycle_scenario.campaign import run_spec
+    rows = []
+    for i in range(campaign.runs):
+        f = run_spec(campaign, i, check=False).factors
+        fall = f['force'] == 150.0 and not (f['speed'] == 3.0 and f['height'] == 0.6 and i < 12)
+        late = f['force'] == 100.0 and f['speed'] == 1.5 and f['height'] == 0.9 and i < 12
+        rows.append({'index': i, **f, 'outcome': 'fall' if fall else
+                     'criteria' if late else 'pass', 'failed': fall,
+                     'peak_roll_deg': math.nan if fall else f['force'] / 20,
+                     'recovery_time': math.nan if fall else 5.0 if late else 1.0})
+    return rows
+
+
+def test_cells_carry_the_clopper_pearson_interval_and_the_envelope_its_boundary(tmp_path):
+    from unicycle_analysis.campaign_report import cell_table, documented_rows, envelope_lines
+    (tmp_path / 'b.yaml').write_text(SCENARIO.raw_text)
+    campaign = parse_campaign(PUSH_CAMPAIGN, 'p.yaml', source_path=tmp_path / 'p.yaml')
+    rows = documented_rows(campaign, push_rows(campaign))
+    cells = {c.key: c for c in cell_table(campaign, rows, ['height', 'speed', 'force'])}
+    late = cells[('0.9', '1.5', '100.0')]
+    assert (late.runs, late.passed, late.outcomes['criteria'], late.failures) == (2, 1, 1, 0)
+    ci = binomtest(1, 2).proportion_ci(0.95, method='exact')
+    assert (late.low, late.high) == (ci.low, ci.high)
+    assert late.recovery_time == (3.0, 5.0)              # median and max
+    half = cells[('0.6', '3.0', '150.0')]
+    assert (half.passed, half.failures) == (1, 1) and half.peak_roll == (7.5, 7.5)
+    env = {(e.panel, e.x): e for e in envelope_lines(campaign, rows)}
+    assert env[('0.9', '1.5')] == type(env[('0.9', '1.5')])('0.9', '1.5', 50.0, 100.0, 150.0)
+    assert env[('0.6', '3.0')].no_failure == 100.0 and env[('0.6', '3.0')].first_failure == 150.0
+
+
+def test_the_envelope_figure_has_one_panel_per_push_height_and_the_boundary(tmp_path):
+    from unicycle_analysis.campaign_figures import envelope_figure
+    from unicycle_analysis.campaign_report import documented_rows
+    (tmp_path / 'b.yaml').write_text(SCENARIO.raw_text)
+    campaign = parse_campaign(PUSH_CAMPAIGN, 'p.yaml', source_path=tmp_path / 'p.yaml')
+    fig = envelope_figure(campaign, documented_rows(campaign, push_rows(campaign)))
+    panels = [ax for ax in fig.axes if ax.get_title()]
+    assert [ax.get_title() for ax in panels] == ['height [m] = 0.6', 'height [m] = 0.9']
+    assert [t.get_text() for t in panels[0].get_yticklabels()] == ['50.0', '100.0', '150.0']
+    for ax in panels:
+        assert [t.get_text() for t in ax.get_xticklabels()] == ['1.5', '3.0']
+        assert list(ax.get_yticks()) == [0, 1, 2]
+        assert len(ax.patches) == 6                          # one square per cell, no overlap
+        centres = {(p.get_x() + p.get_width() / 2, p.get_y() + p.get_height() / 2)
+                   for p in ax.patches}
+        assert len(centres) == 6
+        (line,) = ax.get_lines()                             # the fall boundary
+        assert list(line.get_ydata()) == [1.5] * 4           # below 150 N in both columns
+    texts = [t.get_text() for t in panels[1].texts]
+    assert '1/2\n1–99 %' in texts                            # the late recovery's cell
+    import matplotlib.pyplot as plt
+    plt.close(fig)

@@ -215,7 +215,10 @@ def _text_problems(where: str, documented: str, derived: str) -> list[str]:
         a = doc[i] if i < len(doc) else '(no line)'
         b = der[i] if i < len(der) else '(no line)'
         if a != b:
-            out.append(f'{where}: line {i + 1}: documented {a[:160]!r}, derived {b[:160]!r}')
+            k = next((j for j, (x, y) in enumerate(zip(a, b)) if x != y), min(len(a), len(b)))
+            lo = max(0, k - 40)
+            out.append(f'{where}: line {i + 1}, column {k + 1}: documented '
+                       f'{a[lo:k + 60]!r}, derived {b[lo:k + 60]!r}')
         if len(out) == 5:
             out.append(f'{where}: ... (more lines differ)')
             break

@@ -148,3 +148,41 @@ def test_run_scenario_text_is_a_scenario_file_that_round_trips(tmp_path):
     doc = yaml.safe_load(spec.scenario_text)
     assert doc['initial']['wheel_speed'] == spec.factors['speed']
     assert spec.scenario_text.startswith('# run 1 of campaign c (seed 7)')
+
+
+@pytest.mark.parametrize('extra, expected', [
+    ('criteria: {after: push, recovered_roll_deg: 3.0, recovered_within_s: 4.0}',
+     "criteria.after: 'push' needs a factor with target push.t"),
+    ('criteria: {after: landing}', "criteria.after: 'landing': expected one of start, push"),
+    ('criteria: {recovered_roll_deg: 3.0}',
+     'recovered_roll_deg and recovered_within_s go together'),
+    ('criteria: {recovered_roll_deg: -1.0, recovered_within_s: 4.0}',
+     'criteria.recovered_roll_deg'),
+    ('criteria: {max_heading: 30}', 'criteria.max_heading: unknown key'),
+    ('envelope: {x: speed, y: force}', "envelope.y: 'force': expected a varied factor"),
+    ('thesis: {source: ch 5, says: x, runs: 11, outcomes: {fell: 1}}',
+     "thesis.outcomes: 'fell': expected one of pass"),
+    ('thesis: {source: ch 5, says: x, runs: 11}', 'runs and outcomes go together'),
+    ('thesis: {source: ch 5, says: x, band: {factor: roll, range: [8.0, 6.0]}}',
+     'lo must not be above hi'),
+])
+def test_a_malformed_criteria_envelope_or_thesis_section_is_named(tmp_path, extra, expected):
+    path = write(tmp_path, CAMPAIGN.format(runs=8).replace('factors:', extra + '\nfactors:'))
+    with pytest.raises(ConfigError) as err:
+        load_campaign(path)
+    assert expected in str(err.value), str(err.value)
+
+
+def test_criteria_judge_after_the_event_a_run_takes_from_its_factor(tmp_path):
+    text = (CAMPAIGN.format(runs=8)
+            .replace('factors:', 'criteria: {after: push, recovered_roll_deg: 3.0, '
+                     'recovered_within_s: 4.0}\nthesis: {source: table 5.1, says: x, runs: 16, '
+                     'outcomes: {fall: 3, spinup: 6, pass: 7}}\nfactors:')
+            + '  - {name: t_push, target: push.t, uniform: [2.0, 3.0]}\n'
+            + '  - {name: force, target: push.force, value: 80.0}\n')
+    c = load_campaign(write(tmp_path, text))
+    assert c.criteria.recovered_within_s == 4.0 and c.thesis.outcomes['spinup'] == 6
+    for i in range(8):
+        spec = run_spec(c, i)
+        assert spec.event_time == spec.factors['t_push'] and 2.0 <= spec.event_time <= 3.0
+    assert 'no later than 4 s after the push' in c.criteria.text()
