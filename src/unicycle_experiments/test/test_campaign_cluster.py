@@ -3,6 +3,7 @@ by the test (the ``dask`` command line), one worker killed mid-campaign -- every
 completes exactly once, with the same results as on one worker; a campaign interrupted and
 resumed completes the rest without running a finished run again.  Runs are 3 s long."""
 
+import math
 import os
 import signal
 import subprocess
@@ -56,7 +57,10 @@ def wait_for(predicate, timeout: float, what: str) -> None:
 
 
 def rows_of(out: Path) -> list[dict]:
-    return read_rows(out / 'results.csv')
+    """The results rows, a NaN cell (e.g. the recovery time of a campaign without a
+    recovered band) as the text 'nan' so that equal rows compare equal."""
+    return [{k: 'nan' if isinstance(v, float) and math.isnan(v) else v for k, v in r.items()}
+            for r in read_rows(out / 'results.csv')]
 
 
 #: runs that start before the gate closes (campaign_gate.py)
@@ -141,7 +145,7 @@ def test_two_worker_cluster_with_a_worker_killed_runs_every_run_exactly_once(tmp
     for r in rows:
         for col in METRIC_COLUMNS:
             assert r[col] == again[r['index']][col], (r['index'], col)
-    assert (out / 'report.md').read_text().count('| criteria | 8 |') == 1
+    assert (out / 'report.md').read_text().count('| criteria miss | 8 |') == 1
 
 
 def test_an_interrupted_campaign_resumes_without_running_a_finished_run_again(tmp_path):
