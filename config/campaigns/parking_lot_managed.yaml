@@ -25,6 +25,10 @@ metrics: [end_time, peak_roll_deg, rms_roll_deg, max_abs_turntable_speed,
           heading_error_after_deg, wheel_speed_min, wheel_speed_max, distance]
 criteria: {after: start}        # a pass: reached the end (no roll-over, no spin-up stop)
 envelope: {x: speed_amplitude, y: speed_frequency}
+thesis:
+  source: table 5.1
+  says: no spin-up management; six of the sixteen runs were aborted by the operator for
+    turntable spin-up
 factors:
   - {name: duration, target: duration, uniform: [20.0, 40.0], bins: 4}
   - {name: speed_mean, target: speed_profile.mean, uniform: [2.5, 3.0], bins: 2}

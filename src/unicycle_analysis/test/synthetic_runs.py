@@ -15,6 +15,16 @@ PERIOD = 1.0 / 18.2
 PERIOD_NS = 54_945_055
 REPO = Path(__file__).resolve().parents[3]
 SCENARIOS = REPO / 'config' / 'scenarios'
+#: A steady straight run's scenario text, the base of the campaign tests (its criteria
+#: bound |roll| at 5 deg).
+STEADY_SCENARIO = """\
+name: s
+duration: 39.7
+seed: 1
+initial: {wheel_speed: 3.3}
+setpoints: []
+criteria: {no_fall: true, max_abs_roll_deg: 5.0}
+"""
 
 
 def make_run(n: int = 728, roll: Callable[[float], float] = lambda t: 0.0,

@@ -16,16 +16,9 @@ from unicycle_analysis.campaign_report import (
 from unicycle_scenario.campaign import parse_campaign
 from unicycle_scenario.spec import parse_scenario
 
-from synthetic_runs import make_run
+from synthetic_runs import STEADY_SCENARIO, make_run
 
-SCENARIO = parse_scenario("""\
-name: s
-duration: 39.7
-seed: 1
-initial: {wheel_speed: 3.3}
-setpoints: []
-criteria: {no_fall: true, max_abs_roll_deg: 5.0}
-""")
+SCENARIO = parse_scenario(STEADY_SCENARIO)
 
 
 def test_spinup_before_a_fall_is_a_spinup_stop_and_the_run_is_cut_there():

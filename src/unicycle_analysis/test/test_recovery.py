@@ -11,16 +11,9 @@ from unicycle_analysis.recovery import judge_recovery, recovery
 from unicycle_scenario.campaign import CampaignCriteria
 from unicycle_scenario.spec import parse_scenario
 
-from synthetic_runs import PERIOD, make_run
+from synthetic_runs import PERIOD, STEADY_SCENARIO, make_run
 
-SCENARIO = parse_scenario("""\
-name: s
-duration: 39.7
-seed: 1
-initial: {wheel_speed: 3.3}
-setpoints: []
-criteria: {no_fall: true, max_abs_roll_deg: 2.0}
-""")
+SCENARIO = parse_scenario(STEADY_SCENARIO)
 PUSH = CampaignCriteria('push', recovered_roll_deg=3.0, recovered_within_s=4.0)
 T_PUSH = 5.0
 
@@ -37,7 +30,7 @@ def pushed(peak_deg: float, back_after: float, floor_deg: float = 1.0):
 def test_a_recovered_push_passes_with_its_recovery_time_and_peak_roll():
     run = make_run(roll=pushed(8.0, 1.5))
     row = run_outcome(run, SCENARIO, False, ['fall'], PUSH, T_PUSH)
-    # the base scenario's 2 deg bound would call it a miss: the campaign's criteria judge
+    # the base scenario's 5 deg bound would call it a miss: the campaign's criteria judge
     assert run_outcome(run, SCENARIO, False, ['fall'])['outcome'] == 'criteria'
     assert row['outcome'] == 'pass' and not row['failed']
     assert row['recovery_time'] == pytest.approx(1.5, abs=PERIOD)

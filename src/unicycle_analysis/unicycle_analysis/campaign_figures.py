@@ -26,8 +26,8 @@ from unicycle_scenario.campaign import TARGET_UNITS, Campaign, Factor
 from .campaign_report import (
     OUTCOME_LABELS,
     Cell,
-    _levels,
-    _numeric,
+    factor_levels,
+    is_numeric,
     cell_table,
     envelope_factors,
     failure_table,
@@ -45,12 +45,12 @@ def _pyplot() -> Any:
 
 
 def _level_labels(f: Factor, rows: Sequence[Mapping[str, Any]]) -> list[str]:
-    return [label for label, _, _ in _levels(f, [r[f.name] for r in rows])]
+    return [label for label, _, _ in factor_levels(f, [r[f.name] for r in rows])]
 
 
 def _axis_position(f: Factor, rows: Sequence[Mapping[str, Any]], value: float) -> float:
     """Where ``value`` of factor ``f`` falls on its categorical axis (level i at i)."""
-    centres = [float(v) for _, v, _ in _levels(f, [r[f.name] for r in rows])]
+    centres = [float(v) for _, v, _ in factor_levels(f, [r[f.name] for r in rows])]
     return float(np.interp(value, centres, np.arange(len(centres)),
                            left=-0.5, right=len(centres) - 0.5))
 
@@ -87,20 +87,21 @@ def envelope_figure(campaign: Campaign, rows: Sequence[Mapping[str, Any]]) -> An
                     else 'black')
             if c.failures:
                 first_fail[i] = min(first_fail[i], j)
-        if _numeric(fy):        # the boundary along an ordered y axis
+        if is_numeric(fy):        # the boundary along an ordered y axis
             xs, ys = [], []
             for i in range(len(xl)):
                 xs += [i - 0.5, i + 0.5]
                 ys += [first_fail[i] - 0.5] * 2
             ax.plot(xs, ys, color='black', lw=2.0, label=f'first {fy.name} with a {fail}')
-        band = campaign.thesis.band if campaign.thesis else None
-        if band is not None and band[0] in (fy.name, fx.name):
+        thesis = campaign.thesis
+        band = thesis.band if thesis else None
+        if thesis is not None and band is not None and band[0] in (fy.name, fx.name):
             f = fy if band[0] == fy.name else fx
             lo, hi = (_axis_position(f, rows, v) for v in band[1:])
             span = ax.axhspan if f is fy else ax.axvspan
             span(lo, hi, color='tab:blue', alpha=0.18, lw=0,
                  label=f'thesis: {band[1]:g}–{band[2]:g} {TARGET_UNITS.get(f.target, "")} '
-                       f'({campaign.thesis.source})')
+                       f'({thesis.source})')
         ax.set_xlim(-0.5, len(xl) - 0.5)
         ax.set_ylim(-0.5, len(yl) - 0.5)
         ax.set_xticks(range(len(xl)), xl, fontsize=7,

@@ -4,13 +4,21 @@
   ``spinup`` when ``stop_on_spinup`` and the turntable over-speed flag of the plant
   (``|turntable speed| > plant.turntable_overspeed_limit``) comes before any fall, the run
   then cut at that step as the operator stopped the robot in table 5.1; ``fall``; else
-  ``criteria`` when the scenario's pass criteria fail, ``pass``), whether it counts as a
-  failure, and every metric of :data:`~unicycle_scenario.campaign.METRICS`.
+  ``criteria`` when the campaign's criteria fail (:mod:`~unicycle_analysis.recovery`:
+  recovered in time after the event, heading bounded), or the scenario's for a campaign
+  without criteria; ``pass``), whether it counts as a failure, and every metric of
+  :data:`~unicycle_scenario.campaign.METRICS` (recovery time, peak roll and heading error
+  after the event included).
+* :func:`documented_rows`: the rows as documented (rounded); every report below is
+  computed from them, so a page and its rows file re-derive each other exactly.
 * :func:`failure_table`: failure rate per factor level (grid and choice values; uniform
   factors in equal-width bins) with the 95 % Clopper-Pearson interval
-  (``scipy.stats.binomtest(k, n).proportion_ci(0.95)``, method ``exact``).
-* :func:`write_report`: ``report.md``, ``report.json`` and the plots (failure rate vs each
-  factor; outcome over the first two numeric factors: the recovery envelope).
+  (``scipy.stats.binomtest(k, n).proportion_ci(0.95)``, method ``exact``);
+  :func:`cell_table`: per combination of levels, the outcomes, the pass rate with its
+  interval, recovery time and peak roll; :func:`envelope_lines`: along the envelope's y
+  factor, the largest level every run passed and the first with a failure.
+* :func:`report_text` (Markdown) and :func:`write_report`: ``report.md``, ``report.json``,
+  ``runs.csv`` and the figures (:mod:`~unicycle_analysis.campaign_figures`).
 
 No ROS dependency.
 """
@@ -40,7 +48,8 @@ __all__ = ['run_outcome', 'RESULT_COLUMNS', 'result_columns', 'Level', 'failure_
            'proportion_interval', 'metric_summary', 'write_report', 'read_rows',
            'parse_value', 'documented_columns', 'documented_rows', 'rows_csv',
            'parse_rows_csv', 'Cell', 'cell_table', 'envelope_factors', 'EnvelopeLine',
-           'envelope_lines', 'report_text', 'pass_text', 'OUTCOME_LABELS']
+           'envelope_lines', 'report_text', 'pass_text', 'OUTCOME_LABELS', 'factor_levels',
+           'is_numeric']
 
 #: Columns of every results file before the factor columns.
 RESULT_COLUMNS = ('index', 'seed', 'outcome', 'failed')
@@ -175,7 +184,7 @@ class Level:
     outcomes: Mapping[str, int]
 
 
-def _levels(factor: Factor, values: Sequence[Any]) -> list[tuple[str, float | str, np.ndarray]]:
+def factor_levels(factor: Factor, values: Sequence[Any]) -> list[tuple[str, float | str, np.ndarray]]:
     vals = list(values)
     if factor.sampling == 'uniform':
         lo, hi = factor.values
@@ -200,7 +209,7 @@ def failure_table(campaign: Campaign, rows: Sequence[Mapping[str, Any]]
     out: dict[str, list[Level]] = {}
     for f in campaign.factors:
         levels = []
-        for label, value, mask in _levels(f, [r[f.name] for r in rows]):
+        for label, value, mask in factor_levels(f, [r[f.name] for r in rows]):
             n, k = int(mask.sum()), int(failed[mask].sum())
             lo, hi = proportion_interval(k, n)
             counts = {o: int(np.sum(outcomes[mask] == o)) for o in sorted(set(outcomes))}
@@ -346,7 +355,7 @@ def cell_table(campaign: Campaign, rows: Sequence[Mapping[str, Any]], names: Seq
     choice values, uniform bins), in level order (the last factor fastest); empty cells
     left out."""
     factors = {f.name: f for f in campaign.factors}
-    levels = [_levels(factors[n], [r[n] for r in rows]) for n in names]
+    levels = [factor_levels(factors[n], [r[n] for r in rows]) for n in names]
     out = []
     for combo in itertools.product(*levels):
         mask = np.ones(len(rows), dtype=bool)
@@ -381,7 +390,7 @@ def envelope_factors(campaign: Campaign) -> tuple[Factor, Factor, Factor | None]
     return varied[0], varied[1], third
 
 
-def _numeric(f: Factor) -> bool:
+def is_numeric(f: Factor) -> bool:
     return f.sampling == 'uniform' or all(
         isinstance(v, (int, float)) and not isinstance(v, bool) for v in f.values)
 
@@ -404,7 +413,7 @@ def envelope_lines(campaign: Campaign, rows: Sequence[Mapping[str, Any]]
     """The recovery envelope along the envelope's y factor (empty unless y is a numeric
     grid factor)."""
     ef = envelope_factors(campaign)
-    if ef is None or ef[1].sampling != 'grid' or not _numeric(ef[1]):
+    if ef is None or ef[1].sampling != 'grid' or not is_numeric(ef[1]):
         return []
     fx, fy, fp = ef
     names = ([fp.name] if fp else []) + [fx.name, fy.name]

@@ -8,7 +8,9 @@ Generated blocks (:mod:`unicycle_experiments.doc_blocks`) of this module:
   in ``<campaign>_runs.csv`` beside it (one per run: index, factors, outcome, metrics,
   rounded as documented), with ``<campaign>_envelope.png`` and ``<campaign>_failure_rate.png``;
 * ``unicycle_experiments.campaign_docs:chapter5`` in ``docs/results/chapter5.md``: one row
-  per campaign, the thesis's record beside ours, from the campaigns' rows files.
+  per campaign, the thesis's record beside ours, from the campaigns' rows files;
+* ``unicycle_experiments.campaign_docs:readme`` in ``README.md``: the chapter-5 bullet of
+  its results summary, from the same files.
 
 :func:`check_block` re-derives a page from its rows file and compares the text exactly;
 then it re-runs runs of the campaign in process and compares their rows with the file
@@ -46,7 +48,7 @@ from .doc_blocks import find_block, write_block
 
 __all__ = ['CAMPAIGNS', 'BLOCK_MODULE', 'FAST_CELLS', 'FAST_RUNS', 'results_dir',
            'page_path', 'rows_path', 'compensator_notes', 'page_body', 'chapter5_body',
-           'write_docs', 'check_block', 'fast_sample']
+           'readme_body', 'readme_path', 'write_docs', 'check_block', 'fast_sample']
 
 #: The campaigns of ``docs/results/chapter5.md``, in its order.
 CAMPAIGNS = ('surface_transitions', 'initial_roll', 'push_envelope', 'parking_lot',
@@ -82,7 +84,8 @@ def _command(name: str) -> str:
 def compensator_notes(params: Mapping[str, str]) -> list[str]:
     """The compensator in force, from the friction params file's text."""
     doc = yaml.safe_load(params.get('friction.yaml', '')) or {}
-    node = next((v for k, v in doc.items() if k.endswith('friction_compensator')), {})
+    node: dict[str, Any] = next((v for k, v in doc.items()
+                                 if k.endswith('friction_compensator')), {})
     fr = (node.get('ros__parameters') or {}).get('friction') or {}
     method = fr.get('method', '?')
     layer = 'with' if fr.get('turntable_model', False) else 'without'
@@ -161,6 +164,33 @@ def chapter5_body() -> str:
     return '\n'.join(lines) + '\n'
 
 
+def _envelope_at(name: str, x: str, panel: str = '') -> str:
+    """The largest envelope level every run of campaign ``name`` passed at ``x``."""
+    campaign = load_campaign(find_campaign(name))
+    rows = parse_rows_csv(campaign, rows_path(name).read_text(encoding='utf-8'))
+    line = next(e for e in envelope_lines(campaign, rows) if e.x == x and e.panel == panel)
+    return 'none' if line.all_passed is None else f'{line.all_passed:g}'
+
+
+def readme_body() -> str:
+    """README's chapter-5 bullet, from the campaigns' rows files."""
+    surf = load_campaign(find_campaign('surface_transitions'))
+    rows = parse_rows_csv(surf, rows_path('surface_transitions').read_text(encoding='utf-8'))
+    falls = sum(r['outcome'] == 'fall' for r in rows)
+    return (f'* **Chapter 5, campaigns.** {falls} falls in {len(rows)} surface transitions (the '
+            'robot: about 1 in 11, but our mat is a friction scale, not a step). Every run '
+            f'recovers an initial roll of up to {_envelope_at("initial_roll", "3.0")}° at '
+            '3 rad/s (the thesis: beyond 6–8° may not be), and a sideways push at 0.9 m of '
+            f'up to {_envelope_at("push_envelope", "3.0", "0.9")} N '
+            f'({_envelope_at("push_envelope", "3.0", "0.6")} N at 0.6 m).'
+            ' → [docs/results/chapter5.md](docs/results/chapter5.md)\n')
+
+
+def readme_path() -> Path:
+    """The workspace's README."""
+    return config_dir().parent / 'README.md'
+
+
 def write_docs(campaign: Campaign, rows: Sequence[Mapping[str, Any]],
                params: Mapping[str, str]) -> list[Path]:
     """Write the campaign's rows file, figures and page block, and the chapter-5 block
@@ -181,7 +211,8 @@ def write_docs(campaign: Campaign, rows: Sequence[Mapping[str, Any]],
     if name in CAMPAIGNS:
         ch5 = results_dir() / 'chapter5.md'
         write_block(ch5, f'{BLOCK_MODULE}:chapter5', chapter5_body())
-        out.append(ch5)
+        write_block(readme_path(), f'{BLOCK_MODULE}:readme', readme_body())
+        out += [ch5, readme_path()]
     return out
 
 
@@ -226,14 +257,15 @@ def _text_problems(where: str, documented: str, derived: str) -> list[str]:
 
 
 def check_block(name: str, body: str, *, fast: bool) -> list[str]:
-    """The problems of block ``name`` (a campaign's page, or ``chapter5``): empty when the
-    documented text and rows agree with the code (module docstring)."""
-    if name == 'chapter5':
-        where = f'{results_dir() / "chapter5.md"} block {BLOCK_MODULE}:chapter5'
+    """The problems of block ``name`` (a campaign's page, ``chapter5`` or ``readme``):
+    empty when the documented text and rows agree with the code (module docstring)."""
+    if name in ('chapter5', 'readme'):
+        path = results_dir() / 'chapter5.md' if name == 'chapter5' else readme_path()
+        where = f'{path} block {BLOCK_MODULE}:{name}'
         try:
-            derived = chapter5_body()
-        except (OSError, ValueError) as err:
-            return [f'{where}: cannot derive: {err}']
+            derived = chapter5_body() if name == 'chapter5' else readme_body()
+        except (OSError, ValueError, StopIteration) as err:
+            return [f'{where}: cannot derive: {err!r}']
         return _text_problems(where, body, derived)
     where = f'{page_path(name)} block {BLOCK_MODULE}:{name}'
     try:
@@ -269,7 +301,8 @@ def check_block(name: str, body: str, *, fast: bool) -> list[str]:
 
 def check_page(name: str, *, fast: bool) -> list[str]:
     """:func:`check_block` of the block as it is in its page (for the command line)."""
-    path = results_dir() / 'chapter5.md' if name == 'chapter5' else page_path(name)
+    path = {'chapter5': results_dir() / 'chapter5.md', 'readme': readme_path()}.get(
+        name, page_path(name))
     block = find_block(path.read_text(encoding='utf-8'), f'{BLOCK_MODULE}:{name}', str(path))
     return check_block(name, block.body, fast=fast)
 
@@ -279,7 +312,7 @@ def main(argv: list[str] | None = None) -> int:
     campaign pages (default: every one of :data:`CAMPAIGNS` and ``chapter5``)."""
     import argparse
     ap = argparse.ArgumentParser(prog='campaign_docs', description=main.__doc__)
-    ap.add_argument('names', nargs='*', default=[*CAMPAIGNS, 'chapter5'])
+    ap.add_argument('names', nargs='*', default=[*CAMPAIGNS, 'chapter5', 'readme'])
     ap.add_argument('--full', action='store_true', help='re-run every run, not a sample')
     args = ap.parse_args(argv)
     status = 0
