@@ -26,11 +26,11 @@ from unicycle_scenario.campaign import TARGET_UNITS, Campaign, Factor
 from .campaign_report import (
     OUTCOME_LABELS,
     Cell,
-    factor_levels,
-    is_numeric,
     cell_table,
     envelope_factors,
+    factor_levels,
     failure_table,
+    is_numeric,
     pass_text,
 )
 

@@ -184,7 +184,10 @@ class Level:
     outcomes: Mapping[str, int]
 
 
-def factor_levels(factor: Factor, values: Sequence[Any]) -> list[tuple[str, float | str, np.ndarray]]:
+def factor_levels(factor: Factor, values: Sequence[Any]
+                  ) -> list[tuple[str, float | str, np.ndarray]]:
+    """The levels of ``factor`` over the runs' ``values``: ``(label, value, mask)`` per
+    grid or choice value, or per equal-width bin of a uniform factor (value: its centre)."""
     vals = list(values)
     if factor.sampling == 'uniform':
         lo, hi = factor.values
@@ -391,6 +394,7 @@ def envelope_factors(campaign: Campaign) -> tuple[Factor, Factor, Factor | None]
 
 
 def is_numeric(f: Factor) -> bool:
+    """The factor's levels are ordered numbers (uniform, or numeric grid/choice values)."""
     return f.sampling == 'uniform' or all(
         isinstance(v, (int, float)) and not isinstance(v, bool) for v in f.values)
 
