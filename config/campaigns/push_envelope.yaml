@@ -18,8 +18,7 @@ base: straight
 seed: 5
 runs: 480
 failure: [fall]
-metrics: [peak_roll_deg, recovery_time, max_abs_roll_deg, max_abs_turntable_speed,
-          turntable_saturation_time]
+metrics: [peak_roll_deg, recovery_time, max_abs_turntable_speed, turntable_saturation_time]
 criteria: {after: push, recovered_roll_deg: 3.0, recovered_within_s: 4.0}
 envelope: {x: speed, y: force, panels: height}
 factors:
