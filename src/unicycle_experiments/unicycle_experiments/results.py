@@ -46,6 +46,9 @@ REGENERATE: tuple[tuple[str, ...], ...] = (
     ('unicycle_experiments.whatif_example', '--write-docs'),
     ('unicycle_experiments.chapter4_doc', '--write-docs'),
     ('unicycle_experiments.nn_doc', '--write-docs'),
+    *(('unicycle_experiments.campaign_cli', name, '--workers', '2', '--write-docs')
+      for name in ('surface_transitions', 'initial_roll', 'push_envelope', 'parking_lot',
+                   'parking_lot_managed')),
 )
 
 
