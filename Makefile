@@ -20,9 +20,13 @@ setup:
 # GNU make exits 2 for any failing recipe: the runner's own status (0 pass, 1 fail,
 # 2 malformed, 3 stalled/died, 130/143 interrupted) is printed last and in make's
 # "Error N" line; tools/run.sh returns it as its exit status.
+# VIEWER=1: the live viewer (Foxglove app -> ws://localhost:8765; VIEWER_PORT=<n>)
+VIEWER ?=
+VIEWER_PORT ?=
 run: setup
 	@$(ENV) && python -m unicycle_bringup.run_cli --scenario $(SCENARIO) --mode $(MODE) \
-	  $(if $(DOMAIN),--domain-id $(DOMAIN)) $(if $(RUNS_DIR),--runs-dir $(RUNS_DIR))
+	  $(if $(DOMAIN),--domain-id $(DOMAIN)) $(if $(RUNS_DIR),--runs-dir $(RUNS_DIR)) \
+	  $(if $(filter-out 0,$(VIEWER)),--viewer) $(if $(VIEWER_PORT),--viewer-port $(VIEWER_PORT))
 
 # one scenario in process, no DDS (same cores, same verdict block as `make run`);
 # BAG=<dir> records it into a bag (rosbag2, MCAP)
@@ -31,7 +35,8 @@ sim: setup
 	@$(ENV) && python -m unicycle_sim.run --scenario $(SCENARIO) $(if $(BAG),--bag $(BAG))
 
 teleop: setup
-	@$(ENV) && python -m unicycle_bringup.teleop_cli --mode $(MODE)
+	@$(ENV) && python -m unicycle_bringup.teleop_cli --mode $(MODE) \
+	  $(if $(filter 0,$(VIEWER)),--no-viewer) $(if $(VIEWER_PORT),--viewer-port $(VIEWER_PORT))
 
 test: setup
 	@$(ENV) && tools/run-tests.sh

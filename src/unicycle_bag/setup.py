@@ -22,6 +22,7 @@ setup(
             'recorder = unicycle_bag.recorder_node:main',
             'replay = unicycle_bag.replay:main',
             'bag_recover = unicycle_bag.recover:recover_main',
+            'viewer = unicycle_bag.viewer_node:main',
         ],
     },
 )

@@ -42,6 +42,7 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from launch import LaunchDescription
+from unicycle_bag.viewer_config import ViewerParams
 from unicycle_bringup.param_check import check_graph_params
 from unicycle_scenario.graph import build_graph
 from unicycle_scenario.locate import (
@@ -64,12 +65,16 @@ def _nodes(context):
     scenario_dir = os.environ.get('UNICYCLE_SCENARIO_DIR') or os.path.join(config_dir,
                                                                            'scenarios')
     scenario = load_scenario(find_scenario(name, scenario_dir))
-    graph = build_graph(record=record)
+    view = LaunchConfiguration('viewer').perform(context).lower() == 'true'
+    graph = build_graph(record=record, view=view)
     # absolute: the nodes get run_params.yaml and their output paths from it
     runs_dir = os.path.abspath(LaunchConfiguration('runs_dir').perform(context))
     run_dir = new_run_dir(runs_dir, 'launch')
     node_params = graph_node_params(scenario, run_dir, record=record, mode=mode, graph=graph,
                                     files=files)
+    if view:
+        node_params['viewer'] = {'viewer': {
+            'port': int(LaunchConfiguration('viewer_port').perform(context))}}
     # the nodes get the run's parameters as the runner gives them: a params file (a launch
     # parameter dict would reach rcl through launch_ros's own YAML dump, which writes
     # lists as !!python/tuple)
@@ -139,6 +144,9 @@ ARGUMENTS = (
      'false: no recorder'),
     ('runs_dir', 'runs', 'where the run directory launch-<timestamp>/ is created (run_params.'
      'yaml, run_report.yaml, bag/)'),
+    ('viewer', 'false', 'true: the live viewer, every topic on a Foxglove WebSocket server '
+     '(Foxglove app: Open connection -> ws://localhost:<viewer_port>), off the step path'),
+    ('viewer_port', str(ViewerParams().port), 'TCP port of the live viewer (0: any free port, logged)'),
     ('dds_profile', None, 'Fast DDS profile of the nodes: default the shipped loopback-only '
      'config/dds/fastdds_localhost.xml; empty: none (to go off-host, with '
      'ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET); or a path'),

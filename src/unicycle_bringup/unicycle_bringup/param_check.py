@@ -51,6 +51,7 @@ NODE_PARAM_SETS: dict[tuple[str, str], tuple[tuple[str, str], ...]] = {
         _GRAPH, _ROBOT, ('unicycle_friction.compensator:CompensatorParams', 'friction')),
     ('unicycle_bag', 'recorder'): (
         ('unicycle_bag.recorder_config:RecorderParams', 'recorder'),),
+    ('unicycle_bag', 'viewer'): (('unicycle_bag.viewer_config:ViewerParams', 'viewer'),),
 }
 
 #: parameters declared outside a parameter set (every rclpy node: ``use_sim_time``; the

@@ -27,7 +27,7 @@ import tempfile
 from pathlib import Path
 
 from unicycle_model.config import ConfigError
-from unicycle_scenario.graph import Graph, build_graph
+from unicycle_scenario.graph import VIEWER, Graph, build_graph
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.run_params import (
     check_params_files,
@@ -58,6 +58,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--pace', type=float, default=None,
                     help='lockstep: step no faster than this multiple of real time (1.0: an '
                          'operator can drive it); default graph.pace (0: flat out)')
+    ap.add_argument('--viewer', action='store_true',
+                    help='serve the graph live to the Foxglove app (ws://localhost:PORT, '
+                         'unicycle_bag.viewer_node), off the step path')
+    ap.add_argument('--viewer-port', type=viewer_port, default=None,
+                    help='TCP port of the viewer (default viewer.port, 8765)')
     ap.add_argument('--domain-id', type=int, default=None,
                     help='ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID when set, else the first '
                          'free domain on this host)')
@@ -70,6 +75,17 @@ def main(argv: list[str] | None = None) -> int:
     print(f'run: exit status {code} ({EXIT_MEANING.get(code, "?")})',
           file=sys.stderr if code else sys.stdout)
     return code
+
+
+def viewer_port(text: str) -> int:
+    """``--viewer-port``: an integer in [0, 65535] (0: any free port)."""
+    try:
+        port = int(text)
+    except ValueError:
+        port = -1
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f'{text!r}: expected a TCP port in [0, 65535]')
+    return port
 
 
 def describe_exit(code: int | None) -> str:
@@ -112,7 +128,7 @@ def _run(args: argparse.Namespace) -> int:
     from unicycle_analysis.summary import format_summary, judge_run
     from unicycle_bag.bag_reader import load_run
 
-    graph = build_graph(record=True)
+    graph = build_graph(record=True, view=args.viewer)
     try:
         scenario = resolve_scenario(args.scenario)
         files = default_params_files()
@@ -130,9 +146,16 @@ def _run(args: argparse.Namespace) -> int:
     print(f'run: scenario {scenario.name!r} ({scenario.duration:g} s, {args.mode}), '
           f'ROS_DOMAIN_ID={domain} ({how}), every node its own process; output {run_dir}',
           flush=True)
+    if args.viewer:
+        from unicycle_bag.viewer_config import ViewerParams
+        port = ViewerParams().port if args.viewer_port is None else args.viewer_port
+        print(f'run: live view: Foxglove app -> Open connection -> Foxglove WebSocket -> '
+              f'ws://localhost:{port}', flush=True)
     node_params = graph_node_params(scenario, run_dir, mode=args.mode, graph=graph, files=files)
     if args.pace is not None:
         node_params[graph.time_source.name].setdefault('graph', {})['pace'] = float(args.pace)
+    if args.viewer and args.viewer_port is not None:
+        node_params.setdefault(VIEWER.name, {})['viewer'] = {'port': args.viewer_port}
     try:
         result = run_graph(files, run_dir, node_params, graph=graph,
                            env={'ROS_DOMAIN_ID': str(domain)},

@@ -7,7 +7,8 @@ Starts the whole graph (:mod:`unicycle_bringup.run_cli`, its own process group, 
 ``<runs>/teleop-runner-<pid>.log``) in realtime mode, or in lockstep paced at real time
 (``graph.pace: 1.0``: deterministic and fully recorded, so the session can be re-run from
 its bag), on one ROS domain (``$ROS_DOMAIN_ID``, else a free one, held for the session)
-with the graph's DDS profile, waits until it steps, then runs the ``teleop_keyboard``
+with the graph's DDS profile and the live viewer (``--no-viewer``: without; the Foxglove
+app connects to ``ws://localhost:8765``), waits until it steps, then runs the ``teleop_keyboard``
 driver in the foreground on this terminal.  When the driver quits
 (``q``, Ctrl-C) the graph is stopped with SIGINT (the bag is closed) and the bag's path
 and the runner's status are printed.  Exit status: the runner's (0 pass, 1 fail, 3 died,
@@ -47,6 +48,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--mode', default='realtime', choices=('realtime', 'lockstep'),
                     help='lockstep is paced at real time (graph.pace 1.0)')
     ap.add_argument('--runs-dir', default='runs', type=Path)
+    ap.add_argument('--no-viewer', action='store_true',
+                    help='no live viewer (default: on, ws://localhost:8765)')
+    ap.add_argument('--viewer-port', default=None, help='TCP port of the live viewer')
     args = ap.parse_args(argv)
     if not os.isatty(sys.stdin.fileno()):
         print('teleop: needs a terminal (stdin is not a tty)', file=sys.stderr)
@@ -62,6 +66,8 @@ def main(argv: list[str] | None = None) -> int:
            '--mode', args.mode, '--runs-dir', str(args.runs_dir), '--domain-id', str(domain)]
     if args.mode == 'lockstep':
         cmd += ['--pace', '1.0']
+    if not args.no_viewer:
+        cmd += ['--viewer', *(['--viewer-port', args.viewer_port] if args.viewer_port else [])]
     with open(log_path, 'wb') as log:
         runner = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log,
                                   stderr=subprocess.STDOUT, start_new_session=True, env=env)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 from . import topics as T
 
-__all__ = ['NodeSpec', 'Graph', 'ROLES', 'FIXED_NODES', 'RECORDER', 'build_graph',
+__all__ = ['NodeSpec', 'Graph', 'ROLES', 'FIXED_NODES', 'RECORDER', 'VIEWER', 'build_graph',
            'DEFAULT_GRAPH', 'QOS_CLASS']
 
 #: QoS class of each topic (``unicycle_ros.qos`` maps a class to a profile):
@@ -96,6 +96,10 @@ FIXED_NODES: tuple[NodeSpec, ...] = (
 #: The recorder: subscribes to every topic of the graph (:meth:`Graph.recorded_topics`).
 RECORDER = NodeSpec('recorder', 'unicycle_bag', 'recorder')
 
+#: The live viewer: serves every topic of the graph on a Foxglove WebSocket server.  Not
+#: a participant and no step input: nothing waits for it, it publishes nothing.
+VIEWER = NodeSpec('viewer', 'unicycle_bag', 'viewer', participant=False)
+
 
 @dataclass(frozen=True)
 class Graph:
@@ -106,12 +110,14 @@ class Graph:
     :param commander: the setpoint source
     :param nodes: the fixed computing nodes, in the order of one step's data flow
     :param record: whether the recorder is part of the graph
+    :param view: whether the live viewer is part of the graph
     """
 
     time_source: NodeSpec
     commander: NodeSpec
     nodes: tuple[NodeSpec, ...] = FIXED_NODES
     record: bool = True
+    view: bool = False
 
     # ------------------------------------------------------------------ node lists
     @property
@@ -121,8 +127,9 @@ class Graph:
 
     @property
     def all_nodes(self) -> tuple[NodeSpec, ...]:
-        """Every node, the recorder (when recording) included."""
-        return (*((RECORDER,) if self.record else ()), *self.computing, self.time_source)
+        """Every node, the recorder (when recording) and the viewer (when viewing) included."""
+        return (*((RECORDER,) if self.record else ()), *((VIEWER,) if self.view else ()),
+                *self.computing, self.time_source)
 
     @property
     def start_order(self) -> tuple[NodeSpec, ...]:
@@ -274,13 +281,14 @@ class Graph:
 
 
 def build_graph(commander: str = 'scenario', time_source: str = 'plant',
-                record: bool = True, extra: Iterable[NodeSpec] = ()) -> Graph:
+                record: bool = True, extra: Iterable[NodeSpec] = (), view: bool = False) -> Graph:
     """The graph with the chosen implementation of each role.
 
     :param commander: one of ``ROLES['commander']``
     :param time_source: one of ``ROLES['time_source']``
     :param record: include the recorder
     :param extra: further computing nodes (after the fixed ones)
+    :param view: include the live viewer
     :raises ValueError: for an unknown implementation, naming the known ones
     """
     chosen = {'commander': commander, 'time_source': time_source}
@@ -289,7 +297,7 @@ def build_graph(commander: str = 'scenario', time_source: str = 'plant',
         if impl not in ROLES[role]:
             raise ValueError(f'{role} = {impl!r}: expected one of {", ".join(ROLES[role])}')
         specs[role] = ROLES[role][impl]
-    graph = Graph(specs['time_source'], specs['commander'], (*FIXED_NODES, *extra), record)
+    graph = Graph(specs['time_source'], specs['commander'], (*FIXED_NODES, *extra), record, view)
     graph.check()
     return graph
 
