@@ -1,9 +1,12 @@
-"""``analyze <bag_dir> [--scenario NAME|PATH] [--png OUT.png] [--figure NAME ...] [--csv DIR]``.
+"""``analyze <bag_dir> [--scenario NAME|PATH] [--png OUT.png] [--figure NAME ...] [--csv DIR]
+[--animation run.gif|run.mp4] [--report report.html]``.
 
 Summary and plot of a run; ``--figure`` draws thesis-style figure sets by name
 (:mod:`unicycle_analysis.figures`: ``fig3_16``, ``fig4_15`` ..., ``all``) to
 ``<bag_dir>_<name>.png`` (or into ``--figure-dir``); ``--csv DIR`` writes one CSV per
-topic (:mod:`unicycle_analysis.csv_export`).
+topic (:mod:`unicycle_analysis.csv_export`); ``--animation`` renders the robot from the
+run's true state, seen from behind and from above, with the time and the verdict
+(:mod:`unicycle_analysis.animation`: ``.gif``, or ``.mp4`` with ffmpeg).
 The scenario (for the pass criteria and settling windows) is, in order: ``--scenario``,
 the scenario file embedded in the bag's run metadata record, none (figures only).
 Exit status: 0 pass (or no criteria), 1 fail, 2 the bag or scenario cannot be read.
@@ -24,6 +27,7 @@ from unicycle_model.config import ConfigError
 from unicycle_scenario.locate import find_scenario
 from unicycle_scenario.spec import Scenario, load_scenario
 
+from .animation import AnimationError
 from .csv_export import export_csv
 from .figures import figure_names, friction_parameters, plot_figure
 from .metrics import compute_metrics
@@ -35,15 +39,19 @@ __all__ = ['main', 'analyze', 'draw_figures']
 
 
 def analyze(bag: str | Path, scenario: Scenario | None = None, png: str | Path | None = None,
-            namespace: str = '/unicycle', real_time_factor: float | None = None
+            namespace: str = '/unicycle', real_time_factor: float | None = None,
+            animation: str | Path | None = None, fps: float = 10.0, speed: float = 2.0
             ) -> tuple[str, bool | None]:
     """Summary text of the bag's run and its verdict (``None`` without criteria).
 
     :param bag: bag directory
     :param scenario: the scenario; default: the one embedded in the bag, if any
     :param png: write the plot here (``None``: no plot)
+    :param animation: write the animation here (``None``: none), ``fps`` frames per second,
+        ``speed`` simulated seconds per second (:func:`~unicycle_analysis.animation.render_animation`)
     :raises BagReadError: when the bag cannot be read
     :raises ConfigError: when the embedded scenario is malformed
+    :raises AnimationError: for an animation format that cannot be written
     """
     run = load_run(bag, namespace)
     if scenario is None:
@@ -60,6 +68,12 @@ def analyze(bag: str | Path, scenario: Scenario | None = None, png: str | Path |
         plot_run(run, png, title=f'{name}{state}',
                  change_times=scenario.timeline.change_times if scenario else None)
     text = format_summary(scenario, metrics, verdict, real_time_factor, bag, png, run.warnings)
+    if animation is not None:
+        from .animation import geometry_of, render_animation, verdict_text
+        path = render_animation(run, geometry_of(run)[0], animation, verdict_text(verdict),
+                                scenario.name if scenario is not None else Path(bag).name,
+                                fps=fps, speed=speed)
+        text += f'\nAnimation     {path}'
     return text, None if verdict is None else verdict.passed
 
 
@@ -116,6 +130,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--figure-dir', type=Path, help='directory of the figures')
     parser.add_argument('--csv', type=Path, metavar='DIR',
                         help='write one CSV per topic into DIR')
+    parser.add_argument('--animation', type=Path, metavar='FILE',
+                        help='animation of the robot from the run\'s true state: run.gif '
+                             '(Pillow) or run.mp4 (needs ffmpeg)')
+    parser.add_argument('--animation-fps', type=float, default=10.0,
+                        help='frames per second of the animation (default 10)')
+    parser.add_argument('--animation-speed', type=float, default=2.0,
+                        help='simulated seconds per second of the animation (default 2)')
     args = parser.parse_args(None if argv is None else list(argv))
     unknown = [n for n in args.figure if n != 'all' and n not in figure_names()]
     if unknown:
@@ -127,10 +148,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         tables = export_csv(args.bag, args.csv) if args.csv else []     # any bag
         if tables:
             print(f'CSV           {len(tables)} files in {args.csv}')
-        text, passed = analyze(args.bag, scenario, png, args.namespace, args.rtf)
+        text, passed = analyze(args.bag, scenario, png, args.namespace, args.rtf,
+                               args.animation, args.animation_fps, args.animation_speed)
         figures = draw_figures(args.bag, args.figure, args.figure_dir, args.namespace) \
             if args.figure else []
-    except (BagReadError, ConfigError) as err:
+    except (BagReadError, ConfigError, AnimationError) as err:
         print(f'analyze: {err}', file=sys.stderr)
         return 2
     print(text)
