@@ -6,7 +6,9 @@ Summary and plot of a run; ``--figure`` draws thesis-style figure sets by name
 ``<bag_dir>_<name>.png`` (or into ``--figure-dir``); ``--csv DIR`` writes one CSV per
 topic (:mod:`unicycle_analysis.csv_export`); ``--animation`` renders the robot from the
 run's true state, seen from behind and from above, with the time and the verdict
-(:mod:`unicycle_analysis.animation`: ``.gif``, or ``.mp4`` with ffmpeg).
+(:mod:`unicycle_analysis.animation`: ``.gif``, or ``.mp4`` with ffmpeg); ``--report``
+writes the run's report page (:mod:`unicycle_analysis.report_page`), as ``make run`` does
+for every run.
 The scenario (for the pass criteria and settling windows) is, in order: ``--scenario``,
 the scenario file embedded in the bag's run metadata record, none (figures only).
 Exit status: 0 pass (or no criteria), 1 fail, 2 the bag or scenario cannot be read.
@@ -21,7 +23,13 @@ from pathlib import Path
 
 import numpy as np
 
-from unicycle_bag.bag_reader import BagReadError, load_run, read_bag, scenario_from_bag
+from unicycle_bag.bag_reader import (
+    BagReadError,
+    load_run,
+    read_bag,
+    read_run_report,
+    scenario_from_bag,
+)
 from unicycle_bag.run_series import RunSeries
 from unicycle_model.config import ConfigError
 from unicycle_scenario.locate import find_scenario
@@ -40,8 +48,8 @@ __all__ = ['main', 'analyze', 'draw_figures']
 
 def analyze(bag: str | Path, scenario: Scenario | None = None, png: str | Path | None = None,
             namespace: str = '/unicycle', real_time_factor: float | None = None,
-            animation: str | Path | None = None, fps: float = 10.0, speed: float = 2.0
-            ) -> tuple[str, bool | None]:
+            animation: str | Path | None = None, fps: float = 10.0, speed: float = 2.0,
+            page: str | Path | None = None) -> tuple[str, bool | None]:
     """Summary text of the bag's run and its verdict (``None`` without criteria).
 
     :param bag: bag directory
@@ -49,6 +57,8 @@ def analyze(bag: str | Path, scenario: Scenario | None = None, png: str | Path |
     :param png: write the plot here (``None``: no plot)
     :param animation: write the animation here (``None``: none), ``fps`` frames per second,
         ``speed`` simulated seconds per second (:func:`~unicycle_analysis.animation.render_animation`)
+    :param page: write the run's report page here (``None``: none;
+        :func:`~unicycle_analysis.report_page.run_page`)
     :raises BagReadError: when the bag cannot be read
     :raises ConfigError: when the embedded scenario is malformed
     :raises AnimationError: for an animation format that cannot be written
@@ -74,6 +84,11 @@ def analyze(bag: str | Path, scenario: Scenario | None = None, png: str | Path |
                                 scenario.name if scenario is not None else Path(bag).name,
                                 fps=fps, speed=speed)
         text += f'\nAnimation     {path}'
+    if page is not None:
+        from .report_page import run_page
+        page = run_page(page, run, scenario, metrics, verdict, text, read_run_report(bag),
+                        png, bag)
+        text += f'\nReport        {page}'
     return text, None if verdict is None else verdict.passed
 
 
@@ -133,6 +148,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--animation', type=Path, metavar='FILE',
                         help='animation of the robot from the run\'s true state: run.gif '
                              '(Pillow) or run.mp4 (needs ffmpeg)')
+    parser.add_argument('--report', type=Path, metavar='FILE',
+                        help='the run\'s report page (one self-contained HTML file: verdict, '
+                             'criteria, plots, animation, changed parameters)')
     parser.add_argument('--animation-fps', type=float, default=10.0,
                         help='frames per second of the animation (default 10)')
     parser.add_argument('--animation-speed', type=float, default=2.0,
@@ -149,7 +167,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if tables:
             print(f'CSV           {len(tables)} files in {args.csv}')
         text, passed = analyze(args.bag, scenario, png, args.namespace, args.rtf,
-                               args.animation, args.animation_fps, args.animation_speed)
+                               args.animation, args.animation_fps, args.animation_speed,
+                               args.report)
         figures = draw_figures(args.bag, args.figure, args.figure_dir, args.namespace) \
             if args.figure else []
     except (BagReadError, ConfigError, AnimationError) as err:

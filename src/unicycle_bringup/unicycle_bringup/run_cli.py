@@ -7,7 +7,8 @@ run to ``runs/<scenario>-<timestamp>/bag``, reads the bag back with rosbags, and
 a one-screen summary: scenario, duration, verdict, max and RMS roll, wheel-speed and
 heading tracking error, max turntable speed, saturation time, real-time factor (from the
 time source's run report, ``<run>/run_report.yaml``).  Writes
-``time_histories.png`` beside the bag.  Exit status: 0 the verdict is a pass, 1 a fail,
+``time_histories.png`` and the report page ``report.html`` (verdict, criteria, plots, the
+animation, the parameters that differ from the defaults) beside the bag.  Exit status: 0 the verdict is a pass, 1 a fail,
 2 a malformed scenario or params file (every node's parameters are checked before any
 process starts), 3 the graph stalled or a node died (the time source included), 130 / 143
 interrupted by SIGINT / SIGTERM (the nodes are stopped, the bag is closed, no verdict).
@@ -182,8 +183,22 @@ def _run(args: argparse.Namespace) -> int:
     run = load_run(run_dir / 'bag')
     metrics, verdict = judge_run(scenario, run)
     png = plot_run(run, run_dir / 'time_histories.png', title=f'{scenario.name} ({args.mode})')
-    print(format_summary(scenario, metrics, verdict, rtf, run_dir / 'bag', png))
+    summary = format_summary(scenario, metrics, verdict, rtf, run_dir / 'bag', png)
+    print(summary + _report_page(run_dir, run, scenario, metrics, verdict, summary,
+                                 result.report, png))
     return 0 if verdict.passed else 1
+
+
+def _report_page(run_dir: Path, run, scenario, metrics, verdict, summary, report, png) -> str:
+    """Write ``<run>/report.html`` (:func:`unicycle_analysis.report_page.run_page`); the
+    summary's line naming it (a page that cannot be written is said, the verdict stands)."""
+    from unicycle_analysis.report_page import REPORT_PAGE, run_page
+    try:
+        page = run_page(run_dir / REPORT_PAGE, run, scenario, metrics, verdict, summary,
+                        report, png, run_dir / 'bag')
+    except Exception as err:  # noqa: BLE001 - the run's verdict does not depend on the page
+        return f'\nReport        not written: {type(err).__name__}: {err}'
+    return f'\nReport        {page}'
 
 
 def main_entry() -> None:
