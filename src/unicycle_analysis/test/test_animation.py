@@ -1,0 +1,85 @@
+"""The run animation: the bodies drawn where the true state puts them, and the files."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from unicycle_analysis import animation as A
+from unicycle_analysis.animation import AnimationError, RobotGeometry, body_points, render_animation
+
+from synthetic_runs import make_run  # noqa: E402 - conftest.py loads it by path
+
+GEO = RobotGeometry(wheel_radius=0.25, frame_top=1.3, turntable_radius=0.3)
+
+
+def test_upright_robot_stands_on_its_contact_point():
+    pts = body_points(GEO, heading=0.0, roll=0.0, pitch=0.0, wheel_angle=0.0,
+                      turntable_angle=0.0)
+    assert np.allclose(pts['frame'], [[0, 0, 0.25], [0, 0, 1.3]])
+    assert np.allclose(pts['wheel'][:, 1], 0.0)                    # wheel plane: x-z
+    assert pts['wheel'][:, 2].min() == pytest.approx(0.0, abs=1e-12)
+    assert np.allclose(pts['turntable'][:, 2], 1.3)
+
+
+def test_roll_leans_right_pitch_leans_forward_heading_turns_left():
+    # REP 103: roll > 0 right side down (towards -y), pitch > 0 leaning forward (+x)
+    top = body_points(GEO, 0.0, 0.2, 0.0, 0.0, 0.0)['frame'][1]
+    assert top[1] < 0 and top[2] == pytest.approx(1.3 * math.cos(0.2))
+    top = body_points(GEO, 0.0, 0.0, 0.2, 0.0, 0.0)['frame'][1]
+    assert top[0] > 0 and abs(top[1]) < 1e-12
+    # the wheel rolls: it does not pitch with the frame
+    assert np.allclose(body_points(GEO, 0.0, 0.0, 0.2, 0.0, 0.0)['wheel'],
+                       body_points(GEO, 0.0, 0.0, 0.0, 0.0, 0.0)['wheel'])
+    # heading +90 deg: the wheel's plane is the world's y-z plane
+    wheel = body_points(GEO, math.pi / 2, 0.0, 0.0, 0.0, 0.0)['wheel']
+    assert np.allclose(wheel[:, 0], 0.0, atol=1e-12) and np.ptp(wheel[:, 1]) == pytest.approx(0.5)
+
+
+def test_marks_follow_the_joint_angles():
+    spoke = body_points(GEO, 0.0, 0.0, 0.0, math.pi / 2, 0.0)['spoke']
+    assert np.allclose(spoke[1], [0.25, 0.0, 0.25])
+    mark = body_points(GEO, 0.0, 0.0, 0.0, 0.0, math.pi / 2)['mark']
+    assert np.allclose(mark[1] - mark[0], [0.0, 0.3, 0.0])
+
+
+def test_frame_indices_cover_the_run_at_the_asked_rate():
+    t = np.arange(729) * 0.054945055
+    idx = A.frame_indices(t, fps=5.0, speed=2.0)
+    assert idx[0] == 0 and idx[-1] == 728
+    assert len(idx) == pytest.approx(t[-1] / 0.4 + 1, abs=1.5)     # one per 0.4 s simulated
+    assert np.all(np.diff(idx) > 0)
+
+
+def test_gif_has_the_frames_and_they_move(tmp_path):
+    run = make_run(n=110, roll=lambda t: 0.05 * math.sin(2.0 * t),
+                   heading=lambda t: 0.2 * t)
+    path = render_animation(run, GEO, tmp_path / 'run.gif', verdict='PASS', title='synthetic',
+                            fps=5.0, speed=1.0, dpi=40)
+    frames = A.frames_of(path)
+    assert len(frames) == len(A.frame_indices(run.t, 5.0, 1.0))
+    assert frames[0].shape[2] == 3 and frames[0].std() > 5           # not a blank image
+    assert not np.array_equal(frames[0], frames[len(frames) // 2])
+
+
+def test_mp4_without_ffmpeg_is_a_clear_error(tmp_path, monkeypatch):
+    monkeypatch.setattr(A.shutil, 'which', lambda name: None)
+    with pytest.raises(AnimationError, match='needs ffmpeg.*apt-get install ffmpeg'):
+        render_animation(make_run(n=20), GEO, tmp_path / 'run.mp4')
+    assert not (tmp_path / 'run.mp4').exists()
+
+
+@pytest.mark.skipif(A.shutil.which('ffmpeg') is None, reason='ffmpeg not installed')
+def test_mp4_with_ffmpeg(tmp_path):
+    path = render_animation(make_run(n=40), GEO, tmp_path / 'run.mp4', fps=5.0, speed=1.0,
+                            dpi=40)
+    assert path.read_bytes()[4:8] == b'ftyp'                         # an MP4 container
+
+
+def test_unknown_format_and_bad_rates_are_refused(tmp_path):
+    with pytest.raises(AnimationError, match=r"unknown animation format '\.avi'"):
+        render_animation(make_run(n=20), GEO, tmp_path / 'run.avi')
+    with pytest.raises(AnimationError, match='fps = 0'):
+        render_animation(make_run(n=20), GEO, tmp_path / 'run.gif', fps=0.0)
