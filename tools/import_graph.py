@@ -24,7 +24,7 @@ The rules (docs/design.md, package rules):
     not each other (so teleop never the plant); unicycle_viz (the robot view: URDF,
     frames, dead reckoning, markers) the same; unicycle_bag (recorder, writer, reader,
     replay) the same service layers and the view's message builder; analysis model,
-    scenario and the bag reader; bringup (launch, the graph runner and its CLIs) model,
+    scenario, the bag reader and the view's shape and frames (the animation); bringup (launch, the graph runner and its CLIs) model,
     scenario, lockstep, bag, analysis; unicycle_sim (the in-process runner and re-run
     tools) the cores, bag, analysis, the view and the graph runner; experiments all of
     those but the bench; the bench anything -- and no package may import the bench (nor,
@@ -77,7 +77,7 @@ ALLOWED: dict[str, frozenset[str]] = {
     'unicycle_teleop': _SERVICE,
     'unicycle_viz': _SERVICE,
     'unicycle_bag': _SERVICE | {'unicycle_viz'},
-    'unicycle_analysis': _BASE | {'unicycle_bag'},
+    'unicycle_analysis': _BASE | {'unicycle_bag', 'unicycle_viz'},
     'unicycle_bringup': _BASE | {'unicycle_lockstep', 'unicycle_bag', 'unicycle_analysis'},
     'unicycle_sim': _SIM,
     'unicycle_experiments': _SIM | {'unicycle_sim'},

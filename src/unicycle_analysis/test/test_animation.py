@@ -8,41 +8,47 @@ import numpy as np
 import pytest
 
 from unicycle_analysis import animation as A
-from unicycle_analysis.animation import AnimationError, RobotGeometry, body_points, render_animation
+from unicycle_analysis.animation import AnimationError, body_points, render_animation
+from unicycle_model.config import load_robot_params
+from unicycle_viz.geometry import robot_geometry
 
-from synthetic_runs import make_run  # noqa: E402 - conftest.py loads it by path
+from synthetic_runs import REPO, make_run  # noqa: E402 - conftest.py loads it by path
 
-GEO = RobotGeometry(wheel_radius=0.25, frame_top=1.3, turntable_radius=0.3)
+GEO = robot_geometry(load_robot_params([REPO / 'config' / 'robot.yaml']))
+R, TOP = GEO.wheel_radius, GEO.wheel_radius + GEO.turntable_height
 
 
 def test_upright_robot_stands_on_its_contact_point():
     pts = body_points(GEO, heading=0.0, roll=0.0, pitch=0.0, wheel_angle=0.0,
                       turntable_angle=0.0)
-    assert np.allclose(pts['frame'], [[0, 0, 0.25], [0, 0, 1.3]])
+    assert np.allclose(pts['frame'], [[0, 0, R], [0, 0, TOP]])
     assert np.allclose(pts['wheel'][:, 1], 0.0)                    # wheel plane: x-z
     assert pts['wheel'][:, 2].min() == pytest.approx(0.0, abs=1e-12)
-    assert np.allclose(pts['turntable'][:, 2], 1.3)
+    assert np.allclose(pts['turntable'][:, 2], TOP)
 
 
 def test_roll_leans_right_pitch_leans_forward_heading_turns_left():
     # REP 103: roll > 0 right side down (towards -y), pitch > 0 leaning forward (+x)
     top = body_points(GEO, 0.0, 0.2, 0.0, 0.0, 0.0)['frame'][1]
-    assert top[1] < 0 and top[2] == pytest.approx(1.3 * math.cos(0.2))
+    assert top[1] < 0 and top[2] == pytest.approx(TOP * math.cos(0.2))
     top = body_points(GEO, 0.0, 0.0, 0.2, 0.0, 0.0)['frame'][1]
     assert top[0] > 0 and abs(top[1]) < 1e-12
-    # the wheel rolls: it does not pitch with the frame
-    assert np.allclose(body_points(GEO, 0.0, 0.0, 0.2, 0.0, 0.0)['wheel'],
-                       body_points(GEO, 0.0, 0.0, 0.0, 0.0, 0.0)['wheel'])
+    # the wheel's rim stays the circle about the axle, touching the floor, whatever the pitch
+    pts = body_points(GEO, 0.0, 0.0, 0.2, 0.3, 0.0)
+    assert np.allclose(np.linalg.norm(pts['wheel'] - pts['frame'][0], axis=1), R)
+    assert np.allclose(pts['wheel'][:, 1], 0.0) and pts['wheel'][:, 2].min() > -1e-12
     # heading +90 deg: the wheel's plane is the world's y-z plane
     wheel = body_points(GEO, math.pi / 2, 0.0, 0.0, 0.0, 0.0)['wheel']
-    assert np.allclose(wheel[:, 0], 0.0, atol=1e-12) and np.ptp(wheel[:, 1]) == pytest.approx(0.5)
+    assert np.allclose(wheel[:, 0], 0.0, atol=1e-12)
+    assert np.ptp(wheel[:, 1]) == pytest.approx(2 * R)
 
 
 def test_marks_follow_the_joint_angles():
+    # wheel_link turns about +y: its z axis goes to +x at a quarter turn
     spoke = body_points(GEO, 0.0, 0.0, 0.0, math.pi / 2, 0.0)['spoke']
-    assert np.allclose(spoke[1], [0.25, 0.0, 0.25])
+    assert np.allclose(spoke[1], [R, 0.0, R])
     mark = body_points(GEO, 0.0, 0.0, 0.0, 0.0, math.pi / 2)['mark']
-    assert np.allclose(mark[1] - mark[0], [0.0, 0.3, 0.0])
+    assert np.allclose(mark[1] - mark[0], [0.0, GEO.turntable_radius, 0.0])
 
 
 def test_frame_indices_cover_the_run_at_the_asked_rate():

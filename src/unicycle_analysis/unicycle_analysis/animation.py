@@ -2,20 +2,19 @@
 
 :func:`render_animation` draws, frame by frame, the plant's ``truth`` of a run (contact
 point x, y; heading psi; frame roll phi and pitch theta; wheel and turntable angles) as the
-three bodies: the wheel (a circle of radius ``robot.wheel.radius`` in the wheel plane,
-with a spoke at the wheel angle), the frame (axle to turntable, leaning with roll and
-pitch) and the turntable (a disc at ``robot.turntable.com_height``, radius sqrt(2 I_z /
-m) of a uniform disc of the turntable's mass and spin inertia, with a mark at its angle).
+three bodies, with the robot's shape and frames of the robot view
+(:func:`unicycle_viz.geometry.robot_geometry` from the bag's ``robot.*``,
+:func:`unicycle_viz.frames.robot_transforms`: what ``/tf`` carries): the wheel (its rim,
+and a spoke at the wheel angle), the frame (axle to turntable, leaning with roll and
+pitch) and the turntable (its rim, and a mark at the turntable angle).
 
 * **behind**: the robot seen from behind, in its own heading frame (lateral, up): roll
   shows as the lean, the turntable's mark as it spins;
 * **above**: the floor from above (world x, y): the path so far, the robot's footprint
   and its heading, the heading setpoint as an arrow.
 
-The title carries the simulated time and the run's verdict.  Rotations are REP 103 ZYX,
-R = Rz(psi) Ry(theta) Rx(phi) (``unicycle_model.conventions``): roll > 0 is right side
-down, pitch > 0 leaning forward.  The wheel stays upright in pitch (it rolls), the frame
-and turntable pitch with theta.
+The title carries the simulated time and the run's verdict.  Signs are REP 103's
+(``unicycle_model.conventions``): roll > 0 is right side down, pitch > 0 leaning forward.
 
 Formats: ``.gif`` (Pillow, a 64-colour palette per frame); ``.mp4`` (H.264 by the ffmpeg
 program: a clear error when it is missing).  Frames are drawn on matplotlib's Agg canvas.
@@ -35,11 +34,13 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from unicycle_bag.run_series import RunSeries
-from unicycle_model.params import RobotParams
+from unicycle_model.signals import TruthState
+from unicycle_viz.frames import BASE_FOOTPRINT, BASE_LINK, TURNTABLE_LINK, WHEEL_LINK, robot_transforms
+from unicycle_viz.geometry import RobotGeometry, robot_geometry
 
 from .verdict import Verdict
 
-__all__ = ['RobotGeometry', 'AnimationError', 'WRITERS', 'render_animation', 'body_points',
+__all__ = ['AnimationError', 'WRITERS', 'render_animation', 'body_points',
            'frame_indices', 'frames_of', 'geometry_of', 'verdict_text']
 
 #: the output formats, by file suffix
@@ -48,27 +49,6 @@ WRITERS = ('.gif', '.mp4')
 
 class AnimationError(ValueError):
     """The animation cannot be written (unknown format, missing writer), with the fix."""
-
-
-@dataclass(frozen=True)
-class RobotGeometry:
-    """What the drawing needs of the robot [m].
-
-    :param wheel_radius: rolling radius r_w
-    :param frame_top: height of the turntable (its centre of mass) above the ground
-    :param turntable_radius: radius of the turntable disc
-    """
-
-    wheel_radius: float
-    frame_top: float
-    turntable_radius: float
-
-    @classmethod
-    def from_params(cls, robot: RobotParams) -> RobotGeometry:
-        """From the robot's parameters: the turntable as a uniform disc of its mass and spin
-        inertia, I_z = m R^2 / 2."""
-        tt = robot.turntable
-        return cls(robot.wheel.radius, tt.com_height, math.sqrt(2.0 * tt.inertia_z / tt.mass))
 
 
 def geometry_of(run: RunSeries) -> tuple[RobotGeometry, str]:
@@ -86,10 +66,10 @@ def geometry_of(run: RunSeries) -> tuple[RobotGeometry, str]:
                 copy = Path(tmp) / 'robot.yaml'
                 copy.write_text(text, encoding='utf-8')
                 try:
-                    return RobotGeometry.from_params(load_robot_params([copy])), 'the bag'
-                except ConfigError:
+                    return robot_geometry(load_robot_params([copy])), 'the bag'
+                except (ConfigError, ValueError):
                     break
-    return RobotGeometry.from_params(load_robot_params(default_params_files())), 'config/'
+    return robot_geometry(load_robot_params(default_params_files())), 'config/'
 
 
 def verdict_text(verdict: Verdict | None) -> str:
@@ -99,15 +79,12 @@ def verdict_text(verdict: Verdict | None) -> str:
     return 'PASS' if verdict.passed else f'FAIL: {verdict.reasons[0]}'
 
 
-def _rotation(psi: float, theta: float, phi: float) -> np.ndarray:
-    """R = Rz(psi) Ry(theta) Rx(phi) (REP 103 ZYX)."""
-    cz, sz = math.cos(psi), math.sin(psi)
-    cy, sy = math.cos(theta), math.sin(theta)
-    cx, sx = math.cos(phi), math.sin(phi)
-    rz = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]])
-    ry = np.array([[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]])
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]])
-    return rz @ ry @ rx
+def _matrix(q: tuple[float, float, float, float]) -> np.ndarray:
+    """Rotation matrix of the unit quaternion ``(w, x, y, z)``."""
+    w, x, y, z = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
 
 
 _CIRCLE = np.linspace(0.0, 2.0 * math.pi, 37)
@@ -116,25 +93,43 @@ _CIRCLE = np.linspace(0.0, 2.0 * math.pi, 37)
 def body_points(geo: RobotGeometry, heading: float, roll: float, pitch: float,
                 wheel_angle: float, turntable_angle: float) -> dict[str, np.ndarray]:
     """The drawn points of the three bodies, relative to the contact point, in the world
-    frame (x, y, z) [m]; each value is an ``(n, 3)`` array.
+    frame (x, y, z) [m], placed by the robot's frames as ``/tf`` carries them
+    (:func:`unicycle_viz.frames.robot_transforms`); each value is an ``(n, 3)`` array.
 
-    ``wheel`` (rim), ``spoke`` (axle to rim at the wheel angle), ``frame`` (axle to
-    turntable centre), ``turntable`` (rim), ``mark`` (turntable centre to rim at its angle).
+    ``wheel`` (rim, in ``wheel_link``'s x-z plane), ``spoke`` (axle to rim along
+    ``wheel_link``'s z), ``frame`` (``base_link``'s origin, the axle, to
+    ``turntable_link``'s), ``turntable`` (rim, in ``turntable_link``'s x-y plane), ``mark``
+    (its centre to the rim along its x).
     """
-    r = geo.wheel_radius
-    wheel_rot = _rotation(heading, 0.0, roll)           # the wheel rolls: no pitch
-    body_rot = _rotation(heading, pitch, roll)
-    axle = wheel_rot @ np.array([0.0, 0.0, r])
-    rim = np.stack([r * np.sin(_CIRCLE), np.zeros_like(_CIRCLE), r + r * np.cos(_CIRCLE)], 1)
-    spoke = np.array([[0.0, 0.0, r], [r * math.sin(wheel_angle), 0.0, r + r * math.cos(wheel_angle)]])
-    top = axle + body_rot @ np.array([0.0, 0.0, geo.frame_top - r])
-    rt = geo.turntable_radius
-    disc = np.stack([rt * np.cos(_CIRCLE), rt * np.sin(_CIRCLE), np.zeros_like(_CIRCLE)], 1)
-    mark = np.array([[0.0, 0.0, 0.0], [rt * math.cos(turntable_angle),
-                                       rt * math.sin(turntable_angle), 0.0]])
-    return {'wheel': rim @ wheel_rot.T, 'spoke': spoke @ wheel_rot.T,
-            'frame': np.stack([axle, top]), 'turntable': top + disc @ body_rot.T,
-            'mark': top + mark @ body_rot.T}
+    truth = TruthState(roll=roll, pitch=pitch, heading=heading, wheel_angle=wheel_angle,
+                       turntable_angle=turntable_angle)
+    pose = {f.child: f for f in robot_transforms(truth, geo)}
+
+    def chain(*children: str) -> tuple[np.ndarray, np.ndarray]:
+        rot, origin = np.eye(3), np.zeros(3)     # odom's orientation, at the contact point
+        for child in children:
+            f = pose[child]
+            if child != BASE_FOOTPRINT:
+                origin = origin + rot @ np.asarray(f.translation)
+            rot = rot @ _matrix(f.rotation)
+        return rot, origin
+
+    r, rt = geo.wheel_radius, geo.turntable_radius
+    w_rot, axle = chain(BASE_FOOTPRINT, BASE_LINK, WHEEL_LINK)
+    t_rot, top = chain(BASE_FOOTPRINT, BASE_LINK, TURNTABLE_LINK)
+    zeros = np.zeros_like(_CIRCLE)
+    rim = np.stack([r * np.cos(_CIRCLE), zeros, r * np.sin(_CIRCLE)], 1)
+    disc = np.stack([rt * np.cos(_CIRCLE), rt * np.sin(_CIRCLE), zeros], 1)
+    return {'wheel': axle + rim @ w_rot.T,
+            'spoke': np.stack([axle, axle + w_rot @ np.array([0.0, 0.0, r])]),
+            'frame': np.stack([axle, top]),
+            'turntable': top + disc @ t_rot.T,
+            'mark': np.stack([top, top + t_rot @ np.array([rt, 0.0, 0.0])])}
+
+
+def _top(geo: RobotGeometry) -> float:
+    """Height of the turntable above the ground, upright [m]."""
+    return geo.wheel_radius + geo.turntable_height
 
 
 def frame_indices(t: np.ndarray, fps: float, speed: float) -> np.ndarray:
@@ -210,12 +205,12 @@ def render_animation(run: RunSeries, geometry: RobotGeometry, path: str | Path,
     fig = Figure(figsize=size, dpi=dpi, layout='constrained')
     FigureCanvasAgg(fig)
     behind, above = fig.subplots(1, 2, gridspec_kw={'width_ratios': [1, 1.3]})
-    reach = 1.15 * geometry.frame_top + geometry.turntable_radius
-    behind.set(xlim=(-reach, reach), ylim=(-0.05, 1.1 * (geometry.frame_top + geometry.turntable_radius)),
+    reach = 1.15 * _top(geometry) + geometry.turntable_radius
+    behind.set(xlim=(-reach, reach), ylim=(-0.05, 1.1 * (_top(geometry) + geometry.turntable_radius)),
                aspect='equal', xlabel='right of the heading [m]', ylabel='up [m]',
                title='from behind')
     behind.axhline(0.0, color='0.4', linewidth=1.0)
-    window = 2.0 * geometry.frame_top          # half-width of the view that follows the robot
+    window = 2.0 * _top(geometry)          # half-width of the view that follows the robot
     above.set(aspect='equal', xlabel='x [m]', ylabel='y [m]', title='from above')
     above.grid(True, linewidth=0.3)
     lines = {k: behind.plot([], [], color=c, linewidth=w)[0] for k, c, w in
