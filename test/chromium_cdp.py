@@ -15,6 +15,7 @@ developer's machine, and fails under CI (``CI`` set), whose set-up installs it
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -65,6 +66,7 @@ class Chromium:
         self._profile = tempfile.TemporaryDirectory(prefix='unicycle-chromium-')
         self._proc: subprocess.Popen | None = None
         self._ws: Any = None
+        self._stack = contextlib.ExitStack()
 
     def __enter__(self) -> Chromium:
         from websockets.sync.client import connect
@@ -88,14 +90,14 @@ class Chromium:
                 pages = [t for t in json.load(r) if t.get('type') == 'page']
             if not pages:
                 time.sleep(0.05)
-        self._ws = connect(pages[0]['webSocketDebuggerUrl'], max_size=None, open_timeout=30)
+        self._ws = self._stack.enter_context(
+            connect(pages[0]['webSocketDebuggerUrl'], max_size=None, open_timeout=30))
         for domain in ('Page', 'Runtime', 'Log', 'Network'):
             self.call(f'{domain}.enable')
         return self
 
     def __exit__(self, *exc: object) -> None:
-        if self._ws is not None:
-            self._ws.close()
+        self._stack.close()
         if self._proc is not None:
             self._proc.terminate()
             try:
