@@ -4,7 +4,12 @@ from __future__ import annotations
 
 import re
 
-from unicycle_analysis.report_page import markdown_page, parameter_changes, run_page
+from unicycle_analysis.report_page import (
+    campaign_page,
+    markdown_page,
+    parameter_changes,
+    run_page,
+)
 from unicycle_analysis.summary import format_summary, judge_run
 from unicycle_scenario.spec import parse_scenario
 
@@ -68,3 +73,18 @@ def test_markdown_page_embeds_the_figures(tmp_path):
     assert '<h1>Campaign x</h1>' in text and '<td>2</td>' in text and '<li>two</li>' in text
     assert text.count('data:image/png;base64,') == 2                 # referenced + appended
     assert 'href' not in text                                        # a link is kept as text
+
+
+def test_campaign_page_is_report_md_with_every_figure(tmp_path):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(2, 1))
+    fig.subplots().bar([0, 1], [3, 1])
+    for name in ('failure_rate.png', 'envelope.png'):
+        fig.savefig(tmp_path / name)
+    (tmp_path / 'report.md').write_text('# Campaign `c`\n\n| outcome | runs |\n|---|---:|\n'
+                                        '| pass | 9 |\n| fall | 1 |\n')
+    text = campaign_page(tmp_path, 'c').read_text()
+    assert (tmp_path / 'report.html').is_file() and _external_refs(text) == []
+    assert '<td>fall</td><td>1</td>' in text
+    assert text.count('data:image/png;base64,') == 2

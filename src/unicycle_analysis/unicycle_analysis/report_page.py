@@ -38,7 +38,8 @@ from unicycle_scenario.spec import Scenario
 from .metrics import RunMetrics
 from .verdict import Verdict
 
-__all__ = ['ParameterChange', 'parameter_changes', 'run_page', 'markdown_page', 'data_uri',
+__all__ = ['ParameterChange', 'parameter_changes', 'run_page', 'markdown_page', 'campaign_page',
+           'data_uri',
            'REPORT_PAGE', 'PAGE_ANIMATION_FPS', 'PAGE_ANIMATION_SPEED', 'PAGE_MAX_FRAMES']
 
 #: file name of the page in a run (or campaign) directory
@@ -327,3 +328,15 @@ def markdown_page(markdown: str, path: str | Path, title: str, base: str | Path,
     path = Path(path)
     path.write_text(_page(title, body), encoding='utf-8')
     return path
+
+
+def campaign_page(out_dir: str | Path, title: str) -> Path:
+    """``<out_dir>/report.html``: the campaign's ``report.md`` with every figure of the
+    directory (``*.png``) embedded (:func:`markdown_page`).
+
+    :raises FileNotFoundError: when there is no ``report.md``
+    """
+    out_dir = Path(out_dir)
+    text = (out_dir / 'report.md').read_text(encoding='utf-8')
+    return markdown_page(text, out_dir / REPORT_PAGE, f'campaign {title}', out_dir,
+                         sorted(out_dir.glob('*.png')))

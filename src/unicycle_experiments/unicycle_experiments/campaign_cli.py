@@ -25,7 +25,8 @@
   does the same for ``N`` runs drawn from the campaign seed.  Each graph run must give the
   campaign's row exactly (the same outcome and every metric bit for bit), else exit 1.
 * The report (:func:`unicycle_analysis.campaign_report.write_report`): ``<out>/report.md``,
-  ``report.json``, ``failure_rate.png``, ``envelope.png``.
+  ``report.json``, ``failure_rate.png``, ``envelope.png``; and ``report.html``, all of it in
+  one self-contained page (:func:`unicycle_analysis.report_page.campaign_page`).
 
 Exit status: 0 done, 1 a graph check differed, 2 a malformed file or a campaign directory
 of another campaign, 3 runs left undone (interrupted, or errors), 130 on Ctrl-C.
@@ -52,6 +53,7 @@ from unicycle_analysis.campaign_report import (
     run_outcome,
     write_report,
 )
+from unicycle_analysis.report_page import campaign_page
 from unicycle_model.config import ConfigError
 from unicycle_scenario.campaign import Campaign, RunSpec, find_campaign, load_campaign, run_spec
 from unicycle_scenario.locate import PARAMS_FILES, default_params_files
@@ -384,6 +386,7 @@ def main(argv: list[str] | None = None) -> int:
         status = status or (0 if same else 1)
     rep = write_report(campaign, rows, out, plots=not args.no_plots)
     print((out / 'report.md').read_text(encoding='utf-8'))
+    print(f'campaign: report page {campaign_page(out, campaign.name)}')
     if status == 0 and rep['runs_done'] < campaign.runs:
         print(f'campaign: {campaign.runs - rep["runs_done"]} runs left; --resume',
               file=sys.stderr)
