@@ -10,7 +10,9 @@
 * realtime pacing of the full graph (``graph.mode: realtime``, 18.2 Hz wall-clock timer):
   real-time factor, period jitter p99 / max and missed periods, as the plant measured them
   (:mod:`unicycle_bench.bench_realtime`; machine-dependent, so no test asserts them);
-* the rclpy round-trip latency between two processes, as the reference.
+* the rclpy round-trip latency between two processes, as the reference;
+* the live viewer's cost: the full graph's real-time factor with and without it, a client
+  subscribed to every channel (:mod:`unicycle_bench.bench_viewer`).
 * start-up: per node, spawn -> imported -> constructed -> endpoints matched -> first
   step, alone and in the whole graph, and the runner's start -> step 0
   (:mod:`unicycle_bench.bench_startup`; ``python -m unicycle_bench.bench_startup``
@@ -230,17 +232,20 @@ def bench_round_trip(n: int, env: dict[str, str]) -> tuple[float, float]:
 
 def bench_graph(files, scenario, label: str, null: bool, record: bool, executor: str,
                 domain: int, workdir: Path, fidelity: str | None = None,
-                extra_env: dict[str, str] | None = None) -> tuple[float, dict[str, float]]:
-    """One lockstep graph run.
+                extra_env: dict[str, str] | None = None,
+                viewer_port: int | None = None) -> tuple[float, dict[str, float]]:
+    """One lockstep graph run (``viewer_port``: with the live viewer on that port).
 
     :returns: the real-time factor (the time source's own measurement, from its run
         report) and the CPU time of each process per simulated step [ms] (user + system,
         from ``/proc``, start-up excluded).
     """
     run_dir = workdir / label.replace(' ', '_').replace(',', '')
-    graph = build_graph(record=record)
+    graph = build_graph(record=record, view=viewer_port is not None)
     node_params = graph_node_params(scenario, run_dir, record=record, graph=graph)
     node_params.setdefault('_all', {}).setdefault('graph', {}).update(executor=executor)
+    if viewer_port is not None:
+        node_params['viewer'] = {'viewer': {'port': viewer_port}}
     if null:
         from .null_nodes import null_graph  # the product's nodes, computation taken out
         graph = null_graph(graph)
@@ -412,6 +417,12 @@ def main(argv: list[str] | None = None) -> int:
                   + ' |', '']
         results['graph_rtf'] = rtf
         results['graph_cpu_ms_per_step'] = cpu
+
+        # ---- the live viewer's cost: bench_viewer.py
+        from .bench_viewer import bench_viewer, format_viewer
+        viewer = bench_viewer(files, scenario, work / 'viewer', domain, repeat)
+        lines += format_viewer(viewer)
+        results['viewer'] = dataclasses.asdict(viewer)
 
         # ---- node glue and messaging ceiling, attempt by attempt (bench_ceiling.py)
         attempts = graph_attempts(
