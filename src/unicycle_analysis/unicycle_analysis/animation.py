@@ -16,7 +16,7 @@ pitch) and the turntable (its rim, and a mark at the turntable angle).
 The title carries the simulated time and the run's verdict.  Signs are REP 103's
 (``unicycle_model.conventions``): roll > 0 is right side down, pitch > 0 leaning forward.
 
-Formats: ``.gif`` (Pillow, a 64-colour palette per frame); ``.mp4`` (H.264 by the ffmpeg
+Formats: ``.gif`` (Pillow, one 64-colour palette); ``.mp4`` (H.264 by the ffmpeg
 program: a clear error when it is missing).  Frames are drawn on matplotlib's Agg canvas.
 No ROS dependency.
 """
@@ -153,10 +153,13 @@ def _check_format(path: Path) -> None:
 
 
 def _write_gif(path: Path, frames: list[np.ndarray], fps: float) -> None:
-    """Pillow: one adaptive 64-colour palette per frame, looping."""
+    """Pillow: one 64-colour palette for every frame (taken from a few frames together), so
+    that a frame is stored as its difference from the one before; looping."""
     from PIL import Image
 
-    images = [Image.fromarray(f[..., :3]).quantize(colors=64, method=Image.Quantize.MEDIANCUT)
+    sample = np.concatenate([f[..., :3] for f in frames[:: max(1, len(frames) // 8)]])
+    palette = Image.fromarray(sample).quantize(colors=64, method=Image.Quantize.MEDIANCUT)
+    images = [Image.fromarray(f[..., :3]).quantize(palette=palette, dither=Image.Dither.NONE)
               for f in frames]
     images[0].save(path, save_all=True, append_images=images[1:], loop=0, optimize=True,
                    duration=round(1000.0 / fps))
