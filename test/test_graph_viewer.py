@@ -19,7 +19,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from graph_helpers import REPO, offset_domain
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
@@ -28,6 +27,8 @@ from unicycle_bag.viewer_client import capture
 from unicycle_scenario import topics as T
 from unicycle_scenario.graph import DEFAULT_GRAPH
 from unicycle_viz.frames import BASE_FOOTPRINT, ODOM
+
+from graph_helpers import REPO, offset_domain
 
 pytestmark = pytest.mark.graph
 DOMAIN = 102

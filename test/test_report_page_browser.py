@@ -18,9 +18,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from chromium_cdp import Chromium, chromium_or_skip
-from graph_helpers import REPO, offset_domain
 from PIL import Image
+
+from chromium_cdp import Chromium, chromium_or_skip
+
+from graph_helpers import REPO, offset_domain
 
 pytestmark = pytest.mark.graph
 DOMAIN = 103

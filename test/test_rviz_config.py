@@ -1,22 +1,23 @@
 """``config/unicycle.rviz``: valid YAML that shows what the graph publishes.
 
 RViz cannot run here; this checks the file against the one source of the names: the
-topics (:mod:`unicycle_scenario.topics`, published by :data:`~unicycle_scenario.graph.DEFAULT_GRAPH`)
-with a display of their type and a QoS that the publisher's (:data:`unicycle_ros.qos.QOS`) matches, and the frames
+topics (:mod:`unicycle_scenario.topics`, published by
+:data:`~unicycle_scenario.graph.DEFAULT_GRAPH`) with a display of their type and a QoS that
+the publisher's (:data:`unicycle_ros.qos.QOS`) matches, and the frames
 (:mod:`unicycle_viz.frames`).
 """
 
 from __future__ import annotations
 
 import yaml
-from graph_helpers import CONFIG
 from rclpy.qos import DurabilityPolicy
 
 from unicycle_ros.qos import QOS
-
 from unicycle_scenario import topics as T
 from unicycle_scenario.graph import DEFAULT_GRAPH, QOS_CLASS
 from unicycle_viz import frames as F
+
+from graph_helpers import CONFIG
 
 #: the message type each topic display of the file reads
 DISPLAY_TYPES = {'rviz_default_plugins/RobotModel': 'std_msgs/msg/String',

@@ -24,8 +24,9 @@ The rules (docs/design.md, package rules):
     not each other (so teleop never the plant); unicycle_viz (the robot view: URDF,
     frames, dead reckoning, markers) the same; unicycle_bag (recorder, writer, reader,
     replay) the same service layers and the view's message builder; analysis model,
-    scenario, the bag reader and the view's shape and frames (the animation); bringup (launch, the graph runner and its CLIs) model,
-    scenario, lockstep, bag, analysis; unicycle_sim (the in-process runner and re-run
+    scenario, the bag reader and the view's shape and frames (the animation); bringup
+    (launch, the graph runner and its CLIs) model, scenario, lockstep, bag, analysis;
+    unicycle_sim (the in-process runner and re-run
     tools) the cores, bag, analysis, the view and the graph runner; experiments all of
     those but the bench; the bench anything -- and no package may import the bench (nor,
     but the bench, the experiments).

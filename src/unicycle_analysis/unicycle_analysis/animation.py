@@ -23,10 +23,10 @@ No ROS dependency.
 
 from __future__ import annotations
 
+import io
 import math
 import shutil
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +35,13 @@ from matplotlib.figure import Figure
 
 from unicycle_bag.run_series import RunSeries
 from unicycle_model.signals import TruthState
-from unicycle_viz.frames import BASE_FOOTPRINT, BASE_LINK, TURNTABLE_LINK, WHEEL_LINK, robot_transforms
+from unicycle_viz.frames import (
+    BASE_FOOTPRINT,
+    BASE_LINK,
+    TURNTABLE_LINK,
+    WHEEL_LINK,
+    robot_transforms,
+)
 from unicycle_viz.geometry import RobotGeometry, robot_geometry
 
 from .verdict import Verdict
@@ -206,10 +212,11 @@ def render_animation(run: RunSeries, geometry: RobotGeometry, path: str | Path,
     idx = frame_indices(run.t, fps, speed)
     x, y = tr['x'], tr['y']
     fig = Figure(figsize=size, dpi=dpi, layout='constrained')
-    FigureCanvasAgg(fig)
+    canvas = FigureCanvasAgg(fig)
     behind, above = fig.subplots(1, 2, gridspec_kw={'width_ratios': [1, 1.3]})
     reach = 1.15 * _top(geometry) + geometry.turntable_radius
-    behind.set(xlim=(-reach, reach), ylim=(-0.05, 1.1 * (_top(geometry) + geometry.turntable_radius)),
+    height = 1.1 * (_top(geometry) + geometry.turntable_radius)
+    behind.set(xlim=(-reach, reach), ylim=(-0.05, height),
                aspect='equal', xlabel='right of the heading [m]', ylabel='up [m]',
                title='from behind')
     behind.axhline(0.0, color='0.4', linewidth=1.0)
@@ -252,11 +259,12 @@ def render_animation(run: RunSeries, geometry: RobotGeometry, path: str | Path,
         head.set_text(f'{name}t = {run.t[k]:5.2f} s{fell}' + (f'   {verdict}' if verdict else ''))
 
     frames = []
-    canvas = fig.canvas
+    width, height = canvas.get_width_height()
     for n, k in enumerate(idx):
         draw(int(k))
-        canvas.draw()
-        frames.append(np.array(canvas.buffer_rgba()))
+        raw = io.BytesIO()
+        fig.savefig(raw, format='rgba', dpi=dpi)        # one Agg render, RGBA bytes
+        frames.append(np.frombuffer(raw.getvalue(), np.uint8).reshape(height, width, 4))
         if n == 0:          # the layout of the first frame holds: no re-layout per frame
             fig.set_layout_engine('none')
     if path.suffix.lower() == '.gif':

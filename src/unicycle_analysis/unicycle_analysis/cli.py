@@ -56,7 +56,8 @@ def analyze(bag: str | Path, scenario: Scenario | None = None, png: str | Path |
     :param scenario: the scenario; default: the one embedded in the bag, if any
     :param png: write the plot here (``None``: no plot)
     :param animation: write the animation here (``None``: none), ``fps`` frames per second,
-        ``speed`` simulated seconds per second (:func:`~unicycle_analysis.animation.render_animation`)
+        ``speed`` simulated seconds per second
+        (:func:`~unicycle_analysis.animation.render_animation`)
     :param page: write the run's report page here (``None``: none;
         :func:`~unicycle_analysis.report_page.run_page`)
     :raises BagReadError: when the bag cannot be read

@@ -65,12 +65,13 @@ async def _capture(url: str, seconds: float, connect_timeout: float,
                    done: Callable[[Capture], bool] | None,
                    stop: threading.Event | None) -> Capture:
     import websockets
+    from websockets.typing import Subprotocol
 
     out = Capture()
     deadline = time.monotonic() + connect_timeout
     while True:
         try:
-            ws = await websockets.connect(url, subprotocols=list(SUBPROTOCOLS),
+            ws = await websockets.connect(url, subprotocols=[Subprotocol(p) for p in SUBPROTOCOLS],
                                           max_size=None, open_timeout=connect_timeout)
             break
         except (OSError, websockets.exceptions.InvalidHandshake):

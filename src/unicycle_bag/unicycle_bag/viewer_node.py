@@ -88,19 +88,20 @@ class ViewerNode(Node):
         self._lock = threading.Lock()
         self._latched: dict[str, deque[tuple[bytes, int]]] = {
             c.topic: deque(maxlen=DEPTH) for c in self.channels if c.latched}
-        self._context = foxglove.Context()
+        self._fox_context = foxglove.Context()     # (Node._context is rclpy's)
         self._fox: dict[str, Any] = {}
+        self._stopped = False
         for ch in self.channels:
             schema = foxglove.Schema(name=ch.type, encoding=SCHEMA_ENCODING,
                                      data=ch.schema.encode('utf-8'))
             self._fox[ch.topic] = foxglove.Channel(ch.topic, schema=schema,
                                                    message_encoding=MESSAGE_ENCODING,
-                                                   context=self._context)
+                                                   context=self._fox_context)
         try:
             self.server = foxglove.start_server(
                 name='unicycle', host=self.params.host, port=self.params.port,
                 capabilities=[foxglove.Capability.Time], supported_encodings=[MESSAGE_ENCODING],
-                server_listener=_Listener(self), context=self._context,
+                server_listener=_Listener(self), context=self._fox_context,
                 message_backlog_size=self.params.backlog)
         except RuntimeError as err:
             raise ConfigError(f'viewer.host = {self.params.host!r}, viewer.port = '
@@ -143,10 +144,9 @@ class ViewerNode(Node):
 
     def close(self) -> None:
         """Stop the server (idempotent)."""
-        server = getattr(self, 'server', None)
-        if server is not None:
-            server.stop()
-            self.server = None
+        if not self._stopped:
+            self._stopped = True
+            self.server.stop()
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -146,7 +146,8 @@ ARGUMENTS = (
      'yaml, run_report.yaml, bag/)'),
     ('viewer', 'false', 'true: the live viewer, every topic on a Foxglove WebSocket server '
      '(Foxglove app: Open connection -> ws://localhost:<viewer_port>), off the step path'),
-    ('viewer_port', str(ViewerParams().port), 'TCP port of the live viewer (0: any free port, logged)'),
+    ('viewer_port', str(ViewerParams().port),
+     'TCP port of the live viewer (0: any free port, logged)'),
     ('dds_profile', None, 'Fast DDS profile of the nodes: default the shipped loopback-only '
      'config/dds/fastdds_localhost.xml; empty: none (to go off-host, with '
      'ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET); or a path'),

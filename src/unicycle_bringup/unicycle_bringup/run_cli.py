@@ -8,9 +8,10 @@ a one-screen summary: scenario, duration, verdict, max and RMS roll, wheel-speed
 heading tracking error, max turntable speed, saturation time, real-time factor (from the
 time source's run report, ``<run>/run_report.yaml``).  Writes
 ``time_histories.png`` and the report page ``report.html`` (verdict, criteria, plots, the
-animation, the parameters that differ from the defaults) beside the bag.  Exit status: 0 the verdict is a pass, 1 a fail,
-2 a malformed scenario or params file (every node's parameters are checked before any
-process starts), 3 the graph stalled or a node died (the time source included), 130 / 143
+animation, the parameters that differ from the defaults) beside the bag.  Exit status: 0
+the verdict is a pass, 1 a fail, 2 a malformed scenario or params file (every node's
+parameters are checked before any process starts), 3 the graph stalled or a node died (the
+time source included), 130 / 143
 interrupted by SIGINT / SIGTERM (the nodes are stopped, the bag is closed, no verdict).
 
 ``ROS_DOMAIN_ID``: ``--domain-id``, else ``$ROS_DOMAIN_ID`` when set, else the first free
