@@ -9,6 +9,7 @@
   <exec_depend>unicycle_model</exec_depend>
   <exec_depend>unicycle_scenario</exec_depend>
   <exec_depend>unicycle_bag</exec_depend>
+  <exec_depend>unicycle_viz</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

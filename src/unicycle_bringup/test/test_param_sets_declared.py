@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from unicycle_bringup.param_check import declared_names
-from unicycle_scenario.graph import DEFAULT_GRAPH
+from unicycle_scenario.graph import build_graph
 from unicycle_scenario.locate import default_params_files
 
 pytestmark = pytest.mark.graph      # rclpy nodes: DDS participants
@@ -33,6 +33,7 @@ NODE_CLASSES = {
         'unicycle_friction.compensator_node:FrictionCompensatorNode',
     ('unicycle_bag', 'recorder'): 'unicycle_bag.recorder_node:RecorderNode',
     ('unicycle_viz', 'robot_state'): 'unicycle_viz.robot_state_node:RobotStateNode',
+    ('unicycle_bag', 'viewer'): 'unicycle_bag.viewer_node:ViewerNode',
 }
 
 
@@ -42,13 +43,13 @@ def test_node_param_sets_match_what_the_nodes_declare(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)                    # the recorder's default bag goes here
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     files = default_params_files(CONFIG)
-    args = ['--ros-args', '-r', '__ns:=/unicycle']
+    args = ['--ros-args', '-r', '__ns:=/unicycle', '-p', 'viewer.port:=0']   # any free port
     for f in files:
         args += ['--params-file', str(f)]
     rclpy.init(args=args, domain_id=DOMAIN + int(os.environ.get('UNICYCLE_TEST_DOMAIN_OFFSET',
                                                                  '0')))
     try:
-        for spec in DEFAULT_GRAPH.all_nodes:
+        for spec in build_graph(view=True).all_nodes:
             module, _, cls = NODE_CLASSES[(spec.package, spec.executable)].partition(':')
             node = getattr(importlib.import_module(module), cls)()
             try:
