@@ -172,3 +172,16 @@ def test_viewer_serves_the_graph_in_ros2_encodings_and_tf_at_the_step_rate(tmp_p
     viewed = _digests(run_dir / 'bag')
     assert viewed[T.TF][0] > 0
     assert viewed == _digests(plain_dir / 'bag')
+
+
+def test_a_taken_viewer_port_stops_the_run_before_anything_starts(tmp_path):
+    from unicycle_bringup import run_cli
+
+    with socket.socket() as taken:
+        taken.bind(('127.0.0.1', 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        code = run_cli.main(['--scenario', 'straight', '--viewer', '--viewer-port', str(port),
+                             '--runs-dir', str(tmp_path)])
+    assert code == 2
+    assert not any(tmp_path.iterdir())                  # no run directory: nothing started

@@ -90,6 +90,24 @@ def viewer_port(text: str) -> int:
     return port
 
 
+def _viewer_port_taken(port: int | None) -> str:
+    """Why the viewer could not serve on ``port`` (default ``viewer.port``) of
+    ``viewer.host``, ``''`` when it can: checked before anything starts."""
+    import socket
+
+    from unicycle_bag.viewer_config import ViewerParams
+
+    params = ViewerParams()
+    port = params.port if port is None else port
+    with socket.socket() as probe:
+        try:
+            probe.bind((params.host, port))
+        except OSError as err:
+            return (f'the viewer cannot serve on {params.host}:{port}: {err.strerror} '
+                    '(another viewer or Foxglove bridge? give --viewer-port N, VIEWER_PORT=N)')
+    return ''
+
+
 def describe_exit(code: int | None) -> str:
     """``exit 3``, ``exit 143 (SIGTERM)``, ``killed by SIGKILL`` ... of a process."""
     if code is None:
@@ -139,6 +157,11 @@ def _run(args: argparse.Namespace) -> int:
     except (ConfigError, FileNotFoundError, ValueError) as err:
         print(f'run: {err}', file=sys.stderr)
         return 2
+    if args.viewer:
+        refused = _viewer_port_taken(args.viewer_port)
+        if refused:
+            print(f'run: {refused}', file=sys.stderr)
+            return 2
     try:
         domain, how, lock = _domain(args)
     except (ValueError, RuntimeError) as err:
