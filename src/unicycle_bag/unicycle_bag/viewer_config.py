@@ -25,11 +25,17 @@ from unicycle_model.paramset import ParamSet, param
 from unicycle_scenario.graph import DEFAULT_GRAPH, Graph
 
 from .bag_writer import QosSpec
-from .msg_definitions import message_definition, normalize_type
+from .msg_definitions import (
+    PRIMITIVES,
+    message_definition,
+    msg_file,
+    normalize_type,
+    starts_with_stamp,
+)
 from .recorder_config import RECORDER_QOS
 
-__all__ = ['ViewerParams', 'ViewerChannel', 'viewer_qos', 'viewer_channels', 'MESSAGE_ENCODING',
-           'SCHEMA_ENCODING', 'DEPTH']
+__all__ = ['ViewerParams', 'ViewerChannel', 'viewer_qos', 'viewer_channels', 'stamp_kind',
+           'MESSAGE_ENCODING', 'SCHEMA_ENCODING', 'DEPTH']
 
 #: message encoding of every channel: the CDR bytes as received
 MESSAGE_ENCODING = 'cdr'
@@ -76,6 +82,27 @@ class ViewerChannel:
         """A transient-local topic: its last messages are sent again to each new
         subscriber of the channel (as a late-joining ROS subscriber gets them)."""
         return self.qos.durability == 'transient_local'
+
+
+def stamp_kind(type_name: str) -> str:
+    """Where a message of ``type_name`` carries its time: ``'leading'`` (a header or a
+    time first: :func:`unicycle_lockstep.cdr.stamp_ns`), ``'first_element'`` (a sequence of
+    such messages first, as ``tf2_msgs/TFMessage`` and ``visualization_msgs/MarkerArray``:
+    :func:`unicycle_lockstep.cdr.first_element_stamp_ns`), ``''`` (none)."""
+    type_name = normalize_type(type_name)
+    if starts_with_stamp(type_name):
+        return 'leading'
+    for raw in msg_file(type_name).read_text(encoding='utf-8').splitlines():
+        line = raw.split('#', 1)[0].split()
+        if len(line) < 2:
+            continue
+        field_type = line[0]
+        if not field_type.endswith('[]') or field_type[:-2] in PRIMITIVES:
+            return ''                       # not an unbounded sequence of messages
+        base = field_type[:-2]
+        base = base if '/' in base else f'{type_name.split("/")[0]}/{base}'
+        return 'first_element' if starts_with_stamp(base) else ''
+    return ''
 
 
 def viewer_qos(qos_class: str) -> QosSpec:

@@ -6,9 +6,10 @@ Open the Foxglove app, *Open connection* → *Foxglove WebSocket* →
 Subscribes to every topic of the graph with ``raw=True`` (no deserialization) and logs
 each message's CDR bytes, as received, on the topic's channel
 (:mod:`unicycle_bag.viewer_config`: ``cdr`` messages, ``ros2msg`` schemas), with the
-message's own stamp as its time (simulated time in lockstep; messages without a stamp:
-the newest ``/clock``).  Each ``/clock`` is also the server's time (the SDK's ``time``
-capability), so the app's clock follows simulated time.  A latched topic's last
+message's own stamp as its time (simulated time in lockstep; a ``TFMessage`` or a
+``MarkerArray``: its first element's; messages without a stamp: the newest ``/clock``).
+Each ``/clock`` is also the server's time (the SDK's ``time`` capability), so the app's
+clock follows simulated time.  A latched topic's last
 messages are sent again to every client that subscribes to its channel.
 
 Off the step path: its own process; the WebSocket server runs on the SDK's own threads
@@ -40,6 +41,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
+from unicycle_lockstep.cdr import first_element_stamp_ns
 from unicycle_lockstep.cdr import stamp_ns as cdr_stamp_ns
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
@@ -47,7 +49,7 @@ from unicycle_ros.node import spin_turn
 from unicycle_ros.params import declare_params
 from unicycle_scenario import topics as T
 
-from .msg_definitions import MessageDefinitionError, starts_with_stamp
+from .msg_definitions import MessageDefinitionError
 from .recorder_node import message_class, qos_profile
 from .viewer_config import (
     DEPTH,
@@ -55,6 +57,7 @@ from .viewer_config import (
     SCHEMA_ENCODING,
     ViewerChannel,
     ViewerParams,
+    stamp_kind,
     viewer_channels,
 )
 
@@ -107,7 +110,8 @@ class ViewerNode(Node):
             raise ConfigError(f'viewer.host = {self.params.host!r}, viewer.port = '
                               f'{self.params.port}: cannot serve there: {err} (give another '
                               'viewer.port, e.g. --viewer-port or viewer_port:=)') from None
-        self._stamped = {c.topic: starts_with_stamp(c.type) for c in self.channels}
+        readers = {'leading': cdr_stamp_ns, 'first_element': first_element_stamp_ns}
+        self._stamp_of = {c.topic: readers.get(stamp_kind(c.type)) for c in self.channels}
         for ch in self.channels:
             self.create_subscription(message_class(ch.type), ch.topic,
                                      partial(self._on_message, ch.topic), qos_profile(ch.qos),
@@ -120,7 +124,8 @@ class ViewerNode(Node):
     def _on_message(self, topic: str, data: bytes) -> None:
         data = bytes(data)
         self.received += 1
-        stamp = cdr_stamp_ns(data) if self._stamped[topic] else None
+        reader = self._stamp_of[topic]
+        stamp = reader(data) if reader is not None else None
         if topic == self._clock_topic and stamp is not None:
             self._clock_ns = stamp
             self.server.broadcast_time(stamp)

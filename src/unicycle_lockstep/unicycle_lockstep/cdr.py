@@ -25,7 +25,8 @@ from __future__ import annotations
 
 import struct
 
-__all__ = ['stamp_ns', 'imu_fields', 'joint_velocities', 'joint_state_size']
+__all__ = ['stamp_ns', 'first_element_stamp_ns', 'imu_fields', 'joint_velocities',
+           'joint_state_size']
 
 _LE = (struct.Struct('<iI'), struct.Struct('<I'), struct.Struct('<4d'), struct.Struct('<3d'),
        struct.Struct('<2d'))
@@ -67,6 +68,26 @@ def stamp_ns(data: bytes | bytearray | memoryview) -> int | None:
     sec: int
     nanosec: int
     sec, nanosec = s[0].unpack_from(data, _HEAD)
+    if nanosec >= 1_000_000_000 or sec < 0:
+        return None
+    return sec * 1_000_000_000 + nanosec
+
+
+def first_element_stamp_ns(data: bytes | bytearray | memoryview) -> int | None:
+    """The stamp [ns] that the first element of a message starting with a sequence of
+    stamped messages starts with (``tf2_msgs/TFMessage``'s first transform,
+    ``visualization_msgs/MarkerArray``'s first marker); ``None`` for an empty sequence and
+    by the acceptance rule of :func:`stamp_ns`."""
+    s = _order(data)
+    if s is None or len(data) < _HEAD + 12:
+        return None
+    count: int
+    sec: int
+    nanosec: int
+    (count,) = s[1].unpack_from(data, _HEAD)
+    if count < 1:
+        return None
+    sec, nanosec = s[0].unpack_from(data, _HEAD + 4)
     if nanosec >= 1_000_000_000 or sec < 0:
         return None
     return sec * 1_000_000_000 + nanosec
