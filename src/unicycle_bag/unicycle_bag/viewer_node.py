@@ -25,7 +25,6 @@ taken, stops start-up with a message naming it, exit status 2.
 
 from __future__ import annotations
 
-import signal
 import sys
 import threading
 from collections import deque
@@ -45,7 +44,7 @@ from unicycle_lockstep.cdr import first_element_stamp_ns
 from unicycle_lockstep.cdr import stamp_ns as cdr_stamp_ns
 from unicycle_model.config import ConfigError
 from unicycle_model.paramset import ParameterError
-from unicycle_ros.node import spin_turn
+from unicycle_ros.node import StopSignals, spin_turn
 from unicycle_ros.params import declare_params
 from unicycle_scenario import topics as T
 
@@ -156,15 +155,10 @@ class ViewerNode(Node):
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Console script ``viewer`` (``ros2 run unicycle_bag viewer --ros-args ...``)."""
+    stop = StopSignals()        # SIGINT, SIGTERM: the loop ends at its next turn
+    stop.install()
     rclpy.init(args=list(argv) if argv is not None else sys.argv,
                signal_handler_options=SignalHandlerOptions.NO)
-    stop = {'requested': False}
-
-    def request_stop(_signum: int, _frame: Any) -> None:
-        stop['requested'] = True
-
-    signal.signal(signal.SIGINT, request_stop)
-    signal.signal(signal.SIGTERM, request_stop)
     node: ViewerNode | None = None
     status = 0
     try:
@@ -172,7 +166,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         executor = EventsExecutor()
         executor.add_node(node)
         never = Future()    # the loop ends on a signal: each turn is at most 0.1 s
-        while not stop['requested'] and rclpy.ok():
+        while stop.signum is None and rclpy.ok():
             spin_turn(executor, 'events', never)
     except (ConfigError, ParameterError, ParameterException, MessageDefinitionError) as err:
         print(f'viewer: {err}', file=sys.stderr)
