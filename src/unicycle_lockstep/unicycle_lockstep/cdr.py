@@ -1,7 +1,8 @@
 """Fields read from serialized (CDR) messages without deserializing them.
 
 The one reader of stamps on the wire: the header stamp a stamped message (or
-``rosgraph_msgs/Clock``) starts with, for the recorder's log times and the step nodes' fast
+``rosgraph_msgs/Clock``) starts with, or its first element's when it starts with a sequence
+of stamped messages (``/tf``, markers), for the recorder's log times and the step nodes' fast
 path; and the fields a step node uses from ``Imu`` / ``JointState``.  rclpy turns every
 received message into a Python object -- for ``sensor_msgs/Imu`` a header, a time, a
 quaternion, three vectors and three numpy covariance arrays, ≈ 28 µs; ``JointState`` ≈
@@ -74,19 +75,18 @@ def stamp_ns(data: bytes | bytearray | memoryview) -> int | None:
 
 
 def first_element_stamp_ns(data: bytes | bytearray | memoryview) -> int | None:
-    """The stamp [ns] that the first element of a message starting with a sequence of
-    stamped messages starts with (``tf2_msgs/TFMessage``'s first transform,
-    ``visualization_msgs/MarkerArray``'s first marker); ``None`` for an empty sequence and
-    by the acceptance rule of :func:`stamp_ns`."""
+    """The stamp [ns] of the first element of the sequence a serialized message starts
+    with, when its elements start with a header (``tf2_msgs/TFMessage``,
+    ``visualization_msgs/MarkerArray``); ``None`` for an empty sequence and as
+    :func:`stamp_ns`."""
     s = _order(data)
     if s is None or len(data) < _HEAD + 12:
         return None
-    count: int
-    sec: int
-    nanosec: int
     (count,) = s[1].unpack_from(data, _HEAD)
     if count < 1:
         return None
+    sec: int
+    nanosec: int
     sec, nanosec = s[0].unpack_from(data, _HEAD + 4)
     if nanosec >= 1_000_000_000 or sec < 0:
         return None
