@@ -26,11 +26,10 @@ from unicycle_scenario.graph import DEFAULT_GRAPH, Graph
 
 from .bag_writer import QosSpec
 from .msg_definitions import (
-    PRIMITIVES,
     message_definition,
-    msg_file,
     normalize_type,
     starts_with_stamp,
+    starts_with_stamped_sequence,
 )
 from .recorder_config import RECORDER_QOS
 
@@ -89,20 +88,9 @@ def stamp_kind(type_name: str) -> str:
     time first: :func:`unicycle_lockstep.cdr.stamp_ns`), ``'first_element'`` (a sequence of
     such messages first, as ``tf2_msgs/TFMessage`` and ``visualization_msgs/MarkerArray``:
     :func:`unicycle_lockstep.cdr.first_element_stamp_ns`), ``''`` (none)."""
-    type_name = normalize_type(type_name)
     if starts_with_stamp(type_name):
         return 'leading'
-    for raw in msg_file(type_name).read_text(encoding='utf-8').splitlines():
-        line = raw.split('#', 1)[0].split()
-        if len(line) < 2:
-            continue
-        field_type = line[0]
-        if not field_type.endswith('[]') or field_type[:-2] in PRIMITIVES:
-            return ''                       # not an unbounded sequence of messages
-        base = field_type[:-2]
-        base = base if '/' in base else f'{type_name.split("/")[0]}/{base}'
-        return 'first_element' if starts_with_stamp(base) else ''
-    return ''
+    return 'first_element' if starts_with_stamped_sequence(type_name) else ''
 
 
 def viewer_qos(qos_class: str) -> QosSpec:
