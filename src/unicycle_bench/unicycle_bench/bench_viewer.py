@@ -1,12 +1,13 @@
 """The live viewer's cost on the lockstep graph: its real-time factor with and without it.
 
 The full graph (recorder on, EventsExecutor) runs the bench's scenario flat out, in
-interleaved pairs: once without the viewer, once with it and a Foxglove protocol client
-(:func:`unicycle_bag.viewer_client.capture`, in a thread of this process) subscribed to
-every channel for the whole run -- the viewer forwarding everything, the worst case.  The
-row is the medians, their ratio, the viewer's CPU time per simulated step, and what the
-client received (the viewer drops the oldest messages of a client that falls behind:
-``viewer.backlog``; the graph never waits for it).  Machine- and load-dependent: no test
+interleaved rounds: without the viewer; with it and no client (nothing is forwarded); with
+it and a Foxglove protocol client (:func:`unicycle_bag.viewer_client.capture`, in a thread
+of this process) subscribed to every channel for the whole run -- the viewer forwarding
+everything, the worst case.  The rows are the medians, their ratio to the run without,
+the viewer's CPU time per simulated step, and what the client received (the viewer drops
+the oldest messages of a client that falls behind: ``viewer.backlog``; the graph never
+waits for it).  Machine- and load-dependent: no test
 asserts these figures.
 
 ``python -m unicycle_bench.bench_viewer [--repeat 3] [--scenario default] [--out DIR]``
@@ -33,8 +34,10 @@ class ViewerCost:
     """The figures of the row.
 
     :param rtf_without: real-time factors of the runs without the viewer
+    :param rtf_idle: ... with the viewer and no client
     :param rtf_with: ... with the viewer and one client
-    :param viewer_cpu_ms: the viewer's CPU time per simulated step [ms], per run
+    :param idle_cpu_ms: the viewer's CPU time per simulated step [ms] without a client
+    :param viewer_cpu_ms: the viewer's CPU time per simulated step [ms] with the client
     :param received: messages the client received, per run
     :param steps: steps of each run
     :param load_before: load average before the block
@@ -42,7 +45,9 @@ class ViewerCost:
     """
 
     rtf_without: list[float]
+    rtf_idle: list[float]
     rtf_with: list[float]
+    idle_cpu_ms: list[float]
     viewer_cpu_ms: list[float]
     received: list[int]
     steps: int
@@ -65,19 +70,28 @@ def bench_viewer(files, scenario, workdir: Path, domain: int, repeat: int = 3) -
 
     before = load_average()
     without: list[float] = []
+    idle: list[float] = []
     with_viewer: list[float] = []
+    idle_cpu: list[float] = []
     cpu: list[float] = []
     received: list[int] = []
     steps = round(scenario.duration * _sample_rate(files))
+    kinds = ('without', 'idle', 'client')
     for i in range(repeat):
-        for viewed in ((False, True) if i % 2 == 0 else (True, False)):
-            label = f'viewer {i}' if viewed else f'no viewer {i}'
-            if not viewed:
+        for kind in (kinds if i % 2 == 0 else kinds[::-1]):
+            label = f'viewer {kind} {i}'
+            if kind == 'without':
                 rtf, _ = bench_graph(files, scenario, label, False, True, 'events', domain,
                                      workdir)
                 without.append(rtf)
                 continue
             port = _free_port()
+            if kind == 'idle':
+                rtf, per_step = bench_graph(files, scenario, label, False, True, 'events',
+                                            domain, workdir, viewer_port=port)
+                idle.append(rtf)
+                idle_cpu.append(per_step.get('viewer', float('nan')))
+                continue
             stop = threading.Event()
             got: dict[str, int] = {}
 
@@ -96,28 +110,31 @@ def bench_viewer(files, scenario, workdir: Path, domain: int, repeat: int = 3) -
             with_viewer.append(rtf)
             cpu.append(per_step.get('viewer', float('nan')))
             received.append(got.get('n', 0))
-        print(f'[bench] viewer round {i + 1}/{repeat}: without {without[-1]:.2f}, with '
-              f'{with_viewer[-1]:.2f}, client got {received[-1]} messages', flush=True)
-    return ViewerCost(without, with_viewer, cpu, received, steps, before, load_average())
+        print(f'[bench] viewer round {i + 1}/{repeat}: without {without[-1]:.2f}, no client '
+              f'{idle[-1]:.2f}, with a client {with_viewer[-1]:.2f} (it got {received[-1]} '
+              'messages)', flush=True)
+    return ViewerCost(without, idle, with_viewer, idle_cpu, cpu, received, steps, before,
+                      load_average())
 
 
 def format_viewer(cost: ViewerCost) -> list[str]:
     """The markdown block of :func:`bench_viewer`."""
-    off, on = statistics.median(cost.rtf_without), statistics.median(cost.rtf_with)
-    runs = len(cost.rtf_with)
+    off = statistics.median(cost.rtf_without)
+    rows = [('without the viewer', cost.rtf_without, None),
+            ('with the viewer, no client', cost.rtf_idle, cost.idle_cpu_ms),
+            ('with the viewer and a client on every channel', cost.rtf_with, cost.viewer_cpu_ms)]
     return ['## Live viewer (Foxglove WebSocket server) on the lockstep graph', '',
-            f'Full graph, recorder on, flat out; median of {runs} runs each, interleaved; the '
-            f'viewer with one protocol client subscribed to every channel. Load average '
+            f'Full graph, recorder on, flat out; median of {len(cost.rtf_without)} runs each, '
+            f'interleaved; the client is a protocol client in the bench process. Load average '
             f'{cost.load_before} before, {cost.load_after} after.', '',
-            '| configuration | real-time factor | runs |', '|---|---:|---|',
-            f'| without the viewer | {off:.2f}× | '
-            f'{", ".join(f"{r:.1f}" for r in cost.rtf_without)} |',
-            f'| with the viewer and a client | {on:.2f}× | '
-            f'{", ".join(f"{r:.1f}" for r in cost.rtf_with)} |', '',
-            f'With / without: **{100 * on / off:.0f} %**; the viewer process used '
-            f'{statistics.median(cost.viewer_cpu_ms):.2f} ms CPU per simulated step; the '
-            f'client received {statistics.median(cost.received):.0f} messages per run '
-            f'({cost.steps} steps).', '']
+            '| configuration | real-time factor | of without | viewer CPU per step | runs |',
+            '|---|---:|---:|---:|---|',
+            *(f'| {name} | {statistics.median(r):.2f}× | '
+              f'{100 * statistics.median(r) / off:.0f} % | '
+              f'{"–" if c is None else f"{statistics.median(c):.2f} ms"} | '
+              f'{", ".join(f"{x:.1f}" for x in r)} |' for name, r, c in rows), '',
+            f'The client received {statistics.median(cost.received):.0f} messages per run '
+            f'({cost.steps} steps); the viewer drops what a client does not take in time.', '']
 
 
 def main(argv: list[str] | None = None) -> int:
