@@ -49,6 +49,7 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from launch import LaunchDescription
+from unicycle_bag.viewer_config import ViewerParams
 from unicycle_bringup.arguments import check_launch_arguments
 from unicycle_bringup.param_check import check_run_params
 from unicycle_bringup.run_cli import EXIT_MEANING, print_verdict
@@ -83,7 +84,8 @@ def _nodes(context):
         scenario_dir = (os.environ.get('UNICYCLE_SCENARIO_DIR')
                         or os.path.join(config_dir, 'scenarios'))
         user = LaunchConfiguration('run_params').perform(context)
-        graph = build_graph(record=record)
+        view = LaunchConfiguration('viewer').perform(context).lower() == 'true'
+        graph = build_graph(record=record, view=view)
         scenario = load_scenario(find_scenario(name, scenario_dir))
         check_params_files(files, graph)
         check_run_params(scenario, files, graph, mode, after=[Path(user)] if user else [],
@@ -98,6 +100,9 @@ def _nodes(context):
     run_dir = new_run_dir(runs_dir, 'launch')
     node_params = graph_node_params(scenario, run_dir, record=record, mode=mode, graph=graph,
                                     files=files)
+    if view:
+        node_params['viewer'] = {'viewer': {
+            'port': int(LaunchConfiguration('viewer_port').perform(context))}}
     # the nodes get the run's parameters as the runner gives them: a params file (a launch
     # parameter dict would reach rcl through launch_ros's own YAML dump, which writes
     # lists as !!python/tuple)
@@ -140,7 +145,7 @@ def _end(code: int, scenario=None, run_dir: Path | None = None, mode: str = '') 
         try:
             report = read_run_report(run_dir)
             code = print_verdict(scenario, run_dir, mode, report.real_time_factor
-                                 if report is not None else float('nan'))
+                                 if report is not None else float('nan'), report)
         except (OSError, ValueError) as err:
             print(f'run: the run cannot be judged: {err}', file=sys.stderr)
             code = 3
@@ -184,6 +189,10 @@ ARGUMENTS = (
      'false: no recorder'),
     ('runs_dir', 'runs', 'where the run directory launch-<timestamp>/ is created (run_params.'
      'yaml, run_report.yaml, bag/)'),
+    ('viewer', 'false', 'true: the live viewer, every topic on a Foxglove WebSocket server '
+     '(Foxglove app: Open connection -> ws://localhost:<viewer_port>), off the step path'),
+    ('viewer_port', str(ViewerParams().port),
+     'TCP port of the live viewer (0: any free port, logged)'),
     ('dds_profile', None, 'Fast DDS profile of the nodes: default the shipped loopback-only '
      'config/dds/fastdds_localhost.xml; empty: none (to go off-host, with '
      'ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET); or a path'),

@@ -55,6 +55,7 @@ NODE_PARAM_SETS: dict[tuple[str, str], tuple[tuple[str, str], ...]] = {
         _GRAPH, _ROBOT, ('unicycle_friction.compensator:CompensatorParams', 'friction')),
     ('unicycle_bag', 'recorder'): (
         ('unicycle_bag.recorder_config:RecorderParams', 'recorder'),),
+    ('unicycle_bag', 'viewer'): (('unicycle_bag.viewer_config:ViewerParams', 'viewer'),),
     ('unicycle_viz', 'robot_state'): (
         _GRAPH, _LIMITS, _ROBOT, ('unicycle_viz.view_params:ViewParams', 'view')),
 }

@@ -7,9 +7,11 @@ run to ``runs/<scenario>-<timestamp>/bag``, reads the bag back with rosbags, and
 a one-screen summary: scenario, duration, verdict, max and RMS roll, wheel-speed and
 heading tracking error, max turntable speed, saturation time, real-time factor (from the
 time source's run report, ``<run>/run_report.yaml``).  Writes
-``time_histories.png`` beside the bag.  Exit status: 0 the verdict is a pass, 1 a fail,
-2 a malformed scenario or params file (every node's parameters are checked before any
-process starts), 3 the graph stalled or a node died (the time source included), 130 / 143
+``time_histories.png`` and the report page ``report.html`` (verdict, criteria, plots, the
+animation, the parameters that differ from the defaults) beside the bag.  Exit status: 0
+the verdict is a pass, 1 a fail, 2 a malformed scenario or params file (every node's
+parameters are checked before any process starts), 3 the graph stalled or a node died (the
+time source included), 130 / 143
 interrupted by SIGINT / SIGTERM (the nodes are stopped, the bag is closed, no verdict).
 
 ``ROS_DOMAIN_ID``: ``--domain-id``, else ``$ROS_DOMAIN_ID`` when set, else the first free
@@ -28,8 +30,9 @@ import sys
 from pathlib import Path
 
 from unicycle_model.config import ConfigError
-from unicycle_scenario.graph import Graph, build_graph
+from unicycle_scenario.graph import VIEWER, Graph, build_graph
 from unicycle_scenario.locate import default_params_files
+from unicycle_scenario.report import RunReport, read_run_report
 from unicycle_scenario.run_params import check_params_files, graph_node_params, new_run_dir
 from unicycle_scenario.spec import Scenario, resolve_scenario
 
@@ -55,6 +58,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--pace', type=float, default=None,
                     help='lockstep: step no faster than this multiple of real time (1.0: an '
                          'operator can drive it); default graph.pace (0: flat out)')
+    ap.add_argument('--viewer', action='store_true',
+                    help='serve the graph live to the Foxglove app (ws://localhost:PORT, '
+                         'unicycle_bag.viewer_node), off the step path')
+    ap.add_argument('--viewer-port', type=viewer_port, default=None,
+                    help='TCP port of the viewer (default viewer.port, 8765)')
     ap.add_argument('--domain-id', type=int, default=None,
                     help='ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID when set, else the first '
                          'free domain on this host)')
@@ -67,6 +75,35 @@ def main(argv: list[str] | None = None) -> int:
     print(f'run: exit status {code} ({EXIT_MEANING.get(code, "?")})',
           file=sys.stderr if code else sys.stdout)
     return code
+
+
+def viewer_port(text: str) -> int:
+    """``--viewer-port``: an integer in [0, 65535] (0: any free port)."""
+    try:
+        port = int(text)
+    except ValueError:
+        port = -1
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f'{text!r}: expected a TCP port in [0, 65535]')
+    return port
+
+
+def _viewer_port_taken(port: int | None) -> str:
+    """Why the viewer could not serve on ``port`` (default ``viewer.port``) of
+    ``viewer.host``, ``''`` when it can: checked before anything starts."""
+    import socket
+
+    from unicycle_bag.viewer_config import ViewerParams
+
+    params = ViewerParams()
+    port = params.port if port is None else port
+    with socket.socket() as probe:
+        try:
+            probe.bind((params.host, port))
+        except OSError as err:
+            return (f'the viewer cannot serve on {params.host}:{port}: {err.strerror} '
+                    '(another viewer or Foxglove bridge? give --viewer-port N, VIEWER_PORT=N)')
+    return ''
 
 
 def describe_exit(code: int | None) -> str:
@@ -111,10 +148,13 @@ def _given_domain(args: argparse.Namespace) -> tuple[int, str] | None:
     return None
 
 
-def print_verdict(scenario: Scenario, run_dir: Path, mode: str, real_time_factor: float) -> int:
+def print_verdict(scenario: Scenario, run_dir: Path, mode: str, real_time_factor: float,
+                  report: RunReport | None = None) -> int:
     """The verdict block of a completed run: its bag (``run_dir/bag``) read back, judged,
-    plotted (``time_histories.png`` beside it) and summarized on stdout.
+    plotted (``time_histories.png`` beside it), summarized on stdout, and its report page
+    written (``report.html``, :func:`_report_page`).
 
+    :param report: the time source's run report (``None``: read from ``run_dir``)
     :returns: the exit status, 0 a pass, 1 a fail
     """
     from unicycle_analysis.plot import plot_run
@@ -124,9 +164,12 @@ def print_verdict(scenario: Scenario, run_dir: Path, mode: str, real_time_factor
     run = load_run(run_dir / 'bag')
     metrics, verdict = judge_run(scenario, run)
     png = plot_run(run, run_dir / 'time_histories.png', title=f'{scenario.name} ({mode})')
-    print(format_summary(scenario, metrics, verdict, real_time_factor, run_dir / 'bag', png))
+    summary = format_summary(scenario, metrics, verdict, real_time_factor, run_dir / 'bag', png)
+    if report is None:
+        report = read_run_report(run_dir)
+    print(summary + _report_page(run_dir, run, scenario, metrics, verdict, summary, report,
+                                 png))
     return 0 if verdict.passed else 1
-
 
 def _domain(args: argparse.Namespace) -> tuple[int, str, DomainLock | None]:
     """The run's domain, how it was chosen, and the lock that holds it (a domain another
@@ -142,7 +185,7 @@ def _domain(args: argparse.Namespace) -> tuple[int, str, DomainLock | None]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    graph = build_graph(record=True)
+    graph = build_graph(record=True, view=args.viewer)
     try:
         scenario = resolve_scenario(args.scenario)
         files = default_params_files()
@@ -153,6 +196,11 @@ def _run(args: argparse.Namespace) -> int:
     except (ConfigError, FileNotFoundError, ValueError) as err:
         print(f'run: {err}', file=sys.stderr)
         return 2
+    if args.viewer:
+        refused = _viewer_port_taken(args.viewer_port)
+        if refused:
+            print(f'run: {refused}', file=sys.stderr)
+            return 2
     try:
         domain, how, lock = _domain(args)
     except (ConfigError, RuntimeError) as err:
@@ -169,9 +217,16 @@ def _run(args: argparse.Namespace) -> int:
     print(f'run: scenario {scenario.name!r} ({scenario.duration:g} s, {args.mode}), '
           f'ROS_DOMAIN_ID={domain} ({how}), every node its own process; output {run_dir}',
           flush=True)
+    if args.viewer:
+        from unicycle_bag.viewer_config import ViewerParams
+        port = ViewerParams().port if args.viewer_port is None else args.viewer_port
+        print(f'run: live view: Foxglove app -> Open connection -> Foxglove WebSocket -> '
+              f'ws://localhost:{port}', flush=True)
     node_params = graph_node_params(scenario, run_dir, mode=args.mode, graph=graph, files=files)
     if args.pace is not None:
         node_params[graph.time_source.name].setdefault('graph', {})['pace'] = float(args.pace)
+    if args.viewer and args.viewer_port is not None:
+        node_params.setdefault(VIEWER.name, {})['viewer'] = {'port': args.viewer_port}
     try:
         result = run_graph(files, run_dir, node_params, graph=graph,
                            env={'ROS_DOMAIN_ID': str(domain)},
@@ -195,7 +250,19 @@ def _run(args: argparse.Namespace) -> int:
         for line in (run_dir / 'logs' / 'plant.log').read_text(errors='replace').splitlines()[-5:]:
             print(f'  plant: {line}', file=sys.stderr)
         return 3
-    return print_verdict(scenario, run_dir, args.mode, rtf)
+    return print_verdict(scenario, run_dir, args.mode, rtf, result.report)
+
+
+def _report_page(run_dir: Path, run, scenario, metrics, verdict, summary, report, png) -> str:
+    """Write ``<run>/report.html`` (:func:`unicycle_analysis.report_page.run_page`); the
+    summary's line naming it (a page that cannot be written is said, the verdict stands)."""
+    from unicycle_analysis.report_page import REPORT_PAGE, run_page
+    try:
+        page = run_page(run_dir / REPORT_PAGE, run, scenario, metrics, verdict, summary,
+                        report, png, run_dir / 'bag')
+    except Exception as err:  # noqa: BLE001 - the run's verdict does not depend on the page
+        return f'\nReport        not written: {type(err).__name__}: {err}'
+    return f'\nReport        {page}'
 
 
 def main_entry() -> None:

@@ -32,6 +32,8 @@
   <name>.md`` (a generated block), its figures and rows there, and the campaign's row of
   ``docs/results/chapter5.md`` (:mod:`unicycle_experiments.campaign_docs`, whose
   ``check_block`` re-derives them).
+* ``report.html``: all of it in one self-contained page
+  (:func:`unicycle_analysis.report_page.campaign_page`).
 
 Exit status: 0 done, 1 a graph check differed, 2 a malformed file or a campaign directory
 of another campaign, 3 runs left undone (interrupted, or errors), 130 on Ctrl-C.
@@ -58,6 +60,7 @@ from unicycle_analysis.campaign_report import (
     run_outcome,
     write_report,
 )
+from unicycle_analysis.report_page import campaign_page
 from unicycle_experiments.campaign_docs import compensator_notes, write_docs
 from unicycle_model.config import ConfigError
 from unicycle_scenario.campaign import (
@@ -455,6 +458,7 @@ def main(argv: list[str] | None = None) -> int:
     rep = write_report(campaign, rows, out, plots=not args.no_plots,
                        notes=compensator_notes(params))
     print((out / 'report.md').read_text(encoding='utf-8'))
+    print(f'campaign: report page {campaign_page(out, campaign.name)}')
     if args.write_docs:
         if rep['runs_done'] < campaign.runs:
             print(f'campaign: --write-docs needs every run; {campaign.runs - rep["runs_done"]} '

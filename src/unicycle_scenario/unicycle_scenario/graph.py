@@ -29,8 +29,8 @@ from dataclasses import dataclass
 
 from . import topics as T
 
-__all__ = ['NodeSpec', 'Graph', 'ROLES', 'FIXED_NODES', 'OBSERVERS', 'RECORDER', 'build_graph',
-           'DEFAULT_GRAPH', 'QOS_CLASS']
+__all__ = ['NodeSpec', 'Graph', 'ROLES', 'FIXED_NODES', 'OBSERVERS', 'RECORDER', 'VIEWER',
+           'build_graph', 'DEFAULT_GRAPH', 'QOS_CLASS']
 
 #: QoS class of each topic (``unicycle_ros.qos`` maps a class to a profile):
 #: ``stream`` reliable keep-last; ``setpoint`` reliable transient-local; ``clock``
@@ -113,6 +113,10 @@ OBSERVERS: tuple[NodeSpec, ...] = (
 #: The recorder: subscribes to every topic of the graph (:meth:`Graph.recorded_topics`).
 RECORDER = NodeSpec('recorder', 'unicycle_bag', 'recorder')
 
+#: The live viewer: serves every topic of the graph on a Foxglove WebSocket server.  Not
+#: a participant and no step input: nothing waits for it, it publishes nothing.
+VIEWER = NodeSpec('viewer', 'unicycle_bag', 'viewer', participant=False)
+
 
 @dataclass(frozen=True)
 class Graph:
@@ -124,6 +128,7 @@ class Graph:
     :param nodes: the fixed computing nodes, in the order of one step's data flow
     :param record: whether the recorder is part of the graph
     :param observers: nodes off the step path (:data:`OBSERVERS`)
+    :param view: whether the live viewer is part of the graph
     """
 
     time_source: NodeSpec
@@ -131,6 +136,7 @@ class Graph:
     nodes: tuple[NodeSpec, ...] = FIXED_NODES
     record: bool = True
     observers: tuple[NodeSpec, ...] = OBSERVERS
+    view: bool = False
 
     # ------------------------------------------------------------------ node lists
     @property
@@ -140,9 +146,10 @@ class Graph:
 
     @property
     def all_nodes(self) -> tuple[NodeSpec, ...]:
-        """Every node, the recorder (when recording) and the observers included."""
-        return (*((RECORDER,) if self.record else ()), *self.computing, *self.observers,
-                self.time_source)
+        """Every node, the recorder (when recording), the observers and the viewer (when
+        viewing) included."""
+        return (*((RECORDER,) if self.record else ()), *((VIEWER,) if self.view else ()),
+                *self.computing, *self.observers, self.time_source)
 
     @property
     def start_order(self) -> tuple[NodeSpec, ...]:
@@ -306,7 +313,7 @@ class Graph:
 
 def build_graph(commander: str = 'scenario', time_source: str = 'plant',
                 record: bool = True, extra: Iterable[NodeSpec] = (),
-                observe: bool = True) -> Graph:
+                observe: bool = True, view: bool = False) -> Graph:
     """The graph with the chosen implementation of each role.
 
     :param commander: one of ``ROLES['commander']``
@@ -316,6 +323,7 @@ def build_graph(commander: str = 'scenario', time_source: str = 'plant',
     :param observe: include the observers (:data:`OBSERVERS`: the robot view); without
         them, record only with a ``recorder.topics`` list (the recorder's default is
         :data:`DEFAULT_GRAPH`'s topics, and it waits for a publisher of each)
+    :param view: include the live viewer
     :raises ValueError: for an unknown implementation, naming the known ones
     """
     chosen = {'commander': commander, 'time_source': time_source}
@@ -325,7 +333,7 @@ def build_graph(commander: str = 'scenario', time_source: str = 'plant',
             raise ValueError(f'{role} = {impl!r}: expected one of {", ".join(ROLES[role])}')
         specs[role] = ROLES[role][impl]
     graph = Graph(specs['time_source'], specs['commander'], (*FIXED_NODES, *extra), record,
-                  OBSERVERS if observe else ())
+                  OBSERVERS if observe else (), view)
     graph.check()
     return graph
 
