@@ -36,6 +36,11 @@
         initial_k2: 1.0             # N m (x psidot/Omega)
         footprint_length: 0.04      # m, l_fp (eq 3.3)
         lateral_p33: 0.04           # P33 (eq 3.68); 1/n_t: same gain as mrac_yaw
+        lateral_p31: 0.0            # s, P31 (eq 3.59): 0 = P diagonal (docs/thesis.md)
+        lateral_p32: 0.0            # P32 (eq 3.59): 0 = P diagonal
+        start_from_nominal: true    # c_hat starts at xi_nom(Omega) (bumpless); false: initial_c
+        initial_c: 0.0              # N m, the cold start's c_hat
+        regressor_dead_band: 0.0    # rad/s, no adaptation while |psidot| <= this (0: off)
         turntable_gain: 0.5         # gamma_2 x I3t (eq 3.87)
         max_estimate: 20.0          # N m: clamp + report as diverging
         pin_report_samples: 18      # ~1 s at the bound -> reported on /diagnostics

@@ -328,3 +328,78 @@ def test_live_stick_speed_change_reaches_the_turntable_law():
     out = c.step(meas(0.0, turntable_speed=0.2), 0.01)          # now taken as stuck:
     d = ROBOT.turntable_friction.deadband                         # the dead band is broken
     assert out.gamma == pytest.approx(0.01 + d / N_T, abs=1e-9)
+
+
+# ------------------------------------------------------------- the discrete gain limit
+def _sliding_errors(method, gain, steps=12, c_true=1.0):
+    """c_hat - c_true per sample on the Euler yaw plant of the law's own model, sliding
+    (psidot stays > 0), no noise: the case :func:`coulomb_contraction` describes."""
+    c = comp(method, **PLAIN, bound=False, gain=gain, max_estimate=1000.0)
+    r, errs = 20.0, []
+    for _ in range(steps):
+        out = c.step(meas(r), 0.0)
+        errs.append(out.estimates[0] - c_true)
+        r = MODEL.predict(r, 0.0, OMEGA, out.gamma, friction=c_true)
+    return np.array(errs), c.law
+
+
+@pytest.mark.parametrize('method', ['mrac_yaw', 'mrac_lateral'])
+@pytest.mark.parametrize('fraction', [0.3, 0.9, 1.1])
+def test_coulomb_error_contracts_by_the_derived_factor_per_sample(method, fraction):
+    from unicycle_friction.mrac import coulomb_contraction
+    limit = comp(method, **PLAIN).law.gain_limit
+    errs, law = _sliding_errors(method, fraction * limit)
+    lam = coulomb_contraction(fraction * limit, MODEL.period, MODEL.inertia, MODEL.inertia)
+    assert law.gain_limit == pytest.approx(2 * MODEL.inertia ** 2 / MODEL.period ** 2)
+    # the first sample has no error; from then on each sample multiplies the error by lambda
+    assert errs[2:] / errs[1:-1] == pytest.approx(np.full(len(errs) - 2, lam), rel=1e-9)
+    assert (abs(errs[-1]) < abs(errs[1])) == (fraction < 1.0)
+
+
+def test_gain_limit_is_23_9_at_18_2_hz_and_refuses_bad_arguments():
+    from unicycle_friction.mrac import coulomb_gain_limit
+    assert MODEL.inertia == pytest.approx(0.1898, abs=5e-5)           # m22, eq 4.100
+    assert coulomb_gain_limit(1 / 18.2, 0.1898, 0.1898) == pytest.approx(23.86, abs=0.01)
+    with pytest.raises(ValueError, match='period'):
+        coulomb_gain_limit(0.0, 0.1898, 0.1898)
+
+
+# ------------------------------------------------------------- initial estimate
+def test_cold_start_begins_at_initial_c_and_bumpless_is_the_default():
+    assert BASE.mrac.start_from_nominal                     # config/friction.yaml
+    for nominal in (False, True):
+        c = comp(**PLAIN | {'nominal': nominal}, start_from_nominal=False, initial_c=0.0)
+        assert c.step(meas(0.2), 0.0).estimates[0] == 0.0
+        c = comp(**PLAIN | {'nominal': nominal}, start_from_nominal=False, initial_c=2.9)
+        assert c.step(meas(0.2), 0.0).estimates[0] == pytest.approx(2.9)
+
+
+def test_initial_c_above_max_estimate_is_refused_naming_both():
+    with pytest.raises(ParameterError, match='initial_c.*max_estimate'):
+        params(**PLAIN, start_from_nominal=False, initial_c=30.0, max_estimate=20.0)
+
+
+# ------------------------------------------------------------- regressor dead band
+def test_dead_band_stops_the_update_on_yaw_rates_inside_it_only():
+    c = comp(**PLAIN, regressor_dead_band=0.01)
+    c.step(meas(0.005), 0.0)
+    start = c.estimates()[0]
+    c.step(meas(0.009), 0.0)                       # error != 0, |psidot| in the band
+    assert c.estimates()[0] == start
+    c.step(meas(0.2), 0.0)                         # outside: it adapts
+    assert c.estimates()[0] != start
+
+
+# ------------------------------------------------------------- full P row (eq 3.59)
+def test_full_p_row_weighs_the_roll_errors_and_zero_gives_the_diagonal_law():
+    diag = comp('mrac_lateral', **PLAIN, lateral_p33=1 / N_T)
+    full = comp('mrac_lateral', **PLAIN, lateral_p33=1 / N_T, lateral_p31=0.3,
+                lateral_p32=0.9)
+    zero = comp('mrac_lateral', **PLAIN, lateral_p33=1 / N_T, lateral_p31=0.0,
+                lateral_p32=0.0)
+    for c in (diag, full, zero):
+        c.step(meas(0.2, roll_rate=0.0), 0.0)
+    # the same yaw-rate error, plus a roll-rate error only the full row sees
+    outs = [c.step(meas(0.2, roll_rate=0.05), 0.0) for c in (diag, full, zero)]
+    assert outs[0].estimates == outs[2].estimates
+    assert outs[1].estimates[0] != outs[0].estimates[0]

@@ -4,8 +4,12 @@ Three laws, registered as ``friction.method`` values:
 
 * ``mrac_yaw`` (:class:`MracYaw`, eq 3.37-3.46): reference model = the yaw equation
   without friction (eq 3.38, discretized as eq 3.11) driven by Gamma_gs; tracking error
-  ``e = psidot_p - psidot_m``; Lyapunov update ``xi_dot = -(gamma/I3) e dF/dxi``
-  (eq 3.45, 3.112); command ``Gamma = Gamma_gs + F_hat/n_t`` (eq 3.40).
+  ``e = psidot_p - psidot_m``; update ``xi_dot = -(gamma/I3) e dF/dxi`` (eq 3.45, 3.112,
+  derived there from a Lyapunov function); command ``Gamma = Gamma_gs + F_hat/n_t``
+  (eq 3.40).  With the reset of fix 1 the Lyapunov argument no longer applies: the
+  implemented update is a one-step gradient on the eq 3.12 residual, and what holds is
+  its discrete contraction, :func:`coulomb_contraction` (stable only below
+  :func:`coulomb_gain_limit`, 23.9 at 18.2 Hz).
 * ``mrac_lateral`` (:class:`MracLateral`, eq 3.48-3.69): reference model = the full
   lateral model (roll rate, roll, yaw rate; :class:`~unicycle_friction.reference.
   LateralReferenceModel`); update ``xi_dot = -Gamma L' B' P e`` (eq 3.61) with P and
@@ -50,10 +54,15 @@ grows c_hat into a period-2 yaw oscillation: 480 deg/s peak-to-peak on ``default
 ``docs/thesis.md#chapter-3-friction-and-its-compensation``), then the command uses ``L_k``
 and ``e_k``, then the model predicts ``psidot_ref,k+1`` from Gamma_gs,k (eq 3.38: the
 model is driven by the linear command, the plant by the compensated one).  The first
-sample has no error and does not adapt.  Bumpless start: every law starts from the
-nominal model (c_hat = xi_nom(Omega) at its first sample, delta = 0), never from zero; a
-live change of ``nominal`` keeps c_hat continuous; a change of ``structure`` restarts
-the estimates.  Estimates beyond ``max_estimate`` are clamped and reported as diverging;
+sample has no error and does not adapt.  Bumpless start (the default,
+``start_from_nominal``): every law starts from the nominal model (c_hat = xi_nom(Omega)
+at its first sample), so that a live switch of method does not jump; ``start_from_nominal:
+false`` starts c_hat at ``initial_c`` instead (a cold start); a live change of
+``nominal`` keeps c_hat continuous; a change of ``structure`` restarts the estimates.
+``regressor_dead_band`` > 0 stops the Coulomb update while |psidot_meas| is within the
+band (there the gyro's bias and noise, not the motion, decide sgn(psidot)); the command
+keeps sgn(psidot).  ``mrac_lateral`` with ``lateral_p31``/``lateral_p32`` != 0 weighs
+the roll-rate and roll errors by the third row of P (eq 3.61, full P of eq 3.59).  Estimates beyond ``max_estimate`` are clamped and reported as diverging;
 an estimate held at its bound for ``pin_report_samples`` samples is reported as pinned
 (both in :attr:`CompensatorOutput.status`, which the node puts on ``/diagnostics``).
 """
@@ -82,12 +91,57 @@ from .yaw_model import YawModel, YawReferenceModel
 if TYPE_CHECKING:  # pragma: no cover
     from .compensator import CompensatorParams
 
-__all__ = ['MracParams', 'MracYaw', 'MracLateral', 'MracTurntable', 'STRUCTURES']
+__all__ = ['MracParams', 'MracYaw', 'MracLateral', 'MracTurntable', 'STRUCTURES',
+           'coulomb_contraction', 'coulomb_gain_limit']
 
 #: Friction structures of the MRAC (fix 3, eq 3.107-3.109).
 STRUCTURES = ('coulomb', 'papadopoulos')
 
 _HISTORY = 64  # heading samples kept for the sideslip estimate (eq 3.5)
+
+
+def coulomb_contraction(gain: float, period: float, law_inertia: float,
+                        plant_inertia: float) -> float:
+    """Per-sample factor of the Coulomb estimate's error with the reset every sample.
+
+    Derivation (the discrete law as implemented, module doc).  With z = 1 (eq 3.97) the
+    reference at sample k is propagated one sample from the measured psidot_{k-1} by eq
+    3.11, driven by Gamma_gs; over the same sample the plant, sliding with Coulomb friction
+    ``F = c s`` (``s = sgn(psidot)``), received ``n_t Gamma_gs + c_hat_{k-1} s - c s``
+    (eq 3.40 with the estimate of the previous sample).  Everything else cancels, so the
+    error is ``e_k = dT (c_hat_{k-1} - c) s / I_p`` (eq 3.12 read backwards: a one-step
+    residual), and the update ``c_hat_k = c_hat_{k-1} - gamma dT e_k s / I_law`` (eq 3.112
+    as implemented) gives::
+
+        c_hat_k - c = (1 - gamma dT^2 / (I_law I_p)) (c_hat_{k-1} - c)
+
+    a one-step gradient on the eq 3.12 residual, not the Lyapunov law of eq 3.41-3.46
+    (which assumes continuous time and a reference that is never reset).  With
+    ``I_law = I_p = 0.1898`` kg*m^2 and dT = 1/18.2 s the factor is ``1 - 0.0838 gamma``.
+
+    :param gain: gamma (``friction.mrac.gain``) [N*m*kg*m^2/rad].
+    :param period: dT [s].
+    :param law_inertia: I_law, the inverse of the law's gain scale (``1/I3`` of
+        ``mrac_yaw``, ``B3 P33`` of ``mrac_lateral``) [kg*m^2].
+    :param plant_inertia: I_p, the plant's effective yaw inertia [kg*m^2].
+    :returns: the factor lambda [1]; the error decays iff ``|lambda| < 1``.
+    """
+    return 1.0 - gain * period ** 2 / (law_inertia * plant_inertia)
+
+
+def coulomb_gain_limit(period: float, law_inertia: float, plant_inertia: float) -> float:
+    """Largest gain for which :func:`coulomb_contraction` is inside the unit circle,
+    ``gamma < 2 I_law I_p / dT^2`` (23.9 for the yaw law at 18.2 Hz).  A necessary
+    condition: it covers the sliding plant only, not stiction, the roll loop or the dither.
+    Arguments as :func:`coulomb_contraction`.
+
+    :raises ValueError: when an argument is not finite and > 0.
+    """
+    for name, value in (('period', period), ('law_inertia', law_inertia),
+                        ('plant_inertia', plant_inertia)):
+        if not (math.isfinite(value) and value > 0.0):
+            raise ValueError(f'coulomb_gain_limit: {name} = {value!r} must be finite and > 0')
+    return 2.0 * law_inertia * plant_inertia / period ** 2
 
 
 def _p(unit: str, low: float | None, high: float | None, doc: str, source: str,
@@ -136,6 +190,24 @@ class MracParams(ParamSet):
     lateral_p33: float = _p('1', 1.0e-6, 100.0,
                             'P33 of the full-lateral update law (P diagonal)',
                             'eq 3.65, 3.68; 1/n_t = the yaw law')
+    lateral_p31: float = _p('s', -100.0, 100.0,
+                            'P31 of the full-lateral update law: weight of the roll-rate '
+                            'error (0: P diagonal)',
+                            'eq 3.59, 3.61 (third row of P)')
+    lateral_p32: float = _p('1', -1000.0, 1000.0,
+                            'P32 of the full-lateral update law: weight of the roll error '
+                            '(0: P diagonal)',
+                            'eq 3.59, 3.61 (third row of P)')
+    start_from_nominal: bool = _p('', None, None,
+                                  'start c_hat at xi_nom(Omega) (bumpless); false: at '
+                                  'initial_c', 'eq 3.124; starting value')
+    initial_c: float = _p('N*m', 0.0, 1000.0,
+                          'initial c_hat when start_from_nominal is false (cold start)',
+                          'starting value; must not exceed max_estimate')
+    regressor_dead_band: float = _p('rad/s', 0.0, 1.0,
+                                    'no adaptation while |psidot_meas| <= this (the gyro '
+                                    'bias and noise decide sgn(psidot) there); 0: off',
+                                    'sgn(psidot) of eq 3.112 on a biased gyro')
     turntable_gain: float = _p('N*m*kg*m^2/rad', 0.0, 1.0e4,
                                'adaptation gain of the drive-train sliding level c_t_hat',
                                'eq 3.87')
@@ -157,6 +229,10 @@ class MracParams(ParamSet):
                 f'mrac.dither_a = {a!r} with mrac.dither_beta = {b!r} violates the '
                 f'stability bound 1 - beta <= a <= 1 + beta (eq 3.116): allowed a in '
                 f'[{1.0 - b:g}, {1.0 + b:g}]')
+        if self.initial_c > self.max_estimate:
+            raise ParameterError(
+                f'mrac.initial_c = {self.initial_c!r} N*m exceeds mrac.max_estimate = '
+                f'{self.max_estimate!r} N*m: allowed [0, {self.max_estimate:g}]')
         if self.nominal and self.structure != 'coulomb':
             raise ParameterError(
                 f'mrac.nominal = true needs mrac.structure = \'coulomb\' (the nominal model '
@@ -225,6 +301,18 @@ class _Mrac:
 
     def _new_params(self, params: CompensatorParams) -> None:
         """New ``friction.*`` of the same method (after the common handling)."""
+
+    def _adaptation_error(self, e: float) -> float:
+        """The error the update multiplies, in units of the yaw-rate error [rad/s]
+        (the yaw-rate error itself but for the full-P lateral law)."""
+        return e
+
+    @property
+    def gain_limit(self) -> float:
+        """Largest Coulomb ``gain`` for which the update with the reset every sample
+        contracts (:func:`coulomb_gain_limit`; the plant's effective yaw inertia m22)
+        [N*m*kg*m^2/rad]."""
+        return coulomb_gain_limit(self._dt, 1.0 / self._scale(), self._model.inertia)
 
     # ------------------------------------------------------------------ protocol
     @property
@@ -302,8 +390,9 @@ class _Mrac:
     def _start(self, omega: float) -> None:
         p = self._params.mrac
         nom = self._nominal(omega)
+        start = nom if p.start_from_nominal else p.initial_c   # bumpless: xi_nom(Omega)
         self._c_base = nom if p.nominal else 0.0
-        self._adapt = 0.0 if p.nominal else nom   # c_hat = xi_nom(Omega) either way
+        self._adapt = start - self._c_base
         self._k1, self._k2 = p.initial_k1, p.initial_k2
         self._ct = self._robot.turntable_friction.coulomb
         self._started = True
@@ -354,11 +443,13 @@ class _Mrac:
             self._history.append(self._heading)
             r1, r2 = self._sideslip(m)
         if math.isfinite(e):
+            e_a = self._adaptation_error(e)
             if coulomb:
-                self._adapt -= p.gain * g * e * r1                         # eq 3.112/3.123
+                r_a = 0.0 if abs(m.yaw_rate) <= p.regressor_dead_band else r1
+                self._adapt -= p.gain * g * e_a * r_a                      # eq 3.112/3.123
             else:
-                self._k1 -= p.gain_k1 * g * e * r1                          # eq 3.68
-                self._k2 -= p.gain_k2 * g * e * r2
+                self._k1 -= p.gain_k1 * g * e_a * r1                        # eq 3.68
+                self._k2 -= p.gain_k2 * g * e_a * r2
         if coulomb:
             c, why = self._limit(self._c_base + self._adapt, lo)
             self._adapt = c - self._c_base
@@ -451,14 +542,23 @@ class MracLateral(_Mrac):
     def _error(self, m: Measurement) -> tuple[float, float]:
         ref = self._ref_model.reference
         if ref is None:
+            self._e_roll = (math.nan, math.nan)
             return math.nan, math.nan
+        self._e_roll = (m.roll_rate - ref[0], m.roll - ref[1])
         return m.yaw_rate - ref[2], ref[2]
+
+    def _adaptation_error(self, e: float) -> float:
+        # (P e)_3 / P33 of eq 3.61: the third row of P weighs all three errors
+        p = self._params.mrac
+        e1, e2 = self._e_roll
+        return e + (p.lateral_p31 * e1 + p.lateral_p32 * e2) / p.lateral_p33
 
     def _predict(self, m: Measurement, gamma_gs: float, gamma_a: float) -> None:
         self._ref_model.step((m.roll_rate, m.roll, m.yaw_rate), m.wheel_speed, gamma_gs)
 
     def _reset_model(self) -> None:
         self._ref_model.reset()
+        self._e_roll = (math.nan, math.nan)
 
     def _set_reset_every(self, z: int) -> None:
         self._ref_model.reset_every = z

@@ -1,0 +1,51 @@
+"""What holds for the MRAC laws as implemented (:mod:`unicycle_experiments.mrac_analysis`):
+every configured Coulomb gain inside its law's discrete limit, and P of eq 3.59."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from unicycle_experiments.mrac_analysis import (
+    MRAC_METHODS,
+    configured_gains,
+    gain_limits,
+    lyapunov_p,
+    robot_params,
+)
+from unicycle_model.lateral import lateral_coefficients, lateral_matrices
+
+
+def test_every_configured_gain_is_inside_every_laws_discrete_limit():
+    gains = configured_gains()
+    assert gains[0].source == 'config/friction.yaml'
+    for g in gains:
+        for method in MRAC_METHODS:
+            assert 0.0 < g.gain < g.limits[method], (g.source, method, g.gain, g.limits)
+
+
+def test_the_limit_follows_the_law_gain_scale():
+    # mrac_lateral's scale is B3 P33: doubling P33 halves its limit
+    from unicycle_experiments.mrac_analysis import friction_params
+    base = friction_params()
+    one = gain_limits(base)['mrac_lateral']
+    two = gain_limits(base.replace(mrac=base.mrac.replace(lateral_p33=2 * base.mrac.lateral_p33)))
+    assert two == pytest.approx(one / 2)
+
+
+@pytest.mark.parametrize('states', [3, 5])
+def test_p_of_eq_3_59_solves_the_lyapunov_equation_and_is_not_diagonal(states):
+    robot = robot_params()
+    p = lyapunov_p(4.0, robot, states)
+    assert p == pytest.approx(p.T)
+    assert np.all(np.linalg.eigvalsh(p) > 0.0)
+    # not diagonal: the roll-rate and roll weights of the third row dwarf P33
+    assert abs(p[2, 0]) > 3 * p[2, 2] and abs(p[2, 1]) > 10 * p[2, 2]
+    # and it is the solution: A_m' P + P A_m = -I on the 3-state loop
+    if states == 3:
+        from unicycle_control.lateral_design import thesis_inner_gains
+        a, b = lateral_matrices(robot, 4.0)
+        a_m = a - b @ thesis_inner_gains(4.0)[None, :]
+        assert a_m.T @ p + p @ a_m == pytest.approx(-np.eye(3), abs=1e-9)
+    # P33 of either loop is larger than the 1/n_t that makes mrac_lateral = mrac_yaw
+    assert p[2, 2] > 1.0 / lateral_coefficients(robot).n_t
