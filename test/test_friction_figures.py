@@ -13,32 +13,30 @@ from __future__ import annotations
 
 import pytest
 
-from unicycle_experiments.friction_eval import Case, available_variants, run_case
-from unicycle_experiments.friction_figures import FIGURES, FigureVerdict, judge_figure
+from unicycle_experiments.friction_eval import Case, run_case
+from unicycle_experiments.friction_figures import (
+    FIGURES,
+    FigureVerdict,
+    figure_runs,
+    judge_figure,
+)
 
-_runs: dict[tuple[str, str], Case] = {}
+_runs: dict[tuple[str, str, str], Case] = {}
 
 
 def _verdict(number: str) -> FigureVerdict:
     fig = FIGURES[number]
     try:
-        cases = {}
-        for label in fig.variants:
-            key = (fig.scenario, label)
-            if key not in _runs:
-                _runs[key] = run_figure_variant(number, label)
-            cases[label] = _runs[key]
+        runs = figure_runs(number)
     except KeyError as err:
         pytest.skip(str(err.args[0]))
+    cases = {}
+    for label, (variant, extra) in runs.items():
+        key = (fig.scenario, variant, repr(sorted((n, sorted(v.items())) for n, v in extra.items())))
+        if key not in _runs:
+            _runs[key] = run_case(fig.scenario, variant, extra=extra)
+        cases[label] = _runs[key]
     return judge_figure(number, cases)
-
-
-def run_figure_variant(number: str, label: str) -> Case:
-    """One variant of a figure (KeyError when its law is not registered)."""
-    fig = FIGURES[number]
-    if label not in {v.label for v in available_variants()}:
-        raise KeyError(f'fig {number}: variant {label} not available (law not registered)')
-    return run_case(fig.scenario, label, extra=fig.extra)
 
 
 def _check(number: str) -> None:
@@ -54,8 +52,42 @@ def test_fig_3_12_without_error_reset_balance_is_lost_with_reset_it_holds():
     _check('3.12')
 
 
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    'ours differs: below the discrete gain limit the unbounded estimate drifts slowly '
+    'negative (gain 5: min c-hat -1.05 N*m, seed 1) but balance holds (max |roll| 1.8 deg, '
+    'no fall in 40 s); the thesis lost balance at ~12 s'))
 def test_fig_3_13_unbounded_estimate_goes_negative_and_balance_is_lost():
     _check('3.13')
+
+
+def test_fig_3_13_drift_is_slow_and_below_the_discrete_limit():
+    v = _verdict('3.13')
+    assert v.checks['estimate goes negative'], v.text()
+    assert v.checks['slow drift (gain inside the limit, |c-hat| < 5 N*m)'], v.text()
+
+
+def test_fig_adaptation_instability_above_the_limit_runs_the_estimate_to_its_clamp():
+    _check('adaptation_instability')
+
+
+_COLD = ('Coulomb, bumpless', 'Coulomb, c-hat = 0', 'Coulomb, c-hat = 2x',
+         'Papadopoulos, bumpless', 'Papadopoulos, K2-hat = 0', 'Papadopoulos, K2-hat = 2x')
+_COLD_XFAIL = {
+    'Coulomb, c-hat = 2x': 'ours: from 2x the plant level c-hat sits at ~1.3x it until '
+                           '~90 s, then converges: later than 60 s',
+    'Papadopoulos, K2-hat = 2x': 'ours: 2 x the plant K2 (43 N*m) over-cancels the tire '
+                                 'friction and the robot falls at 0.9 s',
+}
+
+
+@pytest.mark.parametrize('label', [
+    pytest.param(x, marks=pytest.mark.xfail(strict=True, raises=AssertionError,
+                                            reason=_COLD_XFAIL[x]))
+    if x in _COLD_XFAIL else x for x in _COLD])
+def test_fig_cold_start_each_start_converges_within_60_s(label):
+    from unicycle_experiments.friction_figures import COLD_TIME
+    v = _verdict('cold_start')
+    assert v.checks[f'{label} converges by {COLD_TIME:g} s'], v.text()
 
 
 def test_fig_3_14_bounded_estimate_stays_positive_and_holds():

@@ -29,7 +29,8 @@ def test_the_limit_follows_the_law_gain_scale():
     from unicycle_experiments.mrac_analysis import friction_params
     base = friction_params()
     one = gain_limits(base)['mrac_lateral']
-    two = gain_limits(base.replace(mrac=base.mrac.replace(lateral_p33=2 * base.mrac.lateral_p33)))
+    two = gain_limits(base.replace(
+        mrac=base.mrac.replace(lateral_p33=2 * base.mrac.lateral_p33)))['mrac_lateral']
     assert two == pytest.approx(one / 2)
 
 

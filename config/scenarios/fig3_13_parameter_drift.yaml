@@ -7,7 +7,7 @@ name: fig3_13_parameter_drift
 description: >
   Straight ahead at 3.3 rad/s, 0.5 deg initial roll (little excitation: the yaw rate sits
   near 0, where the Coulomb regressor sgn(psi-dot) carries mostly noise), 40 s, with a
-  high adaptation gain (parameters below).
+  raised adaptation gain, well inside the discrete limit (parameters below).
 duration: 40.0                 # s
 seed: 1
 initial:
@@ -17,13 +17,14 @@ initial:
 setpoints: []
 parameters:
   friction_compensator:
-    # Adaptation gain 40 x config/friction.yaml's 0.5: with the default gain the unbounded
-    # estimate never leaves [0.9, 1.7] N m on this run (the tire friction keeps it up); the
-    # thesis's gain is not printed.  Measured (seeds 1-3): gain 5 -> c-hat down to -1.4 N m,
-    # roll RMS 0.6 deg (holds); 10 -> -20 N m (the max_estimate clamp) on 2 of 3 seeds,
-    # roll RMS 6-7.5 deg; 20 -> -20 N m on every seed, max |roll| 15-16 deg, RMS 7.2-7.5
-    # deg; bounded at gain 20: RMS 0.45-0.53 deg.
-    friction.mrac.gain: 20.0
+    # Adaptation gain 10 x config/friction.yaml's 0.5, 21 % of the discrete limit 23.9
+    # (docs/thesis.md#open-points, unicycle_friction.mrac.coulomb_gain_limit): the slow
+    # drift of fig 3.13.  At the configured 0.5 the unbounded estimate stays positive on
+    # this run.  Measured (mrac_unbounded, seeds 1-3): gain 2 -> c-hat down to -0.14 ...
+    # -0.59 N m, gain 5 -> -1.05 ... -1.55 N m, no fall; from gain 8 (2 of 3 seeds) the
+    # estimate runs to the -20 N m clamp (friction.mrac.max_estimate), yaw rate ~800 deg/s
+    # -- the loop going unstable, its own figure (friction_figures, adaptation_instability).
+    friction.mrac.gain: 5.0
 criteria:
   # No turntable-speed bound: spin-up under sustained yaw torque is chapter 5's concern
   # (table 5.1); the chapter-3 figures judge balance.

@@ -88,6 +88,18 @@ class Figure:
     judge: Judge
     estimate: str = ''
     extra: Mapping[str, Mapping[str, object]] = field(default_factory=dict)
+    #: several runs of the variants: label -> (variant, further node values); default one
+    #: run per variant, labelled by it
+    runs: Callable[[], Mapping[str, tuple[str, Mapping[str, Mapping[str, object]]]]] | None = None
+    #: > 0: every run's ``friction.mrac.gain`` is this multiple of the law's discrete limit
+    #: (:func:`unicycle_friction.mrac.coulomb_gain_limit`, computed, never copied)
+    gain_over_limit: float = 0.0
+
+    @property
+    def file_name(self) -> str:
+        """The PNG's name: ``fig3_12.png`` for a thesis figure, ``<name>.png`` else."""
+        return (f'fig{self.number.replace(".", "_")}.png' if self.number[0].isdigit()
+                else f'{self.number}.png')
 
 
 def plant_lumped_level(wheel_speed: float, scale: float = 1.0) -> float:
@@ -156,16 +168,171 @@ def _estimate_or_nan(c: Case, prefix: str) -> np.ndarray:
         return np.full(c.series.steps, np.nan)
 
 
-def judge_3_13(cases: Mapping[str, Case]) -> FigureVerdict:
-    """Fig 3.13: unbounded, the estimate goes negative and balance is lost (thesis: at
-    t ~ 12 s)."""
-    c = cases['mrac_unbounded']
+#: A slow drift (fig 3.13) keeps |c-hat| below this [N*m]: a quarter of the +-20 N*m clamp
+#: (friction.mrac.max_estimate) that the unstable adaptation loop runs into.
+DRIFT_BOUND = 5.0
+
+
+def _gain_and_limit(c: Case) -> tuple[float, float]:
+    """(``friction.mrac.gain`` of the run, the discrete limit of ``mrac_yaw`` for it)."""
+    from .mrac_analysis import friction_params, gain_limits
+    p = friction_params(dict(c.scenario.node_params.get('friction_compensator', {})))
+    return p.mrac.gain, gain_limits(p)['mrac_yaw']
+
+
+def _drift_numbers(c: Case) -> dict[str, float]:
     est = _estimate(c, 'c')
-    lo = float(np.nanmin(est))
-    checks = {'estimate goes negative': lo < 0.0, 'balance lost': _lost_balance(c)}
-    return FigureVerdict('3.13', 'without bounding the Coulomb estimate drifts negative and '
-                         'balance is lost', all(checks.values()),
-                         {'min c-hat [N*m]': lo, **_roll_numbers('unbounded', c)}, checks)
+    gain, limit = _gain_and_limit(c)
+    return {'gain': gain, 'discrete limit': limit, 'gain/limit': gain / limit,
+            'min c-hat [N*m]': float(np.nanmin(est)),
+            'max |c-hat| [N*m]': float(np.nanmax(np.abs(est))),
+            'max |yaw rate| [deg/s]': float(np.max(np.abs(c.series.truth['yaw_rate']))) / DEG,
+            **_roll_numbers('unbounded', c)}
+
+
+def judge_3_13(cases: Mapping[str, Case]) -> FigureVerdict:
+    """Fig 3.13: unbounded, the estimate slowly drifts negative and balance is lost
+    (thesis: at t ~ 12 s).  Judged: the estimate goes negative; the drift is slow -- the
+    gain inside the discrete limit and |c-hat| below :data:`DRIFT_BOUND` (not the
+    adaptation loop going unstable, :func:`judge_instability`); balance lost."""
+    c = cases['mrac_unbounded']
+    n = _drift_numbers(c)
+    checks = {'estimate goes negative': n['min c-hat [N*m]'] < 0.0,
+              'slow drift (gain inside the limit, |c-hat| < 5 N*m)':
+                  n['gain/limit'] < 1.0 and n['max |c-hat| [N*m]'] < DRIFT_BOUND,
+              'balance lost': _lost_balance(c)}
+    return FigureVerdict('3.13', 'without bounding the Coulomb estimate slowly drifts '
+                         'negative and balance is lost', all(checks.values()), n, checks)
+
+
+def judge_instability(cases: Mapping[str, Case]) -> FigureVerdict:
+    """Not a thesis figure: the fig 3.13 run with the gain above the discrete limit
+    (:func:`unicycle_friction.mrac.coulomb_gain_limit`).  Judged: the estimate runs to the
+    ``max_estimate`` clamp (reported as diverging) -- the adaptation loop unstable."""
+    c = cases['mrac_unbounded']
+    n = _drift_numbers(c)
+    from .mrac_analysis import friction_params
+    cap = friction_params().mrac.max_estimate
+    checks = {'gain above the limit': n['gain/limit'] > 1.0,
+              'estimate runs to the clamp': n['max |c-hat| [N*m]'] >= 0.999 * cap}
+    return FigureVerdict('adaptation_instability', 'above the discrete limit the adaptation '
+                         'loop is unstable: the estimate runs to its clamp',
+                         all(checks.values()), n, checks)
+
+
+# ------------------------------------------------------------------ cold start
+#: Cold start, Coulomb law on the Coulomb plant: converged once the median of c-hat over
+#: every 10 s window to the end of the run lies within this fraction of the plant's lumped
+#: sliding level (:func:`plant_lumped_level`) ...
+COLD_COULOMB_BAND = 0.30
+#: Papadopoulos law on the Papadopoulos plant: converged once every 10 s window's relative
+#: residual RMS(F-hat - F)/RMS(F) (F the plant's true tire torque; F-hat = 0 gives 1) to the
+#: end of the run is below this ...
+COLD_RESIDUAL = 0.65
+#: Either law: converged from this time on [s] at the latest (half the run).
+COLD_TIME = 60.0
+#: The cold-start scenario's wheel speed [rad/s] (config/scenarios/cold_start.yaml).
+COLD_SPEED = 4.0
+
+
+def plant_scrub_coefficient() -> float:
+    """K2 of the plant's Papadopoulos tire model [N*m] (config/plant.yaml)."""
+    from unicycle_plant.params import PlantParams
+    from unicycle_scenario.locate import default_params_files
+    from unicycle_sim.inprocess import node_paramset
+    return node_paramset(default_params_files(), 'plant', PlantParams, 'plant').scrub_coefficient
+
+
+def cold_start_runs() -> dict[str, tuple[str, dict[str, dict[str, object]]]]:
+    """The cold-start runs: each law from its bumpless start, from zero and from twice the
+    true parameter of the plant model it assumes (the Papadopoulos law on the plant's
+    Papadopoulos tire model; ``max_estimate`` raised to 50 N*m so that 2 K2 is not clamped)."""
+    level = plant_lumped_level(COLD_SPEED)
+    k2 = plant_scrub_coefficient()
+    cold = {'friction.mrac.start_from_nominal': False}
+    pap = {'plant': {'plant.tire_model': 'papadopoulos'}}
+    return {
+        'Coulomb, bumpless': ('mrac_coulomb', {}),
+        'Coulomb, c-hat = 0': ('mrac_coulomb', {'friction_compensator': cold
+                                                | {'friction.mrac.initial_c': 0.0}}),
+        'Coulomb, c-hat = 2x': ('mrac_coulomb', {'friction_compensator': cold | {
+            'friction.mrac.initial_c': 2.0 * level}}),
+        'Papadopoulos, bumpless': ('mrac_papadopoulos', pap),
+        'Papadopoulos, K2-hat = 0': ('mrac_papadopoulos', pap | {'friction_compensator': {
+            'friction.mrac.initial_k2': 0.0}}),
+        'Papadopoulos, K2-hat = 2x': ('mrac_papadopoulos', pap | {'friction_compensator': {
+            'friction.mrac.initial_k2': 2.0 * k2, 'friction.mrac.max_estimate': 50.0}}),
+    }
+
+
+def _windows(t: np.ndarray, width: float) -> list[tuple[float, np.ndarray]]:
+    edges = np.arange(0.0, float(t[-1]) - width + 1e-9, width)
+    return [(float(a), (t >= a) & (t < a + width)) for a in edges]
+
+
+def _settled_from(t: np.ndarray, ok: list[tuple[float, bool]]) -> float:
+    """Start of the first window from which every window to the end is ok (NaN: none)."""
+    start = math.nan
+    for a, good in reversed(ok):
+        if not good:
+            break
+        start = a
+    return start
+
+
+def coulomb_convergence(c: Case) -> tuple[float, np.ndarray]:
+    """(time from which c-hat stays within :data:`COLD_COULOMB_BAND` of the plant's level
+    [s] (NaN: never, or it fell), the 10 s medians of c-hat / level)."""
+    t, est = c.series.t, _estimate(c, 'c')
+    level = plant_lumped_level(c.scenario.initial.wheel_speed)
+    ratios = np.array([np.nanmedian(est[w]) / level for _, w in _windows(t, 10.0)])
+    ok = [(a, bool(abs(r - 1.0) <= COLD_COULOMB_BAND))
+          for (a, _), r in zip(_windows(t, 10.0), ratios)]
+    return (math.nan if c.metrics.fell else _settled_from(t, ok)), ratios
+
+
+def papadopoulos_residuals(c: Case) -> tuple[float, np.ndarray]:
+    """(time from which the relative residual stays below :data:`COLD_RESIDUAL` [s] (NaN:
+    never, or it fell), the residual per 10 s window)."""
+    t = c.series.t
+    f_hat = c.series.friction['friction_estimate']
+    f = -c.series.truth['yaw_friction_torque']      # the torque the estimate cancels
+    res = []
+    for _, w in _windows(t, 10.0):
+        ref = float(np.sqrt(np.nanmean(f[w] ** 2)))
+        res.append(float(np.sqrt(np.nanmean((f_hat[w] - f[w]) ** 2))) / ref
+                   if ref > 0.0 else math.nan)
+    ok = [(a, bool(r <= COLD_RESIDUAL)) for (a, _), r in zip(_windows(t, 10.0), res)]
+    return (math.nan if c.metrics.fell else _settled_from(t, ok)), np.array(res)
+
+
+def judge_cold_start(cases: Mapping[str, Case]) -> FigureVerdict:
+    """Not a thesis figure: convergence from a cold start.  Coulomb law (``mrac_coulomb``)
+    on the Coulomb plant: from each start the 2 s means of c-hat stay within
+    :data:`COLD_COULOMB_BAND` of the plant's lumped sliding level from
+    :data:`COLD_TIME` at the latest.  Papadopoulos law (``mrac_papadopoulos``) on
+    the Papadopoulos plant: the relative residual of the predicted tire friction stays below
+    :data:`COLD_RESIDUAL` from :data:`COLD_TIME` at the latest."""
+    numbers: dict[str, float] = {'plant lumped level [N*m]': plant_lumped_level(COLD_SPEED),
+                                 'plant K2 [N*m]': plant_scrub_coefficient()}
+    checks = {}
+    for label, c in cases.items():
+        if label.startswith('Coulomb'):
+            when, ratios = coulomb_convergence(c)
+            numbers[f'{label}: c-hat / level, first 10 s'] = float(ratios[0])
+            numbers[f'{label}: c-hat / level, 10-20 s'] = float(ratios[1])
+            numbers[f'{label}: c-hat / level, last 10 s'] = float(ratios[-1])
+        else:
+            when, res = papadopoulos_residuals(c)
+            numbers[f'{label}: K2-hat at the end [N*m]'] = float(_estimate(c, 'K2')[-1])
+            numbers[f'{label}: final residual'] = float(res[-1]) if res.size else math.nan
+        numbers[f'{label}: converged from [s]'] = when
+        numbers[f'{label}: fell at [s]'] = (c.metrics.fall_time if c.metrics.fall_time
+                                            is not None else math.nan)
+        checks[f'{label} converges by {COLD_TIME:g} s'] = bool(when <= COLD_TIME)
+    return FigureVerdict('cold_start', 'from a cold start (zero, twice the true parameter) '
+                         'the Coulomb and Papadopoulos laws converge', all(checks.values()),
+                         numbers, checks)
 
 
 def judge_3_14(cases: Mapping[str, Case]) -> FigureVerdict:
@@ -371,6 +538,11 @@ FIGURES: dict[str, Figure] = {f.number: f for f in (
            ('mrac_no_reset', 'mrac_coulomb'), judge_3_12, 'c'),
     Figure('3.13', 'parameter drift without bounding', 'fig3_13_parameter_drift',
            ('mrac_unbounded',), judge_3_13, 'c'),
+    Figure('adaptation_instability', 'the fig 3.13 run above the discrete gain limit '
+           '(1.25 x), not a thesis figure', 'fig3_13_parameter_drift', ('mrac_unbounded',),
+           judge_instability, 'c', gain_over_limit=1.25),
+    Figure('cold_start', 'convergence from a cold start, not a thesis figure', 'cold_start',
+           ('mrac_coulomb', 'mrac_papadopoulos'), judge_cold_start, runs=cold_start_runs),
     Figure('3.14', 'bounded parameter', 'fig3_13_parameter_drift', ('mrac_coulomb',),
            judge_3_14, 'c'),
     Figure('3.15a', 'MRAC, Coulomb model', 'fig3_15_16_friction_models', ('mrac_coulomb',),
@@ -386,8 +558,27 @@ FIGURES: dict[str, Figure] = {f.number: f for f in (
 )}
 
 
-def run_figure(number: str, seed: int | None = None) -> dict[str, Case]:
-    """Run a figure's variants on its scenario, in process.
+def _merge(*extras: Mapping[str, Mapping[str, object]]) -> dict[str, dict[str, object]]:
+    out: dict[str, dict[str, object]] = {}
+    for extra in extras:
+        for node, values in extra.items():
+            out.setdefault(node, {}).update(values)
+    return out
+
+
+def instability_gain(factor: float, scenario: str) -> float:
+    """``factor`` times the discrete limit of ``mrac_yaw`` with the scenario's
+    ``friction.*`` values [N*m*kg*m^2/rad]."""
+    from unicycle_scenario.spec import resolve_scenario
+
+    from .mrac_analysis import friction_params, gain_limits
+    values = resolve_scenario(scenario).node_params.get('friction_compensator', {})
+    return factor * gain_limits(friction_params(dict(values)))['mrac_yaw']
+
+
+def figure_runs(number: str) -> dict[str, tuple[str, dict[str, dict[str, object]]]]:
+    """The runs of figure ``number``: label -> (variant label, node values
+    ``{node: {name: value}}``).
 
     :raises KeyError: for an unknown figure or a variant whose law is not registered.
     """
@@ -397,7 +588,23 @@ def run_figure(number: str, seed: int | None = None) -> dict[str, Case]:
     if missing:
         raise KeyError(f'fig {number}: variant(s) {", ".join(missing)} not available (law not '
                        f'registered or not in VARIANTS)')
-    return {x: run_case(fig.scenario, x, seed, extra=fig.extra) for x in fig.variants}
+    runs = fig.runs() if fig.runs is not None else {x: (x, {}) for x in fig.variants}
+    gain: dict[str, dict[str, object]] = {}
+    if fig.gain_over_limit > 0.0:
+        gain = {'friction_compensator': {
+            'friction.mrac.gain': instability_gain(fig.gain_over_limit, fig.scenario)}}
+    return {label: (variant, _merge(fig.extra, extra, gain))
+            for label, (variant, extra) in runs.items()}
+
+
+def run_figure(number: str, seed: int | None = None) -> dict[str, Case]:
+    """Run a figure's runs (:func:`figure_runs`) on its scenario, in process.
+
+    :raises KeyError: for an unknown figure or a variant whose law is not registered.
+    """
+    fig = FIGURES[number]
+    return {label: run_case(fig.scenario, variant, seed, extra=extra)
+            for label, (variant, extra) in figure_runs(number).items()}
 
 
 def judge_figure(number: str, cases: Mapping[str, Case]) -> FigureVerdict:
@@ -430,6 +637,33 @@ def plot_figure(number: str, cases: Mapping[str, Case], path: Path,
         ax.set_ylabel('friction parameter ĉ [N·m]')
         ax.legend()
         ax.grid(True, alpha=0.3)
+    elif number == 'cold_start':
+        f, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+        level = plant_lumped_level(COLD_SPEED)
+        for label, c in cases.items():
+            t = c.series.t
+            if label.startswith('Coulomb'):
+                axes[0].plot(t, _estimate(c, 'c'), lw=0.8, label=label)
+            else:
+                axes[1].plot(t, _estimate(c, 'K2'), lw=0.8, label=label)
+                _, res = papadopoulos_residuals(c)
+                axes[2].step(10.0 * np.arange(len(res)), res, where='post', label=label)
+        axes[0].axhline(level, color='k', ls='--', label=f'plant lumped level {level:.3g} N·m')
+        axes[0].axhspan(level * (1 - COLD_COULOMB_BAND), level * (1 + COLD_COULOMB_BAND),
+                        color='k', alpha=0.08, label=f'±{COLD_COULOMB_BAND:.0%}')
+        axes[0].axvline(COLD_TIME, color='k', ls=':')
+        axes[0].set_ylabel('Coulomb ĉ [N·m]')
+        axes[1].axhline(plant_scrub_coefficient(), color='k', ls='--',
+                        label='plant K2 (Papadopoulos tire)')
+        axes[1].set_ylabel('Papadopoulos K̂2 [N·m]')
+        axes[2].axhline(COLD_RESIDUAL, color='k', ls='--', label='converged below')
+        axes[2].axvline(COLD_TIME, color='k', ls=':')
+        axes[2].set_ylabel('RMS(F̂ − F)/RMS(F), 10 s')
+        axes[2].set_ylim(0.0, 1.5)
+        for ax in axes:
+            ax.grid(True, alpha=0.3)
+            ax.legend(loc='upper right', fontsize=7)
+        axes[-1].set_xlabel('time [s]')
     else:
         f, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
         for label, c in cases.items():
@@ -448,7 +682,7 @@ def plot_figure(number: str, cases: Mapping[str, Case], path: Path,
             ax.grid(True, alpha=0.3)
         axes[0].legend(loc='upper right', fontsize=8)
         axes[-1].set_xlabel('time [s]')
-    title = f'fig {number}: {fig_def.title}'
+    title = (f'fig {number}: ' if number[0].isdigit() else '') + fig_def.title
     if verdict is not None:
         title += f' — {"holds" if verdict.passed else "does not hold"}'
     f.suptitle(title)
@@ -476,7 +710,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             failed += 1
             continue
         verdict = judge_figure(number, cases)
-        png = plot_figure(number, cases, args.out / f'fig{number.replace(".", "_")}.png',
+        png = plot_figure(number, cases, args.out / FIGURES[number].file_name,
                           verdict)
         lines.append(verdict.text() + f'  \n![fig {number}]({png.name})')
         failed += not verdict.passed
