@@ -18,10 +18,12 @@ from unicycle_model.lateral import lateral_coefficients, lateral_matrices
 
 def test_every_configured_gain_is_inside_every_laws_discrete_limit():
     gains = configured_gains()
-    assert gains[0].source == 'config/friction.yaml'
+    assert [(g.source, g.name) for g in gains[:3]] == [
+        ('config/friction.yaml', n) for n in ('gain', 'gain_k1', 'gain_k2')]
+    assert ('scenario fig3_13_parameter_drift', 'gain') in [(g.source, g.name) for g in gains]
     for g in gains:
         for method in MRAC_METHODS:
-            assert 0.0 < g.gain < g.limits[method], (g.source, method, g.gain, g.limits)
+            assert 0.0 < g.gain < g.limits[method], (g, method)
 
 
 def test_the_limit_follows_the_law_gain_scale():

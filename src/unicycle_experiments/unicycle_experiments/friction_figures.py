@@ -34,8 +34,8 @@ from unicycle_model.friction_laws import NOMINAL_COEFFICIENT, lumped_sliding_lev
 
 from .friction_eval import VARIANTS, Case, available_variants, run_case
 
-__all__ = ['Figure', 'FigureVerdict', 'FIGURES', 'run_figure', 'judge_figure',
-           'plot_figure', 'plant_lumped_level', 'main']
+__all__ = ['Figure', 'FigureVerdict', 'FIGURES', 'figure_runs', 'run_figure', 'judge_figure',
+           'plot_figure', 'plant_lumped_level', 'verdict_rows', 'check_block', 'main']
 
 DEG = math.pi / 180.0
 
@@ -693,6 +693,71 @@ def plot_figure(number: str, cases: Mapping[str, Case], path: Path,
     return path
 
 
+#: Where ``--write-docs`` writes: the page with the verdicts block and the plots' folder.
+DOC_PAGE = Path('docs') / 'results' / 'chapter3.md'
+DOC_FIGURES = Path('docs') / 'results' / 'chapter3'
+#: The figures :func:`check_block` re-runs with ``fast=True`` (the ones whose scenario
+#: this module pins itself: the drift, its instability, the bound).
+FAST_FIGURES = ('3.13', '3.14', 'adaptation_instability')
+
+
+def verdict_row(verdict: FigureVerdict, plot: str) -> str:
+    """One row of the verdicts table (Markdown)."""
+    checks = '; '.join(f'{k}: {"yes" if ok else "NO"}' for k, ok in verdict.checks.items())
+    nums = '; '.join(f'{k} {v:.3g}' for k, v in verdict.numbers.items())
+    name = f'fig {verdict.figure}' if verdict.figure[0].isdigit() else verdict.figure
+    return (f'| {name} | {verdict.claim} | {"holds" if verdict.passed else "does not hold"} '
+            f'| {checks} | {nums} | [{Path(plot).name}]({plot}) |')
+
+
+_HEADER = ('| figure | claim | verdict | checks | numbers (SI unless named) | plot |
+'
+           '|---|---|---|---|---|---|
+')
+
+
+def verdict_rows(numbers: Sequence[str], out: Path | None = None) -> dict[str, str]:
+    """Run, judge (and with ``out``, plot into it) the figures: number -> table row."""
+    rows = {}
+    for number in numbers:
+        cases = run_figure(number)
+        verdict = judge_figure(number, cases)
+        if out is not None:
+            plot_figure(number, cases, out / FIGURES[number].file_name, verdict)
+        rows[number] = verdict_row(verdict, f'chapter3/{FIGURES[number].file_name}')
+    return rows
+
+
+def check_block(name: str, body: str, *, fast: bool) -> list[str]:
+    """Re-derive block ``verdicts`` and compare it with the documented ``body``.
+
+    The runs are deterministic, so each re-derived row must equal the documented one.
+    ``fast=True`` re-runs :data:`FAST_FIGURES` only; ``fast=False`` every figure (and the
+    rows must be exactly the documented ones).
+    """
+    where = f'{DOC_PAGE}: block unicycle_experiments.friction_figures:{name}'
+    if name != 'verdicts':
+        return [f'{where}: unknown block']
+    documented = {}
+    for line in body.splitlines():
+        for number, fig in FIGURES.items():
+            label = f'fig {number}' if number[0].isdigit() else number
+            if line.startswith(f'| {label} |'):
+                documented[number] = line
+    numbers = FAST_FIGURES if fast else tuple(FIGURES)
+    problems = []
+    if not fast and set(documented) != set(FIGURES):
+        problems.append(f'{where}: documented figures {sorted(documented)}, expected '
+                        f'{sorted(FIGURES)}')
+    for number, row in verdict_rows(numbers).items():
+        doc = documented.get(number)
+        if doc is None:
+            problems.append(f'{where}: fig {number} not documented')
+        elif doc != row:
+            problems.append(f'{where}: fig {number}: documented {doc!r}, derived {row!r}')
+    return problems
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """``friction_figures``: run, judge and plot the chapter-3 figures."""
     ap = argparse.ArgumentParser(prog='friction_figures',
@@ -700,7 +765,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument('--figure', nargs='+', default=list(FIGURES), choices=list(FIGURES))
     ap.add_argument('--seed', type=int, default=None)
     ap.add_argument('--out', type=Path, default=Path('friction_figures'))
+    ap.add_argument('--write-docs', action='store_true',
+                    help=f'run every figure with its scenario\'s seed, plot into '
+                    f'{DOC_FIGURES}/ and rewrite the verdicts block of {DOC_PAGE}')
+    ap.add_argument('--root', type=Path, default=Path('.'), help='repository root')
     args = ap.parse_args(argv)
+    if args.write_docs:
+        from .doc_blocks import write_block
+        rows = verdict_rows(list(FIGURES), args.root / DOC_FIGURES)
+        write_block(args.root / DOC_PAGE, 'unicycle_experiments.friction_figures:verdicts',
+                    _HEADER + '\n'.join(rows[n] for n in FIGURES) + '\n')
+        print('\n'.join(rows.values()))
+        return 0
     lines, failed = [], 0
     for number in args.figure:
         try:

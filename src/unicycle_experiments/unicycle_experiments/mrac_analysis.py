@@ -79,16 +79,24 @@ def gain_limits(params: CompensatorParams | None = None,
     return out
 
 
+#: The gains the limit covers: the Coulomb level's, and the Papadopoulos estimates' per
+#: unit regressor (the factor is then ``1 - (gain_k1 alpha^2 + gain_k2 (psidot/Omega)^2)
+#: dT^2/(I_law I_p)``: the same limit on ``gain_k1 alpha^2 + gain_k2 (psidot/Omega)^2``).
+GAINS = ('gain', 'gain_k1', 'gain_k2')
+
+
 @dataclass(frozen=True)
 class ConfiguredGain:
-    """A Coulomb adaptation gain some configuration sets.
+    """An adaptation gain some configuration sets.
 
     :param source: ``config/friction.yaml`` or ``scenario <name>``
-    :param gain: ``friction.mrac.gain`` [N*m*kg*m^2/rad]
+    :param name: ``friction.mrac.<name>`` (one of :data:`GAINS`)
+    :param gain: its value [N*m*kg*m^2/rad per unit regressor^2]
     :param limits: the MRAC laws' limits with that configuration
     """
 
     source: str
+    name: str
     gain: float
     limits: dict[str, float]
 
@@ -99,16 +107,21 @@ def _scenario_names() -> list[str]:
 
 
 def configured_gains() -> list[ConfiguredGain]:
-    """config/friction.yaml's gain and every scenario's that sets ``friction.mrac.gain``
-    (with the scenario's other ``friction.*`` values, which the limit may depend on)."""
+    """config/friction.yaml's :data:`GAINS` and every scenario's that sets one (with the
+    scenario's other ``friction.*`` values, which the limit may depend on)."""
     robot = robot_params()
     base = friction_params()
-    out = [ConfiguredGain('config/friction.yaml', base.mrac.gain, gain_limits(base, robot))]
+    limits = gain_limits(base, robot)
+    out = [ConfiguredGain('config/friction.yaml', g, getattr(base.mrac, g), limits)
+           for g in GAINS]
     for name in _scenario_names():
         values = resolve_scenario(name).node_params.get('friction_compensator', {})
-        if 'friction.mrac.gain' in values:
+        set_here = [g for g in GAINS if f'friction.mrac.{g}' in values]
+        if set_here:
             p = friction_params(dict(values))
-            out.append(ConfiguredGain(f'scenario {name}', p.mrac.gain, gain_limits(p, robot)))
+            limits = gain_limits(p, robot)
+            out.extend(ConfiguredGain(f'scenario {name}', g, getattr(p.mrac, g), limits)
+                       for g in set_here)
     return out
 
 
@@ -155,12 +168,14 @@ def _limits_text() -> str:
     lines = [f'Per-sample factor with I_law = I_p = m22 = {c.m22:.4f} kg·m² and '
              f'Δt = 1/{1 / dt:.1f} s: λ = 1 − {slope:.4f} γ; the error decays monotonically '
              f'for γ < {1 / slope:.1f} and at all for γ < {2 / slope:.1f}.', '',
-             '| configuration | γ | ' + ' | '.join(f'limit `{m}`' for m in MRAC_METHODS)
-             + ' | γ / smallest limit |',
-             '|---|---:|' + '---:|' * len(MRAC_METHODS) + '---:|']
+             '| configuration | gain | value | '
+             + ' | '.join(f'limit `{m}`' for m in MRAC_METHODS)
+             + ' | value / smallest limit |',
+             '|---|---|---:|' + '---:|' * len(MRAC_METHODS) + '---:|']
     for g in configured_gains():
         lim = [g.limits[m] for m in MRAC_METHODS]
-        lines.append(f'| {g.source} | {g.gain:g} | ' + ' | '.join(f'{x:.1f}' for x in lim)
+        lines.append(f'| {g.source} | `{g.name}` | {g.gain:g} | '
+                     + ' | '.join(f'{x:.1f}' for x in lim)
                      + f' | {100 * g.gain / min(lim):.0f} % |')
     return '\n'.join(lines) + '\n'
 

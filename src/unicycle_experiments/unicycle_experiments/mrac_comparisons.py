@@ -9,6 +9,8 @@ cycle [deg/s] and the chatter [1/s] (:mod:`unicycle_analysis.friction_metrics`),
 falls.
 
 * ``gain`` -- ``friction.mrac.gain`` of the default law against the discrete limit;
+* ``drift_gain`` -- the same on the fig 3.13 run, unbounded: the slow drift and where the
+  estimate escapes to its clamp;
 * ``dead_band`` -- ``friction.mrac.regressor_dead_band``: the gyro's bias and noise decide
   sgn(psidot_meas) near psidot = 0; no adaptation inside the band;
 * ``lateral_p`` -- ``mrac_lateral`` with the diagonal P (P33 = 1/n_t: the yaw law), with
@@ -81,6 +83,9 @@ def comparisons() -> dict[str, Comparison]:
         Comparison('gain', 'mrac_turntable_all', ('default', 'speed_steps',
                                                   'surface_transition'),
                    {f'γ = {g:g}': {'friction.mrac.gain': g} for g in (0.2, 0.5, 2.0, 5.0)}),
+        Comparison('drift_gain', 'mrac_unbounded', ('fig3_13_parameter_drift',),
+                   {f'γ = {g:g}': {'friction.mrac.gain': g} for g in (2.0, 5.0, 8.0, 12.0,
+                                                                      20.0)}),
         Comparison('dead_band', 'mrac_turntable_all', ('default', 'straight'),
                    {f'{b * 1000:g} mrad/s': {'friction.mrac.regressor_dead_band': b}
                     for b in (0.0, 0.01, 0.03)}),
@@ -94,7 +99,7 @@ def comparisons() -> dict[str, Comparison]:
 
 
 #: Block names (the comparisons are built on demand: P needs the robot's parameters).
-COMPARISONS = ('gain', 'dead_band', 'dead_band_drift', 'lateral_p')
+COMPARISONS = ('gain', 'drift_gain', 'dead_band', 'dead_band_drift', 'lateral_p')
 
 _COLUMNS = ('falls', 'ĉ min [N·m]', 'ĉ mean [N·m]', 'roll RMS [°]', 'heading err max [°]',
             'yaw-rate limit cycle [°/s]', 'chatter [1/s]')

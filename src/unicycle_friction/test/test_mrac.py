@@ -403,3 +403,20 @@ def test_full_p_row_weighs_the_roll_errors_and_zero_gives_the_diagonal_law():
     outs = [c.step(meas(0.2, roll_rate=0.05), 0.0) for c in (diag, full, zero)]
     assert outs[0].estimates == outs[2].estimates
     assert outs[1].estimates[0] != outs[0].estimates[0]
+
+
+def test_yaw_and_turntable_laws_inertias_differ_by_the_reflected_rotor_only():
+    """mrac_yaw's model has no turntable state: its I3 is m22, the rotor reflected through
+    the free turntable included; mrac_turntable's model keeps the turntable speed, so its
+    frame inertia is frame + wheel (one source: lateral_coefficients)."""
+    from unicycle_model.lateral import lateral_coefficients
+    co = lateral_coefficients(ROBOT)
+    tt = TurntableReferenceModel(ROBOT, MODEL.period)
+    assert MODEL.inertia == co.m22
+    assert tt.frame_inertia == co.frame_inertia
+    i_t, j_r = co.turntable_spin_inertia, co.yaw_rotor_reflected
+    assert co.m22 - tt.frame_inertia == pytest.approx(i_t * j_r / (i_t + j_r), rel=1e-12)
+    assert (co.m22 - tt.frame_inertia) / tt.frame_inertia == pytest.approx(0.049, abs=0.001)
+    # and the laws' gain scales follow: each limit uses its own inertia
+    yaw, turn = comp('mrac_yaw', **PLAIN).law, comp('mrac_turntable', **PLAIN).law
+    assert turn.gain_limit / yaw.gain_limit == pytest.approx(tt.frame_inertia / co.m22)

@@ -104,8 +104,11 @@ class TurntableReferenceModel:
 
     def __init__(self, robot: RobotParams, period: float, reset_every: int = 1) -> None:
         c = lateral_coefficients(robot)
-        #: I3f + I3w [kg*m^2]
-        self.frame_inertia = robot.frame.inertia_z + robot.wheel.diametral_inertia
+        #: I3f + I3w [kg*m^2] (0.181): with the turntable speed a state of the model the
+        #: frame's inertia is frame + wheel; the reflected rotor (the 0.0088 kg*m^2 that
+        #: makes m22 = 0.1898 of the yaw-only model) belongs to the turntable joint and is
+        #: left out as in the thesis (module doc)
+        self.frame_inertia = c.frame_inertia
         #: I3t [kg*m^2]
         self.turntable_inertia = robot.turntable.inertia_z
         self._f = c.f

@@ -55,7 +55,12 @@ class LateralCoefficients:
         [kg*m^2] (10.944)
     :param m11: roll inertia about the contact point, all three bodies [kg*m^2] (48.264)
     :param m22: effective yaw inertia, frame + wheel + rotor seen through the free
-        turntable [kg*m^2] (0.1898)
+        turntable [kg*m^2] (0.1898): the frame's inertia in a model *without* the
+        turntable speed as a state (eq 3.8, 4.84)
+    :param frame_inertia: frame + wheel diametral inertia I3f + I3w [kg*m^2] (0.1810):
+        the frame's inertia in a model *with* the turntable speed as a state (eq 3.71),
+        where the rotor belongs to the turntable joint; ``m22 = frame_inertia +
+        I_t J_r/(I_t + J_r)``
     :param i2w: wheel spin inertia I2w [kg*m^2] (0.0893)
     :param f: viscous yaw friction on heading rate [N*m*s/rad] (0.0245)
     :param n_t: yaw gear ratio, motor to turntable [1] (25)
@@ -71,6 +76,7 @@ class LateralCoefficients:
     k2: float
     m11: float
     m22: float
+    frame_inertia: float
     i2w: float
     f: float
     n_t: float
@@ -94,12 +100,14 @@ def lateral_coefficients(robot: RobotParams) -> LateralCoefficients:
            + tt.inertia_xy + tt.mass * tt.com_height ** 2)
     j_rotor = dr.yaw_gear_ratio ** 2 * dr.yaw_rotor_inertia
     i_t = tt.inertia_z
-    m22 = fr.inertia_z + w.diametral_inertia + i_t * j_rotor / (i_t + j_rotor)
+    frame_inertia = fr.inertia_z + w.diametral_inertia
+    m22 = frame_inertia + i_t * j_rotor / (i_t + j_rotor)
     return LateralCoefficients(
         k1g=robot.gravity * mass_height,
         k2=mass_height * r_w + w.spin_inertia,
         m11=m11,
         m22=m22,
+        frame_inertia=frame_inertia,
         i2w=w.spin_inertia,
         f=dr.yaw_viscous_friction,
         n_t=dr.yaw_gear_ratio,
