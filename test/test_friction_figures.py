@@ -32,7 +32,8 @@ def _verdict(number: str) -> FigureVerdict:
         pytest.skip(str(err.args[0]))
     cases = {}
     for label, (variant, extra) in runs.items():
-        key = (fig.scenario, variant, repr(sorted((n, sorted(v.items())) for n, v in extra.items())))
+        key = (fig.scenario, variant,
+               repr(sorted((n, sorted(v.items())) for n, v in extra.items())))
         if key not in _runs:
             _runs[key] = run_case(fig.scenario, variant, extra=extra)
         cases[label] = _runs[key]

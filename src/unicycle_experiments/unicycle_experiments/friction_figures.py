@@ -250,7 +250,7 @@ def cold_start_runs() -> dict[str, tuple[str, dict[str, dict[str, object]]]]:
     level = plant_lumped_level(COLD_SPEED)
     k2 = plant_scrub_coefficient()
     cold = {'friction.mrac.start_from_nominal': False}
-    pap = {'plant': {'plant.tire_model': 'papadopoulos'}}
+    pap: dict[str, dict[str, object]] = {'plant': {'plant.tire_model': 'papadopoulos'}}
     return {
         'Coulomb, bumpless': ('mrac_coulomb', {}),
         'Coulomb, c-hat = 0': ('mrac_coulomb', {'friction_compensator': cold
@@ -710,10 +710,8 @@ def verdict_row(verdict: FigureVerdict, plot: str) -> str:
             f'| {checks} | {nums} | [{Path(plot).name}]({plot}) |')
 
 
-_HEADER = ('| figure | claim | verdict | checks | numbers (SI unless named) | plot |
-'
-           '|---|---|---|---|---|---|
-')
+_HEADER = ('| figure | claim | verdict | checks | numbers (SI unless named) | plot |\n'
+           '|---|---|---|---|---|---|\n')
 
 
 def verdict_rows(numbers: Sequence[str], out: Path | None = None) -> dict[str, str]:
@@ -740,7 +738,7 @@ def check_block(name: str, body: str, *, fast: bool) -> list[str]:
         return [f'{where}: unknown block']
     documented = {}
     for line in body.splitlines():
-        for number, fig in FIGURES.items():
+        for number in FIGURES:
             label = f'fig {number}' if number[0].isdigit() else number
             if line.startswith(f'| {label} |'):
                 documented[number] = line
@@ -766,7 +764,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument('--seed', type=int, default=None)
     ap.add_argument('--out', type=Path, default=Path('friction_figures'))
     ap.add_argument('--write-docs', action='store_true',
-                    help=f'run every figure with its scenario\'s seed, plot into '
+                    help="run every figure with its scenario's seed, plot into "
                     f'{DOC_FIGURES}/ and rewrite the verdicts block of {DOC_PAGE}')
     ap.add_argument('--root', type=Path, default=Path('.'), help='repository root')
     args = ap.parse_args(argv)

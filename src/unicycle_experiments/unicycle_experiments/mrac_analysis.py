@@ -75,7 +75,7 @@ def gain_limits(params: CompensatorParams | None = None,
     for method in MRAC_METHODS:
         comp = FrictionCompensator(params.replace(method=method), robot.drive.yaw_gear_ratio,
                                    robot.actuators.yaw_torque_limit, robot)
-        out[method] = float(getattr(comp.law, 'gain_limit'))
+        out[method] = float(comp.law.gain_limit)  # type: ignore[attr-defined]
     return out
 
 

@@ -62,7 +62,8 @@ false`` starts c_hat at ``initial_c`` instead (a cold start); a live change of
 ``regressor_dead_band`` > 0 stops the Coulomb update while |psidot_meas| is within the
 band (there the gyro's bias and noise, not the motion, decide sgn(psidot)); the command
 keeps sgn(psidot).  ``mrac_lateral`` with ``lateral_p31``/``lateral_p32`` != 0 weighs
-the roll-rate and roll errors by the third row of P (eq 3.61, full P of eq 3.59).  Estimates beyond ``max_estimate`` are clamped and reported as diverging;
+the roll-rate and roll errors by the third row of P (eq 3.61, full P of eq 3.59).
+Estimates beyond ``max_estimate`` are clamped and reported as diverging;
 an estimate held at its bound for ``pin_report_samples`` samples is reported as pinned
 (both in :attr:`CompensatorOutput.status`, which the node puts on ``/diagnostics``).
 """
