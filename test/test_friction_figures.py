@@ -54,17 +54,17 @@ def test_fig_3_12_without_error_reset_balance_is_lost_with_reset_it_holds():
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    'ours differs: below the discrete gain limit the unbounded estimate drifts slowly '
-    'negative (gain 5: min c-hat -1.05 N*m, seed 1) but balance holds (max |roll| 1.8 deg, '
-    'no fall in 40 s); the thesis lost balance at ~12 s'))
+    'ours differs: below the discrete gain limit (gain 5) the unbounded estimate goes '
+    'negative only in short excursions (min -1.05 N*m, 0.5 s below 0 in 40 s, seed 1), '
+    'with no drift, and balance holds; the thesis drifted and lost balance at ~12 s'))
 def test_fig_3_13_unbounded_estimate_goes_negative_and_balance_is_lost():
     _check('3.13')
 
 
-def test_fig_3_13_drift_is_slow_and_below_the_discrete_limit():
+def test_fig_3_13_estimate_goes_negative_below_the_limit_without_the_instability():
     v = _verdict('3.13')
     assert v.checks['estimate goes negative'], v.text()
-    assert v.checks['slow drift (gain inside the limit, |c-hat| < 5 N*m)'], v.text()
+    assert v.checks['not the instability (gain inside the limit, |c-hat| < 5 N*m)'], v.text()
 
 
 def test_fig_adaptation_instability_above_the_limit_runs_the_estimate_to_its_clamp():

@@ -52,3 +52,36 @@ def test_p_of_eq_3_59_solves_the_lyapunov_equation_and_is_not_diagonal(states):
         assert a_m.T @ p + p @ a_m == pytest.approx(-np.eye(3), abs=1e-9)
     # P33 of either loop is larger than the 1/n_t that makes mrac_lateral = mrac_yaw
     assert p[2, 2] > 1.0 / lateral_coefficients(robot).n_t
+
+
+def _documented(page: str, block_id: str) -> str:
+    from pathlib import Path
+
+    from unicycle_experiments.doc_blocks import find_block
+    root = Path(__file__).resolve().parents[1]
+    return find_block((root / page).read_text(encoding='utf-8'), block_id).body
+
+
+@pytest.mark.parametrize('name', ['gain_limits', 'lyapunov_p'])
+def test_documented_limits_and_p_agree_with_the_code_and_a_stale_number_is_caught(name):
+    from unicycle_experiments.mrac_analysis import check_block
+    body = _documented('docs/thesis.md', f'unicycle_experiments.mrac_analysis:{name}')
+    assert check_block(name, body, fast=True) == []
+    stale = body.replace('23.9', '24.9', 1) if name == 'gain_limits' else body.replace(
+        '| 4 | 3 |', '| 4 | 3 | 0.1', 1)
+    assert stale != body
+    problems = check_block(name, stale, fast=True)
+    assert problems and 'docs/thesis.md' in problems[0] and name in problems[0]
+
+
+def test_documented_drift_dead_band_table_passes_its_fast_check_and_catches_a_stale_cell():
+    from unicycle_experiments.mrac_comparisons import check_block
+    name = 'dead_band_drift'
+    body = _documented('docs/results/chapter3.md', f'unicycle_experiments.mrac_comparisons:{name}')
+    assert check_block(name, body, fast=True) == []
+    line = next(x for x in body.splitlines() if x.startswith('| 0 mrad/s |'))
+    cells = line.split('|')
+    cells[4] = ' -3.00 (-3.10–-2.90) '              # c-hat min of seed 1 is not in there
+    stale = body.replace(line, '|'.join(cells))
+    problems = check_block(name, stale, fast=True)
+    assert len(problems) == 1 and 'ĉ min' in problems[0] and 'outside the range' in problems[0]

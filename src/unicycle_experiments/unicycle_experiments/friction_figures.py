@@ -183,8 +183,13 @@ def _gain_and_limit(c: Case) -> tuple[float, float]:
 def _drift_numbers(c: Case) -> dict[str, float]:
     est = _estimate(c, 'c')
     gain, limit = _gain_and_limit(c)
+    t = c.series.t
+    ok = np.isfinite(est)
+    dt = float(np.median(np.diff(t)))
     return {'gain': gain, 'discrete limit': limit, 'gain/limit': gain / limit,
             'min c-hat [N*m]': float(np.nanmin(est)),
+            'time with c-hat < 0 [s]': float(np.sum(est[ok] < 0.0)) * dt,
+            'c-hat trend [N*m/s]': float(np.polyfit(t[ok], est[ok], 1)[0]),
             'max |c-hat| [N*m]': float(np.nanmax(np.abs(est))),
             'max |yaw rate| [deg/s]': float(np.max(np.abs(c.series.truth['yaw_rate']))) / DEG,
             **_roll_numbers('unbounded', c)}
@@ -192,13 +197,15 @@ def _drift_numbers(c: Case) -> dict[str, float]:
 
 def judge_3_13(cases: Mapping[str, Case]) -> FigureVerdict:
     """Fig 3.13: unbounded, the estimate slowly drifts negative and balance is lost
-    (thesis: at t ~ 12 s).  Judged: the estimate goes negative; the drift is slow -- the
-    gain inside the discrete limit and |c-hat| below :data:`DRIFT_BOUND` (not the
-    adaptation loop going unstable, :func:`judge_instability`); balance lost."""
+    (thesis: at t ~ 12 s).  Judged: the estimate goes negative; it drifts (a negative
+    linear trend over the run); it is not the adaptation loop going unstable -- the gain
+    inside the discrete limit and |c-hat| below :data:`DRIFT_BOUND`
+    (:func:`judge_instability`); balance lost."""
     c = cases['mrac_unbounded']
     n = _drift_numbers(c)
     checks = {'estimate goes negative': n['min c-hat [N*m]'] < 0.0,
-              'slow drift (gain inside the limit, |c-hat| < 5 N*m)':
+              'drifts (negative trend)': n['c-hat trend [N*m/s]'] < 0.0,
+              'not the instability (gain inside the limit, |c-hat| < 5 N*m)':
                   n['gain/limit'] < 1.0 and n['max |c-hat| [N*m]'] < DRIFT_BOUND,
               'balance lost': _lost_balance(c)}
     return FigureVerdict('3.13', 'without bounding the Coulomb estimate slowly drifts '
@@ -538,11 +545,6 @@ FIGURES: dict[str, Figure] = {f.number: f for f in (
            ('mrac_no_reset', 'mrac_coulomb'), judge_3_12, 'c'),
     Figure('3.13', 'parameter drift without bounding', 'fig3_13_parameter_drift',
            ('mrac_unbounded',), judge_3_13, 'c'),
-    Figure('adaptation_instability', 'the fig 3.13 run above the discrete gain limit '
-           '(1.25 x), not a thesis figure', 'fig3_13_parameter_drift', ('mrac_unbounded',),
-           judge_instability, 'c', gain_over_limit=1.25),
-    Figure('cold_start', 'convergence from a cold start, not a thesis figure', 'cold_start',
-           ('mrac_coulomb', 'mrac_papadopoulos'), judge_cold_start, runs=cold_start_runs),
     Figure('3.14', 'bounded parameter', 'fig3_13_parameter_drift', ('mrac_coulomb',),
            judge_3_14, 'c'),
     Figure('3.15a', 'MRAC, Coulomb model', 'fig3_15_16_friction_models', ('mrac_coulomb',),
@@ -555,6 +557,11 @@ FIGURES: dict[str, Figure] = {f.number: f for f in (
            ('mrac_coulomb',), judge_3_17, 'c'),
     Figure('3.18', 'fast condition changes: eq 3.112 vs eq 3.123', 'fig3_18_fast_speed_changes',
            ('mrac_coulomb', 'mrac_nominal'), judge_3_18, ''),
+    Figure('adaptation_instability', 'the fig 3.13 run above the discrete gain limit '
+           '(1.25 x), not a thesis figure', 'fig3_13_parameter_drift', ('mrac_unbounded',),
+           judge_instability, 'c', gain_over_limit=1.25),
+    Figure('cold_start', 'convergence from a cold start, not a thesis figure', 'cold_start',
+           ('mrac_coulomb', 'mrac_papadopoulos'), judge_cold_start, runs=cold_start_runs),
 )}
 
 

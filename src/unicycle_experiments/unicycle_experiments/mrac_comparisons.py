@@ -9,8 +9,10 @@ cycle [deg/s] and the chatter [1/s] (:mod:`unicycle_analysis.friction_metrics`),
 falls.
 
 * ``gain`` -- ``friction.mrac.gain`` of the default law against the discrete limit;
-* ``drift_gain`` -- the same on the fig 3.13 run, unbounded: the slow drift and where the
-  estimate escapes to its clamp;
+* ``drift_gain`` -- the same on the fig 3.13 run, unbounded: its negative excursions and
+  where the estimate escapes to its clamp;
+* ``drift_bias`` -- the fig 3.13 run with the yaw gyro's bias off, as configured, and as
+  fig 3.12's (``robot.*`` values go to the plant);
 * ``dead_band`` -- ``friction.mrac.regressor_dead_band``: the gyro's bias and noise decide
   sgn(psidot_meas) near psidot = 0; no adaptation inside the band;
 * ``lateral_p`` -- ``mrac_lateral`` with the diagonal P (P33 = 1/n_t: the yaw law), with
@@ -55,7 +57,7 @@ class Comparison:
     :param name: block name
     :param variant: the compensator variant (friction_eval label)
     :param scenarios: scenario names
-    :param settings: label -> ``friction.*`` values on top of the variant
+    :param settings: label -> ``friction.*`` (compensator) or ``robot.*`` (plant) values
     :param scenario_extra: scenario -> ``friction.*`` values for that scenario only
     """
 
@@ -86,6 +88,11 @@ def comparisons() -> dict[str, Comparison]:
         Comparison('drift_gain', 'mrac_unbounded', ('fig3_13_parameter_drift',),
                    {f'γ = {g:g}': {'friction.mrac.gain': g} for g in (2.0, 5.0, 8.0, 12.0,
                                                                       20.0)}),
+        Comparison('drift_bias', 'mrac_unbounded', ('fig3_13_parameter_drift',),
+                   {f'bias {b * 1000:g} mrad/s, walk {w * 1000:g} mrad/s/√s': {
+                       'robot.sensors.yaw_gyro_bias_initial': b,
+                       'robot.sensors.yaw_gyro_bias_walk': w}
+                    for b, w in ((0.0, 0.0), (0.002, 0.0005), (0.01, 0.002))}),
         Comparison('dead_band', 'mrac_turntable_all', ('default', 'straight'),
                    {f'{b * 1000:g} mrad/s': {'friction.mrac.regressor_dead_band': b}
                     for b in (0.0, 0.01, 0.03)}),
@@ -99,7 +106,8 @@ def comparisons() -> dict[str, Comparison]:
 
 
 #: Block names (the comparisons are built on demand: P needs the robot's parameters).
-COMPARISONS = ('gain', 'drift_gain', 'dead_band', 'dead_band_drift', 'lateral_p')
+COMPARISONS = ('gain', 'drift_gain', 'drift_bias', 'dead_band', 'dead_band_drift',
+               'lateral_p')
 
 _COLUMNS = ('falls', 'ĉ min [N·m]', 'ĉ mean [N·m]', 'roll RMS [°]', 'heading err max [°]',
             'yaw-rate limit cycle [°/s]', 'chatter [1/s]')
@@ -107,7 +115,11 @@ _COLUMNS = ('falls', 'ĉ min [N·m]', 'ĉ mean [N·m]', 'roll RMS [°]', 'headin
 
 def _job(job: tuple[str, str, str, int, tuple[tuple[str, Any], ...]]) -> tuple[float, ...]:
     _, scenario, variant, seed, values = job
-    case = run_case(scenario, variant, seed, extra={'friction_compensator': dict(values)})
+    extra: dict[str, dict[str, Any]] = {}
+    for name, value in values:       # friction.* to the compensator, robot.* to the plant
+        node = 'friction_compensator' if name.startswith('friction.') else 'plant'
+        extra.setdefault(node, {})[name] = value
+    case = run_case(scenario, variant, seed, extra=extra)
     try:
         est = case.parameter('c')
     except KeyError:
