@@ -140,3 +140,20 @@ def test_every_figure_has_a_test():
     names = {n for n in globals() if n.startswith('test_fig_')}
     for number in FIGURES:
         assert any(n.startswith(f'test_fig_{number.replace(".", "_")}_') for n in names), number
+
+
+def test_documented_verdicts_pass_the_fast_check_and_a_stale_number_is_caught():
+    """docs/results/chapter3.md's verdicts block agrees with the code on the figures the
+    fast check re-runs; a number changed in one of those rows is reported, naming it."""
+    from pathlib import Path
+
+    from unicycle_experiments.doc_blocks import find_block
+    from unicycle_experiments.friction_figures import check_block
+    page = Path(__file__).resolve().parents[1] / 'docs' / 'results' / 'chapter3.md'
+    body = find_block(page.read_text(encoding='utf-8'),
+                      'unicycle_experiments.friction_figures:verdicts').body
+    assert check_block('verdicts', body, fast=True) == []
+    stale = body.replace('min c-hat [N*m] -1.05', 'min c-hat [N*m] -2.05', 1)
+    assert stale != body
+    problems = check_block('verdicts', stale, fast=True)
+    assert len(problems) == 1 and 'fig 3.13' in problems[0] and '-2.05' in problems[0]

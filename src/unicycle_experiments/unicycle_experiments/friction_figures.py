@@ -9,8 +9,14 @@ judge. :func:`run_figure` runs the variants in process; :func:`plot_figure` draw
 histories the way the thesis's figure shows them (roll, roll rate, yaw rate, the friction
 estimate).
 
+Two figures are not the thesis's: ``adaptation_instability`` (the fig 3.13 run above the
+discrete gain limit) and ``cold_start`` (each law from zero and from twice the plant's true
+parameter).
+
 Command: ``friction_figures [--figure 3.12 ...] --out DIR`` writes one PNG per figure and
-``verdicts.md``.
+``verdicts.md``; ``friction_figures --write-docs`` plots every figure into
+docs/results/chapter3/ and rewrites the ``verdicts`` block of docs/results/chapter3.md
+(:func:`check_block` re-derives it).
 """
 
 from __future__ import annotations
