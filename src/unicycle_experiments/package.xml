@@ -9,11 +9,14 @@
   <exec_depend>unicycle_model</exec_depend>
   <exec_depend>unicycle_scenario</exec_depend>
   <exec_depend>unicycle_friction</exec_depend>
+  <exec_depend>unicycle_control</exec_depend>
+  <exec_depend>unicycle_plant</exec_depend>
   <exec_depend>unicycle_bag</exec_depend>
   <exec_depend>unicycle_analysis</exec_depend>
   <exec_depend>unicycle_sim</exec_depend>
   <exec_depend>unicycle_bringup</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <!-- PyPI: dask[distributed] (campaign workers) -->

@@ -219,7 +219,8 @@ def judge_3_13(cases: Mapping[str, Case]) -> FigureVerdict:
 
 
 def judge_instability(cases: Mapping[str, Case]) -> FigureVerdict:
-    """Not a thesis figure: the fig 3.13 run with the gain above the discrete limit
+    """``adaptation_instability``, not a thesis figure: the fig 3.13 run with the gain
+    above the discrete limit
     (:func:`unicycle_friction.mrac.coulomb_gain_limit`).  Judged: the estimate runs to the
     ``max_estimate`` clamp (reported as diverging) -- the adaptation loop unstable."""
     c = cases['mrac_unbounded']
@@ -320,8 +321,9 @@ def papadopoulos_residuals(c: Case) -> tuple[float, np.ndarray]:
 
 
 def judge_cold_start(cases: Mapping[str, Case]) -> FigureVerdict:
-    """Not a thesis figure: convergence from a cold start.  Coulomb law (``mrac_coulomb``)
-    on the Coulomb plant: from each start the 2 s means of c-hat stay within
+    """``cold_start``, not a thesis figure: convergence from a cold start.  Coulomb law
+    (``mrac_coulomb``) on the Coulomb plant: from each start the 10 s medians of c-hat stay
+    within
     :data:`COLD_COULOMB_BAND` of the plant's lumped sliding level from
     :data:`COLD_TIME` at the latest.  Papadopoulos law (``mrac_papadopoulos``) on
     the Papadopoulos plant: the relative residual of the predicted tire friction stays below
