@@ -329,7 +329,9 @@ def judge_cold_start(cases: Mapping[str, Case]) -> FigureVerdict:
     the Papadopoulos plant: the relative residual of the predicted tire friction stays below
     :data:`COLD_RESIDUAL` from :data:`COLD_TIME` at the latest."""
     numbers: dict[str, float] = {'plant lumped level [N*m]': plant_lumped_level(COLD_SPEED),
-                                 'plant K2 [N*m]': plant_scrub_coefficient()}
+                                 'Coulomb band (fraction of the level)': COLD_COULOMB_BAND,
+                                 'plant K2 [N*m]': plant_scrub_coefficient(),
+                                 'Papadopoulos residual bound': COLD_RESIDUAL}
     checks = {}
     for label, c in cases.items():
         if label.startswith('Coulomb'):
