@@ -20,6 +20,7 @@
       # of ch 3 each a switch.  Gains: tuning evidence in
       # docs/results/chapter3.md#mrac-on-the-plant-tuning.
       mrac:
+        # gamma: inside the discrete limit (docs/thesis.md#what-holds-for-the-discrete-mrac)
         gain: 0.5                   # gamma, eq 3.112 (c_hat_dot = -(gamma/I3) e sgn(psidot))
         reset_every: 1              # z, eq 3.97 (0: never reset, fig 3.12)
         bound: true                 # c_hat >= 0 (fig 3.14)
