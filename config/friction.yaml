@@ -37,8 +37,8 @@
         initial_k2: 1.0             # N m (x psidot/Omega)
         footprint_length: 0.04      # m, l_fp (eq 3.3)
         lateral_p33: 0.04           # P33 (eq 3.68); 1/n_t: same gain as mrac_yaw
-        lateral_p31: 0.0            # s, P31 (eq 3.59): 0 = P diagonal (docs/thesis.md)
-        lateral_p32: 0.0            # P32 (eq 3.59): 0 = P diagonal
+        lateral_p31: 0.0            # P31 (eq 3.59): 0 = P diagonal (docs/thesis.md)
+        lateral_p32: 0.0            # 1/s, P32 (eq 3.59): 0 = P diagonal
         start_from_nominal: true    # c_hat starts at xi_nom(Omega) (bumpless); false: initial_c
         initial_c: 0.0              # N m, the cold start's c_hat
         regressor_dead_band: 0.0    # rad/s, no adaptation while |psidot| <= this (0: off)

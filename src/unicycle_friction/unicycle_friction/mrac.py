@@ -122,8 +122,9 @@ def coulomb_contraction(gain: float, period: float, law_inertia: float,
 
     :param gain: gamma (``friction.mrac.gain``) [N*m*kg*m^2/rad].
     :param period: dT [s].
-    :param law_inertia: I_law, the inverse of the law's gain scale (``1/I3`` of
-        ``mrac_yaw``, ``B3 P33`` of ``mrac_lateral``) [kg*m^2].
+    :param law_inertia: I_law, the inverse of the law's gain scale (I3 = m22 for
+        ``mrac_yaw``, ``1/(B3 P33)`` for ``mrac_lateral``, I3f + I3w for
+        ``mrac_turntable``) [kg*m^2].
     :param plant_inertia: I_p, the plant's effective yaw inertia [kg*m^2].
     :returns: the factor lambda [1]; the error decays iff ``|lambda| < 1``.
     """
@@ -191,17 +192,17 @@ class MracParams(ParamSet):
     lateral_p33: float = _p('1', 1.0e-6, 100.0,
                             'P33 of the full-lateral update law (P diagonal)',
                             'eq 3.65, 3.68; 1/n_t = the yaw law')
-    lateral_p31: float = _p('s', -100.0, 100.0,
+    lateral_p31: float = _p('1', -100.0, 100.0,
                             'P31 of the full-lateral update law: weight of the roll-rate '
                             'error (0: P diagonal)',
                             'eq 3.59, 3.61 (third row of P)')
-    lateral_p32: float = _p('1', -1000.0, 1000.0,
+    lateral_p32: float = _p('1/s', -1000.0, 1000.0,
                             'P32 of the full-lateral update law: weight of the roll error '
                             '(0: P diagonal)',
                             'eq 3.59, 3.61 (third row of P)')
     start_from_nominal: bool = _p('', None, None,
-                                  'start c_hat at xi_nom(Omega) (bumpless); false: at '
-                                  'initial_c', 'eq 3.124; starting value')
+                                  'start the Coulomb c_hat at xi_nom(Omega) (bumpless); '
+                                  'false: at initial_c', 'eq 3.124; starting value')
     initial_c: float = _p('N*m', 0.0, 1000.0,
                           'initial c_hat when start_from_nominal is false (cold start)',
                           'starting value; must not exceed max_estimate')
