@@ -3,6 +3,8 @@ every configured Coulomb gain inside its law's discrete limit, and P of eq 3.59.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -18,12 +20,12 @@ from unicycle_model.lateral import lateral_coefficients, lateral_matrices
 
 def test_every_configured_gain_is_inside_every_laws_discrete_limit():
     gains = configured_gains()
-    assert [(g.source, g.name) for g in gains[:3]] == [
-        ('config/friction.yaml', n) for n in ('gain', 'gain_k1', 'gain_k2')]
+    assert [(g.source, g.name) for g in gains[:4]] == [
+        ('config/friction.yaml', n) for n in ('gain', 'gain_k1', 'gain_k2', 'turntable_gain')]
     assert ('scenario fig3_13_parameter_drift', 'gain') in [(g.source, g.name) for g in gains]
     for g in gains:
-        for method in MRAC_METHODS:
-            assert 0.0 < g.gain < g.limits[method], (g, method)
+        limits = [g.limits[m] for m in MRAC_METHODS if not math.isnan(g.limits[m])]
+        assert limits and all(0.0 < g.gain < x for x in limits), g
 
 
 def test_the_limit_follows_the_law_gain_scale():

@@ -21,6 +21,7 @@ into docs/thesis.md) the generated blocks ``gain_limits`` and ``lyapunov_p``;
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -66,23 +67,28 @@ def friction_params(overrides: dict[str, object] | None = None) -> CompensatorPa
 
 
 def gain_limits(params: CompensatorParams | None = None,
-                robot: RobotParams | None = None) -> dict[str, float]:
-    """The discrete Coulomb-gain limit of each MRAC law for this parameter set
-    [N*m*kg*m^2/rad] (the law's own gain scale against the plant's m22)."""
+                robot: RobotParams | None = None, gain: str = 'gain') -> dict[str, float]:
+    """The discrete limit of ``friction.mrac.<gain>`` under each MRAC law for this
+    parameter set [N*m*kg*m^2/rad]: the law's ``gain_limit`` (the Coulomb gain; the
+    Papadopoulos gains per unit regressor, :data:`GAINS`) or, for ``turntable_gain``,
+    ``mrac_turntable``'s ``turntable_gain_limit`` (NaN for the laws without it)."""
     robot = robot or robot_params()
     params = params or friction_params()
     out = {}
     for method in MRAC_METHODS:
         comp = FrictionCompensator(params.replace(method=method), robot.drive.yaw_gear_ratio,
                                    robot.actuators.yaw_torque_limit, robot)
-        out[method] = float(comp.law.gain_limit)  # type: ignore[attr-defined]
+        name = 'turntable_gain_limit' if gain == 'turntable_gain' else 'gain_limit'
+        out[method] = float(getattr(comp.law, name, math.nan))
     return out
 
 
-#: The gains the limit covers: the Coulomb level's, and the Papadopoulos estimates' per
-#: unit regressor (the factor is then ``1 - (gain_k1 alpha^2 + gain_k2 (psidot/Omega)^2)
-#: dT^2/(I_law I_p)``: the same limit on ``gain_k1 alpha^2 + gain_k2 (psidot/Omega)^2``).
-GAINS = ('gain', 'gain_k1', 'gain_k2')
+#: The gains the limits cover: the Coulomb level's, the Papadopoulos estimates' per unit
+#: regressor (the factor is then ``1 - (gain_k1 alpha^2 + gain_k2 (psidot/Omega)^2)
+#: dT^2/(I_law I_p)``: the same limit on ``gain_k1 alpha^2 + gain_k2 (psidot/Omega)^2``)
+#: and the drive-train level's (``mrac_turntable``, coupled with the Coulomb level:
+#: :func:`unicycle_friction.mrac.turntable_contraction`).
+GAINS = ('gain', 'gain_k1', 'gain_k2', 'turntable_gain')
 
 
 @dataclass(frozen=True)
@@ -111,17 +117,15 @@ def configured_gains() -> list[ConfiguredGain]:
     scenario's other ``friction.*`` values, which the limit may depend on)."""
     robot = robot_params()
     base = friction_params()
-    limits = gain_limits(base, robot)
-    out = [ConfiguredGain('config/friction.yaml', g, getattr(base.mrac, g), limits)
-           for g in GAINS]
+    out = [ConfiguredGain('config/friction.yaml', g, getattr(base.mrac, g),
+                          gain_limits(base, robot, g)) for g in GAINS]
     for name in _scenario_names():
         values = resolve_scenario(name).node_params.get('friction_compensator', {})
         set_here = [g for g in GAINS if f'friction.mrac.{g}' in values]
         if set_here:
             p = friction_params(dict(values))
-            limits = gain_limits(p, robot)
-            out.extend(ConfiguredGain(f'scenario {name}', g, getattr(p.mrac, g), limits)
-                       for g in set_here)
+            out.extend(ConfiguredGain(f'scenario {name}', g, getattr(p.mrac, g),
+                                      gain_limits(p, robot, g)) for g in set_here)
     return out
 
 
@@ -174,9 +178,10 @@ def _limits_text() -> str:
              '|---|---|---:|' + '---:|' * len(MRAC_METHODS) + '---:|']
     for g in configured_gains():
         lim = [g.limits[m] for m in MRAC_METHODS]
+        finite = [x for x in lim if math.isfinite(x)]
         lines.append(f'| {g.source} | `{g.name}` | {g.gain:g} | '
-                     + ' | '.join(f'{x:.1f}' for x in lim)
-                     + f' | {100 * g.gain / min(lim):.0f} % |')
+                     + ' | '.join(f'{x:.1f}' if math.isfinite(x) else '–' for x in lim)
+                     + f' | {100 * g.gain / min(finite):.0f} % |')
     return '\n'.join(lines) + '\n'
 
 

@@ -417,6 +417,50 @@ def test_yaw_and_turntable_laws_inertias_differ_by_the_reflected_rotor_only():
     i_t, j_r = co.turntable_spin_inertia, co.yaw_rotor_reflected
     assert co.m22 - tt.frame_inertia == pytest.approx(i_t * j_r / (i_t + j_r), rel=1e-12)
     assert (co.m22 - tt.frame_inertia) / tt.frame_inertia == pytest.approx(0.049, abs=0.001)
-    # and the laws' gain scales follow: each limit uses its own inertia
-    yaw, turn = comp('mrac_yaw', **PLAIN).law, comp('mrac_turntable', **PLAIN).law
-    assert turn.gain_limit / yaw.gain_limit == pytest.approx(tt.frame_inertia / co.m22)
+    # and the laws' limits follow, each on its own model: with the drive-train level
+    # frozen the turntable law's limit is the Coulomb one on the frame inertia
+    from unicycle_friction.mrac import coulomb_gain_limit
+    yaw = comp('mrac_yaw', **PLAIN).law
+    turn = comp('mrac_turntable', **PLAIN, turntable_gain=0.0).law
+    assert yaw.gain_limit == pytest.approx(coulomb_gain_limit(MODEL.period, co.m22, co.m22))
+    assert turn.gain_limit == pytest.approx(
+        coulomb_gain_limit(MODEL.period, tt.frame_inertia, tt.frame_inertia), rel=1e-6)
+
+
+@pytest.mark.parametrize('gains', [(10.0, 40.0), (3.0, 60.0)])
+def test_turntable_laws_two_estimates_contract_by_the_derived_matrix(gains):
+    """mrac_turntable on the two-body Euler plant of eq 3.71 (frame I3f + I3w, turntable
+    I3t, both sliding): (c_hat, c_t_hat) follow x_k = M x_{k-1} + u with the M of
+    turntable_contraction (u: the drive-train viscous term the model keeps), fitted over
+    nine samples to a few percent; stable gains only (above the limit the run leaves within
+    a few samples the sliding regime the map describes)."""
+    from unicycle_friction.mrac import turntable_contraction
+    gain, tgain = gains
+    c = comp('mrac_turntable', turntable_model=True, **PLAIN, bound=False, gain=gain,
+             turntable_gain=tgain, max_estimate=1000.0)
+    law = c.law
+    tt = TurntableReferenceModel(ROBOT, MODEL.period)
+    i_f, i_t, n_t, dt = tt.frame_inertia, tt.turntable_inertia, MODEL.gear_ratio, MODEL.period
+    b, f = ROBOT.drive.turntable_joint_damping, MODEL.viscous
+    c_tire, c_tt = 1.0, 0.35
+    psidot, eta, xs = 30.0, 30.0, []
+    for _ in range(10):
+        out = c.step(meas(psidot, turntable_speed=eta), 0.0)
+        xs.append(np.array(out.estimates[::2]))                 # c_hat, c_t_hat
+        torque = N_T * out.gamma                                # n_t Gamma at the joint
+        psidd = (torque + c_tt + b * eta - c_tire - f * psidot) / i_f
+        turn_abs = (-torque - c_tt - b * eta) / i_t
+        psidot, eta = psidot + psidd * dt, eta + (turn_abs - psidd) * dt
+    assert abs(N_T * out.gamma) < N_T * LIMIT                   # never saturated
+    x = np.array(xs[1:])                                        # first sample: no update
+    # the affine map x_k = M x_{k-1} + u, fitted (u: the viscous offset), against the
+    # derived M = I - dT^2 G A
+    fitted = np.linalg.lstsq(np.c_[x[:-1], np.ones(len(x) - 1)], x[1:], rcond=None)[0]
+    k = dt ** 2 * np.array([[gain / i_f ** 2, -gain / i_f ** 2],
+                            [-tgain / (i_t * i_f), tgain / i_t * (1 / i_t + 1 / i_f)]])
+    assert fitted[:2].T == pytest.approx(np.eye(2) - k, abs=0.05)
+    rho = turntable_contraction(gain, tgain, dt, i_f, i_t)
+    assert max(abs(np.linalg.eigvals(np.eye(2) - k))) == pytest.approx(rho, rel=1e-9)
+    assert (max(abs(np.linalg.eigvals(fitted[:2].T))) < 1.0) == (rho < 1.0)
+    assert law.gain_limit > gain and law.turntable_gain_limit > tgain
+    assert n_t == N_T

@@ -73,6 +73,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 from unicycle_model.friction_laws import (
@@ -93,7 +94,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from .compensator import CompensatorParams
 
 __all__ = ['MracParams', 'MracYaw', 'MracLateral', 'MracTurntable', 'STRUCTURES',
-           'coulomb_contraction', 'coulomb_gain_limit']
+           'coulomb_contraction', 'coulomb_gain_limit', 'turntable_contraction']
 
 #: Friction structures of the MRAC (fix 3, eq 3.107-3.109).
 STRUCTURES = ('coulomb', 'papadopoulos')
@@ -144,6 +145,50 @@ def coulomb_gain_limit(period: float, law_inertia: float, plant_inertia: float) 
         if not (math.isfinite(value) and value > 0.0):
             raise ValueError(f'coulomb_gain_limit: {name} = {value!r} must be finite and > 0')
     return 2.0 * law_inertia * plant_inertia / period ** 2
+
+
+def turntable_contraction(gain: float, turntable_gain: float, period: float,
+                          frame_inertia: float, turntable_inertia: float) -> float:
+    """Per-sample contraction of ``mrac_turntable``'s two estimates with the reset every
+    sample: the spectral radius of ``I - dT^2 G A`` [1].
+
+    Derivation as :func:`coulomb_contraction`, on the two-body model of eq 3.71 (frame
+    I_f = I3f + I3w, turntable I_t = I3t, the turntable sliding).  The command carries
+    ``c_hat s`` (tire, eq 3.73) and ``-c_t_hat s_t`` (drive train, fig 3.7), so over one
+    sample the frame's yaw-rate error is ``dT ((c_hat - c) s - (c_t_hat - c_t) s_t)/I_f``
+    and the turntable-speed error (relative to the frame) is
+    ``dT ((c_t_hat - c_t) s_t (1/I_t + 1/I_f) - (c_hat - c) s/I_f)``; the updates
+    (eq 3.86-3.87 with the sign of eq 3.112) divide by I_f and I_t.  With ``x = (c_hat - c,
+    c_t_hat - c_t)``, ``x_k = (I - dT^2 G A) x_{k-1}``, ``G = diag(gain/I_f,
+    turntable_gain/I_t)``, ``A = [[1/I_f, -1/I_f], [-1/I_f, 1/I_t + 1/I_f]]`` (for
+    ``s s_t = 1``; the other sign is a similar matrix, same eigenvalues).  GA is similar to
+    a positive definite matrix, so its eigenvalues are real and positive.
+
+    :param gain: ``friction.mrac.gain`` [N*m*kg*m^2/rad].
+    :param turntable_gain: ``friction.mrac.turntable_gain`` [N*m*kg*m^2/rad].
+    :param period: dT [s].
+    :param frame_inertia: I_f [kg*m^2].
+    :param turntable_inertia: I_t [kg*m^2].
+    """
+    dt2, i_f, i_t = period ** 2, frame_inertia, turntable_inertia
+    g1, g2 = gain / i_f, turntable_gain / i_t
+    k11, k12 = dt2 * g1 / i_f, -dt2 * g1 / i_f
+    k21, k22 = -dt2 * g2 / i_f, dt2 * g2 * (1.0 / i_t + 1.0 / i_f)
+    if g1 == 0.0 or g2 == 0.0:      # one estimate frozen: the other's own factor
+        return abs(1.0 - (k22 if g1 == 0.0 else k11))
+    half_trace = 0.5 * (k11 + k22)
+    root = math.sqrt(max(half_trace ** 2 - (k11 * k22 - k12 * k21), 0.0))
+    return max(abs(1.0 - (half_trace + root)), abs(1.0 - (half_trace - root)))
+
+
+def _largest_stable(radius: Callable[[float], float], high: float = 1.0e4) -> float:
+    """Largest x in (0, high) with ``radius(x) < 1`` (radius increasing past its minimum;
+    bisection to 1e-9 relative)."""
+    lo, hi = 0.0, high
+    while hi - lo > 1e-9 * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if radius(mid) < 1.0 else (lo, mid)
+    return lo
 
 
 def _p(unit: str, low: float | None, high: float | None, doc: str, source: str,
@@ -312,7 +357,7 @@ class _Mrac:
     @property
     def gain_limit(self) -> float:
         """Largest Coulomb ``gain`` for which the update with the reset every sample
-        contracts (:func:`coulomb_gain_limit`; the plant's effective yaw inertia m22)
+        contracts on the plant the law models (:func:`coulomb_gain_limit`, I_p = m22)
         [N*m*kg*m^2/rad]."""
         return coulomb_gain_limit(self._dt, 1.0 / self._scale(), self._model.inertia)
 
@@ -595,6 +640,25 @@ class MracTurntable(_Mrac):
 
     def _scale(self) -> float:
         return 1.0 / self._ref_model.frame_inertia
+
+    def _contraction(self, gain: float, turntable_gain: float) -> float:
+        ref = self._ref_model
+        return turntable_contraction(gain, turntable_gain, self._dt, ref.frame_inertia,
+                                     ref.turntable_inertia)
+
+    @property
+    def gain_limit(self) -> float:
+        """Largest Coulomb ``gain`` for which both estimates contract, at the configured
+        ``turntable_gain`` (:func:`turntable_contraction`) [N*m*kg*m^2/rad]."""
+        tg = self._params.mrac.turntable_gain
+        return _largest_stable(lambda g: self._contraction(g, tg))
+
+    @property
+    def turntable_gain_limit(self) -> float:
+        """Largest ``turntable_gain`` for which both estimates contract, at the
+        configured ``gain`` (:func:`turntable_contraction`) [N*m*kg*m^2/rad]."""
+        g = self._params.mrac.gain
+        return _largest_stable(lambda tg: self._contraction(g, tg))
 
     def _error(self, m: Measurement) -> tuple[float, float]:
         ref = self._ref_model.reference
