@@ -458,7 +458,7 @@ def test_turntable_laws_two_estimates_contract_by_the_derived_matrix(gains):
     fitted = np.linalg.lstsq(np.c_[x[:-1], np.ones(len(x) - 1)], x[1:], rcond=None)[0]
     k = dt ** 2 * np.array([[gain / i_f ** 2, -gain / i_f ** 2],
                             [-tgain / (i_t * i_f), tgain / i_t * (1 / i_t + 1 / i_f)]])
-    assert fitted[:2].T == pytest.approx(np.eye(2) - k, abs=0.05)
+    assert pytest.approx(np.eye(2) - k, abs=0.05) == fitted[:2].T
     rho = turntable_contraction(gain, tgain, dt, i_f, i_t)
     assert max(abs(np.linalg.eigvals(np.eye(2) - k))) == pytest.approx(rho, rel=1e-9)
     assert (max(abs(np.linalg.eigvals(fitted[:2].T))) < 1.0) == (rho < 1.0)
