@@ -17,11 +17,13 @@ initial:
 setpoints: []
 parameters:
   friction_compensator:
-    # Adaptation gain 10 x config/friction.yaml's 0.5, 21 % of the discrete limit 23.9
-    # (docs/thesis.md#open-points, unicycle_friction.mrac.coulomb_gain_limit): the slow
-    # drift of fig 3.13.  At the configured 0.5 the unbounded estimate stays positive on
-    # this run.  Measured (mrac_unbounded, seeds 1-3): gain 2 -> c-hat down to -0.14 ...
-    # -0.59 N m, gain 5 -> -1.05 ... -1.55 N m, no fall; from gain 8 (2 of 3 seeds) the
+    # Adaptation gain 10 x config/friction.yaml's 0.5, well inside the discrete limit
+    # (docs/thesis.md#what-holds-for-the-discrete-mrac, unicycle_friction.mrac.
+    # coulomb_gain_limit), where fig 3.13's slow drift would show.  At the configured 0.5
+    # the unbounded estimate stays positive on this run.  Measured (mrac_unbounded, seeds
+    # 1-3): gain 2 -> c-hat down to -0.14 ... -0.59 N m, gain 5 -> -1.05 ... -1.55 N m, in
+    # short excursions with no trend, no fall (the table: docs/results/chapter3.md, tuning);
+    # from gain 8 (2 of 3 seeds) the
     # estimate runs to the -20 N m clamp (friction.mrac.max_estimate), yaw rate ~800 deg/s
     # -- the loop going unstable, its own figure (friction_figures, adaptation_instability).
     friction.mrac.gain: 5.0
