@@ -13,32 +13,31 @@ from __future__ import annotations
 
 import pytest
 
-from unicycle_experiments.friction_eval import Case, available_variants, run_case
-from unicycle_experiments.friction_figures import FIGURES, FigureVerdict, judge_figure
+from unicycle_experiments.friction_eval import Case, run_case
+from unicycle_experiments.friction_figures import (
+    FIGURES,
+    FigureVerdict,
+    figure_runs,
+    judge_figure,
+)
 
-_runs: dict[tuple[str, str], Case] = {}
+_runs: dict[tuple[str, str, str], Case] = {}
 
 
 def _verdict(number: str) -> FigureVerdict:
     fig = FIGURES[number]
     try:
-        cases = {}
-        for label in fig.variants:
-            key = (fig.scenario, label)
-            if key not in _runs:
-                _runs[key] = run_figure_variant(number, label)
-            cases[label] = _runs[key]
+        runs = figure_runs(number)
     except KeyError as err:
         pytest.skip(str(err.args[0]))
+    cases = {}
+    for label, (variant, extra) in runs.items():
+        key = (fig.scenario, variant,
+               repr(sorted((n, sorted(v.items())) for n, v in extra.items())))
+        if key not in _runs:
+            _runs[key] = run_case(fig.scenario, variant, extra=extra)
+        cases[label] = _runs[key]
     return judge_figure(number, cases)
-
-
-def run_figure_variant(number: str, label: str) -> Case:
-    """One variant of a figure (KeyError when its law is not registered)."""
-    fig = FIGURES[number]
-    if label not in {v.label for v in available_variants()}:
-        raise KeyError(f'fig {number}: variant {label} not available (law not registered)')
-    return run_case(fig.scenario, label, extra=fig.extra)
 
 
 def _check(number: str) -> None:
@@ -54,8 +53,42 @@ def test_fig_3_12_without_error_reset_balance_is_lost_with_reset_it_holds():
     _check('3.12')
 
 
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    'ours differs: below the discrete gain limit (gain 5) the unbounded estimate goes '
+    'negative only in short excursions (min -1.05 N*m, 0.5 s below 0 in 40 s, seed 1), '
+    'with no drift, and balance holds; the thesis drifted and lost balance at ~12 s'))
 def test_fig_3_13_unbounded_estimate_goes_negative_and_balance_is_lost():
     _check('3.13')
+
+
+def test_fig_3_13_estimate_goes_negative_below_the_limit_without_the_instability():
+    v = _verdict('3.13')
+    assert v.checks['estimate goes negative'], v.text()
+    assert v.checks['not the instability (gain inside the limit, |c-hat| < 5 N*m)'], v.text()
+
+
+def test_fig_adaptation_instability_above_the_limit_runs_the_estimate_to_its_clamp():
+    _check('adaptation_instability')
+
+
+_COLD = ('Coulomb, bumpless', 'Coulomb, c-hat = 0', 'Coulomb, c-hat = 2x',
+         'Papadopoulos, bumpless', 'Papadopoulos, K2-hat = 0', 'Papadopoulos, K2-hat = 2x')
+_COLD_XFAIL = {
+    'Coulomb, c-hat = 2x': 'ours: from 2x the plant level c-hat sits at ~1.3x it until '
+                           '~90 s, then converges: later than 60 s',
+    'Papadopoulos, K2-hat = 2x': 'ours: 2 x the plant K2 (43 N*m) over-cancels the tire '
+                                 'friction and the robot falls at 0.9 s',
+}
+
+
+@pytest.mark.parametrize('label', [
+    pytest.param(x, marks=pytest.mark.xfail(strict=True, raises=AssertionError,
+                                            reason=_COLD_XFAIL[x]))
+    if x in _COLD_XFAIL else x for x in _COLD])
+def test_fig_cold_start_each_start_converges_within_60_s(label):
+    from unicycle_experiments.friction_figures import COLD_TIME
+    v = _verdict('cold_start')
+    assert v.checks[f'{label} converges by {COLD_TIME:g} s'], v.text()
 
 
 def test_fig_3_14_bounded_estimate_stays_positive_and_holds():
@@ -110,3 +143,20 @@ def test_every_figure_has_a_test():
     names = {n for n in globals() if n.startswith('test_fig_')}
     for number in FIGURES:
         assert any(n.startswith(f'test_fig_{number.replace(".", "_")}_') for n in names), number
+
+
+def test_documented_verdicts_pass_the_fast_check_and_a_stale_number_is_caught():
+    """docs/results/chapter3.md's verdicts block agrees with the code on the figures the
+    fast check re-runs; a number changed in one of those rows is reported, naming it."""
+    from pathlib import Path
+
+    from unicycle_experiments.doc_blocks import find_block
+    from unicycle_experiments.friction_figures import check_block
+    page = Path(__file__).resolve().parents[1] / 'docs' / 'results' / 'chapter3.md'
+    body = find_block(page.read_text(encoding='utf-8'),
+                      'unicycle_experiments.friction_figures:verdicts').body
+    assert check_block('verdicts', body, fast=True) == []
+    stale = body.replace('min c-hat [N*m] -1.05', 'min c-hat [N*m] -2.05', 1)
+    assert stale != body
+    problems = check_block('verdicts', stale, fast=True)
+    assert len(problems) == 1 and 'fig 3.13' in problems[0] and '-2.05' in problems[0]

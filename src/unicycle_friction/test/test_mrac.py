@@ -328,3 +328,139 @@ def test_live_stick_speed_change_reaches_the_turntable_law():
     out = c.step(meas(0.0, turntable_speed=0.2), 0.01)          # now taken as stuck:
     d = ROBOT.turntable_friction.deadband                         # the dead band is broken
     assert out.gamma == pytest.approx(0.01 + d / N_T, abs=1e-9)
+
+
+# ------------------------------------------------------------- the discrete gain limit
+def _sliding_errors(method, gain, steps=12, c_true=1.0):
+    """c_hat - c_true per sample on the Euler yaw plant of the law's own model, sliding
+    (psidot stays > 0), no noise: the case :func:`coulomb_contraction` describes."""
+    c = comp(method, **PLAIN, bound=False, gain=gain, max_estimate=1000.0)
+    r, errs = 20.0, []
+    for _ in range(steps):
+        out = c.step(meas(r), 0.0)
+        errs.append(out.estimates[0] - c_true)
+        r = MODEL.predict(r, 0.0, OMEGA, out.gamma, friction=c_true)
+    return np.array(errs), c.law
+
+
+@pytest.mark.parametrize('method', ['mrac_yaw', 'mrac_lateral'])
+@pytest.mark.parametrize('fraction', [0.3, 0.9, 1.1])
+def test_coulomb_error_contracts_by_the_derived_factor_per_sample(method, fraction):
+    from unicycle_friction.mrac import coulomb_contraction
+    limit = comp(method, **PLAIN).law.gain_limit
+    errs, law = _sliding_errors(method, fraction * limit)
+    lam = coulomb_contraction(fraction * limit, MODEL.period, MODEL.inertia, MODEL.inertia)
+    assert law.gain_limit == pytest.approx(2 * MODEL.inertia ** 2 / MODEL.period ** 2)
+    # the first sample has no error; from then on each sample multiplies the error by lambda
+    assert errs[2:] / errs[1:-1] == pytest.approx(np.full(len(errs) - 2, lam), rel=1e-9)
+    assert (abs(errs[-1]) < abs(errs[1])) == (fraction < 1.0)
+
+
+def test_gain_limit_is_23_9_at_18_2_hz_and_refuses_bad_arguments():
+    from unicycle_friction.mrac import coulomb_gain_limit
+    assert MODEL.inertia == pytest.approx(0.1898, abs=5e-5)           # m22, eq 4.100
+    assert coulomb_gain_limit(1 / 18.2, 0.1898, 0.1898) == pytest.approx(23.86, abs=0.01)
+    with pytest.raises(ValueError, match='period'):
+        coulomb_gain_limit(0.0, 0.1898, 0.1898)
+
+
+# ------------------------------------------------------------- initial estimate
+def test_cold_start_begins_at_initial_c_and_bumpless_is_the_default():
+    assert BASE.mrac.start_from_nominal                     # config/friction.yaml
+    for nominal in (False, True):
+        c = comp(**PLAIN | {'nominal': nominal}, start_from_nominal=False, initial_c=0.0)
+        assert c.step(meas(0.2), 0.0).estimates[0] == 0.0
+        c = comp(**PLAIN | {'nominal': nominal}, start_from_nominal=False, initial_c=2.9)
+        assert c.step(meas(0.2), 0.0).estimates[0] == pytest.approx(2.9)
+
+
+def test_initial_c_above_max_estimate_is_refused_naming_both():
+    with pytest.raises(ParameterError, match='initial_c.*max_estimate'):
+        params(**PLAIN, start_from_nominal=False, initial_c=30.0, max_estimate=20.0)
+
+
+# ------------------------------------------------------------- regressor dead band
+def test_dead_band_stops_the_update_on_yaw_rates_inside_it_only():
+    c = comp(**PLAIN, regressor_dead_band=0.01)
+    c.step(meas(0.005), 0.0)
+    start = c.estimates()[0]
+    c.step(meas(0.009), 0.0)                       # error != 0, |psidot| in the band
+    assert c.estimates()[0] == start
+    c.step(meas(0.2), 0.0)                         # outside: it adapts
+    assert c.estimates()[0] != start
+
+
+# ------------------------------------------------------------- full P row (eq 3.59)
+def test_full_p_row_weighs_the_roll_errors_and_zero_gives_the_diagonal_law():
+    diag = comp('mrac_lateral', **PLAIN, lateral_p33=1 / N_T)
+    full = comp('mrac_lateral', **PLAIN, lateral_p33=1 / N_T, lateral_p31=0.3,
+                lateral_p32=0.9)
+    zero = comp('mrac_lateral', **PLAIN, lateral_p33=1 / N_T, lateral_p31=0.0,
+                lateral_p32=0.0)
+    for c in (diag, full, zero):
+        c.step(meas(0.2, roll_rate=0.0), 0.0)
+    # the same yaw-rate error, plus a roll-rate error only the full row sees
+    outs = [c.step(meas(0.2, roll_rate=0.05), 0.0) for c in (diag, full, zero)]
+    assert outs[0].estimates == outs[2].estimates
+    assert outs[1].estimates[0] != outs[0].estimates[0]
+
+
+def test_yaw_and_turntable_laws_inertias_differ_by_the_reflected_rotor_only():
+    """mrac_yaw's model has no turntable state: its I3 is m22, the rotor reflected through
+    the free turntable included; mrac_turntable's model keeps the turntable speed, so its
+    frame inertia is frame + wheel (one source: lateral_coefficients)."""
+    from unicycle_model.lateral import lateral_coefficients
+    co = lateral_coefficients(ROBOT)
+    tt = TurntableReferenceModel(ROBOT, MODEL.period)
+    assert MODEL.inertia == co.m22
+    assert tt.frame_inertia == co.frame_inertia
+    i_t, j_r = co.turntable_spin_inertia, co.yaw_rotor_reflected
+    assert co.m22 - tt.frame_inertia == pytest.approx(i_t * j_r / (i_t + j_r), rel=1e-12)
+    assert (co.m22 - tt.frame_inertia) / tt.frame_inertia == pytest.approx(0.049, abs=0.001)
+    # and the laws' limits follow, each on its own model: with the drive-train level
+    # frozen the turntable law's limit is the Coulomb one on the frame inertia
+    from unicycle_friction.mrac import coulomb_gain_limit
+    yaw = comp('mrac_yaw', **PLAIN).law
+    turn = comp('mrac_turntable', **PLAIN, turntable_gain=0.0).law
+    assert yaw.gain_limit == pytest.approx(coulomb_gain_limit(MODEL.period, co.m22, co.m22))
+    assert turn.gain_limit == pytest.approx(
+        coulomb_gain_limit(MODEL.period, tt.frame_inertia, tt.frame_inertia), rel=1e-6)
+
+
+@pytest.mark.parametrize('gains', [(10.0, 40.0), (3.0, 60.0)])
+def test_turntable_laws_two_estimates_contract_by_the_derived_matrix(gains):
+    """mrac_turntable on the two-body Euler plant of eq 3.71 (frame I3f + I3w, turntable
+    I3t, both sliding): (c_hat, c_t_hat) follow x_k = M x_{k-1} + u with the M of
+    turntable_contraction (u: the drive-train viscous term the model keeps), fitted over
+    nine samples to a few percent; stable gains only (above the limit the run leaves within
+    a few samples the sliding regime the map describes)."""
+    from unicycle_friction.mrac import turntable_contraction
+    gain, tgain = gains
+    c = comp('mrac_turntable', turntable_model=True, **PLAIN, bound=False, gain=gain,
+             turntable_gain=tgain, max_estimate=1000.0)
+    law = c.law
+    tt = TurntableReferenceModel(ROBOT, MODEL.period)
+    i_f, i_t, n_t, dt = tt.frame_inertia, tt.turntable_inertia, MODEL.gear_ratio, MODEL.period
+    b, f = ROBOT.drive.turntable_joint_damping, MODEL.viscous
+    c_tire, c_tt = 1.0, 0.35
+    psidot, eta, xs = 30.0, 30.0, []
+    for _ in range(10):
+        out = c.step(meas(psidot, turntable_speed=eta), 0.0)
+        xs.append(np.array(out.estimates[::2]))                 # c_hat, c_t_hat
+        torque = N_T * out.gamma                                # n_t Gamma at the joint
+        psidd = (torque + c_tt + b * eta - c_tire - f * psidot) / i_f
+        turn_abs = (-torque - c_tt - b * eta) / i_t
+        psidot, eta = psidot + psidd * dt, eta + (turn_abs - psidd) * dt
+    assert abs(N_T * out.gamma) < N_T * LIMIT                   # never saturated
+    x = np.array(xs[1:])                                        # first sample: no update
+    # the affine map x_k = M x_{k-1} + u, fitted (u: the viscous offset), against the
+    # derived M = I - dT^2 G A
+    fitted = np.linalg.lstsq(np.c_[x[:-1], np.ones(len(x) - 1)], x[1:], rcond=None)[0]
+    k = dt ** 2 * np.array([[gain / i_f ** 2, -gain / i_f ** 2],
+                            [-tgain / (i_t * i_f), tgain / i_t * (1 / i_t + 1 / i_f)]])
+    assert pytest.approx(np.eye(2) - k, abs=0.05) == fitted[:2].T
+    rho = turntable_contraction(gain, tgain, dt, i_f, i_t)
+    assert max(abs(np.linalg.eigvals(np.eye(2) - k))) == pytest.approx(rho, rel=1e-9)
+    assert (max(abs(np.linalg.eigvals(fitted[:2].T))) < 1.0) == (rho < 1.0)
+    assert law.gain_limit > gain and law.turntable_gain_limit > tgain
+    assert n_t == N_T

@@ -4,8 +4,12 @@ Three laws, registered as ``friction.method`` values:
 
 * ``mrac_yaw`` (:class:`MracYaw`, eq 3.37-3.46): reference model = the yaw equation
   without friction (eq 3.38, discretized as eq 3.11) driven by Gamma_gs; tracking error
-  ``e = psidot_p - psidot_m``; Lyapunov update ``xi_dot = -(gamma/I3) e dF/dxi``
-  (eq 3.45, 3.112); command ``Gamma = Gamma_gs + F_hat/n_t`` (eq 3.40).
+  ``e = psidot_p - psidot_m``; update ``xi_dot = -(gamma/I3) e dF/dxi`` (eq 3.45, 3.112,
+  derived there from a Lyapunov function); command ``Gamma = Gamma_gs + F_hat/n_t``
+  (eq 3.40).  With the reset of fix 1 the Lyapunov argument no longer applies: the
+  implemented update is a one-step gradient on the eq 3.12 residual, and what holds is
+  its discrete contraction, :func:`coulomb_contraction` (stable only below
+  :func:`coulomb_gain_limit`, 23.9 at 18.2 Hz).
 * ``mrac_lateral`` (:class:`MracLateral`, eq 3.48-3.69): reference model = the full
   lateral model (roll rate, roll, yaw rate; :class:`~unicycle_friction.reference.
   LateralReferenceModel`); update ``xi_dot = -Gamma L' B' P e`` (eq 3.61) with P and
@@ -50,10 +54,16 @@ grows c_hat into a period-2 yaw oscillation: 480 deg/s peak-to-peak on ``default
 ``docs/thesis.md#chapter-3-friction-and-its-compensation``), then the command uses ``L_k``
 and ``e_k``, then the model predicts ``psidot_ref,k+1`` from Gamma_gs,k (eq 3.38: the
 model is driven by the linear command, the plant by the compensated one).  The first
-sample has no error and does not adapt.  Bumpless start: every law starts from the
-nominal model (c_hat = xi_nom(Omega) at its first sample, delta = 0), never from zero; a
-live change of ``nominal`` keeps c_hat continuous; a change of ``structure`` restarts
-the estimates.  Estimates beyond ``max_estimate`` are clamped and reported as diverging;
+sample has no error and does not adapt.  Bumpless start (the default,
+``start_from_nominal``): every law starts from the nominal model (c_hat = xi_nom(Omega)
+at its first sample), so that a live switch of method does not jump; ``start_from_nominal:
+false`` starts c_hat at ``initial_c`` instead (a cold start); a live change of
+``nominal`` keeps c_hat continuous; a change of ``structure`` restarts the estimates.
+``regressor_dead_band`` > 0 stops the Coulomb update while |psidot_meas| is within the
+band (there the gyro's bias and noise, not the motion, decide sgn(psidot)); the command
+keeps sgn(psidot).  ``mrac_lateral`` with ``lateral_p31``/``lateral_p32`` != 0 weighs
+the roll-rate and roll errors by the third row of P (eq 3.61, full P of eq 3.59).
+Estimates beyond ``max_estimate`` are clamped and reported as diverging;
 an estimate held at its bound for ``pin_report_samples`` samples is reported as pinned
 (both in :attr:`CompensatorOutput.status`, which the node puts on ``/diagnostics``).
 """
@@ -62,6 +72,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -82,12 +93,102 @@ from .yaw_model import YawModel, YawReferenceModel
 if TYPE_CHECKING:  # pragma: no cover
     from .compensator import CompensatorParams
 
-__all__ = ['MracParams', 'MracYaw', 'MracLateral', 'MracTurntable', 'STRUCTURES']
+__all__ = ['MracParams', 'MracYaw', 'MracLateral', 'MracTurntable', 'STRUCTURES',
+           'coulomb_contraction', 'coulomb_gain_limit', 'turntable_contraction']
 
 #: Friction structures of the MRAC (fix 3, eq 3.107-3.109).
 STRUCTURES = ('coulomb', 'papadopoulos')
 
 _HISTORY = 64  # heading samples kept for the sideslip estimate (eq 3.5)
+
+
+def coulomb_contraction(gain: float, period: float, law_inertia: float,
+                        plant_inertia: float) -> float:
+    """Per-sample factor of the Coulomb estimate's error with the reset every sample.
+
+    Derivation (the discrete law as implemented, module doc).  With z = 1 (eq 3.97) the
+    reference at sample k is propagated one sample from the measured psidot_{k-1} by eq
+    3.11, driven by Gamma_gs; over the same sample the plant, sliding with Coulomb friction
+    ``F = c s`` (``s = sgn(psidot)``), received ``n_t Gamma_gs + c_hat_{k-1} s - c s``
+    (eq 3.40 with the estimate of the previous sample).  Everything else cancels, so the
+    error is ``e_k = dT (c_hat_{k-1} - c) s / I_p`` (eq 3.12 read backwards: a one-step
+    residual), and the update ``c_hat_k = c_hat_{k-1} - gamma dT e_k s / I_law`` (eq 3.112
+    as implemented) gives::
+
+        c_hat_k - c = (1 - gamma dT^2 / (I_law I_p)) (c_hat_{k-1} - c)
+
+    a one-step gradient on the eq 3.12 residual, not the Lyapunov law of eq 3.41-3.46
+    (which assumes continuous time and a reference that is never reset).  With
+    ``I_law = I_p = 0.1898`` kg*m^2 and dT = 1/18.2 s the factor is ``1 - 0.0838 gamma``.
+
+    :param gain: gamma (``friction.mrac.gain``) [N*m*kg*m^2/rad].
+    :param period: dT [s].
+    :param law_inertia: I_law, the inverse of the law's gain scale (I3 = m22 for
+        ``mrac_yaw``, ``1/(B3 P33)`` for ``mrac_lateral``, I3f + I3w for
+        ``mrac_turntable``) [kg*m^2].
+    :param plant_inertia: I_p, the plant's effective yaw inertia [kg*m^2].
+    :returns: the factor lambda [1]; the error decays iff ``|lambda| < 1``.
+    """
+    return 1.0 - gain * period ** 2 / (law_inertia * plant_inertia)
+
+
+def coulomb_gain_limit(period: float, law_inertia: float, plant_inertia: float) -> float:
+    """Largest gain for which :func:`coulomb_contraction` is inside the unit circle,
+    ``gamma < 2 I_law I_p / dT^2`` (23.9 for the yaw law at 18.2 Hz).  A necessary
+    condition: it covers the sliding plant only, not stiction, the roll loop or the dither.
+    Arguments as :func:`coulomb_contraction`.
+
+    :raises ValueError: when an argument is not finite and > 0.
+    """
+    for name, value in (('period', period), ('law_inertia', law_inertia),
+                        ('plant_inertia', plant_inertia)):
+        if not (math.isfinite(value) and value > 0.0):
+            raise ValueError(f'coulomb_gain_limit: {name} = {value!r} must be finite and > 0')
+    return 2.0 * law_inertia * plant_inertia / period ** 2
+
+
+def turntable_contraction(gain: float, turntable_gain: float, period: float,
+                          frame_inertia: float, turntable_inertia: float) -> float:
+    """Per-sample contraction of ``mrac_turntable``'s two estimates with the reset every
+    sample: the spectral radius of ``I - dT^2 G A`` [1].
+
+    Derivation as :func:`coulomb_contraction`, on the two-body model of eq 3.71 (frame
+    I_f = I3f + I3w, turntable I_t = I3t, the turntable sliding).  The command carries
+    ``c_hat s`` (tire, eq 3.73) and ``-c_t_hat s_t`` (drive train, fig 3.7), so over one
+    sample the frame's yaw-rate error is ``dT ((c_hat - c) s - (c_t_hat - c_t) s_t)/I_f``
+    and the turntable-speed error (relative to the frame) is
+    ``dT ((c_t_hat - c_t) s_t (1/I_t + 1/I_f) - (c_hat - c) s/I_f)``; the updates
+    (eq 3.86-3.87 with the sign of eq 3.112) divide by I_f and I_t.  With ``x = (c_hat - c,
+    c_t_hat - c_t)``, ``x_k = (I - dT^2 G A) x_{k-1}``, ``G = diag(gain/I_f,
+    turntable_gain/I_t)``, ``A = [[1/I_f, -1/I_f], [-1/I_f, 1/I_t + 1/I_f]]`` (for
+    ``s s_t = 1``; the other sign is a similar matrix, same eigenvalues).  GA is similar to
+    a positive definite matrix, so its eigenvalues are real and positive.
+
+    :param gain: ``friction.mrac.gain`` [N*m*kg*m^2/rad].
+    :param turntable_gain: ``friction.mrac.turntable_gain`` [N*m*kg*m^2/rad].
+    :param period: dT [s].
+    :param frame_inertia: I_f [kg*m^2].
+    :param turntable_inertia: I_t [kg*m^2].
+    """
+    dt2, i_f, i_t = period ** 2, frame_inertia, turntable_inertia
+    g1, g2 = gain / i_f, turntable_gain / i_t
+    k11, k12 = dt2 * g1 / i_f, -dt2 * g1 / i_f
+    k21, k22 = -dt2 * g2 / i_f, dt2 * g2 * (1.0 / i_t + 1.0 / i_f)
+    if g1 == 0.0 or g2 == 0.0:      # one estimate frozen: the other's own factor
+        return abs(1.0 - (k22 if g1 == 0.0 else k11))
+    half_trace = 0.5 * (k11 + k22)
+    root = math.sqrt(max(half_trace ** 2 - (k11 * k22 - k12 * k21), 0.0))
+    return max(abs(1.0 - (half_trace + root)), abs(1.0 - (half_trace - root)))
+
+
+def _largest_stable(radius: Callable[[float], float], high: float = 1.0e4) -> float:
+    """Largest x in (0, high) with ``radius(x) < 1`` (radius increasing past its minimum;
+    bisection to 1e-9 relative)."""
+    lo, hi = 0.0, high
+    while hi - lo > 1e-9 * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if radius(mid) < 1.0 else (lo, mid)
+    return lo
 
 
 def _p(unit: str, low: float | None, high: float | None, doc: str, source: str,
@@ -136,6 +237,24 @@ class MracParams(ParamSet):
     lateral_p33: float = _p('1', 1.0e-6, 100.0,
                             'P33 of the full-lateral update law (P diagonal)',
                             'eq 3.65, 3.68; 1/n_t = the yaw law')
+    lateral_p31: float = _p('1', -100.0, 100.0,
+                            'P31 of the full-lateral update law: weight of the roll-rate '
+                            'error (0: P diagonal)',
+                            'eq 3.59, 3.61 (third row of P)')
+    lateral_p32: float = _p('1/s', -1000.0, 1000.0,
+                            'P32 of the full-lateral update law: weight of the roll error '
+                            '(0: P diagonal)',
+                            'eq 3.59, 3.61 (third row of P)')
+    start_from_nominal: bool = _p('', None, None,
+                                  'start the Coulomb c_hat at xi_nom(Omega) (bumpless); '
+                                  'false: at initial_c', 'eq 3.124; starting value')
+    initial_c: float = _p('N*m', 0.0, 1000.0,
+                          'initial c_hat when start_from_nominal is false (cold start)',
+                          'starting value; must not exceed max_estimate')
+    regressor_dead_band: float = _p('rad/s', 0.0, 1.0,
+                                    'no adaptation while |psidot_meas| <= this (the gyro '
+                                    'bias and noise decide sgn(psidot) there); 0: off',
+                                    'sgn(psidot) of eq 3.112 on a biased gyro')
     turntable_gain: float = _p('N*m*kg*m^2/rad', 0.0, 1.0e4,
                                'adaptation gain of the drive-train sliding level c_t_hat',
                                'eq 3.87')
@@ -157,6 +276,10 @@ class MracParams(ParamSet):
                 f'mrac.dither_a = {a!r} with mrac.dither_beta = {b!r} violates the '
                 f'stability bound 1 - beta <= a <= 1 + beta (eq 3.116): allowed a in '
                 f'[{1.0 - b:g}, {1.0 + b:g}]')
+        if self.initial_c > self.max_estimate:
+            raise ParameterError(
+                f'mrac.initial_c = {self.initial_c!r} N*m exceeds mrac.max_estimate = '
+                f'{self.max_estimate!r} N*m: allowed [0, {self.max_estimate:g}]')
         if self.nominal and self.structure != 'coulomb':
             raise ParameterError(
                 f'mrac.nominal = true needs mrac.structure = \'coulomb\' (the nominal model '
@@ -225,6 +348,18 @@ class _Mrac:
 
     def _new_params(self, params: CompensatorParams) -> None:
         """New ``friction.*`` of the same method (after the common handling)."""
+
+    def _adaptation_error(self, e: float) -> float:
+        """The error the update multiplies, in units of the yaw-rate error [rad/s]
+        (the yaw-rate error itself but for the full-P lateral law)."""
+        return e
+
+    @property
+    def gain_limit(self) -> float:
+        """Largest Coulomb ``gain`` for which the update with the reset every sample
+        contracts on the plant the law models (:func:`coulomb_gain_limit`, I_p = m22)
+        [N*m*kg*m^2/rad]."""
+        return coulomb_gain_limit(self._dt, 1.0 / self._scale(), self._model.inertia)
 
     # ------------------------------------------------------------------ protocol
     @property
@@ -302,8 +437,9 @@ class _Mrac:
     def _start(self, omega: float) -> None:
         p = self._params.mrac
         nom = self._nominal(omega)
+        start = nom if p.start_from_nominal else p.initial_c   # bumpless: xi_nom(Omega)
         self._c_base = nom if p.nominal else 0.0
-        self._adapt = 0.0 if p.nominal else nom   # c_hat = xi_nom(Omega) either way
+        self._adapt = start - self._c_base
         self._k1, self._k2 = p.initial_k1, p.initial_k2
         self._ct = self._robot.turntable_friction.coulomb
         self._started = True
@@ -354,11 +490,13 @@ class _Mrac:
             self._history.append(self._heading)
             r1, r2 = self._sideslip(m)
         if math.isfinite(e):
+            e_a = self._adaptation_error(e)
             if coulomb:
-                self._adapt -= p.gain * g * e * r1                         # eq 3.112/3.123
+                r_a = 0.0 if abs(m.yaw_rate) <= p.regressor_dead_band else r1
+                self._adapt -= p.gain * g * e_a * r_a                      # eq 3.112/3.123
             else:
-                self._k1 -= p.gain_k1 * g * e * r1                          # eq 3.68
-                self._k2 -= p.gain_k2 * g * e * r2
+                self._k1 -= p.gain_k1 * g * e_a * r1                        # eq 3.68
+                self._k2 -= p.gain_k2 * g * e_a * r2
         if coulomb:
             c, why = self._limit(self._c_base + self._adapt, lo)
             self._adapt = c - self._c_base
@@ -451,14 +589,23 @@ class MracLateral(_Mrac):
     def _error(self, m: Measurement) -> tuple[float, float]:
         ref = self._ref_model.reference
         if ref is None:
+            self._e_roll = (math.nan, math.nan)
             return math.nan, math.nan
+        self._e_roll = (m.roll_rate - ref[0], m.roll - ref[1])
         return m.yaw_rate - ref[2], ref[2]
+
+    def _adaptation_error(self, e: float) -> float:
+        # (P e)_3 / P33 of eq 3.61: the third row of P weighs all three errors
+        p = self._params.mrac
+        e1, e2 = self._e_roll
+        return e + (p.lateral_p31 * e1 + p.lateral_p32 * e2) / p.lateral_p33
 
     def _predict(self, m: Measurement, gamma_gs: float, gamma_a: float) -> None:
         self._ref_model.step((m.roll_rate, m.roll, m.yaw_rate), m.wheel_speed, gamma_gs)
 
     def _reset_model(self) -> None:
         self._ref_model.reset()
+        self._e_roll = (math.nan, math.nan)
 
     def _set_reset_every(self, z: int) -> None:
         self._ref_model.reset_every = z
@@ -493,6 +640,25 @@ class MracTurntable(_Mrac):
 
     def _scale(self) -> float:
         return 1.0 / self._ref_model.frame_inertia
+
+    def _contraction(self, gain: float, turntable_gain: float) -> float:
+        ref = self._ref_model
+        return turntable_contraction(gain, turntable_gain, self._dt, ref.frame_inertia,
+                                     ref.turntable_inertia)
+
+    @property
+    def gain_limit(self) -> float:
+        """Largest Coulomb ``gain`` for which both estimates contract, at the configured
+        ``turntable_gain`` (:func:`turntable_contraction`) [N*m*kg*m^2/rad]."""
+        tg = self._params.mrac.turntable_gain
+        return _largest_stable(lambda g: self._contraction(g, tg))
+
+    @property
+    def turntable_gain_limit(self) -> float:
+        """Largest ``turntable_gain`` for which both estimates contract, at the
+        configured ``gain`` (:func:`turntable_contraction`) [N*m*kg*m^2/rad]."""
+        g = self._params.mrac.gain
+        return _largest_stable(lambda tg: self._contraction(g, tg))
 
     def _error(self, m: Measurement) -> tuple[float, float]:
         ref = self._ref_model.reference
