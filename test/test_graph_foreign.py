@@ -221,33 +221,42 @@ def test_ros2_topic_pub_on_setpoint_is_met_with_one_message_naming_setpoint_in(
 
 
 @pytest.mark.parametrize('name', ['intruder', 'longitudinal_controller'])
-def test_a_foreign_publisher_there_before_the_run_refuses_the_start_naming_it(tmp_path, name):
+def test_a_foreign_publisher_there_before_the_run_stops_it_naming_it_alone(tmp_path, name):
     """Started first, the intruder is named (before, the real controller was named as the
-    foreign one); under the controller's own name both endpoints are, as which one is the
-    graph's cannot be told. No step is taken."""
+    foreign one). DDS discovers it during the graph's start-up or a moment after (an idle
+    fast machine can reach step 0 first): either the start is refused, or the run is
+    stopped as soon as it is discovered -- paced at real time, so that happens long
+    before the run's end. Under the controller's own name, a refused start names both
+    endpoints (which one is the graph's cannot be told); once stepping, the graph's GIDs
+    are known and only the intruder's is named."""
     env = graph_env(DOMAIN)
     proc = subprocess.Popen([sys.executable, str(CHILD), name, 'torque'],
                             env={**os.environ, **env}, stdout=subprocess.PIPE, text=True)
     try:
         assert proc.stdout.readline().startswith('ready')
-        scenario = dataclasses.replace(resolve_scenario('straight'), duration=6.0)
+        scenario = dataclasses.replace(resolve_scenario('straight'), duration=20.0)
         params = graph_node_params(scenario, tmp_path, mode='lockstep')
+        params['plant'].setdefault('graph', {})['pace'] = 1.0
         result = run_graph(default_params_files(), tmp_path, params, env=env, timeout=150)
     finally:
         proc.kill()
         proc.communicate(timeout=10)
     report = result.report
-    print(f'{name} first: plant exit {result.plant_exit}, {report.status}: {report.message}')
-    assert result.plant_exit == 3 and report.status == 'startup_failed', report
-    assert report.steps == 0
+    print(f'{name} first: plant exit {result.plant_exit}, {report.status}, step '
+          f'{report.steps}: {report.message}')
+    assert result.plant_exit == 3 and report.status in ('startup_failed',
+                                                        'foreign_publisher'), report
+    if report.status == 'startup_failed':
+        assert report.steps == 0
     wheel = '/unicycle/wheel/torque_cmd'
+    assert all(GID.search(f) and f.endswith(f'on {wheel}') for f in report.foreign), \
+        report.foreign
     if name == 'intruder':
         (foreign,) = report.foreign
-        assert GID.search(foreign) and foreign.startswith('node intruder (namespace '
-                                                          '/unicycle, GID ')
-        assert foreign.endswith(f'on {wheel}')
+        assert foreign.startswith('node intruder (namespace /unicycle, GID ')
     else:
-        assert len(report.foreign) == 2, report.foreign
         assert all(f.startswith('node longitudinal_controller (namespace /unicycle, GID ')
-                   and f.endswith(f'on {wheel}') for f in report.foreign)
-        assert len({GID.search(f).group(1) for f in report.foreign}) == 2
+                   for f in report.foreign)
+        expected = 2 if report.status == 'startup_failed' else 1
+        assert len({GID.search(f).group(1) for f in report.foreign}) == expected, \
+            report.foreign

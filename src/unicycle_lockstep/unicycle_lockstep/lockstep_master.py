@@ -446,6 +446,8 @@ class LockstepMaster:
         other = self.graph_watch.other_graph(graph)
         if other:           # with the foreign publishers among them, by GID
             foreign = self.guard.arm(graph)
+            if self._names_pending(now, foreign):
+                return []
             return [self._finish(now, EXIT_STALLED, 'startup_failed',
                                  f'{cfg.mode} refused to start: {other}'
                                  + (f'; {self.guard.text(foreign)}' if foreign else ''),
@@ -456,10 +458,8 @@ class LockstepMaster:
         if verdict != 'go':
             return [self._finish(now, EXIT_STALLED, 'startup_failed', verdict)]
         foreign = self.guard.arm(graph)
-        if foreign and not all(e.named for _t, e in foreign):
-            self._arm_wait = now if self._arm_wait is None else self._arm_wait
-            if now - self._arm_wait < NAME_WAIT:
-                return []             # maybe one of ours not yet named: look again
+        if self._names_pending(now, foreign):
+            return []
         if foreign:
             return [self._finish(now, EXIT_STALLED, 'startup_failed',
                                  f'{cfg.mode} refused to start: {self.guard.text(foreign)}',
@@ -473,6 +473,14 @@ class LockstepMaster:
             return [Prime(0)]
         self.started = True
         return [Start(0)]
+
+    def _names_pending(self, now: float, foreign: Sequence[tuple[str, Endpoint]]) -> bool:
+        """A publisher of a guarded topic whose node DDS has not named yet (maybe one of
+        ours): look again, for :data:`NAME_WAIT` at most, before judging the start."""
+        if not foreign or all(e.named for _t, e in foreign):
+            return False
+        self._arm_wait = now if self._arm_wait is None else self._arm_wait
+        return now - self._arm_wait < NAME_WAIT
 
     @property
     def halted(self) -> bool:
