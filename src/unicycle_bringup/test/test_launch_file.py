@@ -273,7 +273,7 @@ def _ended(module, share, monkeypatch, returncode, **args):
     status its exit hook computes once every node has exited (the verdict recorded)."""
     verdicts = []
     monkeypatch.setattr(module, 'print_verdict',
-                        lambda scenario, run_dir, mode, rtf: verdicts.append(
+                        lambda scenario, run_dir, mode, rtf, report=None: verdicts.append(
                             (scenario.name, run_dir.name, mode)) or 1)
     actions = module.generate_launch_description()
     defaults = {a.args[0]: a.kwargs['default_value'] for a in actions
