@@ -12,6 +12,7 @@ from unicycle_experiments.doc_blocks import (
     blocks,
     end_marker,
     find_block,
+    line_differences,
     replace_block,
     write_block,
 )
@@ -77,3 +78,10 @@ def test_a_missing_block_names_the_markers_to_add() -> None:
         replace_block(PAGE, 'pkg.mod:absent', 'x')
     with pytest.raises(BlockError, match='not <module>:<name>'):
         begin_marker('nocolon')
+
+
+def test_line_differences_name_the_line_both_texts_and_the_command() -> None:
+    assert line_differences('\na\nb\n', 'a\nb') == []
+    (diff,) = line_differences('a\nb\n', 'a\nc\n', 'tool --write-docs')
+    assert diff == "line 2: documented 'b', derived 'c' (regenerate: tool --write-docs)"
+    assert line_differences('a\n', 'a\nb\n') == ["line 2: documented '<missing>', derived 'b'"]

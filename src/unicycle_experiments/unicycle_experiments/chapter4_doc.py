@@ -37,7 +37,7 @@ from unicycle_model.lateral import lateral_matrices
 from unicycle_model.longitudinal import longitudinal_model
 from unicycle_scenario.locate import config_dir
 
-from .doc_blocks import repo_root, write_block
+from .doc_blocks import line_differences, repo_root, write_block
 from .friction_eval import Case, default_variant, run_case
 
 __all__ = ['BLOCK_PAGES', 'analysis_rows', 'format_block', 'check_block', 'main']
@@ -298,15 +298,7 @@ def check_block(name: str, body: str, *, fast: bool) -> list[str]:
     del fast        # the whole analysis takes about a second
     if name not in BLOCK_PAGES:
         return [f'{_MODULE} writes no block {name!r} (it writes {", ".join(BLOCK_PAGES)})']
-    derived = format_block(name, analysis_rows()).splitlines()
-    documented = body.strip('\n').splitlines()
-    out = []
-    for i in range(max(len(derived), len(documented))):
-        a = documented[i] if i < len(documented) else '<missing>'
-        b = derived[i] if i < len(derived) else '<missing>'
-        if a != b:
-            out.append(f'line {i + 1}: documented {a!r}, derived {b!r} (regenerate: {COMMAND})')
-    return out
+    return line_differences(body, format_block(name, analysis_rows()), COMMAND)
 
 
 def main(argv: list[str] | None = None) -> int:

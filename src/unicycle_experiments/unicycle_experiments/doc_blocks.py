@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 __all__ = ['Block', 'BlockError', 'blocks', 'find_block', 'replace_block', 'write_block',
-           'begin_marker', 'end_marker', 'repo_root']
+           'begin_marker', 'end_marker', 'line_differences', 'repo_root']
 
 _ID = r'[A-Za-z_][\w.]*:[\w.-]+'
 _BEGIN = re.compile(r'^<!-- generated: (?P<id>' + _ID + r')(?: · (?P<command>.*?))? -->$',
@@ -156,3 +156,19 @@ def repo_root(start: Path | None = None) -> Path:
                 return d
     raise FileNotFoundError(f'no repository (README.md, docs/, config/) at or above '
                             f'{start or Path.cwd()} or {here}')
+
+
+def line_differences(documented: str, derived: str, command: str = '') -> list[str]:
+    """The lines where a block's documented text and the text derived from the code differ,
+    each naming its line, both texts and the regenerating ``command`` (``[]``: equal).
+    Leading and trailing blank lines of ``documented`` do not count."""
+    doc = documented.strip('\n').splitlines()
+    new = derived.strip('\n').splitlines()
+    tail = f' (regenerate: {command})' if command else ''
+    out = []
+    for i in range(max(len(doc), len(new))):
+        a = doc[i] if i < len(doc) else '<missing>'
+        b = new[i] if i < len(new) else '<missing>'
+        if a != b:
+            out.append(f'line {i + 1}: documented {a!r}, derived {b!r}{tail}')
+    return out

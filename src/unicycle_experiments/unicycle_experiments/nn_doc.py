@@ -34,7 +34,7 @@ from unicycle_analysis.friction_metrics import window_mask
 from unicycle_friction.neural import load_weights
 from unicycle_scenario.locate import config_dir
 
-from .doc_blocks import repo_root, write_block
+from .doc_blocks import line_differences, repo_root, write_block
 from .friction_eval import Case, run_case
 
 __all__ = ['BLOCK_PAGES', 'format_block', 'check_block', 'main']
@@ -155,15 +155,7 @@ def check_block(name: str, body: str, *, fast: bool) -> list[str]:
     del fast         # about a hundred runs in process: seconds of CPU
     if name not in BLOCK_PAGES:
         return [f'{_MODULE} writes no block {name!r} (it writes {", ".join(BLOCK_PAGES)})']
-    derived = format_block(name).splitlines()
-    documented = body.strip('\n').splitlines()
-    out = []
-    for i in range(max(len(derived), len(documented))):
-        a = documented[i] if i < len(documented) else '<missing>'
-        b = derived[i] if i < len(derived) else '<missing>'
-        if a != b:
-            out.append(f'line {i + 1}: documented {a!r}, derived {b!r} (regenerate: {COMMAND})')
-    return out
+    return line_differences(body, format_block(name), COMMAND)
 
 
 def main(argv: list[str] | None = None) -> int:
