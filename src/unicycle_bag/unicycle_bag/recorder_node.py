@@ -382,10 +382,12 @@ class RecorderNode(Node):
 def main(argv: Sequence[str] | None = None) -> int:
     """Console script ``recorder`` (``ros2 run unicycle_bringup recorder --ros-args ...``)."""
     startup_trace('imported', 'recorder')
+    # SIGINT, SIGTERM, the parent's death: stop (then drain) -- installed before rclpy.init,
+    # so that a Ctrl-C during the middleware's start-up is a clean stop too
+    stop = StopSignals()
+    stop.install()
     rclpy.init(args=list(argv) if argv is not None else sys.argv,
                signal_handler_options=SignalHandlerOptions.NO)
-    stop = StopSignals()        # SIGINT, SIGTERM, the parent's death: stop (then drain)
-    stop.install()
     node: RecorderNode | None = None
     status = 0
     profiler = Profiler('recorder')
