@@ -1,8 +1,10 @@
 """Subscriber process of the replay test: records what it receives, byte for byte.
 
-``python replay_child.py [--steps N] OUT.pkl SECONDS TOPIC=TYPE[:transient_local] ...``:
-subscribes (raw, reliable, keep-all) to each topic; after SECONDS without a new message
-(or 120 s) writes ``{'messages': {topic: [bytes, ...]}, 'typed': {topic: [bytes, ...]}}``
+``python replay_child.py [--steps N] [--expect M] OUT.pkl SECONDS TOPIC=TYPE[:transient_local]
+...``: subscribes (raw, reliable, keep-all) to each topic; after SECONDS without a new message
+(or 120 s; with ``--expect M``: SECONDS after the M-th message, so that an extra one is still
+seen, or 600 s -- the count, not the machine's speed, ends the wait) writes
+``{'messages': {topic: [bytes, ...]}, 'typed': {topic: [bytes, ...]}}``
 to OUT.pkl, ``typed`` being ``serialize_message(deserialize_message(bytes))`` of each
 message (the typed message as rclpy sees it, for a comparison that does not rest on the
 raw bytes).  ``--steps N``: call the replay's ``/replay/step`` service N times first (the
@@ -22,8 +24,13 @@ from rclpy.serialization import deserialize_message, serialize_message
 def main() -> int:
     args = sys.argv[1:]
     steps = 0
-    if args[0] == '--steps':
-        steps, args = int(args[1]), args[2:]
+    expect = 0
+    while args[0] in ('--steps', '--expect'):
+        if args[0] == '--steps':
+            steps = int(args[1])
+        else:
+            expect = int(args[1])
+        args = args[2:]
     out, quiet = args[0], float(args[1])
     rclpy.init()
     node = rclpy.create_node('replay_listener')
@@ -63,7 +70,11 @@ def main() -> int:
     while rclpy.ok():
         rclpy.spin_once(node, timeout_sec=0.05)
         now = time.monotonic()
-        if (last['any'] and now - last['t'] > quiet) or now - start > 120:
+        if expect:
+            if (sum(map(len, got.values())) >= expect and now - last['t'] > quiet) \
+                    or now - start > 600:
+                break
+        elif (last['any'] and now - last['t'] > quiet) or now - start > 120:
             break
     with open(out, 'wb') as f:
         pickle.dump({'messages': got, 'typed': typed}, f)

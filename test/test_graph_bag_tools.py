@@ -85,11 +85,13 @@ def _types(bag):
     return raw, {name: t.type for name, t in raw.topics.items()}
 
 
-def _listen(tmp, specs, steps=0, quiet=2.0):
+def _listen(tmp, specs, steps=0, quiet=2.0, expect=0):
     out = tmp / f'got{len(list(tmp.iterdir()))}.pkl'
     args = [sys.executable, str(HERE / 'replay_child.py')]
     if steps:
         args += ['--steps', str(steps)]
+    if expect:
+        args += ['--expect', str(expect)]
     args += [str(out), str(quiet), *specs]
     child = subprocess.Popen(args, env=_env(), stdout=subprocess.PIPE, text=True)
     assert child.stdout.readline().strip() == 'listening'
@@ -122,9 +124,10 @@ def _spec(name, type_name):
 def test_replay_delivers_every_message_byte_for_byte(graph_bag, tmp_path):
     raw, types = _types(graph_bag)
     topics = sorted(t for t in types if t != '/diagnostics')
-    child, out = _listen(tmp_path, [_spec(t, types[t]) for t in topics])
+    expect = sum(1 for t, _, _ in raw.messages if t in topics)
+    child, out = _listen(tmp_path, [_spec(t, types[t]) for t in topics], expect=expect)
     _replay(graph_bag, '--rate', 'max', '--exclude', '/diagnostics')
-    child.wait(timeout=120)
+    child.wait(timeout=660)         # the child ends at the bag's count (600 s at most)
     got = pickle.loads(out.read_bytes())
     for topic in topics:
         recorded = [d for t, _, d in raw.messages if t == topic]
