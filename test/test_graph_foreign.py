@@ -84,8 +84,9 @@ class ClockListener:
 
 def _run_with_intruder(tmp_path, mode: str, name: str, attack: str, duration: float):
     """Run ``straight`` (lockstep paced at real time, so that the intruder joins a run
-    that is stepping); once the run report shows 20 steps, start the intruder; note when
-    its publisher existed (its ``ready``), when the graph's last step went out (a
+    that is stepping); once the run report shows 20 steps and the bystander has heard 10
+    (its discovery of the graph takes its own time), start the intruder; note when its
+    publisher existed (its ``ready``), when the graph's last step went out (the
     bystander's ``/clock``) and when the run report said the run had ended."""
     scenario = dataclasses.replace(resolve_scenario('straight'), duration=duration)
     params = graph_node_params(scenario, tmp_path, mode=mode)
@@ -93,13 +94,15 @@ def _run_with_intruder(tmp_path, mode: str, name: str, attack: str, duration: fl
         params['_all']['graph']['pace'] = 1.0
     env = graph_env(DOMAIN)
     marks: dict = {}
+    listener = ClockListener(offset_domain(DOMAIN))
 
     def start_intruder(_procs):
         def watcher():
             deadline = time.monotonic() + 90
             while time.monotonic() < deadline:
                 report = read_run_report(tmp_path)
-                if report is not None and report.status == 'stepping' and report.steps >= 20:
+                if (report is not None and report.status == 'stepping' and report.steps >= 20
+                        and len(listener.arrivals) >= 10):
                     break
                 time.sleep(0.02)
             proc = subprocess.Popen([sys.executable, str(CHILD), name, attack],
@@ -116,7 +119,6 @@ def _run_with_intruder(tmp_path, mode: str, name: str, attack: str, duration: fl
                 time.sleep(0.01)
         threading.Thread(target=watcher, daemon=True).start()
 
-    listener = ClockListener(offset_domain(DOMAIN))
     try:
         result = run_graph(default_params_files(), tmp_path, params, env=env, timeout=150,
                            on_started=start_intruder)
