@@ -316,17 +316,26 @@ def security_args(spec: NodeSpec, env: Mapping[str, str]) -> list[str]:
     return ['--enclave', enclave(spec)]
 
 
-def _stop(procs: Mapping[str, subprocess.Popen], grace: float) -> None:
-    for proc in procs.values():
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
+def _stop(procs: Mapping[str, subprocess.Popen], grace: float, first: str | None = None) -> None:
+    """SIGINT to ``first`` (the time source), and once it has ended, to the others; SIGKILL
+    to whatever still runs ``grace`` seconds after the start.  The time source goes first:
+    signalled together, a node that left before the time source had handled its own signal
+    was judged gone (``stalled`` instead of ``interrupted``), and the recorder is still
+    there to take the time source's last status."""
     deadline = time.monotonic() + grace
-    for proc in procs.values():
-        try:
-            proc.wait(timeout=max(0.05, deadline - time.monotonic()))
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+    ordered = ([procs[first]] if first in procs else []) + \
+        [proc for name, proc in procs.items() if name != first]
+    groups = (ordered[:1], ordered[1:]) if first in procs else (ordered,)
+    for group in groups:
+        for proc in group:
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGINT)
+        for proc in group:
+            try:
+                proc.wait(timeout=max(0.05, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
 
 
 def run_graph(params_files: Sequence[Path], run_dir: Path,
@@ -445,7 +454,7 @@ def _run_graph(params_files: Sequence[Path], run_dir: Path,
             message = f'interrupted by {signal.Signals(stop.signum).name}'
         finally:
             caught['stopping'] = 1
-            _stop(procs, grace=10.0)
+            _stop(procs, grace=10.0, first=master)
             for h in handles:
                 h.close()
     codes = {name: proc.returncode for name, proc in procs.items()}
