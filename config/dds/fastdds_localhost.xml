@@ -3,10 +3,15 @@
   Fast DDS profile of the unicycle graph: every socket on loopback, discovery on this host.
 
   The graph runner (make run, tools/run.sh) and the launch file give it to every node as
-  FASTRTPS_DEFAULT_PROFILES_FILE (with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST); without it
-  Fast DDS binds its UDP sockets to 0.0.0.0 (every interface) even when discovery is
-  limited to localhost.  Shared memory carries the data between processes; UDP on
-  127.0.0.1 only (interfaceWhiteList) carries discovery and what shared memory cannot.
+  FASTRTPS_DEFAULT_PROFILES_FILE, with ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT: this
+  profile's transports are the only ones.  Without it Fast DDS binds its UDP sockets to
+  0.0.0.0 (every interface) even when discovery is limited to localhost.  UDP on
+  127.0.0.1 only (interfaceWhiteList) carries discovery and data.  No shared memory:
+  rmw_fastrtps's LOCALHOST range adds a shared-memory transport to any profile, and
+  through it a realtime time source's step thread waited 0.2-1 s on the inter-process
+  mutex of a tool's port (ros2 topic echo) whose process was descheduled holding it
+  (docs/performance.md#realtime-with-tools-joining).  Tools in the LOCALHOST range find the graph by
+  unicast on 127.0.0.1 as before.
 
   Going off-host (nodes on several machines): run with UNICYCLE_DDS_PROFILE=none
   (runner) or dds_profile:='' (launch) and ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET, or point
@@ -14,10 +19,6 @@
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>
-    <transport_descriptor>
-      <transport_id>unicycle_shm</transport_id>
-      <type>SHM</type>
-    </transport_descriptor>
     <transport_descriptor>
       <transport_id>unicycle_loopback_udp</transport_id>
       <type>UDPv4</type>
@@ -29,7 +30,6 @@
   <participant profile_name="unicycle_localhost" is_default_profile="true">
     <rtps>
       <userTransports>
-        <transport_id>unicycle_shm</transport_id>
         <transport_id>unicycle_loopback_udp</transport_id>
       </userTransports>
       <useBuiltinTransports>false</useBuiltinTransports>

@@ -12,7 +12,11 @@ the runner, it creates a run directory ``<runs_dir>/launch-<timestamp>/`` and wr
 per-run parameters to ``run_params.yaml`` there, which every node gets after the params
 files, as with the runner.  Every node's parameters are checked before any process starts
 (:func:`unicycle_bringup.run_cli.check_run`, as ``make run``: a bad value stops the launch
-naming file, key, value and range, status 2, before a run directory exists).  When the
+naming file, key, value and range, status 2, before a run directory exists); as the
+runner, the run's ROS domain is locked for the launch's life
+(:func:`unicycle_bringup.graph_runner.hold_domain`: a domain another run holds refuses the
+launch, status 2, before any node joins), and each node runs in its SROS2 enclave when
+``ROS_SECURITY_ENABLE=true`` (:func:`unicycle_bringup.graph_runner.security_args`).  When the
 time source exits (end of the run, a fall, a stall, Ctrl-C) the launch shuts the other
 nodes down; once they have exited it prints ``make run``'s verdict block for a completed
 run (:func:`unicycle_bringup.run_cli.print_verdict`: the bag read back) and the status
@@ -51,6 +55,7 @@ from launch_ros.actions import Node
 from launch import LaunchDescription
 from unicycle_bag.viewer_config import ViewerParams
 from unicycle_bringup.arguments import check_launch_arguments
+from unicycle_bringup.graph_runner import DomainBusy, hold_domain, run_domain, security_args
 from unicycle_bringup.param_check import check_run_params
 from unicycle_bringup.run_cli import EXIT_MEANING, print_verdict
 from unicycle_model.config import ConfigError
@@ -90,8 +95,10 @@ def _nodes(context):
         check_params_files(files, graph)
         check_run_params(scenario, files, graph, mode, after=[Path(user)] if user else [],
                          mode_source='mode')
-    except (ConfigError, FileNotFoundError, ValueError) as err:
-        print(f'run: {err}', file=sys.stderr, flush=True)
+        _hold(hold_domain(run_domain()))    # as the runner: a domain another run holds
+    except (ConfigError, FileNotFoundError, ValueError, DomainBusy) as err:
+        print(f'run: {"ROS_DOMAIN_ID: " if isinstance(err, DomainBusy) else ""}{err}',
+              file=sys.stderr, flush=True)
         _at_exit(lambda: _end(2))       # the runner's status for it
         return [EmitEvent(event=Shutdown(reason='refused: a malformed scenario, params file '
                                                 'or argument'))]
@@ -100,7 +107,7 @@ def _nodes(context):
     run_dir = new_run_dir(runs_dir, 'launch')
     node_params = graph_node_params(scenario, run_dir, record=record, mode=mode, graph=graph,
                                     files=files)
-    if view:
+    if view:        # checked above (check_launch_arguments)
         node_params['viewer'] = {'viewer': {
             'port': int(LaunchConfiguration('viewer_port').perform(context))}}
     # the nodes get the run's parameters as the runner gives them: a params file (a launch
@@ -110,8 +117,10 @@ def _nodes(context):
     params = [*(str(f) for f in files), str(run_params), *([user] if user else [])]
     dds = dds_environment(LaunchConfiguration('dds_profile').perform(context) or 'none',
                           config_dir)
+    # SROS2 as the runner: each node in its own enclave when ROS_SECURITY_ENABLE=true
     nodes = {spec.name: Node(package=spec.package, executable=spec.executable, name=spec.name,
-                             namespace=NAMESPACE.strip('/'), parameters=params, output='screen')
+                             namespace=NAMESPACE.strip('/'), parameters=params, output='screen',
+                             ros_arguments=security_args(spec, os.environ))
              for spec in graph.start_order}
     # the run ends when the time source ends it (duration, fall, stall): stop the others,
     # and exit with its status, after the verdict block when it completed
@@ -126,6 +135,16 @@ def _nodes(context):
     watch = RegisterEventHandler(OnProcessExit(target_action=nodes[source], on_exit=ended))
     env = [SetEnvironmentVariable(k, v) for k, v in sorted({**dds, **node_environment()}.items())]
     return [*env, LogInfo(msg=f'run directory {run_dir}; DDS: {dds}'), *nodes.values(), watch]
+
+
+#: the domain lock of this launch (:func:`unicycle_bringup.graph_runner.hold_domain`): held
+#: while the launch process lives, released by the kernel when it exits
+_DOMAIN_LOCKS: list = []
+
+
+def _hold(lock) -> None:
+    if lock is not None:
+        _DOMAIN_LOCKS.append(lock)
 
 
 def exit_status(returncode: int | None) -> int:

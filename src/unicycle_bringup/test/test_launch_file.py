@@ -10,16 +10,19 @@ run's parameters as a file, like the runner.)
 """
 
 import importlib.util
+import os
 import re
 import shutil
+import subprocess
 import sys
 import types
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
 import yaml
 
-from unicycle_bringup.graph_runner import GRAPH
+from unicycle_bringup.graph_runner import GRAPH, security_args
 from unicycle_model.config import node_parameters
 from unicycle_scenario.locate import PARAMS_FILES as DEFAULT_PARAMS_FILES
 from unicycle_scenario.locate import default_params_files
@@ -29,6 +32,8 @@ from unicycle_scenario.topics import NAMESPACE
 
 LAUNCH = Path(__file__).resolve().parents[1] / 'launch' / 'unicycle.launch.py'
 CONFIG = Path(__file__).resolve().parents[3] / 'config'
+#: the ROS domain these tests' launches lock (shifted by ``UNICYCLE_TEST_DOMAIN_OFFSET``)
+DOMAIN = 58 + int(os.environ.get('UNICYCLE_TEST_DOMAIN_OFFSET', '0'))
 
 
 class _Recorded:
@@ -55,6 +60,7 @@ def stubs(monkeypatch, tmp_path):
     shutil.copytree(CONFIG / 'scenarios', share / 'config' / 'scenarios')
     shutil.copytree(CONFIG / 'dds', share / 'config' / 'dds')
     monkeypatch.delenv('UNICYCLE_SCENARIO_DIR', raising=False)
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(DOMAIN))
     mods = {
         'launch': types.SimpleNamespace(LaunchDescription=lambda actions: actions),
         'launch.actions': types.SimpleNamespace(DeclareLaunchArgument=_Recorded,
@@ -78,7 +84,9 @@ def stubs(monkeypatch, tmp_path):
     # the launch's exit hook ends the process: recorded here, never registered
     module.hooks = []
     monkeypatch.setattr(module, 'atexit', types.SimpleNamespace(register=module.hooks.append))
-    return module, share
+    yield module, share
+    for lock in module._DOMAIN_LOCKS:       # held for the launch process's life
+        lock.release()
 
 
 def _nodes(module, share, **args):
@@ -200,7 +208,13 @@ def test_launch_sets_the_loopback_dds_profile_and_exits_with_the_time_source_s_s
     env = {a.args[0]: a.args[1] for a in out if len(a.args) == 2 and isinstance(a.args[0], str)}
     assert env['FASTRTPS_DEFAULT_PROFILES_FILE'] == str(
         share / 'config' / 'dds' / 'fastdds_localhost.xml')
-    assert env['ROS_AUTOMATIC_DISCOVERY_RANGE']
+    # the profile's transports only: UDP on 127.0.0.1, no shared memory (rmw_fastrtps's
+    # LOCALHOST range would add a shared-memory transport to the profile's)
+    assert env['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'SYSTEM_DEFAULT'
+    profile = ET.parse(env['FASTRTPS_DEFAULT_PROFILES_FILE']).getroot()
+    kinds = [e.text for e in profile.iter() if e.tag.endswith('}type')]
+    addresses = [e.text for e in profile.iter() if e.tag.endswith('}address')]
+    assert kinds == ['UDPv4'] and addresses == ['127.0.0.1']
     # the time source's status is the launch's: pass, fail, stalled; killed -> 3
     assert [module.exit_status(c) for c in (0, 1, 2, 3, 130, 143, -9, None)] == \
         [0, 1, 2, 3, 130, 3, 3, 3]
@@ -250,6 +264,9 @@ def _refused(module, share, capsys, **args) -> str:
     ({'config_dir': '/nonexistent'}, {}, 'config_dir'),
     ({'mode': 'fast'}, {}, "mode: node commander: graph.mode = 'fast' is not allowed"),
     ({}, {'ROS_DOMAIN_ID': '300'}, '$ROS_DOMAIN_ID = 300 is out of range [0, 232]'),
+    ({'viewer': 'true', 'viewer_port': 'abc'}, {}, "viewer_port = 'abc': expected a TCP port"),
+    ({'viewer': 'true', 'viewer_port': '70000'}, {}, "viewer_port = '70000'"),
+    ({'viewer': 'yes'}, {}, "viewer = 'yes': expected true or false"),
     ({'scenario': 'SCENARIO_FILE'}, {}, 'node plant: plant.fall_angle = 100.0'),
 ])
 def test_launch_refuses_a_bad_argument_before_making_a_run_directory(stubs, monkeypatch, capsys,
@@ -302,3 +319,59 @@ def test_the_launch_prints_the_verdict_of_a_completed_run_and_exits_with_its_sta
     if judged:
         assert verdicts[0][0] == 'straight' and verdicts[0][1].startswith('launch-')
     assert f'run: exit status {status} ' in capsys.readouterr().err
+
+
+def _holder(domain: int) -> subprocess.Popen:
+    """Another process (a run) that holds ``domain``'s lock until killed."""
+    proc = subprocess.Popen(
+        [sys.executable, '-c', 'import sys, time\n'
+         'from unicycle_bringup.graph_runner import DomainLock\n'
+         'DomainLock(int(sys.argv[1])); print("held", flush=True); time.sleep(120)',
+         str(domain)], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == 'held'
+    return proc
+
+
+def test_launch_refuses_a_domain_another_run_holds(stubs, capsys):
+    """As the runner: a launch on a domain whose lock another run holds refuses before any
+    node joins (status 2, no run directory), naming the holder."""
+    module, share = stubs
+    holder = _holder(DOMAIN)
+    try:
+        err = _refused(module, share, capsys)
+    finally:
+        holder.kill()
+        holder.wait()
+    assert f'ROS_DOMAIN_ID {DOMAIN} is in use by another run on this host (runner PID ' \
+           f'{holder.pid})' in err, err
+
+
+def test_launch_holds_its_domain_while_it_lives(stubs):
+    """A launch that starts its nodes holds the domain's lock: a runner on the same domain
+    refuses (the lock file is taken)."""
+    module, share = stubs
+    _nodes(module, share)
+    probe = subprocess.run(
+        [sys.executable, '-c', 'import sys\n'
+         'from unicycle_bringup.graph_runner import DomainLock\n'
+         'try:\n    DomainLock(int(sys.argv[1]))\nexcept OSError:\n    sys.exit(7)',
+         str(DOMAIN)], check=False)
+    assert probe.returncode == 7
+
+
+def test_launch_runs_each_node_in_its_enclave_as_the_runner_does(stubs, monkeypatch):
+    """``ROS_SECURITY_ENABLE=true``: each node gets the runner's ``--enclave`` arguments
+    (:func:`~unicycle_bringup.graph_runner.security_args`, one source); off: none."""
+    module, share = stubs
+    monkeypatch.setenv('ROS_SECURITY_ENABLE', 'true')
+    nodes, _ = _nodes(module, share)
+    for n in nodes:
+        spec = next(s for s in GRAPH if s.name == n.kwargs['name'])
+        assert n.kwargs['ros_arguments'] == security_args(spec, os.environ) == \
+            ['--enclave', f'{NAMESPACE}/{spec.name}']
+    for lock in module._DOMAIN_LOCKS:
+        lock.release()
+    module._DOMAIN_LOCKS.clear()
+    monkeypatch.delenv('ROS_SECURITY_ENABLE')
+    nodes, _ = _nodes(module, share)
+    assert all(not n.kwargs['ros_arguments'] for n in nodes)

@@ -19,8 +19,8 @@ from unicycle_model.config import ConfigError
 
 from .graph_runner import DOMAIN_GAIN, PORT_BASE
 
-__all__ = ['DOMAIN_ID_MAX', 'domain_id', 'runs_dir', 'existing_file', 'existing_dir',
-           'check_launch_arguments']
+__all__ = ['DOMAIN_ID_MAX', 'domain_id', 'tcp_port', 'runs_dir', 'existing_file',
+           'existing_dir', 'check_launch_arguments']
 
 #: the largest ROS_DOMAIN_ID: the RTPS port mapping puts domain d's user unicast port of
 #: participant 0 at ``PORT_BASE + DOMAIN_GAIN * d + 11`` (d3 = 11), which must be a UDP port
@@ -45,6 +45,22 @@ def domain_id(value: str | int, source: str) -> int:
         raise ConfigError(f'{source} = {number} is out of range [0, {DOMAIN_ID_MAX}] (the '
                           'RTPS port of a higher domain is beyond 65535)')
     return number
+
+
+def tcp_port(value: str | int, source: str) -> int:
+    """A TCP port checked: an integer in ``[0, 65535]`` (0: any free port).
+
+    :param source: how the user gave it, for the message
+    :raises ConfigError: naming ``source``, the value and the range
+    """
+    try:
+        port = int(str(value).strip(), 10)
+    except ValueError:
+        port = -1
+    if not 0 <= port <= 65535:
+        raise ConfigError(f'{source} = {value!r}: expected a TCP port in [0, 65535] '
+                          '(0: any free port)')
+    return port
 
 
 def _writable_dir(path: Path) -> Path | None:
@@ -95,16 +111,20 @@ def existing_dir(path: str | Path, source: str) -> Path:
 def check_launch_arguments(values: Mapping[str, str],
                            environ: Mapping[str, str] = os.environ) -> None:
     """The launch file's arguments (``name:=value``) and ``$ROS_DOMAIN_ID``, checked before
-    a run directory is made: the directories and files exist, ``record`` is ``true`` or
-    ``false``, the domain is in range (``mode`` is ``graph.mode``: checked with the node
-    parameters, :func:`unicycle_bringup.param_check.check_run_params`).
+    a run directory is made: the directories and files exist, ``record`` and ``viewer``
+    are ``true`` or ``false``, ``viewer_port`` is a TCP port, the domain is in range
+    (``mode`` is ``graph.mode``: checked with the node parameters,
+    :func:`unicycle_bringup.param_check.check_run_params`).
 
     :param values: the launch arguments by name, as performed
     :raises ConfigError: naming the argument, the value and what is allowed
     """
     existing_dir(values['config_dir'], 'config_dir')
-    if values['record'].lower() not in ('true', 'false'):
-        raise ConfigError(f'record = {values["record"]!r}: expected true or false')
+    for flag in ('record', 'viewer'):
+        if flag in values and values[flag].lower() not in ('true', 'false'):
+            raise ConfigError(f'{flag} = {values[flag]!r}: expected true or false')
+    if 'viewer_port' in values:
+        tcp_port(values['viewer_port'], 'viewer_port')
     if values.get('run_params'):
         existing_file(values['run_params'], 'run_params')
     if values.get('dds_profile'):

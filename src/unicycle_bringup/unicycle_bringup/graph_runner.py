@@ -53,7 +53,8 @@ from unicycle_scenario.security import enclave
 from unicycle_scenario.topics import NAMESPACE
 
 __all__ = ['GRAPH', 'GraphResult', 'run_graph', 'find_executable', 'pick_domain', 'DomainLock',
-           'DomainBusy', 'hold_domain', 'DOMAIN_HANDED_DOWN_ENV', 'RunInterrupted']
+           'DomainBusy', 'hold_domain', 'run_domain', 'security_args', 'DOMAIN_HANDED_DOWN_ENV',
+           'RunInterrupted']
 
 #: the default graph's processes in start order (``DEFAULT_GRAPH.start_order``: the
 #: recorder first, the time source, which starts the clock, last)
@@ -283,6 +284,19 @@ def _busy(domain: int, holder: int | None) -> DomainBusy:
         'domain, or none to take a free one')
 
 
+def run_domain(env: Mapping[str, str] | None = None) -> int:
+    """The ``ROS_DOMAIN_ID`` a graph runs on: ``env``'s, else the environment's, else 0
+    (the runner and the launch file both lock it: :func:`hold_domain`).
+
+    :raises ValueError: when it is not an integer
+    """
+    text = ((env or {}).get('ROS_DOMAIN_ID') or os.environ.get('ROS_DOMAIN_ID') or '0').strip()
+    try:
+        return int(text)
+    except ValueError:
+        raise ValueError(f'ROS_DOMAIN_ID = {text!r}: expected an integer in 0..232') from None
+
+
 def pick_domain(candidates: Iterable[int] = DOMAIN_CANDIDATES) -> DomainLock:
     """The first free ``ROS_DOMAIN_ID``, locked for this run.
 
@@ -359,13 +373,7 @@ def run_graph(params_files: Sequence[Path], run_dir: Path,
     :raises DomainBusy: when another run on this host holds the domain (``env``'s, else the
         environment's ``ROS_DOMAIN_ID``, else 0): nothing is started
     """
-    domain_text = ((env or {}).get('ROS_DOMAIN_ID') or os.environ.get('ROS_DOMAIN_ID')
-                   or '0').strip()
-    try:
-        domain = int(domain_text)
-    except ValueError:
-        raise ValueError(f'ROS_DOMAIN_ID = {domain_text!r}: expected an integer in '
-                         '0..232') from None
+    domain = run_domain(env)
     lock = hold_domain(domain)
     _RUNNING.add(domain)
     try:
@@ -392,11 +400,11 @@ def _run_graph(params_files: Sequence[Path], run_dir: Path,
     penv['PYTHONUNBUFFERED'] = '1'
     if env:
         penv.update(env)
-    # loopback only unless told otherwise (config/dds/fastdds_localhost.xml)
-    penv.update(dds_environment(penv.get('UNICYCLE_DDS_PROFILE')))
+    # loopback only unless told otherwise (config/dds/fastdds_localhost.xml); the range
+    # ``env`` asks for counts over the environment's
+    penv.update(dds_environment(penv.get('UNICYCLE_DDS_PROFILE'),
+                                discovery_range=penv.get('ROS_AUTOMATIC_DISCOVERY_RANGE')))
     penv.update(node_environment())      # single-threaded BLAS (start-up time)
-    if env and 'ROS_AUTOMATIC_DISCOVERY_RANGE' in env:
-        penv['ROS_AUTOMATIC_DISCOVERY_RANGE'] = env['ROS_AUTOMATIC_DISCOVERY_RANGE']
     procs: dict[str, subprocess.Popen] = {}
     handles = []
     died: list[str] = []

@@ -21,7 +21,7 @@ from pathlib import Path
 from unicycle_model.config import ConfigError
 
 __all__ = ['PARAMS_FILES', 'INSTALL_PACKAGE', 'config_dir', 'default_params_files',
-           'DDS_PROFILE', 'dds_environment',
+           'DDS_PROFILE', 'LOCALHOST_RANGE', 'dds_environment',
            'scenario_dir', 'scenario_names', 'find_scenario']
 
 #: The params files every node gets, in ``--params-file`` order (later ones override).
@@ -107,6 +107,14 @@ def find_scenario(name_or_path: str | Path, directory: str | Path | None = None)
 
 #: the Fast DDS profile that keeps the graph on loopback, relative to the config directory
 DDS_PROFILE = Path('dds') / 'fastdds_localhost.xml'
+#: ``ROS_AUTOMATIC_DISCOVERY_RANGE`` of the graph's nodes with a profile of ours: the
+#: profile's own transports, UDP on 127.0.0.1 only.  rmw_fastrtps's ``LOCALHOST`` adds a
+#: shared-memory transport to any profile; through it, the step thread of a realtime
+#: time source pushed each sample into the shared-memory port of every reader -- a ``ros2
+#: topic echo`` too -- under that port's inter-process mutex, and waited 0.2-1 s for a
+#: tool's process, descheduled while holding it, to let go
+#: (docs/performance.md#realtime-with-tools-joining)
+LOCALHOST_RANGE = 'SYSTEM_DEFAULT'
 
 
 def node_environment() -> dict[str, str]:
@@ -120,7 +128,8 @@ def node_environment() -> dict[str, str]:
 
 
 def dds_environment(profile: str | None = None,
-                    directory: str | Path | None = None) -> dict[str, str]:
+                    directory: str | Path | None = None,
+                    discovery_range: str | None = None) -> dict[str, str]:
     """The DDS environment the graph's processes get (the runner and the launch file).
 
     :param profile: ``None``: ``$UNICYCLE_DDS_PROFILE``, else the shipped
@@ -128,14 +137,19 @@ def dds_environment(profile: str | None = None,
         (go off-host; then also set ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``); a path: that
         Fast DDS profile
     :param directory: the config directory (default :func:`config_dir`)
+    :param discovery_range: the ``ROS_AUTOMATIC_DISCOVERY_RANGE`` asked for (``None``: the
+        environment's; unset: ``LOCALHOST``)
     :returns: ``FASTRTPS_DEFAULT_PROFILES_FILE`` (unless the profile is off or the
-        environment names one already) and ``ROS_AUTOMATIC_DISCOVERY_RANGE`` (``LOCALHOST``
-        unless set)
+        environment names one already) and ``ROS_AUTOMATIC_DISCOVERY_RANGE``: with a
+        profile of ours, ``LOCALHOST`` becomes ``SYSTEM_DEFAULT`` -- the profile itself
+        keeps every socket on 127.0.0.1, and rmw_fastrtps's ``LOCALHOST`` would add a
+        shared-memory transport whatever the profile says (:data:`LOCALHOST_RANGE`)
     :raises ConfigError: when the profile file does not exist
     """
     choice = os.environ.get('UNICYCLE_DDS_PROFILE') if profile is None else profile
-    out = {'ROS_AUTOMATIC_DISCOVERY_RANGE':
-           os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE') or 'LOCALHOST'}
+    asked = (os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE') if discovery_range is None
+             else discovery_range) or 'LOCALHOST'
+    out = {'ROS_AUTOMATIC_DISCOVERY_RANGE': asked}
     if choice is not None and choice.strip().lower() in ('', 'none'):
         return out
     if choice:
@@ -149,4 +163,6 @@ def dds_environment(profile: str | None = None,
         raise ConfigError(f'DDS profile {path}: no such file (UNICYCLE_DDS_PROFILE=none runs '
                           'without one)')
     out['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(path.resolve())
+    if asked == 'LOCALHOST':
+        out['ROS_AUTOMATIC_DISCOVERY_RANGE'] = LOCALHOST_RANGE
     return out
