@@ -112,3 +112,21 @@ def test_a_parameter_given_to_the_wrong_node_names_the_node_it_belongs_to(tmp_pa
     assert 'lateral.law is a parameter of lateral_controller: ' \
            'parameters.lateral_controller.lateral.law' in err, err
     assert _left(runs) == []
+
+
+def test_ctrl_c_while_the_runner_loads_its_modules_is_a_clean_interruption(tmp_path):
+    """A SIGINT during the second of imports before ``main`` (here: raised by a stand-in
+    ``yaml`` module, which the runner's imports load) ends the runner as SIGINT does
+    (status 130 to the shell), with one line and no traceback."""
+    import os
+    import subprocess
+    import sys
+
+    (tmp_path / 'yaml.py').write_text('raise KeyboardInterrupt\n', encoding='utf-8')
+    env = {**os.environ,
+           'PYTHONPATH': os.pathsep.join([str(tmp_path), os.environ.get('PYTHONPATH', '')])}
+    proc = subprocess.run([sys.executable, '-m', 'unicycle_bringup.run_cli'], env=env,
+                          capture_output=True, text=True, timeout=60, check=False)
+    assert proc.returncode == -2, (proc.returncode, proc.stderr)      # killed by SIGINT
+    assert 'Traceback' not in proc.stderr, proc.stderr
+    assert 'run: interrupted while starting; exit status 130' in proc.stderr, proc.stderr

@@ -29,18 +29,34 @@ import signal
 import sys
 from pathlib import Path
 
-from unicycle_model.config import ConfigError
-from unicycle_scenario.graph import VIEWER, Graph, build_graph
-from unicycle_scenario.locate import default_params_files
-from unicycle_scenario.report import RunReport, read_run_report
-from unicycle_scenario.run_params import check_params_files, graph_node_params, new_run_dir
-from unicycle_scenario.spec import Scenario, resolve_scenario
-
-from .arguments import domain_id, runs_dir
-from .graph_runner import DomainLock, hold_domain, pick_domain, run_graph
-from .param_check import check_run_params
-
 EXIT_INTERRUPTED = 128 + signal.SIGINT      # 130 (SIGTERM: 143)
+
+
+def _end_by_signal(sig: int) -> None:
+    """End the process by ``sig`` itself (after a clean stop), as the shell convention
+    asks: a parent (make, a shell script) sees an interruption, status 128 + ``sig``."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    signal.signal(sig, signal.SIG_DFL)
+    os.kill(os.getpid(), sig)
+
+
+try:    # about a second of imports: a Ctrl-C here is an interruption, not a crash
+    from unicycle_model.config import ConfigError
+    from unicycle_scenario.graph import VIEWER, Graph, build_graph
+    from unicycle_scenario.locate import default_params_files
+    from unicycle_scenario.report import RunReport, read_run_report
+    from unicycle_scenario.run_params import check_params_files, graph_node_params, new_run_dir
+    from unicycle_scenario.spec import Scenario, resolve_scenario
+
+    from .arguments import domain_id, runs_dir, tcp_port
+    from .graph_runner import DomainLock, hold_domain, pick_domain, run_graph
+    from .param_check import check_run_params
+except KeyboardInterrupt:
+    print(f'run: interrupted while starting; exit status {EXIT_INTERRUPTED} (interrupted '
+          '(SIGINT))', file=sys.stderr)
+    _end_by_signal(signal.SIGINT)
+    raise       # not reached: SIGINT's default action ends the process
 #: the runner's exit statuses (README.md#the-two-commands, "Exit status")
 EXIT_MEANING = {0: 'pass', 1: 'fail', 2: 'malformed scenario, params file or argument',
                 3: 'graph stalled or a node died', 130: 'interrupted (SIGINT)',
@@ -80,12 +96,9 @@ def main(argv: list[str] | None = None) -> int:
 def viewer_port(text: str) -> int:
     """``--viewer-port``: an integer in [0, 65535] (0: any free port)."""
     try:
-        port = int(text)
-    except ValueError:
-        port = -1
-    if not 0 <= port <= 65535:
-        raise argparse.ArgumentTypeError(f'{text!r}: expected a TCP port in [0, 65535]')
-    return port
+        return tcp_port(text, '--viewer-port')
+    except ConfigError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
 
 
 def _viewer_port_taken(port: int | None) -> str:
@@ -272,11 +285,7 @@ def main_entry() -> None:
     make then stops and exits 130 too instead of 2.  The shell shows 130 / 143."""
     code = main()
     if code in (EXIT_INTERRUPTED, 128 + signal.SIGTERM):
-        sys.stdout.flush()
-        sys.stderr.flush()
-        sig = code - 128
-        signal.signal(sig, signal.SIG_DFL)
-        os.kill(os.getpid(), sig)
+        _end_by_signal(code - 128)
     sys.exit(code)
 
 
