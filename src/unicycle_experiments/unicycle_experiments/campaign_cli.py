@@ -402,19 +402,55 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--domain-id', type=int, default=None,
                     help='ROS_DOMAIN_ID of graph re-runs (default $ROS_DOMAIN_ID, else 0)')
     args = ap.parse_args(argv)
+    lock = None
     try:
         campaign = load_campaign(find_campaign(args.campaign))
         files = default_params_files()
         check_factor_params(campaign, files)
         params = _params_texts(files)
         out = args.out or Path('runs') / 'campaigns' / campaign.name
+        domain, lock = _graph_domain(args)
         if not args.report_only:
             prepare_dir(campaign, out, params, args.resume)
         elif not (out / RESULTS).exists():
             raise ConfigError(f'{out}: no {RESULTS} to report on')
     except ConfigError as err:
+        if lock is not None:
+            lock.release()
         print(f'campaign: {err}', file=sys.stderr)
         return 2
+    try:
+        return _campaign(args, campaign, params, out, domain)
+    finally:
+        if lock is not None:
+            lock.release()
+
+
+def _graph_domain(args: argparse.Namespace) -> tuple[int, Any]:
+    """The ROS domain of the graph re-runs (``--domain-id``, else ``$ROS_DOMAIN_ID``, else
+    0), checked and -- when re-runs are asked for -- locked before any run starts, as the
+    runner does: ``(domain, lock)`` (lock ``None``: no re-runs, or this process holds it).
+
+    :raises ConfigError: for a domain out of range, or one another run holds
+    """
+    from unicycle_bringup.arguments import domain_id
+    from unicycle_bringup.graph_runner import DomainBusy, hold_domain
+
+    if args.domain_id is not None:
+        domain = domain_id(args.domain_id, '--domain-id')
+    else:
+        domain = domain_id(os.environ.get('ROS_DOMAIN_ID', '').strip() or 0, '$ROS_DOMAIN_ID')
+    if not (args.record_failures or args.graph_check):
+        return domain, None
+    try:
+        return domain, hold_domain(domain)
+    except DomainBusy as err:
+        raise ConfigError(f'ROS_DOMAIN_ID of the graph re-runs: {err}') from None
+
+
+def _campaign(args: argparse.Namespace, campaign: Campaign, params: Mapping[str, str],
+              out: Path, domain: int) -> int:
+    """The campaign's runs, graph re-runs and report once everything is checked."""
     status = 0
     if not args.report_only:
         print(f'campaign {campaign.name}: {campaign.runs} runs of {campaign.base_path.name}, '
@@ -440,8 +476,6 @@ def main(argv: list[str] | None = None) -> int:
               and int(r['index']) not in {x['index'] for x in rows}]
     for r in errors[:5]:
         print(f'campaign: run {r["index"]}: {r["error"]}', file=sys.stderr)
-    domain = args.domain_id if args.domain_id is not None else \
-        int(os.environ.get('ROS_DOMAIN_ID', '0'))
     graph_files = [out / 'params' / n for n in PARAMS_FILES]
     checks: list[Mapping[str, Any]] = []
     if args.record_failures:
