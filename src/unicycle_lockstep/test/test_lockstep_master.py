@@ -745,3 +745,37 @@ def test_an_unnamed_foreign_endpoint_halts_at_once_and_ends_once_named():
     assert m2.tick(0.1 + NAME_WAIT / 2, graph2) == []
     (fin,) = m2.tick(0.1 + NAME_WAIT + 0.01, graph2)
     assert fin.report.status == 'foreign_publisher' and 'GID c0ffee' in fin.report.message
+
+
+def test_a_foreign_sample_delivered_before_the_graph_view_names_its_writer_is_refused():
+    """DDS matches a writer before it delivers a sample, and names it in the graph view
+    later: a command whose subscription has matched more publishers than the topology's
+    is refused on delivery, the step is not taken, the run ends naming the writer once the
+    graph view shows it -- or after ``NAME_WAIT`` with the count alone."""
+    from unicycle_lockstep.lockstep_master import NAME_WAIT
+    m, graph = started(guarded=GUARDED, duration=10.0)
+    assert m.admit('wheel', 1, 0.05) == (True, [])         # the topology's one publisher
+    take, (halt,) = m.admit('wheel', 2, 0.1)               # the graph view shows nothing
+    assert not take and m.halted and not m.finished
+    assert m.check_publishers(0.1, graph) == [] and m.halted    # nothing named yet
+    assert isinstance(halt, Refuse) and halt.at_once and halt.reason.startswith(
+        f'halted at t = 0.000 s (step 0, not taken): {WHEEL}: its subscription has matched '
+        '2 publishers, the topology has 1')
+    assert m.admit('wheel', 1, 0.11) == (False, [])        # halted: nothing is taken
+    assert m.command('wheel', m.stamp_ns, 'w', 0.12) == []
+    assert m.tick(0.13, graph) == []                       # not named: wait
+    graph.extra[WHEEL] = [intruder('rogue', 'c0ffee')]
+    (fin,) = m.tick(0.2, graph)
+    assert fin.code == EXIT_STALLED and fin.report.steps == 0
+    assert fin.report.foreign == (f'node rogue (namespace {NS}, GID c0ffee) on {WHEEL}',)
+    m2, graph2 = started(guarded=GUARDED, duration=10.0)
+    assert not m2.admit('wheel', 2, 0.1)[0]
+    assert m2.tick(0.1 + NAME_WAIT / 2, graph2) == []
+    (fin,) = m2.tick(0.1 + NAME_WAIT + 0.01, graph2)
+    assert fin.report.status == 'foreign_publisher' and fin.code == EXIT_STALLED
+    assert f'{WHEEL}: its subscription has matched 2 publishers' in fin.report.message
+
+
+def test_admit_before_stepping_starts_takes_every_sample():
+    m = LockstepMaster(config(guarded=GUARDED), 0.0, lambda: VERDICTS)
+    assert m.admit('wheel', 3, 0.0) == (True, [])          # the guard is not armed yet

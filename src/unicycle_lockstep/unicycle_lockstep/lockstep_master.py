@@ -36,7 +36,10 @@ What it owns:
   of another DDS GID -- whatever its node name, run id or stamps -- ends the run (status
   ``foreign_publisher``, exit 3) naming it by node, namespace and GID: checked before
   every step is integrated (:meth:`LockstepMaster.check_publishers`, endpoint counts) and
-  every ``graph_check_period`` (GIDs), so the step it could have driven is not taken;
+  every ``graph_check_period`` (GIDs), so the step it could have driven is not taken; and
+  as each command is delivered (:meth:`LockstepMaster.admit`: its subscription's DDS
+  matched-publisher count), so that a foreign sample delivered before the graph view
+  names its writer is refused too;
 * one graph per ROS domain: a node name of the graph seen twice, or another ``/clock``
   publisher, refuses the start (exit status 3); a graph already stepping is never stopped
   by a newcomer's names (it is by a newcomer's publishers on its topics: the guard);
@@ -362,6 +365,8 @@ class LockstepMaster:
         self._halted: float | None = None                 # a foreign publisher seen at
         self._found: list[tuple[str, Endpoint]] = []      # ... these
         self._arm_wait: float | None = None               # start-up: unnamed extras since
+        self._unseen: float | None = None                 # a sample refused by admit() at
+        self._unseen_text = ''                            # ... on this topic
         #: realtime: the deadline grid and tick log (created when the clock starts)
         self.pacing: DeadlineLoop | None = None
 
@@ -497,11 +502,40 @@ class LockstepMaster:
             return []
         return self._intruded(now, self.guard.foreign(graph))
 
+    def admit(self, name: str, matched: int, now: float) -> tuple[bool, list[Action]]:
+        """A sample on step input ``name`` is about to be taken, its subscription having
+        matched ``matched`` publishers (DDS): ``(take it, actions)``.  More than the
+        topology's publishers (:meth:`PublisherGuard.over
+        <unicycle_lockstep.master_watch.PublisherGuard.over>`) halts the run at once --
+        the sample may be the foreign one, delivered before the graph view names its
+        writer -- and it ends, naming the writer, once the graph view does
+        (:data:`NAME_WAIT` at most)."""
+        if self.finished:
+            return False, []
+        topic = self.config.inputs[name]
+        if self._halted is not None:
+            return False, []
+        if not self.guard.over(topic, matched):
+            return True, []
+        self._halted = self._unseen = now
+        self._unseen_text = (f'{topic}: its subscription has matched {matched} publishers, the '
+                             f'topology has {len(self.config.guarded.get(topic, ()))}')
+        return False, [Refuse('graph', self.stamp_ns, (
+            f'halted at t = {self.sim_time:.3f} s (step {self.k}, not taken): '
+            f'{self._unseen_text}; a sample of a publisher the graph view does not name yet '
+            'was refused; the run ends once DDS names its node'), at_once=True)]
+
     def _intruded(self, now: float, foreign: Sequence[tuple[str, Endpoint]]) -> list[Action]:
         """Halt on foreign publishers; the end, naming them, once they are named."""
         if foreign:
             self._found = list(foreign)
         if not self._found:
+            if self._unseen is not None and now - self._unseen >= NAME_WAIT:
+                return [self._finish(now, EXIT_STALLED, 'foreign_publisher', (
+                    f'{self.config.mode} stopped at t = {self.sim_time:.3f} s (step {self.k}, '
+                    f'not taken): foreign publisher on the graph\'s own topics: '
+                    f'{self._unseen_text}, and the graph view named none within '
+                    f'{NAME_WAIT:g} s'))]
             return []
         out: list[Action] = []
         named = all(e.named for _t, e in self._found)

@@ -117,6 +117,15 @@ class PublisherGuard:
             self._known = known
         return bad
 
+    def over(self, topic: str, matched: int) -> bool:
+        """A subscription of the guarded ``topic`` has matched more publishers than the
+        topology has (``matched``: its DDS matched-publication count).  DDS matches a
+        writer before it delivers any of its samples, and the graph view names the writer
+        only later (a separate discovery sample): the count catches a foreign sample on
+        delivery, before the graph view could (False before :meth:`arm`)."""
+        known = self._known.get(topic)
+        return known is not None and matched > len(known)
+
     def changed(self, graph: GraphView) -> bool:
         """Cheap test (endpoint counts only) that a guarded topic has a publisher more than
         at step 0 -- run before each step is integrated; :meth:`foreign` tells who."""

@@ -118,6 +118,7 @@ class PlantNode(GraphNode):
         self._subs = [self.create_subscription(TorqueCommand, topic, self._taker(name),
                                                STREAM_QOS)
                       for name, topic in COMMANDS.items()]
+        self._cmd_subs = dict(zip(COMMANDS, self._subs, strict=True))
         s = self.robot.sensors
         self._rp_var = s.vertical_gyro_noise ** 2
         self._rate_var = s.rate_gyro_noise ** 2
@@ -177,6 +178,9 @@ class PlantNode(GraphNode):
     # ------------------------------------------------------------------ messages
     def _taker(self, name: str):
         def take(msg: TorqueCommand) -> None:
+            # a sample of a writer the graph view does not name yet: refused, run halted
+            if not self.master.admit(name, self._cmd_subs[name].get_publisher_count()):
+                return
             try:
                 stamp = from_time(msg.header.stamp)
             except Exception as err:  # noqa: BLE001

@@ -256,6 +256,15 @@ class TimeMaster:
         then only its arrival time counts -- call it for accepted commands only)."""
         self._do(self.machine.command(name, stamp_ns, msg, time.monotonic()))
 
+    def admit(self, name: str, matched: int) -> bool:
+        """Whether a sample of step input ``name`` may be taken, its subscription having
+        matched ``matched`` publishers (``Subscription.get_publisher_count()``): one more
+        than the topology's halts the run
+        (:meth:`~unicycle_lockstep.lockstep_master.LockstepMaster.admit`)."""
+        take, actions = self.machine.admit(name, matched, time.monotonic())
+        self._do(actions)
+        return take
+
     def heard(self, name: str) -> None:
         """Realtime: a heartbeat output arrived."""
         self.machine.heard(name, time.monotonic())
