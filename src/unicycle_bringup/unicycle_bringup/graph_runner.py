@@ -323,9 +323,8 @@ def _stop(procs: Mapping[str, subprocess.Popen], grace: float, first: str | None
     was judged gone (``stalled`` instead of ``interrupted``), and the recorder is still
     there to take the time source's last status."""
     deadline = time.monotonic() + grace
-    ordered = ([procs[first]] if first in procs else []) + \
-        [proc for name, proc in procs.items() if name != first]
-    groups = (ordered[:1], ordered[1:]) if first in procs else (ordered,)
+    groups = ([proc for name, proc in procs.items() if name == first],
+              [proc for name, proc in procs.items() if name != first])
     for group in groups:
         for proc in group:
             if proc.poll() is None:
