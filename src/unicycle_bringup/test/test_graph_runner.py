@@ -162,3 +162,30 @@ def test_a_domain_another_run_holds_is_refused_unless_its_holder_hands_it_down(
     lock = gr.hold_domain(230)                 # free again once its holder is gone
     assert lock is not None and gr.hold_domain(230) is None   # held here: reused
     lock.release()
+
+
+@pytest.mark.parametrize(('profile', 'asked', 'nodes_get'), [
+    (None, 'LOCALHOST', 'SYSTEM_DEFAULT'),     # the shipped profile: its transports only
+    (None, '', 'SYSTEM_DEFAULT'),
+    (None, 'SUBNET', 'SUBNET'),
+    ('none', 'LOCALHOST', 'LOCALHOST'),        # no profile: rmw's localhost mode
+    ('none', 'SUBNET', 'SUBNET'),
+])
+def test_the_graph_s_nodes_run_on_the_profile_s_transports_alone(monkeypatch, profile, asked,
+                                                                 nodes_get):
+    """With a profile of ours, the nodes' discovery range is ``SYSTEM_DEFAULT``:
+    rmw_fastrtps's ``LOCALHOST`` would add a shared-memory transport to the profile's UDP
+    on 127.0.0.1 (a tool's process holding a shared-memory port's lock stalled the
+    realtime plant's publish); the shipped profile has no shared memory."""
+    import xml.etree.ElementTree as ET
+
+    from unicycle_scenario.locate import dds_environment
+
+    monkeypatch.delenv('FASTRTPS_DEFAULT_PROFILES_FILE', raising=False)
+    env = dds_environment(profile, discovery_range=asked)
+    assert env['ROS_AUTOMATIC_DISCOVERY_RANGE'] == nodes_get
+    if profile is None:
+        root = ET.parse(env['FASTRTPS_DEFAULT_PROFILES_FILE']).getroot()
+        assert [e.text for e in root.iter() if e.tag.endswith('}type')] == ['UDPv4']
+    else:
+        assert 'FASTRTPS_DEFAULT_PROFILES_FILE' not in env
