@@ -25,6 +25,9 @@
       <interfaceWhiteList>
         <address>127.0.0.1</address>
       </interfaceWhiteList>
+      <!-- discovery by unicast to the well-known ports of participants 0-31 on
+           127.0.0.1 (as rmw_fastrtps's LOCALHOST range): the graph and its tools -->
+      <maxInitialPeersRange>32</maxInitialPeersRange>
     </transport_descriptor>
   </transport_descriptors>
   <participant profile_name="unicycle_localhost" is_default_profile="true">
@@ -58,6 +61,22 @@
             </period>
           </initialAnnouncements>
         </discovery_config>
+        <!-- no multicast: discovery by unicast on 127.0.0.1 only (a multicast socket
+             listens on 239.255.0.1, on every interface that joined the group) -->
+        <metatrafficUnicastLocatorList>
+          <locator>
+            <udpv4>
+              <address>127.0.0.1</address>
+            </udpv4>
+          </locator>
+        </metatrafficUnicastLocatorList>
+        <initialPeersList>
+          <locator>
+            <udpv4>
+              <address>127.0.0.1</address>
+            </udpv4>
+          </locator>
+        </initialPeersList>
       </builtin>
     </rtps>
   </participant>
