@@ -214,7 +214,8 @@ def test_launch_sets_the_loopback_dds_profile_and_exits_with_the_time_source_s_s
     profile = ET.parse(env['FASTRTPS_DEFAULT_PROFILES_FILE']).getroot()
     kinds = [e.text for e in profile.iter() if e.tag.endswith('}type')]
     addresses = [e.text for e in profile.iter() if e.tag.endswith('}address')]
-    assert kinds == ['UDPv4'] and addresses == ['127.0.0.1']
+    assert kinds == ['UDPv4'] and addresses and set(addresses) == {'127.0.0.1'}
+    assert not [e for e in profile.iter() if e.tag.endswith('}metatrafficMulticastLocatorList')]
     # the time source's status is the launch's: pass, fail, stalled; killed -> 3
     assert [module.exit_status(c) for c in (0, 1, 2, 3, 130, 143, -9, None)] == \
         [0, 1, 2, 3, 130, 3, 3, 3]
