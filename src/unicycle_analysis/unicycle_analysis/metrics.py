@@ -5,7 +5,14 @@ once the setpoint has settled: outside the first ``settling_time`` of the run an
 ``[start, end + settling_time)`` of every setpoint change (a step has ``start == end``).
 The intervals come from the scenario's timeline when given
 (:meth:`~unicycle_scenario.timeline.SetpointTimeline.unsettled_intervals`), otherwise from
-the changes found in the recorded setpoint.  No ROS dependency.
+the changes found in the recorded setpoint.
+
+The controller cannot know its true heading: it tracks its own estimate, the yaw-rate gyro
+integrated (:func:`unicycle_analysis.drift.own_heading`, the lateral controller's
+estimator on the recorded ``imu`` samples).  So the heading is judged twice: against the
+estimate (``estimate_heading_error_*``: what the controller can know) and against the
+truth (``heading_error_*``: control error plus the estimate's drift); the drift itself,
+estimate minus truth, is a figure of its own (``heading_drift_*``).  No ROS dependency.
 """
 
 from __future__ import annotations
@@ -17,6 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from unicycle_bag.run_series import RunSeries
+
+from .drift import own_heading
 
 __all__ = ['RunMetrics', 'compute_metrics', 'setpoint_change_intervals', 'settled_mask',
            'wrap_angle']
@@ -55,6 +64,11 @@ class RunMetrics:
     :param turntable_overspeed_time: time the turntable was over its speed limit [s]
     :param adc_saturation_time: time either tachometer A/D channel was at its limit [s]
         (the wheel-speed channel saturates at 5.7 rad/s, ch 5)
+    :param estimate_heading_error_rms: RMS of the robot's own heading estimate - setpoint
+        once settled [rad] (NaN without a recorded yaw rate)
+    :param estimate_heading_error_max: max |own estimate - setpoint heading| once settled [rad]
+    :param heading_drift_final: own heading estimate - true heading at the last step [rad]
+    :param heading_drift_max: max |own heading estimate - true heading| over the run [rad]
     """
 
     steps: int
@@ -76,6 +90,10 @@ class RunMetrics:
     turntable_saturation_time: float
     turntable_overspeed_time: float
     adc_saturation_time: float = 0.0
+    estimate_heading_error_rms: float = math.nan
+    estimate_heading_error_max: float = math.nan
+    heading_drift_final: float = math.nan
+    heading_drift_max: float = math.nan
 
 
 def setpoint_change_intervals(run: RunSeries, tolerance: float = 1e-9
@@ -156,7 +174,13 @@ def compute_metrics(run: RunSeries, settling_time: float = 0.0,
         unsettled = list(unsettled_intervals)
     ws_err = truth['wheel_speed'] - run.setpoint_wheel_speed
     hd_err = wrap_angle(truth['heading'] - run.setpoint_heading)
-    judged = (settled_mask(t, unsettled) & np.isfinite(ws_err) & np.isfinite(hd_err))
+    settled = settled_mask(t, unsettled)
+    judged = settled & np.isfinite(ws_err) & np.isfinite(hd_err)
+    own = own_heading(run)
+    est_err = wrap_angle(own - run.setpoint_heading)
+    est_judged = settled & np.isfinite(est_err)
+    drift = own - truth['heading']
+    drift = drift[np.isfinite(drift)]
     return RunMetrics(
         steps=n, period=period, duration=n * period, fell=fell, fall_time=fall_time,
         max_abs_roll=_max_abs(truth['roll']), rms_roll=_rms(truth['roll']),
@@ -171,4 +195,8 @@ def compute_metrics(run: RunSeries, settling_time: float = 0.0,
         turntable_overspeed_time=float(np.count_nonzero(truth['turntable_overspeed'])) * period,
         adc_saturation_time=float(np.count_nonzero(truth['adc_wheel_saturated']
                                                    | truth['adc_turntable_saturated'])) * period,
+        estimate_heading_error_rms=_rms(est_err[est_judged]),
+        estimate_heading_error_max=_max_abs(est_err[est_judged]),
+        heading_drift_final=float(drift[-1]) if drift.size else math.nan,
+        heading_drift_max=_max_abs(drift),
     )

@@ -5,6 +5,11 @@ Every criterion the scenario sets is checked; a failed one is stated with its va
 its bound.  A value that cannot be computed (NaN: e.g. no settled samples to judge a
 tracking error on) fails its criterion.  A run shorter than the scenario (it stopped
 early) fails too.
+
+The heading criteria come in two kinds: ``max_heading_error`` judges the truth (control
+error plus the drift of the robot's heading estimate), ``max_estimate_heading_error`` the
+robot's own estimate (what the controller can know); the drift itself is a figure of
+:class:`~unicycle_analysis.metrics.RunMetrics`, reported, not judged.
 """
 
 from __future__ import annotations
@@ -107,6 +112,11 @@ def evaluate(criteria: PassCriteria, metrics: RunMetrics,
           criteria.max_heading_error, 'deg', _DEG)
     bound('max_rms_heading_error', 'RMS heading error', metrics.heading_error_rms,
           criteria.max_rms_heading_error, 'deg', _DEG)
+    bound('max_estimate_heading_error', 'max |heading error of the own estimate|',
+          metrics.estimate_heading_error_max, criteria.max_estimate_heading_error, 'deg', _DEG)
+    bound('max_rms_estimate_heading_error', 'RMS heading error of the own estimate',
+          metrics.estimate_heading_error_rms, criteria.max_rms_estimate_heading_error, 'deg',
+          _DEG)
     bound('max_abs_turntable_speed', 'max |turntable speed|', metrics.max_abs_turntable_speed,
           criteria.max_abs_turntable_speed, 'rad/s')
     bound('max_saturation_time', 'pitch-motor saturation', metrics.wheel_saturation_time,

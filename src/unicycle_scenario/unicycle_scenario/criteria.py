@@ -21,13 +21,18 @@ class PassCriteria:
     :param max_rms_roll: bound on RMS roll [rad]
     :param max_wheel_speed_error: bound on max |true - setpoint wheel speed| [rad/s]
     :param max_rms_wheel_speed_error: bound on its RMS [rad/s]
-    :param max_heading_error: bound on max |true - setpoint heading| [rad]
+    :param max_heading_error: bound on max |true - setpoint heading| [rad] (control error
+        plus the drift of the robot's heading estimate)
     :param max_rms_heading_error: bound on its RMS [rad]
     :param max_abs_turntable_speed: bound on max |turntable speed| [rad/s]
     :param max_saturation_time: bound on the time each actuator spends saturated [s]
     :param max_overspeed_time: bound on the time the turntable spends over
         ``plant.turntable_overspeed_limit`` [s] (sustained over-speed: the plant
         reports it on ``/diagnostics`` and ``truth.turntable_overspeed``)
+    :param max_estimate_heading_error: bound on max |own estimate - setpoint heading| [rad]:
+        the heading the controller can know, its yaw-gyro integral
+        (:func:`unicycle_analysis.drift.own_heading`)
+    :param max_rms_estimate_heading_error: bound on its RMS [rad]
     """
 
     no_fall: bool = True
@@ -41,3 +46,5 @@ class PassCriteria:
     max_abs_turntable_speed: float | None = None
     max_saturation_time: float | None = None
     max_overspeed_time: float | None = None
+    max_estimate_heading_error: float | None = None
+    max_rms_estimate_heading_error: float | None = None

@@ -140,9 +140,11 @@ class SetpointSection(_Section):
         return self
 
 
-_ANGLE_BOUNDS = ('max_abs_roll', 'max_rms_roll', 'max_heading_error', 'max_rms_heading_error')
+_ANGLE_BOUNDS = ('max_abs_roll', 'max_rms_roll', 'max_heading_error', 'max_rms_heading_error',
+                 'max_estimate_heading_error', 'max_rms_estimate_heading_error')
 _TRACKING = ('max_wheel_speed_error', 'max_rms_wheel_speed_error', 'max_heading_error',
-             'max_rms_heading_error')
+             'max_rms_heading_error', 'max_estimate_heading_error',
+             'max_rms_estimate_heading_error')
 _Bound = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0.0)]
 
 
@@ -160,10 +162,14 @@ class CriteriaSection(_Section):
     max_rms_roll: _RadBound | None = None
     max_heading_error: _RadBound | None = None
     max_rms_heading_error: _RadBound | None = None
+    max_estimate_heading_error: _RadBound | None = None
+    max_rms_estimate_heading_error: _RadBound | None = None
     max_abs_roll_deg: _DegBound | None = None
     max_rms_roll_deg: _DegBound | None = None
     max_heading_error_deg: _DegBound | None = None
     max_rms_heading_error_deg: _DegBound | None = None
+    max_estimate_heading_error_deg: _DegBound | None = None
+    max_rms_estimate_heading_error_deg: _DegBound | None = None
 
     @model_validator(mode='after')
     def _check(self) -> CriteriaSection:

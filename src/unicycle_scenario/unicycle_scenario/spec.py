@@ -33,6 +33,8 @@ File format (every key is checked; unknown keys are errors)::
       max_rms_wheel_speed_error: 0.2 # [rad/s] RMS once settled
       max_heading_error_deg: 5.0     # max |true - setpoint| once settled (or ..._error [rad])
       max_rms_heading_error_deg: 2.0 # RMS once settled (or max_rms_heading_error [rad])
+      max_estimate_heading_error_deg: 3.0   # max |own estimate - setpoint| once settled
+      max_rms_estimate_heading_error_deg: 1.0  # its RMS (the heading the robot can know)
       max_abs_turntable_speed: 30.0  # [rad/s] turntable speed relative to the frame
       max_saturation_time: 1.0       # [s] per actuator (pitch motor, yaw motor)
     surface: tile            # optional: a preset name, or a mapping
