@@ -71,7 +71,8 @@ class OwnEstimate:
     y: np.ndarray
 
 
-def own_heading(run: RunSeries, initial_heading: float | None = None) -> np.ndarray:
+def own_heading(run: RunSeries, initial_heading: float | None = None,
+                period: float | None = None) -> np.ndarray:
     """The heading the robot believes at every step [rad]: the recorded yaw-rate gyro
     integrated by :class:`~unicycle_model.heading.HeadingEstimator` (the lateral
     controller's estimator).
@@ -79,17 +80,21 @@ def own_heading(run: RunSeries, initial_heading: float | None = None) -> np.ndar
     :param run: the run (its ``imu['yaw_rate']``; a run without it gives NaN)
     :param initial_heading: where the robot was placed [rad]; default the truth's heading
         at the first step (the placement, as the robot view starts its dead reckoning)
+    :param period: integration period [s]; default the run's sample spacing.  The lateral
+        controller integrates at ``1 / sensors.sample_rate``
+        (:attr:`~unicycle_model.params.RobotParams.sample_period_s`), the stamps lie on
+        the integer-ns grid: the two differ by less than 1e-8 relative
     """
     n = run.steps
     if n == 0 or not np.any(np.isfinite(run.imu['yaw_rate'])):
         return np.full(n, np.nan)
     start = float(run.truth['heading'][0]) if initial_heading is None else initial_heading
-    est = HeadingEstimator(run.period, start)
+    est = HeadingEstimator(run.period if period is None else period, start)
     return np.array([est.update(r) for r in run.imu['yaw_rate'].tolist()])
 
 
-def own_estimate(run: RunSeries, wheel_radius: float,
-                 initial_heading: float | None = None) -> OwnEstimate:
+def own_estimate(run: RunSeries, wheel_radius: float, initial_heading: float | None = None,
+                 period: float | None = None) -> OwnEstimate:
     """The robot's dead-reckoned pose at every step, from the recorded ``imu`` and
     ``joint_states`` samples (:class:`~unicycle_viz.dead_reckoning.DeadReckoning`).
 
@@ -99,13 +104,14 @@ def own_estimate(run: RunSeries, wheel_radius: float,
     :param run: the run
     :param wheel_radius: rolling radius r_w [m] (``robot.wheel.radius``)
     :param initial_heading: where the robot was placed [rad]
+    :param period: integration period [s] (:func:`own_heading`)
     """
     n = run.steps
     nan = np.full(n, np.nan)
     if n == 0 or not np.any(np.isfinite(run.imu['yaw_rate'])):
         return OwnEstimate(nan, nan.copy(), nan.copy())
     start = float(run.truth['heading'][0]) if initial_heading is None else initial_heading
-    dr = DeadReckoning(run.period, wheel_radius, start)
+    dr = DeadReckoning(run.period if period is None else period, wheel_radius, start)
     x0, y0 = float(run.truth['x'][0]), float(run.truth['y'][0])
     heading, x, y = np.empty(n), np.empty(n), np.empty(n)
     m = math.nan
@@ -307,7 +313,7 @@ def run_drift(run: RunSeries, model: DriftModel, sigmas: float = SIGMAS) -> RunD
 
     :raises ValueError: when the run has no recorded yaw rate (no estimate to judge)
     """
-    est = own_estimate(run, model.wheel_radius)
+    est = own_estimate(run, model.wheel_radius, period=model.period)
     if not np.any(np.isfinite(est.heading)):
         raise ValueError('run_drift: the run has no recorded imu yaw rate')
     truth = run.truth
