@@ -224,10 +224,11 @@ class DriftModel:
 
         :param yaw_rate: measured yaw rate per sample [rad/s] (NaN counts as 0)
         """
-        r = np.abs(np.nan_to_num(np.asarray(yaw_rate, dtype=float), nan=0.0))
-        padded = np.pad(r, 2, mode='edge') if r.size else r
-        window = np.max(np.stack([padded[i:i + r.size] for i in range(5)]), axis=0) \
-            if r.size else r
+        r: np.ndarray = np.abs(np.nan_to_num(np.asarray(yaw_rate, dtype=float), nan=0.0))
+        if r.size == 0:
+            return r
+        padded = np.pad(r, 2, mode='edge')
+        window: np.ndarray = np.max(np.stack([padded[i:i + r.size] for i in range(5)]), axis=0)
         return (self.lag + self.period) * window
 
     def heading_envelope(self, t: np.ndarray, yaw_rate: np.ndarray | None = None,
