@@ -189,3 +189,16 @@ def test_criteria_judge_the_estimate_and_metrics_report_the_drift():
     v_off = evaluate(on_estimate, compute_metrics(off, settling_time=1.0))
     assert not v_off.passed
     assert 'heading error of the own estimate' in v_off.reasons[0]
+
+
+def test_a_scenario_sets_the_estimate_criteria_in_degrees_with_a_settling_time():
+    from unicycle_scenario.spec import parse_scenario
+
+    base = ('name: s\nduration: 10.0\nseed: 1\ninitial: {wheel_speed: 3.3}\nsetpoints: []\n'
+            'criteria: {%s}\n')
+    sc = parse_scenario(base % 'settling_time: 2.0, max_estimate_heading_error_deg: 5.0, '
+                              'max_rms_estimate_heading_error: 0.01')
+    assert sc.criteria.max_estimate_heading_error == pytest.approx(math.radians(5.0))
+    assert sc.criteria.max_rms_estimate_heading_error == 0.01
+    with pytest.raises(ValueError, match='settling_time'):
+        parse_scenario(base % 'max_estimate_heading_error_deg: 5.0')

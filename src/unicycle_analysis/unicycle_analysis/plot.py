@@ -1,8 +1,9 @@
 """The key time histories of a run, or of several runs overlaid (matplotlib, Agg canvas).
 
 Panels, sharing the time axis (:func:`time_history_panels`): roll rate, roll, yaw rate,
-heading vs setpoint, wheel speed vs setpoint, pitch-motor torque, yaw-motor torque
-(command and the linear Gamma_gs).  Setpoint changes are marked with dotted vertical
+heading vs setpoint (and the robot's own estimate, :func:`unicycle_analysis.drift.
+own_heading`), wheel speed vs setpoint, pitch-motor torque, yaw-motor torque (command and
+the linear Gamma_gs).  Setpoint changes are marked with dotted vertical
 lines, a fall with a red one.  Angles are shown in degrees.  :func:`plot_run` writes one
 run's ``time_histories.png``; :func:`plot_runs` overlays several runs on the same panels
 (``compare``).  No ROS dependency.
@@ -20,6 +21,7 @@ from matplotlib.figure import Figure
 
 from unicycle_bag.run_series import RunSeries
 
+from .drift import own_heading
 from .metrics import setpoint_change_intervals
 
 __all__ = ['plot_run', 'plot_runs', 'time_history_panels', 'Panel']
@@ -40,7 +42,8 @@ def time_history_panels(run: RunSeries) -> list[Panel]:
         ('yaw rate [deg/s]', [(tr['yaw_rate'] * _DEG, 'true', '-'),
                               (run.imu['yaw_rate'] * _DEG, 'gyro', ':')]),
         ('heading [deg]', [(tr['heading'] * _DEG, 'true', '-'),
-                           (run.setpoint_heading * _DEG, 'setpoint', '--')]),
+                           (run.setpoint_heading * _DEG, 'setpoint', '--'),
+                           (own_heading(run) * _DEG, 'own estimate', ':')]),
         ('wheel speed [rad/s]', [(tr['wheel_speed'], 'true', '-'),
                                  (run.setpoint_wheel_speed, 'setpoint', '--')]),
         ('pitch motor [N m]', [(run.wheel_torque_cmd, 'command', '-'),
