@@ -86,14 +86,12 @@ def format_summary(scenario: Scenario | str | None, metrics: RunMetrics,
                  f' deg{_bound(crit.max_heading_error, _DEG)}, RMS '
                  f'{_num(metrics.heading_error_rms * _DEG, ".2f")} deg'
                  f'{_bound(crit.max_rms_heading_error, _DEG)}')
-    lines.append(f'              own estimate: tracking error max '
+    lines.append(f'              own estimate: max '
                  f'{_num(metrics.estimate_heading_error_max * _DEG, ".2f")} deg'
                  f'{_bound(crit.max_estimate_heading_error, _DEG)}, RMS '
                  f'{_num(metrics.estimate_heading_error_rms * _DEG, ".2f")} deg'
-                 f'{_bound(crit.max_rms_estimate_heading_error, _DEG)}')
-    lines.append(f'              drift of the estimate (estimate - truth) '
-                 f'{_num(metrics.heading_drift_final * _DEG, "+.2f")} deg at the end, max |.| '
-                 f'{_num(metrics.heading_drift_max * _DEG, ".2f")} deg')
+                 f'{_bound(crit.max_rms_estimate_heading_error, _DEG)}; drift '
+                 f'{_num(metrics.heading_drift_final * _DEG, "+.2f")} deg')
     lines.append(f'              (errors judged on {metrics.settled_steps} of {metrics.steps} '
                  f'steps: {metrics.settling_time:g} s settling after start and each change)')
     lines.append(f'Turntable     max |speed| {_num(metrics.max_abs_turntable_speed, ".2f")} rad/s'
