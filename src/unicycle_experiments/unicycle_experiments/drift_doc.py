@@ -128,13 +128,16 @@ def format_model(model: DriftModel, t: float, speed: float) -> str:
     """The model's parameters and its predicted terms at ``t`` [s] and ``speed`` [m/s]."""
     h = model.heading_terms(t)
     p = model.position_terms(t, speed)
-    return '\n'.join([
+    quantization = 'off' if model.rate_step == 0.0 else f'{model.rate_step:g} rad/s'
+    sensors = (
         f'Sensor model (`robot.sensors`): sample period T = {model.period * 1e3:.2f} ms, '
         f'initial yaw-gyro bias b0 = {model.bias_initial:g} rad/s, bias walk q = '
         f'{model.bias_walk:g} rad/s/√s, rate-gyro noise σr = {model.rate_noise:g} rad/s, '
         f'tachometer noise σw = {model.speed_noise:g} rad/s per sample, quantization '
-        f'{"off" if model.rate_step == 0.0 else f"{model.rate_step:g} rad/s"}; filter lag '
-        f'τ = {model.lag * 1e3:.1f} ms; wheel radius {model.wheel_radius:.4f} m.',
+        f'{quantization}; filter lag τ = {model.lag * 1e3:.1f} ms; wheel radius '
+        f'{model.wheel_radius:.4f} m.')
+    return '\n'.join([
+        textwrap.fill(sensors, width=92, break_on_hyphens=False),
         '',
         f'Predicted at t = {t:.1f} s and {speed:.3f} m/s:',
         '',
