@@ -42,6 +42,14 @@
       # turntable spin-up management (beyond the thesis): heading reference offset
       # by this gain x the measured turntable speed; 0 = off (see unicycle_control.lateral)
       turntable_speed_gain: 0.0   # rad per rad/s
+      # designed law (unicycle_control.turntable_management): the reference turns at k_i
+      # x turntable speed, k_i from the gyro-bias model over the horizon at this quantile
+      turntable_management: false
+      turntable_management_allowed_speed: 15.0  # rad/s (= plant.turntable_overspeed_limit)
+      turntable_management_fraction: 0.5        # equilibrium <= this x allowed speed
+      turntable_management_horizon: 600.0       # s
+      turntable_management_hold_speed: 4.0      # rad/s, keeps the joint friction one-signed
+      turntable_management_bias_quantile: 0.99  # two-sided
       # chapter 4 inner loop.  LQR weights on [roll rate, roll, yaw rate].  With torque
       # penalty r = 1 these q reproduce the eq 4.104 eigenvalues -3.01 +- 0.088j, -4.125 at
       # 0.5 rad/s exactly (fitted: the thesis does not print its weights).

@@ -100,6 +100,11 @@ from .lateral_design import (
 from .lti_analysis import lqr_gains, place_z_gains, slowly_varying_design
 from .lti_observer import KalmanDesign, ZSpaceObserver, discrete_kalman
 from .params import LateralParams
+from .turntable_management import (
+    TurntableManagement,
+    TurntableManagementDesign,
+    design_turntable_management,
+)
 
 __all__ = ['LateralController', 'OmegaRateEstimator', 'InnerLaw', 'make_inner_law',
            'design_z_gains']
@@ -309,7 +314,22 @@ class LateralController:
         self._limit = robot.actuators.yaw_torque_limit
         self._int_limit = params.integrator_limit
         self._estimator = HeadingEstimator(self._period)
-        self._k_tt = params.turntable_speed_gain
+        self._management: TurntableManagement | None = None
+        self._management_design: TurntableManagementDesign | None = None
+        if params.turntable_management or params.turntable_speed_gain != 0.0:
+            k_i = 0.0
+            if params.turntable_management:
+                self._management_design = design_turntable_management(
+                    robot, self._schedule,
+                    allowed_speed=params.turntable_management_allowed_speed,
+                    speed_fraction=params.turntable_management_fraction,
+                    horizon=params.turntable_management_horizon,
+                    bias_quantile=params.turntable_management_bias_quantile,
+                    hold_speed=params.turntable_management_hold_speed)
+                k_i = self._management_design.integral_gain
+            self._management = TurntableManagement(
+                self._period, params.turntable_speed_gain, k_i,
+                params.turntable_management_hold_speed if params.turntable_management else 0.0)
         self._rate_from_setpoint = params.omega_rate_source == 'setpoint'
         self._rate = OmegaRateEstimator(self._period, params.omega_rate_filter_tau,
                                         params.omega_rate_limit)
@@ -339,6 +359,11 @@ class LateralController:
     def schedule(self) -> OuterGainSchedule:
         """The outer-gain LQR design points and fits."""
         return self._schedule
+
+    @property
+    def turntable_management(self) -> TurntableManagementDesign | None:
+        """The spin-up management design (``None`` when ``turntable_management`` is off)."""
+        return self._management_design
 
     @property
     def kalman(self) -> KalmanDesign | None:
@@ -414,6 +439,8 @@ class LateralController:
         self._rate.reset()
         if self._observer is not None:
             self._observer.reset()
+        if self._management is not None:
+            self._management.reset()
         self._integrator = 0.0
         self._heading_error = 0.0
         self._last = 0.0
@@ -448,15 +475,16 @@ class LateralController:
             return self._hold(f'non-finite or out-of-range input: roll_rate={rr!r}, '
                               f'roll={roll!r}, yaw_rate={yr!r}, wheel_speed={speed!r}, '
                               f'setpoint.heading={ref!r}')
-        if self._k_tt != 0.0:              # turntable spin-up management (module docstring)
+        management = self._management
+        if management is not None:          # spin-up management (turntable_management)
             tt = meas.turntable_speed
             if not math.isfinite(tt):
                 self._estimator.update(yr)
                 if self._observer is not None:
                     self._observer.reset()
-                return self._hold(f'non-finite turntable_speed={tt!r} (turntable_speed_gain '
-                                  'is on)')
-            ref = ref + self._k_tt * tt
+                return self._hold(f'non-finite turntable_speed={tt!r} (turntable spin-up '
+                                  'management is on)')
+            ref = ref + management.offset(tt)
         if inner.uses_rate:
             self._rate.update(setpoint.wheel_speed if self._rate_from_setpoint else speed)
         if speed < self._w_min:

@@ -131,6 +131,26 @@ class LateralParams(ParamSet):
             'times the measured turntable speed (0: off, the thesis controller)',
         source='beyond the thesis: bleeds off the turntable spin-up of table 5.1 '
                '(unicycle_control.lateral, "Turntable spin-up management")')
+    turntable_management: bool = param(
+        '', doc='turntable spin-up management: the heading reference turns at k_i times the '
+        'turntable speed, k_i designed (unicycle_control.turntable_management)',
+        source='beyond the thesis: the spin-up of table 5.1 over ten-minute runs')
+    turntable_management_allowed_speed: float = param(
+        'rad/s', 0.1, 1e3, doc='turntable spin-up management design: largest turntable '
+        'speed allowed', source='the over-speed limit plant.turntable_overspeed_limit')
+    turntable_management_fraction: float = param(
+        '1', 0.01, 1.0, doc='turntable spin-up management design: fraction of the allowed '
+        'speed the equilibrium at the design gyro bias may use', source='design choice')
+    turntable_management_horizon: float = param(
+        's', 1.0, 1e6, doc='turntable spin-up management design: run length whose gyro-bias '
+        'walk is designed for', source='ten-minute runs (design choice)')
+    turntable_management_hold_speed: float = param(
+        'rad/s', -100.0, 100.0, doc='turntable spin-up management: the turntable speed the '
+        'law drives towards (off zero: the turntable joint friction keeps one sign)',
+        source='design choice (unicycle_control.turntable_management)')
+    turntable_management_bias_quantile: float = param(
+        '1', 0.5, 0.999999, doc='turntable spin-up management design: two-sided quantile of '
+        'the gyro bias at the horizon', source='design choice')
     # ---- chapter 4 inner-loop design (laws lqr_schedule, feedback_lti,
     #      feedback_linearized, lti_lqg)
     q_roll_rate: float = param('1/(rad/s)^2', 0.0, 1e6,

@@ -51,7 +51,8 @@ REGENERATE: tuple[tuple[str, ...], ...] = (
     ('unicycle_experiments.friction_figures', '--write-docs'),
     *(('unicycle_experiments.campaign_cli', name, '--workers', '2', '--write-docs')
       for name in ('surface_transitions', 'initial_roll', 'push_envelope', 'parking_lot',
-                   'parking_lot_managed')),
+                   'parking_lot_managed', 'long_runs', 'long_runs_wander')),
+    ('unicycle_experiments.long_runs', '--write-docs'),
 )
 
 
