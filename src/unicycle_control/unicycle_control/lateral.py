@@ -72,6 +72,11 @@ heading offset of ``k omega_t``.  Measured (nonlinear plant, campaigns parking_l
 parking_lot_managed, ``docs/results/chapter5.md#turntable-spin-up-management``): k = 0.1
 keeps the turntable under ~7 rad/s.
 
+Over ten minutes a proportional offset only slows a spin-up ramp: ``turntable_management``
+(off by default) adds the designed integral term of
+:mod:`unicycle_control.turntable_management` (the reference turns at ``k_i (omega_t -
+omega_0)``); both go through the same hook, ``psi_ref + offset``.
+
 :meth:`LateralController.step` costs a few tens of floating-point operations (plus a
 3x3/3x2 product for lti_lqg) and never returns NaN: on a non-finite input or result it
 holds its previous output and says why in :attr:`LateralController.fault`.
