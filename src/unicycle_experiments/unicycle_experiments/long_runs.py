@@ -10,6 +10,9 @@ Generated blocks (:mod:`unicycle_experiments.doc_blocks`) of this module:
   ``long_run``) without and with the management, in process: the gyro bias, the true and
   the estimated heading change, the floor's yaw impulse on the tire against the change of
   the yaw momentum, the end turntable speed, the heading error RMS (truth);
+* ``unicycle_experiments.long_runs:hold``: why the hold speed is off zero: 600 s at
+  :data:`HOLD_SPEED_RUNS` without management, with it held at zero and at the configured
+  hold speed (roll RMS, sign changes of the turntable speed, heading error RMS);
 * ``unicycle_experiments.long_runs:table``: the campaigns :data:`CAMPAIGNS`' rows files
   (``docs/results/campaigns/<name>_runs.csv``, written by ``campaign <name>
   --write-docs``), judged per speed: pass = no fall, max |turntable speed| below the
@@ -47,8 +50,8 @@ from unicycle_sim.inprocess import node_paramset, run_inprocess
 from .campaign_docs import rows_path
 from .doc_blocks import find_block, line_differences, repo_root, write_block
 
-__all__ = ['CAMPAIGNS', 'ROLL_RMS_MARGIN', 'CAUSE_SPEED', 'PAGE', 'design_body', 'cause_body',
-           'table_body', 'check_block', 'main']
+__all__ = ['CAMPAIGNS', 'ROLL_RMS_MARGIN', 'CAUSE_SPEED', 'HOLD_SPEED_RUNS', 'PAGE',
+           'design_body', 'cause_body', 'hold_body', 'table_body', 'check_block', 'main']
 
 _MODULE = 'unicycle_experiments.long_runs'
 COMMAND = f'python -m {_MODULE} --write-docs'
@@ -59,6 +62,8 @@ CAMPAIGNS = ('long_runs', 'long_runs_wander')
 ROLL_RMS_MARGIN = 0.20
 #: Wheel speed of the ``cause`` runs [rad/s] (``straight``'s).
 CAUSE_SPEED = 3.3
+#: Wheel speed of the ``hold`` runs [rad/s].
+HOLD_SPEED_RUNS = 5.0
 _BASE = 'long_run'
 _MANAGEMENT = 'parameters.lateral_controller.lateral.turntable_management'
 _DEG = 180.0 / math.pi
@@ -92,10 +97,14 @@ def design_body() -> str:
         f'| separation, heading rate / k_i | {d.separation:.1f} |\n')
 
 
-def _cause_run(on: bool) -> dict[str, float]:
+def _cause_run(on: bool, speed: float = CAUSE_SPEED,
+               hold_speed: float | None = None) -> dict[str, float]:
     doc = yaml.safe_load((config_dir() / 'scenarios' / f'{_BASE}.yaml').read_text('utf-8'))
-    doc['initial']['wheel_speed'] = CAUSE_SPEED
-    doc['parameters'] = {'lateral_controller': {'lateral.turntable_management': on}}
+    doc['initial']['wheel_speed'] = speed
+    lateral: dict[str, Any] = {'lateral.turntable_management': on}
+    if hold_speed is not None:
+        lateral['lateral.turntable_management_hold_speed'] = hold_speed
+    doc['parameters'] = {'lateral_controller': lateral}
     files = default_params_files()
     run = run_inprocess(files, parse_scenario(yaml.safe_dump(doc)))
     robot = node_paramset(files, 'plant', RobotParams, 'robot')
@@ -111,7 +120,11 @@ def _cause_run(on: bool) -> dict[str, float]:
                 + c.turntable_spin_inertia * (yaw_rate + turntable))
     measured = np.array([m.yaw_rate for m in run.measurements])
     err = (heading + math.pi) % (2.0 * math.pi) - math.pi
+    roll = np.array([t.roll for t in tr])
+    crossings = np.count_nonzero(np.diff(np.signbit(turntable)))
     return {
+        'roll_rms': float(np.sqrt(np.mean(roll ** 2)) * _DEG),
+        'sign_changes_per_minute': 60.0 * crossings / (len(tr) * period),
         'fell': float(run.fell),
         'bias': float(np.mean([t.yaw_gyro_bias for t in tr])),
         'true_turn': float(heading[-1] - heading[0]),
@@ -140,6 +153,22 @@ def cause_body() -> str:
     for label, key, unit, fmt in rows:
         a, b = (_no_negative_zero(fmt.format(v[key])) for v in (off, on))
         out.append(f'| {label} | {unit} | {a} | {b} |')
+    return '\n'.join(out) + '\n'
+
+
+def hold_body() -> str:
+    """The ``hold`` block: 600 s at :data:`HOLD_SPEED_RUNS`' wheel speed, management off,
+    on with the hold speed at zero, on with the configured hold speed."""
+    _, lat, _ = _params()
+    w = HOLD_SPEED_RUNS
+    runs = (('off', _cause_run(False, w)), ('on, ω₀ = 0', _cause_run(True, w, 0.0)),
+            (f'on, ω₀ = {lat.turntable_management_hold_speed:g} rad/s', _cause_run(True, w)))
+    out = [f'| 600 s at {w:g} rad/s | roll RMS [°] | turntable speed sign changes per minute '
+           '| max \\|turntable speed\\| [rad/s] | heading error RMS (truth) [°] |',
+           '|---|---|---|---|---|']
+    for label, r in runs:
+        out.append(f'| {label} | {r["roll_rms"]:.2f} | {r["sign_changes_per_minute"]:.1f} | '
+                   f'{r["turntable_max"]:.1f} | {r["heading_rms"]:.1f} |')
     return '\n'.join(out) + '\n'
 
 
@@ -203,7 +232,8 @@ def table_body() -> str:
     return '\n'.join(out) + '\n'
 
 
-BLOCKS = {'design': design_body, 'cause': cause_body, 'table': table_body}
+BLOCKS = {'design': design_body, 'cause': cause_body, 'hold': hold_body,
+          'table': table_body}
 
 
 def check_block(name: str, body: str, *, fast: bool) -> list[str]:
