@@ -1,18 +1,19 @@
-"""Turntable spin-up management (beyond the thesis): a slow outer loop that turns the
-heading reference with the stored turntable momentum, and its design.
+"""Turntable spin-up management (beyond the thesis): a slow outer loop that turns the heading
+reference with the stored turntable momentum, and its design.
 
 Why the turntable spins up (ch 2, 4-5: the turntable is the yaw actuator).  About the
 vertical axis the only external torque on the robot is the floor's on the tire, so the total
-yaw momentum ``H = m22 psidot + J_t (psidot + omega_t)`` (frame, turntable; ``omega_t`` the
-turntable speed relative to the frame) obeys ``Hdot = tau_floor``.  The heading servo holds
-the *estimated* heading, the integral of a rate gyro whose bias ``b`` drifts (a random walk,
-``robot.sensors.yaw_gyro_bias_*``): the true heading then turns at ``-b`` on average, the
-tire's yaw friction (Coulomb, ``robot.tire.coulomb_coefficient / Omega``) opposes that turn
-all the time, and its torque integrates into the turntable's speed -- the motor has to push
-the turntable the other way to keep the frame turning against the floor.  A steady heading
-rate, a friction bias or a gyro bias all become a ramp in ``omega_t``; no proportional term
-can stop a ramp (the offset ``k omega_t`` of ``lateral.turntable_speed_gain`` only divides
-its slope).
+yaw momentum ``H = I_f psidot + J_t (psidot + omega_t)`` (frame + wheel ``I_f``, turntable
+``J_t``; ``omega_t`` the turntable speed relative to the frame; the two-body yaw model of eq
+3.71) obeys ``Hdot = tau_floor`` (less the small viscous and wheel-gyroscopic terms). The
+heading servo holds the *estimated* heading, the integral of a rate gyro whose bias ``b``
+drifts (a random walk, ``robot.sensors.yaw_gyro_bias_*``): the true heading then turns at
+``-b`` on average, the tire's yaw friction (Coulomb, ``robot.tire.coulomb_coefficient /
+Omega``) opposes that turn all the time, and its torque integrates into the turntable's
+speed -- the motor has to push the turntable the other way to keep the frame turning against
+the floor.  A steady heading rate, a friction bias or a gyro bias all become a ramp in
+``omega_t``; no proportional term can stop a ramp (the offset ``k omega_t`` of
+``lateral.turntable_speed_gain`` only divides its slope).
 
 The law (one integrator)::
 
@@ -25,30 +26,28 @@ momentum: the floor then takes it out.  The heading loop is of type 2 (its integ
 it follows that ramp, and the true heading rate averages ``k_i (omega_t - omega_0) - b``.
 Momentum stops growing when that is zero: the equilibrium is ``omega_t* = omega_0 + b/k_i``,
 where the reference turns with the gyro's bias.  Off the equilibrium the floor's Coulomb
-torque moves the momentum towards it at up to ``C(Omega) / J_t`` rad/s^2 (about 1 rad/s^2
-at 3.3 rad/s): the momentum loop is fast and the slow part is the reference ramp.
+torque moves the momentum towards it at up to ``C(Omega) / J_t`` rad/s^2 (about 1 rad/s^2 at
+3.3 rad/s): the momentum loop is fast and the slow part is the reference ramp.
 
 Why a hold speed ``omega_0`` off zero: the turntable joint's own friction
-(``robot.turntable_friction.coulomb``, 0.35 N*m, internal: it does not change ``H``) acts
-on the frame with the sign of ``omega_t``.  Held at zero, the turntable speed ripples
-through zero (about +-2 rad/s at 5 rad/s wheel speed) and that torque flips sign tens of
-times a minute, a disturbance the roll loop feels; held at a few rad/s it keeps one sign.
-The same effect is why a run whose turntable has spun up rolls *more quietly* than its
-first minute (``docs/results/long_runs.md``).
+(``robot.turntable_friction.coulomb``, 0.35 N*m, internal: it does not change ``H``) acts on
+the frame with the sign of ``omega_t``.  Held at zero, the turntable speed ripples through
+zero (about +-2 rad/s at 5 rad/s wheel speed) and that torque flips sign many times a
+minute, a disturbance the roll loop feels; held at a few rad/s it keeps one sign (measured:
+``docs/results/long_runs.md``). The same effect is why a run whose turntable has spun up
+rolls *more quietly* than its first minute (``docs/results/long_runs.md``).
 
 Design (:func:`design_turntable_management`): ``k_i`` is the smallest gain for which the
 equilibrium's excursion ``|b|/k_i`` stays below ``speed_fraction`` of the allowed turntable
-speed for a gyro bias at
-the two-sided quantile ``bias_quantile`` of the sensor model over ``horizon`` seconds,
-``|b| <= |b_0| + z_q sigma_w sqrt(horizon)`` (:func:`scipy.stats.norm.ppf`).  The smallest,
-because every rad/s of turntable speed then asks the heading servo for ``k_i`` rad/s of turn:
-a slow outer loop.  Its bandwidth separation is checked, not assumed: the largest reference
-rate the law can ask for (``k_i`` times the allowed speed) against the heading loop's
-slowest closed-loop eigenvalue over the schedule (the outer LQR design of
-:mod:`unicycle_control.lateral_design`), ``separation = lambda_h / k_i``, the ratio of the
-heading loop's rate to the management integrator's; the design refuses below
-``min_separation``; it also refuses a hold speed for which ``omega_0 + |b|/k_i`` reaches
-the allowed speed.
+speed for a gyro bias at the two-sided quantile ``bias_quantile`` of the sensor model over
+``horizon`` seconds, ``|b| <= |b_0| + z_q sigma_w sqrt(horizon)``
+(:func:`scipy.stats.norm.ppf`).  The smallest, because every rad/s of turntable speed then
+asks the heading servo for ``k_i`` rad/s of turn: a slow outer loop.  Its bandwidth
+separation is checked, not assumed: ``separation = lambda_h / k_i``, the heading loop's
+slowest closed-loop eigenvalue over the schedule (``lambda_h``, the outer LQR design of
+:mod:`unicycle_control.lateral_design`) over the management integrator's rate; the design
+refuses below ``min_separation``.  It also refuses a hold speed for which ``omega_0 +
+|b|/k_i`` reaches the allowed speed.
 """
 
 from __future__ import annotations
