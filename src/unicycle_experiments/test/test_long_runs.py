@@ -1,7 +1,7 @@
 """The ten-minute runs page's verdicts: a run passes only without a fall, with the turntable
 below the over-speed limit, no over-speed time and roll RMS within 20 % of the 40 s run's;
 the documented rows give management on a pass at every speed up to 5.5 rad/s and the
-wander, and management off a failure at 1.5-5.5 rad/s."""
+wander, and management off an over-speed in most runs at 0.5-5.5 rad/s."""
 
 import pytest
 
@@ -23,14 +23,15 @@ def test_a_run_is_judged_on_each_criterion(change, reason):
     assert ok == (reason == '') and why == reason
 
 
-def test_the_documented_rows_pass_with_management_and_fail_without():
+def test_the_documented_rows_pass_with_management_and_mostly_fail_without():
     lines = [ln for ln in long_runs.table_body().splitlines() if ', 600 s (run' in ln]
-    verdict = {}
+    verdicts: dict[tuple[str, str], list[str]] = {}
     for ln in lines:
         cells = [c.strip() for c in ln.strip('|').split('|')]
-        verdict[(cells[0].split(',')[0], cells[1])] = cells[-1]
+        verdicts.setdefault((cells[0].split(',')[0], cells[1]), []).append(cells[-1])
+    for speed in ('0.5 rad/s', '1.5 rad/s', '3.3 rad/s', '5 rad/s', '5.5 rad/s',
+                  'parking-lot wander'):
+        assert verdicts[(speed, 'on')] and set(verdicts[(speed, 'on')]) == {'pass'}
     for speed in ('0.5', '1.5', '3.3', '5', '5.5'):
-        assert verdict[(f'{speed} rad/s', 'on')] == 'pass'
-    for speed in ('1.5', '3.3', '5', '5.5'):
-        assert verdict[(f'{speed} rad/s', 'off')].startswith('FAIL: turntable over the limit')
-    assert verdict[('parking-lot wander', 'on')] == 'pass'
+        off = verdicts[(f'{speed} rad/s', 'off')]
+        assert sum(v.startswith('FAIL: turntable over the limit') for v in off) >= 2
