@@ -42,8 +42,9 @@
       # turntable spin-up management (beyond the thesis): heading reference offset
       # by this gain x the measured turntable speed; 0 = off (see unicycle_control.lateral)
       turntable_speed_gain: 0.0   # rad per rad/s
-      # designed law (unicycle_control.turntable_management): the reference turns at k_i
-      # x turntable speed, k_i from the gyro-bias model over the horizon at this quantile
+      # designed law (unicycle_control.turntable_management, off: it costs heading in the
+      # 40 s runs): the reference turns at k_i x (turntable speed - hold speed), k_i from
+      # the gyro-bias model over the horizon at this quantile (docs/results/long_runs.md)
       turntable_management: false
       turntable_management_allowed_speed: 15.0  # rad/s (= plant.turntable_overspeed_limit)
       turntable_management_fraction: 0.5        # equilibrium <= this x allowed speed
