@@ -41,7 +41,8 @@ Design (:func:`design_turntable_management`): ``k_i`` is the smallest gain for w
 equilibrium's excursion ``|b|/k_i`` stays below ``speed_fraction`` of the allowed turntable
 speed for a gyro bias at the two-sided quantile ``bias_quantile`` of the sensor model over
 ``horizon`` seconds, ``|b| <= |b_0| + z_q sigma_w sqrt(horizon)``
-(:func:`scipy.stats.norm.ppf`).  The smallest, because every rad/s of turntable speed then
+(:func:`scipy.special.ndtri`, the standard normal quantile; not :mod:`scipy.stats`, too slow
+to import for a node's start-up).  The smallest, because every rad/s of turntable speed then
 asks the heading servo for ``k_i`` rad/s of turn: a slow outer loop.  Its bandwidth
 separation is checked, not assumed: ``separation = lambda_h / k_i``, the heading loop's
 slowest closed-loop eigenvalue over the schedule (``lambda_h``, the outer LQR design of
@@ -56,7 +57,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import norm
+from scipy.special import ndtri
 
 from unicycle_model.params import RobotParams
 
@@ -137,7 +138,7 @@ def design_turntable_management(robot: RobotParams, schedule: OuterGainSchedule,
         if not (math.isfinite(value) and ok):
             raise ValueError(f'turntable management design: {name} = {value!r} out of range')
     s = robot.sensors
-    z = float(norm.ppf(0.5 + 0.5 * bias_quantile))
+    z = float(ndtri(0.5 + 0.5 * bias_quantile))     # standard normal quantile
     bias = abs(s.yaw_gyro_bias_initial) + z * s.yaw_gyro_bias_walk * math.sqrt(horizon)
     if bias <= 0.0:
         raise ValueError('turntable management design: the gyro-bias model is zero '
