@@ -101,8 +101,11 @@ def test_outer_gains_fit_the_design_points(controller):
 
 
 def test_gains_at_clamps_to_schedule(controller, lat_params):
-    np.testing.assert_array_equal(controller.gains_at(0.0),
-                                  controller.gains_at(lat_params.schedule_min_speed))
+    floor = controller.gains_at(lat_params.schedule_min_speed)
+    # inside the floor: roll gains faded linearly to zero at standstill, the others held
+    np.testing.assert_array_equal(controller.gains_at(0.0), floor * [0, 0, 1, 1, 1])
+    np.testing.assert_allclose(controller.gains_at(0.5 * lat_params.schedule_min_speed),
+                               floor * [0.5, 0.5, 1, 1, 1], rtol=1e-12)
     np.testing.assert_array_equal(controller.gains_at(50.0),
                                   controller.gains_at(lat_params.schedule_max_speed))
     assert controller.gains_at(2.5).shape == (5,)

@@ -48,15 +48,24 @@ def test_same_interface_and_finite_output(controllers, robot, law):
 
 
 @pytest.mark.parametrize('law', LATERAL_LAWS)
-@pytest.mark.parametrize('omega', [0.0, 1e-9, 0.01, -3.0, 100.0])
+@pytest.mark.parametrize('omega', [0.0, 1e-9, 0.01, -0.01, -3.0, -100.0, 100.0])
 def test_omega_to_zero_is_defined_and_safe(controllers, lat_params, law, omega):
-    """Below the schedule floor every law uses the floor's gains with Omegadot = 0; the
-    torque is finite and clipped; no NaN at Omega = 0 where Phi is singular."""
+    """Outside the schedule range every law uses the edge's gains with Omegadot = 0 (roll
+    gains faded by Omega/floor inside the floor, mirrored for Omega < 0); the torque is
+    finite and clipped; no NaN at Omega = 0 where Phi is singular."""
     c = controllers[law]
     g = c.gains_at(omega, omega_rate=5.0)
-    edge = (lat_params.schedule_min_speed if omega < lat_params.schedule_min_speed
-            else lat_params.schedule_max_speed)
-    np.testing.assert_array_equal(g, c.gains_at(edge, 0.0))
+    lo, hi = lat_params.schedule_min_speed, lat_params.schedule_max_speed
+    mag = abs(omega)
+    sign = math.copysign(1.0, omega)
+    if mag < lo:
+        edge, roll_factor, rate = lo, omega / lo, 0.0
+    elif mag > hi:
+        edge, roll_factor, rate = hi, sign, 0.0
+    else:                   # the mirror image: Omega and Omegadot both flip
+        edge, roll_factor, rate = mag, sign, sign * 5.0
+    scale = np.array([roll_factor, roll_factor, 1.0, 1.0, 1.0])
+    np.testing.assert_allclose(g, c.gains_at(edge, rate) * scale, rtol=1e-12, atol=0.0)
     assert np.all(np.isfinite(g))
     c.reset()
     for _ in range(20):

@@ -36,13 +36,23 @@ The heading and integrator gains are designed per law by
 :func:`unicycle_control.lateral_design.design_outer_gains` on that law's inner loop
 (at Omegadot = 0).
 
-Scheduling speed and Omega -> 0 (Phi singular, roll uncontrollable at Omega = 0, eq
-4.88): every law evaluates its gains at ``w = clamp(Omega_measured, schedule_min_speed,
-schedule_max_speed)``.  Below the floor the law is the one designed for the frozen speed
-``schedule_min_speed`` (finite gains; the Omegadot term is zero because the scheduling
-parameter is constant there); the robot is then not controllable in roll anyway, and
-the plant reports the fall.  Negative (backward) wheel speed is clamped to the floor as
-well (the robot rolls forward, ch 5).
+Both directions, and Omega -> 0 (Phi singular, roll uncontrollable at Omega = 0, eq 4.88).
+Reversing the wheel mirrors the lateral model: with ``S = diag(-1, -1, 1)`` (roll rate and
+roll flip, yaw rate does not), ``A(-Omega) = S A(Omega) S`` and ``S B = B`` (the coupling
+terms ``k2 Omega/m11`` and ``-I2w Omega/m22`` are odd in Omega, everything else even; the
+nonlinear three-body model's linearization has the same parity, the tests check both).
+So ``G(-Omega) = G(Omega) S``: the roll-rate and roll gains are odd in Omega, the yaw-rate
+gain even, and the heading and integrator gains even (heading and its integral do not flip);
+the Omegadot term ``Omegadot/Omega`` is even.  Every law therefore evaluates its gains at
+``|Omega|`` clamped to ``[schedule_min_speed, schedule_max_speed]`` and multiplies the
+roll-rate and roll gains by ``sign(Omega)``.  Inside the floor, ``|Omega| <
+schedule_min_speed``, the roll gains are faded linearly, ``G_roll(floor) * Omega/floor``
+(continuous and odd through Omega = 0, zero at standstill, where a roll torque would only
+spin the frame), the yaw-rate, heading and integrator gains are held at the floor's values
+and the Omegadot term is zero (the scheduling parameter is frozen there); all gains stay
+finite.  The robot cannot recover roll inside the floor: that is the validity region of
+the lateral loop, ``|Omega| >= schedule_min_speed`` (its number, and what passing through
+zero periodically costs: :mod:`unicycle_control.periodic_stability`).
 
 Omegadot (``omega_rate_source``): ``measured`` differentiates the tachometer wheel speed,
 ``setpoint`` the commanded speed profile, both through ``s/(tau s + 1)`` (backward
@@ -346,14 +356,28 @@ class LateralController:
         return self._kalman
 
     def scheduling_speed(self, omega: float) -> float:
-        """``omega`` [rad/s] clamped to the schedule range (what :meth:`step` uses)."""
-        return min(max(omega, self._w_min), self._w_max)
+        """Signed scheduling speed [rad/s]: ``sign(omega) * clamp(|omega|, floor, top)`` of
+        the schedule range (what :meth:`step` evaluates the law at; ``+floor`` at 0)."""
+        return self._schedule_point(omega, 0.0)[0]
+
+    def _schedule_point(self, speed: float, rate: float) -> tuple[float, float, float, float]:
+        """``(w, mag, wdot_even, roll_factor)``: signed scheduling speed, its magnitude,
+        ``sign(Omega) * Omegadot`` for the law (zero outside the schedule range) and the
+        factor on the roll gains (``sign(Omega)``, faded inside the floor)."""
+        sign = -1.0 if speed < 0.0 else 1.0
+        mag = speed * sign
+        w_min = self._w_min
+        if mag < w_min:
+            return sign * w_min, w_min, 0.0, speed / w_min
+        if mag > self._w_max:
+            return sign * self._w_max, self._w_max, 0.0, sign
+        return speed, mag, sign * rate, sign
 
     def gains_at(self, omega: float, omega_rate: float = 0.0) -> np.ndarray:
-        """Scheduled gains at wheel speed ``omega`` [rad/s] (clamped as in :meth:`step`).
+        """Scheduled gains at wheel speed ``omega`` [rad/s] (either sign, as in :meth:`step`).
 
         :param omega_rate: Omegadot [rad/s^2] (used by feedback_lti and lti_lqg; zero when
-            ``omega`` is outside the schedule range, as in :meth:`step`).
+            ``|omega|`` is outside the schedule range, as in :meth:`step`).
         :returns: ``[K_roll_rate, K_roll, K_yaw_rate, K_heading, K_integrator]`` (5,)
             [N*m per rad/s, rad, rad/s, rad, rad*s] (motor shaft).
         """
@@ -361,10 +385,10 @@ class LateralController:
         if not math.isfinite(omega) or not math.isfinite(float(omega_rate)):
             raise ValueError(f'gains_at: omega = {omega!r}, omega_rate = {omega_rate!r} must '
                              'be finite')
-        w = self.scheduling_speed(omega)
-        wdot = float(omega_rate) if w == omega else 0.0
-        g = self._inner.gains(w, wdot)
-        return np.array([g[0], g[1], g[2], _horner(self._c_h, w), _horner(self._c_i, w)])
+        _, mag, wdot, roll_factor = self._schedule_point(omega, float(omega_rate))
+        g = self._inner.gains(mag, wdot)
+        return np.array([g[0] * roll_factor, g[1] * roll_factor, g[2],
+                         _horner(self._c_h, mag), _horner(self._c_i, mag)])
 
     # ----------------------------------------------------------------- state
     @property
@@ -459,13 +483,11 @@ class LateralController:
             ref = ref + self._k_tt * tt
         if inner.uses_rate:
             self._rate.update(setpoint.wheel_speed if self._rate_from_setpoint else speed)
-        if speed < self._w_min:
-            w, wdot = self._w_min, 0.0
-        elif speed > self._w_max:
-            w, wdot = self._w_max, 0.0
-        else:
-            w, wdot = speed, self._rate.rate
-        g_rr, g_r, g_yr = inner.gains(w, wdot)
+        w, mag, wdot_even, roll_factor = self._schedule_point(speed, self._rate.rate)
+        wdot = wdot_even * roll_factor      # signed Omegadot (0 outside the schedule range)
+        g_rr, g_r, g_yr = inner.gains(mag, wdot_even)
+        g_rr *= roll_factor
+        g_r *= roll_factor
         obs = self._observer
         if obs is not None:
             m = self._m
@@ -477,8 +499,8 @@ class LateralController:
             x_rr, x_r, x_yr = rr, roll, yr
         heading = self._estimator.update(yr)
         err = (heading - ref + math.pi) % _TWO_PI - math.pi
-        k_i = _horner(self._c_i, w)
-        u = -(g_rr * x_rr + g_r * x_r + g_yr * x_yr + _horner(self._c_h, w) * err
+        k_i = _horner(self._c_i, mag)
+        u = -(g_rr * x_rr + g_r * x_r + g_yr * x_yr + _horner(self._c_h, mag) * err
               + k_i * self._integrator)
         if not math.isfinite(u):
             if obs is not None:
