@@ -18,7 +18,7 @@
       lead_zero: 0.8625           # z-plane (0.64 + 5 x 0.0445, eq 2.3)
       reference_feedforward: true
       integrator_limit: 50.0      # rad, |integral(Omega - Omega_ref)|
-      speed_setpoint_min: 0.0     # rad/s
+      speed_setpoint_min: -5.7    # rad/s (backward, same A/D limit)
       speed_setpoint_max: 5.7     # rad/s (wheel-speed A/D saturation, ch 5)
 /**/lateral_controller:
   ros__parameters:

@@ -18,8 +18,9 @@
                                     # (measured jitter: docs/performance.md#realtime-mode)
       cpu_affinity: ''              # CPU list, e.g. '1' or '0,2-3'; '' = every CPU
     setpoint_limits:
-      min_wheel_speed: 0.5          # rad/s, lowest stable speed (ch 5)
-      max_wheel_speed: 5.7          # rad/s, wheel-speed A/D limit (ch 5)
+      min_wheel_speed: -5.7         # rad/s, backward: wheel-speed A/D limit (ch 5)
+      max_wheel_speed: 5.7          # rad/s, wheel-speed A/D limit (ch 5); roll is
+                                    # recoverable for |Omega| >= lateral.schedule_min_speed
 
 /**/plant:
   ros__parameters:

@@ -150,3 +150,37 @@ def test_non_finite_input_holds_last_output(controller, bad):
     assert math.isfinite(controller.lead_state) and math.isfinite(controller.integrator)
     controller.step(meas((0.5, 0.01, 0.02)), Setpoint(1.0, 0.0))
     assert controller.fault == ''
+
+
+def test_sine_through_zero_is_tracked(controller, plant, robot, long_params):
+    """A wheel-speed profile 2 sin(2 pi 0.1 t) rad/s, forward and backward through zero:
+    the setpoint range is +-5.7 rad/s, so nothing is clamped; the loop (linear model) follows
+    with gain ~1 and the lag of its ~0.3 Hz bandwidth (-38 deg measured); reversing the
+    profile reverses the response exactly (the longitudinal dynamics are even in Omega)."""
+    assert long_params.speed_setpoint_min == -long_params.speed_setpoint_max == -5.7
+    ad, bd = plant
+    period = robot.sample_period_s
+    f, amp = 0.1, 2.0
+    n = int(round(40.0 / period))
+    runs = []
+    for sign in (1.0, -1.0):
+        controller.reset()
+        x = np.zeros(3)
+        speed = np.empty(n)
+        for k in range(n):
+            ref = sign * amp * math.sin(2.0 * math.pi * f * k * period)
+            u = controller.step(meas(x), Setpoint(wheel_speed=ref, heading=0.0))
+            assert math.isfinite(u) and controller.fault == ''
+            x = ad @ x + bd * u
+            speed[k] = x[0]
+        runs.append(speed)
+    np.testing.assert_allclose(runs[1], -runs[0], rtol=0, atol=1e-9)
+    t = (np.arange(n) + 1) * period
+    late = t > 20.0                                       # two periods of settling
+    basis = np.c_[np.sin(2 * np.pi * f * t[late]), np.cos(2 * np.pi * f * t[late])]
+    (s, c), *_ = np.linalg.lstsq(basis, runs[0][late], rcond=None)
+    gain, phase = math.hypot(s, c) / amp, math.degrees(math.atan2(c, s))
+    assert 0.95 < gain < 1.08
+    assert -45.0 < phase < -30.0
+    assert runs[0][late].min() < -0.95 * amp and runs[0][late].max() > 0.95 * amp
+    assert np.sum(np.diff(np.sign(runs[0][late])) != 0) >= 4    # crosses zero each half period

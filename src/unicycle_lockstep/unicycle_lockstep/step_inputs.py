@@ -127,7 +127,7 @@ class StepInputs:
         if self.setpoint_limits is None:
             raise ValueError('StepInputs: this node takes no setpoint (no setpoint_limits)')
         received = setpoint_from_msg(msg)
-        last = self.last_setpoint or Setpoint(self.setpoint_limits.min_wheel_speed, 0.0)
+        last = self.last_setpoint or Setpoint(self.setpoint_limits.rest_wheel_speed, 0.0)
         sp, problem = validate_setpoint(received, self.setpoint_limits, last)
         self.last_setpoint = sp
         return sp, problem

@@ -1,8 +1,12 @@
 """Setpoint validation: what the controllers accept from the commander.
 
 A non-finite setpoint is refused (the last valid one is kept); a wheel speed outside the
-controllable range is clamped into it.  Roll is uncontrollable at zero wheel speed and
-the robot was stable from 0.5 to 5.7 rad/s (ch 5); the top is the wheel-speed A/D limit.
+accepted range is clamped into it.  The range is ``|Omega| <= 5.7 rad/s`` both ways (the
+wheel-speed A/D limit, ch 5; the lateral model is mirrored by reversing the wheel,
+:mod:`unicycle_control.lateral`).  It includes zero, where roll is uncontrollable (eq
+4.88): the lateral loop recovers roll only for ``|Omega| >= lateral.schedule_min_speed``
+(ch 5: stable from 0.5 rad/s), so a setpoint through zero must pass quickly
+(:mod:`unicycle_control.periodic_stability`).
 """
 
 from __future__ import annotations
@@ -20,9 +24,11 @@ __all__ = ['SetpointLimits', 'validate_setpoint']
 class SetpointLimits(ParamSet):
     """Accepted setpoint range (parameters ``setpoint_limits.*``)."""
 
-    min_wheel_speed: float = param('rad/s', 0.0, 20.0, doc='lowest accepted wheel speed setpoint',
-                                   source='0.5 rad/s, lowest stable speed (ch 5)')
-    max_wheel_speed: float = param('rad/s', 0.0, 20.0, doc='highest accepted wheel speed setpoint',
+    min_wheel_speed: float = param('rad/s', -20.0, 20.0,
+                                   doc='lowest accepted wheel speed setpoint (negative: backward)',
+                                   source='-5.7 rad/s, wheel-speed A/D saturation backward (ch 5)')
+    max_wheel_speed: float = param('rad/s', -20.0, 20.0,
+                                   doc='highest accepted wheel speed setpoint',
                                    source='5.7 rad/s, wheel-speed A/D saturation (ch 5)')
 
     def validate(self) -> None:
@@ -30,6 +36,11 @@ class SetpointLimits(ParamSet):
         if self.min_wheel_speed > self.max_wheel_speed:
             raise ParameterError(f'min_wheel_speed = {self.min_wheel_speed} exceeds '
                                  f'max_wheel_speed = {self.max_wheel_speed}')
+
+    @property
+    def rest_wheel_speed(self) -> float:
+        """The accepted wheel speed nearest zero [rad/s]: the setpoint before any valid one."""
+        return min(self.max_wheel_speed, max(self.min_wheel_speed, 0.0))
 
 
 def validate_setpoint(sp: Setpoint, limits: SetpointLimits,

@@ -268,7 +268,7 @@ class SensorStepNode(GraphNode):
 
     def _validated_setpoint(self, stamp_ns: int, msg: SetpointMsg) -> Setpoint:
         received = setpoint_from_msg(msg)
-        last = self._setpoint or Setpoint(self.setpoint_limits.min_wheel_speed, 0.0)
+        last = self._setpoint or Setpoint(self.setpoint_limits.rest_wheel_speed, 0.0)
         sp, problem = validate_setpoint(received, self.setpoint_limits, last)
         if problem:
             self.get_logger().warning(problem, throttle_duration_sec=1.0)

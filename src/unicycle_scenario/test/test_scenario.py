@@ -129,7 +129,7 @@ BAD = [
     ('duration: 40.0', 'duration: .nan', ['duration', 'not a finite']),
     ('seed: 7', 'seed: 7.5', ['seed', 'integer']),
     ('seed: 7', 'seed: -1', ['seed']),
-    ('wheel_speed: 3.3', 'wheel_speed: 0.2', ['initial.wheel_speed', 'controllable range']),
+    ('wheel_speed: 3.3', 'wheel_speed: -6.0', ['initial.wheel_speed', 'controllable range']),
     ('wheel_speed: 4.5', 'wheel_speed: 6.0', ['setpoints[1].wheel_speed', '5.7']),
     ('wheel_speed: 4.5', 'wheel_speed: .inf', ['setpoints[1].wheel_speed', 'finite']),
     ('t: 25.0', 't: 5.0', ['setpoints[1].t', 'increase']),
@@ -175,6 +175,7 @@ def test_unknown_scenario_lists_the_known_ones():
         find_scenario('no_such_scenario', SCENARIO_DIR)
 
 
-def test_limits_are_the_thesis_range():
+def test_limits_are_the_thesis_range_both_ways():
     limits = default_setpoint_limits()          # setpoint_limits.* of config/graph.yaml
-    assert (limits.min_wheel_speed, limits.max_wheel_speed) == (0.5, 5.7)
+    assert (limits.min_wheel_speed, limits.max_wheel_speed) == (-5.7, 5.7)
+    assert limits.rest_wheel_speed == 0.0

@@ -122,7 +122,7 @@ speed_profile: {kind: first_order, t: 2.0, target: 5.0, tau: 0.5}
 
 @pytest.mark.parametrize('section, match', [
     ('speed_profile: {kind: square, mean: 2}', r'speed_profile\.kind.*sinusoid'),
-    ('speed_profile: {kind: sinusoid, mean: 2.0, amplitude: 2.0, frequency_hz: 0.5}',
+    ('speed_profile: {kind: sinusoid, mean: 2.0, amplitude: 8.0, frequency_hz: 0.5}',
      r'mean - amplitude.*controllable range'),
     ('speed_profile: {kind: first_order, target: 9.0, tau: 1.0}',
      r'speed_profile\.target.*controllable range'),

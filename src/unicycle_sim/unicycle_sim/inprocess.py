@@ -89,7 +89,7 @@ class _Commander:
     def __init__(self, params: ParamsOf, scenario: Scenario) -> None:
         self.timeline = scenario.timeline
         self.limits = params('lateral_controller', SetpointLimits, 'setpoint_limits')
-        self.setpoint = Setpoint(self.limits.min_wheel_speed, 0.0)
+        self.setpoint = Setpoint(self.limits.rest_wheel_speed, 0.0)
 
     def step(self, values: Mapping[str, Any]) -> dict[str, Any]:
         self.setpoint, _ = validate_setpoint(self.timeline.at(values[T.CLOCK] * 1e-9),

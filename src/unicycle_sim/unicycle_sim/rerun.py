@@ -97,7 +97,7 @@ class _RecordedCommander:
         self.timeline = scenario.timeline
         self.recorded = recorded
         self.limits = params('lateral_controller', SetpointLimits, 'setpoint_limits')
-        self.setpoint = Setpoint(self.limits.min_wheel_speed, 0.0)
+        self.setpoint = Setpoint(self.limits.rest_wheel_speed, 0.0)
 
     def step(self, values: Mapping[str, Any]) -> dict[str, Any]:
         stamp = values[T.CLOCK]

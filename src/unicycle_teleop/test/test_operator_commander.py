@@ -126,11 +126,11 @@ def test_shaper_never_returns_nonfinite(teleop_params, limits):
 
 
 def test_catch_up_ends_on_a_timeline_outside_the_limits(teleop_params, limits):
-    """A timeline below the setpoint range (0 rad/s) is reached at the limit, and from
+    """A timeline above the setpoint range (9 rad/s) is reached at the limit, and from
     then on passed as it is (the controllers clamp it), not chased forever."""
     p = teleop_params.replace(failsafe=teleop_params.failsafe.replace(resume_timeline=True))
     c = OperatorCommander(p, limits, Setpoint(3.0, 0.0))
-    run(c, 3, lambda t: Setpoint(0.0, 0.0),
+    run(c, 3, lambda t: Setpoint(9.0, 0.0),
         offers=[('setpoint_in', OperatorCommand(3.0, heading=0.0))])
-    out = run(c, 200, lambda t: Setpoint(0.0, 0.0), t0=3 * DT)
-    assert out[-1].setpoint == Setpoint(0.0, 0.0) and out[-1].mode == 'timeline'
+    out = run(c, 200, lambda t: Setpoint(9.0, 0.0), t0=3 * DT)
+    assert out[-1].setpoint == Setpoint(9.0, 0.0) and out[-1].mode == 'timeline'
