@@ -188,13 +188,14 @@ class CriteriaSection(_Section):
 
 
 class SinusoidProfile(_Section):
-    """``speed_profile`` of kind ``sinusoid``: mean + amplitude sin(2 pi f (t - t0))."""
+    """``speed_profile`` of kind ``sinusoid``: mean + amplitude sin(2 pi f (t - t0) + phase)."""
 
     kind: Literal['sinusoid']
     t: _Time = 0.0
     mean: _Speed
     amplitude: _SpeedBound
     frequency_hz: _Hz
+    phase_deg: _Deg = 0.0
 
     @model_validator(mode='after')
     def _check(self, info: ValidationInfo) -> SinusoidProfile:

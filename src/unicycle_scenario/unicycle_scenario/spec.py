@@ -46,6 +46,7 @@ File format (every key is checked; unknown keys are errors)::
       - {t: 8.0, kind: push, lateral_force: 60.0, height: 0.9, duration: 0.2}
     speed_profile:           # optional: continuous wheel-speed setpoint from t on (ch 4)
       {kind: sinusoid, t: 5.0, mean: 2.6, amplitude: 2.0, frequency_hz: 0.5}
+      # (phase_deg: optional phase at t, default 0; 90 starts at the crest)
       # or {kind: first_order, t: 5.0, target: 5.0, tau: 0.33}; it takes over the wheel
       # speed (no wheel-speed change after t); tracking is not judged while it runs
     parameters:              # optional: per-node parameter overrides for this scenario
@@ -150,7 +151,7 @@ def _scenario(doc: Any, source: str, default_name: str, source_path: Path | None
     if isinstance(f.speed_profile, SinusoidProfile):
         p = f.speed_profile
         profile = SpeedProfile(p.kind, p.t, mean=p.mean, amplitude=p.amplitude,
-                               frequency=p.frequency_hz)
+                               frequency=p.frequency_hz, phase=math.radians(p.phase_deg))
     elif f.speed_profile is not None:
         q = f.speed_profile
         profile = SpeedProfile(q.kind, q.t, target=q.target, tau=q.tau)

@@ -89,7 +89,8 @@ SPEED_PROFILE_KINDS = ('sinusoid', 'first_order')
 class SpeedProfile:
     """A continuous wheel-speed setpoint from ``start`` on (chapter 4's speed profiles).
 
-    * ``sinusoid``: ``mean + amplitude sin(2 pi frequency (t - start))`` (fig 4.14-4.16);
+    * ``sinusoid``: ``mean + amplitude sin(2 pi frequency (t - start) + phase)`` (fig
+      4.14-4.16; with mean 0, the fore-aft oscillation of station keeping);
     * ``first_order``: from the setpoint at ``start`` towards ``target`` with time constant
       ``tau``, ``v0 + (target - v0)(1 - exp(-(t - start)/tau))`` (fig 4.13).
 
@@ -98,6 +99,7 @@ class SpeedProfile:
     :param mean: sinusoid mean [rad/s]
     :param amplitude: sinusoid amplitude [rad/s], >= 0
     :param frequency: sinusoid frequency [Hz], >= 0
+    :param phase: sinusoid phase at ``start`` [rad] (pi/2: start at the crest)
     :param target: first-order final value [rad/s]
     :param tau: first-order time constant [s], > 0
     """
@@ -109,12 +111,14 @@ class SpeedProfile:
     frequency: float = 0.0
     target: float = 0.0
     tau: float = 1.0
+    phase: float = 0.0
 
     def value(self, t: float, v0: float) -> float:
         """Wheel-speed setpoint [rad/s] at ``t >= start``; ``v0`` is the setpoint at start."""
         dt = t - self.start
         if self.kind == 'sinusoid':
-            return self.mean + self.amplitude * math.sin(2.0 * math.pi * self.frequency * dt)
+            return self.mean + self.amplitude * math.sin(2.0 * math.pi * self.frequency * dt
+                                                         + self.phase)
         return v0 + (self.target - v0) * (1.0 - math.exp(-dt / self.tau))
 
     def unsettled(self, duration: float | None) -> tuple[float, float]:
