@@ -34,3 +34,23 @@ def test_bench_lateral_laws_runs():
     res = bench_lateral_laws(steps=20)
     assert [r[0] for r in res] == list(LATERAL_LAWS)
     assert all(r[1] > 0 and r[2] >= r[1] for r in res)
+
+
+def test_design_floquet_writes_table_and_figure(tmp_path, capsys):
+    assert main(['floquet', '--out', str(tmp_path), '--amplitudes', '0.5,3',
+                 '--frequencies', '0.1,1.0']) == 0
+    text = capsys.readouterr().out
+    lines = [ln for ln in text.splitlines() if ln.startswith('| ')]
+    assert lines[0].startswith('| A [rad/s]') and len(lines) == 3
+    assert lines[1].startswith('| 0.5 | **')          # below the floor's reach: unstable
+    assert lines[2].startswith('| 3 | 0.')            # stable at 0.1 Hz ...
+    assert lines[2].rstrip(' |').endswith('**')       # ... not at 1 Hz
+    png = tmp_path / 'floquet_stability_map.png'
+    assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+
+
+def test_design_floquet_bad_input(capsys):
+    assert main(['floquet', '--amplitudes', '9', '--no-figures']) == 2
+    assert '[0, 5.7]' in capsys.readouterr().err
+    assert main(['floquet', '--law', 'lti_lqg', '--no-figures']) == 2
+    assert 'observer' in capsys.readouterr().err

@@ -11,6 +11,16 @@ by more than the printed rounding, why.  Writes (``--out``, default ``design_out
 ``fig4_8_lqr_schedule.png``, ``fig4_10_z_gains.png``, ``fig4_9_nyquist_gain_margin.png``,
 ``fig4_11_nyquist_rate_sector.png``, ``fig4_12_nyquist_rate_sector_fast.png``.
 ``--sweep`` adds the fig 4.14a stability-loss frequencies (LPV simulation, ~3 s).
+
+Subcommand ``floquet`` -- station keeping by fore-aft oscillation (end of ch 5)::
+
+    ros2 run unicycle_control design floquet [--out DIR] [--amplitudes A1,A2,...]
+        [--frequencies F1,F2,...] [--offset W] [--law LAW] [--no-figures]
+
+prints the Floquet stability map of the lateral loop along ``Omega(t) = offset + A
+sin(2 pi f t)`` (:mod:`unicycle_control.periodic_stability`): per (A, f) the spectral
+radius of the monodromy matrix and the peak roll gain through a zero crossing, and writes
+``floquet_stability_map.png``.
 """
 
 from __future__ import annotations
@@ -54,8 +64,15 @@ from .lti_analysis import (
 )
 from .lti_observer import continuous_kalman, discrete_kalman
 from .params import LateralParams, load_lateral_params
+from .periodic_stability import (
+    DEFAULT_AMPLITUDES,
+    DEFAULT_FREQUENCIES,
+    StabilityMap,
+    format_stability_table,
+    stability_map,
+)
 
-__all__ = ['main', 'analysis_rows', 'fig_4_14_stability_limit']
+__all__ = ['main', 'analysis_rows', 'fig_4_14_stability_limit', 'floquet_figure']
 
 KZ_4_105 = np.array([37.4233, 33.9111, 10.1465])
 KZ_4_125 = np.array([68.8, 53.8, 13.3])
@@ -333,13 +350,101 @@ def _figures(data: dict[str, Any], out: Path) -> list[Path]:
     return files
 
 
+def floquet_figure(smap: StabilityMap, path: Path) -> Path:
+    """The stability map as a PNG: log10 of the monodromy's spectral radius over (f, A),
+    the stability boundary rho = 1, and the peak roll gain as labels."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(7, 4.8))
+    f, a = np.meshgrid(smap.frequencies, smap.amplitudes)
+    lr = np.log10(np.asarray(smap.radius))
+    pcm = ax.pcolormesh(f, a, np.clip(lr, -3, 3), cmap='RdYlGn_r', vmin=-3, vmax=3,
+                        shading='nearest')
+    if lr.min() < 0.0 < lr.max():
+        ax.contour(f, a, lr, levels=[0.0], colors='k', linewidths=1.5)
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            g = float(smap.peak_roll_gain[i, j])
+            ax.text(f[i, j], a[i, j], f'{g:.2g}', ha='center', va='center', fontsize=6)
+    fig.colorbar(pcm, ax=ax, label='log10 spectral radius of the monodromy (> 0: unstable)')
+    ax.set(xscale='log', xlabel='f [Hz]', ylabel='A [rad/s]',
+           title=f'Floquet map, Omega = {smap.offset:g} + A sin(2 pi f t); '
+                 'labels: peak roll gain')
+    fig.savefig(path, dpi=72)
+    plt.close(fig)
+    return path
+
+
+def _floats(text: str, name: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(v) for v in text.split(','))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{name}: {text!r} is not a comma-separated list of '
+                                         'numbers') from None
+    if not values or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f'{name}: {text!r} must be finite numbers')
+    return values
+
+
+def floquet_main(argv: list[str], cfg: Path | None) -> int:
+    """``design floquet``: the Floquet stability map (table and figure)."""
+    ap = argparse.ArgumentParser(prog='design floquet',
+                                 description='Floquet stability map of the lateral loop '
+                                 'along Omega = offset + A sin(2 pi f t)')
+    ap.add_argument('--out', default='design_out', help='directory for the PNG figure')
+    ap.add_argument('--robot', default=str(cfg / 'robot.yaml') if cfg else None)
+    ap.add_argument('--control', default=str(cfg / 'control.yaml') if cfg else None)
+    ap.add_argument('--amplitudes', type=lambda t: _floats(t, '--amplitudes'),
+                    default=DEFAULT_AMPLITUDES, help='A [rad/s], comma-separated, 0..5.7')
+    ap.add_argument('--frequencies', type=lambda t: _floats(t, '--frequencies'),
+                    default=DEFAULT_FREQUENCIES, help='f [Hz], comma-separated, > 0')
+    ap.add_argument('--offset', type=float, default=0.0, help='mean wheel speed [rad/s]')
+    ap.add_argument('--law', default=None, help='lateral.law (default: the params file\'s)')
+    ap.add_argument('--no-figures', action='store_true', help='table only')
+    args = ap.parse_args(argv)
+    if args.robot is None or args.control is None:
+        print('design floquet: no config directory; give --robot and --control',
+              file=sys.stderr)
+        return 2
+    bad = [a for a in args.amplitudes if not 0.0 <= a <= 5.7]
+    bad_f = [f for f in args.frequencies if not f > 0.0]
+    if bad or bad_f or not math.isfinite(args.offset):
+        print(f'design floquet: amplitudes must lie in [0, 5.7] rad/s (got {bad}), '
+              f'frequencies > 0 Hz (got {bad_f}), offset finite (got {args.offset})',
+              file=sys.stderr)
+        return 2
+    try:
+        robot = load_robot_params([args.robot])
+        lat = load_lateral_params([args.control])
+        if args.law is not None:
+            lat = dataclasses.replace(lat, law=args.law)      # validated on construction
+        smap = stability_map(robot, lat, np.array(args.amplitudes), np.array(args.frequencies),
+                             args.offset)
+    except Exception as err:  # ConfigError / ParameterError / ValueError: name it, exit 2
+        print(f'design floquet: {err}', file=sys.stderr)
+        return 2
+    print(f'Floquet map, law {lat.law}, Omega = {args.offset:g} + A sin(2 pi f t): '
+          'rho (spectral radius of the monodromy, < 1 stable) / peak roll gain')
+    print(format_stability_table(smap))
+    if not args.no_figures:
+        print(f'\nfigure:\n  {floquet_figure(smap, Path(args.out) / "floquet_stability_map.png")}')
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``design`` command."""
     try:
         cfg: Path | None = config_dir()        # the one config locator
     except ConfigError as err:
         cfg, missing = None, err
-    ap = argparse.ArgumentParser(prog='design', description=(__doc__ or '').split('\n')[0])
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ['floquet']:
+        return floquet_main(argv[1:], cfg)
+    ap = argparse.ArgumentParser(prog='design', description=(__doc__ or '').split('\n')[0],
+                                 epilog='design floquet --help: the Floquet stability map')
     ap.add_argument('--out', default='design_out', help='directory for the PNG figures')
     ap.add_argument('--robot', default=str(cfg / 'robot.yaml') if cfg else None,
                     help='robot params file (default: robot.yaml of the config directory)')

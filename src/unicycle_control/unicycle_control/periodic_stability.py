@@ -16,10 +16,12 @@ samples (the frequency is rounded to ``1/(N T)`` so that the sampled loop is exa
 periodic).  The controller is discrete -- gains switched and torque held at the samples --
 so the sampled-data loop *is* a discrete periodic system; a continuous state-transition
 matrix (``solve_ivp``) would need the same sample-and-hold and only re-derive the ZOH.
-Within a sample the plant's ``A(Omega(t))`` varies; ``A_d(k), B_d(k)`` are the exact ZOH of
-``A`` frozen at the sample's mid-time (midpoint Magnus rule, error ``O(T^3 Omegadot)``;
-the tests compare the product with ``solve_ivp`` of the time-varying plant under the
-same held torque).  The controller's gains are those of sample k at the measured
+Within a sample the plant's ``A(Omega(t))`` varies; ``A_d(k), B_d(k)`` come from the
+fourth-order Magnus expansion of the held-input system ``[[A(t), B], [0, 0]]`` at the two
+Gauss points of the sample (``exp(T/2 (M1 + M2) + sqrt(3) T^2/12 [M2, M1])``; freezing A
+at mid-sample instead errs by ~2e-4 per sample at 3 rad/s, 0.2 Hz, 3 % over the period;
+the tests compare the product with ``solve_ivp`` of the time-varying plant under the same
+held torque).  The controller's gains are those of sample k at the measured
 ``Omega(kT)`` and its Omegadot estimate (:class:`~unicycle_control.lateral.OmegaRateEstimator`
 run over the periodic samples).  State ``[phidot, phi, psidot, psi, iota]``
 (:func:`~unicycle_control.lateral_design.lateral_discrete_model`).
@@ -45,7 +47,16 @@ from .lateral import LateralController, OmegaRateEstimator
 from .params import LateralParams
 
 __all__ = ['FloquetResult', 'samples_per_period', 'schedule_samples', 'monodromy',
-           'stability_map', 'StabilityMap', 'fore_aft_excursion', 'low_speed_time']
+           'stability_map', 'StabilityMap', 'fore_aft_excursion', 'low_speed_time',
+           'format_stability_table', 'DEFAULT_AMPLITUDES', 'DEFAULT_FREQUENCIES']
+
+#: Amplitudes of the default map [rad/s]: from the schedule floor's neighbourhood to the
+#: wheel-speed A/D limit 5.7 rad/s (ch 5).
+DEFAULT_AMPLITUDES = (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 5.7)
+#: Frequencies of the default map [Hz]: what the wheel-speed loop can follow (its
+#: closed-loop gain stays within 0.8-1.05 up to 0.5 Hz, phase -38 deg at 0.1 Hz and -125
+#: deg at 0.5 Hz on the linear model); 1 Hz shows the loss of stability beyond.
+DEFAULT_FREQUENCIES = (0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0)
 
 
 @dataclass(frozen=True)
@@ -124,15 +135,21 @@ def _affine_model(robot: RobotParams) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return a0_4, a1_4, b4
 
 
-def _zoh_batch(a0: np.ndarray, a1: np.ndarray, b: np.ndarray, omegas: np.ndarray,
-               period: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact ZOH of ``A0 + w A1, B`` for each w (batched ``expm``) with the integrator
-    ``iota(k+1) = iota(k) + T psi(k)`` appended: (n, 5, 5), (n, 5)."""
-    n = omegas.size
-    em = np.zeros((n, 5, 5))
-    em[:, :4, :4] = a0[None] + omegas[:, None, None] * a1[None]
-    em[:, :4, 4] = b[:, 0]
-    ex = expm(period * em)
+def _held_input_transition(a0: np.ndarray, a1: np.ndarray, b: np.ndarray,
+                           omega_gauss: tuple[np.ndarray, np.ndarray],
+                           period: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per-sample transition of ``xdot = (A0 + Omega(t) A1) x + B u``, u held, from the
+    fourth-order Magnus expansion at the two Gauss points (batched ``expm``), with the
+    integrator ``iota(k+1) = iota(k) + T psi(k)`` appended: (n, 5, 5), (n, 5)."""
+    def augmented(w: np.ndarray) -> np.ndarray:
+        m = np.zeros((w.size, 5, 5))
+        m[:, :4, :4] = a0[None] + w[:, None, None] * a1[None]
+        m[:, :4, 4] = b[:, 0]
+        return m
+    m1, m2 = augmented(omega_gauss[0]), augmented(omega_gauss[1])
+    n = m1.shape[0]
+    ex = expm(0.5 * period * (m1 + m2)
+              + (math.sqrt(3.0) / 12.0) * period ** 2 * (m2 @ m1 - m1 @ m2))
     ad = np.zeros((n, 5, 5))
     ad[:, :4, :4] = ex[:, :4, :4]
     ad[:, 4, 3] = period
@@ -176,10 +193,11 @@ def monodromy(robot: RobotParams, controller: LateralController, params: Lateral
     n = samples_per_period(frequency, period)
     crest = 0.25 * n                                         # start where |Omega| = A
     omega = schedule_samples(amplitude, n, offset, crest)    # measured at the samples
-    mid = schedule_samples(amplitude, n, offset, crest + 0.5)  # plant, mid-sample
+    gauss = tuple(schedule_samples(amplitude, n, offset, crest + 0.5 + d)   # plant
+                  for d in (-math.sqrt(3.0) / 6.0, math.sqrt(3.0) / 6.0))
     rates = _rates(omega, params, period) if controller.inner_law.uses_rate else np.zeros(n)
     gains = np.array([controller.gains_at(float(w), float(r)) for w, r in zip(omega, rates)])
-    ad, bd = _zoh_batch(*_affine_model(robot), mid, period)
+    ad, bd = _held_input_transition(*_affine_model(robot), (gauss[0], gauss[1]), period)
     steps = ad - bd[:, :, None] * gains[:, None, :]          # per-sample closed loop
     m = np.eye(5)
     for k in range(n):
@@ -255,3 +273,19 @@ def low_speed_time(amplitude: float, frequency: float, floor: float) -> float:
     if amplitude <= floor:
         return 1.0 / frequency
     return 2.0 * 2.0 * math.asin(floor / amplitude) / (2.0 * math.pi * frequency)
+
+
+def format_stability_table(smap: StabilityMap) -> str:
+    """The map as a Markdown table: one row per amplitude, one column per frequency, each
+    cell ``rho / g`` (spectral radius of the monodromy / peak roll gain), ``rho`` in bold
+    where the loop is unstable (``rho >= 1``)."""
+    head = ['A [rad/s] \\ f [Hz]'] + [f'{f:.3g}' for f in smap.frequencies]
+    lines = ['| ' + ' | '.join(head) + ' |', '|' + '---|' * len(head)]
+    for i, a in enumerate(smap.amplitudes):
+        cells = []
+        for j in range(smap.frequencies.size):
+            rho, g = float(smap.radius[i, j]), float(smap.peak_roll_gain[i, j])
+            text = f'{rho:.2g} / {g:.2g}'
+            cells.append(f'**{text}**' if rho >= 1.0 else text)
+        lines.append(f'| {a:g} | ' + ' | '.join(cells) + ' |')
+    return '\n'.join(lines)
