@@ -68,7 +68,7 @@ class LongitudinalParams(ParamSet):
                                     source='assumption')
     speed_setpoint_min: float = param('rad/s', -20.0, 20.0,
                                       doc='wheel-speed setpoint lower clamp',
-                                      source='-5.7 rad/s: wheel-speed A/D saturation backward (ch 5)')
+                                      source='-5.7 rad/s: wheel-speed A/D limit, backward (ch 5)')
     speed_setpoint_max: float = param('rad/s', -20.0, 20.0,
                                       doc='wheel-speed setpoint upper clamp',
                                       source='5.7 rad/s wheel-speed A/D saturation (ch 5)')

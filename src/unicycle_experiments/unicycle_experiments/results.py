@@ -45,6 +45,7 @@ REGENERATE: tuple[tuple[str, ...], ...] = (
     ('unicycle_experiments.friction_eval', '--write-docs', '--out', 'runs/friction_table'),
     ('unicycle_experiments.whatif_example', '--write-docs'),
     ('unicycle_experiments.chapter4_doc', '--write-docs'),
+    ('unicycle_experiments.fore_aft', '--write-docs'),
     ('unicycle_experiments.nn_doc', '--write-docs'),
     ('unicycle_experiments.mrac_analysis', '--write-docs'),
     ('unicycle_experiments.mrac_comparisons', '--write-docs', '--jobs', '2'),
