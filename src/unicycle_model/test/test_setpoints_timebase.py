@@ -32,6 +32,15 @@ def test_non_finite_setpoint_is_refused_and_the_last_valid_one_kept(sp):
     assert out == LAST and 'non-finite' in reason
 
 
+def test_both_ways_range_passes_backward_speeds_and_rests_at_zero():
+    both = SetpointLimits(min_wheel_speed=-5.7, max_wheel_speed=5.7)
+    assert validate_setpoint(Setpoint(-3.0, 0.2), both, LAST) == (Setpoint(-3.0, 0.2), None)
+    sp, reason = validate_setpoint(Setpoint(-9.0, 0.2), both, LAST)
+    assert sp == Setpoint(-5.7, 0.2) and 'outside [-5.7, 5.7] rad/s' in reason
+    assert both.rest_wheel_speed == 0.0
+    assert LIMITS.rest_wheel_speed == 0.5            # a forward-only range rests at its floor
+
+
 def test_empty_range_is_refused():
     with pytest.raises(ParameterError, match='exceeds'):
         SetpointLimits(min_wheel_speed=3.0, max_wheel_speed=2.0)
