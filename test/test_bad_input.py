@@ -109,7 +109,7 @@ def test_nan_and_out_of_range_setpoints_never_reach_the_torque(tmp_path, monkeyp
             assert time.monotonic() < deadline, 'controller did not come up'
             ex.spin_once(timeout_sec=0.1)
         setpoints = [Setpoint(3.3, 0.0), Setpoint(math.nan, 0.0), Setpoint(9.0, 0.1),
-                     Setpoint(3.3, math.inf), Setpoint(-2.0, 0.0)]
+                     Setpoint(3.3, math.inf), Setpoint(-9.0, 0.0)]
         for k, sp in enumerate(setpoints):
             stamp = k * PERIOD
             imu, js = measurement_to_msgs(Measurement(0.01, 0.0, 0.02, 0.01, 0.0, 3.3, 0.0),
@@ -130,8 +130,8 @@ def test_nan_and_out_of_range_setpoints_never_reach_the_torque(tmp_path, monkeyp
     assert sorted(torques) == [k * PERIOD for k in range(len(setpoints))], out
     assert all(math.isfinite(t) for t in torques.values()), torques
     assert any('non-finite' in d for d in diags), diags
-    assert any('outside [0.5, 5.7] rad/s; clamped to 5.7' in d for d in diags), diags
-    assert any('clamped to 0.5' in d for d in diags), diags
+    assert any('outside [-5.7, 5.7] rad/s; clamped to 5.7' in d for d in diags), diags
+    assert any('clamped to -5.7' in d for d in diags), diags
 
 
 def _shutdown(*nodes):
