@@ -12,10 +12,15 @@
     stable region), :data:`SEEDS` seeds each, on the linear plant (``plant.fidelity:
     linear``, the model the map linearizes, with noise, friction and the turntable) and
     on the nonlinear three-body plant: falls, which angle passed the fall limit first,
-    roll, pitch, turntable speed, and the station (largest distance from the start).
+    roll, pitch, turntable speed, and the station (largest distance from the start);
+``couplings``
+    the spinning turntable's gyroscopic roll-pitch terms of the three-body linearization
+    beside the wheel's own roll-yaw terms (what the linear plant leaves out);
+``variants``
+    the nonlinear runs again with lateral-controller variants (:data:`VARIANTS`).
 
 The check (:func:`check_block`) recomputes the blocks and compares them exactly; with
-``fast`` only the map (~3 s; the runs take ~30 s).
+``fast`` only the map and the couplings (~3 s; the runs take ~30 s).
 """
 
 from __future__ import annotations
@@ -47,6 +52,12 @@ from unicycle_control.periodic_stability import (  # noqa: E402
 from unicycle_model.config import load_paramset  # noqa: E402
 from unicycle_model.params import RobotParams  # noqa: E402
 from unicycle_model.signals import Setpoint  # noqa: E402
+from unicycle_model.threebody import (  # noqa: E402
+    STATE_NAMES,
+    ThreeBodyModel,
+    ThreeBodyParams,
+    upright_rolling_state,
+)
 from unicycle_scenario.locate import default_params_files  # noqa: E402
 from unicycle_scenario.spec import Scenario, parse_scenario  # noqa: E402
 from unicycle_scenario.timeline import SetpointTimeline, SpeedProfile  # noqa: E402
@@ -60,6 +71,7 @@ __all__ = ['BASE_SCENARIO', 'CHECK_POINTS', 'SEEDS', 'FIDELITIES', 'PointResult'
            'main']
 
 PAGE = 'docs/results/station_keeping.md'
+BLOCKS = ('map', 'runs', 'couplings', 'variants')
 COMMAND = 'python -m unicycle_experiments.fore_aft --write-docs'
 _MODULE = 'unicycle_experiments.fore_aft'
 #: The study's scenario (amplitude, frequency and seed replaced per run).  Not shipped in
@@ -84,6 +96,19 @@ CHECK_POINTS: tuple[tuple[float, float], ...] = (
     (5.7, 0.05), (0.5, 0.1), (5.0, 0.3), (1.0, 0.5), (3.0, 1.0))
 SEEDS = (1, 2, 3)
 FIDELITIES = ('linear', 'nonlinear')
+#: Lateral-controller variants tried on the nonlinear plant (seed 1, first three points
+#: the map calls stable with A >= 3 rad/s): spin-up management, no heading servo, law.
+VARIANTS: tuple[tuple[str, dict[str, object]], ...] = (
+    ('default', {}),
+    ('turntable_speed_gain 0.1', {'lateral.turntable_speed_gain': 0.1}),
+    ('turntable_speed_gain 0.3', {'lateral.turntable_speed_gain': 0.3}),
+    ('heading_servo off', {'lateral.heading_servo': False}),
+    ('law feedback_lti', {'lateral.law': 'feedback_lti'}),
+)
+VARIANT_POINTS = ((3.0, 0.1), (5.0, 0.1), (5.0, 0.2))
+#: Relative turntable speed [rad/s] and wheel speed [rad/s] of the coupling comparison.
+COUPLING_TURNTABLE_SPEED = 10.0
+COUPLING_WHEEL_SPEED = 3.0
 
 
 def base_scenario() -> Scenario:
@@ -128,10 +153,16 @@ class PointResult:
 
 
 def run_point(amplitude: float, frequency: float, fidelity: str,
-              seeds: Sequence[int] = SEEDS) -> PointResult:
-    """The scenario at (A, f) for each seed, in-process on the plant of ``fidelity``."""
+              seeds: Sequence[int] = SEEDS,
+              lateral: dict[str, object] | None = None) -> PointResult:
+    """The scenario at (A, f) for each seed, in-process on the plant of ``fidelity``.
+
+    :param lateral: ``lateral_controller`` parameter overrides (flat, ``lateral.*``).
+    """
     files = default_params_files()
     base = base_scenario()
+    if lateral:
+        base = dataclasses.replace(base, node_params={'lateral_controller': dict(lateral)})
     falls: list[float | None] = []
     axes: list[str] = []
     roll, pitch, station, tt = [], [], [], []
@@ -203,6 +234,41 @@ def _format_runs(results: Sequence[PointResult]) -> str:
     return '\n'.join(lines)
 
 
+def _format_variants() -> str:
+    lines = ['Nonlinear plant, seed 1, 120 s: time of the fall [s] (– : no fall).', '',
+             '| lateral controller | ' + ' | '.join(f'A {a:g}, f {f:g}' for a, f in
+                                                   VARIANT_POINTS) + ' |',
+             '|---|' + '---|' * len(VARIANT_POINTS)]
+    for name, over in VARIANTS:
+        cells = []
+        for a, f in VARIANT_POINTS:
+            t = run_point(a, f, 'nonlinear', seeds=(1,), lateral=over).fall_times[0]
+            cells.append('–' if t is None else f'{t:.1f}')
+        lines.append(f'| {name} | ' + ' | '.join(cells) + ' |')
+    return '\n'.join(lines)
+
+
+def _format_couplings() -> str:
+    robot, _ = _robot_and_lateral()
+    model = ThreeBodyModel(ThreeBodyParams.from_robot(robot))
+    roll_rate, pitch_rate, yaw_rate, turntable = (STATE_NAMES.index(n)
+                                                  for n in ('u2', 'u3', 'u1', 'u5'))
+
+    def jac(omega: float, tt: float) -> np.ndarray:
+        x = upright_rolling_state(omega)
+        x[turntable] = tt
+        return model.jacobian(x.tolist(), (model.steady_wheel_torque(omega), 0.0, 0.0, 0.0))[0]
+    spin = jac(0.0, COUPLING_TURNTABLE_SPEED)
+    wheel = jac(COUPLING_WHEEL_SPEED, 0.0)
+    return (f'Three-body linearization, wheel at rest, turntable at '
+            f'{COUPLING_TURNTABLE_SPEED:g} rad/s relative to the frame: '
+            f'∂(pitch acc)/∂(roll rate) = {spin[pitch_rate, roll_rate]:.2f}, '
+            f'∂(roll acc)/∂(pitch rate) = {spin[roll_rate, pitch_rate]:.2f} 1/s; '
+            f'the wheel\'s own gyroscopic coupling at {COUPLING_WHEEL_SPEED:g} rad/s, '
+            f'turntable at rest: ∂(roll acc)/∂(yaw rate) = {wheel[roll_rate, yaw_rate]:.2f}, '
+            f'∂(yaw acc)/∂(roll rate) = {wheel[yaw_rate, roll_rate]:.2f} 1/s.')
+
+
 def format_block(name: str) -> str:
     """The text of block ``name`` (``map`` or ``nonlinear``)."""
     if name == 'map':
@@ -210,14 +276,18 @@ def format_block(name: str) -> str:
     if name == 'runs':
         return _format_runs([run_point(a, f, fid) for a, f in CHECK_POINTS
                              for fid in FIDELITIES])
-    raise KeyError(f'{_MODULE}: no block {name!r}; it writes map, runs')
+    if name == 'variants':
+        return _format_variants()
+    if name == 'couplings':
+        return _format_couplings()
+    raise KeyError(f'{_MODULE}: no block {name!r}; it writes {", ".join(BLOCKS)}')
 
 
 def check_block(name: str, body: str, *, fast: bool) -> list[str]:
     """Recompute the block and compare line by line; ``fast`` checks only the map."""
-    if name not in ('map', 'runs'):
-        return [f'{_MODULE} writes no block {name!r} (it writes map, runs)']
-    if fast and name == 'runs':
+    if name not in BLOCKS:
+        return [f'{_MODULE} writes no block {name!r} (it writes {", ".join(BLOCKS)})']
+    if fast and name in ('runs', 'variants'):
         return []
     return line_differences(body, format_block(name), COMMAND)
 
@@ -228,7 +298,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--write-docs', action='store_true',
                     help=f'write the blocks of {PAGE} and design_out/floquet_stability_map.png')
     args = ap.parse_args(argv)
-    texts = {name: format_block(name) for name in ('map', 'runs')}
+    texts = {name: format_block(name) for name in BLOCKS}
     for text in texts.values():
         print(text, end='\n\n')
     if args.write_docs:
