@@ -134,3 +134,18 @@ def test_through_zero_is_continuous_and_finite(controllers, robot, law):
         u = c.step(_meas(0.01, 0.02, 0.0, float(w)), Setpoint(float(w), 0.0))
         assert math.isfinite(u) and abs(u) <= lim
     assert c.fault_count == 0
+
+
+@pytest.mark.parametrize('law', ['thesis_schedule', 'lqr_schedule', 'feedback_lti'])
+def test_validity_region_of_the_frozen_loop(controllers, robot, law):
+    """The 5-state loop at 18.2 Hz, frozen at Omega: stable for |Omega| from the schedule
+    floor (0.4 rad/s) to 5.7 rad/s both ways, unstable at 0.3 rad/s (faded roll gains,
+    little roll authority): the lateral loop's validity region |Omega| >= 0.4 rad/s."""
+    c = controllers[law]
+
+    def rho(w):
+        return float(np.max(np.abs(np.linalg.eigvals(closed_loop_matrix(robot, w,
+                                                                           c.gains_at(w))))))
+    for w in np.linspace(0.4, 5.7, 12):
+        assert rho(w) < 1.0 and rho(-w) < 1.0, w
+    assert rho(0.3) > 1.0 and rho(-0.3) > 1.0
