@@ -109,6 +109,18 @@ speed_profile: {kind: sinusoid, t: 4.0, mean: 2.6, amplitude: 2.0, frequency_hz:
     assert (4.0, 20.0) in tl.unsettled_intervals(1.0, 20.0)    # never settles (clipped)
 
 
+def test_sinusoid_with_a_phase_swings_through_zero():
+    """Fore-aft oscillation: mean 0, from the crest (phase 90 deg), backward speeds."""
+    sc = parse_scenario(BASE.replace('duration: 2.0', 'duration: 20.0') + """
+speed_profile: {kind: sinusoid, t: 0.0, mean: 0.0, amplitude: 3.0, frequency_hz: 0.1,
+                phase_deg: 90.0}
+""")
+    tl = sc.timeline
+    assert tl.at(0.0).wheel_speed == pytest.approx(3.0)
+    assert tl.at(2.5).wheel_speed == pytest.approx(0.0, abs=1e-12)
+    assert tl.at(5.0).wheel_speed == pytest.approx(-3.0)
+
+
 def test_first_order_profile_starts_from_the_current_setpoint():
     sc = parse_scenario(BASE.replace('duration: 2.0', 'duration: 20.0') + """
 speed_profile: {kind: first_order, t: 2.0, target: 5.0, tau: 0.5}
