@@ -14,6 +14,7 @@
         expo: 0.3
         enable_button: 4            # dead-man (LB on most gamepads); -1 = none
         trim_button: 6              # -1 = none
+        hold_button: 5              # hold here (RB on most gamepads): press on, press off
       sources:                      # twist_mux semantics: higher priority wins while fresh
         joy_priority: 100
         joy_timeout: 0.5            # s
@@ -33,6 +34,12 @@
       failsafe:
         cruise_speed: 3.0           # rad/s, heading held
         resume_timeline: false
+      station_keeping:              # hold mode: a figure-eight (unicycle_teleop/station_keeping.py)
+        wheel_speed: 0.5            # rad/s: the range's low end, the smallest figure
+        rate_fraction: 0.8          # peak heading rate 0.8 x shaping.heading_rate_limit
+        max_correction: 0.15        # rad, each centre correction
+        centre_periods: 4.0         # centre loop natural period, in figure periods
+        hold_at_start: false        # true: hold from step 0 (the station_keeping scenario)
 /**/teleop_keyboard:
   ros__parameters:
     keyboard:

@@ -21,7 +21,8 @@ The rules (docs/design.md, package rules):
     one way: unicycle_model none of ours; unicycle_scenario the model; unicycle_lockstep
     (the lockstep protocol without ROS) model and scenario; unicycle_ros (the rclpy glue)
     those and msgs; plant, control, friction, teleop model, scenario, lockstep, ros, msgs --
-    not each other (so teleop never the plant); unicycle_viz (the robot view: URDF,
+    not each other (so teleop never the plant), teleop also the view's dead reckoning
+    (the hold mode steers by it); unicycle_viz (the robot view: URDF,
     frames, dead reckoning, markers) the same; unicycle_bag (recorder, writer, reader,
     replay) the same service layers and the view's message builder; analysis model,
     scenario, the bag reader and the view's shape and frames (the animation); bringup
@@ -75,7 +76,7 @@ ALLOWED: dict[str, frozenset[str]] = {
     'unicycle_plant': _SERVICE,
     'unicycle_control': _SERVICE,
     'unicycle_friction': _SERVICE,
-    'unicycle_teleop': _SERVICE,
+    'unicycle_teleop': _SERVICE | {'unicycle_viz'},   # the hold mode's dead reckoning
     'unicycle_viz': _SERVICE,
     'unicycle_bag': _SERVICE | {'unicycle_viz'},
     'unicycle_analysis': _BASE | {'unicycle_bag', 'unicycle_viz'},

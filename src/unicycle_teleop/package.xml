@@ -11,11 +11,14 @@
   <exec_depend>unicycle_lockstep</exec_depend>
   <exec_depend>unicycle_ros</exec_depend>
   <exec_depend>unicycle_msgs</exec_depend>
+  <exec_depend>unicycle_viz</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

@@ -55,6 +55,8 @@ class RunMetrics:
     :param turntable_overspeed_time: time the turntable was over its speed limit [s]
     :param adc_saturation_time: time either tachometer A/D channel was at its limit [s]
         (the wheel-speed channel saturates at 5.7 rad/s, ch 5)
+    :param max_distance_from_start: largest distance of the true contact point from its
+        first sample [m]
     """
 
     steps: int
@@ -76,6 +78,7 @@ class RunMetrics:
     turntable_saturation_time: float
     turntable_overspeed_time: float
     adc_saturation_time: float = 0.0
+    max_distance_from_start: float = math.nan
 
 
 def setpoint_change_intervals(run: RunSeries, tolerance: float = 1e-9
@@ -171,4 +174,6 @@ def compute_metrics(run: RunSeries, settling_time: float = 0.0,
         turntable_overspeed_time=float(np.count_nonzero(truth['turntable_overspeed'])) * period,
         adc_saturation_time=float(np.count_nonzero(truth['adc_wheel_saturated']
                                                    | truth['adc_turntable_saturated'])) * period,
+        max_distance_from_start=_max_abs(np.hypot(truth['x'] - truth['x'][0],
+                                                  truth['y'] - truth['y'][0])) if n else math.nan,
     )

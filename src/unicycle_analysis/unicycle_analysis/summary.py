@@ -97,6 +97,10 @@ def format_summary(scenario: Scenario | str | None, metrics: RunMetrics,
     lines.append(f'Saturation    pitch motor {metrics.wheel_saturation_time:.2f} s, yaw motor '
                  f'{metrics.turntable_saturation_time:.2f} s{_bound(crit.max_saturation_time)}'
                  f'{over}')
+    if crit.max_distance_from_start is not None:
+        lines.append(f'Position      max distance from the start '
+                     f'{_num(metrics.max_distance_from_start, ".3f")} m'
+                     f'{_bound(crit.max_distance_from_start, fmt=".3f")}')
     if bag is not None:
         lines.append(f'Bag           {bag}')
     if plot is not None:

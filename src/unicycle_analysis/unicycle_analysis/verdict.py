@@ -115,4 +115,6 @@ def evaluate(criteria: PassCriteria, metrics: RunMetrics,
           criteria.max_saturation_time, 's')
     bound('max_overspeed_time', 'turntable over-speed', metrics.turntable_overspeed_time,
           criteria.max_overspeed_time, 's')
+    bound('max_distance_from_start', 'max distance from the start',
+          metrics.max_distance_from_start, criteria.max_distance_from_start, 'm')
     return Verdict(not reasons, reasons, tuple(checks))

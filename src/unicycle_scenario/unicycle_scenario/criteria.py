@@ -28,6 +28,8 @@ class PassCriteria:
     :param max_overspeed_time: bound on the time the turntable spends over
         ``plant.turntable_overspeed_limit`` [s] (sustained over-speed: the plant
         reports it on ``/diagnostics`` and ``truth.turntable_overspeed``)
+    :param max_distance_from_start: bound on the largest distance of the true contact
+        point from where it started [m] (station keeping)
     """
 
     no_fall: bool = True
@@ -41,3 +43,4 @@ class PassCriteria:
     max_abs_turntable_speed: float | None = None
     max_saturation_time: float | None = None
     max_overspeed_time: float | None = None
+    max_distance_from_start: float | None = None

@@ -85,7 +85,8 @@ ROLES: dict[str, dict[str, NodeSpec]] = {
     },
     'commander': {
         'scenario': NodeSpec('commander', 'unicycle_teleop', 'commander',
-                             inputs=(T.CLOCK,), outputs=(T.SETPOINT, T.COMMANDER_STATUS),
+                             inputs=(T.CLOCK, T.IMU, T.JOINT_STATES),
+                             outputs=(T.SETPOINT, T.COMMANDER_STATUS),
                              role='commander', external_inputs=T.OPERATOR_INPUTS),
     },
 }

@@ -156,6 +156,7 @@ class CriteriaSection(_Section):
     max_abs_turntable_speed: _SpeedBound | None = None
     max_saturation_time: _Time | None = None
     max_overspeed_time: _Time | None = None
+    max_distance_from_start: _Bound | None = None
     max_abs_roll: _RadBound | None = None
     max_rms_roll: _RadBound | None = None
     max_heading_error: _RadBound | None = None
@@ -177,7 +178,8 @@ class CriteriaSection(_Section):
         """Keyword arguments of :class:`~unicycle_scenario.criteria.PassCriteria` (radians)."""
         out: dict[str, Any] = {'no_fall': self.no_fall}
         for name in ('settling_time', 'max_wheel_speed_error', 'max_rms_wheel_speed_error',
-                     'max_abs_turntable_speed', 'max_saturation_time', 'max_overspeed_time'):
+                     'max_abs_turntable_speed', 'max_saturation_time', 'max_overspeed_time',
+                     'max_distance_from_start'):
             if getattr(self, name) is not None:
                 out[name] = getattr(self, name)
         for name in _ANGLE_BOUNDS:

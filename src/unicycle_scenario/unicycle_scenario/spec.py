@@ -35,6 +35,7 @@ File format (every key is checked; unknown keys are errors)::
       max_rms_heading_error_deg: 2.0 # RMS once settled (or max_rms_heading_error [rad])
       max_abs_turntable_speed: 30.0  # [rad/s] turntable speed relative to the frame
       max_saturation_time: 1.0       # [s] per actuator (pitch motor, yaw motor)
+      max_distance_from_start: 2.0   # [m] true contact point from its start (station keeping)
     surface: tile            # optional: a preset name, or a mapping
     #   initial: tile            # default surface (plant.surface)
     #   tire_pressure_psi: 55    # plant.tire_pressure [psi]

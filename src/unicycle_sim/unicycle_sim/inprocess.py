@@ -42,6 +42,8 @@ from unicycle_scenario.graph import DEFAULT_GRAPH, Graph
 from unicycle_scenario.run_params import scenario_node_overrides, scenario_plant_params
 from unicycle_scenario.spec import Scenario
 from unicycle_scenario.topics import NAMESPACE
+from unicycle_teleop.operator_commander import OperatorCommander
+from unicycle_teleop.teleop_params import TeleopParams
 
 __all__ = ['InProcessRun', 'run_inprocess', 'node_paramset', 'core_measurement', 'CoreAdapter',
            'StepObserver', 'ADAPTERS', 'FRICTION_PARAMETERS']
@@ -84,16 +86,36 @@ class CoreAdapter(Protocol):
 
 class _Commander:
     """``commander``: the scenario's timeline at t_k, accepted by ``validate_setpoint``
-    with the ``setpoint_limits`` the lateral controller applies (last good setpoint held)."""
+    with the ``setpoint_limits`` the lateral controller applies (last good setpoint held).
+
+    With ``teleop.station_keeping.hold_at_start`` the commander's core holds station
+    (:class:`~unicycle_teleop.operator_commander.OperatorCommander`) as the node runs it:
+    the setpoint of t_{k+1} from the sensors up to t_k."""
 
     def __init__(self, params: ParamsOf, scenario: Scenario) -> None:
         self.timeline = scenario.timeline
         self.limits = params('lateral_controller', SetpointLimits, 'setpoint_limits')
         self.setpoint = Setpoint(self.limits.min_wheel_speed, 0.0)
+        teleop = params('commander', TeleopParams, 'teleop')
+        self.core: OperatorCommander | None = None
+        if teleop.station_keeping.hold_at_start:
+            robot = params('commander', RobotParams, 'robot')
+            self.period = period_ns(robot.sensors.sample_rate)
+            self.core = OperatorCommander(
+                teleop, params('commander', SetpointLimits, 'setpoint_limits'),
+                self.timeline.at(0.0), self.period * 1e-9, robot.wheel.radius)
+            self.next = self.core.step(0.0, self.period * 1e-9, self.timeline.at(0.0)).setpoint
 
     def step(self, values: Mapping[str, Any]) -> dict[str, Any]:
-        self.setpoint, _ = validate_setpoint(self.timeline.at(values[T.CLOCK] * 1e-9),
-                                             self.limits, self.setpoint)
+        if self.core is None:
+            wanted = self.timeline.at(values[T.CLOCK] * 1e-9)
+        else:
+            wanted, dt = self.next, self.period * 1e-9
+            k = values[T.CLOCK] // self.period
+            self.core.observe(values[T.IMU])
+            self.next = self.core.step(k * dt, dt,
+                                       self.timeline.at(((k + 1) * self.period) * 1e-9)).setpoint
+        self.setpoint, _ = validate_setpoint(wanted, self.limits, self.setpoint)
         return {T.SETPOINT: self.setpoint}
 
 

@@ -8,9 +8,12 @@ QoS; priorities, timeouts, stick mapping, shaping and failsafe in ``teleop.*``,
 ``config/teleop.yaml``) -- else from the scenario's timeline
 (:class:`~unicycle_teleop.operator_commander.OperatorCommander`).
 
-It follows the time master's ``/clock`` in both modes (one start instant for the graph):
-each step t_k it answers with the setpoint for t_k and the one for t_{k+1}, so the
-controllers never wait on the commander.  Lockstep: ``/clock`` is simulated time k·T.
+It follows the time master's ``/clock`` in both modes (one start instant for the graph)
+and the sensors (``imu``, ``joint_states``: the dead reckoning of the hold mode, every
+step): it publishes the setpoint for t_k at ``/clock`` t_k and the one for t_{k+1} once
+it also holds the sensors of t_k, so the setpoints depend only on the step's inputs
+(lockstep determinism, hold mode included) and the controllers never wait on the
+commander (the setpoint of t_{k+1} is out while they compute t_k).  Lockstep: ``/clock`` is simulated time k·T.
 Realtime: ``/clock`` carries the ROS time of the step (``origin + k·T``); the scenario's
 time is counted from the first ``/clock`` heard -- step 0, which the time master
 publishes, and re-publishes, before its wall clock starts -- so the timeline runs on the
@@ -26,11 +29,16 @@ A malformed scenario stops start-up with the file, the key and the problem (exit
 
 from __future__ import annotations
 
-from rosgraph_msgs.msg import Clock as ClockMsg
+from typing import Any
 
-from unicycle_lockstep.stamp_gate import DEFAULT_TOLERANCE_NS, snap_to_grid
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu, JointState
+
+from unicycle_lockstep.stamp_gate import DEFAULT_TOLERANCE_NS, StampGate, snap_to_grid
+from unicycle_lockstep.step_inputs import measurement_from_msgs
 from unicycle_model.params import RobotParams
 from unicycle_model.setpoints import SetpointLimits
+from unicycle_model.signals import all_finite
 from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import CommanderStatus as StatusMsg
 from unicycle_msgs.msg import Setpoint as SetpointMsg
@@ -65,17 +73,24 @@ class CommanderNode(GraphNode):
         self.timeline = self.scenario.timeline
         self.period_ns = period_ns(robot.sensors.sample_rate)
         self._dt = self.period_ns * 1e-9
-        self.core = OperatorCommander(teleop, limits, self.timeline.at(0.0))
+        self.core = OperatorCommander(teleop, limits, self.timeline.at(0.0), self._dt,
+                                      robot.wheel.radius)
         self._pub = self.create_publisher(SetpointMsg, T.SETPOINT, qos_for(T.SETPOINT))
         self._status_pub = self.create_publisher(StatusMsg, T.COMMANDER_STATUS,
                                                  qos_for(T.COMMANDER_STATUS))
         self._sent: dict[int, tuple[SetpointMsg, StatusMsg]] = {}
         self._next_k = 0  # first step whose setpoint is not yet published
         self._last_clock_k = -1
+        self._sensed_k = -1   # last step whose sensors the dead reckoning has taken
         self._origin: int | None = 0 if self.lockstep else None   # stamp of step 0 [ns]
         self.live = LiveSources(self, self.core, JoyMapper(teleop.joy), robot.wheel.radius,
                                 self._now, lambda: self._stamp(max(self._last_clock_k, 0)))
         self._sub = self.create_subscription(ClockMsg, T.CLOCK, self._on_clock, qos_for(T.CLOCK))
+        self._gate = StampGate([T.IMU, T.JOINT_STATES], self._on_sensors,
+                               period_ns=self.period_ns, run_id=self.graph.run_id)
+        self._sensor_subs = [
+            self.create_subscription(cls, topic, self._sensor_taker(topic), qos_for(topic))
+            for topic, cls in ((T.IMU, Imu), (T.JOINT_STATES, JointState))]
         # its own /clock subscription sets its ROS clock: rclpy's second one is dropped
         self._own_clock = self.follow_step_clock()
         self.get_logger().info(f'scenario {self.scenario.name!r} from {path}')
@@ -90,10 +105,11 @@ class CommanderNode(GraphNode):
 
     def _compute(self, k: int) -> tuple[SetpointMsg, StatusMsg]:
         """Setpoint and status of step ``k`` (each step computed once, in order: the
-        shaping and the failsafe have state).  The timeline is read at ``(k*T_ns)*1e-9``
-        s, as the in-process runner reads it (``k*T`` in float differs in the last bits)."""
+        shaping and the failsafe have state), from the inputs up to step k - 1.  The
+        timeline is read at ``(k*T_ns)*1e-9`` s, as the in-process runner reads it (``k*T``
+        in float differs in the last bits)."""
         timeline = self.timeline.at((k * self.period_ns) * 1e-9)
-        status = self.core.step(self._now(), self._dt, timeline)
+        status = self.core.step(max(k - 1, 0) * self._dt, self._dt, timeline)
         stamp = self._stamp(k)
         if status.event:
             self._report(status, stamp)
@@ -118,6 +134,45 @@ class CommanderNode(GraphNode):
             self.get_logger().info(status.event)
         self.diagnose(WARN if status.mode == 'failsafe' else OK, status.event, stamp,
                       force=True, mode=status.mode, source=status.source)
+
+    def _sensor_taker(self, name: str) -> Any:
+        def take(msg: Any) -> None:
+            try:
+                stamp = from_time(msg.header.stamp)
+            except Exception as err:  # noqa: BLE001 - malformed header
+                self.get_logger().error(f'{name}: malformed message ignored: {err}')
+                return
+            self._gate.put(name, stamp, msg)
+        return take
+
+    def _on_sensors(self, stamp: int, got: dict[str, Any]) -> None:
+        """The sensors of one step (each once, in order): into the dead reckoning."""
+        if self._origin is None:
+            self._origin = stamp          # realtime: the sensors of step 0 came first
+        k = (stamp - self._origin) // self.period_ns
+        if k <= self._sensed_k:
+            return
+        try:
+            m = measurement_from_msgs(got[T.IMU], got[T.JOINT_STATES])
+            if not all_finite(m):
+                raise ValueError(f'non-finite sensor value in {m}')
+        except Exception as err:  # noqa: BLE001 - never crash on a message
+            self.get_logger().warning(f'sensor input refused (dead reckoning holds): {err}',
+                                      throttle_duration_sec=1.0)
+        else:
+            self.core.observe(m)
+        self._sensed_k = k
+        self._advance()
+
+    def _advance(self) -> None:
+        """Publish every setpoint whose inputs are in: t_k once /clock t_k is heard,
+        t_{k+1} once the sensors of t_k are too."""
+        last = min(self._last_clock_k, self._sensed_k) + 1
+        if self._last_clock_k < 0:
+            return
+        for j in range(self._next_k, last + 1):
+            self._publish(j)
+        self._next_k = max(self._next_k, last + 1)
 
     def _publish(self, k: int) -> None:
         if k not in self._sent:
@@ -144,13 +199,12 @@ class CommanderNode(GraphNode):
         if k <= self._last_clock_k:
             # a re-delivered step (the plant saw no progress): the first delivery of our
             # answer may have been lost at start-up, so publish it again (unchanged).
-            self._publish(k)
-            self._publish(k + 1)
+            for j in (k, k + 1):
+                if j < self._next_k:
+                    self._publish(j)
             return
         self._last_clock_k = k
-        for j in range(max(self._next_k, k), k + 2):
-            self._publish(j)
-        self._next_k = k + 2
+        self._advance()
 
 
 main = main_for(CommanderNode)

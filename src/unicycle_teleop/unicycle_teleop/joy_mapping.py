@@ -3,7 +3,8 @@
 One stick sets the wheel speed around a centre (cruise) speed, the other the heading rate
 (an R/C rudder, integrated by the commander) or an absolute heading; a dead-man button
 enables the stick and a trim button makes the sticks' present position neutral, in the
-manner of ``teleop_twist_joy``.  Axes are floats in [-1, 1] (the ``joy`` driver's range),
+manner of ``teleop_twist_joy``; a hold button toggles the commander's "hold here" mode
+(a press, the button's 0 -> 1 edge, whether or not the dead-man is held).  Axes are floats in [-1, 1] (the ``joy`` driver's range),
 buttons 0/1.  A message with too few axes or buttons, a non-finite axis or one outside
 [-1, 1] is refused with the reason; nothing of it is passed on.  No ROS dependency.
 """
@@ -48,11 +49,13 @@ class JoyReading:
     :param command: the demand, ``None`` while the dead-man is released.
     :param enabled: the dead-man button is held (or there is none).
     :param trimmed: this message set a new trim.
+    :param hold_pressed: the hold button went down in this message.
     """
 
     command: OperatorCommand | None
     enabled: bool
     trimmed: bool
+    hold_pressed: bool = False
 
 
 class JoyMapper:
@@ -65,6 +68,7 @@ class JoyMapper:
         self.params = params
         self._trim = [0.0, 0.0]   # wheel-speed axis, heading axis
         self._trim_was_down = False
+        self._hold_was_down = False
 
     @property
     def trim(self) -> tuple[float, float]:
@@ -77,7 +81,7 @@ class JoyMapper:
         if len(axes) < need_axes:
             return (f'joy refused: {len(axes)} axes, the mapping reads axis '
                     f'{need_axes - 1} (teleop.joy.*_axis)')
-        need_buttons = max(p.enable_button, p.trim_button) + 1
+        need_buttons = max(p.enable_button, p.trim_button, p.hold_button) + 1
         if len(buttons) < need_buttons:
             return (f'joy refused: {len(buttons)} buttons, the mapping reads button '
                     f'{need_buttons - 1} (teleop.joy.*_button)')
@@ -112,9 +116,14 @@ class JoyMapper:
                 self._trim = list(raw)
                 trimmed = True
             self._trim_was_down = down
+        hold_pressed = False
+        if p.hold_button >= 0:
+            down = bool(buttons[p.hold_button])
+            hold_pressed = down and not self._hold_was_down
+            self._hold_was_down = down
         enabled = p.enable_button < 0 or bool(buttons[p.enable_button])
         if not enabled:
-            return JoyReading(None, False, trimmed)
+            return JoyReading(None, False, trimmed, hold_pressed)
         speed = shape_axis(max(-1.0, min(1.0, raw[0] - self._trim[0])), p.dead_zone, p.expo)
         turn = shape_axis(max(-1.0, min(1.0, raw[1] - self._trim[1])), p.dead_zone, p.expo)
         wheel_speed = p.wheel_speed_center + p.wheel_speed_scale * speed
@@ -122,4 +131,4 @@ class JoyMapper:
             cmd = OperatorCommand(wheel_speed, heading=p.heading_scale * turn)
         else:
             cmd = OperatorCommand(wheel_speed, heading_rate=p.heading_scale * turn)
-        return JoyReading(cmd, True, trimmed)
+        return JoyReading(cmd, True, trimmed, hold_pressed)

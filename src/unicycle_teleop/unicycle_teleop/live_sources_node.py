@@ -3,7 +3,9 @@
 Subscribes the operator inputs with the ``ros2 topic pub`` default QoS (reliable,
 volatile, depth 10): ``joy`` (``sensor_msgs/Joy``, R/C mapping of ``teleop.joy``),
 ``cmd_vel`` (``geometry_msgs/Twist``: linear.x [m/s] / r_w → wheel speed, angular.z
-[rad/s] → heading rate) and ``setpoint_in`` (``unicycle_msgs/Setpoint``, absolute).  Each
+[rad/s] → heading rate) and ``setpoint_in`` (``unicycle_msgs/Setpoint``, absolute; with
+``hold`` set it asks for the hold mode instead, its wheel speed and heading unused).  The
+Joy hold button toggles the hold mode.  Each
 message is converted and validated by the pure cores and offered to the
 :class:`~unicycle_teleop.operator_commander.OperatorCommander` at the time the caller's
 clock gives (lockstep: the step the message arrived in).  A refused message is counted,
@@ -83,6 +85,11 @@ class LiveSources:
             self._refused('joy', reading.reason)
             return
         assert isinstance(reading, JoyReading)
+        if reading.hold_pressed:
+            if self._core.holding == 'joy':
+                self._core.release_hold('joy')
+            elif not self._core.request_hold('joy'):
+                self._refused('joy', 'joy hold refused: the commander has no hold mode')
         if reading.command is None:
             if self.joy_enabled:
                 self._core.withdraw('joy', 'dead-man released')
@@ -96,6 +103,12 @@ class LiveSources:
                                              self._radius))
 
     def _on_setpoint_in(self, msg: SetpointMsg) -> None:
+        if msg.hold:
+            if not self._core.request_hold('setpoint_in'):
+                self._refused('setpoint_in', 'setpoint_in hold refused: the commander has '
+                              'no hold mode')
+            return
+        self._core.release_hold('setpoint_in')
         self._offer('setpoint_in', setpoint_command(
             float(msg.wheel_speed), float(msg.heading),
             self._core.params.shaping.heading_limit))

@@ -18,6 +18,16 @@ source is there, the heading setpoint is held and the wheel speed ramps, at the 
 limits, to ``failsafe.cruise_speed``; it stays so until a live source is back (or, with
 ``failsafe.resume_timeline``, the timeline takes over, reached at the slew limits).
 
+**Hold here.**  A hold request (the Joy hold button, a ``setpoint_in`` with ``hold``
+set, or ``teleop.station_keeping.hold_at_start``) makes the commander keep station at the
+robot's own estimated position (dead reckoning of the sensors it is given with
+:meth:`OperatorCommander.observe`): the figure-eight of
+:mod:`unicycle_teleop.station_keeping`, entered at the present setpoint and passed through
+the shaper, so neither entry nor exit moves the setpoint by more than the slew limits.
+The hold is latched: it ends when the source that asked for it lets go (the hold button
+again, a ``setpoint_in`` without ``hold``), or when a live source of higher priority is
+in charge; the commander then continues, shaped, from the present setpoint.
+
 The scenario timeline itself passes unshaped: it is the scripted experiment (the chapter 4
 speed-change figures exceed the bound on purpose).  No ROS dependency; times in seconds.
 """
@@ -29,16 +39,18 @@ from collections import Counter
 from dataclasses import dataclass
 
 from unicycle_model.setpoints import SetpointLimits
-from unicycle_model.signals import Setpoint
+from unicycle_model.signals import Measurement, Setpoint
+from unicycle_viz.dead_reckoning import DeadReckoning, OdometryPose
 
 from .operator_command import OperatorCommand
 from .source_mux import SourceMux, SourceSpec
+from .station_keeping import StationKeeper, design_figure_eight
 from .teleop_params import ShapingParams, TeleopParams
 
 __all__ = ['SetpointShaper', 'OperatorCommander', 'CommanderStatus', 'MODES', 'TIMELINE']
 
 #: ``mode`` of :class:`CommanderStatus`.
-MODES = ('timeline', 'live', 'failsafe')
+MODES = ('timeline', 'live', 'failsafe', 'hold')
 #: Source name of the scenario timeline (lowest priority, never stale).
 TIMELINE = 'timeline'
 
@@ -80,9 +92,9 @@ class CommanderStatus:
     """One sample of the commander.
 
     :param setpoint: the setpoint to publish.
-    :param mode: ``'timeline'``, ``'live'`` or ``'failsafe'``.
-    :param source: the source in charge (a live source's name, ``'timeline'``, or the lost
-        source while in failsafe).
+    :param mode: ``'timeline'``, ``'live'``, ``'failsafe'`` or ``'hold'``.
+    :param source: the source in charge (a live source's name, ``'timeline'``, the lost
+        source while in failsafe, the source that asked for the hold).
     :param event: what changed at this sample (``''`` when nothing did), for the log and
         ``/diagnostics``.
     """
@@ -99,9 +111,13 @@ class OperatorCommander:
     :param params: ``teleop.*``.
     :param limits: ``setpoint_limits.*``.
     :param initial: the setpoint before the first sample (the scenario's initial one).
+    :param period: sample period T [s] of :meth:`observe`; with ``wheel_radius`` it
+        enables the hold mode (without, a hold request is refused).
+    :param wheel_radius: r_w [m] (``robot.wheel.radius``) of the dead reckoning.
     """
 
-    def __init__(self, params: TeleopParams, limits: SetpointLimits, initial: Setpoint) -> None:
+    def __init__(self, params: TeleopParams, limits: SetpointLimits, initial: Setpoint,
+                 period: float | None = None, wheel_radius: float | None = None) -> None:
         self.params = params
         src = params.sources
         self.mux = SourceMux([SourceSpec('joy', src.joy_priority, src.joy_timeout),
@@ -115,6 +131,20 @@ class OperatorCommander:
         self._catching_up = False
         #: refused inputs per source (counted, never passed on)
         self.refused: Counter[str] = Counter()
+        self._priority = {'joy': src.joy_priority, 'cmd_vel': src.cmd_vel_priority,
+                          'setpoint_in': src.setpoint_in_priority, TIMELINE: 0}
+        self.odometry: DeadReckoning | None = None
+        self.keeper: StationKeeper | None = None
+        self.pose: OdometryPose | None = None
+        if period is not None and wheel_radius is not None:
+            self.odometry = DeadReckoning(period, wheel_radius, initial.heading)
+            self.keeper = StationKeeper(design_figure_eight(
+                params.station_keeping, params.shaping.heading_rate_limit, wheel_radius),
+                period)
+        self._hold_request: str | None = None      # source asking, until the next step
+        self._hold_owner: str | None = None        # source that holds
+        if params.station_keeping.hold_at_start and self.keeper is not None:
+            self._hold_request = TIMELINE
 
     @property
     def setpoint(self) -> Setpoint:
@@ -129,6 +159,35 @@ class OperatorCommander:
         """A live source stops now (dead-man released)."""
         self.mux.withdraw(source, reason)
 
+    def observe(self, m: Measurement) -> OdometryPose | None:
+        """The sensors of one sample, in order (every sample, holding or not): the dead
+        reckoning the hold mode starts from and steers by.  ``None`` without hold mode."""
+        if self.odometry is None:
+            return None
+        self.pose = self.odometry.update(m)
+        return self.pose
+
+    def request_hold(self, source: str) -> bool:
+        """``source`` asks to hold here (from the next step on); ``False`` (and nothing
+        changes) when the commander has no hold mode."""
+        if self.keeper is None:
+            return False
+        if self._hold_owner is None:
+            self._hold_request = source
+        return True
+
+    def release_hold(self, source: str) -> None:
+        """``source`` lets go of its hold (another source's hold stays)."""
+        if self._hold_request == source:
+            self._hold_request = None
+        if self._hold_owner == source:
+            self._hold_owner = None
+
+    @property
+    def holding(self) -> str | None:
+        """The source whose hold is on (or asked for), ``None`` when not holding."""
+        return self._hold_owner or self._hold_request
+
     def refuse(self, source: str) -> None:
         """Count a refused input of ``source`` (the previous valid demand stays)."""
         self.refused[source] += 1
@@ -142,10 +201,40 @@ class OperatorCommander:
         """
         event = ''
         active = self.mux.active(t)
+        owner = self._hold_owner
+        if owner is not None and active is not None \
+                and self._priority[active[0]] > self._priority[owner]:
+            self._hold_owner = owner = None
+        if owner is None and self._hold_request is not None:
+            assert self.keeper is not None
+            x, y = (self.pose.x, self.pose.y) if self.pose is not None else (0.0, 0.0)
+            self.keeper.enter(x, y, self._sp)
+            owner = self._hold_owner = self._hold_request
+            self._hold_request = None
+            event = f'hold here: x {x:.3f} m, y {y:.3f} m (estimate), asked by {owner}'
+        if owner is not None:
+            assert self.keeper is not None
+            self._mode, self._source = 'hold', owner
+            pose = self.pose
+            demand = self.keeper.step(*((pose.x, pose.y, pose.speed) if pose is not None
+                                        else (0.0, 0.0, math.nan)))
+            self._sp = self.shaper.shape(self._sp, demand.wheel_speed, demand.heading, dt)
+            self._catching_up = False
+            return CommanderStatus(self._sp, self._mode, self._source, event)
+        if self._mode == 'hold':
+            event = f'hold by {self._source} ended'
+            if active is None:
+                # no live source to take over: as after a lost one
+                if self.params.failsafe.resume_timeline:
+                    self._mode, self._source, self._catching_up = 'timeline', TIMELINE, True
+                else:
+                    self._mode = 'failsafe'
+                    event += (f'; failsafe: holding heading {self._sp.heading:.4g} rad, '
+                              f'wheel speed to {self.params.failsafe.cruise_speed:g} rad/s')
         if active is not None:
             name, cmd = active
             if self._mode != 'live' or self._source != name:
-                event = f'{name} in charge'
+                event = f'{event}; {name} in charge' if event else f'{name} in charge'
             self._mode, self._source = 'live', name
             heading = cmd.heading if cmd.heading is not None \
                 else self._sp.heading + cmd.heading_rate * dt

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 from unicycle_model.paramset import ParameterError, ParamSet, param
 
+from .station_keeping import StationKeepingParams
+
 __all__ = ['JoyParams', 'SourceParams', 'ShapingParams', 'FailsafeParams', 'TeleopParams',
            'KeyboardParams', 'HEADING_MODES', 'CommanderParams']
 
@@ -53,12 +55,19 @@ class JoyParams(ParamSet):
                                source=_BUTTON)
     trim_button: int = param('', -1, 63, doc='trim: the sticks as they are now become neutral',
                              source=_BUTTON)
+    hold_button: int = param('', -1, 63, doc='hold here: a press enters station keeping at '
+                             'the estimated position, the next leaves it', source=_BUTTON)
 
     def validate(self) -> None:
-        """The two sticks must be different axes."""
+        """The two sticks must be different axes, the buttons different buttons."""
         if self.wheel_speed_axis == self.heading_axis:
             raise ParameterError(f'teleop.joy.heading_axis = {self.heading_axis} is also the '
                                  f'wheel_speed_axis; use two different axes')
+        buttons = {'enable_button': self.enable_button, 'trim_button': self.trim_button,
+                   'hold_button': self.hold_button}
+        used = [b for b in buttons.values() if b >= 0]
+        if len(set(used)) != len(used):
+            raise ParameterError(f'teleop.joy buttons must differ, got {buttons}')
 
 
 @dataclass(frozen=True)
@@ -132,12 +141,13 @@ class FailsafeParams(ParamSet):
 
 @dataclass(frozen=True)
 class TeleopParams(ParamSet):
-    """``teleop.*``: live sources, stick mapping, shaping, failsafe."""
+    """``teleop.*``: live sources, stick mapping, shaping, failsafe, the hold mode."""
 
     joy: JoyParams
     sources: SourceParams
     shaping: ShapingParams
     failsafe: FailsafeParams
+    station_keeping: StationKeepingParams
 
 
 @dataclass(frozen=True)

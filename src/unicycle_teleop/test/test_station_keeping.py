@@ -1,0 +1,121 @@
+"""The figure-eight of the hold mode: its design, and its centre loop on a kinematic robot."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy.special import jv
+
+from unicycle_model.signals import Setpoint
+from unicycle_teleop.station_keeping import (
+    SWING,
+    StationKeeper,
+    StationKeepingParams,
+    _nominal_path,
+    design_figure_eight,
+)
+
+T = 1 / 18.2
+R_W = 0.2476617
+
+
+@pytest.fixture()
+def params(teleop_params) -> StationKeepingParams:
+    return teleop_params.station_keeping
+
+
+def test_the_swing_is_the_first_zero_of_j0_and_the_path_closes(params, teleop_params):
+    assert abs(jv(0, SWING)) < 1e-12 and 2.40 < SWING < 2.41
+    d = design_figure_eight(params, teleop_params.shaping.heading_rate_limit, R_W)
+    path = _nominal_path(d.speed, d.swing, d.frequency)
+    assert np.hypot(*path[-1]) < 1e-6 * d.radius                  # closed: no mean drift
+    mid = len(path) // 2                                          # half a period on: the
+    assert np.hypot(*path[mid]) < 1e-3 * d.radius                 # crossing point again
+    # a swing off the zero drifts: J0(a) v per second along the axis
+    drift = _nominal_path(d.speed, 2.2, d.frequency)[-1]
+    assert drift[0] == pytest.approx(jv(0, 2.2) * d.speed * d.period, rel=1e-3)
+
+
+def test_frequency_and_size_follow_the_heading_rate_limit(params, teleop_params):
+    limit = teleop_params.shaping.heading_rate_limit
+    d = design_figure_eight(params, limit, R_W)
+    assert d.peak_heading_rate == pytest.approx(params.rate_fraction * limit)
+    assert d.peak_heading_rate <= limit
+    assert d.speed == pytest.approx(R_W * params.wheel_speed)
+    # size ~ v / w: twice the speed or half the rate, twice the figure
+    d2 = design_figure_eight(dataclasses.replace(params, wheel_speed=2 * params.wheel_speed),
+                             limit, R_W)
+    d3 = design_figure_eight(params, limit / 2, R_W)
+    assert d2.radius == pytest.approx(2 * d.radius, rel=1e-9)
+    assert d3.radius == pytest.approx(2 * d.radius, rel=1e-9)
+    # first harmonic of the width: 2 J1(a) v / w (the higher ones add ~10 %)
+    assert 1.0 < d.half_width / (2 * jv(1, SWING) * d.speed / d.frequency) < 1.2
+
+
+def test_bad_design_inputs_name_the_parameter(params):
+    with pytest.raises(ValueError, match='heading_rate_limit'):
+        design_figure_eight(params, 0.0, R_W)
+    with pytest.raises(ValueError, match='wheel_radius'):
+        design_figure_eight(params, 0.35, math.nan)
+    with pytest.raises(ValueError, match='period'):
+        StationKeeper(design_figure_eight(params, 0.35, R_W), -1.0)
+    with pytest.raises(RuntimeError, match='enter'):
+        StationKeeper(design_figure_eight(params, 0.35, R_W), T).step(0.0, 0.0, 0.1)
+
+
+def fly(keeper: StationKeeper, steps: int, drift: tuple[float, float] = (0.0, 0.0),
+        heading0: float = 0.3) -> np.ndarray:
+    """A kinematic robot that follows the heading setpoint exactly, pushed by a steady
+    ``drift`` [m/s] (what a heading-loop lag or a slope would do); its positions."""
+    sp = Setpoint(keeper.design.wheel_speed, heading0)
+    x = y = 0.0
+    keeper.enter(x, y, sp)
+    v = keeper.design.speed
+    out = []
+    for _ in range(steps):
+        sp = keeper.step(x, y, v)
+        x += T * (v * math.cos(sp.heading) + drift[0])
+        y += T * (v * math.sin(sp.heading) + drift[1])
+        out.append((x, y))
+    return np.array(out)
+
+
+def test_the_centre_loop_rejects_a_steady_drift(params, teleop_params):
+    limit = teleop_params.shaping.heading_rate_limit
+    d = design_figure_eight(params, limit, R_W)
+    periods = 12
+    steps = round(periods * d.period / T)
+    push = (0.004, -0.003)                          # m/s: 0.3 m per figure
+    held = fly(StationKeeper(d, T), steps, push)
+    free = fly(StationKeeper(design_figure_eight(
+        dataclasses.replace(params, max_correction=0.0), limit, R_W), T), steps, push)
+    last = slice(-round(d.period / T), None)        # the last figure
+    centre_held = np.hypot(*held[last].mean(axis=0))
+    centre_free = np.hypot(*free[last].mean(axis=0))
+    assert centre_free > 0.9 * math.hypot(*push) * (periods - 0.5) * d.period
+    assert centre_held < 0.1 * d.radius
+    assert np.max(np.hypot(held[:, 0], held[:, 1])) < 1.5 * d.radius
+
+
+def test_without_disturbance_it_flies_the_nominal_figure(params, teleop_params):
+    d = design_figure_eight(params, teleop_params.shaping.heading_rate_limit, R_W)
+    keeper = StationKeeper(d, T)
+    path = fly(keeper, round(3 * d.period / T))
+    assert np.max(np.hypot(path[:, 0], path[:, 1])) == pytest.approx(d.radius, rel=0.02)
+    assert max(abs(c) for c in keeper.corrections) < 0.01
+
+
+def test_entry_is_bumpless_and_rates_stay_under_the_limit(params, teleop_params):
+    limit = teleop_params.shaping.heading_rate_limit
+    d = design_figure_eight(params, limit, R_W)
+    keeper = StationKeeper(d, T)
+    keeper.enter(1.0, 2.0, Setpoint(0.5, 0.7))
+    psi = [0.7] + [keeper.step(1.0 + 0.01 * k, 2.0, d.speed).heading for k in range(2000)]
+    rates = np.abs(np.diff(psi)) / T
+    assert rates[0] < 0.01 * limit                  # at rest on entry (the swing's turn)
+    assert rates.max() <= d.peak_heading_rate * (1 + 1e-9)
+    # a non-finite estimate holds the correction's input, never a non-finite setpoint
+    assert math.isfinite(keeper.step(math.nan, math.nan, math.nan).heading)
