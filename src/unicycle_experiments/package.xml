@@ -15,6 +15,8 @@
   <exec_depend>unicycle_bag</exec_depend>
   <exec_depend>unicycle_analysis</exec_depend>
   <exec_depend>unicycle_sim</exec_depend>
+  <exec_depend>unicycle_teleop</exec_depend>
+  <exec_depend>unicycle_viz</exec_depend>
   <exec_depend>unicycle_bringup</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

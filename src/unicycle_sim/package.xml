@@ -13,6 +13,7 @@
   <exec_depend>unicycle_control</exec_depend>
   <exec_depend>unicycle_friction</exec_depend>
   <exec_depend>unicycle_bag</exec_depend>
+  <exec_depend>unicycle_teleop</exec_depend>
   <exec_depend>unicycle_viz</exec_depend>
   <exec_depend>unicycle_analysis</exec_depend>
   <exec_depend>unicycle_bringup</exec_depend>

@@ -96,7 +96,7 @@ def write_rosbags_bag(path: Path, store, n: int, truth_fn, setpoint_fn=None,
             if setpoint_fn is not None and k % setpoint_every == 0:
                 ws, hd = setpoint_fn(t)
                 sp = T['unicycle_msgs/msg/Setpoint'](header=header(ns), wheel_speed=ws,
-                                                     heading=hd,
+                                                     heading=hd, hold=False,
                                                      **run_id('unicycle_msgs/msg/Setpoint'))
                 w.write(c_sp, ns, store.serialize_cdr(sp, 'unicycle_msgs/msg/Setpoint'))
             if torque_fn is not None:

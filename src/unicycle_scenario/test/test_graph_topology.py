@@ -23,7 +23,9 @@ def test_default_graph_is_the_data_flow_of_design_section_3():
 
 def test_expected_endpoints_count_every_subscriber_the_recorder_included():
     ends = DEFAULT_GRAPH.expected_endpoints()
-    assert ends[T.IMU] == (1, 5)      # 2 controllers, compensator, robot_state, recorder
+    # commander (the hold mode's dead reckoning), 2 controllers, compensator, robot_state,
+    # recorder
+    assert ends[T.IMU] == ends[T.JOINT_STATES] == (1, 6)
     assert ends[T.SETPOINT] == (1, 4)
     assert ends[T.TRUTH] == (1, 2)            # robot_state and recorder
     assert ends[T.TF] == ends[T.TF_STATIC] == ends[T.ROBOT_DESCRIPTION] == (1, 1)
@@ -36,7 +38,7 @@ def test_expected_endpoints_count_every_subscriber_the_recorder_included():
     # without the recorder and the lateral controller (a test graph)
     some = [n for n in DEFAULT_GRAPH.names() if n not in ('recorder', 'lateral_controller')]
     ends = DEFAULT_GRAPH.expected_endpoints(some)
-    assert ends[T.IMU] == (1, 3) and ends[T.LATERAL_TORQUE_GS] == (0, 1)
+    assert ends[T.IMU] == (1, 4) and ends[T.LATERAL_TORQUE_GS] == (0, 1)
 
 
 def test_unknown_role_implementation_is_refused_naming_the_known_ones():

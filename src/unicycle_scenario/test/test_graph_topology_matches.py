@@ -19,8 +19,9 @@ def test_every_edge_is_expected_at_both_ends():
     # the recorder's reader of every graph topic, and the writers count the recorder
     assert need['recorder'][('sub', T.WHEEL_TORQUE_CMD)] == 1
     assert need['longitudinal_controller'][('pub', T.WHEEL_TORQUE_CMD)] == 2   # plant + rec
-    # 2 controllers, compensator, robot_state, recorder
-    assert need['plant'][('pub', T.IMU)] == 5
+    # commander, 2 controllers, compensator, robot_state, recorder
+    assert need['plant'][('pub', T.IMU)] == 6
+    assert need['commander'][('sub', T.JOINT_STATES)] == 1
     assert need['robot_state'][('sub', T.TRUTH)] == 1
     assert need['robot_state'][('pub', T.TF)] == 1                 # the recorder
 

@@ -27,7 +27,10 @@ def commander(teleop_params, limits, **station):
     return OperatorCommander(params, limits, Setpoint(3.0, 0.0), DT, R_W)
 
 
-def drive(c, steps, k0=0, offers=(), timeline=Setpoint(3.0, 0.0), hold_at=None,
+CRUISE = Setpoint(3.0, 0.0)
+
+
+def drive(c, steps, k0=0, offers=(), timeline=CRUISE, hold_at=None,
           release_at=None, source='setpoint_in'):
     """Step the commander, the sensors following its setpoint; the statuses."""
     out = []

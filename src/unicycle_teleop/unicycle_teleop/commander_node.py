@@ -13,7 +13,8 @@ and the sensors (``imu``, ``joint_states``: the dead reckoning of the hold mode,
 step): it publishes the setpoint for t_k at ``/clock`` t_k and the one for t_{k+1} once
 it also holds the sensors of t_k, so the setpoints depend only on the step's inputs
 (lockstep determinism, hold mode included) and the controllers never wait on the
-commander (the setpoint of t_{k+1} is out while they compute t_k).  Lockstep: ``/clock`` is simulated time k·T.
+commander (the setpoint of t_{k+1} is out while they compute t_k).  Lockstep: ``/clock``
+is simulated time k·T.
 Realtime: ``/clock`` carries the ROS time of the step (``origin + k·T``); the scenario's
 time is counted from the first ``/clock`` heard -- step 0, which the time master
 publishes, and re-publishes, before its wall clock starts -- so the timeline runs on the

@@ -4,9 +4,10 @@ One stick sets the wheel speed around a centre (cruise) speed, the other the hea
 (an R/C rudder, integrated by the commander) or an absolute heading; a dead-man button
 enables the stick and a trim button makes the sticks' present position neutral, in the
 manner of ``teleop_twist_joy``; a hold button toggles the commander's "hold here" mode
-(a press, the button's 0 -> 1 edge, whether or not the dead-man is held).  Axes are floats in [-1, 1] (the ``joy`` driver's range),
-buttons 0/1.  A message with too few axes or buttons, a non-finite axis or one outside
-[-1, 1] is refused with the reason; nothing of it is passed on.  No ROS dependency.
+(a press, the button's 0 -> 1 edge, whether or not the dead-man is held).  Axes are floats
+in [-1, 1] (the ``joy`` driver's range), buttons 0/1.  A message with too few axes or
+buttons, a non-finite axis or one outside [-1, 1] is refused with the reason; nothing of
+it is passed on.  No ROS dependency.
 """
 
 from __future__ import annotations
