@@ -39,7 +39,7 @@ from unicycle_lockstep.stamp_gate import DEFAULT_TOLERANCE_NS, StampGate, snap_t
 from unicycle_lockstep.step_inputs import measurement_from_msgs
 from unicycle_model.params import RobotParams
 from unicycle_model.setpoints import SetpointLimits
-from unicycle_model.signals import all_finite
+from unicycle_model.signals import Measurement, all_finite
 from unicycle_model.timebase import period_ns
 from unicycle_msgs.msg import CommanderStatus as StatusMsg
 from unicycle_msgs.msg import Setpoint as SetpointMsg
@@ -82,7 +82,8 @@ class CommanderNode(GraphNode):
         self._sent: dict[int, tuple[SetpointMsg, StatusMsg]] = {}
         self._next_k = 0  # first step whose setpoint is not yet published
         self._last_clock_k = -1
-        self._sensed_k = -1   # last step whose sensors the dead reckoning has taken
+        self._sensed_k = -1   # last step whose sensors have arrived
+        self._sensors: dict[int, Measurement | None] = {}   # by step, until used
         self._origin: int | None = 0 if self.lockstep else None   # stamp of step 0 [ns]
         self.live = LiveSources(self, self.core, JoyMapper(teleop.joy), robot.wheel.radius,
                                 self._now, lambda: self._stamp(max(self._last_clock_k, 0)))
@@ -147,31 +148,37 @@ class CommanderNode(GraphNode):
         return take
 
     def _on_sensors(self, stamp: int, got: dict[str, Any]) -> None:
-        """The sensors of one step (each once, in order): into the dead reckoning."""
+        """The sensors of one step: kept until the setpoint they feed is computed."""
         if self._origin is None:
             self._origin = stamp          # realtime: the sensors of step 0 came first
         k = (stamp - self._origin) // self.period_ns
         if k <= self._sensed_k:
             return
         try:
-            m = measurement_from_msgs(got[T.IMU], got[T.JOINT_STATES])
+            m: Measurement | None = measurement_from_msgs(got[T.IMU], got[T.JOINT_STATES])
             if not all_finite(m):
                 raise ValueError(f'non-finite sensor value in {m}')
         except Exception as err:  # noqa: BLE001 - never crash on a message
             self.get_logger().warning(f'sensor input refused (dead reckoning holds): {err}',
                                       throttle_duration_sec=1.0)
-        else:
-            self.core.observe(m)
+            m = None
+        self._sensors[k] = m
         self._sensed_k = k
         self._advance()
 
     def _advance(self) -> None:
         """Publish every setpoint whose inputs are in: t_k once /clock t_k is heard,
-        t_{k+1} once the sensors of t_k are too."""
-        last = min(self._last_clock_k, self._sensed_k) + 1
+        t_{k+1} once the sensors of t_k are too.  The sensors of t_k go into the dead
+        reckoning just before the setpoint of t_{k+1} is computed, whichever arrived
+        first (deterministic)."""
         if self._last_clock_k < 0:
             return
+        last = min(self._last_clock_k, self._sensed_k) + 1
         for j in range(self._next_k, last + 1):
+            if j >= 1:
+                m = self._sensors.pop(j - 1, None)
+                if m is not None:
+                    self.core.observe(m)
             self._publish(j)
         self._next_k = max(self._next_k, last + 1)
 
