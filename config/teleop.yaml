@@ -35,7 +35,7 @@
         cruise_speed: 3.0           # rad/s, heading held
         resume_timeline: false
       station_keeping:              # hold mode: a figure-eight (unicycle_teleop/station_keeping.py)
-        wheel_speed: 0.5            # rad/s: the range's low end, the smallest figure
+        wheel_speed: 1.0            # rad/s: recovers 2 deg of roll (initial_roll campaign); 0.5 does not
         rate_fraction: 0.8          # peak heading rate 0.8 x shaping.heading_rate_limit
         max_correction: 0.15        # rad, each centre correction
         centre_periods: 4.0         # centre loop natural period, in figure periods

@@ -49,9 +49,10 @@ REGENERATE: tuple[tuple[str, ...], ...] = (
     ('unicycle_experiments.mrac_analysis', '--write-docs'),
     ('unicycle_experiments.mrac_comparisons', '--write-docs', '--jobs', '2'),
     ('unicycle_experiments.friction_figures', '--write-docs'),
+    ('unicycle_experiments.station_keeping_doc', '--write-docs'),
     *(('unicycle_experiments.campaign_cli', name, '--workers', '2', '--write-docs')
       for name in ('surface_transitions', 'initial_roll', 'push_envelope', 'parking_lot',
-                   'parking_lot_managed')),
+                   'parking_lot_managed', 'station_keeping')),
 )
 
 

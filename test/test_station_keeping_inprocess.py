@@ -1,0 +1,46 @@
+"""The station_keeping scenario in process: held within R of the start, judged on the truth.
+
+The hold mode against the same scenario without it (the timeline's constant heading: the
+robot rolls away), the bound R against the design's nominal radius, and the commander's
+own estimate against the truth it never sees.
+"""
+
+import math
+
+import numpy as np
+import yaml
+
+from unicycle_analysis.summary import judge_run
+from unicycle_scenario.locate import default_params_files
+from unicycle_scenario.spec import parse_scenario, resolve_scenario
+from unicycle_sim.inprocess import run_inprocess
+from unicycle_viz.dead_reckoning import DeadReckoning
+
+from unicycle_experiments.station_keeping_doc import design
+
+
+def test_the_hold_keeps_the_robot_within_r_and_without_it_it_leaves():
+    scenario = resolve_scenario('station_keeping')
+    bound = scenario.criteria.max_distance_from_start
+    d = design()
+    # R: 1.5 x the nominal radius, rounded up to 0.1 m
+    assert bound == math.ceil(15.0 * d.radius) / 10.0
+    run = run_inprocess(default_params_files(), scenario)
+    metrics, verdict = judge_run(scenario, run.series())
+    assert verdict.passed, verdict.reasons
+    assert not run.fell and metrics.max_distance_from_start <= bound
+    # the estimate the commander steered by (same code, same samples) stays near the
+    # nominal figure; the truth is further out (the estimate drifts)
+    dr = DeadReckoning(1 / 18.2, 0.2476617, scenario.initial.heading)
+    est = np.array([(p.x, p.y) for p in (dr.update(m) for m in run.measurements)])
+    assert np.max(np.hypot(est[:, 0], est[:, 1])) < 1.1 * d.radius
+    # the same scenario without the hold mode: straight on, far outside R
+    doc = yaml.safe_load(scenario.raw_text)
+    doc['parameters']['commander']['teleop.station_keeping.hold_at_start'] = False
+    free = parse_scenario(yaml.safe_dump(doc), 'no hold', 'station_keeping')
+    run = run_inprocess(default_params_files(), free)
+    metrics, verdict = judge_run(free, run.series())
+    assert not verdict.passed
+    assert metrics.max_distance_from_start > 0.9 * 120.0 * 0.2476617 * 1.0
+    assert any('max distance from the start' in r for r in verdict.reasons)
+    assert math.isfinite(metrics.max_distance_from_start)
