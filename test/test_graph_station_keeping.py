@@ -32,7 +32,8 @@ def held(tmp_path_factory):
     path = tmp / 'station_keeping.yaml'
     path.write_text(yaml.safe_dump(doc, sort_keys=False))
     scenario = load_scenario(path)
-    result = run_graph(default_params_files(), tmp / 'run', graph_node_params(scenario, tmp / 'run'),
+    run_dir = tmp / 'run'
+    result = run_graph(default_params_files(), run_dir, graph_node_params(scenario, run_dir),
                        env=graph_env(DOMAIN), timeout=300)
     return scenario, result
 

@@ -11,12 +11,11 @@ import numpy as np
 import yaml
 
 from unicycle_analysis.summary import judge_run
+from unicycle_experiments.station_keeping_doc import design
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.spec import parse_scenario, resolve_scenario
 from unicycle_sim.inprocess import run_inprocess
 from unicycle_viz.dead_reckoning import DeadReckoning
-
-from unicycle_experiments.station_keeping_doc import design
 
 
 def test_the_hold_keeps_the_robot_within_r_and_without_it_it_leaves():
