@@ -3,25 +3,37 @@
 The ``station_keeping`` scenario (shortened) over real DDS, every node its own process:
 the commander's setpoints depend on the sensors it takes each step, yet the trajectory is
 the in-process runner's bit for bit (lockstep determinism), the commander reports the
-hold, and the heading setpoint is the figure-eight's, not the timeline's constant.
+hold, and the heading setpoint is the figure-eight's, not the timeline's constant.  And
+a program (its own DDS participant) asks for the hold on ``setpoint_in`` in a realtime
+graph and lets go of it: entered and left without a setpoint jump.
 """
+
+import dataclasses
+import math
+import threading
+import time
 
 import numpy as np
 import pytest
 import yaml
 from rosbags.highlevel import AnyReader
 
+from unicycle_bag.bag_reader import read_bag
 from unicycle_bringup.graph_runner import run_graph
+from unicycle_model.config import load_paramset
 from unicycle_scenario.locate import default_params_files
+from unicycle_scenario.report import read_run_report
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.spec import load_scenario, resolve_scenario
 from unicycle_sim.inprocess import run_inprocess
+from unicycle_teleop.teleop_params import TeleopParams
 
-from graph_helpers import bag_truth, graph_env, inprocess_truth
+from graph_helpers import CONFIG, bag_truth, graph_env, inprocess_truth, offset_domain
 
 pytestmark = pytest.mark.graph
 DOMAIN = 90
 DURATION = 25.0     # s: a good part of the first half-figure
+PERIOD_S = 54_945_055e-9
 
 
 @pytest.fixture(scope='module')
@@ -59,3 +71,81 @@ def test_the_graph_holds_as_the_in_process_runner_does(held):
     # the figure turns right first (heading = axis + a cos(w t)): well off 0 by 25 s
     assert headings[0] == pytest.approx(0.0, abs=1e-3) and headings.min() < -0.5
     assert np.all(np.abs(np.diff(headings)) <= 0.35 / 18.2 * (1 + 1e-9))
+
+
+def _operator(run_dir, stop, log):
+    """A program on ``setpoint_in``: setpoints, then ``hold: true`` (a few messages: the
+    hold is latched), silence while holding, setpoints again (lets go), then silence."""
+    import rclpy
+
+    from unicycle_msgs.msg import Setpoint
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=offset_domain(DOMAIN))
+    node = rclpy.create_node('operator', namespace='/unicycle', context=ctx)
+    try:
+        pub = node.create_publisher(Setpoint, 'setpoint_in', 10)
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and not stop.is_set():
+            report = read_run_report(run_dir)
+            if report is not None and report.status != 'starting' \
+                    and pub.get_subscription_count() >= 2:
+                break
+            time.sleep(0.05)
+        t0 = time.monotonic()
+        while not stop.is_set():
+            t = time.monotonic() - t0
+            if t < 3.0 or 9.0 <= t < 11.0:
+                pub.publish(Setpoint(wheel_speed=3.0, heading=0.2))
+            elif 3.0 <= t < 3.5:
+                pub.publish(Setpoint(hold=True))
+            if t > 12.0:
+                break
+            time.sleep(0.05)
+        log.append(f'operator done at {time.monotonic() - t0:.1f} s')
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+
+
+def test_setpoint_in_hold_enters_and_leaves_the_hold_in_a_realtime_graph(tmp_path):
+    teleop = load_paramset([CONFIG / 'teleop.yaml'], '/unicycle/commander', TeleopParams,
+                           'teleop')
+    scenario = dataclasses.replace(resolve_scenario('straight'), duration=18.0)
+    params = graph_node_params(scenario, tmp_path, mode='realtime')
+    stop, log = threading.Event(), []
+    thread = threading.Thread(target=_operator, args=(tmp_path, stop, log), daemon=True)
+    try:
+        result = run_graph(default_params_files(), tmp_path, params, env=graph_env(DOMAIN),
+                           timeout=180, on_started=lambda _procs: thread.start())
+    finally:
+        stop.set()
+        thread.join(timeout=20)
+    assert result.plant_exit == 0, result.message
+    bag = read_bag(result.bag_dir)
+    status = [m for _t, m in sorted(bag.messages['/unicycle/commander/status'],
+                                    key=lambda tm: tm[1].header.stamp.sec * 10**9
+                                    + tm[1].header.stamp.nanosec)]
+    seq = []
+    for m in status:
+        key = (m.mode, m.source)
+        if not seq or seq[-1] != key:
+            seq.append(key)
+    assert seq == [('timeline', 'timeline'), ('live', 'setpoint_in'), ('hold', 'setpoint_in'),
+                   ('live', 'setpoint_in'), ('failsafe', 'setpoint_in')], (seq, log)
+    entry = next(m for m in status if m.mode == 'hold')
+    assert entry.event.startswith('hold here')
+    held = [m for m in status if m.mode == 'hold']
+    assert len(held) > 4 / PERIOD_S              # held through the silence, not timed out
+    # bumpless: every step after the timeline within the slew limits, the hold's entry
+    # and exit included
+    sh = teleop.shaping
+    live = [m for m in status if m.mode != 'timeline']
+    for a, b in zip(live, live[1:]):
+        dt = (b.header.stamp.sec - a.header.stamp.sec) + (b.header.stamp.nanosec
+                                                          - a.header.stamp.nanosec) * 1e-9
+        if dt <= 0 or dt > 1.5 * PERIOD_S:
+            continue
+        assert abs(b.heading - a.heading) <= sh.heading_rate_limit * dt * 1.001 + 1e-9
+        assert abs(math.log(b.wheel_speed / a.wheel_speed)) \
+            <= max(sh.speed_rate_up, sh.speed_rate_down) * dt * 1.001 + 1e-9
