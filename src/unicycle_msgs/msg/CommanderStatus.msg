@@ -1,8 +1,8 @@
 # State of the setpoint commander (commander -> anyone), one per setpoint it publishes.
 std_msgs/Header header        # stamp of the setpoint this status goes with
 
-string mode                   # "timeline", "live" or "failsafe"
-string source                 # in charge: "timeline", "joy", "cmd_vel", "setpoint_in" (failsafe: the lost source)
+string mode                   # "timeline", "live", "failsafe" or "hold" (station keeping)
+string source                 # in charge: "timeline", "joy", "cmd_vel", "setpoint_in" (failsafe: the lost source; hold: the one that asked)
 string event                  # what changed at this setpoint ("" when nothing did)
 float64 wheel_speed           # the setpoint published [rad/s]
 float64 heading               # the setpoint published [rad]
