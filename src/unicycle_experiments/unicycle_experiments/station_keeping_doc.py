@@ -30,7 +30,7 @@ from unicycle_model.params import RobotParams
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.spec import Scenario, parse_scenario, resolve_scenario
 from unicycle_sim.inprocess import InProcessRun, node_paramset, run_inprocess
-from unicycle_teleop.station_keeping import FigureEightDesign, design_figure_eight
+from unicycle_teleop.station_keeping import DAMPING, FigureEightDesign, design_figure_eight
 from unicycle_teleop.teleop_params import TeleopParams
 from unicycle_viz.dead_reckoning import DeadReckoning
 
@@ -74,6 +74,8 @@ def format_design(d: FigureEightDesign) -> str:
         ('half-width (across)', f'{d.half_width:.3f} m', 'half-length (along)',
          f'{d.half_length:.3f} m'),
         ('centre loop k_e', f'{k_e:.4f} 1/s', 'centre loop k_i', f'{k_i:.5f} 1/s²'),
+        ('centre loop damping', f'{DAMPING:g}', 'centre loop natural period',
+         f'{2 * math.pi / d.centre_frequency:.0f} s'),
     ]
     out = ['| quantity | value | quantity | value |', '|---|---|---|---|']
     out += [f'| {a} | {b} | {c} | {e} |' for a, b, c, e in rows]

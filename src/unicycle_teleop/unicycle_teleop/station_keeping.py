@@ -102,6 +102,7 @@ class FigureEightDesign:
     :param half_length: largest distance along it [m]
     :param gains: ``(k_e, k_i)`` of ``u = -k_e err - k_i integral`` [1/s, 1/s^2] (the
         centre's velocity demand per axis)
+    :param centre_frequency: natural frequency of the centre loop [rad/s]
     """
 
     wheel_speed: float
@@ -115,6 +116,7 @@ class FigureEightDesign:
     half_width: float
     half_length: float
     gains: tuple[float, float]
+    centre_frequency: float
 
 
 def _nominal_path(speed: float, swing: float, frequency: float,
@@ -148,7 +150,7 @@ def design_figure_eight(params: StationKeepingParams, heading_rate_limit: float,
     v = wheel_radius * params.wheel_speed
     path = _nominal_path(v, SWING, w)
     # the crossing point is the centre (the path is point-symmetric about it)
-    wn = 2 * math.pi / (params.centre_periods * 2 * math.pi / w)
+    wn = w / params.centre_periods          # natural period: centre_periods figures
     re = -DAMPING * wn
     im = wn * math.sqrt(1.0 - DAMPING ** 2)
     # state (integral of the error, error), input: the centre's velocity
@@ -161,7 +163,7 @@ def design_figure_eight(params: StationKeepingParams, heading_rate_limit: float,
         radius=float(np.max(np.hypot(path[:, 0], path[:, 1]))),
         half_width=float(np.max(np.abs(path[:, 1]))),
         half_length=float(np.max(np.abs(path[:, 0]))),
-        gains=(float(k[1]), float(k[0])))
+        gains=(float(k[1]), float(k[0])), centre_frequency=wn)
 
 
 class StationKeeper:
