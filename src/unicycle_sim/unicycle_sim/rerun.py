@@ -238,8 +238,10 @@ def rerun(bag: str | Path, overrides: Sequence[str] = (), out: str | Path | None
     wall = time.perf_counter() - start
     from unicycle_bag.bag_reader import read_raw
     problems = read_raw(bag, [T.resolve(T.TRUTH)]).problems
-    # a parent cut short lost the tail of its last step: compare up to its last truth step
-    until = max(_truth_stamps(bag)) if problems else None
+    # a parent cut short lost the tail of its last step (its truth, published first, may
+    # be there without the step's later topics): compare its whole steps, the one before
+    until = max(_truth_stamps(bag)) - period_ns(
+        run.params('plant', RobotParams, 'robot').sensors.sample_rate) if problems else None
     return RerunResult(new_bag, bag, steps, over, first_divergence(bag, new_bag,
                                                                    until_ns=until),
                        wall, problems)

@@ -16,6 +16,7 @@ from unicycle_teleop.station_keeping import (
     StationKeepingParams,
     _nominal_path,
     design_figure_eight,
+    place_poles,
 )
 
 T = 1 / 18.2
@@ -119,3 +120,22 @@ def test_entry_is_bumpless_and_rates_stay_under_the_limit(params, teleop_params)
     assert rates.max() <= d.peak_heading_rate * (1 + 1e-9)
     # a non-finite estimate holds the correction's input, never a non-finite setpoint
     assert math.isfinite(keeper.step(math.nan, math.nan, math.nan).heading)
+
+
+def test_ackermann_places_the_poles_scipy_places():
+    import scipy.signal
+
+    a = np.array([[0.0, 1.0], [0.0, 0.0]])
+    b = np.array([[0.0], [1.0]])
+    poles = [complex(-0.02, 0.015), complex(-0.02, -0.015)]
+    k = place_poles(a, b, poles)
+    assert np.allclose(k, scipy.signal.place_poles(a, b, poles).gain_matrix, rtol=1e-9)
+    eig = np.linalg.eigvals(a - b @ k)
+    assert np.allclose(sorted(eig, key=lambda z: z.imag), sorted(poles, key=lambda z: z.imag))
+    a3 = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, -2.0, 0.5]])
+    b3 = np.array([[0.0], [0.0], [1.0]])
+    p3 = [-1.0, -2.0, -3.0]
+    assert np.allclose(place_poles(a3, b3, p3),
+                       scipy.signal.place_poles(a3, b3, p3).gain_matrix, rtol=1e-9)
+    with pytest.raises(ValueError, match='controllable'):
+        place_poles(a, np.array([[1.0], [0.0]]), poles)

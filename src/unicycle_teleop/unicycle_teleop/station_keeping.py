@@ -33,9 +33,11 @@ the estimated centre.  It is steered back to P by two heading corrections,
 they move the centre at ``v (-J_1(a) e_1, J_2(a) e_2)`` in the figure's axes (along
 ``psi_0``, across it), independently.  Each axis is then a double integrator (centre
 error and its integral: the integral rejects a steady drift, e.g. a heading-loop lag that
-shortens the swing), closed by pole placement (:func:`scipy.signal.place_poles`) at a
-natural frequency ``2 pi / (N * period)`` -- N periods, so the averaging holds -- with
-damping 0.8.  The corrections are clamped to ``+-e`` and the integral stops while clamped.
+shortens the swing), closed by pole placement at a natural frequency
+``2 pi / (N * period)`` -- N periods, so the averaging holds -- with damping 0.8.  The
+placement is :func:`place_poles`, Ackermann's formula: the commander designs at
+start-up, and ``scipy.signal`` would cost its process 0.7-2 s of import (a test checks
+it against :func:`scipy.signal.place_poles`).  The corrections are clamped to ``+-e`` and the integral stops while clamped.
 
 Inputs are the robot's own estimate only (:class:`unicycle_viz.dead_reckoning.OdometryPose`
 fields: position, heading unused, speed), never the truth; outputs a wheel-speed and a
@@ -49,14 +51,13 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import place_poles
 from scipy.special import jn_zeros, jv
 
 from unicycle_model.paramset import ParamSet, param
 from unicycle_model.signals import Setpoint
 
 __all__ = ['StationKeepingParams', 'FigureEightDesign', 'design_figure_eight',
-           'StationKeeper', 'SWING', 'DAMPING']
+           'StationKeeper', 'place_poles', 'SWING', 'DAMPING']
 
 #: Heading swing a [rad]: the first zero of J_0, so the figure-eight has no mean drift.
 SWING = float(jn_zeros(0, 1)[0])
@@ -119,6 +120,27 @@ class FigureEightDesign:
     centre_frequency: float
 
 
+def place_poles(a: np.ndarray, b: np.ndarray, poles: list[complex]) -> np.ndarray:
+    """State feedback ``K`` (``u = -K x``) placing the poles of ``A - B K`` of a
+    single-input system (Ackermann's formula: ``K = [0 ... 1] C^-1 phi(A)``, ``C`` the
+    controllability matrix, ``phi`` the desired characteristic polynomial).
+
+    :param a: A (n, n)
+    :param b: B (n, 1)
+    :param poles: the n poles (complex ones in conjugate pairs)
+    :raises ValueError: for an uncontrollable pair
+    """
+    n = a.shape[0]
+    ctrb = np.hstack([np.linalg.matrix_power(a, i) @ b for i in range(n)])
+    if np.linalg.matrix_rank(ctrb) < n:
+        raise ValueError('place_poles: (A, B) is not controllable')
+    coeffs = np.real(np.poly(poles))
+    phi = sum(c * np.linalg.matrix_power(a, n - i) for i, c in enumerate(coeffs))
+    last = np.zeros((1, n))
+    last[0, -1] = 1.0
+    return np.asarray(last @ np.linalg.solve(ctrb, phi))
+
+
 def _nominal_path(speed: float, swing: float, frequency: float,
                   samples: int = 4096) -> np.ndarray:
     """One period of the nominal path from the crossing point, figure axes [m], (n, 2)."""
@@ -156,7 +178,7 @@ def design_figure_eight(params: StationKeepingParams, heading_rate_limit: float,
     # state (integral of the error, error), input: the centre's velocity
     a = np.array([[0.0, 1.0], [0.0, 0.0]])
     b = np.array([[0.0], [1.0]])
-    k = place_poles(a, b, [complex(re, im), complex(re, -im)]).gain_matrix[0]
+    k = place_poles(a, b, [complex(re, im), complex(re, -im)])[0]
     return FigureEightDesign(
         wheel_speed=params.wheel_speed, speed=v, swing=SWING, frequency=w,
         period=2 * math.pi / w, max_correction=e, peak_heading_rate=w * (SWING + 3.0 * e),
