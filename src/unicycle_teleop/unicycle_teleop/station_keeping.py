@@ -37,7 +37,8 @@ shortens the swing), closed by pole placement at a natural frequency
 ``2 pi / (N * period)`` -- N periods, so the averaging holds -- with damping 0.8.  The
 placement is :func:`place_poles`, Ackermann's formula: the commander designs at
 start-up, and ``scipy.signal`` would cost its process 0.7-2 s of import (a test checks
-it against :func:`scipy.signal.place_poles`).  The corrections are clamped to ``+-e`` and the integral stops while clamped.
+it against :func:`scipy.signal.place_poles`).  The corrections are clamped to ``+-e``
+and the integral stops while clamped.
 
 Inputs are the robot's own estimate only (:class:`unicycle_viz.dead_reckoning.OdometryPose`
 fields: position, heading unused, speed), never the truth; outputs a wheel-speed and a
