@@ -69,6 +69,8 @@ class RunMetrics:
     :param estimate_heading_error_max: max |own estimate - setpoint heading| once settled [rad]
     :param heading_drift_final: own heading estimate - true heading at the last step [rad]
     :param heading_drift_max: max |own heading estimate - true heading| over the run [rad]
+    :param max_distance_from_start: largest distance of the true contact point from its
+        first sample [m]
     """
 
     steps: int
@@ -94,6 +96,7 @@ class RunMetrics:
     estimate_heading_error_max: float = math.nan
     heading_drift_final: float = math.nan
     heading_drift_max: float = math.nan
+    max_distance_from_start: float = math.nan
 
 
 def setpoint_change_intervals(run: RunSeries, tolerance: float = 1e-9
@@ -199,4 +202,6 @@ def compute_metrics(run: RunSeries, settling_time: float = 0.0,
         estimate_heading_error_max=_max_abs(est_err[est_judged]),
         heading_drift_final=float(drift[-1]) if drift.size else math.nan,
         heading_drift_max=_max_abs(drift),
+        max_distance_from_start=_max_abs(np.hypot(truth['x'] - truth['x'][0],
+                                                  truth['y'] - truth['y'][0])) if n else math.nan,
     )

@@ -51,9 +51,10 @@ REGENERATE: tuple[tuple[str, ...], ...] = (
     ('unicycle_experiments.mrac_comparisons', '--write-docs', '--jobs', '2'),
     ('unicycle_experiments.friction_figures', '--write-docs'),
     ('unicycle_experiments.drift_doc', '--write-docs'),
+    ('unicycle_experiments.station_keeping_doc', '--write-docs'),
     *(('unicycle_experiments.campaign_cli', name, '--workers', '2', '--write-docs')
       for name in ('surface_transitions', 'initial_roll', 'push_envelope', 'parking_lot',
-                   'parking_lot_managed', 'long_runs', 'long_runs_wander')),
+                   'parking_lot_managed', 'long_runs', 'long_runs_wander', 'station_keeping')),
     ('unicycle_experiments.long_runs', '--write-docs'),
 )
 

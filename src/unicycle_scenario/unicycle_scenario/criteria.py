@@ -33,6 +33,8 @@ class PassCriteria:
         the heading the controller can know, its yaw-gyro integral
         (:func:`unicycle_analysis.drift.own_heading`)
     :param max_rms_estimate_heading_error: bound on its RMS [rad]
+    :param max_distance_from_start: bound on the largest distance of the true contact
+        point from where it started [m] (station keeping)
     """
 
     no_fall: bool = True
@@ -48,3 +50,4 @@ class PassCriteria:
     max_overspeed_time: float | None = None
     max_estimate_heading_error: float | None = None
     max_rms_estimate_heading_error: float | None = None
+    max_distance_from_start: float | None = None
