@@ -29,6 +29,7 @@
         # docs/thesis.md#chapter-4-gain-scheduling-by-feedback-ltiing)
         speed_rate_up: 2.59
         speed_rate_down: 2.04
+        min_live_speed: 0.5         # rad/s (ch 5: lowest stable speed); no live zero crossing
         heading_rate_limit: 0.35    # rad/s (20 deg/s)
         heading_limit: 100.0        # rad (16 turns): an absolute heading beyond is refused
       failsafe:

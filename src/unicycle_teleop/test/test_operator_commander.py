@@ -134,3 +134,33 @@ def test_catch_up_ends_on_a_timeline_outside_the_limits(teleop_params, limits):
         offers=[('setpoint_in', OperatorCommand(3.0, heading=0.0))])
     out = run(c, 200, lambda t: Setpoint(9.0, 0.0), t0=3 * DT)
     assert out[-1].setpoint == Setpoint(9.0, 0.0) and out[-1].mode == 'timeline'
+
+
+def test_a_live_command_backward_slews_on_its_side_of_zero(teleop_params, limits):
+    """From a backward setpoint the relative slew bound is mirrored: a more negative demand
+    is reached as a positive one is forward, and a forward demand brings the speed to
+    -min_live_speed, never across zero (before, the bound taken from a negative base ran
+    the speed away from the demand)."""
+    sh = SetpointShaper(teleop_params.shaping, limits)
+    floor = teleop_params.shaping.min_live_speed
+    s = Setpoint(-2.0, 0.0)
+    first = sh.shape(s, -9.0, 0.0, DT)
+    assert first.wheel_speed == pytest.approx(-2.0 * math.exp(teleop_params.shaping.speed_rate_up
+                                                              * DT))
+    for _ in range(200):
+        s = sh.shape(s, -9.0, 0.0, DT)
+    assert s.wheel_speed == limits.min_wheel_speed
+    path = []
+    for _ in range(400):
+        s = sh.shape(s, 3.0, 0.0, DT)
+        path.append(s.wheel_speed)
+    assert all(b >= a for a, b in zip([limits.min_wheel_speed] + path, path))   # toward zero
+    assert max(path) == -floor and s.wheel_speed == -floor
+
+
+def test_a_live_command_forward_stops_at_min_live_speed(teleop_params, limits):
+    sh = SetpointShaper(teleop_params.shaping, limits)
+    s = Setpoint(3.0, 0.0)
+    for _ in range(400):
+        s = sh.shape(s, -3.0, 0.0, DT)
+    assert s.wheel_speed == teleop_params.shaping.min_live_speed

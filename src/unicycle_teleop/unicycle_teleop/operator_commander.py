@@ -66,6 +66,21 @@ class SetpointShaper:
         self.shaping = shaping
         self.limits = limits
 
+    @staticmethod
+    def _side(current: Setpoint) -> float:
+        return -1.0 if current.wheel_speed < 0.0 else 1.0
+
+    def reachable(self, current: Setpoint, wheel_speed: float) -> float:
+        """The wheel speed a demand settles at from ``current`` [rad/s]: clamped to the
+        limits and to ``|Omega| >= shaping.min_live_speed`` on the side of zero ``current``
+        is on (backward when it is negative).  The slew bound is relative (``Omegadot /
+        Omega``, eq 4.120): it holds away from zero only, and a live command does not
+        cross it (a timeline can, :mod:`unicycle_control.periodic_stability`)."""
+        sign, lim = self._side(current), self.limits
+        top = lim.max_wheel_speed if sign > 0 else -lim.min_wheel_speed
+        floor = self.shaping.min_live_speed
+        return sign * min(max(top, floor), max(floor, sign * wheel_speed))
+
     def shape(self, current: Setpoint, wheel_speed: float, heading: float,
               dt: float) -> Setpoint:
         """The next setpoint toward a demand.
@@ -75,12 +90,13 @@ class SetpointShaper:
         :param heading: demanded heading [rad].
         :param dt: time to the next setpoint [s], > 0.
         """
-        s, lim = self.shaping, self.limits
-        target = min(lim.max_wheel_speed, max(lim.min_wheel_speed, wheel_speed))
-        base = max(current.wheel_speed, lim.min_wheel_speed)
+        s = self.shaping
+        sign = self._side(current)
+        target = sign * self.reachable(current, wheel_speed)
+        base = max(sign * current.wheel_speed, s.min_live_speed)     # |Omega|, floored
         lo = base * math.exp(-s.speed_rate_down * dt)
         hi = base * math.exp(s.speed_rate_up * dt)
-        speed = min(hi, max(lo, target))
+        speed = sign * min(hi, max(lo, target))
         step = s.heading_rate_limit * dt
         psi = current.heading + min(step, max(-step, heading - current.heading))
         psi = min(s.heading_limit, max(-s.heading_limit, psi))
@@ -258,10 +274,9 @@ class OperatorCommander:
                 self._mode, self._source = 'timeline', TIMELINE
             if self._catching_up:
                 sp = self.shaper.shape(self._sp, timeline.wheel_speed, timeline.heading, dt)
-                # reached: the timeline as the limits let it be (one outside them, e.g.
-                # 0 rad/s, is clamped by the controllers as by the shaper)
-                lim = self.shaper.limits
-                target = min(lim.max_wheel_speed, max(lim.min_wheel_speed, timeline.wheel_speed))
+                # reached: the timeline as the shaper lets it be (one below
+                # shaping.min_live_speed or across zero is handed over from there)
+                target = self.shaper.reachable(self._sp, timeline.wheel_speed)
                 self._catching_up = (abs(sp.wheel_speed - target) > 1e-9
                                      or abs(sp.heading - timeline.heading) > 1e-9)
                 self._sp = sp if self._catching_up else timeline

@@ -115,6 +115,11 @@ class ShapingParams(ParamSet):
     speed_rate_down: float = param('1/s', 0.01, 20.0,
                                    doc='largest -Omegadot/Omega of a live command',
                                    source='eq 4.120 sector lower bound (ours -4.09 1/s) x 0.5')
+    min_live_speed: float = param('rad/s', 0.1, 5.7,
+                                  doc='lowest |wheel speed| of a live command; a live '
+                                      'command keeps the sign of the setpoint it starts from',
+                                  source='0.5 rad/s, lowest stable speed (ch 5); the relative '
+                                         'slew bound cannot cross zero')
     heading_rate_limit: float = param('rad/s', 0.01, 5.0, doc='largest heading setpoint rate',
                                       source='assumption: the 20 deg step of `default` '
                                              'settles in about 2 s')
