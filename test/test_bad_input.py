@@ -185,6 +185,7 @@ def test_setpoint_in_with_ros2_topic_pub_defaults_reaches_the_setpoint_shaped(mo
     (republished each step, as a program does) comes out on ``setpoint`` with the wheel
     speed and the heading slewed (``teleop.shaping``), not stepped."""
     from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import Imu, JointState
 
     from unicycle_model.config import load_paramset
     from unicycle_msgs.msg import Setpoint as SetpointMsg
@@ -210,6 +211,10 @@ def test_setpoint_in_with_ros2_topic_pub_defaults_reaches_the_setpoint_shaped(mo
         node = rclpy.create_node('setpoint_probe', namespace='/unicycle')
         clock = node.create_publisher(Clock, '/clock', CLOCK_QOS)
         live = node.create_publisher(SetpointMsg, 'setpoint_in', 10)   # rclpy/ros2 defaults
+        # the commander takes the sensors of every step (the hold mode's dead reckoning):
+        # the setpoint of t_{k+1} follows the sensors of t_k, as the plant sends them
+        imu_pub = node.create_publisher(Imu, 'imu', STREAM_QOS)
+        js_pub = node.create_publisher(JointState, 'joint_states', STREAM_QOS)
         out, diags = {}, []
         node.create_subscription(SetpointMsg, 'setpoint',
                                  lambda m: out.__setitem__(from_time(m.header.stamp), m),
@@ -219,14 +224,19 @@ def test_setpoint_in_with_ros2_topic_pub_defaults_reaches_the_setpoint_shaped(mo
                                  DIAGNOSTICS_QOS)
         ex = SingleThreadedExecutor()
         ex.add_node(node)
-        assert _spin_until(ex, lambda: live.get_subscription_count() > 0
-                           and clock.get_subscription_count() > 0, 30), 'commander not up'
+        assert _spin_until(ex, lambda: all(p.get_subscription_count() > 0
+                                           for p in (live, clock, imu_pub, js_pub)),
+                           30), 'commander not up'
 
         def step(k):
             # re-published until answered, as the plant resends a step (a DDS match can
             # still be completing on the commander's side on a loaded machine)
+            imu, js = measurement_to_msgs(Measurement(0.0, 0.0, 0.0, 0.0, 0.0, 3.3, 0.0),
+                                          k * PERIOD, 1e-6, 1e-6)
             for _ in range(20):
                 clock.publish(Clock(clock=to_time(k * PERIOD)))
+                imu_pub.publish(imu)
+                js_pub.publish(js)
                 if _spin_until(ex, lambda: (k + 1) * PERIOD in out, 0.5):
                     return
             raise AssertionError(f'no setpoint for step {k + 1}')
