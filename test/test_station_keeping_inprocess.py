@@ -1,20 +1,22 @@
 """The station_keeping scenario in process: held within R of the start, judged on the truth.
 
 The hold mode against the same scenario without it (the timeline's constant heading: the
-robot rolls away), the bound R against the design's nominal radius, and the commander's
-own estimate against the truth it never sees.
+robot rolls away), the bound R against the design's nominal radius, the commander's
+own estimate against the truth it never sees, and what sets the turntable speed.
 """
 
 import math
 
 import numpy as np
+import pytest
 import yaml
 
 from unicycle_analysis.summary import judge_run
-from unicycle_experiments.station_keeping_doc import design
+from unicycle_experiments.station_keeping_doc import design, turntable_rows, yaw_momentum_ratio
+from unicycle_model.params import RobotParams
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.spec import parse_scenario, resolve_scenario
-from unicycle_sim.inprocess import run_inprocess
+from unicycle_sim.inprocess import node_paramset, run_inprocess
 from unicycle_viz.dead_reckoning import DeadReckoning
 
 
@@ -43,3 +45,29 @@ def test_the_hold_keeps_the_robot_within_r_and_without_it_it_leaves():
     assert metrics.max_distance_from_start > 0.9 * 120.0 * 0.2476617 * 1.0
     assert any('max distance from the start' in r for r in verdict.reasons)
     assert math.isfinite(metrics.max_distance_from_start)
+
+
+def test_the_tire_yaw_friction_not_the_heading_rate_sets_the_turntable_speed():
+    files = default_params_files()
+    robot = node_paramset(files, 'commander', RobotParams, 'robot')
+    ratio = yaw_momentum_ratio(robot)
+    # frame + wheel diametral, turntable, yaw rotor (motor side, n_t = 25)
+    i_f = robot.frame.inertia_z + robot.wheel.diametral_inertia
+    i_t, i_r = robot.turntable.inertia_z, robot.drive.yaw_rotor_inertia
+    n_t = robot.drive.yaw_gear_ratio
+    assert ratio == pytest.approx((i_f + i_t + i_r) / (i_t + n_t * i_r), rel=1e-12)
+    assert 1.1 < ratio < 1.25
+    rows = {(r.wheel_speed, round(r.period), r.tire_friction): r for r in turntable_rows()}
+    shipped = rows[(1.0, 64, True)]
+    shorter = rows[(1.0, 51, True)]
+    no_tire = rows[(1.0, 64, False)]
+    # without the tire's yaw friction the momentum balance holds (and the limit with it)
+    slope, r = no_tire.per_yaw_rate
+    assert slope == pytest.approx(-ratio, rel=0.03) and r < -0.99
+    assert no_tire.overspeed_time == 0.0
+    # with it the turntable follows the heading turned, several times further, and a
+    # 20 % shorter period does not bring it down
+    assert shipped.per_heading[1] < -0.9 and shipped.per_yaw_rate[1] > -0.3
+    assert shipped.max_abs_turntable_speed > 4.0 * no_tire.max_abs_turntable_speed
+    assert shorter.max_abs_turntable_speed > 0.9 * shipped.max_abs_turntable_speed
+    assert shipped.overspeed_time > 0.0 and shorter.overspeed_time > 0.0

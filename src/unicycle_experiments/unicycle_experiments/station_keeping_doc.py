@@ -7,7 +7,10 @@
   and of the robot's own estimate (:class:`unicycle_viz.dead_reckoning.DeadReckoning` of
   the recorded sensors: the commander's own estimate, the same code on the same samples),
   the estimate's error at the end, roll, turntable, verdict;
-* the figure ``docs/results/station_keeping_paths.png``: both paths of those runs.
+* the figure ``docs/results/station_keeping_paths.png``: both paths of those runs;
+* ``turntable``: what sets the turntable speed in the figure: the yaw momentum balance
+  frame/turntable (:func:`yaw_momentum_ratio`) against runs with and without the tire's
+  yaw friction, at two periods and two wheel speeds (:data:`TURNTABLE_RUNS`).
 
 ``python -m unicycle_experiments.station_keeping_doc [--write-docs]`` prints the blocks
 (and writes them and the figure).  The check compares the text exactly (lockstep runs
@@ -17,6 +20,7 @@ are deterministic); ``fast`` checks the design only.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 from dataclasses import dataclass
@@ -26,7 +30,9 @@ import numpy as np
 import yaml
 
 from unicycle_analysis.summary import judge_run
+from unicycle_model.lateral import lateral_coefficients
 from unicycle_model.params import RobotParams
+from unicycle_plant.params import PlantParams
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.spec import Scenario, parse_scenario, resolve_scenario
 from unicycle_sim.inprocess import InProcessRun, node_paramset, run_inprocess
@@ -36,17 +42,23 @@ from unicycle_viz.dead_reckoning import DeadReckoning
 
 from .doc_blocks import repo_root, write_block
 
-__all__ = ['SCENARIO', 'RUNS', 'design', 'RunRow', 'run_rows', 'format_design', 'format_runs',
-           'check_block', 'main']
+__all__ = ['SCENARIO', 'RUNS', 'TURNTABLE_RUNS', 'design', 'yaw_momentum_ratio',
+           'TurntableRow', 'turntable_rows', 'format_turntable', 'RunRow', 'run_rows',
+           'format_design', 'format_runs', 'check_block', 'main']
 
 SCENARIO = 'station_keeping'
 #: (seed, duration [s]) of the documented runs.
 RUNS: tuple[tuple[int, float], ...] = ((1, 120.0), (2, 120.0), (3, 120.0), (1, 400.0))
+#: (wheel speed Omega_h [rad/s], rate_fraction, tire yaw friction on) of the turntable
+#: runs (seed 1, 120 s): the shipped design, a 25 % shorter period, twice the wheel
+#: speed, and the shipped design without the tire's yaw friction.
+TURNTABLE_RUNS: tuple[tuple[float, float, bool], ...] = (
+    (1.0, 0.8, True), (1.0, 1.0, True), (2.0, 0.8, True), (1.0, 0.8, False))
 _MODULE = 'unicycle_experiments.station_keeping_doc'
 COMMAND = f'python -m {_MODULE} --write-docs'
 PAGE = Path('docs/results/station_keeping.md')
 FIGURE = Path('docs/results/station_keeping_paths.png')
-BLOCKS = ('design', 'runs')
+BLOCKS = ('design', 'runs', 'turntable')
 _DEG = 180.0 / math.pi
 
 
@@ -114,12 +126,23 @@ class RunRow:
     estimate_xy: np.ndarray
 
 
-def _scenario(seed: int, duration: float) -> Scenario:
+def _scenario(seed: int, duration: float, wheel_speed: float | None = None,
+              rate_fraction: float | None = None, tire_friction: bool = True) -> Scenario:
     base = resolve_scenario(SCENARIO)
-    if seed == base.seed and duration == base.duration:
+    if (seed == base.seed and duration == base.duration and wheel_speed is None
+            and rate_fraction is None and tire_friction):
         return base
     doc = yaml.safe_load(base.raw_text)
     doc.update(seed=seed, duration=duration)
+    commander = doc['parameters']['commander']
+    if wheel_speed is not None:
+        doc['initial']['wheel_speed'] = wheel_speed
+        commander['teleop.station_keeping.wheel_speed'] = wheel_speed
+    if rate_fraction is not None:
+        commander['teleop.station_keeping.rate_fraction'] = rate_fraction
+    if not tire_friction:
+        doc['parameters']['plant'].update({'robot.tire.coulomb_coefficient': 0.0,
+                                           'robot.tire.coulomb_max': 0.0})
     return parse_scenario(yaml.safe_dump(doc, sort_keys=False), f'{SCENARIO} seed {seed}',
                           SCENARIO)
 
@@ -151,6 +174,96 @@ def run_rows() -> list[RunRow]:
             overspeed_time=metrics.turntable_overspeed_time, fell=run.fell,
             passed=verdict.passed, truth_xy=truth, estimate_xy=est))
     return rows
+
+
+def yaw_momentum_ratio(robot: RobotParams) -> float:
+    """Turntable speed (relative to the frame) per frame yaw rate that the yaw momentum
+    balance demands when no torque acts about the vertical axis [1].
+
+    The frame + wheel (``I_f``, :attr:`~unicycle_model.lateral.LateralCoefficients.
+    frame_inertia`), the turntable (``I_t``) and the yaw-motor rotor (``I_r``, turning at
+    ``n_t`` times the turntable's relative speed) start at rest; with the tire's yaw
+    friction aside the total yaw momentum stays zero,
+    ``I_f psidot + I_t (psidot + w_t) + I_r (psidot + n_t w_t) = 0``, so
+    ``w_t = -ratio * psidot`` with ``ratio = (I_f + I_t + I_r) / (I_t + n_t I_r)``
+    (1.174 for ``config/robot.yaml``).
+
+    :param robot: physical parameters
+    """
+    c = lateral_coefficients(robot)
+    i_rotor = c.yaw_rotor_reflected / c.n_t ** 2
+    return ((c.frame_inertia + c.turntable_spin_inertia + i_rotor)
+            / (c.turntable_spin_inertia + c.n_t * i_rotor))
+
+
+@dataclass(frozen=True)
+class TurntableRow:
+    """One turntable run (:data:`TURNTABLE_RUNS`), true states.
+
+    :param wheel_speed: Omega_h [rad/s]
+    :param period: the figure's period [s]
+    :param tire_friction: the tire's yaw friction on
+    :param max_abs_turntable_speed: [rad/s]
+    :param overspeed_time: time over ``plant.turntable_overspeed_limit`` [s]
+    :param per_yaw_rate: least-squares slope of turntable speed on frame yaw rate [1]
+        and its correlation coefficient
+    :param per_heading: the same on the heading turned since the start [rad/s per rad]
+    """
+
+    wheel_speed: float
+    period: float
+    tire_friction: bool
+    max_abs_turntable_speed: float
+    overspeed_time: float
+    per_yaw_rate: tuple[float, float]
+    per_heading: tuple[float, float]
+
+
+def _fit(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    return float(np.polyfit(x, y, 1)[0]), float(np.corrcoef(x, y)[0, 1])
+
+
+def turntable_rows() -> list[TurntableRow]:
+    """The turntable runs (about 5 s of CPU in all)."""
+    files = default_params_files()
+    teleop = node_paramset(files, 'commander', TeleopParams, 'teleop')
+    robot = node_paramset(files, 'commander', RobotParams, 'robot')
+    base = resolve_scenario(SCENARIO)
+    rows = []
+    for wheel_speed, fraction, friction in TURNTABLE_RUNS:
+        sc = _scenario(base.seed, base.duration, wheel_speed, fraction, friction)
+        run = run_inprocess(files, sc)
+        metrics, _ = judge_run(sc, run.series())
+        d = design_figure_eight(dataclasses.replace(teleop.station_keeping,
+                                                    wheel_speed=wheel_speed,
+                                                    rate_fraction=fraction),
+                                teleop.shaping.heading_rate_limit, robot.wheel.radius)
+        turntable = np.array([s.turntable_speed for s in run.truth])
+        yaw_rate = np.array([s.yaw_rate for s in run.truth])
+        heading = np.array([s.heading for s in run.truth])
+        rows.append(TurntableRow(
+            wheel_speed=wheel_speed, period=d.period, tire_friction=friction,
+            max_abs_turntable_speed=metrics.max_abs_turntable_speed,
+            overspeed_time=metrics.turntable_overspeed_time,
+            per_yaw_rate=_fit(yaw_rate, turntable),
+            per_heading=_fit(heading - heading[0], turntable)))
+    return rows
+
+
+def format_turntable(rows: list[TurntableRow], ratio: float, limit: float) -> str:
+    """The turntable runs as a Markdown table, the momentum ratio and the limit above it."""
+    out = [f'Yaw momentum balance (tire yaw friction aside): turntable speed = '
+           f'−{ratio:.3f} × frame yaw rate. Over-speed limit {limit:g} rad/s.', '',
+           '| Ω_h | period | tire yaw friction | max \\|turntable\\| | over-speed | '
+           'turntable on yaw rate: slope (r) | turntable on heading turned: slope (r) |',
+           '|---|---|---|---|---|---|---|']
+    for r in rows:
+        out.append(f'| {r.wheel_speed:g} rad/s | {r.period:.1f} s | '
+                   f'{"on" if r.tire_friction else "off"} | '
+                   f'{r.max_abs_turntable_speed:.1f} rad/s | {r.overspeed_time:.1f} s | '
+                   f'{r.per_yaw_rate[0]:.2f} ({r.per_yaw_rate[1]:.2f}) | '
+                   f'{r.per_heading[0]:.2f} rad/s per rad ({r.per_heading[1]:.2f}) |')
+    return '\n'.join(out)
 
 
 def format_runs(rows: list[RunRow], radius: float) -> str:
@@ -205,6 +318,11 @@ def derive(name: str, rows: list[RunRow] | None = None) -> str:
     d = design()
     if name == 'design':
         return format_design(d)
+    if name == 'turntable':
+        files = default_params_files()
+        robot = node_paramset(files, 'commander', RobotParams, 'robot')
+        limit = node_paramset(files, 'plant', PlantParams, 'plant').turntable_overspeed_limit
+        return format_turntable(turntable_rows(), yaw_momentum_ratio(robot), limit)
     return format_runs(rows if rows is not None else run_rows(), d.radius)
 
 
@@ -212,7 +330,7 @@ def check_block(name: str, body: str, *, fast: bool) -> list[str]:
     """Re-derive the block and compare exactly; ``fast``: the runs are not re-run."""
     if name not in BLOCKS:
         return [f'{_MODULE} writes no block {name!r} (it writes {", ".join(BLOCKS)})']
-    if fast and name == 'runs':
+    if fast and name in ('runs', 'turntable'):
         return []
     derived = derive(name)
     if body.strip() != derived.strip():
@@ -228,7 +346,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--write-docs', action='store_true', help='write the blocks and figure')
     args = ap.parse_args(argv)
     rows = run_rows()
-    texts = {'design': derive('design'), 'runs': derive('runs', rows)}
+    texts = {'design': derive('design'), 'runs': derive('runs', rows),
+             'turntable': derive('turntable')}
     for name, text in texts.items():
         print(f'## {name}\n{text}\n')
     if args.write_docs:
