@@ -81,3 +81,24 @@ def kill_when_stepping(run_dir, victim: str, marks: dict, steps: int = 20, timeo
                 time.sleep(0.01)
         threading.Thread(target=killer, daemon=True).start()
     return on_started
+
+
+def run_graph_with_operator(run_dir, params, domain: int, operator, *args, timeout=180.0):
+    """:func:`unicycle_bringup.graph_runner.run_graph` of the default params files on test
+    domain ``domain``, with ``operator(run_dir, stop, *args)`` in a thread started once the
+    nodes are spawned (it waits for readiness itself); ``stop`` is set and the thread
+    joined when the run has ended."""
+    import threading
+
+    from unicycle_bringup.graph_runner import run_graph
+    from unicycle_scenario.locate import default_params_files
+
+    stop = threading.Event()
+    thread = threading.Thread(target=operator, args=(run_dir, stop, *args), daemon=True)
+    try:
+        return run_graph(default_params_files(), run_dir, params, env=graph_env(domain),
+                         timeout=timeout, on_started=lambda _procs: thread.start())
+    finally:
+        stop.set()
+        if thread.is_alive():
+            thread.join(timeout=20)

@@ -10,7 +10,6 @@ graph and lets go of it: entered and left without a setpoint jump.
 
 import dataclasses
 import math
-import threading
 import time
 
 import numpy as np
@@ -28,7 +27,14 @@ from unicycle_scenario.spec import load_scenario, resolve_scenario
 from unicycle_sim.inprocess import run_inprocess
 from unicycle_teleop.teleop_params import TeleopParams
 
-from graph_helpers import CONFIG, bag_truth, graph_env, inprocess_truth, offset_domain
+from graph_helpers import (
+    CONFIG,
+    bag_truth,
+    graph_env,
+    inprocess_truth,
+    offset_domain,
+    run_graph_with_operator,
+)
 
 pytestmark = pytest.mark.graph
 DOMAIN = 90
@@ -113,14 +119,8 @@ def test_setpoint_in_hold_enters_and_leaves_the_hold_in_a_realtime_graph(tmp_pat
                            'teleop')
     scenario = dataclasses.replace(resolve_scenario('straight'), duration=18.0)
     params = graph_node_params(scenario, tmp_path, mode='realtime')
-    stop, log = threading.Event(), []
-    thread = threading.Thread(target=_operator, args=(tmp_path, stop, log), daemon=True)
-    try:
-        result = run_graph(default_params_files(), tmp_path, params, env=graph_env(DOMAIN),
-                           timeout=180, on_started=lambda _procs: thread.start())
-    finally:
-        stop.set()
-        thread.join(timeout=20)
+    log: list[str] = []
+    result = run_graph_with_operator(tmp_path, params, DOMAIN, _operator, log)
     assert result.plant_exit == 0, result.message
     bag = read_bag(result.bag_dir)
     status = [m for _t, m in sorted(bag.messages['/unicycle/commander/status'],

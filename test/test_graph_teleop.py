@@ -19,15 +19,13 @@ from pathlib import Path
 import pytest
 
 from unicycle_bag.bag_reader import read_bag
-from unicycle_bringup.graph_runner import run_graph
 from unicycle_model.config import load_paramset
-from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.report import read_run_report
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.spec import resolve_scenario
 from unicycle_teleop.teleop_params import TeleopParams
 
-from graph_helpers import CONFIG, graph_env, offset_domain
+from graph_helpers import CONFIG, offset_domain, run_graph_with_operator
 
 pytestmark = pytest.mark.graph
 DOMAIN = 89
@@ -98,18 +96,8 @@ def test_operator_drives_a_realtime_graph(tmp_path):
                            'teleop')
     scenario = dataclasses.replace(resolve_scenario('straight'), duration=DURATION)
     params = graph_node_params(scenario, tmp_path, mode='realtime')
-    stop, log = threading.Event(), []
-    thread = threading.Thread(target=operator, args=(tmp_path, stop, log), daemon=True)
-
-    def started(_procs):
-        thread.start()
-
-    try:
-        result = run_graph(default_params_files(), tmp_path, params, env=graph_env(DOMAIN),
-                           timeout=180, on_started=started)
-    finally:
-        stop.set()
-        thread.join(timeout=20)
+    log: list[str] = []
+    result = run_graph_with_operator(tmp_path, params, DOMAIN, operator, log)
     assert result.plant_exit == 0, result.message
     bag = read_bag(result.bag_dir)
     status = [m for _t, m in sorted(bag.messages['/unicycle/commander/status'],

@@ -19,14 +19,12 @@ from pathlib import Path
 import pytest
 
 from unicycle_bag.bag_reader import read_bag
-from unicycle_bringup.graph_runner import run_graph
-from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.report import read_run_report
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.spec import resolve_scenario
 from unicycle_sim.rerun import rerun
 
-from graph_helpers import graph_env, offset_domain
+from graph_helpers import offset_domain, run_graph_with_operator
 
 pytestmark = pytest.mark.graph
 DOMAIN = 87
@@ -75,14 +73,7 @@ def test_paced_teleop_session_reruns_bit_for_bit_from_its_bag(tmp_path):
     scenario = dataclasses.replace(resolve_scenario('teleop'), duration=DURATION)
     params = graph_node_params(scenario, tmp_path)
     params['plant'].setdefault('graph', {})['pace'] = 1.0
-    stop = threading.Event()
-    thread = threading.Thread(target=joy_operator, args=(tmp_path, stop), daemon=True)
-    try:
-        result = run_graph(default_params_files(), tmp_path, params, env=graph_env(DOMAIN),
-                           timeout=180, on_started=lambda _procs: thread.start())
-    finally:
-        stop.set()
-        thread.join(timeout=20)
+    result = run_graph_with_operator(tmp_path, params, DOMAIN, joy_operator)
     assert result.plant_exit == 0, result.message
     bag = read_bag(result.bag_dir)
     status = [m for _t, m in bag.messages['/unicycle/commander/status']]
