@@ -184,3 +184,93 @@ def test_sine_through_zero_is_tracked(controller, plant, robot, long_params):
     assert -45.0 < phase < -30.0
     assert runs[0][late].min() < -0.95 * amp and runs[0][late].max() > 0.95 * amp
     assert np.sum(np.diff(np.sign(runs[0][late])) != 0) >= 4    # crosses zero each half period
+
+
+def _with_wheel_rail(robot, rail):
+    """The robot with its wheel-speed A/D limit moved to ``rail`` [rad/s]."""
+    import dataclasses
+    return dataclasses.replace(robot, sensors=dataclasses.replace(robot.sensors,
+                                                                  wheel_speed_limit=rail))
+
+
+def _hold_at_rail(ctrl, plant, robot, seconds, seed=3):
+    """Hold 5.7 rad/s on the linear model, the tachometer clipped at the robot's A/D rail.
+
+    The reading is the true speed plus the tachometer's noise, clipped at
+    ``robot.sensors.wheel_speed_limit`` (as :mod:`unicycle_plant.sensors` does); the
+    controller may or may not know that rail.
+    :returns: true wheel speed per step [rad/s], up to a runaway past 50 rad/s.
+    """
+    ad, bd = plant
+    rng = np.random.default_rng(seed)
+    rail = robot.sensors.wheel_speed_limit
+    noise = robot.sensors.tachometer_noise
+    ctrl.reset()
+    x = np.array([rail, 0.0, 0.0])
+    n = int(round(seconds * 18.2))
+    speed = np.empty(n)
+    for k in range(n):
+        reading = min(max(x[0] + noise * rng.standard_normal(), -rail), rail)
+        m = Measurement(roll_rate=0.0, pitch_rate=float(x[1]), yaw_rate=0.0, roll=0.0,
+                        pitch=float(x[2]), wheel_speed=reading, turntable_speed=0.0)
+        u = ctrl.step(m, Setpoint(wheel_speed=rail, heading=0.0))
+        x = ad @ x + bd * u
+        speed[k] = x[0]
+        if abs(x[0]) > 50.0:
+            return speed[:k + 1]
+    return speed
+
+
+def test_speed_at_the_tachometer_rail_is_held(robot, long_params, plant):
+    """At 5.7 rad/s, the A/D limit (ch 5), the wheel stays at the rail for ten minutes.
+
+    A controller that takes the clipped reading as the speed (its rail moved out of
+    reach) lets the integrator wind the wheel past the rail, where the loop cannot see it.
+    """
+    rail = robot.sensors.wheel_speed_limit
+    guarded = _hold_at_rail(LongitudinalController(robot, long_params), plant, robot, 600.0)
+    naive = _hold_at_rail(LongitudinalController(_with_wheel_rail(robot, 100.0), long_params),
+                          plant, robot, 600.0)
+    assert guarded.size == int(round(600.0 * 18.2))
+    assert np.max(np.abs(guarded - rail)) < 0.1
+    assert np.max(naive) > rail + 0.3
+
+
+def test_rail_prediction_is_the_design_model_and_never_below_the_rail(robot, long_params):
+    """A railed reading is replaced by the one-step prediction of A_d, B_d, floored at the rail."""
+    ctrl = LongitudinalController(robot, long_params)
+    rail = robot.sensors.wheel_speed_limit
+    sp = Setpoint(wheel_speed=5.0, heading=0.0)
+
+    def m(speed, rate=0.02, pitch=-0.01):
+        return Measurement(roll_rate=0.0, pitch_rate=rate, yaw_rate=0.0, roll=0.0,
+                           pitch=pitch, wheel_speed=speed, turntable_speed=0.0)
+
+    u0 = ctrl.step(m(5.65), sp)
+    assert not ctrl.speed_predicted and ctrl.speed_used == 5.65
+    ctrl.step(m(rail), sp)
+    ad, bd = ctrl.design.plant_a, ctrl.design.plant_b
+    expected = float(ad[0] @ [5.65, 0.02, -0.01] + bd[0, 0] * u0)
+    assert ctrl.speed_predicted
+    assert ctrl.speed_used == pytest.approx(max(rail, expected), rel=1e-12)
+    assert ctrl.speed_used >= rail
+    # backward: the lower rail, mirrored
+    ctrl.reset()
+    ctrl.step(m(-5.65), Setpoint(wheel_speed=-5.0, heading=0.0))
+    ctrl.step(m(-rail), Setpoint(wheel_speed=-5.0, heading=0.0))
+    assert ctrl.speed_predicted and ctrl.speed_used <= -rail
+    # a first sample at the rail has nothing to predict from: the reading is used
+    ctrl.reset()
+    ctrl.step(m(rail), sp)
+    assert not ctrl.speed_predicted and ctrl.speed_used == rail
+
+
+def test_below_the_rail_nothing_changes(robot, long_params):
+    """Readings inside the A/D range give the same torques whatever the rail."""
+    a = LongitudinalController(robot, long_params)
+    b = LongitudinalController(_with_wheel_rail(robot, 100.0), long_params)
+    rng = np.random.default_rng(7)
+    for _ in range(500):
+        x = rng.uniform([-5.6, -1.0, -0.2], [5.6, 1.0, 0.2])
+        sp = Setpoint(wheel_speed=float(rng.uniform(-5.7, 5.7)), heading=0.0)
+        assert a.step(meas(x), sp) == b.step(meas(x), sp)

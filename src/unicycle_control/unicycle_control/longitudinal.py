@@ -31,6 +31,16 @@ class LongitudinalController:
     while the output saturates in the direction the error would push it; the lead state is
     advanced with the torque actually applied.
 
+    Tachometer at its A/D rail (``robot.sensors.wheel_speed_limit``, 5.7 rad/s, ch 5): a
+    reading at the rail only says that the wheel turns at least that fast.  Taken as the
+    speed, it biases the error low (the noise above the rail is clipped away), the
+    integrator winds the wheel faster than the rail, and the loop no longer sees it: 600 s
+    at 5.7 rad/s fell after two minutes with the wheel running away.  While the reading is
+    at the rail the speed is instead the one-step prediction of the design's discrete
+    plant (``A_d``, ``B_d``: last step's speed, measured pitch rate and pitch, applied
+    torque), never below the rail.  The thesis's robot had no such guard; it says its top
+    speed was set by this saturation (ch 5).  Below the rail nothing changes.
+
     :param robot: physical parameters.
     :param params: design parameters (``longitudinal.`` in ``config/control.yaml``).
     """
@@ -49,6 +59,10 @@ class LongitudinalController:
         self._int_limit = params.integrator_limit
         self._sp_min = params.speed_setpoint_min
         self._sp_max = params.speed_setpoint_max
+        self._rail = robot.sensors.wheel_speed_limit
+        a_row = self._design.plant_a[0]
+        self._a_speed, self._a_rate, self._a_pitch = (float(x) for x in a_row)
+        self._b_speed = float(self._design.plant_b[0, 0])
         self.reset()
 
     # ----------------------------------------------------------------- read-only design
@@ -89,6 +103,16 @@ class LongitudinalController:
         return self._saturated
 
     @property
+    def speed_predicted(self) -> bool:
+        """``True`` when the last step's wheel speed was predicted: tachometer at its rail."""
+        return self._predicted
+
+    @property
+    def speed_used(self) -> float:
+        """Wheel speed the last step used [rad/s]: the reading, or the prediction at the rail."""
+        return self._speed
+
+    @property
     def fault(self) -> str:
         """Why the last step held its previous output (``''`` when it did not)."""
         return self._fault
@@ -106,6 +130,10 @@ class LongitudinalController:
         self._saturated = False
         self._fault = ''
         self._fault_count = 0
+        self._predicted = False
+        self._speed = math.nan   # speed used at the last step (nan: none yet)
+        self._rate = 0.0
+        self._pitch = 0.0
 
     # ----------------------------------------------------------------- step
     def step(self, meas: Measurement, setpoint: Setpoint) -> float:
@@ -128,6 +156,13 @@ class LongitudinalController:
             ref = self._sp_min
         elif ref > self._sp_max:
             ref = self._sp_max
+        rail = self._rail
+        predicted = (speed >= rail or speed <= -rail) and math.isfinite(self._speed)
+        if predicted:
+            pred = (self._a_speed * self._speed + self._a_rate * self._rate
+                    + self._a_pitch * self._pitch + self._b_speed * self._last)
+            speed = (pred if pred > rail else rail) if speed > 0.0 else (
+                pred if pred < -rail else -rail)
         v = self._v
         gamma = (self._n * ref - self._k_lead * v - self._k_speed * speed - self._k_rate * rate
                  - self._k_pitch * pitch - self._k_int * self._e)
@@ -148,6 +183,10 @@ class LongitudinalController:
         self._saturated = saturated
         self._fault = ''
         self._last = out
+        self._predicted = predicted
+        self._speed = speed
+        self._rate = rate
+        self._pitch = pitch
         return out
 
     def _hold(self, reason: str) -> float:
