@@ -36,10 +36,13 @@
         cruise_speed: 3.0           # rad/s, heading held
         resume_timeline: false
       station_keeping:              # hold mode: a figure-eight (unicycle_teleop/station_keeping.py)
-        wheel_speed: 1.0            # rad/s: recovers 2 deg of roll (initial_roll campaign); 0.5 does not
-        rate_fraction: 0.8          # peak heading rate 0.8 x shaping.heading_rate_limit
+        wheel_speed: 2.5            # rad/s: lowest with turntable peak <= 0.85 x limit (results page)
+        rate_fraction: 1.0          # peak heading rate 1.0 x shaping.heading_rate_limit
         max_correction: 0.15        # rad, each centre correction
         centre_periods: 4.0         # centre loop natural period, in figure periods
+        ramp_periods: 0.35          # entry: swing ramp time, figure periods (rate <= steady peak)
+        turntable_slope: -3.6       # rad/s per rad of heading turned at 2.5 rad/s (measured)
+        centring_separation: 5.0    # turntable centring 5x slower than the centre loop
         hold_at_start: false        # true: hold from step 0 (the station_keeping scenario)
 /**/teleop_keyboard:
   ros__parameters:

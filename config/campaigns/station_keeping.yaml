@@ -2,13 +2,14 @@
 # an initial roll error and through a sideways push.  Grid: 4 initial rolls x 3 pushes
 # (0.15 s at 0.9 m, 20 s into the hold, left or right at random), 3 runs each (seeds of
 # the sensor noise and gyro bias walk, and the push's side).  Judged by the scenario's
-# own criteria: no fall, the true contact point within R = 4.5 m of its start for the
-# 120 s, max |roll| 5 deg (a miss of either is a ``criteria`` failure).
+# own criteria: no fall, the true contact point within R = 14.5 m of its start for the
+# 120 s, max |roll| 5 deg, the turntable never over its 15 rad/s over-speed limit (a miss
+# of any is a ``criteria`` failure).
 name: station_keeping
 description: >
-  Hold at the start for 120 s (figure-eight at 1.0 rad/s) from an initial roll of 0-3 deg
+  Hold at the start for 120 s (figure-eight at 2.5 rad/s) from an initial roll of 0-3 deg
   and through a 40-120 N sideways push at 20 s, nonlinear plant, 3 runs per cell; pass =
-  within 4.5 m of the start, no fall.
+  within 14.5 m of the start, no fall, turntable under 15 rad/s.
 base: station_keeping
 seed: 24
 runs: 36

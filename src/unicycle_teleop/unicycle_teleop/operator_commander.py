@@ -152,6 +152,7 @@ class OperatorCommander:
         self.odometry: DeadReckoning | None = None
         self.keeper: StationKeeper | None = None
         self.pose: OdometryPose | None = None
+        self._turntable_speed = math.nan            # measured, for the hold's centring
         if period is not None and wheel_radius is not None:
             self.odometry = DeadReckoning(period, wheel_radius, initial.heading)
             self.keeper = StationKeeper(design_figure_eight(
@@ -181,6 +182,7 @@ class OperatorCommander:
         if self.odometry is None:
             return None
         self.pose = self.odometry.update(m)
+        self._turntable_speed = m.turntable_speed
         return self.pose
 
     def request_hold(self, source: str) -> bool:
@@ -233,7 +235,8 @@ class OperatorCommander:
             self._mode, self._source = 'hold', owner
             pose = self.pose
             demand = self.keeper.step(*((pose.x, pose.y, pose.speed) if pose is not None
-                                        else (0.0, 0.0, math.nan)))
+                                        else (0.0, 0.0, math.nan)),
+                                      turntable_speed=self._turntable_speed)
             self._sp = self.shaper.shape(self._sp, demand.wheel_speed, demand.heading, dt)
             self._catching_up = False
             return CommanderStatus(self._sp, self._mode, self._source, event)
