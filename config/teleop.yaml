@@ -42,7 +42,7 @@
         centre_periods: 4.0         # centre loop natural period, in figure periods
         ramp_periods: 0.35          # entry: swing ramp time, figure periods (rate <= steady peak)
         turntable_slope: -3.6       # rad/s per rad of heading turned at 2.5 rad/s (measured)
-        centring_separation: 5.0    # turntable centring 5x slower than the centre loop
+        centring_separation: 3.0    # turntable centring 3x slower than the centre loop
         hold_at_start: false        # true: hold from step 0 (the station_keeping scenario)
 /**/teleop_keyboard:
   ros__parameters:

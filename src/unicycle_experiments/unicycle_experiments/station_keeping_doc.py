@@ -10,7 +10,13 @@
 * the figure ``docs/results/station_keeping_paths.png``: both paths of those runs;
 * ``turntable``: what sets the turntable speed in the figure: the yaw momentum balance
   frame/turntable (:func:`yaw_momentum_ratio`) against runs with and without the tire's
-  yaw friction, at two periods and two wheel speeds (:data:`TURNTABLE_RUNS`).
+  yaw friction, at three wheel speeds and two periods (:data:`TURNTABLE_RUNS`);
+* ``speeds``: the hold speed's choice: the scenario at each of :data:`SPEEDS`, seeds
+  :data:`SPEED_SEEDS`, the largest turntable speed over the seeds against
+  :data:`TURNTABLE_MARGIN` of the over-speed limit;
+* ``centring``: the turntable-centring law over long holds: 400 s runs, seeds
+  :data:`SPEED_SEEDS`, at the shipped separation and at :data:`CENTRING_OFF` (practically
+  off), the period mean of the true turntable speed and its peak.
 
 ``python -m unicycle_experiments.station_keeping_doc [--write-docs]`` prints the blocks
 (and writes them and the figure).  The check compares the text exactly (lockstep runs
@@ -44,21 +50,36 @@ from .doc_blocks import repo_root, write_block
 
 __all__ = ['SCENARIO', 'RUNS', 'TURNTABLE_RUNS', 'design', 'yaw_momentum_ratio',
            'TurntableRow', 'turntable_rows', 'format_turntable', 'RunRow', 'run_rows',
+           'SPEEDS', 'SPEED_SEEDS', 'TURNTABLE_MARGIN', 'SpeedRow', 'speed_rows',
+           'format_speeds', 'CENTRING_OFF', 'CentringRow', 'centring_rows',
+           'format_centring',
            'format_design', 'format_runs', 'check_block', 'main']
 
 SCENARIO = 'station_keeping'
 #: (seed, duration [s]) of the documented runs.
 RUNS: tuple[tuple[int, float], ...] = ((1, 120.0), (2, 120.0), (3, 120.0), (1, 400.0))
 #: (wheel speed Omega_h [rad/s], rate_fraction, tire yaw friction on) of the turntable
-#: runs (seed 1, 120 s): the shipped design, a 25 % shorter period, twice the wheel
-#: speed, and the shipped design without the tire's yaw friction.
+#: runs (seed 1, 120 s): the shipped design, it without the tire's yaw friction, and
+#: slower ones, one at a 25 % longer period.
 TURNTABLE_RUNS: tuple[tuple[float, float, bool], ...] = (
-    (1.0, 0.8, True), (1.0, 1.0, True), (2.0, 0.8, True), (1.0, 0.8, False))
+    (2.5, 1.0, True), (2.5, 1.0, False), (2.0, 1.0, True), (1.0, 1.0, True),
+    (1.0, 0.8, True))
+#: Hold speeds Omega_h [rad/s] of the speed choice (``rate_fraction`` as shipped).
+SPEEDS: tuple[float, ...] = (1.0, 1.5, 2.0, 2.5, 3.0)
+#: Seeds of the speed choice.
+SPEED_SEEDS: tuple[int, ...] = (1, 2, 3, 4, 5, 6)
+#: The hold speed is the lowest whose largest turntable speed over the seeds stays
+#: below this fraction of ``plant.turntable_overspeed_limit`` [1].
+TURNTABLE_MARGIN = 0.85
+#: ``centring_separation`` of the comparison's "practically off" runs (its upper bound).
+CENTRING_OFF = 100.0
+#: Duration of the centring comparison's runs [s].
+CENTRING_DURATION = 400.0
 _MODULE = 'unicycle_experiments.station_keeping_doc'
 COMMAND = f'python -m {_MODULE} --write-docs'
 PAGE = Path('docs/results/station_keeping.md')
 FIGURE = Path('docs/results/station_keeping_paths.png')
-BLOCKS = ('design', 'runs', 'turntable')
+BLOCKS = ('design', 'runs', 'turntable', 'speeds', 'centring')
 _DEG = 180.0 / math.pi
 
 
@@ -88,6 +109,12 @@ def format_design(d: FigureEightDesign) -> str:
         ('centre loop k_e', f'{k_e:.4f} 1/s', 'centre loop k_i', f'{k_i:.5f} 1/s²'),
         ('centre loop damping', f'{DAMPING:g}', 'centre loop natural period',
          f'{2 * math.pi / d.centre_frequency:.0f} s'),
+        ('swing ramp-in time T_r', f'{d.ramp_time:.1f} s', 'ramp offset of the centre (along, across)',
+         f'({d.centre_offset[0]:.2f}, {d.centre_offset[1]:.2f}) m'),
+        ('largest distance from the entry point', f'{d.entry_distance:.2f} m',
+         'turntable slope s_t (measured)', f'{d.turntable_slope:g} rad/s per rad'),
+        ('turntable centring rate k_c', f'{d.centring_rate:.4f} 1/s',
+         'centring time constant 1/k_c', f'{1.0 / d.centring_rate:.0f} s'),
     ]
     out = ['| quantity | value | quantity | value |', '|---|---|---|---|']
     out += [f'| {a} | {b} | {c} | {e} |' for a, b, c, e in rows]
@@ -127,10 +154,11 @@ class RunRow:
 
 
 def _scenario(seed: int, duration: float, wheel_speed: float | None = None,
-              rate_fraction: float | None = None, tire_friction: bool = True) -> Scenario:
+              rate_fraction: float | None = None, tire_friction: bool = True,
+              centring_separation: float | None = None) -> Scenario:
     base = resolve_scenario(SCENARIO)
     if (seed == base.seed and duration == base.duration and wheel_speed is None
-            and rate_fraction is None and tire_friction):
+            and rate_fraction is None and tire_friction and centring_separation is None):
         return base
     doc = yaml.safe_load(base.raw_text)
     doc.update(seed=seed, duration=duration)
@@ -140,6 +168,8 @@ def _scenario(seed: int, duration: float, wheel_speed: float | None = None,
         commander['teleop.station_keeping.wheel_speed'] = wheel_speed
     if rate_fraction is not None:
         commander['teleop.station_keeping.rate_fraction'] = rate_fraction
+    if centring_separation is not None:
+        commander['teleop.station_keeping.centring_separation'] = centring_separation
     if not tire_friction:
         doc['parameters']['plant'].update({'robot.tire.coulomb_coefficient': 0.0,
                                            'robot.tire.coulomb_max': 0.0})
@@ -266,6 +296,144 @@ def format_turntable(rows: list[TurntableRow], ratio: float, limit: float) -> st
     return '\n'.join(out)
 
 
+@dataclass(frozen=True)
+class SpeedRow:
+    """The scenario at one hold speed over :data:`SPEED_SEEDS` (120 s each).
+
+    :param wheel_speed: Omega_h [rad/s]
+    :param entry_distance: the design's largest distance from the entry point [m]
+    :param truth_max: largest true distance from the start over the seeds [m]
+    :param max_abs_turntable_speed: largest over the seeds [rad/s]
+    :param overspeed_time: summed over the seeds [s]
+    :param per_heading: mean over the seeds of the slope of turntable speed on heading
+        turned [rad/s per rad]
+    :param falls: runs that fell
+    """
+
+    wheel_speed: float
+    entry_distance: float
+    truth_max: float
+    max_abs_turntable_speed: float
+    overspeed_time: float
+    per_heading: float
+    falls: int
+
+
+def speed_rows() -> list[SpeedRow]:
+    """The speed choice's runs (about 15 s of CPU in all)."""
+    files = default_params_files()
+    teleop = node_paramset(files, 'commander', TeleopParams, 'teleop')
+    robot = node_paramset(files, 'commander', RobotParams, 'robot')
+    base = resolve_scenario(SCENARIO)
+    rows = []
+    for wheel_speed in SPEEDS:
+        d = design_figure_eight(dataclasses.replace(teleop.station_keeping,
+                                                    wheel_speed=wheel_speed),
+                                teleop.shaping.heading_rate_limit, robot.wheel.radius)
+        peak = over = dist = 0.0
+        slopes, falls = [], 0
+        for seed in SPEED_SEEDS:
+            sc = _scenario(seed, base.duration, wheel_speed)
+            run = run_inprocess(files, sc)
+            metrics, _ = judge_run(sc, run.series())
+            truth = np.array([(st.x, st.y) for st in run.truth])
+            heading = np.array([st.heading for st in run.truth])
+            turntable = np.array([st.turntable_speed for st in run.truth])
+            peak = max(peak, metrics.max_abs_turntable_speed)
+            over += metrics.turntable_overspeed_time
+            dist = max(dist, float(np.max(np.hypot(*(truth - truth[0]).T))))
+            slopes.append(_fit(heading - heading[0], turntable)[0])
+            falls += int(run.fell)
+        rows.append(SpeedRow(wheel_speed=wheel_speed, entry_distance=d.entry_distance,
+                             truth_max=dist, max_abs_turntable_speed=peak,
+                             overspeed_time=over, per_heading=float(np.mean(slopes)),
+                             falls=falls))
+    return rows
+
+
+def format_speeds(rows: list[SpeedRow], limit: float, shipped: float) -> str:
+    """The speed choice as a Markdown table, the speeds under the margin below."""
+    bound = TURNTABLE_MARGIN * limit
+    out = [f'Seeds {SPEED_SEEDS[0]}–{SPEED_SEEDS[-1]}, 120 s each. Margin: max '
+           f'\|turntable\| below {TURNTABLE_MARGIN:g} × {limit:g} = {bound:.2f} rad/s.', '',
+           '| Ω_h | largest distance from the entry point (design) | max distance, truth | '
+           'max \|turntable\| | over-speed (all seeds) | turntable on heading turned | '
+           'falls |', '|---|---|---|---|---|---|---|']
+    for r in rows:
+        out.append(f'| {r.wheel_speed:g} rad/s | {r.entry_distance:.2f} m | '
+                   f'{r.truth_max:.2f} m | {r.max_abs_turntable_speed:.1f} rad/s | '
+                   f'{r.overspeed_time:.1f} s | {r.per_heading:.2f} rad/s per rad | '
+                   f'{r.falls} |')
+    under = [f'{r.wheel_speed:g}' for r in rows
+             if r.max_abs_turntable_speed < bound and r.falls == 0]
+    out += ['', f'Under the margin: {", ".join(under) or "none"} rad/s (by the largest '
+                f'turntable speed over the seeds); shipped '
+                f'`teleop.station_keeping.wheel_speed`: {shipped:g} rad/s.']
+    return '\n'.join(out)
+
+
+@dataclass(frozen=True)
+class CentringRow:
+    """One long hold of the centring comparison (true states).
+
+    :param seed: scenario seed
+    :param separation: ``centring_separation`` [1]
+    :param mean_rms: RMS of the true turntable speed's mean over one figure period [rad/s]
+    :param mean_max: largest |that mean| [rad/s]
+    :param max_abs_turntable_speed: [rad/s]
+    :param truth_max: largest true distance from the start [m]
+    :param fell: the robot fell
+    """
+
+    seed: int
+    separation: float
+    mean_rms: float
+    mean_max: float
+    max_abs_turntable_speed: float
+    truth_max: float
+    fell: bool
+
+
+def centring_rows() -> list[CentringRow]:
+    """The centring comparison (about 20 s of CPU in all)."""
+    files = default_params_files()
+    d = design()
+    shipped = d.centre_frequency / d.centring_rate
+    robot = node_paramset(files, 'commander', RobotParams, 'robot')
+    n = max(1, round(d.period * robot.sensors.sample_rate))
+    rows = []
+    for separation in (shipped, CENTRING_OFF):
+        for seed in SPEED_SEEDS:
+            sc = _scenario(seed, CENTRING_DURATION, centring_separation=separation)
+            run = run_inprocess(files, sc)
+            turntable = np.array([st.turntable_speed for st in run.truth])
+            mean = np.convolve(turntable, np.ones(n) / n, 'valid')
+            truth = np.array([(st.x, st.y) for st in run.truth])
+            rows.append(CentringRow(
+                seed=seed, separation=separation,
+                mean_rms=float(np.sqrt(np.mean(mean ** 2))),
+                mean_max=float(np.max(np.abs(mean))),
+                max_abs_turntable_speed=float(np.max(np.abs(turntable))),
+                truth_max=float(np.max(np.hypot(*(truth - truth[0]).T))), fell=run.fell))
+    return rows
+
+
+def format_centring(rows: list[CentringRow], limit: float) -> str:
+    """The centring comparison as a Markdown table."""
+    d = design()
+    out = [f'{CENTRING_DURATION:g} s holds. Centring separation {CENTRING_OFF:g}: '
+           f'1/k_c = {CENTRING_OFF / d.centre_frequency:.0f} s, practically off. '
+           f'Over-speed limit {limit:g} rad/s.', '',
+           '| centring separation | seed | period mean of the turntable: RMS | its max '
+           '\|·\| | max \|turntable\| | max distance, truth | fell |',
+           '|---|---|---|---|---|---|---|']
+    for r in rows:
+        out.append(f'| {r.separation:g} | {r.seed} | {r.mean_rms:.2f} rad/s | '
+                   f'{r.mean_max:.2f} rad/s | {r.max_abs_turntable_speed:.1f} rad/s | '
+                   f'{r.truth_max:.2f} m | {"yes" if r.fell else "no"} |')
+    return '\n'.join(out)
+
+
 def format_runs(rows: list[RunRow], radius: float) -> str:
     """The runs as a Markdown table (bound R from the scenario file)."""
     bound = resolve_scenario(SCENARIO).criteria.max_distance_from_start
@@ -323,6 +491,12 @@ def derive(name: str, rows: list[RunRow] | None = None) -> str:
         robot = node_paramset(files, 'commander', RobotParams, 'robot')
         limit = node_paramset(files, 'plant', PlantParams, 'plant').turntable_overspeed_limit
         return format_turntable(turntable_rows(), yaw_momentum_ratio(robot), limit)
+    if name in ('speeds', 'centring'):
+        files = default_params_files()
+        limit = node_paramset(files, 'plant', PlantParams, 'plant').turntable_overspeed_limit
+        if name == 'centring':
+            return format_centring(centring_rows(), limit)
+        return format_speeds(speed_rows(), limit, d.wheel_speed)
     return format_runs(rows if rows is not None else run_rows(), d.radius)
 
 
@@ -330,7 +504,7 @@ def check_block(name: str, body: str, *, fast: bool) -> list[str]:
     """Re-derive the block and compare exactly; ``fast``: the runs are not re-run."""
     if name not in BLOCKS:
         return [f'{_MODULE} writes no block {name!r} (it writes {", ".join(BLOCKS)})']
-    if fast and name in ('runs', 'turntable'):
+    if fast and name in ('runs', 'turntable', 'speeds', 'centring'):
         return []
     derived = derive(name)
     if body.strip() != derived.strip():
@@ -347,7 +521,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     rows = run_rows()
     texts = {'design': derive('design'), 'runs': derive('runs', rows),
-             'turntable': derive('turntable')}
+             'turntable': derive('turntable'), 'speeds': derive('speeds'),
+             'centring': derive('centring')}
     for name, text in texts.items():
         print(f'## {name}\n{text}\n')
     if args.write_docs:
