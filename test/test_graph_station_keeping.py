@@ -74,8 +74,10 @@ def test_the_graph_holds_as_the_in_process_runner_does(held):
     assert status and all(s == ('hold', 'timeline') for s in status)
     headings = np.array([h for (h,) in _topic(result.bag_dir, '/unicycle/setpoint',
                                               ('heading',))])
-    # the figure turns right first (heading = axis + a cos(w t)): well off 0 by 25 s
-    assert headings[0] == pytest.approx(0.0, abs=1e-3) and headings.min() < -0.5
+    # the swing is centred on the entry heading and ramps in (heading = axis + a(t) sin(w t)):
+    # it starts at rest, turns left first, well off 0 by 25 s
+    assert headings[0] == pytest.approx(0.0, abs=1e-3) and headings.max() > 0.5
+    assert abs(headings[1] - headings[0]) < 1e-3 * 0.35 / 18.2
     assert np.all(np.abs(np.diff(headings)) <= 0.35 / 18.2 * (1 + 1e-9))
 
 

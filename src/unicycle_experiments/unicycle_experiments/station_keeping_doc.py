@@ -355,9 +355,9 @@ def format_speeds(rows: list[SpeedRow], limit: float, shipped: float) -> str:
     """The speed choice as a Markdown table, the speeds under the margin below."""
     bound = TURNTABLE_MARGIN * limit
     out = [f'Seeds {SPEED_SEEDS[0]}–{SPEED_SEEDS[-1]}, 120 s each. Margin: max '
-           f'\|turntable\| below {TURNTABLE_MARGIN:g} × {limit:g} = {bound:.2f} rad/s.', '',
+           f'\\|turntable\\| below {TURNTABLE_MARGIN:g} × {limit:g} = {bound:.2f} rad/s.', '',
            '| Ω_h | largest distance from the entry point (design) | max distance, truth | '
-           'max \|turntable\| | over-speed (all seeds) | turntable on heading turned | '
+           'max \\|turntable\\| | over-speed (all seeds) | turntable on heading turned | '
            'falls |', '|---|---|---|---|---|---|---|']
     for r in rows:
         out.append(f'| {r.wheel_speed:g} rad/s | {r.entry_distance:.2f} m | '
@@ -425,7 +425,7 @@ def format_centring(rows: list[CentringRow], limit: float) -> str:
            f'1/k_c = {CENTRING_OFF / d.centre_frequency:.0f} s, practically off. '
            f'Over-speed limit {limit:g} rad/s.', '',
            '| centring separation | seed | period mean of the turntable: RMS | its max '
-           '\|·\| | max \|turntable\| | max distance, truth | fell |',
+           '\\|·\\| | max \\|turntable\\| | max distance, truth | fell |',
            '|---|---|---|---|---|---|---|']
     for r in rows:
         out.append(f'| {r.separation:g} | {r.seed} | {r.mean_rms:.2f} rad/s | '
