@@ -62,8 +62,9 @@ start-up, and ``scipy.signal`` would cost its process 0.7-2 s of import (a test 
 it against :func:`scipy.signal.place_poles`).  The corrections are clamped to ``+-e``
 and the integral stops while clamped.
 
-Inputs are the robot's own estimate and its yaw-motor tachometer only (:class:`unicycle_viz.dead_reckoning.OdometryPose`
-fields: position, heading unused, speed; the measured turntable speed), never the truth; outputs a wheel-speed and a
+Inputs are the robot's own estimate and its yaw-motor tachometer only
+(:class:`unicycle_viz.dead_reckoning.OdometryPose` fields: position, heading unused,
+speed; the measured turntable speed), never the truth; outputs a wheel-speed and a
 heading demand.  No ROS import.
 """
 
