@@ -194,11 +194,14 @@ def _nominal_path(speed: float, swing: float, frequency: float,
                   samples: int = 4096) -> np.ndarray:
     """One period of the nominal path from the crossing point, figure axes [m], (n, 2)."""
     theta = math.pi / 2 + np.linspace(0.0, 2 * math.pi, samples + 1)
-    psi = swing * np.sin(theta)
-    dt = 2 * math.pi / frequency / samples
+    return _path(speed, swing * np.sin(theta), 2 * math.pi / frequency / samples)
+
+
+def _path(speed: float, psi: np.ndarray, dt: float) -> np.ndarray:
+    """The path from the origin at ``speed`` [m/s] along headings ``psi`` [rad] sampled
+    every ``dt`` [s] (trapezoidal, as the dead reckoning), (n, 2) [m]."""
     vel = speed * np.column_stack([np.cos(psi), np.sin(psi)])
-    steps = 0.5 * dt * (vel[1:] + vel[:-1])
-    return np.vstack([np.zeros(2), np.cumsum(steps, axis=0)])
+    return np.vstack([np.zeros(2), np.cumsum(0.5 * dt * (vel[1:] + vel[:-1]), axis=0)])
 
 
 def ramp(u: float) -> float:
@@ -220,8 +223,7 @@ def _entry_path(speed: float, swing: float, frequency: float, ramp_time: float,
     t = np.arange(0.0, ramp_time + period + 0.5 * dt, dt)
     amp = swing * np.array([ramp(u) for u in t / ramp_time])
     psi = amp * np.sin(frequency * t)
-    vel = speed * np.column_stack([np.cos(psi), np.sin(psi)])
-    path = np.vstack([np.zeros(2), np.cumsum(0.5 * dt * (vel[1:] + vel[:-1]), axis=0)])
+    path = _path(speed, psi, dt)
     steady = path[t >= ramp_time]
     return path, steady[:-1].mean(axis=0), float(np.max(np.abs(np.diff(psi))) / dt)
 
