@@ -110,6 +110,23 @@ def test_hold_at_start_and_the_estimate_it_holds_at(teleop_params, limits):
     assert c.keeper.hold_point == pytest.approx((39 * DT * 3.0 * R_W, 0.0))
 
 
+def test_the_hold_centres_on_the_measured_turntable_speed(teleop_params, limits):
+    """The yaw-motor tachometer reaches the centring law: a steady turntable speed
+    turns the figure's axis once a period of samples is in, the way that removes it."""
+    c = commander(teleop_params, limits, hold_at_start=True)
+    assert c.keeper is not None
+    n = round(c.keeper.design.period / DT)
+    for k in range(n + 10):
+        status = c.step(k * DT, DT, CRUISE)
+        c.observe(Measurement(0.0, 0.0, 0.0, 0.0, 0.0, status.setpoint.wheel_speed, 2.0))
+    assert c.keeper.turntable_mean == pytest.approx(2.0)
+    # s_t < 0: a positive turntable speed turns the axis positive
+    assert c.keeper.axis > 0.0
+    assert c.keeper.axis == pytest.approx(
+        -c.keeper.design.centring_rate * 2.0 / c.keeper.design.turntable_slope * 11 * DT,
+        rel=0.2)
+
+
 def test_without_sensors_there_is_no_hold_mode(teleop_params, limits):
     c = OperatorCommander(teleop_params, limits, Setpoint(3.0, 0.0))
     assert not c.request_hold('joy')
