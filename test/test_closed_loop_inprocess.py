@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from unicycle_analysis.metrics import RunMetrics, compute_metrics
 from unicycle_analysis.verdict import Verdict, evaluate
@@ -23,8 +24,8 @@ from unicycle_bag.run_series import RunSeries
 from unicycle_model.params import RobotParams
 from unicycle_plant.friction import TireYawFriction, TurntableDriveFriction
 from unicycle_plant.params import PlantParams
-from unicycle_scenario.locate import default_params_files
-from unicycle_scenario.spec import Scenario, resolve_scenario
+from unicycle_scenario.locate import config_dir, default_params_files
+from unicycle_scenario.spec import Scenario, parse_scenario, resolve_scenario
 from unicycle_sim.inprocess import InProcessRun, node_paramset, run_inprocess
 
 DEG = math.pi / 180.0
@@ -228,3 +229,22 @@ def test_default_passes_on_the_nonlinear_plant_close_to_the_linear_one(default_b
     assert nl.rms_roll == pytest.approx(lin.rms_roll, rel=0.2)
     assert nl.max_abs_turntable_speed == pytest.approx(lin.max_abs_turntable_speed, rel=0.3)
     assert not np.array_equal(_truth_matrix(nonlinear.run), _truth_matrix(default_baseline.run))
+
+
+def test_ten_minutes_at_the_wheel_speed_a_d_limit_neither_run_away_nor_fall():
+    """600 s of ``long_run`` at 5.7 rad/s, the tachometer's A/D limit (ch 5), spin-up
+    management on (as the long-run campaign runs it): the tachometer sits at its rail for
+    much of the run, yet the wheel stays at the setpoint and the robot up.  Before the
+    speed loop predicted the speed at the rail, the wheel ran away and the robot fell after
+    about two minutes (docs/results/long_runs.md)."""
+    doc = yaml.safe_load((config_dir() / 'scenarios' / 'long_run.yaml').read_text())
+    doc['initial']['wheel_speed'] = 5.7
+    doc['parameters'] = {'lateral_controller': {'lateral.turntable_management': True}}
+    run = run_inprocess(default_params_files(), parse_scenario(yaml.safe_dump(doc)))
+    speed = np.array([t.wheel_speed for t in run.truth])
+    railed = np.mean([s.adc_wheel_saturated for s in run.truth])
+    assert not run.fell
+    assert len(run.truth) >= int(600.0 * 18.2)
+    assert railed > 0.2                                   # the rail was in play
+    assert np.max(np.abs(speed - 5.7)) < 0.3
+    assert np.max(np.abs([t.turntable_speed for t in run.truth])) < 15.0
