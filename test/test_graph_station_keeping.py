@@ -5,7 +5,8 @@ the commander's setpoints depend on the sensors it takes each step, yet the traj
 the in-process runner's bit for bit (lockstep determinism), the commander reports the
 hold, and the heading setpoint is the figure-eight's, not the timeline's constant.  And
 a program (its own DDS participant) asks for the hold on ``setpoint_in`` in a realtime
-graph and lets go of it: entered and left without a setpoint jump.
+graph and lets go of it, and so does a gamepad with its hold button on ``joy``: entered
+and left without a setpoint jump.
 """
 
 import dataclasses
@@ -116,14 +117,8 @@ def _operator(run_dir, stop, log):
         rclpy.try_shutdown(context=ctx)
 
 
-def test_setpoint_in_hold_enters_and_leaves_the_hold_in_a_realtime_graph(tmp_path):
-    teleop = load_paramset([CONFIG / 'teleop.yaml'], '/unicycle/commander', TeleopParams,
-                           'teleop')
-    scenario = dataclasses.replace(resolve_scenario('straight'), duration=18.0)
-    params = graph_node_params(scenario, tmp_path, mode='realtime')
-    log: list[str] = []
-    result = run_graph_with_operator(tmp_path, params, DOMAIN, _operator, log)
-    assert result.plant_exit == 0, result.message
+def _status_and_sequence(result):
+    """The commander's statuses in stamp order, and the sequence of (mode, source)."""
     bag = read_bag(result.bag_dir)
     status = [m for _t, m in sorted(bag.messages['/unicycle/commander/status'],
                                     key=lambda tm: tm[1].header.stamp.sec * 10**9
@@ -133,14 +128,12 @@ def test_setpoint_in_hold_enters_and_leaves_the_hold_in_a_realtime_graph(tmp_pat
         key = (m.mode, m.source)
         if not seq or seq[-1] != key:
             seq.append(key)
-    assert seq == [('timeline', 'timeline'), ('live', 'setpoint_in'), ('hold', 'setpoint_in'),
-                   ('live', 'setpoint_in'), ('failsafe', 'setpoint_in')], (seq, log)
-    entry = next(m for m in status if m.mode == 'hold')
-    assert entry.event.startswith('hold here')
-    held = [m for m in status if m.mode == 'hold']
-    assert len(held) > 4 / PERIOD_S              # held through the silence, not timed out
-    # bumpless: every step after the timeline within the slew limits, the hold's entry
-    # and exit included
+    return status, seq
+
+
+def _assert_bumpless(status, teleop):
+    """Every step after the timeline within the shaper's slew limits, the hold's entry and
+    exit included."""
     sh = teleop.shaping
     live = [m for m in status if m.mode != 'timeline']
     for a, b in zip(live, live[1:]):
@@ -151,3 +144,89 @@ def test_setpoint_in_hold_enters_and_leaves_the_hold_in_a_realtime_graph(tmp_pat
         assert abs(b.heading - a.heading) <= sh.heading_rate_limit * dt * 1.001 + 1e-9
         assert abs(math.log(b.wheel_speed / a.wheel_speed)) \
             <= max(sh.speed_rate_up, sh.speed_rate_down) * dt * 1.001 + 1e-9
+
+
+def _teleop_params():
+    return load_paramset([CONFIG / 'teleop.yaml'], '/unicycle/commander', TeleopParams,
+                         'teleop')
+
+
+def test_setpoint_in_hold_enters_and_leaves_the_hold_in_a_realtime_graph(tmp_path):
+    teleop = _teleop_params()
+    scenario = dataclasses.replace(resolve_scenario('straight'), duration=18.0)
+    params = graph_node_params(scenario, tmp_path, mode='realtime')
+    log: list[str] = []
+    result = run_graph_with_operator(tmp_path, params, DOMAIN, _operator, log)
+    assert result.plant_exit == 0, result.message
+    status, seq = _status_and_sequence(result)
+    assert seq == [('timeline', 'timeline'), ('live', 'setpoint_in'), ('hold', 'setpoint_in'),
+                   ('live', 'setpoint_in'), ('failsafe', 'setpoint_in')], (seq, log)
+    entry = next(m for m in status if m.mode == 'hold')
+    assert entry.event.startswith('hold here')
+    held = [m for m in status if m.mode == 'hold']
+    assert len(held) > 4 / PERIOD_S              # held through the silence, not timed out
+    _assert_bumpless(status, teleop)
+
+
+def _joy_operator(run_dir, stop, log, hold_button):
+    """A gamepad on ``joy``, dead-man released: the hold button pressed (hold here),
+    released, silence while holding, pressed again (let go), released, then silence."""
+    import rclpy
+    from sensor_msgs.msg import Joy
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=offset_domain(DOMAIN))
+    node = rclpy.create_node('gamepad', namespace='/unicycle', context=ctx)
+    try:
+        pub = node.create_publisher(Joy, 'joy', 10)
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and not stop.is_set():
+            report = read_run_report(run_dir)
+            if report is not None and report.status != 'starting' \
+                    and pub.get_subscription_count() >= 2:
+                break
+            time.sleep(0.05)
+
+        def joy(hold: bool) -> None:
+            msg = Joy()
+            msg.axes = [0.0] * 8
+            buttons = [0] * 12
+            buttons[hold_button] = int(hold)
+            msg.buttons = buttons
+            pub.publish(msg)
+
+        t0 = time.monotonic()
+        while not stop.is_set():
+            t = time.monotonic() - t0
+            if t < 1.0 or 1.5 <= t < 2.0 or 8.5 <= t < 9.0:
+                joy(False)
+            elif 1.0 <= t < 1.5 or 8.0 <= t < 8.5:
+                joy(True)
+            if t > 10.0:
+                break
+            time.sleep(0.05)
+        log.append(f'gamepad done at {time.monotonic() - t0:.1f} s')
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+
+
+def test_the_joy_hold_button_enters_and_leaves_the_hold_in_a_realtime_graph(tmp_path):
+    teleop = _teleop_params()
+    assert teleop.joy.hold_button >= 0
+    scenario = dataclasses.replace(resolve_scenario('straight'), duration=20.0)
+    params = graph_node_params(scenario, tmp_path, mode='realtime')
+    log: list[str] = []
+    result = run_graph_with_operator(tmp_path, params, DOMAIN, _joy_operator, log,
+                                     teleop.joy.hold_button)
+    assert result.plant_exit == 0, result.message
+    status, seq = _status_and_sequence(result)
+    # let go with no live command: the failsafe takes over from the hold, bumplessly
+    assert seq == [('timeline', 'timeline'), ('hold', 'joy'), ('failsafe', 'joy')], (seq, log)
+    entry = next(m for m in status if m.mode == 'hold')
+    assert entry.event.startswith('hold here') and entry.event.endswith('asked by joy')
+    left = next(m for m in status if m.mode == 'failsafe')
+    assert left.event.startswith('hold by joy ended'), left.event
+    held = [m for m in status if m.mode == 'hold']
+    assert len(held) > 5 / PERIOD_S              # held through the gamepad's silence
+    _assert_bumpless(status, teleop)
