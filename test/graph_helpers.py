@@ -83,6 +83,25 @@ def kill_when_stepping(run_dir, victim: str, marks: dict, steps: int = 20, timeo
     return on_started
 
 
+def wait_operator_matched(run_dir, stop, *publishers, readers: int = 2,
+                          timeout: float = 90.0) -> None:
+    """Wait, in an operator's thread, until the graph steps (its run report no longer says
+    ``starting``) and each of ``publishers`` is matched by ``readers`` subscriptions (the
+    commander and the recorder: a DDS match can take seconds on a loaded machine), or
+    ``stop`` is set, or ``timeout`` [s] has passed."""
+    import time
+
+    from unicycle_scenario.report import read_run_report
+
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and not stop.is_set():
+        report = read_run_report(run_dir)
+        if report is not None and report.status != 'starting' and \
+                all(p.get_subscription_count() >= readers for p in publishers):
+            return
+        time.sleep(0.05)
+
+
 def run_graph_with_operator(run_dir, params, domain: int, operator, *args, timeout=180.0):
     """:func:`unicycle_bringup.graph_runner.run_graph` of the default params files on test
     domain ``domain``, with ``operator(run_dir, stop, *args)`` in a thread started once the

@@ -22,7 +22,6 @@ from unicycle_bag.bag_reader import read_bag
 from unicycle_bringup.graph_runner import run_graph
 from unicycle_model.config import load_paramset
 from unicycle_scenario.locate import default_params_files
-from unicycle_scenario.report import read_run_report
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.spec import load_scenario, resolve_scenario
 from unicycle_sim.inprocess import run_inprocess
@@ -35,6 +34,7 @@ from graph_helpers import (
     inprocess_truth,
     offset_domain,
     run_graph_with_operator,
+    wait_operator_matched,
 )
 
 pytestmark = pytest.mark.graph
@@ -94,13 +94,7 @@ def _operator(run_dir, stop, log):
     node = rclpy.create_node('operator', namespace='/unicycle', context=ctx)
     try:
         pub = node.create_publisher(Setpoint, 'setpoint_in', 10)
-        deadline = time.monotonic() + 90
-        while time.monotonic() < deadline and not stop.is_set():
-            report = read_run_report(run_dir)
-            if report is not None and report.status != 'starting' \
-                    and pub.get_subscription_count() >= 2:
-                break
-            time.sleep(0.05)
+        wait_operator_matched(run_dir, stop, pub)
         t0 = time.monotonic()
         while not stop.is_set():
             t = time.monotonic() - t0
@@ -179,13 +173,7 @@ def _joy_operator(run_dir, stop, log, hold_button):
     node = rclpy.create_node('gamepad', namespace='/unicycle', context=ctx)
     try:
         pub = node.create_publisher(Joy, 'joy', 10)
-        deadline = time.monotonic() + 90
-        while time.monotonic() < deadline and not stop.is_set():
-            report = read_run_report(run_dir)
-            if report is not None and report.status != 'starting' \
-                    and pub.get_subscription_count() >= 2:
-                break
-            time.sleep(0.05)
+        wait_operator_matched(run_dir, stop, pub)
 
         def joy(hold: bool) -> None:
             msg = Joy()

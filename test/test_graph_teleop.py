@@ -20,12 +20,11 @@ import pytest
 
 from unicycle_bag.bag_reader import read_bag
 from unicycle_model.config import load_paramset
-from unicycle_scenario.report import read_run_report
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.spec import resolve_scenario
 from unicycle_teleop.teleop_params import TeleopParams
 
-from graph_helpers import CONFIG, offset_domain, run_graph_with_operator
+from graph_helpers import CONFIG, offset_domain, run_graph_with_operator, wait_operator_matched
 
 pytestmark = pytest.mark.graph
 DOMAIN = 89
@@ -51,13 +50,7 @@ def operator(tmp_path: Path, stop: threading.Event, log: list[str]) -> None:
         joy_pub = node.create_publisher(Joy, 'joy', 10)
         # the script starts once the graph steps and both inputs reach the commander and
         # the recorder (a DDS match can take seconds on a loaded machine)
-        deadline = time.monotonic() + 90
-        while time.monotonic() < deadline and not stop.is_set():
-            report = read_run_report(tmp_path)
-            if report is not None and report.status != 'starting' and \
-                    sp_pub.get_subscription_count() >= 2 and joy_pub.get_subscription_count() >= 2:
-                break
-            time.sleep(0.05)
+        wait_operator_matched(tmp_path, stop, sp_pub, joy_pub)
 
         def joy(turn=0.0, enable=1, axes=None):
             msg = Joy()

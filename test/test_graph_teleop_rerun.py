@@ -19,12 +19,11 @@ from pathlib import Path
 import pytest
 
 from unicycle_bag.bag_reader import read_bag
-from unicycle_scenario.report import read_run_report
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.spec import resolve_scenario
 from unicycle_sim.rerun import rerun
 
-from graph_helpers import offset_domain, run_graph_with_operator
+from graph_helpers import offset_domain, run_graph_with_operator, wait_operator_matched
 
 pytestmark = pytest.mark.graph
 DOMAIN = 87
@@ -44,13 +43,7 @@ def joy_operator(run_dir: Path, stop: threading.Event) -> None:
     pub = node.create_publisher(Joy, 'joy', 10)
     # the script starts once the graph steps and joy reaches the commander and the
     # recorder (a DDS match can take seconds on a loaded machine)
-    deadline = time.monotonic() + 90
-    while time.monotonic() < deadline and not stop.is_set():
-        report = read_run_report(run_dir)
-        if report is not None and report.status != 'starting' and \
-                pub.get_subscription_count() >= 2:
-            break
-        time.sleep(0.05)
+    wait_operator_matched(run_dir, stop, pub)
     try:
         t0 = time.monotonic()
         while not stop.is_set() and (t := time.monotonic() - t0) < 7.0:
