@@ -121,3 +121,64 @@ def run_graph_with_operator(run_dir, params, domain: int, operator, *args, timeo
         stop.set()
         if thread.is_alive():
             thread.join(timeout=20)
+
+
+class ClockListener:
+    """The graph's steps as a bystander hears them (a subscriber only, no publisher on the
+    graph's topics): when each ``/clock`` arrived (``arrivals``, ``time.monotonic``) and
+    its stamp (``stamps`` [ns]).
+
+    :param domain: the ROS domain (already offset: :func:`offset_domain`)
+    """
+
+    def __init__(self, domain: int) -> None:
+        import threading
+        import time
+
+        import rclpy
+        from rosgraph_msgs.msg import Clock
+
+        from unicycle_ros.qos import CLOCK_QOS
+
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node('clock_listener', context=self.context)
+        self.arrivals: list[float] = []
+        self.stamps: list[int] = []
+
+        def heard(msg: Clock) -> None:
+            self.arrivals.append(time.monotonic())
+            self.stamps.append(msg.clock.sec * 10**9 + msg.clock.nanosec)
+
+        self.node.create_subscription(Clock, '/clock', heard, CLOCK_QOS)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        from rclpy.executors import SingleThreadedExecutor
+
+        executor = SingleThreadedExecutor(context=self.context)
+        executor.add_node(self.node)
+        while not self._stop.is_set():
+            executor.spin_once(timeout_sec=0.05)
+
+    def wait_for_stamp(self, stamp_ns: int, stop, timeout: float = 60.0) -> bool:
+        """Wait until a ``/clock`` stamped at least ``stamp_ns`` has been heard (``True``),
+        ``stop()`` is true or ``timeout`` [s] has passed (``False``)."""
+        import time
+
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and not stop():
+            if self.stamps and self.stamps[-1] >= stamp_ns:
+                return True
+            time.sleep(0.005)
+        return False
+
+    def close(self) -> None:
+        import rclpy
+
+        self._stop.set()
+        self._thread.join(timeout=5)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)

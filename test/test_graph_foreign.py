@@ -27,20 +27,16 @@ import time
 from pathlib import Path
 
 import pytest
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
-from rosgraph_msgs.msg import Clock
 
 from unicycle_bag.bag_reader import read_bag
 from unicycle_bringup.graph_runner import run_graph
 from unicycle_lockstep.lockstep_master import NAME_WAIT
-from unicycle_ros.qos import CLOCK_QOS
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.report import read_run_report
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.spec import resolve_scenario
 
-from graph_helpers import bag_truth, graph_env, offset_domain
+from graph_helpers import ClockListener, bag_truth, graph_env, offset_domain
 
 pytestmark = pytest.mark.graph
 DOMAIN = 66
@@ -51,35 +47,6 @@ GID = re.compile(r'GID ([0-9a-f]{32})')
 
 def _stamp(m) -> int:
     return m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
-
-
-class ClockListener:
-    """The graph's steps as a bystander hears them: when each ``/clock`` arrived
-    (``time.monotonic``; a subscriber only, no publisher on the graph's topics)."""
-
-    def __init__(self, domain: int) -> None:
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node('clock_listener', context=self.context)
-        self.arrivals: list[float] = []
-        self.node.create_subscription(Clock, '/clock',
-                                      lambda _msg: self.arrivals.append(time.monotonic()),
-                                      CLOCK_QOS)
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._spin, daemon=True)
-        self._thread.start()
-
-    def _spin(self) -> None:
-        executor = SingleThreadedExecutor(context=self.context)
-        executor.add_node(self.node)
-        while not self._stop.is_set():
-            executor.spin_once(timeout_sec=0.05)
-
-    def close(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=5)
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
 
 def _run_with_intruder(tmp_path, mode: str, name: str, attack: str, duration: float):

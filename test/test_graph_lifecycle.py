@@ -7,6 +7,7 @@ Each test is one short run (a few seconds of lockstep or realtime).
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import signal
 import subprocess
@@ -19,16 +20,18 @@ import pytest
 import yaml
 
 from unicycle_bringup.graph_runner import DOMAIN_GAIN, PORT_BASE, run_graph
+from unicycle_model.timebase import period_ns
 from unicycle_scenario.graph import DEFAULT_GRAPH
 from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.report import read_run_report
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.spec import resolve_scenario
 
-from graph_helpers import REPO, graph_env, offset_domain
+from graph_helpers import REPO, ClockListener, graph_env, offset_domain
 
 pytestmark = pytest.mark.graph
 DOMAIN = 85
+DEFAULT_PERIOD_NS = period_ns(18.2)       # the sensors' sample rate (config/robot.yaml)
 
 
 def _wait_for_steps(run_dir: Path, steps: int, timeout: float = 60.0) -> bool:
@@ -152,6 +155,60 @@ def test_sigterm_to_the_plant_is_a_dead_time_source_without_traceback(tmp_path):
     assert 'Traceback' not in log and 'context is invalid' not in log, log[-2000:]
     from unicycle_bringup.run_cli import describe_exit
     assert describe_exit(result.plant_exit) == 'exit 143 (SIGTERM)'
+
+
+def test_a_descheduled_robot_view_is_still_recorded_at_its_stamps(tmp_path):
+    """The robot view is off the step path: a lockstep run goes on without it.  Lagging
+    more than the recorder's 1 s reorder window (tens of milliseconds of wall time in a
+    fast lockstep run), its ``/tf`` was written at its receipt position instead of its
+    stamp.  Stopped (SIGSTOP) for 40 steps, 2.2 s of log time, and resumed, every one of
+    its messages is in the bag at its stamp.  Paced at 10x real time: the stop lasts
+    about 0.2 s of wall time, well inside the DDS lease (1.5 s) that names a node gone;
+    the steps are counted on ``/clock`` by a bystander."""
+    scenario = dataclasses.replace(resolve_scenario('straight'), duration=20.0)
+    params = graph_node_params(scenario, tmp_path)
+    params['_all']['graph']['pace'] = 10.0
+    period = DEFAULT_PERIOD_NS
+    marks: dict[str, int] = {}
+    listener = ClockListener(offset_domain(DOMAIN + 1))
+    done = threading.Event()
+
+    def on_started(procs):
+        def later():
+            view = procs['robot_state']
+            if not listener.wait_for_stamp(20 * period, done.is_set):
+                return
+            view.send_signal(signal.SIGSTOP)
+            try:
+                marks['stopped'] = listener.stamps[-1] // period
+                if listener.wait_for_stamp((marks['stopped'] + 40) * period, done.is_set):
+                    marks['resumed'] = listener.stamps[-1] // period
+            finally:
+                view.send_signal(signal.SIGCONT)
+        threading.Thread(target=later, daemon=True).start()
+
+    try:
+        result = run_graph(default_params_files(), tmp_path, params,
+                           env=graph_env(DOMAIN + 1), timeout=120, on_started=on_started)
+    finally:
+        done.set()
+        listener.close()
+    assert result.plant_exit == 0, (result.message, result.logs)
+    assert marks.get('resumed', 0) - marks.get('stopped', 0) >= 40, marks
+    from rosbags.highlevel import AnyReader
+
+    from unicycle_lockstep.cdr import first_element_stamp_ns
+    logged: dict[str, list[tuple[int, int | None]]] = {'/tf': [], '/unicycle/markers': []}
+    with AnyReader([tmp_path / 'bag']) as reader:
+        for conn, log_ns, raw in reader.messages():
+            if conn.topic in logged:
+                logged[conn.topic].append((log_ns, first_element_stamp_ns(raw)))
+    steps = math.ceil(scenario.duration * 1e9 / period) + 1
+    for topic, pairs in logged.items():
+        assert [stamp for _, stamp in pairs] == [k * period for k in range(steps)], topic
+        assert [log for log, _ in pairs] == [stamp for _, stamp in pairs], topic
+    recorder_log = (tmp_path / 'logs' / 'recorder.log').read_text(errors='replace')
+    assert ' 0 late messages' in recorder_log, recorder_log[-1500:]
 
 
 def test_a_killed_realtime_recorder_leaves_a_bag_both_readers_read_as_it_is(tmp_path):

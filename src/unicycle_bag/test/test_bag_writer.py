@@ -115,6 +115,47 @@ def test_reorder_window_writes_in_stamp_order(tmp_path):
     assert stamps[:12] == sorted(stamps[:12])
 
 
+def test_a_paced_topic_lagging_past_the_window_is_still_written_at_its_stamps(tmp_path):
+    """A node off the step path (the robot view's /tf) fell more than the 1 s window behind
+    the others in a lockstep run -- tens of milliseconds of wall time -- and its message
+    was written at its receipt position, not its stamp: the watermark holds the buffer
+    until every paced topic has reached the time being written."""
+    clock, truth = TOPICS[5], TOPICS[0]
+    bag = tmp_path / 'run'
+    w = BagWriter(bag, [clock, truth], reorder_window_ns=5 * PERIOD_NS,
+                  paced_topics=[clock.name, truth.name], max_hold_ns=40 * PERIOD_NS)
+    msgs = {k: step_messages(k) for k in range(60)}
+    for k in range(30):                       # the clock runs 30 steps ahead of the truth
+        w.write(clock.name, msgs[k][clock.name], k * PERIOD_NS)
+    assert w.held_messages == 30              # nothing written: the truth has not started
+    for k in range(30, 60):
+        w.write(clock.name, msgs[k][clock.name], k * PERIOD_NS)
+        w.write(truth.name, msgs[k - 30][truth.name], (k - 30) * PERIOD_NS)
+    w.close()
+    assert w.late_messages == 0
+    read = rosbags_read(bag)
+    assert [t for t, _ in read[truth.name]] == [k * PERIOD_NS for k in range(30)]
+    assert [t for t, _ in read[clock.name]] == [k * PERIOD_NS for k in range(60)]
+
+
+def test_a_paced_topic_gone_quiet_holds_the_buffer_no_longer_than_max_hold(tmp_path):
+    clock, truth = TOPICS[5], TOPICS[0]
+    w = BagWriter(tmp_path / 'run', [clock, truth], reorder_window_ns=5 * PERIOD_NS,
+                  paced_topics=[clock.name, truth.name], max_hold_ns=40 * PERIOD_NS)
+    w.write(truth.name, step_messages(0)[truth.name], 0)          # then its node dies
+    for k in range(100):
+        w.write(clock.name, step_messages(k)[clock.name], k * PERIOD_NS)
+    assert w.held_messages == 40              # max_hold of log time, not the whole run
+    late = step_messages(1)[truth.name]
+    w.write(truth.name, late, 1 * PERIOD_NS)  # back after 99 steps: past the hold
+    w.close()
+    assert w.late_messages == 1
+    with pytest.raises(BagWriterError, match='max_hold_ns'):
+        BagWriter(tmp_path / 'b', [clock], reorder_window_ns=10, max_hold_ns=5)
+    with pytest.raises(BagWriterError, match='not among'):
+        BagWriter(tmp_path / 'c', [clock], paced_topics=['/nope'])
+
+
 def test_refuses_bad_use(tmp_path):
     (tmp_path / 'full').mkdir()
     (tmp_path / 'full' / 'x').write_text('x')

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
 from unicycle_bag.recorder_config import (
@@ -61,6 +63,9 @@ def test_scalar_parameters_are_validated():
         RecorderParams.from_mapping({}, 'recorder')
     with pytest.raises(ParameterError, match='compression'):
         RecorderParams.from_mapping({'output_dir': '/x', 'compression': 'gzip'}, 'recorder')
+    assert p.max_hold == 15.0
+    with pytest.raises(ParameterError, match='max_hold = 0.5 s: expected >= reorder_window'):
+        RecorderParams.from_mapping({'output_dir': '/x', 'max_hold': 0.5}, 'recorder')
 
 
 def test_the_recorded_topics_come_from_the_graph_with_the_qos_the_config_listed():
@@ -92,8 +97,13 @@ transient-local), in the same order."""
         'cmd_vel:geometry_msgs/msg/Twist:keep_all',
         'setpoint_in:unicycle_msgs/msg/Setpoint:keep_all',
     ]
-    assert graph_topic_entries(DEFAULT_GRAPH) == [parse_topic_entry(e) for e in listed]
-    assert topic_entries([]) == graph_topic_entries()
+    entries = graph_topic_entries(DEFAULT_GRAPH)
+    assert [dataclasses.replace(e, paced=False) for e in entries] == \
+        [parse_topic_entry(e) for e in listed]
+    assert topic_entries([]) == entries
+    # one message a step: every topic but the latched, the diagnostics and the operator ones
+    assert [e.name for e in entries if not e.paced] == [
+        '/robot_description', '/tf_static', '/diagnostics', 'joy', 'cmd_vel', 'setpoint_in']
     assert topic_entries(['truth:unicycle_msgs/msg/PlantTruth']) == \
         [parse_topic_entry('truth:unicycle_msgs/msg/PlantTruth')]
 
@@ -111,10 +121,11 @@ def test_a_far_future_wall_clock_or_zero_stamp_is_logged_at_the_graph_s_clock():
     message stamped outside the current step's window is logged at the graph's clock; the
     run's own messages (the setpoint a step ahead, a late one) keep their stamps."""
     from unicycle_bag.recorder_node import LOG_WINDOW_AHEAD, LOG_WINDOW_BEHIND, log_time_ns
-    p, now = 54_945_055, 100 * 54_945_055
+    p, now = 54_945_055, 1000 * 54_945_055
     assert log_time_ns(now, now) == now
     assert log_time_ns(now + p, now) == now + p                 # the setpoint of t_{k+1}
     assert log_time_ns(now - 3 * p, now) == now - 3 * p         # late
+    assert log_time_ns(now - 100 * p, now) == now - 100 * p     # a stream's depth late
     assert log_time_ns(now + 20 * p, now) == now                # 20 steps ahead (1.1 s)
     assert log_time_ns(1_800_000_000 * 10**9, now) == now       # wall clock in lockstep
     assert log_time_ns(0, 1_800_000_000 * 10**9) == 1_800_000_000 * 10**9   # 0 in realtime

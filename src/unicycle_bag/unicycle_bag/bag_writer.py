@@ -29,10 +29,18 @@ Surviving a kill (SIGKILL, power cut aside):
   (later than the window: a stamp from the past, e.g. a status stamped at its event, or a
   foreign publisher's stamp) is written with the newest log time written so far -- its
   receipt position -- while its publish time keeps its own stamp
-  (:attr:`BagWriter.late_messages` counts them).
+  (:attr:`BagWriter.late_messages` counts them);
+* a topic published once a step by a node off the step path (``paced_topics``: the robot
+  view's ``/tf``, whose node nobody waits for) can fall behind the others by more than the
+  window -- in a lockstep run 1 s of log time is a few tens of milliseconds of wall time,
+  one descheduling of that node.  So the buffer is also held until every paced topic has
+  reached the log time being written (a watermark), for at most ``max_hold_ns`` behind the
+  newest message (a paced topic gone quiet -- its node dead, the run over -- holds no
+  longer).
 
 What a kill loses: the messages of the chunk being filled and of the reorder buffer, i.e.
-up to ``chunk_size`` bytes plus ``reorder_window_ns`` of log time.  The process dying
+up to ``chunk_size`` bytes plus ``reorder_window_ns`` of log time (``max_hold_ns`` while
+a paced topic lags).  The process dying
 inside the one ``write`` call of a chunk (microseconds) can leave a file cut short;
 :func:`unicycle_bag.recover.recover_bag` (console script ``bag_recover``) repairs any such
 bag, and rewrites it fully indexed.  Data is not fsync'ed before :meth:`BagWriter.close`: a
@@ -43,7 +51,7 @@ from __future__ import annotations
 
 import heapq
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any, cast
@@ -220,6 +228,10 @@ class BagWriter:
     :param compression: chunk compression ``'zstd'``, ``'lz4'`` or ``'none'``
     :param reorder_window_ns: messages are held until a message ``reorder_window_ns``
         younger (log time) arrives, and written in log-time order [ns]; 0 writes at once
+    :param paced_topics: topics with one message a step (among ``topics``): messages are
+        also held until each of them has reached their log time
+    :param max_hold_ns: ... but never longer than until a message ``max_hold_ns`` younger
+        arrives [ns]; at least ``reorder_window_ns``
     :param prefixes: ament prefixes to look definitions up in (default ``AMENT_PREFIX_PATH``)
     :param storage_name: MCAP file name (default ``<directory name>_0.mcap``)
     :param custom_data: rosbag2 ``custom_data`` entries of ``metadata.yaml``
@@ -230,6 +242,7 @@ class BagWriter:
     def __init__(self, directory: str | Path, topics: Sequence[TopicSpec], *,
                  chunk_size: int = 32 * 1024, compression: str = 'zstd',
                  reorder_window_ns: int = 1_000_000_000,
+                 paced_topics: Iterable[str] = (), max_hold_ns: int = 15_000_000_000,
                  prefixes: Sequence[str | Path] | None = None, storage_name: str | None = None,
                  custom_data: Mapping[str, str] | None = None) -> None:
         self.directory = Path(directory)
@@ -242,6 +255,13 @@ class BagWriter:
             raise BagWriterError(f'chunk_size = {chunk_size} bytes; expected >= 1024')
         if reorder_window_ns < 0:
             raise BagWriterError(f'reorder_window_ns = {reorder_window_ns}; expected >= 0')
+        if max_hold_ns < reorder_window_ns:
+            raise BagWriterError(f'max_hold_ns = {max_hold_ns}; expected >= reorder_window_ns '
+                                 f'= {reorder_window_ns}')
+        paced = set(paced_topics)
+        if not paced <= set(names):
+            raise BagWriterError(f'paced topics {sorted(paced - set(names))} are not among '
+                                 f'the topics')
         compressions = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4,
                         'none': CompressionType.NONE}
         if compression not in compressions:
@@ -254,6 +274,9 @@ class BagWriter:
                       else type_description_hash(t.type, prefixes))
             for t in topics)
         self.reorder_window_ns = int(reorder_window_ns)
+        self.max_hold_ns = int(max_hold_ns)
+        #: newest log time of each paced topic (-1: none yet); the watermark is their minimum
+        self._paced_newest: dict[str, int] = dict.fromkeys(sorted(paced), -1)
         self.custom_data = dict(custom_data or {})
         self.directory.mkdir(parents=True, exist_ok=True)
         self.storage_path = self.directory / (storage_name or f'{self.directory.name}_0.mcap')
@@ -312,7 +335,13 @@ class BagWriter:
         heapq.heappush(self._heap, (log_time_ns, self._sequence, topic, bytes(cdr), publish))
         if log_time_ns > self._newest:
             self._newest = log_time_ns
-        self._release(self._newest - self.reorder_window_ns)
+        paced = self._paced_newest
+        if paced.get(topic, log_time_ns) < log_time_ns:
+            paced[topic] = log_time_ns
+        up_to = self._newest - self.reorder_window_ns
+        if paced:
+            up_to = max(min(up_to, min(paced.values())), self._newest - self.max_hold_ns)
+        self._release(up_to)
 
     def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
         """Write an MCAP metadata record (at once, outside the chunks).

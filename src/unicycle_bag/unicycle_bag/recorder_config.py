@@ -10,7 +10,9 @@ Parameters of node ``recorder`` (all read-only):
 ``recorder.topics`` (string array, optional)
     empty or absent (the default): every topic of the graph,
     :meth:`unicycle_scenario.graph.Graph.recorded_topics`, with the recorder's QoS of each
-    topic's QoS class (:data:`RECORDER_QOS`, :func:`graph_topic_entries`).  Given, it
+    topic's QoS class (:data:`RECORDER_QOS`, :func:`graph_topic_entries`); the topics of
+    the classes :data:`PACED_CLASSES` (one message a step) hold the bag's reorder buffer
+    until each has reached the log time being written.  Given, it
     overrides that list: one entry per topic, ``"name:pkg/msg/Type"`` or
     ``"name:pkg/msg/Type:qos"``; ``qos`` is
     a comma-separated list of ``reliable | best_effort``, ``volatile | transient_local``,
@@ -26,7 +28,8 @@ Parameters of node ``recorder`` (all read-only):
     scenario of the run).
 ``recorder.run_info`` (string array)
     extra ``"key=value"`` entries of that record (e.g. ``"seed=1"``, ``"mode=lockstep"``).
-``recorder.chunk_size``, ``recorder.reorder_window``, ``recorder.compression``
+``recorder.chunk_size``, ``recorder.reorder_window``, ``recorder.max_hold``,
+``recorder.compression``
     see :class:`RecorderParams`.
 
 At close the recorder also stores the time source's end-of-run report (the
@@ -46,7 +49,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from unicycle_model.config import ConfigError
-from unicycle_model.paramset import ParamSet, param
+from unicycle_model.paramset import ParameterError, ParamSet, param
 from unicycle_scenario.bag_format import FILE_KEY_PREFIX, RUN_REPORT_KEY
 from unicycle_scenario.graph import DEFAULT_GRAPH, Graph
 
@@ -54,7 +57,8 @@ from .bag_writer import QosSpec
 from .msg_definitions import MessageDefinitionError, normalize_type
 
 __all__ = ['RecorderParams', 'TopicEntry', 'parse_topic_entry', 'parse_run_info', 'run_metadata',
-           'RECORDER_QOS', 'graph_topic_entries', 'topic_entries', 'run_report_text']
+           'RECORDER_QOS', 'PACED_CLASSES', 'graph_topic_entries', 'topic_entries',
+           'run_report_text']
 
 #: The recorder's subscription QoS for each QoS class of :data:`unicycle_scenario.graph.QOS_CLASS`:
 #: the class's reliability and durability, and ``keep_all`` history so that the recorder may
@@ -75,6 +79,12 @@ RECORDER_QOS: dict[str, QosSpec] = {
                        history='keep_all', depth=100),
 }
 
+#: The QoS classes whose topics carry one message a step (``/clock``, the setpoint, every
+#: ``stream``): the bag writer's paced topics (:class:`~unicycle_bag.bag_writer.BagWriter`),
+#: so that a node off the step path lagging behind (the robot view) is still written at
+#: its stamps.
+PACED_CLASSES = frozenset({'clock', 'setpoint', 'stream'})
+
 
 @dataclass(frozen=True)
 class RecorderParams(ParamSet):
@@ -91,8 +101,19 @@ class RecorderParams(ParamSet):
                                   doc='messages are held this long (log time) and written '
                                       'in stamp order',
                                   source='design: a few lockstep periods of slack')
+    max_hold: float = param('s', 0.0, 600.0, default=15.0,
+                            doc='while a topic published every step lags, messages are '
+                                'held up to this long (log time) for it; at least '
+                                'reorder_window',
+                            source='design: beyond the 10 s a late message keeps its stamp '
+                                   '(recorder_node.LOG_WINDOW_BEHIND)')
     compression: str = param('', doc='MCAP chunk compression', source='design',
                              choices=('zstd', 'lz4', 'none'), default='zstd')
+
+    def validate(self) -> None:
+        if self.max_hold < self.reorder_window:
+            raise ParameterError(f'max_hold = {self.max_hold} s: expected >= reorder_window '
+                                 f'= {self.reorder_window} s')
 
 
 @dataclass(frozen=True)
@@ -102,6 +123,8 @@ class TopicEntry:
     name: str
     type: str
     qos: QosSpec
+    #: one message a step (a :data:`PACED_CLASSES` topic of the graph)
+    paced: bool = False
 
 
 def parse_topic_entry(entry: str, key: str = 'recorder.topics') -> TopicEntry:
@@ -146,7 +169,8 @@ def parse_topic_entry(entry: str, key: str = 'recorder.topics') -> TopicEntry:
 def graph_topic_entries(graph: Graph = DEFAULT_GRAPH) -> list[TopicEntry]:
     """One entry per topic of ``graph`` (:meth:`~unicycle_scenario.graph.Graph.recorded_topics`),
     with the recorder's QoS of the topic's class (:data:`RECORDER_QOS`)."""
-    return [TopicEntry(name, normalize_type(type_name), RECORDER_QOS[qos_class])
+    return [TopicEntry(name, normalize_type(type_name), RECORDER_QOS[qos_class],
+                       qos_class in PACED_CLASSES)
             for name, type_name, qos_class in graph.recorded_topics()]
 
 

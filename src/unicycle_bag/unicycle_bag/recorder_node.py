@@ -118,9 +118,11 @@ REPEAT_WINDOW = 256
 #: a message stamped up to this far after the newest /clock is logged at its stamp [ns]
 #: (the commander's setpoint runs one step, 55 ms, ahead)
 LOG_WINDOW_AHEAD = 250_000_000
-#: ... and up to this far before it [ns] (a late message of a lagging participant; a
-#: status stamped at its event; realtime commands are stale after 3 periods)
-LOG_WINDOW_BEHIND = 2_000_000_000
+#: ... and up to this far before it [ns]: a late message of a lagging participant (the
+#: robot view, off the step path, can lag a fast lockstep run by the 100-message depth of
+#: a stream, 5.5 s of steps; the bag writer holds its reorder buffer for it,
+#: ``recorder.max_hold``), a status stamped at its event
+LOG_WINDOW_BEHIND = 10_000_000_000
 
 
 def log_time_ns(stamp_ns: int | None, clock_ns: int, also: Sequence[int] = ()) -> int:
@@ -203,6 +205,7 @@ class RecorderNode(Node):
 
         self._subscriptions_by_topic: dict[str, Any] = {}
         specs: list[TopicSpec] = []
+        paced: list[str] = []        # one message a step: they hold the reorder buffer
         self._stamped: dict[str, Any] = {}          # topic -> its stamp reader, or None
         self._repeats: dict[str, RepeatFilter | None] = {}
         self.repeats = 0
@@ -222,6 +225,8 @@ class RecorderNode(Node):
             self._subscriptions_by_topic[topic] = self.create_subscription(
                 cls, topic, partial(self._on_message, topic), qos_profile(entry.qos), raw=True)
             specs.append(TopicSpec(topic, entry.type, entry.qos))
+            if entry.paced:
+                paced.append(topic)
             external = entry.name in T.OPERATOR_INPUTS
             self._repeats[topic] = None if external else RepeatFilter()
             try:
@@ -237,7 +242,9 @@ class RecorderNode(Node):
         try:
             self.writer = BagWriter(output_dir, specs, chunk_size=params.chunk_size,
                                     compression=params.compression,
-                                    reorder_window_ns=int(params.reorder_window * 1e9))
+                                    reorder_window_ns=int(params.reorder_window * 1e9),
+                                    paced_topics=paced,
+                                    max_hold_ns=int(params.max_hold * 1e9))
         except (BagWriterError, MessageDefinitionError, OSError) as err:
             raise ConfigError(f'recorder.output_dir = {output_dir!r}: {err}') from None
         self.writer.add_metadata(RUN_METADATA_NAME, metadata)
