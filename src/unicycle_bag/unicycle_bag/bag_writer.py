@@ -35,8 +35,8 @@ Surviving a kill (SIGKILL, power cut aside):
   window -- in a lockstep run 1 s of log time is a few tens of milliseconds of wall time,
   one descheduling of that node.  So the buffer is also held until every paced topic has
   reached the log time being written (a watermark), for at most ``max_hold_ns`` behind the
-  newest message (a paced topic gone quiet -- its node dead, the run over -- holds no
-  longer).
+  newest message (a paced topic not heard yet or gone quiet -- its node not started or
+  dead, the run over -- holds no longer).
 
 What a kill loses: the messages of the chunk being filled and of the reorder buffer, i.e.
 up to ``chunk_size`` bytes plus ``reorder_window_ns`` of log time (``max_hold_ns`` while
