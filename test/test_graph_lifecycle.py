@@ -164,8 +164,10 @@ def test_a_descheduled_robot_view_is_still_recorded_at_its_stamps(tmp_path):
     stamp.  Stopped (SIGSTOP) for 40 steps, 2.2 s of log time, and resumed, every one of
     its messages is in the bag at its stamp.  Paced at 10x real time: the stop lasts
     about 0.2 s of wall time, well inside the DDS lease (1.5 s) that names a node gone;
-    the steps are counted on ``/clock`` by a bystander."""
-    scenario = dataclasses.replace(resolve_scenario('straight'), duration=20.0)
+    the steps are counted on ``/clock`` by a bystander, who stops the view at the first
+    step it hears (its DDS discovery of the plant takes its own time: the run lasts 6 s
+    of wall time so that it has most of them)."""
+    scenario = dataclasses.replace(resolve_scenario('straight'), duration=60.0)
     params = graph_node_params(scenario, tmp_path)
     params['_all']['graph']['pace'] = 10.0
     period = DEFAULT_PERIOD_NS
@@ -176,7 +178,7 @@ def test_a_descheduled_robot_view_is_still_recorded_at_its_stamps(tmp_path):
     def on_started(procs):
         def later():
             view = procs['robot_state']
-            if not listener.wait_for_stamp(20 * period, done.is_set):
+            if not listener.wait_for_stamp(0, done.is_set):
                 return
             view.send_signal(signal.SIGSTOP)
             try:
@@ -194,7 +196,8 @@ def test_a_descheduled_robot_view_is_still_recorded_at_its_stamps(tmp_path):
         done.set()
         listener.close()
     assert result.plant_exit == 0, (result.message, result.logs)
-    assert marks.get('resumed', 0) - marks.get('stopped', 0) >= 40, marks
+    assert 'stopped' in marks, 'the bystander heard no /clock before the run ended'
+    assert marks.get('resumed', 0) - marks['stopped'] >= 40, marks
     from rosbags.highlevel import AnyReader
 
     from unicycle_lockstep.cdr import first_element_stamp_ns

@@ -204,3 +204,39 @@ def test_without_a_run_id_the_gate_checks_none():
     gate = StampGate(['cmd'], lambda s, got: fired.append(got), run_id=0)
     gate.put('cmd', 10, 'x', run_id=123)
     assert len(fired) == 1 and gate.refused == 0
+
+
+def test_in_order_a_newer_complete_stamp_waits_for_the_older_ones():
+    """An observer's backlog whose steps complete out of order: every one fires, in
+    order (the default gate drops the older ones, as a participant must)."""
+    fired, refused = [], []
+    gate = StampGate(['imu', 'js'], lambda s, got: fired.append(s), in_order=True,
+                     on_refuse=lambda n, s, r: refused.append(s))
+    for k in range(1, 6):
+        gate.put('imu', k, f'i{k}')
+    for k in (3, 5, 2, 1, 4):                     # js of the backlog out of order
+        gate.put('js', k, f'j{k}')
+    assert fired == [1, 2, 3, 4, 5] and refused == []
+    default, dropped = [], []
+    gate = StampGate(['imu', 'js'], lambda s, got: default.append(s),
+                     on_refuse=lambda n, s, r: dropped.append(s))
+    for k in range(1, 6):
+        gate.put('imu', k, f'i{k}')
+    for k in (3, 5, 2, 1, 4):
+        gate.put('js', k, f'j{k}')
+    assert default == [3, 5] and sorted(set(dropped)) == [1, 2, 4]
+
+
+def test_in_order_beyond_max_pending_the_oldest_incomplete_stamp_is_dropped():
+    fired, refused = [], []
+    gate = StampGate(['imu', 'js'], lambda s, got: fired.append(s), in_order=True,
+                     max_pending=4, on_refuse=lambda n, s, r: refused.append((s, r)))
+    gate.put('imu', 1, 'i1')                      # its js is lost
+    for k in range(2, 6):
+        gate.put('imu', k, f'i{k}')
+        gate.put('js', k, f'j{k}')
+    # 2-4 waited behind 1 until a fifth stamp overflowed the gate; then 1 went, they fired
+    assert fired == [2, 3, 4, 5] and refused == [(1, refused[0][1])]
+    assert 'the oldest one is dropped' in refused[0][1]
+    gate.put('js', 1, 'j1')                       # the lost input, too late: ignored
+    assert fired == [2, 3, 4, 5] and gate.pending_stamps == []

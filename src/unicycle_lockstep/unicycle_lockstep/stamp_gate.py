@@ -30,6 +30,12 @@ Foreign or malformed stamps never stall the gate:
   (in lockstep the graph's own setpoint runs a step ahead, so a foreign one comes later);
 * at most ``max_pending`` stamps are held; beyond that the farthest-future ones are
   dropped, reported, so never-reached stamps cannot grow memory;
+* ``in_order`` (an observer off the step path, in lockstep: the robot view): a newer
+  complete stamp waits for the older ones instead of dropping them, and every stamp fires
+  in order; beyond ``max_pending`` the *oldest* incomplete one is dropped.  An observer
+  lagging behind a lockstep run catches up on a backlog, and once (the robot view
+  stopped for 40 steps on a loaded machine) newer steps of it completed before older
+  ones: dropping the older lost 34 of the 40 views;
 * "latest" inputs (the setpoint in realtime) keep the few newest values by stamp; a step
   uses the newest one stamped at or before the step (a setpoint applies from its stamp
   on), and waits while there is none.
@@ -91,6 +97,8 @@ class StampGate:
     :param on_refuse: ``on_refuse(name, stamp_ns, reason)`` for every input refused or
         dropped (another run's, off the grid, never completed, beyond ``max_pending``)
     :param run_id: the run's id (``graph.run_id``); 0: not checked
+    :param in_order: fire every stamp, in order, a newer complete one waiting for the
+        older ones (see the module docstring)
     """
 
     def __init__(self, exact: Sequence[str], on_step: Callable[[int, dict[str, Any]], None],
@@ -99,7 +107,7 @@ class StampGate:
                  tolerance_ns: int = DEFAULT_TOLERANCE_NS,
                  max_pending: int = DEFAULT_MAX_PENDING,
                  on_refuse: Callable[[str, int, str], None] | None = None,
-                 run_id: int = 0) -> None:
+                 run_id: int = 0, in_order: bool = False) -> None:
         if not exact:
             raise ValueError('a StampGate needs at least one exact input')
         if max_pending < 2:
@@ -118,6 +126,8 @@ class StampGate:
         self._latest: dict[str, list[tuple[int, Any]]] = {n: [] for n in self._latest_names}
         self.last_stamp: int | None = None
         self.refused = 0          # inputs refused or dropped so far
+        self._in_order = in_order
+        self._floor: int | None = None      # in_order: the newest stamp dropped
 
     def set_grid(self, period_ns: int) -> None:
         """Set the step grid [ns] (before the first input)."""
@@ -162,6 +172,8 @@ class StampGate:
             if stamp == self.last_stamp and name == self._trigger and self._on_repeat:
                 self._on_repeat(stamp)
             return  # late or repeated input for a step already computed
+        if self._floor is not None and stamp <= self._floor:
+            return  # an input of a step dropped (in_order)
         have = self._pending.setdefault(stamp, {})
         if name in have:                 # the first message of a (name, stamp) is kept
             if have[name] != msg:
@@ -170,6 +182,13 @@ class StampGate:
             return
         have[name] = msg
         while len(self._pending) > self._max_pending:
+            if self._in_order:
+                old = min(self._pending)
+                self._floor = old if self._floor is None else max(self._floor, old)
+                for n in self._pending.pop(old):
+                    self._refuse(n, old, f'more than {self._max_pending} stamps pending: '
+                                         'the oldest one is dropped')
+                continue
             far = max(self._pending)
             for n in self._pending.pop(far):
                 self._refuse(n, far, f'more than {self._max_pending} stamps pending: the '
@@ -217,6 +236,16 @@ class StampGate:
         return {**have, **extra}
 
     def _flush(self) -> None:
+        if self._in_order:
+            while self._pending:
+                oldest = min(self._pending)
+                got = self._complete(oldest)
+                if got is None:
+                    return
+                del self._pending[oldest]
+                self.last_stamp = oldest
+                self._on_step(oldest, got)
+            return
         ready = [s for s in sorted(self._pending, reverse=True) if self._complete(s) is not None]
         if not ready:
             return

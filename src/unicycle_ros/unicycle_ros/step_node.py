@@ -38,7 +38,7 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu, JointState
 
 from unicycle_lockstep.cdr import stamp_ns as cdr_stamp_ns
-from unicycle_lockstep.stamp_gate import FOREIGN_RUN, StampGate
+from unicycle_lockstep.stamp_gate import DEFAULT_MAX_PENDING, FOREIGN_RUN, StampGate
 from unicycle_lockstep.step_inputs import (
     measurement_from_cdr,
     measurement_from_msgs,
@@ -83,6 +83,15 @@ class SensorStepNode(GraphNode):
     :param inputs: further stamped inputs by name (e.g. ``{'gamma_gs': Input(...)}``).
     """
 
+    #: most steps whose inputs are held at once (:class:`~unicycle_lockstep.stamp_gate.
+    #: StampGate`); beyond it the farthest-future step is dropped.  A participant of the
+    #: step holds one or two; an observer off the step path overrides it
+    MAX_PENDING = DEFAULT_MAX_PENDING
+    #: lockstep: fire every step in order, a newer complete one waiting for older ones
+    #: (:class:`~unicycle_lockstep.stamp_gate.StampGate` ``in_order``), as an observer
+    #: may; a participant's older incomplete step can never complete
+    IN_ORDER = False
+
     def __init__(self, name: str, use_setpoint: bool = False,
                  inputs: dict[str, Input] | None = None) -> None:
         super().__init__(name)
@@ -95,7 +104,9 @@ class SensorStepNode(GraphNode):
                 self, SetpointLimits, 'setpoint_limits').value
             (exact if self.lockstep else latest).append(T.SETPOINT)
         self._gate = StampGate(exact, self._on_step, latest=latest, on_repeat=self._on_repeat,
-                               on_refuse=self._on_refuse, run_id=self.graph.run_id)
+                               on_refuse=self._on_refuse, run_id=self.graph.run_id,
+                               max_pending=self.MAX_PENDING,
+                               in_order=self.IN_ORDER and self.lockstep)
         self._gridded = False
         self._refusals = 0
         self._cache: list[tuple[Publisher, Any]] = []

@@ -35,7 +35,7 @@ from unicycle_msgs.msg import PlantTruth
 from unicycle_ros.convert import truth_from_msg
 from unicycle_ros.node import main_for
 from unicycle_ros.params import declare_params
-from unicycle_ros.qos import qos_for
+from unicycle_ros.qos import STREAM_QOS, qos_for
 from unicycle_ros.step_node import Input, SensorStepNode
 from unicycle_scenario import topics as T
 
@@ -53,6 +53,13 @@ class RobotStateNode(SensorStepNode):
     NODE_NAME = 'robot_state'
     #: on a stop signal, handle the queued steps before exiting (unicycle_ros.node)
     DRAIN_ON_STOP = True
+    #: off the step path it may lag a fast lockstep run by as many steps as a stream
+    #: holds; its backlog arrives one input after the other, so every lagging step is
+    #: pending at once (with the participants' 16, a 40-step lag lost 5 steps' views)
+    MAX_PENDING = STREAM_QOS.depth + 2
+    #: ... and in lockstep it shows every step, in order, its backlog's inputs arriving in
+    #: any order
+    IN_ORDER = True
 
     def __init__(self) -> None:
         super().__init__(self.NODE_NAME, use_setpoint=True,
