@@ -19,6 +19,7 @@ import pytest
 import yaml
 
 from unicycle_analysis.metrics import RunMetrics, compute_metrics
+from unicycle_analysis.summary import judge_run
 from unicycle_analysis.verdict import Verdict, evaluate
 from unicycle_bag.run_series import RunSeries
 from unicycle_model.params import RobotParams
@@ -229,6 +230,21 @@ def test_default_passes_on_the_nonlinear_plant_close_to_the_linear_one(default_b
     assert nl.rms_roll == pytest.approx(lin.rms_roll, rel=0.2)
     assert nl.max_abs_turntable_speed == pytest.approx(lin.max_abs_turntable_speed, rel=0.3)
     assert not np.array_equal(_truth_matrix(nonlinear.run), _truth_matrix(default_baseline.run))
+
+
+@pytest.mark.parametrize('name', ['long_run', 'long_run_wander'])
+def test_the_ten_minute_scenarios_pass_as_shipped(name):
+    """The ten-minute scenarios as a user runs them (``make sim SCENARIO=long_run``, default
+    compensator): they turn the spin-up management on, which keeps the turntable below its
+    over-speed limit for 600 s; without it both fail on the turntable
+    (docs/results/long_runs.md)."""
+    scenario = resolve_scenario(name)
+    assert scenario.node_params['lateral_controller']['lateral.turntable_management'] is True
+    run = run_inprocess(default_params_files(), scenario)
+    metrics, verdict = judge_run(scenario, run.series())
+    assert verdict.passed, verdict.reasons
+    assert not run.fell
+    assert metrics.max_abs_turntable_speed < 15.0
 
 
 def test_ten_minutes_at_the_wheel_speed_a_d_limit_neither_run_away_nor_fall():
