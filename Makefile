@@ -38,10 +38,13 @@ teleop: setup
 	@$(ENV) && python -m unicycle_bringup.teleop_cli --mode $(MODE) \
 	  $(if $(filter 0,$(VIEWER)),--no-viewer) $(if $(VIEWER_PORT),--viewer-port $(VIEWER_PORT))
 
+# chromium and ffmpeg (Debian), which the browser and MP4 tests drive, installed where missing
 test: setup
+	@tools/install-test-tools.sh
 	@$(ENV) && tools/run-tests.sh
 
 test-fast: setup
+	@tools/install-test-tools.sh
 	@$(ENV) && tools/run-tests.sh --fast
 
 lint: setup

@@ -8,16 +8,15 @@ a screenshot, evaluate JavaScript, and collect what the console reported (``cons
 uncaught exceptions, the browser's own error log: a failed load, a refused request) and
 every request the page made.
 
-:func:`chromium_or_skip` finds the browser; where it is missing the test is skipped on a
-developer's machine, and fails under CI (``CI`` set), whose set-up installs it
-(``.ci/run``): a browser test never passes by not running.
+:func:`chromium_path` finds the browser; where it is missing the test fails, naming what
+to install (``make test`` installs it first: ``tools/install-test-tools.sh``): a browser
+test never passes by not running.
 """
 
 from __future__ import annotations
 
 import contextlib
 import json
-import os
 import shutil
 import subprocess
 import tempfile
@@ -37,23 +36,20 @@ FLAGS = ('--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-
          '--remote-debugging-port=0')
 
 
-def chromium_or_skip() -> str:
-    """The browser's path; skip (fail under CI) when there is none."""
+def chromium_path() -> str:
+    """The browser's path; the test fails when there is none."""
     for name in CANDIDATES:
         found = shutil.which(name)
         if found:
             return found
-    message = ('no Chromium on PATH (Debian: apt-get install chromium); .ci/run installs it '
-               'for CI')
-    if os.environ.get('CI'):
-        pytest.fail(message)
-    pytest.skip(message)
+    pytest.fail('no Chromium on PATH (Debian: apt-get install chromium; '
+                'tools/install-test-tools.sh, which make test runs, installs it)')
 
 
 class Chromium:
     """One headless browser with one page (a context manager).
 
-    :param executable: the browser (:func:`chromium_or_skip`)
+    :param executable: the browser (:func:`chromium_path`)
     :param width: window width [px]
     :param height: window height [px]
     """

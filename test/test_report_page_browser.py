@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from chromium_cdp import Chromium, chromium_or_skip
+from chromium_cdp import Chromium, chromium_path
 
 from graph_helpers import REPO, offset_domain
 
@@ -50,7 +50,7 @@ def _run_dir(tmp_path: Path) -> Path:
 
 
 def test_the_runners_report_page_renders_animates_and_logs_no_error(tmp_path):
-    browser = chromium_or_skip()
+    browser = chromium_path()
     page = _run_dir(tmp_path) / 'report.html'
     with Chromium(browser) as chrome:
         chrome.open(page.as_uri())

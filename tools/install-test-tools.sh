@@ -2,7 +2,8 @@
 # The programs some tests drive, from Debian's packages, installed where missing:
 # chromium (test/test_report_page_browser.py: the report page in a real browser) and ffmpeg
 # (analyze --animation run.mp4).  Needs root and apt-get (CI has both); elsewhere it says
-# what to install.  Usage: tools/install-test-tools.sh
+# what to install and exits 1.  make test and make test-fast run it first.
+# Usage: tools/install-test-tools.sh
 set -euo pipefail
 missing=()
 command -v chromium >/dev/null 2>&1 || missing+=(chromium)

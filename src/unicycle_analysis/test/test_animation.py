@@ -77,8 +77,10 @@ def test_mp4_without_ffmpeg_is_a_clear_error(tmp_path, monkeypatch):
     assert not (tmp_path / 'run.mp4').exists()
 
 
-@pytest.mark.skipif(A.shutil.which('ffmpeg') is None, reason='ffmpeg not installed')
 def test_mp4_with_ffmpeg(tmp_path):
+    if A.shutil.which('ffmpeg') is None:
+        pytest.fail('ffmpeg not installed (Debian: apt-get install ffmpeg; '
+                    'tools/install-test-tools.sh, which make test runs, installs it)')
     path = render_animation(make_run(n=40), GEO, tmp_path / 'run.mp4', fps=5.0, speed=1.0,
                             dpi=40)
     assert path.read_bytes()[4:8] == b'ftyp'                         # an MP4 container
