@@ -55,15 +55,18 @@ def test_process_cpu_time_counts_a_child_s_work_and_not_its_sleep():
 
 _FAKE_TIME_SOURCE = '''#!{python}
 """Stand-in time source: reads its run.report_file from the last params file, reports
-stepping, then a complete run, and exits 0 (what the plant node does, without DDS)."""
-import sys, time
+stepping, then a complete run, and exits 0 (what the plant node does, without DDS).
+The stepping report is a named pipe: it is written once the runner reads it, so the
+complete report cannot come before the runner has seen the stepping one."""
+import os, sys
 import yaml
 from unicycle_scenario.report import RunReport, write_run_report
 params = yaml.safe_load(open(sys.argv[-1]))['/**/plant']['ros__parameters']['run']
 assert isinstance(params['participants'], list), params['participants']
-write_run_report(params['report_file'],
-                 RunReport('stepping', participants=tuple(params['participants'])))
-time.sleep(0.5)
+os.mkfifo(params['report_file'])
+with open(params['report_file'], 'w') as fifo:        # opens when the runner reads
+    fifo.write(RunReport('stepping', participants=tuple(params['participants'])).to_yaml())
+os.remove(params['report_file'])
 write_run_report(params['report_file'], RunReport('complete', exit_code=0, steps=10,
                  sim_time=0.5, wall_time=0.25, real_time_factor=2.0,
                  participants=tuple(params['participants'])))
