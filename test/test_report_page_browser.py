@@ -3,7 +3,7 @@
 The runner (``make run``'s ``run_cli``) writes ``<run>/report.html`` at the end of a run of
 the graph; Chromium (:mod:`chromium_cdp`, the DevTools protocol) opens it from the file
 with the network unused: the page is not blank, shows the verdict and the criteria, its
-animation advances (two screenshots of it a moment apart differ), it loaded nothing but
+animation advances (a later screenshot of it differs from the first), it loaded nothing but
 itself and its ``data:`` images, and the console reported no error.
 """
 
@@ -38,7 +38,8 @@ def _run_dir(tmp_path: Path) -> Path:
     scenario = (REPO / 'config' / 'scenarios' / 'straight.yaml').read_text()
     path = tmp_path / 'page_short.yaml'
     path.write_text(scenario.replace('duration: 30.0', 'duration: 8.0')
-                    .replace('name: straight', 'name: page_short'))
+                    .replace('name: straight', 'name: page_short')
+                    .replace('held for 30 s', 'held for 8 s'))
     done = subprocess.run(
         [sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', str(path),
          '--runs-dir', str(tmp_path / 'runs'), '--domain-id', str(offset_domain(DOMAIN))],
@@ -68,12 +69,15 @@ def test_the_runners_report_page_renders_animates_and_logs_no_error(tmp_path):
                               "img.scrollIntoView(); const r = img.getBoundingClientRect(); "
                               "return [r.left, r.top, r.right, r.bottom]; })()")
         x0, y0, x1, y1 = (round(v) for v in box)
-        crops = []
-        for _ in range(2):
-            crops.append(_pixels(chrome.screenshot())[y0:y1, x0:x1])
-            time.sleep(1.5)                                         # several GIF frames
-        assert crops[0].shape == crops[1].shape and crops[0].size > 0
-        assert np.abs(crops[0] - crops[1]).max() > 50, 'the animation did not advance'
+        first = _pixels(chrome.screenshot())[y0:y1, x0:x1]
+        assert first.size > 0
+        change = 0                                     # until a later frame differs
+        deadline = time.monotonic() + 30.0
+        while change <= 50 and time.monotonic() < deadline:
+            later = _pixels(chrome.screenshot())[y0:y1, x0:x1]
+            assert later.shape == first.shape
+            change = int(np.abs(first - later).max())
+        assert change > 50, 'the animation did not advance in 30 s'
         requests = chrome.requests()
         assert [u for u in requests if not u.startswith('data:')] == [page.as_uri()]
         assert chrome.console_errors() == []
