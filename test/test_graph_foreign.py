@@ -7,9 +7,11 @@ joins a stepping graph:
   ``/clock`` with a wheel torque stamped for that step (before the publisher guard its
   command passed every check of the plant and won steps); under its own name and under
   the longitudinal controller's (a duplicate name: told apart by the DDS GID);
-* ``setpoint-*``: ``ros2 topic pub /unicycle/setpoint`` with the CLI's default QoS
-  (volatile: QoS-incompatible with the graph, its messages never arrive) or
-  transient-local: one clear message names ``setpoint_in``.
+* ``setpoint-copied``: the same copied run id on a setpoint for the next step, on the
+  graph's own QoS (a lockstep run's every step is then checked against the clean run);
+* ``setpoint-volatile``/``-transient_local``: ``ros2 topic pub /unicycle/setpoint`` with
+  the CLI's default QoS (volatile: QoS-incompatible with the graph, its messages never
+  arrive) or transient-local: one clear message names ``setpoint_in``.
 
 Each time the graph halts within 1 s of the intruder's publisher existing, the step it
 could have driven not taken, and the run ends with status 3 (``foreign_publisher``) once
@@ -26,6 +28,7 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from unicycle_bag.bag_reader import read_bag
@@ -35,13 +38,15 @@ from unicycle_scenario.locate import default_params_files
 from unicycle_scenario.report import read_run_report
 from unicycle_scenario.run_params import graph_node_params
 from unicycle_scenario.spec import resolve_scenario
+from unicycle_sim.inprocess import run_inprocess
 
-from graph_helpers import ClockListener, bag_truth, graph_env, offset_domain
+from graph_helpers import ClockListener, bag_truth, graph_env, inprocess_truth, offset_domain
 
 pytestmark = pytest.mark.graph
 DOMAIN = 66
 CHILD = Path(__file__).with_name('intruder_child.py')
 INTRUDER_TORQUE = 1.234567          # intruder_child.INTRUDER_TORQUE
+INTRUDER_HEADING = 0.7              # intruder_child.INTRUDER_HEADING
 GID = re.compile(r'GID ([0-9a-f]{32})')
 
 
@@ -164,7 +169,32 @@ def test_a_foreign_wheel_torque_with_the_copied_run_id_stops_the_run_and_wins_no
     assert 'not taken' in message
     if mode == 'lockstep':
         assert after == [], (after, truth[-1, 0])       # the step it answered: not taken
+        clean = _clean_truth(12.0)                      # and every step taken: the clean run's
+        assert np.array_equal(truth, clean[:len(truth)])
     assert abs(truth[:, 1]).max() < 0.1                  # not steered
+
+
+def _clean_truth(duration: float):
+    """The truth of the same run with no intruder (lockstep is deterministic: the
+    in-process run is the graph's bit for bit)."""
+    scenario = dataclasses.replace(resolve_scenario('straight'), duration=duration)
+    return inprocess_truth(run_inprocess(default_params_files(), scenario))
+
+
+def test_a_setpoint_with_the_copied_run_id_for_the_next_step_steers_no_step(tmp_path):
+    """The intruder answers every step with a setpoint 40 deg off for the next one, with
+    the run id it copied and on the graph's own QoS: the run stops naming it, and every
+    step the plant took is the clean run's, bit for bit (no controller used its setpoint)."""
+    result, _run_id, marks = _run_with_intruder(tmp_path, 'lockstep', 'intruder',
+                                                'setpoint-copied', 12.0)
+    _check_named(result, 'intruder', '/unicycle/setpoint', marks)
+    truth = bag_truth(result.bag_dir)
+    sent = [m for _t, m in read_bag(result.bag_dir).messages.get('/unicycle/setpoint', [])
+            if m.heading == INTRUDER_HEADING]
+    print(f'{len(sent)} intruder setpoints in the bag; truth {len(truth)} samples')
+    clean = _clean_truth(12.0)
+    assert 0 < len(truth) < len(clean)
+    assert np.array_equal(truth, clean[:len(truth)])
 
 
 @pytest.mark.parametrize('durability', ['volatile', 'transient_local'])
