@@ -1,4 +1,5 @@
-"""``analyze <bag> --animation FILE --report FILE`` on a recorded run, as a user types it.
+"""``analyze <bag> --animation FILE --report FILE`` on a recorded run, as a user types it,
+and README's animation re-drawn by it.
 
 The bag is a real in-process run (``python -m unicycle_sim.run --bag``); the command writes
 the animation (a GIF whose frames advance) and the report page (one self-contained file:
@@ -59,3 +60,18 @@ def test_analyze_writes_the_animation_and_the_report_page_of_a_bag(tmp_path):
     refs = re.findall(r'(?:src|href)="([^"]*)"', html)
     assert refs and all(r.startswith(('data:', '#')) for r in refs), \
         [r for r in refs if not r.startswith(('data:', '#'))]
+
+
+def test_readme_s_animation_is_what_the_command_draws_from_today_s_default_run(tmp_path):
+    """``docs/media/default_run.gif`` (README) is re-drawn byte for byte by the command README
+    gives, from today's default run (the in-process run: the graph's bit for bit)."""
+    bag = tmp_path / 'bag'
+    gif = tmp_path / 'default_run.gif'
+    for args in (['unicycle_sim.run', '--scenario', 'default', '--bag', str(bag)],
+                 ['unicycle_analysis.cli', str(bag), '--no-png', '--animation', str(gif),
+                  '--animation-fps', '5', '--animation-speed', '4']):
+        done = subprocess.run([sys.executable, '-m', *args], cwd=REPO, capture_output=True,
+                              text=True, timeout=300)
+        assert done.returncode == 0, done.stdout + done.stderr
+    assert gif.read_bytes() == (REPO / 'docs' / 'media' / 'default_run.gif').read_bytes(), \
+        'docs/media/default_run.gif is stale: re-draw it with the command README gives'
