@@ -48,3 +48,7 @@
                                     # runs/recorder-<timestamp>/bag (ros2 run)
       # topics: every topic of the graph (unicycle_scenario.graph.Graph.recorded_topics,
       # QoS by topic class: recorder_config.RECORDER_QOS); recorder.topics overrides it.
+      chunk_size: 32768             # bytes of an MCAP chunk (a kill loses at most one)
+      reorder_window: 1.0           # s of log time held and written in stamp order
+      max_hold: 15.0                # s held at most while a topic published every step lags
+      compression: zstd
