@@ -24,6 +24,19 @@ def offset_domain(domain: int) -> int:
     return out
 
 
+def short_straight(tmp_path: Path, name: str, seconds: float) -> Path:
+    """A copy of the ``straight`` scenario (1 deg of initial roll, no setpoint change) named
+    ``name`` and ``seconds`` long, written to ``tmp_path/<name>.yaml``."""
+    text = (CONFIG / 'scenarios' / 'straight.yaml').read_text()
+    for part in ('duration: 30.0', 'name: straight', 'held for 30 s'):
+        assert part in text, part
+    path = tmp_path / f'{name}.yaml'
+    path.write_text(text.replace('duration: 30.0', f'duration: {seconds}')
+                    .replace('name: straight', f'name: {name}')
+                    .replace('held for 30 s', f'held for {seconds:g} s'))
+    return path
+
+
 def graph_env(domain: int) -> dict[str, str]:
     """Environment of one test's graph: its own domain, localhost discovery."""
     return {'ROS_DOMAIN_ID': str(offset_domain(domain)),

@@ -15,16 +15,12 @@ from pathlib import Path
 
 from PIL import Image, ImageChops
 
-from graph_helpers import REPO
+from graph_helpers import REPO, short_straight
 
 
 def _short_run(tmp_path: Path) -> Path:
     """A 6 s ``straight`` run recorded to ``tmp_path/bag``."""
-    scenario = (REPO / 'config' / 'scenarios' / 'straight.yaml').read_text()
-    path = tmp_path / 'analyze_short.yaml'
-    path.write_text(scenario.replace('duration: 30.0', 'duration: 6.0')
-                    .replace('name: straight', 'name: analyze_short')
-                    .replace('held for 30 s', 'held for 6 s'))
+    path = short_straight(tmp_path, 'analyze_short', 6.0)
     bag = tmp_path / 'bag'
     done = subprocess.run([sys.executable, '-m', 'unicycle_sim.run', '--scenario', str(path),
                            '--bag', str(bag)], cwd=REPO, capture_output=True, text=True,

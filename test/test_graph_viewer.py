@@ -28,11 +28,10 @@ from unicycle_scenario import topics as T
 from unicycle_scenario.graph import DEFAULT_GRAPH
 from unicycle_viz.frames import BASE_FOOTPRINT, ODOM
 
-from graph_helpers import REPO, offset_domain
+from graph_helpers import REPO, offset_domain, short_straight
 
 pytestmark = pytest.mark.graph
 DOMAIN = 102
-SCENARIOS = REPO / 'config' / 'scenarios'
 STEP_NS = 54_945_055
 #: simulated seconds the client must see /tf for
 WATCH_S = 3.0
@@ -42,16 +41,6 @@ def _free_port() -> int:
     with socket.socket() as s:
         s.bind(('127.0.0.1', 0))
         return int(s.getsockname()[1])
-
-
-def _short_straight(tmp_path: Path, seconds: float) -> Path:
-    """``straight`` (1 deg of initial roll, no setpoint change), ``seconds`` long."""
-    text = (SCENARIOS / 'straight.yaml').read_text()
-    assert 'duration: 30.0' in text
-    path = tmp_path / 'viewer_short.yaml'
-    path.write_text(text.replace('duration: 30.0', f'duration: {seconds}')
-                    .replace('name: straight', 'name: viewer_short'))
-    return path
 
 
 def _run(scenario: Path, runs: Path, domain: int, *extra: str) -> subprocess.Popen:
@@ -112,7 +101,7 @@ def _digests(bag: Path) -> dict:
 def test_viewer_serves_the_graph_in_ros2_encodings_and_tf_at_the_step_rate(tmp_path):
     domain = offset_domain(DOMAIN)
     port = _free_port()
-    scenario = _short_straight(tmp_path, 8.0)
+    scenario = short_straight(tmp_path, 'viewer_short', 8.0)
     runner = _run(scenario, tmp_path / 'view', domain, '--viewer', '--viewer-port', str(port),
                   '--pace', '1.0')
     try:

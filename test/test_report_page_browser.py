@@ -22,7 +22,7 @@ from PIL import Image
 
 from chromium_cdp import Chromium, chromium_path
 
-from graph_helpers import REPO, offset_domain
+from graph_helpers import REPO, offset_domain, short_straight
 
 pytestmark = pytest.mark.graph
 DOMAIN = 103
@@ -35,11 +35,7 @@ def _pixels(png: bytes) -> np.ndarray:
 
 
 def _run_dir(tmp_path: Path) -> Path:
-    scenario = (REPO / 'config' / 'scenarios' / 'straight.yaml').read_text()
-    path = tmp_path / 'page_short.yaml'
-    path.write_text(scenario.replace('duration: 30.0', 'duration: 8.0')
-                    .replace('name: straight', 'name: page_short')
-                    .replace('held for 30 s', 'held for 8 s'))
+    path = short_straight(tmp_path, 'page_short', 8.0)
     done = subprocess.run(
         [sys.executable, '-m', 'unicycle_bringup.run_cli', '--scenario', str(path),
          '--runs-dir', str(tmp_path / 'runs'), '--domain-id', str(offset_domain(DOMAIN))],
